@@ -50,7 +50,7 @@ impl Gauss {
 
 /// The series columns as `oobleck-shear` writes them.
 fn series_columns() -> Vec<Column> {
-    oobleck::run::series_columns()
+    oobleck::run::series_columns(oobleck::scene::UnitSystem::Rate)
 }
 
 /// A synthetic run: its directory and the eta_r column written.

@@ -8,6 +8,7 @@
 //! run that continues as well as in a resumed one, which is what makes a resumed run
 //! bit-for-bit identical to one never interrupted.
 
+use crate::contact::{ContactHistory, ContactState};
 use crate::geometry::{Dim, SimBox};
 use crate::io::{write_atomically, IoError, SpeciesRow};
 use crate::particles::Particles;
@@ -51,6 +52,32 @@ pub struct Checkpoint {
     pub species_table: Vec<(u64, u64, u64, u64)>,
     /// Provenance inputs of the run (path, sha256).
     pub inputs: Vec<(String, String)>,
+    /// Contact histories of frictional or cohesive runs: pair (p, q), tangential stretch
+    /// (x, y, z), rolling stretch (x, y, z) as bit patterns, state code (1, 2, 3).
+    #[serde(default)]
+    pub contacts: Vec<(u32, u32, [u64; 3], [u64; 3], u32)>,
+}
+
+/// Encode contact histories for a checkpoint.
+pub fn encode_contacts(kept: &[((u32, u32), ContactHistory)]) -> Vec<(u32, u32, [u64; 3], [u64; 3], u32)> {
+    let v = |x: &Vec3| [bits(x.x), bits(x.y), bits(x.z)];
+    kept.iter().map(|((p, q), h)| (*p, *q, v(&h.stretch), v(&h.roll), h.state.code())).collect()
+}
+
+/// Decode the contact histories of a checkpoint.
+pub fn decode_contacts(c: &[(u32, u32, [u64; 3], [u64; 3], u32)]) -> Result<Vec<((u32, u32), ContactHistory)>, String> {
+    let v = |b: &[u64; 3]| Vec3::new(from_bits(b[0]), from_bits(b[1]), from_bits(b[2]));
+    c.iter()
+        .map(|(p, q, t, r, code)| {
+            let state = match code {
+                1 => ContactState::Frictionless,
+                2 => ContactState::Sticking,
+                3 => ContactState::Sliding,
+                other => return Err(format!("contact ({p}, {q}) has state code {other}; allowed 1, 2, 3")),
+            };
+            Ok(((*p, *q), ContactHistory { stretch: v(t), roll: v(r), state }))
+        })
+        .collect()
 }
 
 /// Bit pattern of an f64.

@@ -9,8 +9,15 @@
 //! the end of the step, which is exact for the image convention of
 //! [`crate::geometry::SimBox`].
 //!
-//! The step is adaptive: `dt = disp_max / max_i |dU_i|`, within `[dt_min, dt_max]`,
-//! and shortened to land exactly on the next output strain. A step smaller than
+//! The step is adaptive: `dt = disp_max / max_i |dU_i|` (and, with friction, over the
+//! sliding and rolling speeds of the contacts too), within `[dt_min, dt_max]` and below
+//! the relaxation time of the friction springs ([`SPRING_STEP_FRACTION`]); under rate
+//! control it is shortened to land exactly on the next output strain (under stress
+//! control the strain of a step is known only after it, so outputs fall on the first step
+//! end at or past their strain). The shear rate is that of the force balance (the imposed
+//! one, or the one that carries the imposed stress), averaged over the predictor and
+//! corrector like the velocities. Contact histories advance with the same velocities
+//! ([`crate::assembly::ForceBalance::advance_histories`]). A step smaller than
 //! `dt_min`, a failed factorisation, a non-finite velocity or an overlap beyond
 //! [`MAX_OVERLAP`] stops the run with a diagnostic (the caller keeps the last good state).
 //!
@@ -19,7 +26,7 @@
 //! (the largest change of any pair separation: non-affine motion of both spheres
 //! plus the affine shear of a separation of at most `r_list_max`).
 
-use crate::assembly::{BalanceError, BalanceModel, ForceBalance, Velocities};
+use crate::assembly::{BalanceError, BalanceModel, Drive, ForceBalance, Velocities};
 use crate::geometry::SimBox;
 use crate::neighbour::CellList;
 use crate::particles::Particles;
@@ -28,6 +35,12 @@ use crate::stress::StressletSums;
 use crate::Vec3;
 use std::time::Instant;
 use thiserror::Error;
+
+/// Fraction of the shortest relaxation time of a friction spring against the resistance
+/// that damps it (`(gamma_t + R/2) / kt` for sliding, `(R_rot/2) / (a_pq^2 kr)` for
+/// rolling, with the one-body drags `R`, `R_rot` of the smallest sphere as lower bounds)
+/// that one step may take: explicit integration of a spring is stable below twice it.
+pub const SPRING_STEP_FRACTION: f64 = 0.5;
 
 /// Largest overlap allowed, as a fraction of the smaller radius of the pair: a larger one
 /// means the contact springs cannot hold the load at this time step ("runaway overlap").
@@ -74,6 +87,13 @@ pub struct Snapshot {
     pub min_gap: f64,
     /// Largest overlap relative to the smaller radius.
     pub max_overlap: f64,
+    /// Frictional contacts (sticking or sliding), and of those the sliding ones.
+    pub frictional: usize,
+    pub sliding: usize,
+    /// Largest tangential spring stretch, units of a.
+    pub max_stretch: f64,
+    /// Shear rate of the configuration (imposed, or carrying the imposed stress).
+    pub gamma_dot: f64,
 }
 
 /// The outcome of one step.
@@ -109,6 +129,8 @@ pub struct Simulation {
     cells: CellList,
     skin: f64,
     list_range_max: f64,
+    /// Largest step the friction springs allow (infinite without friction), units of time.
+    dt_spring: f64,
     drift: Vec<Vec3>,
     strain_at_rebuild: f64,
     last_positions: Vec<Vec3>,
@@ -136,6 +158,7 @@ impl Simulation {
         let balance = ForceBalance::new(model, &particles.radius, &particles.species, pairs)
             .map_err(|source| StepError::Balance { step: 0, strain, source })?;
         let n = particles.len();
+        let dt_spring = spring_step_limit(&balance.model, &particles);
         Ok(Simulation {
             scene,
             simbox,
@@ -150,6 +173,7 @@ impl Simulation {
             cells,
             skin,
             list_range_max,
+            dt_spring,
             drift: vec![Vec3::zeros(); n],
             strain_at_rebuild: strain,
             last_positions: Vec::new(),
@@ -178,10 +202,17 @@ impl Simulation {
     /// simulation continues exactly as one created afresh from the current state would:
     /// used at checkpoints to make resumed runs bit-for-bit identical.
     pub fn reset_solver(&mut self) -> Result<(), StepError> {
+        let kept = self.balance.contact_histories();
         let pairs = self.relist();
         self.balance = ForceBalance::new(self.balance.model.clone(), &self.particles.radius, &self.particles.species, pairs)
             .map_err(|source| StepError::Balance { step: self.step, strain: self.strain, source })?;
+        self.balance.restore_histories(&kept);
         Ok(())
+    }
+
+    /// Set the contact histories (from a checkpoint), keyed by pair.
+    pub fn restore_contacts(&mut self, kept: &[((u32, u32), crate::contact::ContactHistory)]) {
+        self.balance.restore_histories(kept);
     }
 
     /// Re-bin the particles, list the pairs within range plus the skin, and restart the
@@ -221,11 +252,17 @@ impl Simulation {
     fn snapshot(&mut self, v: &Velocities) -> Snapshot {
         let t0 = Instant::now();
         let stresslets = self.balance.stresslets(v, &self.particles.radius);
-        let mut s = Snapshot { stresslets, min_gap: f64::INFINITY, ..Default::default() };
+        let mut s = Snapshot { stresslets, min_gap: f64::INFINITY, gamma_dot: v.gamma_dot, ..Default::default() };
         for st in &self.balance.states {
             s.min_gap = s.min_gap.min(st.xi);
-            if st.in_contact() {
+            if let Some(c) = &st.contact {
                 s.contacts += 1;
+                if c.state.is_frictional() {
+                    s.frictional += 1;
+                    if c.state == crate::contact::ContactState::Sliding {
+                        s.sliding += 1;
+                    }
+                }
             }
             if st.lub.is_some() || st.in_contact() {
                 s.interactions += 1;
@@ -233,6 +270,7 @@ impl Simulation {
             let a_min = self.particles.radius[st.p as usize].min(self.particles.radius[st.q as usize]);
             s.max_overlap = s.max_overlap.max(st.overlap / a_min);
         }
+        s.max_stretch = self.balance.histories().iter().flatten().map(|h| h.stretch.norm()).fold(0.0, f64::max);
         self.times.stress += t0.elapsed().as_secs_f64();
         s
     }
@@ -247,11 +285,12 @@ impl Simulation {
         Ok(())
     }
 
-    /// Take one step, not going beyond `strain_limit`. On error the state is unchanged.
+    /// Take one step, not going beyond `strain_limit` (rate control). On error the state is unchanged.
     pub fn step(&mut self, strain_limit: f64) -> Result<StepReport, StepError> {
         self.maybe_rebuild()?;
         let simbox = self.simbox.clone();
         let positions = self.particles.position.clone();
+        let start_history = self.balance.histories().to_vec();
         let v0 = self.solve_at(&simbox, &positions)?;
         self.check_overlap()?;
         let snapshot = self.snapshot(&v0);
@@ -259,7 +298,7 @@ impl Simulation {
             self.start_states.clone_from(&self.balance.states);
         }
         let t = &self.scene.time;
-        let speed = v0.max_speed();
+        let speed = v0.max_speed().max(self.balance.max_contact_speed(&v0));
         let mut dt = if t.dt_fixed > 0.0 {
             t.dt_fixed
         } else {
@@ -267,29 +306,50 @@ impl Simulation {
             if dt < t.dt_min {
                 return Err(StepError::StepTooSmall { step: self.step, strain: self.strain, dt, dt_min: t.dt_min, speed });
             }
-            dt.min(t.dt_max)
+            dt.min(t.dt_max).min(self.dt_spring)
         };
-        // rate control: gamma_dot = 1, so strain advances by dt
-        let remaining = strain_limit - self.strain;
-        if dt >= remaining {
-            dt = remaining;
+        let stress_control = matches!(self.balance.model.drive, Drive::Stress(_));
+        if !stress_control {
+            // land exactly on the next output strain
+            let remaining = strain_limit - self.strain;
+            if dt * v0.gamma_dot >= remaining {
+                dt = remaining / v0.gamma_dot;
+            }
         }
-        let mut end_box = simbox.clone();
-        end_box.set_strain(self.strain + dt);
-        let dus: Vec<Vec3> = match self.scene.time.integrator {
-            Integrator::Euler => v0.du.clone(),
+        let radius = self.particles.radius.clone();
+        let strain0 = self.strain;
+        let box_at = |gamma_dot: f64| {
+            let mut b = simbox.clone();
+            b.set_strain(strain0 + gamma_dot * dt);
+            b
+        };
+        let v = match self.scene.time.integrator {
+            Integrator::Euler => v0.clone(),
             Integrator::PredictorCorrector => {
-                let predicted = advance(&end_box, &positions, &v0.du, dt);
-                let v1 = self.solve_at(&end_box, &predicted)?;
-                v0.du.iter().zip(&v1.du).map(|(a, b)| (a + b) * 0.5).collect()
+                let pred_box = box_at(v0.gamma_dot);
+                let predicted = advance(&pred_box, &positions, &v0.du, v0.gamma_dot, dt);
+                let h = self.balance.advance_histories(&simbox, &positions, &pred_box, &predicted, &radius, &v0, dt);
+                self.balance.set_histories(h);
+                let v1 = self.solve_at(&pred_box, &predicted);
+                self.balance.set_histories(start_history);
+                let v1 = v1?;
+                let mut v = Velocities::combine(0.5, &v0, 0.5, &v1);
+                if !stress_control {
+                    v.gamma_dot = v0.gamma_dot; // exactly the imposed rate, without round-off
+                }
+                v
             }
         };
-        self.particles.position = advance(&end_box, &positions, &dus, dt);
-        for (d, u) in self.drift.iter_mut().zip(&dus) {
+        let end_box = box_at(v.gamma_dot);
+        let end_positions = advance(&end_box, &positions, &v.du, v.gamma_dot, dt);
+        let h = self.balance.advance_histories(&simbox, &positions, &end_box, &end_positions, &radius, &v, dt);
+        self.balance.set_histories(h);
+        self.particles.position = end_positions;
+        for (d, u) in self.drift.iter_mut().zip(&v.du) {
             *d += u * dt;
         }
+        self.strain += v.gamma_dot * dt;
         self.simbox = end_box;
-        self.strain += dt;
         self.time += dt;
         self.step += 1;
         self.velocities = v0;
@@ -298,15 +358,30 @@ impl Simulation {
     }
 }
 
-/// Positions after a step `dt` with non-affine velocities `du` (constant over the step):
-/// `x + du dt + e_x gamma_dot dt (y + du_y dt / 2)`, wrapped into `end_box`.
-fn advance(end_box: &SimBox, positions: &[Vec3], du: &[Vec3], dt: f64) -> Vec<Vec3> {
+/// The largest step the friction springs allow (see [`SPRING_STEP_FRACTION`]); infinite without friction.
+fn spring_step_limit(model: &BalanceModel, particles: &Particles) -> f64 {
+    let Some(f) = model.contact.friction else { return f64::INFINITY };
+    let a_min = particles.radius.iter().cloned().fold(f64::INFINITY, f64::min);
+    let ob = model.one_body;
+    let drag = ob.fu * crate::onebody::translational_drag(a_min);
+    let mut dt = SPRING_STEP_FRACTION * (f.gamma_t + 0.5 * drag) / f.kt;
+    if f.mu_rolling > 0.0 {
+        let a_pq = 0.5 * a_min;
+        let rot = ob.tw * crate::onebody::rotational_drag(a_min);
+        dt = dt.min(SPRING_STEP_FRACTION * 0.5 * rot / (a_pq * a_pq * f.kr));
+    }
+    dt
+}
+
+/// Positions after a step `dt` with non-affine velocities `du` and shear rate `gamma_dot`
+/// (constant over the step): `x + du dt + e_x gamma_dot dt (y + du_y dt / 2)`, wrapped into `end_box`.
+fn advance(end_box: &SimBox, positions: &[Vec3], du: &[Vec3], gamma_dot: f64, dt: f64) -> Vec<Vec3> {
     positions
         .iter()
         .zip(du)
         .map(|(x, u)| {
             let mut y = x + u * dt;
-            y.x += dt * (x.y + 0.5 * u.y * dt);
+            y.x += gamma_dot * dt * (x.y + 0.5 * u.y * dt);
             end_box.wrap(&mut y);
             y
         })

@@ -17,7 +17,8 @@
 //! - [`io`]: HDF5 (H5MD layout) and Parquet files with provenance;
 //! - [`lubrication`]: two-sphere near-field resistance functions and pair blocks;
 //! - [`onebody`]: isolated-sphere drag and the Einstein stresslet;
-//! - [`contact`]: normal contact springs and dashpots;
+//! - [`contact`]: contact springs and dashpots, cohesion, sliding and rolling friction;
+//! - [`repulsion`]: electrostatic double-layer repulsion;
 //! - [`assembly`]: the sparse resistance matrix, its Cholesky solve, the force balance;
 //! - [`integrate`]: time stepping under Lees-Edwards shear;
 //! - [`stress`]: stresslets and rheological functions;
@@ -27,6 +28,7 @@ pub mod assembly;
 pub mod checkpoint;
 pub mod analysis;
 pub mod contact;
+pub mod repulsion;
 pub mod geometry;
 pub mod integrate;
 pub mod onebody;

@@ -11,7 +11,7 @@
 use crate::checkpoint::{bits, from_bits, Checkpoint};
 use crate::integrate::{Simulation, Snapshot, StepError};
 use crate::io::{Column, FrameRef, FramesWriter, IoError, PackingFile, Provenance, TableWriter, Value};
-use crate::scene::Scene;
+use crate::scene::{Scene, UnitSystem};
 use crate::stress::{stress_from_stresslets, Rheology, StressletSums};
 use crate::Vec3;
 use std::path::{Path, PathBuf};
@@ -104,28 +104,36 @@ pub fn cpu_seconds() -> f64 {
         .unwrap_or(0.0)
 }
 
-/// The columns of `series.parquet` (names and units), shared with readers and tests.
-pub fn series_columns() -> Vec<Column> {
-    let s = "eta0 gamma_dot";
+/// Origins of the particle stress, in the order of the `eta_*` and `*_<part>` columns.
+pub const STRESS_PARTS: [&str; 5] = ["hydro", "einstein", "contact", "dashpot", "repulsion"];
+
+/// The columns of `series.parquet` (names and units in the unit system `u`), shared with
+/// readers and tests.
+pub fn series_columns(u: UnitSystem) -> Vec<Column> {
+    let s = u.stress_unit();
     let mut c = vec![
         Column::f64("strain", "1"),
-        Column::f64("time", "1/gamma_dot"),
-        Column::f64("shear_rate", "gamma_dot"),
-        Column::f64("dt_min", "1/gamma_dot"),
-        Column::f64("dt_mean", "1/gamma_dot"),
+        Column::f64("time", u.time_unit()),
+        Column::f64("shear_rate", u.rate_unit()),
+        Column::f64("stress", s),
+        Column::f64("dt_min", u.time_unit()),
+        Column::f64("dt_mean", u.time_unit()),
         Column::f64("eta_r", "eta0"),
     ];
-    for part in ["hydro", "einstein", "contact", "dashpot"] {
+    for part in STRESS_PARTS {
         c.push(Column::f64(format!("eta_{part}"), "eta0"));
     }
     for q in ["n1", "n2", "pressure"] {
         c.push(Column::f64(q, s));
-        for part in ["hydro", "contact", "dashpot"] {
+        for part in STRESS_PARTS.iter().filter(|p| **p != "einstein") {
             c.push(Column::f64(format!("{q}_{part}"), s));
         }
     }
     c.extend([
         Column::f64("z", "contacts per particle"),
+        Column::f64("z_frictional", "frictional contacts per particle"),
+        Column::f64("z_sliding", "sliding contacts per particle"),
+        Column::f64("max_stretch", "a"),
         Column::f64("min_gap", "mean radius of the pair"),
         Column::f64("max_overlap", "smaller radius of the pair"),
         Column::f64("interactions", "pairs"),
@@ -137,8 +145,9 @@ pub fn series_columns() -> Vec<Column> {
     c
 }
 
-/// The columns of `interactions.parquet` (names and units).
-pub fn interaction_columns() -> Vec<Column> {
+/// The columns of `interactions.parquet` (names and units in the unit system `u`).
+pub fn interaction_columns(u: UnitSystem) -> Vec<Column> {
+    let f = u.force_unit();
     vec![
         Column::i64("frame", "1"),
         Column::f64("strain", "1"),
@@ -148,13 +157,14 @@ pub fn interaction_columns() -> Vec<Column> {
         Column::f64("nx", "1"),
         Column::f64("ny", "1"),
         Column::f64("nz", "1"),
-        Column::f64("f_lub_x", "F0"),
-        Column::f64("f_lub_y", "F0"),
-        Column::f64("f_lub_z", "F0"),
-        Column::f64("f_lub_normal", "F0"),
-        Column::f64("f_contact_normal", "F0"),
-        Column::f64("f_contact_tangential", "F0"),
-        Column::u32("contact_state", "0 none, 1 frictionless contact"),
+        Column::f64("f_lub_x", f),
+        Column::f64("f_lub_y", f),
+        Column::f64("f_lub_z", f),
+        Column::f64("f_lub_normal", f),
+        Column::f64("f_contact_normal", f),
+        Column::f64("f_contact_tangential", f),
+        Column::f64("f_repulsion", f),
+        Column::u32("contact_state", "0 none, 1 frictionless, 2 sticking, 3 sliding"),
     ]
 }
 
@@ -164,9 +174,13 @@ struct IntervalAverage {
     weight: f64,
     stresslets: StressletSums,
     contacts: f64,
+    frictional: f64,
+    sliding: f64,
+    gamma_dot: f64,
     interactions: f64,
     min_gap: f64,
     max_overlap: f64,
+    max_stretch: f64,
     dt_min: f64,
     steps: u64,
 }
@@ -179,6 +193,10 @@ impl IntervalAverage {
         self.weight += dt;
         self.stresslets.add_scaled(&s.stresslets, dt);
         self.contacts += s.contacts as f64 * dt;
+        self.frictional += s.frictional as f64 * dt;
+        self.sliding += s.sliding as f64 * dt;
+        self.gamma_dot += s.gamma_dot * dt;
+        self.max_stretch = self.max_stretch.max(s.max_stretch);
         self.interactions += s.interactions as f64 * dt;
         self.min_gap = self.min_gap.min(s.min_gap);
         self.max_overlap = self.max_overlap.max(s.max_overlap);
@@ -218,9 +236,9 @@ pub fn run_shear(
     let has_rotation = sim.balance().model.d == 6;
     let o = &scene.output;
     let writers = Writers {
-        series: TableWriter::create(&out.join("series.parquet"), series_columns(), provenance)?,
+        series: TableWriter::create(&out.join("series.parquet"), series_columns(scene.control.units), provenance)?,
         interactions: if o.interactions && o.frame_interval > 0.0 {
-            Some(TableWriter::create(&out.join("interactions.parquet"), interaction_columns(), provenance)?)
+            Some(TableWriter::create(&out.join("interactions.parquet"), interaction_columns(scene.control.units), provenance)?)
         } else {
             None
         },
@@ -257,11 +275,12 @@ pub fn resume_shear(out: &Path, provenance: &Provenance, progress: impl FnMut(Pr
     sim.time = from_bits(c.time);
     sim.step = c.step;
     sim.rebuilds = c.rebuilds;
+    sim.restore_contacts(&crate::checkpoint::decode_contacts(&c.contacts).map_err(RunError::Checkpoint)?);
     let o = &scene.output;
     let writers = Writers {
-        series: TableWriter::resume(&out.join("series.parquet"), series_columns(), &prov, c.series_rows as usize)?,
+        series: TableWriter::resume(&out.join("series.parquet"), series_columns(scene.control.units), &prov, c.series_rows as usize)?,
         interactions: if o.interactions && o.frame_interval > 0.0 {
-            Some(TableWriter::resume(&out.join("interactions.parquet"), interaction_columns(), &prov, c.interaction_rows as usize)?)
+            Some(TableWriter::resume(&out.join("interactions.parquet"), interaction_columns(scene.control.units), &prov, c.interaction_rows as usize)?)
         } else {
             None
         },
@@ -308,6 +327,7 @@ fn drive(
     let mut avg = IntervalAverage::new();
     let mut total = StressletSums::default();
     let mut total_w = 0.0;
+    let mut total_rate = 0.0;
     let mut output_seconds = 0.0;
     let e_scale = |s: &nalgebra::Matrix3<f64>| stress_from_stresslets(s, volume);
     loop {
@@ -337,8 +357,8 @@ fn drive(
             if let Some(fw) = frames.as_mut() {
                 let pos = sim.last_positions();
                 let v = &sim.velocities;
-                let u: Vec<Vec3> = v.du.iter().zip(pos).map(|(du, x)| du + Vec3::new(x.y, 0.0, 0.0)).collect();
-                let w: Vec<Vec3> = v.dw.iter().map(|dw| dw + crate::assembly::balance::shear_vorticity()).collect();
+                let u: Vec<Vec3> = v.du.iter().zip(pos).map(|(du, x)| du + Vec3::new(v.gamma_dot * x.y, 0.0, 0.0)).collect();
+                let w: Vec<Vec3> = v.dw.iter().map(|dw| dw + crate::assembly::balance::shear_vorticity() * v.gamma_dot).collect();
                 let mut b = sim.simbox.clone();
                 b.set_strain(strain_frame);
                 fw.append(&FrameRef {
@@ -360,32 +380,39 @@ fn drive(
         }
         avg.add(&report.snapshot, report.dt);
         total.add_scaled(&report.snapshot.stresslets, report.dt);
+        total_rate += report.snapshot.gamma_dot * report.dt;
         total_w += report.dt;
-        let done = sim.strain >= target - slack(target);
+        let done = sim.strain >= target - slack(target) || (scene.time.time_max > 0.0 && sim.time >= scene.time.time_max);
         if sim.strain >= next_series - slack(next_series) || done {
             let w = avg.weight;
             let mean = avg.stresslets.scaled(1.0 / w);
-            let parts = [mean.hydro, mean.einstein, mean.contact, mean.dashpot].map(|m| Rheology::of(&e_scale(&m)));
+            let gamma_dot = avg.gamma_dot / w;
+            let parts = [mean.hydro, mean.einstein, mean.contact, mean.dashpot, mean.repulsion].map(|m| Rheology::of(&e_scale(&m)));
             let all = Rheology::of(&e_scale(&mean.total()));
-            let eta_r = 1.0 + all.sigma_xy;
+            let eta_r = 1.0 + all.sigma_xy / gamma_dot;
             let mut row: Vec<Value> = vec![
                 sim.strain.into(),
                 sim.time.into(),
-                1.0.into(),
+                gamma_dot.into(),
+                (gamma_dot + all.sigma_xy).into(),
                 avg.dt_min.into(),
                 (w / avg.steps as f64).into(),
                 eta_r.into(),
             ];
-            row.extend(parts.iter().map(|p| Value::F64(p.sigma_xy)));
+            row.extend(parts.iter().map(|p| Value::F64(p.sigma_xy / gamma_dot)));
             let pick = |r: &Rheology, k: usize| [r.n1, r.n2, r.pressure][k];
             for k in 0..3 {
                 row.push(pick(&all, k).into());
-                for idx in [0usize, 2, 3] {
+                for idx in [0usize, 2, 3, 4] {
                     row.push(pick(&parts[idx], k).into());
                 }
             }
+            let per_particle = |x: f64| Value::F64(2.0 * x / w / n as f64);
             row.extend([
-                Value::F64(2.0 * avg.contacts / w / n as f64),
+                per_particle(avg.contacts),
+                per_particle(avg.frictional),
+                per_particle(avg.sliding),
+                Value::F64(avg.max_stretch),
                 Value::F64(avg.min_gap),
                 Value::F64(avg.max_overlap),
                 Value::F64(avg.interactions / w),
@@ -428,7 +455,7 @@ fn drive(
     }
     crate::io::write_packing_at_strain(&out.join("final.h5"), &sim.simbox, &sim.particles, species_table, sim.strain, provenance)?;
     output_seconds += t_out.elapsed().as_secs_f64();
-    let mean_eta = 1.0 + Rheology::of(&e_scale(&total.scaled(1.0 / total_w).total())).sigma_xy;
+    let mean_eta = 1.0 + Rheology::of(&e_scale(&total.scaled(1.0 / total_w).total())).sigma_xy / (total_rate / total_w);
     let (matrix_nnz, factor_nnz) = sim.balance().matrix_stats();
     Ok(RunSummary {
         steps: sim.step,
@@ -449,12 +476,13 @@ fn write_interactions(t: &mut TableWriter, sim: &Simulation, frame: i64, strain:
     let b = sim.balance();
     let v = &sim.velocities;
     for st in sim.start_states() {
-        if st.lub.is_none() && !st.in_contact() {
+        if st.lub.is_none() && !st.in_contact() && st.repulsion == 0.0 {
             continue;
         }
         let n = st.n();
         let f = b.lubrication_forces(st, v).f_p;
-        let fc = st.spring_on_q.dot(&n) + if st.dashpot > 0.0 { b.dashpot_force_on_q(st, v).dot(&n) } else { 0.0 };
+        let fc = b.contact_force_on_q(st, v);
+        let fc_n = fc.dot(&n);
         t.push_row(&[
             Value::I64(frame),
             Value::F64(strain),
@@ -468,9 +496,10 @@ fn write_interactions(t: &mut TableWriter, sim: &Simulation, frame: i64, strain:
             Value::F64(f.y),
             Value::F64(f.z),
             Value::F64(f.dot(&n)),
-            Value::F64(fc),
-            Value::F64(0.0),
-            Value::U32(st.in_contact() as u32),
+            Value::F64(fc_n),
+            Value::F64((fc - n * fc_n).norm()),
+            Value::F64(st.repulsion),
+            Value::U32(st.contact.map_or(0, |c| c.state.code())),
         ])?;
     }
     Ok(())
@@ -513,5 +542,6 @@ fn make_checkpoint(
         species: sim.particles.species.clone(),
         species_table: species_table.iter().map(|r| (bits(r.radius), bits(r.share_asked), bits(r.share_achieved), r.count as u64)).collect(),
         inputs: provenance.inputs.clone(),
+        contacts: crate::checkpoint::encode_contacts(&sim.balance().contact_histories()),
     }
 }

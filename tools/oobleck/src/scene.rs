@@ -111,21 +111,144 @@ impl Default for HydroScene {
     }
 }
 
-/// Contact forces (frictionless in this version).
+/// Normal contact forces.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct ContactScene {
     /// Contact model.
     pub model: ContactModel,
-    /// Normal spring stiffness, units of F0 / a. Range (0, 1e9].
+    /// Normal spring stiffness, units of force / a. Range (0, 1e9].
     pub kn: f64,
-    /// Contact relaxation time of the `spring-dashpot` model, units of 1/gamma_dot. Range (0, 1].
+    /// Contact relaxation time of the `spring-dashpot` model, units of time. Range (0, 1].
     pub tau: f64,
+    /// Cohesive (pull-off) force `F_a`: a contact persists while `kn delta + F_a >= 0`,
+    /// units of force; 0 = none. Range [0, 1e6].
+    pub cohesion: f64,
 }
 
 impl Default for ContactScene {
     fn default() -> Self {
-        ContactScene { model: ContactModel::Spring, kn: 1e4, tau: 1e-3 }
+        ContactScene { model: ContactModel::Spring, kn: 1e4, tau: 1e-3, cohesion: 0.0 }
+    }
+}
+
+/// Tangential (sliding) and rolling friction of contacts.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct FrictionScene {
+    /// Static friction coefficient: a contact sticks while `|F_t| <= mu (F_n + F_a)`; 0 = frictionless. Range [0, 10].
+    pub mu: f64,
+    /// Dynamic friction as a fraction of `mu`: a sliding contact carries `mu_dynamic_ratio mu (F_n + F_a)`. Range (0, 1].
+    pub mu_dynamic_ratio: f64,
+    /// Tangential spring stiffness, units of force / a. Range (0, 1e9].
+    pub kt: f64,
+    /// Relaxation time of the tangential dashpot `4 kt tau_t` acting on sticking contacts, units of time; 0 = none. Range [0, 1].
+    pub tau_t: f64,
+    /// Rolling friction coefficient: the rolling spring force is limited to `mu_r (F_n + F_a)`; 0 = none. Range [0, 10].
+    pub mu_r: f64,
+    /// Rolling spring stiffness, units of force / a. Range (0, 1e9].
+    pub kr: f64,
+    /// Critical load `F_CL`: friction acts only while the normal spring force exceeds it
+    /// (Seto, Mari, Morris & Denn, PRL 111, 218301 (2013)), units of force; 0 = always. Range [0, 1e6].
+    pub critical_load: f64,
+}
+
+impl Default for FrictionScene {
+    fn default() -> Self {
+        FrictionScene { mu: 0.0, mu_dynamic_ratio: 1.0, kt: 5e3, tau_t: 1e-3, mu_r: 0.0, kr: 5e3, critical_load: 0.0 }
+    }
+}
+
+/// Electrostatic double-layer repulsion `F_R = F_R0 (2 a_p a_q / (a_p + a_q)) exp(-h / lambda_D)`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct RepulsionScene {
+    /// `F_R0`, the repulsion at contact between two spheres of radius a, units of force; 0 = none. Range [0, 1e6].
+    pub force: f64,
+    /// Debye length `lambda_D`, units of a. Range (0, 1].
+    pub debye_length: f64,
+}
+
+impl Default for RepulsionScene {
+    fn default() -> Self {
+        RepulsionScene { force: 0.0, debye_length: 0.02 }
+    }
+}
+
+/// What is imposed: the shear rate or the shear stress.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControlMode {
+    /// Imposed shear rate `control.shear_rate`.
+    Rate,
+    /// Imposed shear stress `control.stress`; the shear rate follows from the force balance.
+    Stress,
+}
+
+/// The unit system of a run: which force is 1.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum UnitSystem {
+    /// `F0 = 6 pi eta0 a^2 gamma_dot`: time 1/gamma_dot, stress eta0 gamma_dot (rate control only).
+    Rate,
+    /// `F_R0` (repulsion.force = 1): time `6 pi eta0 a^2 / F_R0`, stress `sigma_0 = F_R0 / (6 pi a^2)`.
+    Repulsion,
+    /// `F_CL` (friction.critical_load = 1): time `6 pi eta0 a^2 / F_CL`, stress `sigma_0 = F_CL / (6 pi a^2)`.
+    CriticalLoad,
+}
+
+impl UnitSystem {
+    /// Name of the force unit, as written in file metadata.
+    pub fn force_unit(self) -> &'static str {
+        match self {
+            UnitSystem::Rate => "F0",
+            UnitSystem::Repulsion => "F_R0",
+            UnitSystem::CriticalLoad => "F_CL",
+        }
+    }
+    /// Name of the time unit.
+    pub fn time_unit(self) -> &'static str {
+        match self {
+            UnitSystem::Rate => "1/gamma_dot",
+            UnitSystem::Repulsion => "6 pi eta0 a^2/F_R0",
+            UnitSystem::CriticalLoad => "6 pi eta0 a^2/F_CL",
+        }
+    }
+    /// Name of the stress unit.
+    pub fn stress_unit(self) -> &'static str {
+        match self {
+            UnitSystem::Rate => "eta0 gamma_dot",
+            UnitSystem::Repulsion => "F_R0/(6 pi a^2)",
+            UnitSystem::CriticalLoad => "F_CL/(6 pi a^2)",
+        }
+    }
+    /// Name of the shear-rate unit.
+    pub fn rate_unit(self) -> &'static str {
+        match self {
+            UnitSystem::Rate => "gamma_dot",
+            UnitSystem::Repulsion => "F_R0/(6 pi eta0 a^2)",
+            UnitSystem::CriticalLoad => "F_CL/(6 pi eta0 a^2)",
+        }
+    }
+}
+
+/// Rate or stress control, and the unit system.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControlScene {
+    /// Rate or stress control.
+    pub mode: ControlMode,
+    /// Unit system.
+    pub units: UnitSystem,
+    /// Imposed shear rate (rate control), units of the unit system's rate; must be 1 in rate units. Range (0, 1e6].
+    pub shear_rate: f64,
+    /// Imposed shear stress sigma_xy (stress control), units of the unit system's stress. Range (0, 1e6].
+    pub stress: f64,
+}
+
+impl Default for ControlScene {
+    fn default() -> Self {
+        ControlScene { mode: ControlMode::Rate, units: UnitSystem::Rate, shear_rate: 1.0, stress: 1.0 }
     }
 }
 
@@ -145,6 +268,9 @@ pub struct TimeScene {
     pub dt_fixed: f64,
     /// Total strain to run. Range (0, 1e6].
     pub strain: f64,
+    /// Time after which the run ends even if `strain` is not reached (a jammed
+    /// stress-controlled run), units of time; 0 = no limit. Range [0, 1e9].
+    pub time_max: f64,
 }
 
 impl Default for TimeScene {
@@ -156,6 +282,7 @@ impl Default for TimeScene {
             dt_max: 1e-2,
             dt_fixed: 0.0,
             strain: 5.0,
+            time_max: 0.0,
         }
     }
 }
@@ -235,8 +362,14 @@ impl Default for OutputScene {
 pub struct Scene {
     /// Hydrodynamics.
     pub hydro: HydroScene,
-    /// Contacts.
+    /// Normal contacts and cohesion.
     pub contact: ContactScene,
+    /// Friction.
+    pub friction: FrictionScene,
+    /// Double-layer repulsion.
+    pub repulsion: RepulsionScene,
+    /// Rate or stress control and units.
+    pub control: ControlScene,
     /// Time stepping.
     pub time: TimeScene,
     /// Neighbour list.
@@ -248,8 +381,20 @@ pub struct Scene {
 }
 
 /// The complete default scene with a comment on every field (meaning, units, default, range).
-pub const DEFAULT_SCENE_TOML: &str = r#"# oobleck-shear scene. Rate control: lengths in the smallest radius a, time in
-# 1/gamma_dot, forces in F0 = 6 pi eta0 a^2 gamma_dot, stiffness in F0/a.
+pub const DEFAULT_SCENE_TOML: &str = r#"# oobleck-shear scene. Lengths in the smallest radius a. Forces in the unit of
+# [control] units: "rate" F0 = 6 pi eta0 a^2 gamma_dot (time 1/gamma_dot), "repulsion"
+# F_R0 or "critical-load" F_CL (time 6 pi eta0 a^2/F, stress F/(6 pi a^2)). "force" and
+# "time" below mean those units; stiffnesses are in force/a.
+
+[control]
+# "rate" (imposed shear rate) | "stress" (imposed shear stress; needs a force unit). Default "rate".
+mode = "rate"
+# "rate" | "repulsion" (repulsion.force = 1) | "critical-load" (friction.critical_load = 1). Default "rate".
+units = "rate"
+# imposed shear rate under rate control, units force/(6 pi eta0 a^2); 1 in rate units. Default 1, range (0, 1e6].
+shear_rate = 1.0
+# imposed shear stress sigma_xy under stress control, units force/(6 pi a^2). Default 1, range (0, 1e6].
+stress = 1.0
 
 [hydro]
 # pair lubrication: "none" | "squeeze" (1/xi terms of X^A, X^G, X^M; no rotations)
@@ -276,24 +421,55 @@ einstein_stresslet = true
 # "none" | "spring" (normal spring, lubrication continues through contact)
 # | "spring-dashpot" (spring + normal dashpot 4 kn tau, lubrication off in contact). Default "spring".
 model = "spring"
-# normal stiffness, units of F0/a. Default 1e4, range (0, 1e9].
+# normal stiffness, units of force/a. Default 1e4, range (0, 1e9].
 kn = 1e4
-# contact relaxation time of "spring-dashpot", units of 1/gamma_dot. Default 1e-3, range (0, 1].
+# contact relaxation time of "spring-dashpot", units of time. Default 1e-3, range (0, 1].
 tau = 1e-3
+# cohesive pull-off force F_a: a contact persists while kn delta + F_a >= 0 (the spring may
+# pull), and friction is limited by mu (F_n + F_a); units of force, 0 = none. Default 0, range [0, 1e6].
+cohesion = 0.0
+
+[friction]
+# static friction coefficient: |F_t| <= mu (F_n + F_a); 0 = frictionless (no rotational unknowns
+# unless lubrication is "full"). Default 0, range [0, 10].
+mu = 0.0
+# dynamic friction as a fraction of mu (sliding contacts carry mu_dynamic_ratio mu (F_n + F_a)). Default 1, range (0, 1].
+mu_dynamic_ratio = 1.0
+# tangential spring stiffness, units of force/a. Default 5e3, range (0, 1e9].
+kt = 5e3
+# tangential dashpot 4 kt tau_t on sticking contacts, units of time; 0 = none. Default 1e-3, range [0, 1].
+tau_t = 1e-3
+# rolling friction coefficient: |F_r| <= mu_r (F_n + F_a); 0 = none. Default 0, range [0, 10].
+mu_r = 0.0
+# rolling spring stiffness, units of force/a. Default 5e3, range (0, 1e9].
+kr = 5e3
+# critical load F_CL: friction acts only while the normal spring force exceeds it (Seto et al.,
+# PRL 2013); units of force, 0 = always frictional. Default 0, range [0, 1e6].
+critical_load = 0.0
+
+[repulsion]
+# double-layer repulsion F_R = force (2 a_p a_q/(a_p + a_q)) exp(-h/debye_length), h the surface gap
+# (held at 0 under overlap); units of force, 0 = none. Default 0, range [0, 1e6].
+force = 0.0
+# Debye length, units of a. Default 0.02, range (0, 1].
+debye_length = 0.02
 
 [time]
 # "euler" | "predictor-corrector" (Heun, second order). Default "predictor-corrector".
 integrator = "predictor-corrector"
 # largest non-affine displacement per step, units of a. Default 1e-3, range (0, 0.1].
 disp_max = 1e-3
-# smallest step; needing a smaller one ends the run with a diagnostic, units of 1/gamma_dot. Default 1e-9.
+# smallest step; needing a smaller one ends the run with a diagnostic, units of time. Default 1e-9.
 dt_min = 1e-9
-# largest step, units of 1/gamma_dot. Default 1e-2, range (0, 1].
+# largest step, units of time. Default 1e-2, range (0, 1].
 dt_max = 1e-2
-# fixed step instead of adaptive (0 = adaptive), units of 1/gamma_dot. Default 0, range [0, 1].
+# fixed step instead of adaptive (0 = adaptive), units of time. Default 0, range [0, 1].
 dt_fixed = 0.0
 # total strain. Default 5, range (0, 1e6].
 strain = 5.0
+# end the run at this time even if the strain is not reached (jammed stress control), units of time;
+# 0 = no limit. Default 0, range [0, 1e9].
+time_max = 0.0
 
 [neighbour]
 # skin beyond the interaction range kept in the pair list and in the sparsity pattern, units of a.
@@ -339,6 +515,9 @@ pub enum SceneError {
     /// A number out of its range.
     #[error("{file}: {field} = {value} is out of range: allowed {range}")]
     Range { file: String, field: &'static str, value: f64, range: &'static str },
+    /// Settings that contradict each other.
+    #[error("{file}: {message}")]
+    Inconsistent { file: String, message: String },
 }
 
 impl Scene {
@@ -365,7 +544,12 @@ impl Scene {
     /// True when anything in the scene couples to particle rotation, so the
     /// solve needs 6 unknowns per particle instead of 3.
     pub fn needs_rotation(&self) -> bool {
-        self.hydro.lubrication == Lubrication::Full
+        self.hydro.lubrication == Lubrication::Full || self.has_friction()
+    }
+
+    /// True when contacts carry tangential or rolling friction.
+    pub fn has_friction(&self) -> bool {
+        self.contact.model != ContactModel::None && (self.friction.mu > 0.0 || self.friction.mu_r > 0.0)
     }
 
     /// Check every number against its range.
@@ -386,12 +570,29 @@ impl Scene {
         let c = &self.contact;
         check("contact.kn", c.kn, c.kn > 0.0 && c.kn <= 1e9, "(0, 1e9]")?;
         check("contact.tau", c.tau, c.tau > 0.0 && c.tau <= 1.0, "(0, 1]")?;
+        check("contact.cohesion", c.cohesion, c.cohesion >= 0.0 && c.cohesion <= 1e6, "[0, 1e6]")?;
+        let fr = &self.friction;
+        check("friction.mu", fr.mu, (0.0..=10.0).contains(&fr.mu), "[0, 10]")?;
+        check("friction.mu_dynamic_ratio", fr.mu_dynamic_ratio, fr.mu_dynamic_ratio > 0.0 && fr.mu_dynamic_ratio <= 1.0, "(0, 1]")?;
+        check("friction.kt", fr.kt, fr.kt > 0.0 && fr.kt <= 1e9, "(0, 1e9]")?;
+        check("friction.tau_t", fr.tau_t, (0.0..=1.0).contains(&fr.tau_t), "[0, 1]")?;
+        check("friction.mu_r", fr.mu_r, (0.0..=10.0).contains(&fr.mu_r), "[0, 10]")?;
+        check("friction.kr", fr.kr, fr.kr > 0.0 && fr.kr <= 1e9, "(0, 1e9]")?;
+        check("friction.critical_load", fr.critical_load, (0.0..=1e6).contains(&fr.critical_load), "[0, 1e6]")?;
+        let rp = &self.repulsion;
+        check("repulsion.force", rp.force, (0.0..=1e6).contains(&rp.force), "[0, 1e6]")?;
+        check("repulsion.debye_length", rp.debye_length, rp.debye_length > 0.0 && rp.debye_length <= 1.0, "(0, 1]")?;
+        let ct = &self.control;
+        check("control.shear_rate", ct.shear_rate, ct.shear_rate > 0.0 && ct.shear_rate <= 1e6, "(0, 1e6]")?;
+        check("control.stress", ct.stress, ct.stress > 0.0 && ct.stress <= 1e6, "(0, 1e6]")?;
+        self.check_consistency(file)?;
         let t = &self.time;
         check("time.disp_max", t.disp_max, t.disp_max > 0.0 && t.disp_max <= 0.1, "(0, 0.1]")?;
         check("time.dt_max", t.dt_max, t.dt_max > 0.0 && t.dt_max <= 1.0, "(0, 1]")?;
         check("time.dt_min", t.dt_min, t.dt_min > 0.0 && t.dt_min <= t.dt_max, "(0, time.dt_max]")?;
         check("time.dt_fixed", t.dt_fixed, t.dt_fixed >= 0.0 && t.dt_fixed <= 1.0, "[0, 1]")?;
         check("time.strain", t.strain, t.strain > 0.0 && t.strain <= 1e6, "(0, 1e6]")?;
+        check("time.time_max", t.time_max, (0.0..=1e9).contains(&t.time_max), "[0, 1e9]")?;
         check("neighbour.skin", self.neighbour.skin, self.neighbour.skin > 0.0 && self.neighbour.skin <= 5.0, "(0, 5]")?;
         let sv = &self.solver;
         check("solver.reuse_max_iter", sv.reuse_max_iter as f64, sv.reuse_max_iter <= 100, "[0, 100]")?;
@@ -401,6 +602,48 @@ impl Scene {
         check("output.series_interval", o.series_interval, o.series_interval > 0.0 && o.series_interval <= 1e6, "(0, 1e6]")?;
         check("output.checkpoint_interval", o.checkpoint_interval, o.checkpoint_interval >= 0.0 && o.checkpoint_interval <= 1e6, "[0, 1e6]")?;
         check("output.frame_interval", o.frame_interval, o.frame_interval >= 0.0 && o.frame_interval <= 1e6, "[0, 1e6]")?;
+        Ok(())
+    }
+}
+
+impl Scene {
+    /// Combinations that cannot work, explained.
+    fn check_consistency(&self, file: &str) -> Result<(), SceneError> {
+        let bad = |message: String| Err(SceneError::Inconsistent { file: file.into(), message });
+        let ct = &self.control;
+        match ct.units {
+            UnitSystem::Rate => {
+                if ct.mode == ControlMode::Stress {
+                    return bad("control.mode = \"stress\" needs a force unit that does not depend on the shear rate: set control.units = \"repulsion\" or \"critical-load\"".into());
+                }
+                if ct.shear_rate != 1.0 {
+                    return bad(format!("control.shear_rate = {} but in control.units = \"rate\" the shear rate is the unit (1); use a force unit to vary it", ct.shear_rate));
+                }
+            }
+            UnitSystem::Repulsion => {
+                if self.repulsion.force != 1.0 {
+                    return bad(format!("control.units = \"repulsion\" makes repulsion.force the force unit, so it must be 1 (it is {})", self.repulsion.force));
+                }
+            }
+            UnitSystem::CriticalLoad => {
+                if self.friction.critical_load != 1.0 {
+                    return bad(format!("control.units = \"critical-load\" makes friction.critical_load the force unit, so it must be 1 (it is {})", self.friction.critical_load));
+                }
+                if self.friction.mu == 0.0 {
+                    return bad("control.units = \"critical-load\" needs friction (friction.mu > 0): the critical load only switches friction on".into());
+                }
+            }
+        }
+        let fr = &self.friction;
+        if self.contact.model == ContactModel::None && (fr.mu > 0.0 || fr.mu_r > 0.0 || self.contact.cohesion > 0.0) {
+            return bad("friction and cohesion act in contacts: they need contact.model = \"spring\" or \"spring-dashpot\"".into());
+        }
+        if fr.critical_load > 0.0 && fr.mu == 0.0 && fr.mu_r == 0.0 {
+            return bad("friction.critical_load is set but there is no friction to switch (friction.mu and friction.mu_r are 0)".into());
+        }
+        if ct.mode == ControlMode::Stress && self.time.dt_fixed > 0.0 {
+            return bad("time.dt_fixed fixes a step in time, but under stress control the strain per step follows the rate: use the adaptive step (dt_fixed = 0)".into());
+        }
         Ok(())
     }
 }

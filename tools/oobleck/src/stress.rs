@@ -3,9 +3,11 @@
 //! `sigma = -p I + 2 eta0 E + (1/V) sum_i S_i`: the solvent's `2 eta0 E` plus the
 //! particle stresslets, split by origin: pair lubrication (`-R_SU U + R_SE E` of the
 //! pairs), the one-body (Einstein) stresslet, and contact forces through the virial
-//! `-(1/V) sum_pairs r_pq F_q` (`r_pq = x_q - x_p`, `F_q` the force on q from p).
-//! Stresslets are accumulated in units of `6 pi eta a^3 gamma_dot`; the reported
-//! stress is in units of `eta0 gamma_dot`, so `eta_r = 1 + sigma_xy` in rate control.
+//! `-(1/V) sum_pairs r_pq F_q` (`r_pq = x_q - x_p`, `F_q` the force on q from p), and
+//! likewise for the contact dashpots and the repulsion. Stresslets are accumulated in
+//! units of force times a (`6 pi eta a^3 gamma_dot` in rate units); the reported stress
+//! is `6 pi S / V`, in units of `eta0 gamma_dot` in rate units and of `F/(6 pi a^2)` in
+//! force units, so that `eta_r = 1 + sigma_xy / gamma_dot` in both.
 
 use nalgebra::Matrix3;
 use std::f64::consts::PI;
@@ -19,14 +21,16 @@ pub struct StressletSums {
     pub einstein: Matrix3<f64>,
     /// Contact springs (virial).
     pub contact: Matrix3<f64>,
-    /// Contact dashpots of the `spring-dashpot` model (virial).
+    /// Contact dashpots, normal and tangential (virial).
     pub dashpot: Matrix3<f64>,
+    /// Double-layer repulsion (virial).
+    pub repulsion: Matrix3<f64>,
 }
 
 impl StressletSums {
     /// Sum of all particle contributions.
     pub fn total(&self) -> Matrix3<f64> {
-        self.hydro + self.einstein + self.contact + self.dashpot
+        self.hydro + self.einstein + self.contact + self.dashpot + self.repulsion
     }
 
     /// `self += w * other`, for time averages.
@@ -35,11 +39,18 @@ impl StressletSums {
         self.einstein += other.einstein * w;
         self.contact += other.contact * w;
         self.dashpot += other.dashpot * w;
+        self.repulsion += other.repulsion * w;
     }
 
     /// Scale every part.
     pub fn scaled(&self, w: f64) -> StressletSums {
-        StressletSums { hydro: self.hydro * w, einstein: self.einstein * w, contact: self.contact * w, dashpot: self.dashpot * w }
+        StressletSums {
+            hydro: self.hydro * w,
+            einstein: self.einstein * w,
+            contact: self.contact * w,
+            dashpot: self.dashpot * w,
+            repulsion: self.repulsion * w,
+        }
     }
 }
 

@@ -160,82 +160,152 @@ fn three_and_six_unknowns_agree_without_rotational_coupling() {
     assert!(v6.dw.iter().all(|w| w.norm() < 1e-12));
 }
 
-/// Energy conservation: the work done by the imposed flow on the particles,
-/// V sigma_p : E (the particle stress; the solvent's own 2 eta E : E is left out),
-/// equals the hydrodynamic dissipation (the quadratic form of the grand resistance
-/// matrix) plus the rate of change of the elastic energy of the contact springs.
-/// The dissipation is computed from the assembled matrix, independently of the stress
-/// code, so this checks the solve and the Onsager symmetry R_SU = R_FE^T of the stresslets.
-#[test]
-fn stress_power_equals_dissipation_plus_elastic_power() {
-    let e = oobleck::assembly::balance::shear_rate_of_strain();
+/// Scenes for the power balance: every contact and surface force the balance knows.
+fn power_scenes() -> Vec<(&'static str, Scene)> {
+    let mut out = Vec::new();
     for level in [Lubrication::Squeeze, Lubrication::Full] {
         for contact in [ContactModel::Spring, ContactModel::SpringDashpot] {
-            // small negative min_gap: some overlaps, so contact springs act
-            let (simbox, p) = random_spheres(50, 11.0, 1.4, -0.02, 3);
-            let scene = dense_scene(level, contact);
-            let model = BalanceModel::new(&scene, p.packing_fraction(&simbox));
-            let pairs = all_pairs_within(&simbox, &p, 1.5);
-            let mut b = ForceBalance::new(model, &p.radius, &p.species, pairs).unwrap();
-            let v: Velocities = b.solve(&simbox, &p.position, &p.radius, &p.species).unwrap();
-            let d = b.model.d;
-            let contacts = b.states.iter().filter(|s| s.in_contact()).count();
-            assert!(contacts > 0);
-            let mut x = nalgebra::DVector::zeros(p.len() * d);
-            for i in 0..p.len() {
-                for c in 0..3 {
-                    x[i * d + c] = v.du[i][c];
-                    if d == 6 {
-                        x[i * d + 3 + c] = v.dw[i][c];
-                    }
-                }
-            }
-            // hydrodynamic (and dashpot) dissipation: dV.R.dV - 2 dV.(R_FE:E) + E:R_SE:E
-            let r = b.dense_matrix();
-            let mut b_e = nalgebra::DVector::zeros(p.len() * d);
-            let mut ere = 0.0;
-            let z = Vec3::zeros();
-            for st in &b.states {
-                let (i, j) = (st.p as usize, st.q as usize);
-                if let Some(lub) = &st.lub {
-                    let sf = lub.strain_forces(&e);
-                    for c in 0..3 {
-                        b_e[i * d + c] += sf.f_p[c];
-                        b_e[j * d + c] += sf.f_q[c];
-                        if d == 6 {
-                            b_e[i * d + 3 + c] += sf.t_p[c];
-                            b_e[j * d + 3 + c] += sf.t_q[c];
-                        }
-                    }
-                    let (s0p, s0q) = lub.stresslets(&z, &z, &z, &z, &e);
-                    ere += (s0p + s0q).dot(&e);
-                }
-                if st.dashpot > 0.0 {
-                    let n = st.n();
-                    let a = st.r * n.dot(&(e * n));
-                    let f = n * (st.dashpot * a);
-                    for c in 0..3 {
-                        b_e[i * d + c] += f[c];
-                        b_e[j * d + c] -= f[c];
-                    }
-                    ere += st.dashpot * a * a;
-                }
-            }
-            let ein: f64 = p.radius.iter().map(|&a| oobleck::onebody::einstein_stresslet(a)).sum::<f64>() * b.model.one_body.se;
-            ere += ein * e.dot(&e);
-            let dissipation = x.dot(&(&r * &x)) - 2.0 * x.dot(&b_e) + ere;
-            // elastic power: d/dt sum kn delta^2/2 = -sum F_q.(U_q - U_p)
-            let mut elastic = 0.0;
-            for st in &b.states {
-                let rel = v.du[st.q as usize] - v.du[st.p as usize] + e * st.r_vec; // the rotational part is normal to F
-                elastic -= st.spring_on_q.dot(&rel);
-            }
-            let s = b.stresslets(&v, &p.radius);
-            let power = s.total().dot(&e);
-            let scale = power.abs().max(dissipation.abs());
-            assert!(dissipation > 0.0);
-            assert!((power - (dissipation + elastic)).abs() < 1e-9 * scale, "{level:?} {contact:?}: power {power}, dissipation {dissipation}, elastic {elastic}");
+            out.push(("frictionless", dense_scene(level, contact)));
         }
+    }
+    let mut fr = dense_scene(Lubrication::Full, ContactModel::Spring);
+    fr.friction.mu = 1.0;
+    fr.friction.mu_r = 0.1;
+    fr.friction.kt = 500.0;
+    fr.friction.kr = 300.0;
+    out.push(("friction + rolling", fr));
+    let mut all = dense_scene(Lubrication::Squeeze, ContactModel::SpringDashpot);
+    all.friction.mu = 0.5;
+    all.friction.mu_dynamic_ratio = 0.8;
+    all.friction.mu_r = 0.05;
+    all.friction.kt = 300.0;
+    all.friction.kr = 300.0;
+    all.contact.cohesion = 2.0;
+    all.repulsion.force = 3.0;
+    all.repulsion.debye_length = 0.05;
+    out.push(("friction + cohesion + repulsion", all));
+    out
+}
+
+/// Energy conservation: the work done by the imposed flow on the particles,
+/// V sigma_p : E (the particle stress; the solvent's own 2 eta E : E is left out),
+/// equals the dissipation (the quadratic form of the grand resistance matrix:
+/// lubrication, one-body drag, normal and tangential dashpots) plus the power spent
+/// against the velocity-independent forces (contact springs, sliding friction, rolling
+/// couples, repulsion): -sum_pairs [F_q.(dU_q - dU_p + E r) + T_p.dOmega_p + T_q.dOmega_q]
+/// (the vorticity terms cancel because the pair forces carry no net torque).
+/// The dissipation is computed from the assembled matrix, the contact forces from their
+/// own functions, so this checks the solve, the dashpot blocks, the contact virials and
+/// the Onsager symmetry R_SU = R_FE^T of the stresslets. Frictional contacts get random
+/// spring stretches (some beyond the Coulomb limit, so some slide).
+#[test]
+fn stress_power_equals_dissipation_plus_elastic_power() {
+    use rand::{Rng, SeedableRng};
+    let e = oobleck::assembly::balance::shear_rate_of_strain();
+    for (name, scene) in power_scenes() {
+        // small negative min_gap: some overlaps, so contact springs act
+        let (simbox, p) = random_spheres(50, 11.0, 1.4, -0.02, 3);
+        let model = BalanceModel::new(&scene, p.packing_fraction(&simbox));
+        let pairs = all_pairs_within(&simbox, &p, 1.5);
+        let mut b = ForceBalance::new(model, &p.radius, &p.species, pairs.clone()).unwrap();
+        if scene.has_friction() {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+            let mut kept = Vec::new();
+            for &(i, j) in &pairs {
+                let r = simbox.separation(&p.position[i as usize], &p.position[j as usize]);
+                if r.norm() < p.radius[i as usize] + p.radius[j as usize] {
+                    let n = r.normalize();
+                    let mut rand_t = |s: f64| {
+                        let v = Vec3::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5) * s;
+                        v - n * n.dot(&v)
+                    };
+                    let h = oobleck::contact::ContactHistory { stretch: rand_t(0.1), roll: rand_t(0.1), state: Default::default() };
+                    kept.push(((i, j), h));
+                }
+            }
+            b.restore_histories(&kept);
+        }
+        let v: Velocities = b.solve(&simbox, &p.position, &p.radius, &p.species).unwrap();
+        let d = b.model.d;
+        let contacts: Vec<_> = b.states.iter().filter_map(|s| s.contact.map(|c| (s, c))).collect();
+        assert!(!contacts.is_empty());
+        if scene.has_friction() {
+            let states: Vec<_> = contacts.iter().map(|(_, c)| c.state).collect();
+            assert!(states.contains(&oobleck::contact::ContactState::Sticking) && states.contains(&oobleck::contact::ContactState::Sliding), "{name}: {states:?}");
+        }
+        let mut x = nalgebra::DVector::zeros(p.len() * d);
+        for i in 0..p.len() {
+            for c in 0..3 {
+                x[i * d + c] = v.du[i][c];
+                if d == 6 {
+                    x[i * d + 3 + c] = v.dw[i][c];
+                }
+            }
+        }
+        // dissipation: dV.R.dV - 2 dV.(R_FE:E) + E:R_SE:E
+        let r = b.dense_matrix();
+        let mut b_e = nalgebra::DVector::zeros(p.len() * d);
+        let mut ere = 0.0;
+        let z = Vec3::zeros();
+        let mut add = |i: usize, o: usize, f: &Vec3| {
+            for c in 0..3 {
+                b_e[i * d + o + c] += f[c];
+            }
+        };
+        for st in &b.states {
+            let (i, j) = (st.p as usize, st.q as usize);
+            if let Some(lub) = &st.lub {
+                let sf = lub.strain_forces(&e);
+                add(i, 0, &sf.f_p);
+                add(j, 0, &sf.f_q);
+                if d == 6 {
+                    add(i, 3, &sf.t_p);
+                    add(j, 3, &sf.t_q);
+                }
+                let (s0p, s0q) = lub.stresslets(&z, &z, &z, &z, &e);
+                ere += (s0p + s0q).dot(&e);
+            }
+            if let Some(c) = &st.contact {
+                let n = st.n();
+                if c.gamma_n > 0.0 {
+                    let a = st.r * n.dot(&(e * n));
+                    let f = n * (c.gamma_n * a);
+                    add(i, 0, &f);
+                    add(j, 0, &(-f));
+                    ere += c.gamma_n * a * a;
+                }
+                if c.gamma_t > 0.0 {
+                    let va = e * st.r_vec - n * n.dot(&(e * st.r_vec));
+                    let f = va * c.gamma_t;
+                    add(i, 0, &f);
+                    add(j, 0, &(-f));
+                    add(i, 3, &(n.cross(&f) * c.geometry.lever_p));
+                    add(j, 3, &(n.cross(&f) * c.geometry.lever_q));
+                    ere += c.gamma_t * va.norm_squared();
+                }
+            }
+        }
+        let ein: f64 = p.radius.iter().map(|&a| oobleck::onebody::einstein_stresslet(a)).sum::<f64>() * b.model.one_body.se;
+        ere += ein * e.dot(&e);
+        let dissipation = x.dot(&(&r * &x)) - 2.0 * x.dot(&b_e) + ere;
+        // power against the static forces
+        let mut elastic = 0.0;
+        for st in &b.states {
+            let (i, j) = (st.p as usize, st.q as usize);
+            let rel = v.du[j] - v.du[i] + e * st.r_vec;
+            elastic -= (st.n() * st.repulsion).dot(&rel);
+            if let Some(c) = &st.contact {
+                elastic -= c.static_force_on_q().dot(&rel);
+                if d == 6 {
+                    elastic -= c.torque_on_p().dot(&v.dw[i]) + c.torque_on_q().dot(&v.dw[j]);
+                }
+            }
+        }
+        let s = b.stresslets(&v, &p.radius);
+        let power = s.total().dot(&e);
+        let scale = power.abs().max(dissipation.abs());
+        assert!(dissipation > 0.0);
+        assert!((power - (dissipation + elastic)).abs() < 1e-9 * scale, "{name} {:?} {:?}: power {power}, dissipation {dissipation}, elastic {elastic}", scene.hydro.lubrication, scene.contact.model);
     }
 }
 

@@ -1,26 +1,35 @@
-//! The instantaneous force balance `F_H + F_C = 0` of all particles.
+//! The instantaneous force balance `F_H + F_C + F_R = 0` of all particles.
 //!
 //! With `F_H = -R (U - U_inf) + R_FE : E_inf` (planning notes eqs. 7 and 45; Ball &
 //! Melrose 1997, eq. 12) the non-affine velocities solve
 //!
 //! ```text
-//! R (U - U_inf, Omega - Omega_inf) = R_FE : E_inf + F_C
+//! R (U - U_inf, Omega - Omega_inf) = gamma_dot b_rate + b_force
 //! ```
 //!
-//! where `R` sums the one-body drag (diagonal) and, for every pair within the
-//! lubrication range, the near-field blocks of [`crate::lubrication::PairResistance`];
-//! `F_C` are the contact forces. `R` is sparse, symmetric and positive definite
-//! and is solved by sparse Cholesky ([`super::CholeskySolver`]).
+//! where `R` sums the one-body drag (diagonal), for every pair within the lubrication
+//! range the near-field blocks of [`crate::lubrication::PairResistance`], and the contact
+//! dashpots; `b_rate` holds the strain forces `R_FE : E` (and the dashpots' response to
+//! the imposed flow) per unit shear rate, `b_force` the contact springs, friction and
+//! repulsion. `R` is sparse, symmetric and positive definite and is solved by sparse
+//! Cholesky ([`super::CholeskySolver`]).
 //!
-//! Rate units throughout: `E_inf = (e_x e_y + e_y e_x)/2`, `Omega_inf = -e_z/2`.
+//! Rate control fixes `gamma_dot`. Stress control (Mari, Seto, Morris & Denn, PNAS 112,
+//! 15326 (2015), sect. "Methods") uses the linearity: the velocities are
+//! `gamma_dot x_rate + x_force`, the particle stress is `gamma_dot S_rate + S_force`, and
+//! `gamma_dot` is chosen so that the total shear stress (solvent included) equals the
+//! target: `gamma_dot = (sigma - s_force) / (1 + s_rate)` in units of `F/(6 pi a^2)`.
+//!
+//! `E_inf = gamma_dot (e_x e_y + e_y e_x)/2`, `Omega_inf = -gamma_dot e_z/2`.
 
 use super::pattern::BlockPattern;
 use super::solver::{CholeskySolver, SolveError};
-use crate::contact;
+use crate::contact::{kinematics, ContactForce, ContactGeometry, ContactHistory, ContactLaw};
 use crate::geometry::SimBox;
+use crate::repulsion::Repulsion;
 use crate::lubrication::{LubricationLevel, NearFieldCoefficients, PairResistance};
 use crate::onebody::{self, OneBodyFactors};
-use crate::scene::{ContactModel, Lubrication, Regularisation, Scene};
+use crate::scene::{ControlMode, Lubrication, Regularisation, Scene};
 use crate::stress::StressletSums;
 use crate::Vec3;
 use nalgebra::Matrix3;
@@ -57,10 +66,12 @@ pub struct BalanceModel {
     pub delta: f64,
     /// Lubrication range, gap in units of the pair's mean radius.
     pub xi_max: f64,
-    /// Contact model and stiffness (units F0/a), relaxation time (1/gamma_dot).
-    pub contact: ContactModel,
-    pub kn: f64,
-    pub tau: f64,
+    /// Contact law (normal, cohesion, friction).
+    pub contact: ContactLaw,
+    /// Double-layer repulsion, when switched on.
+    pub repulsion: Option<Repulsion>,
+    /// What the solve imposes: the shear rate, or the shear stress.
+    pub drive: Drive,
     /// One-body multipliers.
     pub one_body: OneBodyFactors,
     /// Unknowns per particle: 6 when anything couples to rotation, else 3.
@@ -87,9 +98,12 @@ impl BalanceModel {
             regularisation: scene.hydro.regularisation,
             delta: scene.hydro.delta,
             xi_max: scene.hydro.xi_max,
-            contact: scene.contact.model,
-            kn: scene.contact.kn,
-            tau: scene.contact.tau,
+            contact: ContactLaw::new(scene),
+            repulsion: (scene.repulsion.force > 0.0).then_some(Repulsion { force: scene.repulsion.force, debye_length: scene.repulsion.debye_length }),
+            drive: match scene.control.mode {
+                ControlMode::Rate => Drive::Rate(scene.control.shear_rate),
+                ControlMode::Stress => Drive::Stress(scene.control.stress),
+            },
             one_body: OneBodyFactors::new(&scene.hydro, phi),
             d: if scene.needs_rotation() { 6 } else { 3 },
             ordering: scene.solver.ordering,
@@ -109,14 +123,28 @@ impl BalanceModel {
         }
     }
 
-    /// Largest centre distance at which a pair interacts.
+    /// Largest centre distance at which a pair interacts: lubrication, a stretched
+    /// cohesive contact, or repulsion.
     #[inline]
     pub fn interaction_range(&self, a_p: f64, a_q: f64) -> f64 {
-        match self.lubrication {
-            Lubrication::None => a_p + a_q,
-            _ => 0.5 * (a_p + a_q) * (2.0 + self.xi_max),
+        let mut range = a_p + a_q + self.contact.reach();
+        if self.lubrication != Lubrication::None {
+            range = range.max(0.5 * (a_p + a_q) * (2.0 + self.xi_max));
         }
+        if let Some(rep) = &self.repulsion {
+            range = range.max(a_p + a_q + rep.cutoff_gap());
+        }
+        range
     }
+}
+
+/// What a force balance imposes.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Drive {
+    /// The shear rate, in the unit system's rate unit.
+    Rate(f64),
+    /// The total shear stress sigma_xy, in the unit system's stress unit `F/(6 pi a^2)`.
+    Stress(f64),
 }
 
 /// One pair of the neighbour list, evaluated at the current configuration.
@@ -135,10 +163,10 @@ pub struct PairState {
     pub overlap: f64,
     /// Lubrication of the pair, when within range and switched on.
     pub lub: Option<PairResistance>,
-    /// Normal dashpot coefficient in contact (spring-dashpot model), else 0; units 6 pi eta a.
-    pub dashpot: f64,
-    /// Spring force on q, units of F0 (zero out of contact).
-    pub spring_on_q: Vec3,
+    /// The contact, when the spheres touch.
+    pub contact: Option<ContactForce>,
+    /// Repulsive force on q along n (0 when off), force units.
+    pub repulsion: f64,
 }
 
 impl PairState {
@@ -148,10 +176,10 @@ impl PairState {
         self.r_vec / self.r
     }
 
-    /// True while the spheres overlap and a contact model acts.
+    /// True while the spheres are in contact (overlapping, or held by cohesion).
     #[inline]
     pub fn in_contact(&self) -> bool {
-        self.overlap > 0.0 && (self.spring_on_q != Vec3::zeros() || self.dashpot > 0.0)
+        self.contact.is_some()
     }
 }
 
@@ -172,13 +200,16 @@ pub struct SolveStats {
     pub solve_seconds: f64,
 }
 
-/// Non-affine velocities of all particles, units of `a gamma_dot` and `gamma_dot`.
+/// Non-affine velocities of all particles and the shear rate they belong to, units of
+/// `a` and `1` per unit time.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Velocities {
     /// `U_i - U_inf(x_i)`.
     pub du: Vec<Vec3>,
     /// `Omega_i - Omega_inf` (empty when rotation is not solved for).
     pub dw: Vec<Vec3>,
+    /// The shear rate `gamma_dot` of the imposed flow.
+    pub gamma_dot: f64,
 }
 
 impl Velocities {
@@ -186,9 +217,19 @@ impl Velocities {
     pub fn max_speed(&self) -> f64 {
         self.du.iter().map(|u| u.norm()).fold(0.0, f64::max)
     }
+    /// Non-affine angular velocity of particle `i` (zero when rotation is not solved for).
     #[inline]
-    fn dw(&self, i: usize) -> Vec3 {
+    pub fn dw(&self, i: usize) -> Vec3 {
         self.dw.get(i).copied().unwrap_or_else(Vec3::zeros)
+    }
+
+    /// `a x + b y` of two velocity sets of the same size (`a gamma_x + b gamma_y` for the rate).
+    pub fn combine(a: f64, x: &Velocities, b: f64, y: &Velocities) -> Velocities {
+        Velocities {
+            du: x.du.iter().zip(&y.du).map(|(u, v)| u * a + v * b).collect(),
+            dw: x.dw.iter().zip(&y.dw).map(|(u, v)| u * a + v * b).collect(),
+            gamma_dot: a * x.gamma_dot + b * y.gamma_dot,
+        }
     }
 }
 
@@ -243,13 +284,20 @@ pub struct ForceBalance {
     pattern: BlockPattern,
     solver: CholeskySolver,
     values: Vec<f64>,
+    /// The right-hand side being solved.
     rhs: Vec<f64>,
+    /// Per unit shear rate: strain forces and the dashpots' response to the imposed flow.
+    rhs_rate: Vec<f64>,
+    /// Springs, friction, repulsion.
+    rhs_force: Vec<f64>,
     /// The pairs evaluated by the last [`ForceBalance::solve`].
     pub states: Vec<PairState>,
+    /// Contact histories aligned with the pair list (empty unless the law keeps histories).
+    history: Vec<Option<ContactHistory>>,
     /// A factor of the current pattern exists (possibly of an earlier matrix).
     factor_valid: bool,
-    /// The last solution (warm start of reused-factor CG).
-    last_x: Vec<f64>,
+    /// The last solutions (warm starts of reused-factor CG): rate-control or rate part, force part.
+    last_x: [Vec<f64>; 2],
     /// Counters: numeric factorisations, CG solves with a reused factor, CG iterations.
     pub stats: SolveStats,
     coefficients: CoefficientCache,
@@ -262,36 +310,70 @@ impl ForceBalance {
         let n = radius.len();
         let pattern = BlockPattern::new(n, model.d, &pairs);
         let solver = CholeskySolver::analyse(&pattern, model.ordering)?;
+        let history = if model.contact.tracks_history() { vec![None; pairs.len()] } else { Vec::new() };
         Ok(ForceBalance {
             values: vec![0.0; pattern.nnz()],
             rhs: vec![0.0; pattern.dim()],
+            rhs_rate: vec![0.0; pattern.dim()],
+            rhs_force: vec![0.0; pattern.dim()],
             model,
             pairs,
             pattern,
             solver,
             states: Vec::new(),
+            history,
             factor_valid: false,
-            last_x: Vec::new(),
+            last_x: [Vec::new(), Vec::new()],
             stats: SolveStats::default(),
             coefficients: CoefficientCache::new(radius, species),
             e_inf: shear_rate_of_strain(),
         })
     }
 
-    /// Replace the pair list: rebuilds the pattern, the ordering and the symbolic factorisation.
+    /// Replace the pair list: rebuilds the pattern, the ordering and the symbolic
+    /// factorisation, and carries the contact histories over to the new list.
     pub fn set_pairs(&mut self, pairs: Vec<(u32, u32)>) -> Result<(), BalanceError> {
         let n = self.pattern.n_particles;
         self.pattern = BlockPattern::new(n, self.model.d, &pairs);
         self.solver = CholeskySolver::analyse(&self.pattern, self.model.ordering)?;
         self.values = vec![0.0; self.pattern.nnz()];
+        let kept = self.contact_histories();
         self.pairs = pairs;
+        self.restore_histories(&kept);
         self.factor_valid = false;
         Ok(())
+    }
+
+    /// The contacts with a history, as `((p, q), history)` in pair-list order.
+    pub fn contact_histories(&self) -> Vec<((u32, u32), ContactHistory)> {
+        self.pairs.iter().zip(&self.history).filter_map(|(k, h)| h.map(|h| (*k, h))).collect()
+    }
+
+    /// Give the pairs of the current list the histories of `kept` (pairs not listed start
+    /// without contact); a no-op when the law keeps no histories.
+    pub fn restore_histories(&mut self, kept: &[((u32, u32), ContactHistory)]) {
+        if !self.model.contact.tracks_history() {
+            return;
+        }
+        let map: std::collections::HashMap<(u32, u32), ContactHistory> = kept.iter().copied().collect();
+        self.history = self.pairs.iter().map(|k| map.get(k).copied()).collect();
     }
 
     /// The current pair list.
     pub fn pairs(&self) -> &[(u32, u32)] {
         &self.pairs
+    }
+
+    /// The contact histories, aligned with [`ForceBalance::pairs`] (empty when none are kept).
+    pub fn histories(&self) -> &[Option<ContactHistory>] {
+        &self.history
+    }
+
+    /// Replace the contact histories (aligned with the pair list; from a checkpoint, or
+    /// the end-of-step histories of [`ForceBalance::advance_histories`]).
+    pub fn set_histories(&mut self, history: Vec<Option<ContactHistory>>) {
+        assert!(history.is_empty() || history.len() == self.pairs.len(), "histories must align with the pair list");
+        self.history = history;
     }
 
     /// Stored entries of the matrix and of its Cholesky factor.
@@ -307,19 +389,18 @@ impl ForceBalance {
             Lubrication::Squeeze => Some(LubricationLevel::Squeeze),
             Lubrication::None => None,
         };
+        let tracks = m.contact.tracks_history();
         self.states.clear();
-        for &(p, q) in &self.pairs {
+        for (k, &(p, q)) in self.pairs.iter().enumerate() {
             let (pu, qu) = (p as usize, q as usize);
             let r_vec = simbox.separation(&positions[pu], &positions[qu]);
-            let r = r_vec.norm();
             let (a_p, a_q) = (radius[pu], radius[qu]);
+            let geometry = ContactGeometry::new(&r_vec, a_p, a_q);
+            let (r, n, overlap) = (geometry.r, geometry.n, geometry.overlap);
             let xi = 2.0 * r / (a_p + a_q) - 2.0;
-            let overlap = a_p + a_q - r;
-            let n = r_vec / r;
-            let contact_on = overlap > 0.0 && m.contact != ContactModel::None;
-            let dashpot = if contact_on && m.contact == ContactModel::SpringDashpot { contact::dashpot_coefficient(m.kn, m.tau) } else { 0.0 };
-            let spring_on_q = if contact_on { contact::spring_force_on_q(m.kn, overlap, &n) } else { Vec3::zeros() };
-            let lub_here = xi < m.xi_max && !(dashpot > 0.0);
+            let history = if tracks { self.history[k].as_ref() } else { None };
+            let contact = m.contact.in_contact(overlap, history.is_some()).then(|| m.contact.evaluate(&geometry, history));
+            let lub_here = xi < m.xi_max && !contact.is_some_and(|c| c.gamma_n > 0.0);
             let lub = match (level, lub_here) {
                 (Some(level), true) => {
                     let xe = m.effective_gap(xi);
@@ -329,20 +410,49 @@ impl ForceBalance {
                 }
                 _ => None,
             };
-            self.states.push(PairState { p, q, r_vec, r, xi, overlap, lub, dashpot, spring_on_q });
+            let repulsion = m.repulsion.map_or(0.0, |rep| rep.force_on_q(a_p, a_q, -overlap));
+            self.states.push(PairState { p, q, r_vec, r, xi, overlap, lub, contact, repulsion });
         }
     }
 
-    /// Assemble `R` and the right-hand side at `positions`, factorise and solve.
+    /// Assemble `R` and the right-hand sides at `positions`, factorise and solve, at the
+    /// imposed shear rate or stress of [`BalanceModel::drive`].
     pub fn solve(&mut self, simbox: &SimBox, positions: &[Vec3], radius: &[f64], species: &[u32]) -> Result<Velocities, BalanceError> {
         let t0 = std::time::Instant::now();
         self.evaluate_pairs(simbox, positions, radius, species);
         self.assemble(radius);
         self.stats.assembly_seconds += t0.elapsed().as_secs_f64();
-        let x = self.linear_solve()?;
+        match self.model.drive {
+            Drive::Rate(gamma_dot) => {
+                self.rhs = self.rhs_rate.iter().zip(&self.rhs_force).map(|(r, f)| gamma_dot * r + f).collect();
+                let x = self.linear_solve(0)?;
+                self.velocities_of(&x, gamma_dot)
+            }
+            Drive::Stress(sigma) => {
+                self.rhs.clone_from(&self.rhs_rate);
+                let xr = self.linear_solve(0)?;
+                self.rhs.clone_from(&self.rhs_force);
+                let xf = self.linear_solve(1)?;
+                let vr = self.velocities_of(&xr, 1.0)?;
+                let vf = self.velocities_of(&xf, 0.0)?;
+                let c = 6.0 * std::f64::consts::PI / simbox.stress_volume();
+                let s_rate = self.stresslet_sums(&vr, radius, false).total()[(0, 1)] * c;
+                let s_force = self.stresslet_sums(&vf, radius, true).total()[(0, 1)] * c;
+                // total shear stress: gamma_dot (solvent) + gamma_dot s_rate + s_force = sigma
+                let gamma_dot = (sigma - s_force) / (1.0 + s_rate);
+                if !gamma_dot.is_finite() {
+                    return Err(BalanceError::NonFinite { particle: 0 });
+                }
+                Ok(Velocities::combine(gamma_dot, &vr, 1.0, &vf))
+            }
+        }
+    }
+
+    /// Unpack a solution vector, checking it is finite.
+    fn velocities_of(&self, x: &[f64], gamma_dot: f64) -> Result<Velocities, BalanceError> {
         let d = self.model.d;
-        let n = radius.len();
-        let mut v = Velocities { du: Vec::with_capacity(n), dw: Vec::new() };
+        let n = self.pattern.n_particles;
+        let mut v = Velocities { du: Vec::with_capacity(n), dw: Vec::new(), gamma_dot };
         for i in 0..n {
             let u = Vec3::new(x[i * d], x[i * d + 1], x[i * d + 2]);
             if !u.iter().all(|c| c.is_finite()) {
@@ -360,18 +470,19 @@ impl ForceBalance {
         Ok(v)
     }
 
-    /// Solve the assembled system: CG preconditioned by the previous factor when allowed
-    /// and convergent, else a fresh numeric factorisation and a direct solve.
-    fn linear_solve(&mut self) -> Result<Vec<f64>, BalanceError> {
+    /// Solve the assembled system for `self.rhs`, warm-starting from slot `slot` of the
+    /// last solutions: CG preconditioned by the previous factor when allowed and
+    /// convergent, else a fresh numeric factorisation and a direct solve.
+    fn linear_solve(&mut self, slot: usize) -> Result<Vec<f64>, BalanceError> {
         let m = &self.model;
-        if m.reuse_max_iter > 0 && self.factor_valid && self.last_x.len() == self.rhs.len() {
-            let mut x = self.last_x.clone();
+        if m.reuse_max_iter > 0 && self.factor_valid && self.last_x[slot].len() == self.rhs.len() {
+            let mut x = self.last_x[slot].clone();
             if let Some(it) = self.counted_pcg(&mut x) {
                 self.stats.reused += 1;
                 if it > self.model.refactor_after {
                     self.factor_valid = false;
                 }
-                self.last_x.clone_from(&x);
+                self.last_x[slot].clone_from(&x);
                 return Ok(x);
             }
         }
@@ -384,9 +495,9 @@ impl ForceBalance {
             if factored {
                 self.factor_valid = true;
                 self.stats.factorisations += 1;
-                let mut x = if self.last_x.len() == self.rhs.len() { self.last_x.clone() } else { vec![0.0; self.rhs.len()] };
+                let mut x = if self.last_x[slot].len() == self.rhs.len() { self.last_x[slot].clone() } else { vec![0.0; self.rhs.len()] };
                 if self.counted_pcg(&mut x).is_some() {
-                    self.last_x.clone_from(&x);
+                    self.last_x[slot].clone_from(&x);
                     return Ok(x);
                 }
             }
@@ -400,7 +511,7 @@ impl ForceBalance {
         let t = std::time::Instant::now();
         self.solver.solve_in_place(&mut x);
         self.stats.solve_seconds += t.elapsed().as_secs_f64();
-        self.last_x.clone_from(&x);
+        self.last_x[slot].clone_from(&x);
         Ok(x)
     }
 
@@ -416,11 +527,12 @@ impl ForceBalance {
         done
     }
 
-    /// Fill values and right-hand side from the evaluated pair states.
+    /// Fill values and right-hand sides from the evaluated pair states.
     fn assemble(&mut self, radius: &[f64]) {
         let d = self.model.d;
         self.values.iter_mut().for_each(|v| *v = 0.0);
-        self.rhs.iter_mut().for_each(|v| *v = 0.0);
+        self.rhs_rate.iter_mut().for_each(|v| *v = 0.0);
+        self.rhs_force.iter_mut().for_each(|v| *v = 0.0);
         let ob = self.model.one_body;
         for (j, &a) in radius.iter().enumerate() {
             for c in 0..3 {
@@ -438,6 +550,9 @@ impl ForceBalance {
             let mut bpp = [[0.0f64; 6]; 6];
             let mut bqq = [[0.0f64; 6]; 6];
             let mut bpq = [[0.0f64; 6]; 6];
+            // per unit shear rate, and static
+            let mut rp = [0.0f64; 6];
+            let mut rq = [0.0f64; 6];
             let mut fp = [0.0f64; 6];
             let mut fq = [0.0f64; 6];
             if let Some(lub) = &st.lub {
@@ -446,8 +561,8 @@ impl ForceBalance {
                 put3(&mut bqq, 0, 0, &b.a_qq);
                 put3(&mut bpq, 0, 0, &b.a_pq);
                 let sf = lub.strain_forces(&e);
-                add3v(&mut fp, 0, &sf.f_p);
-                add3v(&mut fq, 0, &sf.f_q);
+                add3v(&mut rp, 0, &sf.f_p);
+                add3v(&mut rq, 0, &sf.f_q);
                 if d == 6 {
                     put3(&mut bpp, 3, 0, &b.b_pp);
                     put3(&mut bpp, 0, 3, &b.b_pp.transpose());
@@ -458,30 +573,62 @@ impl ForceBalance {
                     put3(&mut bpq, 3, 0, &b.b_pq);
                     put3(&mut bpq, 0, 3, &b.b_qp.transpose());
                     put3(&mut bpq, 3, 3, &b.c_pq);
-                    add3v(&mut fp, 3, &sf.t_p);
-                    add3v(&mut fq, 3, &sf.t_q);
+                    add3v(&mut rp, 3, &sf.t_p);
+                    add3v(&mut rq, 3, &sf.t_q);
                 }
             }
-            if st.dashpot > 0.0 {
-                let n = st.n();
-                let g = crate::lubrication::tensors::nn(&n) * st.dashpot;
-                let acc = |blk: &mut [[f64; 6]; 6], sgn: f64| {
-                    for r in 0..3 {
-                        for c in 0..3 {
-                            blk[r][c] += sgn * g[(r, c)];
-                        }
-                    }
-                };
-                acc(&mut bpp, 1.0);
-                acc(&mut bqq, 1.0);
-                acc(&mut bpq, -1.0);
-                // affine part of the relative velocity: n.(U_inf(p) - U_inf(q)) = -r n.E.n
-                let f = n * (st.dashpot * st.r * n.dot(&(e * n)));
-                add3v(&mut fp, 0, &f);
-                add3v(&mut fq, 0, &(-f));
+            if let Some(c) = &st.contact {
+                let g = &c.geometry;
+                let n = g.n;
+                if c.gamma_n > 0.0 {
+                    let gm = crate::lubrication::tensors::nn(&n) * c.gamma_n;
+                    put3(&mut bpp, 0, 0, &gm);
+                    put3(&mut bqq, 0, 0, &gm);
+                    put3(&mut bpq, 0, 0, &(-gm));
+                    // affine part of the relative velocity: n.(U_inf(p) - U_inf(q)) = -r n.E.n
+                    let f = n * (c.gamma_n * g.r * n.dot(&(e * n)));
+                    add3v(&mut rp, 0, &f);
+                    add3v(&mut rq, 0, &(-f));
+                }
+                if c.gamma_t > 0.0 {
+                    // F_q = -gamma_t v_s with v_s = J (U_p, Omega_p, U_q, Omega_q) + T E r,
+                    // J = [-T, l_p [n]x, T, l_q [n]x]: R gains gamma_t J^T J (module docs of contact::kinematics)
+                    let gt = c.gamma_t;
+                    let t = (Matrix3::identity() - crate::lubrication::tensors::nn(&n)) * gt;
+                    let nx = n.cross_matrix() * gt;
+                    let (lp, lq) = (g.lever_p, g.lever_q);
+                    put3(&mut bpp, 0, 0, &t);
+                    put3(&mut bpp, 0, 3, &(-nx * lp));
+                    put3(&mut bpp, 3, 0, &(nx * lp));
+                    put3(&mut bpp, 3, 3, &(t * (lp * lp)));
+                    put3(&mut bqq, 0, 0, &t);
+                    put3(&mut bqq, 0, 3, &(nx * lq));
+                    put3(&mut bqq, 3, 0, &(-nx * lq));
+                    put3(&mut bqq, 3, 3, &(t * (lq * lq)));
+                    put3(&mut bpq, 0, 0, &(-t));
+                    put3(&mut bpq, 0, 3, &(-nx * lq));
+                    put3(&mut bpq, 3, 0, &(-nx * lp));
+                    put3(&mut bpq, 3, 3, &(t * (lp * lq)));
+                    let v_aff = kinematics::tangential(&n, &(e * (n * g.r)));
+                    let f = v_aff * gt; // on p; -f on q
+                    add3v(&mut rp, 0, &f);
+                    add3v(&mut rq, 0, &(-f));
+                    add3v(&mut rp, 3, &(n.cross(&f) * lp));
+                    add3v(&mut rq, 3, &(n.cross(&f) * lq));
+                }
+                let f_q = c.static_force_on_q();
+                add3v(&mut fp, 0, &(-f_q));
+                add3v(&mut fq, 0, &f_q);
+                if d == 6 {
+                    add3v(&mut fp, 3, &c.torque_on_p());
+                    add3v(&mut fq, 3, &c.torque_on_q());
+                }
             }
-            add3v(&mut fp, 0, &(-st.spring_on_q));
-            add3v(&mut fq, 0, &st.spring_on_q);
+            if st.repulsion != 0.0 {
+                let f_q = st.n() * st.repulsion;
+                add3v(&mut fp, 0, &(-f_q));
+                add3v(&mut fq, 0, &f_q);
+            }
             for c in 0..d {
                 for r in 0..=c {
                     self.values[self.pattern.diag_entry(p, r, c)] += bpp[r][c];
@@ -493,8 +640,10 @@ impl ForceBalance {
                 }
             }
             for r in 0..d {
-                self.rhs[p * d + r] += fp[r];
-                self.rhs[q * d + r] += fq[r];
+                self.rhs_rate[p * d + r] += rp[r];
+                self.rhs_rate[q * d + r] += rq[r];
+                self.rhs_force[p * d + r] += fp[r];
+                self.rhs_force[q * d + r] += fq[r];
             }
         }
     }
@@ -513,14 +662,25 @@ impl ForceBalance {
         m
     }
 
-    /// The assembled right-hand side `R_FE : E + F_C` of the last solve.
+    /// The assembled right-hand side of the last linear solve.
     pub fn rhs(&self) -> &[f64] {
         &self.rhs
     }
 
-    /// Stresslet sums of the last evaluated configuration for velocities `v`.
+    /// The right-hand side parts of the last assembly: per unit shear rate, and static forces.
+    pub fn rhs_parts(&self) -> (&[f64], &[f64]) {
+        (&self.rhs_rate, &self.rhs_force)
+    }
+
+    /// Stresslet sums of the last evaluated configuration for velocities `v` (at their shear rate).
     pub fn stresslets(&self, v: &Velocities, radius: &[f64]) -> StressletSums {
-        let e = self.e_inf;
+        self.stresslet_sums(v, radius, true)
+    }
+
+    /// Stresslet sums: the velocity-dependent parts (lubrication, Einstein, dashpots) at
+    /// `v`, plus the static forces' virials (contact springs, repulsion) when `with_static`.
+    fn stresslet_sums(&self, v: &Velocities, radius: &[f64], with_static: bool) -> StressletSums {
+        let e = self.e_inf * v.gamma_dot;
         let mut s = StressletSums::default();
         let ein: f64 = radius.iter().map(|&a| onebody::einstein_stresslet(a)).sum();
         s.einstein = e * (ein * self.model.one_body.se);
@@ -530,31 +690,107 @@ impl ForceBalance {
                 let (sp, sq) = lub.stresslets(&v.du[p], &v.du[q], &v.dw(p), &v.dw(q), &e);
                 s.hydro += sp + sq;
             }
-            if st.spring_on_q != Vec3::zeros() {
-                s.contact -= virial(&st.r_vec, &st.spring_on_q);
+            if let Some(c) = &st.contact {
+                if with_static {
+                    s.contact -= virial(&st.r_vec, &c.static_force_on_q());
+                }
+                if c.gamma_n > 0.0 || c.gamma_t > 0.0 {
+                    s.dashpot -= virial(&st.r_vec, &self.dashpot_force_on_q(st, v));
+                }
             }
-            if st.dashpot > 0.0 {
-                s.dashpot -= virial(&st.r_vec, &self.dashpot_force_on_q(st, v));
+            if with_static && st.repulsion != 0.0 {
+                s.repulsion -= virial(&st.r_vec, &(st.n() * st.repulsion));
             }
         }
         s
     }
 
-    /// Dashpot force on q of a pair in contact (spring-dashpot model), units of F0.
+    /// Force on q of the dashpots of a pair in contact (normal and tangential), force units.
     pub fn dashpot_force_on_q(&self, st: &PairState, v: &Velocities) -> Vec3 {
-        let n = st.n();
-        let rel = n.dot(&(v.du[st.q as usize] - v.du[st.p as usize])) + st.r * n.dot(&(self.e_inf * n));
-        // F_q = -gamma n n.(U_q - U_p), with U_q - U_p = dU_q - dU_p + (E + W) r
-        -n * (st.dashpot * rel)
+        let Some(c) = &st.contact else { return Vec3::zeros() };
+        let (p, q) = (st.p as usize, st.q as usize);
+        let e = self.e_inf * v.gamma_dot;
+        let n = c.geometry.n;
+        let mut f = Vec3::zeros();
+        if c.gamma_n > 0.0 {
+            // F_q = -gamma n n.(U_q - U_p), with U_q - U_p = dU_q - dU_p + (E + W) r
+            let rel = n.dot(&(v.du[q] - v.du[p])) + st.r * n.dot(&(e * n));
+            f -= n * (c.gamma_n * rel);
+        }
+        if c.gamma_t > 0.0 {
+            let m = kinematics::PairMotion { du_p: v.du[p], du_q: v.du[q], dw_p: v.dw(p), dw_q: v.dw(q), e: &e };
+            f -= kinematics::sliding_velocity(&c.geometry, &m) * c.gamma_t;
+        }
+        f
+    }
+
+    /// Total contact force on q (springs, friction, dashpots), force units; zero out of contact.
+    pub fn contact_force_on_q(&self, st: &PairState, v: &Velocities) -> Vec3 {
+        match &st.contact {
+            Some(c) => c.static_force_on_q() + self.dashpot_force_on_q(st, v),
+            None => Vec3::zeros(),
+        }
     }
 
     /// Lubrication force and torque on p and q for velocities `v` (zero when out of range).
     pub fn lubrication_forces(&self, st: &PairState, v: &Velocities) -> crate::lubrication::StrainForces {
         let (p, q) = (st.p as usize, st.q as usize);
         match &st.lub {
-            Some(lub) => lub.forces(&v.du[p], &v.du[q], &v.dw(p), &v.dw(q), &self.e_inf),
+            Some(lub) => lub.forces(&v.du[p], &v.du[q], &v.dw(p), &v.dw(q), &(self.e_inf * v.gamma_dot)),
             None => Default::default(),
         }
+    }
+
+    /// Largest sliding or rolling speed of a frictional contact at velocities `v` (0 without
+    /// friction), units of a per unit time: bounds the step like the particle speeds do.
+    pub fn max_contact_speed(&self, v: &Velocities) -> f64 {
+        let Some(f) = &self.model.contact.friction else { return 0.0 };
+        let e = self.e_inf * v.gamma_dot;
+        let mut speed: f64 = 0.0;
+        for st in &self.states {
+            let Some(c) = &st.contact else { continue };
+            if !c.state.is_frictional() {
+                continue;
+            }
+            let (p, q) = (st.p as usize, st.q as usize);
+            let m = kinematics::PairMotion { du_p: v.du[p], du_q: v.du[q], dw_p: v.dw(p), dw_q: v.dw(q), e: &e };
+            speed = speed.max(kinematics::sliding_velocity(&c.geometry, &m).norm());
+            if f.mu_rolling > 0.0 {
+                speed = speed.max(kinematics::rolling_velocity(&c.geometry, &m).norm());
+            }
+        }
+        speed
+    }
+
+    /// The contact histories at the end of a step from `(box0, x0)` to `(box1, x1)` taken
+    /// with velocities `v` over `dt` (module docs of [`crate::contact::law`]); new contacts
+    /// start with unstretched springs, opened ones are dropped. Empty when no histories are kept.
+    #[allow(clippy::too_many_arguments)]
+    pub fn advance_histories(&self, box0: &SimBox, x0: &[Vec3], box1: &SimBox, x1: &[Vec3], radius: &[f64], v: &Velocities, dt: f64) -> Vec<Option<ContactHistory>> {
+        if !self.model.contact.tracks_history() {
+            return Vec::new();
+        }
+        let law = &self.model.contact;
+        let e = self.e_inf * v.gamma_dot;
+        let w_inf = shear_vorticity() * v.gamma_dot;
+        self.pairs
+            .iter()
+            .zip(&self.history)
+            .map(|(&(p, q), h)| {
+                let (pu, qu) = (p as usize, q as usize);
+                let (a_p, a_q) = (radius[pu], radius[qu]);
+                let g1 = ContactGeometry::new(&box1.separation(&x1[pu], &x1[qu]), a_p, a_q);
+                match h {
+                    None => law.in_contact(g1.overlap, false).then(ContactHistory::default),
+                    Some(h) => {
+                        let g0 = ContactGeometry::new(&box0.separation(&x0[pu], &x0[qu]), a_p, a_q);
+                        let m = kinematics::PairMotion { du_p: v.du[pu], du_q: v.du[qu], dw_p: v.dw(pu), dw_q: v.dw(qu), e: &e };
+                        let spin = (v.dw(pu) + v.dw(qu)) * 0.5 + w_inf;
+                        law.advance(h, &g0, &g1, &m, &spin, dt)
+                    }
+                }
+            })
+            .collect()
     }
 }
 
