@@ -49,7 +49,8 @@ bench: build-release
 	bash scripts/bench.sh $(RELEASE)
 
 # Studies: one make fragment each in pipelines/.
-include $(wildcard pipelines/*.mk)
+include pipelines/common.mk
+include $(filter-out pipelines/common.mk,$(wildcard pipelines/*.mk))
 
 clean:
 	rm -rf $(OUT)

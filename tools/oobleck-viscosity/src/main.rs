@@ -8,15 +8,16 @@
 //! (1989)) with units, and writes a one-row table (default `RUN_DIR/viscosity.parquet`).
 //! `oobleck-viscosity --collect RUN_DIR... [-o flow_curve.parquet]` writes one row
 //! per run and a `varying` column with the scene parameters that differ between
-//! the runs. The methods and rules are in `oobleck::analysis`.
+//! the runs; `--fit-jamming FIT.parquet` adds the fit of eta_r = A (phi_J - phi)^-2 over
+//! the runs (`oobleck::analysis::jamming`). The methods and rules are in `oobleck::analysis`.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use clap::Parser;
-use oobleck::analysis::{flow_curve::analysis_parameters, summarize_run, write_summaries, RunSummary, TransientRule};
-use oobleck::io::{read_table, write_csv, Provenance};
+use oobleck::analysis::{fit_jamming, flow_curve::analysis_parameters, summarize_run, write_summaries, RunSummary, TransientRule, ViscosityPoint};
+use oobleck::io::{read_table, write_csv, Column, Provenance, TableWriter, Value};
 
 /// Output of a single-run analysis, inside the run directory.
 const SINGLE_OUTPUT: &str = "viscosity.parquet";
@@ -44,6 +45,11 @@ struct Args {
     /// Also export the table as CSV.
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
+    /// With --collect: fit eta_r = A (phi_J - phi)^-2 to the runs and write the fit
+    /// (phi_j, phi_j_err, amplitude, chi2_per_dof, points) to FILE (Parquet) and FILE with
+    /// the extension .csv.
+    #[arg(long, value_name = "FILE", requires = "collect")]
+    fit_jamming: Option<PathBuf>,
 }
 
 fn main() -> ExitCode {
@@ -95,6 +101,44 @@ fn run(args: Args) -> Result<()> {
         export_csv(&output, csv)?;
         println!("wrote {}", csv.display());
     }
+    if let Some(fit_file) = &args.fit_jamming {
+        write_jamming_fit(fit_file, &summaries, &provenance)?;
+    }
+    Ok(())
+}
+
+/// Fit the divergence of eta_r(phi) over the runs and write it as a one-row table.
+fn write_jamming_fit(file: &Path, summaries: &[RunSummary], provenance: &Provenance) -> Result<()> {
+    let points: Vec<ViscosityPoint> = summaries
+        .iter()
+        .filter_map(|s| {
+            let q = s.quantity("eta_r")?;
+            Some(ViscosityPoint { phi: s.phi, eta_r: q.blocking.mean, eta_err: q.blocking.stderr })
+        })
+        .collect();
+    let fit = fit_jamming(&points).with_context(|| format!("cannot fit the jamming divergence for {}", file.display()))?;
+    println!(
+        "jamming fit: phi_J = {:.4} +- {:.4}, A = {:.4}, chi2/dof = {:.3} ({} points)",
+        fit.phi_j, fit.phi_j_err, fit.amplitude, fit.chi2_per_dof, fit.points
+    );
+    let columns = vec![
+        Column::f64("phi_j", "1"),
+        Column::f64("phi_j_err", "1"),
+        Column::f64("amplitude", "eta0"),
+        Column::f64("chi2_per_dof", "1"),
+        Column::i64("points", "1"),
+    ];
+    let mut t = TableWriter::create(file, columns, provenance)?;
+    t.push_row(&[
+        Value::F64(fit.phi_j),
+        Value::F64(fit.phi_j_err),
+        Value::F64(fit.amplitude),
+        Value::F64(fit.chi2_per_dof),
+        Value::I64(fit.points as i64),
+    ])?;
+    t.finish()?;
+    export_csv(file, &file.with_extension("csv"))?;
+    println!("wrote {} and {}", file.display(), file.with_extension("csv").display());
     Ok(())
 }
 

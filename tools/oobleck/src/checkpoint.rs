@@ -56,6 +56,10 @@ pub struct Checkpoint {
     /// (x, y, z), rolling stretch (x, y, z) as bit patterns, state code (1, 2, 3).
     #[serde(default)]
     pub contacts: Vec<(u32, u32, [u64; 3], [u64; 3], u32)>,
+    /// Spring stiffnesses (kn, kt) in use, as bit patterns (they differ from the scene's
+    /// when `contact.adapt_strain` > 0).
+    #[serde(default)]
+    pub stiffness: Option<[u64; 2]>,
 }
 
 /// Encode contact histories for a checkpoint.

@@ -11,7 +11,8 @@
 //!
 //! The step is adaptive: `dt = disp_max / max_i |dU_i|` (and, with friction, over the
 //! sliding and rolling speeds of the contacts too), within `[dt_min, dt_max]` and below
-//! the relaxation time of the friction springs ([`SPRING_STEP_FRACTION`]); under rate
+//! the relaxation time of the friction springs (`time.spring_step_fraction`, see
+//! [`spring_step_limit`]); under rate
 //! control it is shortened to land exactly on the next output strain (under stress
 //! control the strain of a step is known only after it, so outputs fall on the first step
 //! end at or past their strain). The shear rate is that of the force balance (the imposed
@@ -35,12 +36,6 @@ use crate::stress::StressletSums;
 use crate::Vec3;
 use std::time::Instant;
 use thiserror::Error;
-
-/// Fraction of the shortest relaxation time of a friction spring against the resistance
-/// that damps it (`(gamma_t + R/2) / kt` for sliding, `(R_rot/2) / (a_pq^2 kr)` for
-/// rolling, with the one-body drags `R`, `R_rot` of the smallest sphere as lower bounds)
-/// that one step may take: explicit integration of a spring is stable below twice it.
-pub const SPRING_STEP_FRACTION: f64 = 0.5;
 
 /// Largest overlap allowed, as a fraction of the smaller radius of the pair: a larger one
 /// means the contact springs cannot hold the load at this time step ("runaway overlap").
@@ -158,7 +153,7 @@ impl Simulation {
         let balance = ForceBalance::new(model, &particles.radius, &particles.species, pairs)
             .map_err(|source| StepError::Balance { step: 0, strain, source })?;
         let n = particles.len();
-        let dt_spring = spring_step_limit(&balance.model, &particles);
+        let dt_spring = spring_step_limit(&balance.model, &particles, scene.time.spring_step_fraction);
         Ok(Simulation {
             scene,
             simbox,
@@ -208,6 +203,20 @@ impl Simulation {
             .map_err(|source| StepError::Balance { step: self.step, strain: self.strain, source })?;
         self.balance.restore_histories(&kept);
         Ok(())
+    }
+
+    /// Current spring stiffnesses `(kn, kt)` (kt = 0 without friction), force per a.
+    pub fn stiffness(&self) -> (f64, f64) {
+        let law = &self.balance.model.contact;
+        (law.kn, law.kt())
+    }
+
+    /// Change the spring stiffnesses (adaptation, or restoring a checkpoint); the dashpots
+    /// keep their relaxation times and the step limit of the springs follows.
+    pub fn set_stiffness(&mut self, kn: f64, kt: f64) {
+        let law = self.balance.model.contact.with_stiffness(kn, kt);
+        self.balance.model.contact = law;
+        self.dt_spring = spring_step_limit(&self.balance.model, &self.particles, self.scene.time.spring_step_fraction);
     }
 
     /// Set the contact histories (from a checkpoint), keyed by pair.
@@ -358,17 +367,25 @@ impl Simulation {
     }
 }
 
-/// The largest step the friction springs allow (see [`SPRING_STEP_FRACTION`]); infinite without friction.
-fn spring_step_limit(model: &BalanceModel, particles: &Particles) -> f64 {
+/// The largest step the friction springs allow: `fraction` of the shortest relaxation time
+/// of a friction spring against the resistance that damps it, `(gamma_t + R/2) / kt` for
+/// sliding and `(R_rot/2) / (a_pq^2 kr)` for rolling, with the one-body drags `R`, `R_rot`
+/// of the smallest sphere as lower bounds of that resistance (explicit integration of a
+/// spring is stable below twice its relaxation time). Infinite without friction or with
+/// `fraction` 0.
+pub fn spring_step_limit(model: &BalanceModel, particles: &Particles, fraction: f64) -> f64 {
     let Some(f) = model.contact.friction else { return f64::INFINITY };
+    if fraction == 0.0 {
+        return f64::INFINITY;
+    }
     let a_min = particles.radius.iter().cloned().fold(f64::INFINITY, f64::min);
     let ob = model.one_body;
     let drag = ob.fu * crate::onebody::translational_drag(a_min);
-    let mut dt = SPRING_STEP_FRACTION * (f.gamma_t + 0.5 * drag) / f.kt;
+    let mut dt = fraction * (f.gamma_t + 0.5 * drag) / f.kt;
     if f.mu_rolling > 0.0 {
         let a_pq = 0.5 * a_min;
         let rot = ob.tw * crate::onebody::rotational_drag(a_min);
-        dt = dt.min(SPRING_STEP_FRACTION * 0.5 * rot / (a_pq * a_pq * f.kr));
+        dt = dt.min(fraction * 0.5 * rot / (a_pq * a_pq * f.kr));
     }
     dt
 }

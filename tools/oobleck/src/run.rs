@@ -134,6 +134,8 @@ pub fn series_columns(u: UnitSystem) -> Vec<Column> {
         Column::f64("z_frictional", "frictional contacts per particle"),
         Column::f64("z_sliding", "sliding contacts per particle"),
         Column::f64("max_stretch", "a"),
+        Column::f64("kn", &format!("{}/a", u.force_unit())),
+        Column::f64("kt", &format!("{}/a", u.force_unit())),
         Column::f64("min_gap", "mean radius of the pair"),
         Column::f64("max_overlap", "smaller radius of the pair"),
         Column::f64("interactions", "pairs"),
@@ -275,6 +277,9 @@ pub fn resume_shear(out: &Path, provenance: &Provenance, progress: impl FnMut(Pr
     sim.time = from_bits(c.time);
     sim.step = c.step;
     sim.rebuilds = c.rebuilds;
+    if let Some([kn, kt]) = c.stiffness {
+        sim.set_stiffness(from_bits(kn), from_bits(kt));
+    }
     sim.restore_contacts(&crate::checkpoint::decode_contacts(&c.contacts).map_err(RunError::Checkpoint)?);
     let o = &scene.output;
     let writers = Writers {
@@ -413,6 +418,8 @@ fn drive(
                 per_particle(avg.frictional),
                 per_particle(avg.sliding),
                 Value::F64(avg.max_stretch),
+                Value::F64(sim.stiffness().0),
+                Value::F64(sim.stiffness().1),
                 Value::F64(avg.min_gap),
                 Value::F64(avg.max_overlap),
                 Value::F64(avg.interactions / w),
@@ -426,6 +433,9 @@ fn drive(
             series.flush()?;
             output_seconds += t_out.elapsed().as_secs_f64();
             progress(Progress { strain: sim.strain - start_strain, target: scene.time.strain, steps: sim.step, eta_r });
+            if sim.strain - start_strain < scene.contact.adapt_strain {
+                adapt_stiffness(&mut sim, &scene, &avg);
+            }
             avg = IntervalAverage::new();
             while next_series <= sim.strain + slack(sim.strain) {
                 next_series += si;
@@ -470,6 +480,27 @@ fn drive(
         solves: sim.balance().stats,
         output_seconds,
     })
+}
+
+/// Largest factor by which one adaptation changes a stiffness (up or down).
+const ADAPT_FACTOR_MAX: f64 = 2.0;
+
+/// Adapt kn (and kt) after an output interval so the largest overlap (stretch) moves toward
+/// its target: stiffen by `max/target` when above the target, soften when below half of it,
+/// each change within a factor [`ADAPT_FACTOR_MAX`]; inside the band nothing changes.
+fn adapt_stiffness(sim: &mut Simulation, scene: &Scene, avg: &IntervalAverage) {
+    let rule = |k: f64, largest: f64, target: f64| {
+        let f = largest / target;
+        if f > 1.0 || f < 0.5 {
+            k * (f * if f < 0.5 { 2.0 } else { 1.0 }).clamp(1.0 / ADAPT_FACTOR_MAX, ADAPT_FACTOR_MAX)
+        } else {
+            k
+        }
+    };
+    let (kn, kt) = sim.stiffness();
+    let kn = rule(kn, avg.max_overlap, scene.contact.overlap_target).min(crate::scene::STIFFNESS_MAX);
+    let kt = if kt > 0.0 { rule(kt, avg.max_stretch, scene.contact.stretch_target).min(crate::scene::STIFFNESS_MAX) } else { kt };
+    sim.set_stiffness(kn, kt);
 }
 
 fn write_interactions(t: &mut TableWriter, sim: &Simulation, frame: i64, strain: f64) -> Result<(), IoError> {
@@ -543,5 +574,6 @@ fn make_checkpoint(
         species_table: species_table.iter().map(|r| (bits(r.radius), bits(r.share_asked), bits(r.share_achieved), r.count as u64)).collect(),
         inputs: provenance.inputs.clone(),
         contacts: crate::checkpoint::encode_contacts(&sim.balance().contact_histories()),
+        stiffness: Some([bits(sim.stiffness().0), bits(sim.stiffness().1)]),
     }
 }

@@ -13,6 +13,9 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+/// Largest spring stiffness a scene or the adaptation may set, force per a.
+pub const STIFFNESS_MAX: f64 = 1e9;
+
 /// How much of the two-sphere near-field expansion is kept (Jeffrey & Onishi 1984; Jeffrey 1992).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -124,11 +127,18 @@ pub struct ContactScene {
     /// Cohesive (pull-off) force `F_a`: a contact persists while `kn delta + F_a >= 0`,
     /// units of force; 0 = none. Range [0, 1e6].
     pub cohesion: f64,
+    /// Strain from the start of the run during which kn and kt are adapted at every
+    /// series row to keep the largest overlap and tangential stretch near their targets; 0 = fixed. Range [0, 1e6].
+    pub adapt_strain: f64,
+    /// Target of the largest overlap while adapting, units of a. Range (0, 0.2].
+    pub overlap_target: f64,
+    /// Target of the largest tangential stretch while adapting, units of a. Range (0, 0.2].
+    pub stretch_target: f64,
 }
 
 impl Default for ContactScene {
     fn default() -> Self {
-        ContactScene { model: ContactModel::Spring, kn: 1e4, tau: 1e-3, cohesion: 0.0 }
+        ContactScene { model: ContactModel::Spring, kn: 1e4, tau: 1e-3, cohesion: 0.0, adapt_strain: 0.0, overlap_target: 0.05, stretch_target: 0.05 }
     }
 }
 
@@ -268,6 +278,10 @@ pub struct TimeScene {
     pub dt_fixed: f64,
     /// Total strain to run. Range (0, 1e6].
     pub strain: f64,
+    /// Largest step as a fraction of the relaxation time of a friction spring against the
+    /// smallest resistance that damps it (see `integrate::spring_step_limit`); 0 = no such
+    /// limit (the displacement limit alone). Range [0, 10].
+    pub spring_step_fraction: f64,
     /// Time after which the run ends even if `strain` is not reached (a jammed
     /// stress-controlled run), units of time; 0 = no limit. Range [0, 1e9].
     pub time_max: f64,
@@ -282,6 +296,7 @@ impl Default for TimeScene {
             dt_max: 1e-2,
             dt_fixed: 0.0,
             strain: 5.0,
+            spring_step_fraction: 0.5,
             time_max: 0.0,
         }
     }
@@ -428,6 +443,14 @@ tau = 1e-3
 # cohesive pull-off force F_a: a contact persists while kn delta + F_a >= 0 (the spring may
 # pull), and friction is limited by mu (F_n + F_a); units of force, 0 = none. Default 0, range [0, 1e6].
 cohesion = 0.0
+# strain from the start during which kn and kt are adapted at every series row (each by a
+# factor in [1/2, 2]) to keep the largest overlap and tangential stretch near the targets below;
+# the values used are in series.parquet (kn, kt). 0 = fixed stiffness. Default 0, range [0, 1e6].
+adapt_strain = 0.0
+# target largest overlap, units of a. Default 0.05, range (0, 0.2].
+overlap_target = 0.05
+# target largest tangential stretch, units of a. Default 0.05, range (0, 0.2].
+stretch_target = 0.05
 
 [friction]
 # static friction coefficient: |F_t| <= mu (F_n + F_a); 0 = frictionless (no rotational unknowns
@@ -467,6 +490,10 @@ dt_max = 1e-2
 dt_fixed = 0.0
 # total strain. Default 5, range (0, 1e6].
 strain = 5.0
+# largest step as a fraction of the relaxation time of a friction spring against its smallest damping
+# ((gamma_t + R/2)/kt sliding, (R_rot/2)/(a_pq^2 kr) rolling, R the one-body drag); 0 = no such limit.
+# Default 0.5, range [0, 10].
+spring_step_fraction = 0.5
 # end the run at this time even if the strain is not reached (jammed stress control), units of time;
 # 0 = no limit. Default 0, range [0, 1e9].
 time_max = 0.0
@@ -571,6 +598,9 @@ impl Scene {
         check("contact.kn", c.kn, c.kn > 0.0 && c.kn <= 1e9, "(0, 1e9]")?;
         check("contact.tau", c.tau, c.tau > 0.0 && c.tau <= 1.0, "(0, 1]")?;
         check("contact.cohesion", c.cohesion, c.cohesion >= 0.0 && c.cohesion <= 1e6, "[0, 1e6]")?;
+        check("contact.adapt_strain", c.adapt_strain, (0.0..=1e6).contains(&c.adapt_strain), "[0, 1e6]")?;
+        check("contact.overlap_target", c.overlap_target, c.overlap_target > 0.0 && c.overlap_target <= 0.2, "(0, 0.2]")?;
+        check("contact.stretch_target", c.stretch_target, c.stretch_target > 0.0 && c.stretch_target <= 0.2, "(0, 0.2]")?;
         let fr = &self.friction;
         check("friction.mu", fr.mu, (0.0..=10.0).contains(&fr.mu), "[0, 10]")?;
         check("friction.mu_dynamic_ratio", fr.mu_dynamic_ratio, fr.mu_dynamic_ratio > 0.0 && fr.mu_dynamic_ratio <= 1.0, "(0, 1]")?;
@@ -592,6 +622,7 @@ impl Scene {
         check("time.dt_min", t.dt_min, t.dt_min > 0.0 && t.dt_min <= t.dt_max, "(0, time.dt_max]")?;
         check("time.dt_fixed", t.dt_fixed, t.dt_fixed >= 0.0 && t.dt_fixed <= 1.0, "[0, 1]")?;
         check("time.strain", t.strain, t.strain > 0.0 && t.strain <= 1e6, "(0, 1e6]")?;
+        check("time.spring_step_fraction", t.spring_step_fraction, (0.0..=10.0).contains(&t.spring_step_fraction), "[0, 10]")?;
         check("time.time_max", t.time_max, (0.0..=1e9).contains(&t.time_max), "[0, 1e9]")?;
         check("neighbour.skin", self.neighbour.skin, self.neighbour.skin > 0.0 && self.neighbour.skin <= 5.0, "(0, 5]")?;
         let sv = &self.solver;

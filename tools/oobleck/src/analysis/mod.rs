@@ -12,6 +12,7 @@
 pub mod autocorr;
 pub mod blocking;
 pub mod flow_curve;
+pub mod jamming;
 pub mod summary;
 pub mod transient;
 
@@ -20,6 +21,7 @@ use std::path::PathBuf;
 pub use autocorr::{integrated_autocorrelation, AutocorrEstimate};
 pub use blocking::{block_average, BlockEstimate, BlockLevel, BlockingError};
 pub use flow_curve::{summary_columns, varying_parameters, write_summaries};
+pub use jamming::{fit_jamming, JammingFit, JammingFitError, ViscosityPoint};
 pub use summary::{summarize_run, QuantitySummary, RunSummary, QUANTITIES};
 pub use transient::{first_kept_row, TransientError, TransientRule};
 

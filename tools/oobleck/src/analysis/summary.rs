@@ -27,23 +27,30 @@ pub const FINAL_FILE: &str = "final.h5";
 /// Columns of the series that are averaged, in report order.
 pub const QUANTITIES: &[&str] = &[
     "eta_r",
+    "stress",
     "eta_hydro",
     "eta_einstein",
     "eta_contact",
     "eta_dashpot",
+    "eta_repulsion",
     "n1",
     "n1_hydro",
     "n1_contact",
     "n1_dashpot",
+    "n1_repulsion",
     "n2",
     "n2_hydro",
     "n2_contact",
     "n2_dashpot",
+    "n2_repulsion",
     "pressure",
     "pressure_hydro",
     "pressure_contact",
     "pressure_dashpot",
+    "pressure_repulsion",
     "z",
+    "z_frictional",
+    "z_sliding",
 ];
 
 /// Mean and error of one column.

@@ -32,6 +32,8 @@ pub struct Friction {
     pub kt: f64,
     /// Tangential dashpot coefficient of sticking contacts, `4 kt tau_t`, units of 6 pi eta a.
     pub gamma_t: f64,
+    /// Relaxation time of the tangential dashpot.
+    pub tau_t: f64,
     /// Static and dynamic friction coefficients.
     pub mu_static: f64,
     pub mu_dynamic: f64,
@@ -51,6 +53,8 @@ pub struct ContactLaw {
     pub kn: f64,
     /// Normal dashpot coefficient (spring-dashpot model, else 0), units of 6 pi eta a.
     pub gamma_n: f64,
+    /// Contact relaxation time of the spring-dashpot model.
+    pub tau: f64,
     /// Cohesive pull-off force (0: none).
     pub cohesion: f64,
     /// Friction, when the scene has any.
@@ -102,10 +106,12 @@ impl ContactLaw {
             model: c.model,
             kn: c.kn,
             gamma_n: if c.model == ContactModel::SpringDashpot { dashpot_coefficient(c.kn, c.tau) } else { 0.0 },
+            tau: c.tau,
             cohesion: c.cohesion,
             friction: scene.has_friction().then(|| Friction {
                 kt: f.kt,
                 gamma_t: DASHPOT_KN_TAU_FACTOR * f.kt * f.tau_t,
+                tau_t: f.tau_t,
                 mu_static: f.mu,
                 mu_dynamic: f.mu * f.mu_dynamic_ratio,
                 mu_rolling: f.mu_r,
@@ -113,6 +119,25 @@ impl ContactLaw {
                 critical_load: f.critical_load,
             }),
         }
+    }
+
+    /// The law with other spring stiffnesses (the dashpots keep their relaxation times).
+    pub fn with_stiffness(&self, kn: f64, kt: f64) -> ContactLaw {
+        let mut law = *self;
+        law.kn = kn;
+        if law.gamma_n > 0.0 {
+            law.gamma_n = dashpot_coefficient(kn, law.tau);
+        }
+        if let Some(f) = law.friction.as_mut() {
+            f.kt = kt;
+            f.gamma_t = DASHPOT_KN_TAU_FACTOR * kt * f.tau_t;
+        }
+        law
+    }
+
+    /// The tangential stiffness (0 without friction).
+    pub fn kt(&self) -> f64 {
+        self.friction.map_or(0.0, |f| f.kt)
     }
 
     /// True when contacts carry a history (friction or cohesion).
