@@ -82,11 +82,37 @@ fn numerical_trouble_leaves_the_last_good_state() {
 /// the run that was never interrupted.
 #[test]
 fn killed_and_resumed_run_equals_uninterrupted_run() {
+    kill_and_resume(0.45, &[]);
+}
+
+/// The same with friction (contact histories in the checkpoint), stiffness adaptation
+/// (the adapted kn, kt in the checkpoint) and stress control with the critical-load units.
+#[test]
+fn killed_and_resumed_frictional_stress_controlled_run_equals_uninterrupted_run() {
+    kill_and_resume(
+        0.56,
+        &[
+            "friction.mu=1",
+            "friction.critical_load=1",
+            "control.units=critical-load",
+            "control.mode=stress",
+            "control.stress=50",
+            "contact.kn=20000",
+            "friction.kt=10000",
+            "contact.adapt_strain=0.03",
+            "contact.overlap_target=0.01",
+        ],
+    );
+}
+
+fn kill_and_resume(phi: f64, extra: &[&str]) {
     let dir = tempfile::tempdir().unwrap();
     let pack = dir.path().join("p.h5");
-    make_packing(&pack, 60, 0.45, 9);
+    make_packing(&pack, 60, phi, 9);
     let args = |out: &std::path::Path| {
-        shear_command(&pack, out, &["time.strain=0.06", "output.series_interval=0.002", "output.frame_interval=0.01", "output.checkpoint_interval=0.006"])
+        let mut sets = vec!["time.strain=0.06", "output.series_interval=0.002", "output.frame_interval=0.01", "output.checkpoint_interval=0.006"];
+        sets.extend_from_slice(extra);
+        shear_command(&pack, out, &sets)
     };
     let reference = dir.path().join("ref");
     let t0 = std::time::Instant::now();
@@ -132,13 +158,21 @@ fn killed_and_resumed_run_equals_uninterrupted_run() {
     let a = read_table(&reference.join("series.parquet")).unwrap();
     let b = read_table(&killed.join("series.parquet")).unwrap();
     assert_eq!(a.len(), b.len(), "same rows, none duplicated or missing");
-    for col in ["strain", "time", "eta_r", "eta_hydro", "eta_contact", "n1", "n2", "pressure", "z", "min_gap", "max_overlap", "dt_min", "dt_mean"] {
+    for col in ["strain", "time", "shear_rate", "eta_r", "eta_hydro", "eta_contact", "n1", "n2", "pressure", "z", "z_frictional", "max_stretch", "kn", "kt", "min_gap", "max_overlap", "dt_min", "dt_mean"] {
         let (x, y) = (a.f64(col).unwrap(), b.f64(col).unwrap());
         for (k, (p, q)) in x.iter().zip(y).enumerate() {
             assert_eq!(p.to_bits(), q.to_bits(), "{col} row {k}: {p} vs {q}");
         }
     }
     assert_eq!(a.i64("steps").unwrap(), b.i64("steps").unwrap());
+    if !extra.is_empty() {
+        // the frictional case must exercise what it claims: frictional contacts, adapted kn, a varying rate
+        assert!(a.f64("z_frictional").unwrap().iter().any(|&z| z > 0.0), "no frictional contacts");
+        let kn = a.f64("kn").unwrap();
+        assert!(kn.iter().any(|&k| k != kn[0]), "kn was not adapted");
+        let rate = a.f64("shear_rate").unwrap();
+        assert!(rate.iter().any(|&r| r != rate[0]), "the shear rate should follow the stress");
+    }
     let (fa, fb) = (read_packing(&reference.join("final.h5")).unwrap(), read_packing(&killed.join("final.h5")).unwrap());
     assert_eq!(fa.particles.position, fb.particles.position);
     let (ra, rb) = (oobleck::io::read_frames(&reference.join("frames.h5")).unwrap(), oobleck::io::read_frames(&killed.join("frames.h5")).unwrap());
