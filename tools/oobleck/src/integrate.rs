@@ -10,9 +10,10 @@
 //! [`crate::geometry::SimBox`].
 //!
 //! The step is adaptive: `dt = disp_max / max_i |dU_i|` (and, with friction, over the
-//! sliding and rolling speeds of the contacts too), within `[dt_min, dt_max]` and below
-//! the relaxation time of the friction springs (`time.spring_step_fraction`, see
-//! [`spring_step_limit`]); under rate
+//! sliding and rolling speeds of the contacts too), at least `dt_min`, at most a strain of
+//! `dt_max` (`gamma_dot dt <= dt_max`; the step itself in rate units), and below
+//! the relaxation time of the friction springs while any contact is frictional
+//! (`time.spring_step_fraction`, see [`spring_step_limit`]); under rate
 //! control it is shortened to land exactly on the next output strain (under stress
 //! control the strain of a step is known only after it, so outputs fall on the first step
 //! end at or past their strain). The shear rate is that of the force balance (the imposed
@@ -311,11 +312,15 @@ impl Simulation {
         let mut dt = if t.dt_fixed > 0.0 {
             t.dt_fixed
         } else {
-            let dt = if speed > 0.0 { t.disp_max / speed } else { t.dt_max };
+            // dt_max bounds the strain of a step (the step itself in rate units)
+            let dt_max = if v0.gamma_dot.abs() > 0.0 { t.dt_max / v0.gamma_dot.abs() } else { t.dt_max };
+            let dt = if speed > 0.0 { t.disp_max / speed } else { dt_max };
             if dt < t.dt_min {
                 return Err(StepError::StepTooSmall { step: self.step, strain: self.strain, dt, dt_min: t.dt_min, speed });
             }
-            dt.min(t.dt_max).min(self.dt_spring)
+            // the friction springs' limit applies while a contact is frictional
+            let dt_spring = if snapshot.frictional > 0 { self.dt_spring } else { f64::INFINITY };
+            dt.min(dt_max).min(dt_spring)
         };
         let stress_control = matches!(self.balance.model.drive, Drive::Stress(_));
         if !stress_control {

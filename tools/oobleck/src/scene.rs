@@ -272,7 +272,7 @@ pub struct TimeScene {
     pub disp_max: f64,
     /// Smallest allowed step, units of 1/gamma_dot; a smaller step needed ends the run. Range (0, dt_max].
     pub dt_min: f64,
-    /// Largest allowed step, units of 1/gamma_dot. Range (0, 1].
+    /// Largest allowed step, as a strain `gamma_dot dt` (the step in 1/gamma_dot in rate units). Range (0, 1].
     pub dt_max: f64,
     /// Fixed step (0 = adaptive), units of 1/gamma_dot; for convergence studies. Range [0, 1].
     pub dt_fixed: f64,
@@ -484,7 +484,7 @@ integrator = "predictor-corrector"
 disp_max = 1e-3
 # smallest step; needing a smaller one ends the run with a diagnostic, units of time. Default 1e-9.
 dt_min = 1e-9
-# largest step, units of time. Default 1e-2, range (0, 1].
+# largest step, as a strain gamma_dot dt (in rate units: the step in 1/gamma_dot). Default 1e-2, range (0, 1].
 dt_max = 1e-2
 # fixed step instead of adaptive (0 = adaptive), units of time. Default 0, range [0, 1].
 dt_fixed = 0.0
