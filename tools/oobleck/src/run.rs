@@ -485,14 +485,21 @@ fn drive(
 /// Largest factor by which one adaptation changes a stiffness (up or down).
 const ADAPT_FACTOR_MAX: f64 = 2.0;
 
-/// Adapt kn (and kt) after an output interval so the largest overlap (stretch) moves toward
-/// its target: stiffen by `max/target` when above the target, soften when below half of it,
-/// each change within a factor [`ADAPT_FACTOR_MAX`]; inside the band nothing changes.
+/// Below this fraction of its target the largest overlap (stretch) makes the spring softer.
+const ADAPT_SOFTEN_BELOW: f64 = 0.25;
+
+/// Adapt kn (and kt) after an output interval so the largest overlap (stretch) stays near
+/// its target: stiffen by `max/target` when above the target, soften by a factor 2 when
+/// below [`ADAPT_SOFTEN_BELOW`] of it (softer springs cost nothing less in this solver but
+/// add overlap, so they are softened only when far too stiff), each change within a
+/// factor [`ADAPT_FACTOR_MAX`].
 fn adapt_stiffness(sim: &mut Simulation, scene: &Scene, avg: &IntervalAverage) {
     let rule = |k: f64, largest: f64, target: f64| {
         let f = largest / target;
-        if f > 1.0 || f < 0.5 {
-            k * (f * if f < 0.5 { 2.0 } else { 1.0 }).clamp(1.0 / ADAPT_FACTOR_MAX, ADAPT_FACTOR_MAX)
+        if f > 1.0 {
+            k * f.min(ADAPT_FACTOR_MAX)
+        } else if f < ADAPT_SOFTEN_BELOW {
+            k / ADAPT_FACTOR_MAX
         } else {
             k
         }

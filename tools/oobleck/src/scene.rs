@@ -443,8 +443,9 @@ tau = 1e-3
 # cohesive pull-off force F_a: a contact persists while kn delta + F_a >= 0 (the spring may
 # pull), and friction is limited by mu (F_n + F_a); units of force, 0 = none. Default 0, range [0, 1e6].
 cohesion = 0.0
-# strain from the start during which kn and kt are adapted at every series row (each by a
-# factor in [1/2, 2]) to keep the largest overlap and tangential stretch near the targets below;
+# strain from the start during which kn and kt are adapted at every series row to keep the largest
+# overlap and tangential stretch near the targets below (stiffer by max/target, at most 2, when above;
+# softer by 2 when below a quarter of the target);
 # the values used are in series.parquet (kn, kt). 0 = fixed stiffness. Default 0, range [0, 1e6].
 adapt_strain = 0.0
 # target largest overlap, units of a. Default 0.05, range (0, 0.2].
