@@ -60,6 +60,9 @@ pub struct Checkpoint {
     /// when `contact.adapt_strain` > 0).
     #[serde(default)]
     pub stiffness: Option<[u64; 2]>,
+    /// Signed box strain (bits), when it differs from `strain` after a shear reversal.
+    #[serde(default)]
+    pub box_strain: Option<u64>,
 }
 
 /// Encode contact histories for a checkpoint.

@@ -95,8 +95,11 @@ pub struct Snapshot {
 /// The outcome of one step.
 #[derive(Clone, Debug)]
 pub struct StepReport {
-    /// The step taken, units of 1/gamma_dot.
+    /// The step taken, units of time.
     pub dt: f64,
+    /// Accumulated and signed box strain at the start of the step.
+    pub start_strain: f64,
+    pub start_box_strain: f64,
     /// Observables at the start of the step.
     pub snapshot: Snapshot,
 }
@@ -109,8 +112,10 @@ pub struct Simulation {
     pub simbox: SimBox,
     /// The particles (positions always in the primary box).
     pub particles: Particles,
-    /// Accumulated strain.
+    /// Accumulated strain (grows through a shear reversal), the clock of outputs.
     pub strain: f64,
+    /// Signed box strain `int gamma_dot dt`: the Lees-Edwards offset follows it.
+    pub box_strain: f64,
     /// Time, units of 1/gamma_dot.
     pub time: f64,
     /// Steps taken.
@@ -136,7 +141,8 @@ pub struct Simulation {
 }
 
 impl Simulation {
-    /// Set up a simulation of `particles` in `simbox` at accumulated `strain`.
+    /// Set up a simulation of `particles` in `simbox` at accumulated `strain` (the box
+    /// strain starts equal to it; see [`Simulation::set_box_strain`]).
     pub fn new(scene: Scene, mut simbox: SimBox, particles: Particles, strain: f64) -> Result<Self, StepError> {
         simbox.set_strain(strain);
         let phi = particles.packing_fraction(&simbox);
@@ -160,6 +166,7 @@ impl Simulation {
             simbox,
             particles,
             strain,
+            box_strain: strain,
             time: 0.0,
             step: 0,
             velocities: Velocities::default(),
@@ -204,6 +211,17 @@ impl Simulation {
             .map_err(|source| StepError::Balance { step: self.step, strain: self.strain, source })?;
         self.balance.restore_histories(&kept);
         Ok(())
+    }
+
+    /// Set the signed box strain (and with it the Lees-Edwards offset), e.g. from a checkpoint.
+    pub fn set_box_strain(&mut self, box_strain: f64) {
+        self.box_strain = box_strain;
+        self.simbox.set_strain(box_strain);
+    }
+
+    /// Impose another rate or stress from the next step on (see [`crate::protocol`]).
+    pub fn set_drive(&mut self, drive: Drive) {
+        self.balance.model.drive = drive;
     }
 
     /// Current spring stiffnesses `(kn, kt)` (kt = 0 without friction), force per a.
@@ -326,12 +344,13 @@ impl Simulation {
         if !stress_control {
             // land exactly on the next output strain
             let remaining = strain_limit - self.strain;
-            if dt * v0.gamma_dot >= remaining {
-                dt = remaining / v0.gamma_dot;
+            if dt * v0.gamma_dot.abs() >= remaining {
+                dt = remaining / v0.gamma_dot.abs();
             }
         }
         let radius = self.particles.radius.clone();
-        let strain0 = self.strain;
+        let (start_strain, start_box_strain) = (self.strain, self.box_strain);
+        let strain0 = self.box_strain;
         let box_at = |gamma_dot: f64| {
             let mut b = simbox.clone();
             b.set_strain(strain0 + gamma_dot * dt);
@@ -362,13 +381,15 @@ impl Simulation {
         for (d, u) in self.drift.iter_mut().zip(&v.du) {
             *d += u * dt;
         }
-        self.strain += v.gamma_dot * dt;
+        // accumulated strain runs forward in the imposed direction
+        self.strain += self.balance.model.drive.direction() * v.gamma_dot * dt;
+        self.box_strain += v.gamma_dot * dt;
         self.simbox = end_box;
         self.time += dt;
         self.step += 1;
         self.velocities = v0;
         self.last_positions = positions;
-        Ok(StepReport { dt, snapshot })
+        Ok(StepReport { dt, start_strain, start_box_strain, snapshot })
     }
 }
 

@@ -22,6 +22,7 @@
 //! - [`assembly`]: the sparse resistance matrix, its Cholesky solve, the force balance;
 //! - [`integrate`]: time stepping under Lees-Edwards shear;
 //! - [`stress`]: stresslets and rheological functions;
+//! - [`protocol`]: what a run imposes over its course (steps, reversal);
 //! - [`scene`]: the run configuration.
 
 pub mod assembly;
@@ -39,6 +40,7 @@ pub mod lubrication;
 pub mod neighbour;
 pub mod pack;
 pub mod particles;
+pub mod protocol;
 pub mod run;
 
 /// 3-vector of `f64` used for positions, velocities and forces.

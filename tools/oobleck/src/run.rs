@@ -277,6 +277,9 @@ pub fn resume_shear(out: &Path, provenance: &Provenance, progress: impl FnMut(Pr
     sim.time = from_bits(c.time);
     sim.step = c.step;
     sim.rebuilds = c.rebuilds;
+    if let Some(b) = c.box_strain {
+        sim.set_box_strain(from_bits(b));
+    }
     if let Some([kn, kt]) = c.stiffness {
         sim.set_stiffness(from_bits(kn), from_bits(kt));
     }
@@ -329,6 +332,7 @@ fn drive(
     let si = scene.output.series_interval;
     let fi = scene.output.frame_interval;
     let ci = scene.output.checkpoint_interval;
+    let schedule = crate::protocol::Schedule::new(&scene);
     let mut avg = IntervalAverage::new();
     let mut total = StressletSums::default();
     let mut total_w = 0.0;
@@ -341,7 +345,10 @@ fn drive(
         if at_frame {
             next_frame += fi;
         }
-        let boundary = next_series.min(if fi > 0.0 { next_frame } else { f64::INFINITY }).min(target);
+        let since = sim.strain - start_strain;
+        sim.set_drive(schedule.drive_at(since + slack(since)));
+        let change = start_strain + schedule.next_change(since + slack(since));
+        let boundary = next_series.min(if fi > 0.0 { next_frame } else { f64::INFINITY }).min(target).min(change);
         sim.record_start_states = at_frame && interactions.is_some();
         let report = match sim.step(boundary.max(sim.strain)) {
             Ok(r) => r,
@@ -358,14 +365,14 @@ fn drive(
         // The snapshot describes the configuration at the start of the step.
         if at_frame {
             let t_out = Instant::now();
-            let strain_frame = sim.strain - report.dt;
+            let strain_frame = report.start_strain;
             if let Some(fw) = frames.as_mut() {
                 let pos = sim.last_positions();
                 let v = &sim.velocities;
                 let u: Vec<Vec3> = v.du.iter().zip(pos).map(|(du, x)| du + Vec3::new(v.gamma_dot * x.y, 0.0, 0.0)).collect();
                 let w: Vec<Vec3> = v.dw.iter().map(|dw| dw + crate::assembly::balance::shear_vorticity() * v.gamma_dot).collect();
                 let mut b = sim.simbox.clone();
-                b.set_strain(strain_frame);
+                b.set_strain(report.start_box_strain);
                 fw.append(&FrameRef {
                     step: sim.step - 1,
                     time: sim.time - report.dt,
@@ -388,7 +395,8 @@ fn drive(
         total_rate += report.snapshot.gamma_dot * report.dt;
         total_w += report.dt;
         let done = sim.strain >= target - slack(target) || (scene.time.time_max > 0.0 && sim.time >= scene.time.time_max);
-        if sim.strain >= next_series - slack(next_series) || done {
+        let at_change = sim.strain >= change - slack(change);
+        if sim.strain >= next_series - slack(next_series) || done || at_change {
             let w = avg.weight;
             let mean = avg.stresslets.scaled(1.0 / w);
             let gamma_dot = avg.gamma_dot / w;
@@ -582,5 +590,6 @@ fn make_checkpoint(
         inputs: provenance.inputs.clone(),
         contacts: crate::checkpoint::encode_contacts(&sim.balance().contact_histories()),
         stiffness: Some([bits(sim.stiffness().0), bits(sim.stiffness().1)]),
+        box_strain: Some(bits(sim.box_strain)),
     }
 }

@@ -254,11 +254,26 @@ pub struct ControlScene {
     pub shear_rate: f64,
     /// Imposed shear stress sigma_xy (stress control), units of the unit system's stress. Range (0, 1e6].
     pub stress: f64,
+    /// Strain (from the start of the run) at which the direction of shear reverses; 0 = never. Range [0, 1e6].
+    pub reverse_at: f64,
+    /// A stepped sequence: from each step's strain (from the start of the run) on, the
+    /// imposed rate or stress is the step's value.
+    pub steps: Vec<ControlStep>,
+}
+
+/// One step of a stepped rate or stress sequence.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlStep {
+    /// Strain from the start of the run at which the step begins. Range (0, time.strain), increasing.
+    pub from: f64,
+    /// Imposed shear rate (rate control) or stress (stress control) from then on. Range (0, 1e6].
+    pub value: f64,
 }
 
 impl Default for ControlScene {
     fn default() -> Self {
-        ControlScene { mode: ControlMode::Rate, units: UnitSystem::Rate, shear_rate: 1.0, stress: 1.0 }
+        ControlScene { mode: ControlMode::Rate, units: UnitSystem::Rate, shear_rate: 1.0, stress: 1.0, reverse_at: 0.0, steps: Vec::new() }
     }
 }
 
@@ -410,6 +425,11 @@ units = "rate"
 shear_rate = 1.0
 # imposed shear stress sigma_xy under stress control, units force/(6 pi a^2). Default 1, range (0, 1e6].
 stress = 1.0
+# strain (from the start of the run) at which the shear direction reverses; 0 = never. Default 0.
+reverse_at = 0.0
+# stepped sequence: [[control.steps]] tables with `from` (strain from the start, increasing, below
+# time.strain) and `value` (the rate or stress from then on). Default none.
+steps = []
 
 [hydro]
 # pair lubrication: "none" | "squeeze" (1/xi terms of X^A, X^G, X^M; no rotations)
@@ -616,6 +636,13 @@ impl Scene {
         let ct = &self.control;
         check("control.shear_rate", ct.shear_rate, ct.shear_rate > 0.0 && ct.shear_rate <= 1e6, "(0, 1e6]")?;
         check("control.stress", ct.stress, ct.stress > 0.0 && ct.stress <= 1e6, "(0, 1e6]")?;
+        check("control.reverse_at", ct.reverse_at, (0.0..=1e6).contains(&ct.reverse_at), "[0, 1e6]")?;
+        let mut last = 0.0;
+        for st in &ct.steps {
+            check("control.steps.from", st.from, st.from > last && st.from < self.time.strain, "(previous step's from, time.strain), increasing")?;
+            check("control.steps.value", st.value, st.value > 0.0 && st.value <= 1e6, "(0, 1e6]")?;
+            last = st.from;
+        }
         self.check_consistency(file)?;
         let t = &self.time;
         check("time.disp_max", t.disp_max, t.disp_max > 0.0 && t.disp_max <= 0.1, "(0, 0.1]")?;
@@ -647,6 +674,9 @@ impl Scene {
             UnitSystem::Rate => {
                 if ct.mode == ControlMode::Stress {
                     return bad("control.mode = \"stress\" needs a force unit that does not depend on the shear rate: set control.units = \"repulsion\" or \"critical-load\"".into());
+                }
+                if ct.mode == ControlMode::Rate && !ct.steps.is_empty() {
+                    return bad("control.steps change the shear rate, but in control.units = \"rate\" the shear rate is the unit; use a force unit".into());
                 }
                 if ct.shear_rate != 1.0 {
                     return bad(format!("control.shear_rate = {} but in control.units = \"rate\" the shear rate is the unit (1); use a force unit to vary it", ct.shear_rate));

@@ -147,6 +147,15 @@ pub enum Drive {
     Stress(f64),
 }
 
+impl Drive {
+    /// +1 for a forward drive, -1 for a reversed one.
+    pub fn direction(&self) -> f64 {
+        match self {
+            Drive::Rate(x) | Drive::Stress(x) => if *x < 0.0 { -1.0 } else { 1.0 },
+        }
+    }
+}
+
 /// One pair of the neighbour list, evaluated at the current configuration.
 #[derive(Clone, Copy, Debug)]
 pub struct PairState {
