@@ -8,10 +8,26 @@
 //! integrated autocorrelation time ([`autocorr`]). [`summary`] gathers this for one
 //! run; [`flow_curve`] writes one-row-per-run tables and finds the scene
 //! parameters that differ between runs.
+//!
+//! Structure and contact networks of frames (the tools `oobleck-rdf`, `oobleck-order`,
+//! `oobleck-chains`, `oobleck-export`), averaged over the frames a [`select`]ion keeps:
+//! [`rdf`] (g(r), per species pair, against the gap, angular map, contact angles),
+//! [`steinhardt`] (Q6, crystal-like particles), [`layering`] (density profile along
+//! the gradient, layering peak), [`network`] (coordination, rattlers, fabric, force
+//! chains) on the graph logic of [`graph`] (clusters, rattler removal, spanning);
+//! [`gsd`] and [`hoomd`] write frames and contacts as GSD files for OVITO.
 
 pub mod autocorr;
 pub mod blocking;
 pub mod flow_curve;
+pub mod graph;
+pub mod gsd;
+pub mod hoomd;
+pub mod layering;
+pub mod network;
+pub mod rdf;
+pub mod select;
+pub mod steinhardt;
 pub mod summary;
 pub mod transient;
 

@@ -1,0 +1,133 @@
+//! Frames and contacts in the HOOMD schema of GSD (what OVITO reads natively), on top
+//! of the file layer of [`super::gsd`].
+//!
+//! Per frame (gsd `hoomd` schema 1.4 chunk names):
+//!
+//! | chunk | type, shape | content |
+//! |---|---|---|
+//! | `configuration/step` | u64 (1) | step of the frame |
+//! | `configuration/dimensions` | u8 (1) | 3, or 2 for a monolayer |
+//! | `configuration/box` | f32 (6) | `lx, ly, lz, xy, xz, yz`: `xy = le_offset / ly` (the Lees-Edwards image above is the lattice vector `(xy ly, ly, 0)`), `xz = yz = 0`; units of a |
+//! | `particles/N`, `particles/types`, `particles/typeid` | u32, i8 rows, u32 (N) | species `s0`, `s1`, ... |
+//! | `particles/position` | f32 (N, 3) | centres shifted to the box centred on 0 and wrapped into the tilted box (x moved by whole lx at fixed y), units of a |
+//! | `particles/velocity` | f32 (N, 3) | a gamma_dot |
+//! | `particles/diameter` | f32 (N) | 2 radius, units of a |
+//! | `bonds/N`, `bonds/types`, `bonds/typeid`, `bonds/group` | u32, i8 rows, u32 (Nb), u32 (Nb, 2) | contacts as bonds i-j; types `frictionless`, `sticking`, `sliding`, `other` (contact_state 1, 2, 3, other; all `frictionless` without a state) |
+//! | `log/bonds/force_normal` | f32 (Nb) | normal contact force, F0 |
+//! | `log/bonds/force_tangential` | f32 (Nb) | tangential contact force magnitude, F0 |
+//! | `log/configuration/strain`, `log/configuration/le_offset` | f64 (1) | strain; offset in a |
+//!
+//! Frames without contacts have `bonds/N = 0` and no other bond chunk.
+
+use crate::geometry::{Dim, SimBox};
+use crate::Vec3;
+
+use super::gsd::{GsdType, GsdWriter};
+use super::network::Contact;
+
+/// Bond type names, by `contact_state - 1` (state 0 is no contact; others go to `other`).
+pub const BOND_TYPES: [&str; 4] = ["frictionless", "sticking", "sliding", "other"];
+
+/// One frame to export.
+pub struct ExportFrame<'a> {
+    /// Step number.
+    pub step: u64,
+    /// Accumulated strain.
+    pub strain: f64,
+    /// The box with its Lees-Edwards offset.
+    pub simbox: &'a SimBox,
+    /// Centres, units of a.
+    pub positions: &'a [Vec3],
+    /// Velocities, a gamma_dot (optional).
+    pub velocities: Option<&'a [Vec3]>,
+    /// Radii, units of a.
+    pub radius: &'a [f64],
+    /// Species indices.
+    pub species: &'a [u32],
+    /// Contacts of the frame.
+    pub contacts: &'a [Contact],
+}
+
+/// The HOOMD box `[lx, ly, lz, xy, xz, yz]` of a Lees-Edwards box.
+pub fn hoomd_box(b: &SimBox) -> [f64; 6] {
+    [b.lx, b.ly, b.lz, b.le_offset / b.ly, 0.0, 0.0]
+}
+
+/// A position of the primary box `[0, lx) x [0, ly) x [0, lz)` as a position in the
+/// centred, tilted HOOMD box.
+pub fn hoomd_position(b: &SimBox, r: &Vec3) -> Vec3 {
+    let mut w = *r;
+    b.wrap(&mut w);
+    let xy = b.le_offset / b.ly;
+    let y = w.y - 0.5 * b.ly;
+    let z = if b.dim == Dim::Three { w.z - 0.5 * b.lz } else { w.z };
+    let mut x = w.x - 0.5 * b.lx;
+    x -= ((x - xy * y) / b.lx).round() * b.lx;
+    Vec3::new(x, y, z)
+}
+
+/// Append one frame in the HOOMD schema (see the module documentation) and end it.
+pub fn add_frame(w: &mut GsdWriter, f: &ExportFrame, species_count: usize) {
+    let b = f.simbox;
+    w.chunk("configuration/step", GsdType::U64, 1, 1, &f.step.to_le_bytes());
+    let dims: u8 = if b.dim == Dim::Three { 3 } else { 2 };
+    w.chunk("configuration/dimensions", GsdType::U8, 1, 1, &[dims]);
+    let bx: Vec<f32> = hoomd_box(b).iter().map(|v| *v as f32).collect();
+    w.f32s("configuration/box", 1, &bx);
+    let n = f.positions.len() as u32;
+    w.u32s("particles/N", 1, &[n]);
+    let types: Vec<String> = (0..species_count.max(1)).map(|k| format!("s{k}")).collect();
+    w.strings("particles/types", &types);
+    w.u32s("particles/typeid", 1, f.species);
+    let pos: Vec<f32> = f.positions.iter().flat_map(|r| { let p = hoomd_position(b, r); [p.x as f32, p.y as f32, p.z as f32] }).collect();
+    w.f32s("particles/position", 3, &pos);
+    if let Some(v) = f.velocities {
+        let vel: Vec<f32> = v.iter().flat_map(|u| [u.x as f32, u.y as f32, u.z as f32]).collect();
+        w.f32s("particles/velocity", 3, &vel);
+    }
+    let diameter: Vec<f32> = f.radius.iter().map(|a| (2.0 * a) as f32).collect();
+    w.f32s("particles/diameter", 1, &diameter);
+    let nb = f.contacts.len() as u32;
+    w.u32s("bonds/N", 1, &[nb]);
+    if nb > 0 {
+        let names: Vec<String> = BOND_TYPES.iter().map(|s| s.to_string()).collect();
+        w.strings("bonds/types", &names);
+        let typeid: Vec<u32> = f.contacts.iter().map(|c| match c.state {
+            None | Some(1) => 0,
+            Some(2) => 1,
+            Some(3) => 2,
+            Some(_) => 3,
+        }).collect();
+        w.u32s("bonds/typeid", 1, &typeid);
+        let group: Vec<u32> = f.contacts.iter().flat_map(|c| [c.i as u32, c.j as u32]).collect();
+        w.u32s("bonds/group", 2, &group);
+        let fnorm: Vec<f32> = f.contacts.iter().map(|c| c.f_normal as f32).collect();
+        w.f32s("log/bonds/force_normal", 1, &fnorm);
+        let ft: Vec<f32> = f.contacts.iter().map(|c| c.f_tangential as f32).collect();
+        w.f32s("log/bonds/force_tangential", 1, &ft);
+    }
+    w.f64s("log/configuration/strain", 1, &[f.strain]);
+    w.f64s("log/configuration/le_offset", 1, &[b.le_offset]);
+    w.end_frame();
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn positions_land_in_the_tilted_box_as_images_of_the_originals() {
+        let mut b = SimBox::new_3d(10.0, 8.0, 6.0);
+        b.le_offset = 7.5;
+        let xy = b.le_offset / b.ly;
+        for r in [Vec3::new(0.1, 7.9, 0.2), Vec3::new(9.9, 0.1, 5.9), Vec3::new(5.0, 4.0, 3.0), Vec3::new(0.0, 0.0, 0.0)] {
+            let p = hoomd_position(&b, &r);
+            // inside: fractional coordinates in [-1/2, 1/2]
+            let sx = (p.x - xy * p.y) / b.lx;
+            assert!(sx.abs() <= 0.5 + 1e-12 && (p.y / b.ly).abs() <= 0.5 && (p.z / b.lz).abs() <= 0.5, "{p:?}");
+            // an image of r: the minimum-image separation from the shifted original is zero
+            let back = p + Vec3::new(0.5 * b.lx, 0.5 * b.ly, 0.5 * b.lz);
+            assert!(b.separation(&r, &back).norm() < 1e-9);
+        }
+    }
+}
