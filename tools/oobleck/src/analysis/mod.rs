@@ -25,6 +25,7 @@ pub mod gsd;
 pub mod hoomd;
 pub mod layering;
 pub mod network;
+pub mod outputs;
 pub mod rdf;
 pub mod select;
 pub mod steinhardt;

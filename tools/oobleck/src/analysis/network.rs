@@ -250,7 +250,7 @@ pub fn network_stats(n: usize, dim: Dim, edges: [f64; 3], le_offset: f64, contac
         }
     };
     let f_mean = contacts.iter().map(|c| c.f_normal).sum::<f64>() / nc as f64;
-    let mut fab = [0.0; 6];
+    let mut fab = [if nc > 0 { 0.0 } else { f64::NAN }; 6];
     for c in contacts {
         let v = c.n;
         for (slot, x) in fab.iter_mut().zip([v.x * v.x, v.y * v.y, v.z * v.z, v.x * v.y, v.x * v.z, v.y * v.z]) {

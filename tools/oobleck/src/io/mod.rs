@@ -35,4 +35,4 @@ pub use packing_h5::{read_packing, write_packing, write_packing_at_strain, Packi
 pub use provenance::{sha256_file, Provenance, ProvenanceError};
 pub use table::{Column, ColumnData, ColumnType, Table, TableWriter, Value, UNIT_SYSTEM};
 pub use table_csv::write_csv;
-pub use table_read::{parts_dir_for, read_table};
+pub use table_read::{list_parts_of, parts_dir_for, read_table};

@@ -180,3 +180,10 @@ fn append(file: &Path, name: &str, data: &mut ColumnData, array: &dyn Array) -> 
     };
     ok.ok_or_else(|| bad("has an unexpected Arrow type"))
 }
+
+/// The part files of a table that has no single file yet: `path` is the parts
+/// directory or the table file's name. Used to hash the inputs of an analysis.
+pub fn list_parts_of(path: &Path) -> Result<Vec<PathBuf>, IoError> {
+    let dir = if path.is_dir() { path.to_path_buf() } else { parts_dir_for(path) };
+    Ok(list_parts(&dir)?.into_iter().map(|(_, p)| p).collect())
+}

@@ -1,0 +1,64 @@
+//! `oobleck-chains`: contact-network statistics of a shear run per frame: Z with and
+//! without rattlers, frictional and sliding fractions, P(f/<f>), the fabric tensor
+//! and force chains (clusters of strong contacts: sizes, lengths, orientations,
+//! spanning of the gradient direction). Methods in `oobleck::analysis::network` and
+//! `graph`; columns in `docs/formats.md` ("Analysis outputs").
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Result;
+use clap::Parser;
+use oobleck::analysis::outputs::{run_chains, ChainOptions, ToolInput};
+use oobleck::analysis::select::FrameSelection;
+
+/// Contact networks and force chains of oobleck-shear frames.
+#[derive(Parser, Debug)]
+#[command(version, about)]
+struct Args {
+    /// Run directory of oobleck-shear (reads its frames.h5 and interactions.parquet).
+    run_dir: PathBuf,
+    /// Directory for the output tables [default: RUN_DIR].
+    #[arg(long, value_name = "DIR")]
+    out_dir: Option<PathBuf>,
+    /// Drop the frames below this strain (start-up transient).
+    #[arg(long, value_name = "S", default_value_t = 0.0)]
+    skip_strain: f64,
+    /// Use every K-th of the remaining frames.
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    every: usize,
+    /// Also write each table as CSV beside it (same name, .csv).
+    #[arg(long)]
+    csv: bool,
+    /// Strong contacts (force chains): normal force above this times the frame's mean.
+    #[arg(long, default_value_t = 1.0)]
+    threshold: f64,
+    /// Bins of P(f/<f>).
+    #[arg(long, default_value_t = 50)]
+    force_bins: usize,
+    /// Upper end of the P(f/<f>) histogram.
+    #[arg(long, default_value_t = 5.0)]
+    force_max: f64,
+}
+
+fn main() -> ExitCode {
+    match run(Args::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("oobleck-chains: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(a: Args) -> Result<()> {
+    let input = ToolInput { out_dir: a.out_dir.unwrap_or_else(|| a.run_dir.clone()), run_dir: a.run_dir, selection: FrameSelection::new(a.skip_strain, a.every)?, csv: a.csv };
+    let report = run_chains(&input, ChainOptions { threshold: a.threshold, force_bins: a.force_bins, force_max: a.force_max }, env!("CARGO_PKG_VERSION"))?;
+    for l in report.lines {
+        println!("{l}");
+    }
+    for f in report.written {
+        println!("wrote {}", f.display());
+    }
+    Ok(())
+}

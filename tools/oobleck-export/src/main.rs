@@ -1,0 +1,52 @@
+//! `oobleck-export`: frames and contacts of a shear run to a GSD file (HOOMD schema)
+//! for OVITO: the box with its Lees-Edwards tilt, diameters, species types, contacts
+//! as bonds with their forces as per-bond `log/bonds/*` arrays. Layout in
+//! `oobleck::analysis::hoomd` and `docs/formats.md` ("Analysis outputs").
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Result;
+use clap::Parser;
+use oobleck::analysis::outputs::{run_export, ToolInput};
+use oobleck::analysis::select::FrameSelection;
+
+/// Export oobleck-shear frames and contacts to GSD.
+#[derive(Parser, Debug)]
+#[command(version, about)]
+struct Args {
+    /// Run directory of oobleck-shear (reads its frames.h5 and, when present, interactions.parquet).
+    run_dir: PathBuf,
+    /// Output GSD file [default: RUN_DIR/frames.gsd].
+    #[arg(short = 'o', long = "output", value_name = "FILE")]
+    output: Option<PathBuf>,
+    /// Drop the frames below this strain.
+    #[arg(long, value_name = "S", default_value_t = 0.0)]
+    skip_strain: f64,
+    /// Export every K-th of the remaining frames.
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    every: usize,
+}
+
+fn main() -> ExitCode {
+    match run(Args::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("oobleck-export: error: {e}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(a: Args) -> Result<()> {
+    let output = a.output.unwrap_or_else(|| a.run_dir.join("frames.gsd"));
+    let input = ToolInput { out_dir: a.run_dir.clone(), run_dir: a.run_dir, selection: FrameSelection::new(a.skip_strain, a.every)?, csv: false };
+    let report = run_export(&input, &output, env!("CARGO_PKG_VERSION"))?;
+    for l in report.lines {
+        println!("{l}");
+    }
+    for f in report.written {
+        println!("wrote {}", f.display());
+    }
+    Ok(())
+}
