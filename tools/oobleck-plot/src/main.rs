@@ -1,1 +1,120 @@
-fn main() {}
+//! `oobleck-plot`: PNG or SVG pictures of oobleck outputs (format from the output's
+//! extension). Figures in the `oobleck_plot` library of this crate.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::Result;
+use clap::{Parser, Subcommand};
+use oobleck_plot::{figures, render};
+
+/// Plots of oobleck runs and analyses.
+#[derive(Parser, Debug)]
+#[command(version, about)]
+struct Args {
+    #[command(subcommand)]
+    what: What,
+    /// Output image (.png or .svg).
+    #[arg(short = 'o', long = "output", value_name = "FILE", global = true, default_value = "plot.png")]
+    output: PathBuf,
+    /// Width in pixels.
+    #[arg(long, default_value_t = 800, global = true)]
+    width: u32,
+    /// Height in pixels.
+    #[arg(long, default_value_t = 600, global = true)]
+    height: u32,
+}
+
+#[derive(Subcommand, Debug)]
+enum What {
+    /// A column against another of a table (series.parquet, chains.parquet, order.parquet...).
+    Series {
+        /// The table.
+        table: PathBuf,
+        /// Column on the vertical axis.
+        #[arg(long, default_value = "eta_r")]
+        y: String,
+        /// Column on the horizontal axis.
+        #[arg(long, default_value = "strain")]
+        x: String,
+        /// Logarithmic vertical axis.
+        #[arg(long)]
+        log_y: bool,
+    },
+    /// A flow curve (log-log, error bars from the `<y>_err` column) of an oobleck-viscosity --collect table.
+    FlowCurve {
+        /// The table.
+        table: PathBuf,
+        /// Column on the vertical axis.
+        #[arg(long, default_value = "eta_r")]
+        y: String,
+        /// Column on the horizontal axis (phi, shear_rate...).
+        #[arg(long, default_value = "phi")]
+        x: String,
+    },
+    /// g(r) from an oobleck-rdf rdf.parquet.
+    Rdf {
+        /// The table.
+        table: PathBuf,
+        /// Pairs to draw (all, 0-0, 0-1...); every pair when absent.
+        #[arg(long)]
+        pair: Vec<String>,
+    },
+    /// The g(r, theta) map from an oobleck-rdf rdf_angular.parquet.
+    RdfMap {
+        /// The table.
+        table: PathBuf,
+        /// Upper end of the colour scale [default: the largest g].
+        #[arg(long)]
+        g_max: Option<f64>,
+    },
+    /// P(f/<f>) from an oobleck-chains force_distribution.parquet.
+    Force {
+        /// The table.
+        table: PathBuf,
+    },
+    /// Cluster sizes from an oobleck-chains cluster_sizes.parquet.
+    Clusters {
+        /// The table.
+        table: PathBuf,
+    },
+    /// A slice of one frame: particles and contact forces.
+    Slice {
+        /// Run directory of oobleck-shear.
+        run_dir: PathBuf,
+        /// Frame index [default: the last].
+        #[arg(long)]
+        frame: Option<usize>,
+        /// Height of the slice plane along z, units of a (3D) [default: mid-box].
+        #[arg(long)]
+        z: Option<f64>,
+        /// Extra width in pixels of the line of the largest force.
+        #[arg(long, default_value_t = 6.0)]
+        max_width: f64,
+    },
+}
+
+fn main() -> ExitCode {
+    match run(Args::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("oobleck-plot: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(a: Args) -> Result<()> {
+    let size = (a.width, a.height);
+    match a.what {
+        What::Series { table, y, x, log_y } => render(&figures::series(&table, &x, &y, log_y)?, &a.output, size)?,
+        What::FlowCurve { table, y, x } => render(&figures::flow_curve(&table, &x, &y)?, &a.output, size)?,
+        What::Rdf { table, pair } => render(&figures::rdf(&table, &pair)?, &a.output, size)?,
+        What::RdfMap { table, g_max } => render(&figures::rdf_map(&table, g_max)?, &a.output, size)?,
+        What::Force { table } => render(&figures::force_distribution(&table)?, &a.output, size)?,
+        What::Clusters { table } => render(&figures::cluster_sizes(&table)?, &a.output, size)?,
+        What::Slice { run_dir, frame, z, max_width } => render(&figures::slice(&run_dir, frame, z, max_width)?, &a.output, size)?,
+    }
+    println!("wrote {}", a.output.display());
+    Ok(())
+}

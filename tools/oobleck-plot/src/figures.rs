@@ -1,0 +1,191 @@
+//! Filling the figures from the tables and frames of oobleck runs and analyses.
+//! Every error names the file and column (or frame) at fault.
+
+use std::path::Path;
+
+use anyhow::{bail, Context, Result};
+use oobleck::analysis::network::ContactFrames;
+use oobleck::geometry::Dim;
+use oobleck::io::{read_frames, read_table, Table};
+
+use crate::{LinePlot, PolarMap, Slice};
+
+fn table(path: &Path) -> Result<Table> {
+    read_table(path).with_context(|| format!("cannot read the table {}", path.display()))
+}
+
+fn col<'a>(t: &'a Table, path: &Path, name: &str) -> Result<&'a [f64]> {
+    match t.f64(name) {
+        Ok(v) => Ok(v),
+        Err(_) => {
+            let have: Vec<&str> = t.columns.iter().map(|c| c.name.as_str()).collect();
+            bail!("{}: no f64 column {name} (columns: {})", path.display(), have.join(", "))
+        }
+    }
+}
+
+fn label(t: &Table, name: &str) -> String {
+    match t.unit(name) {
+        Some(u) if !u.is_empty() && u != "1" => format!("{name} / {u}"),
+        _ => name.to_string(),
+    }
+}
+
+/// Column `y` against column `x` of any table (a run's series by default).
+pub fn series(path: &Path, x: &str, y: &str, log_y: bool) -> Result<LinePlot> {
+    let t = table(path)?;
+    let (xs, ys) = (col(&t, path, x)?, col(&t, path, y)?);
+    Ok(LinePlot {
+        title: format!("{y} vs {x}"),
+        x_label: label(&t, x),
+        y_label: label(&t, y),
+        series: vec![(y.to_string(), xs.iter().copied().zip(ys.iter().copied()).collect())],
+        log_y,
+        ..Default::default()
+    })
+}
+
+/// A flow curve from an `oobleck-viscosity --collect` table: `y` (with `y_err` as
+/// error bars) against `x`, log-log.
+pub fn flow_curve(path: &Path, x: &str, y: &str) -> Result<LinePlot> {
+    let t = table(path)?;
+    let (xs, ys) = (col(&t, path, x)?, col(&t, path, y)?);
+    let e = col(&t, path, &format!("{y}_err"))?;
+    let mut pts: Vec<(f64, f64, f64)> = xs.iter().zip(ys).zip(e).map(|((a, b), c)| (*a, *b, *c)).collect();
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    Ok(LinePlot {
+        title: format!("flow curve: {y} vs {x}"),
+        x_label: label(&t, x),
+        y_label: label(&t, y),
+        series: vec![(y.to_string(), pts.iter().map(|p| (p.0, p.1)).collect())],
+        errors: Some(pts.iter().map(|p| p.2).collect()),
+        log_x: true,
+        log_y: true,
+        markers: true,
+    })
+}
+
+/// g against r (or the gap) from `rdf.parquet`, one line per pair in `pairs`
+/// (empty: every pair in the table).
+pub fn rdf(path: &Path, pairs: &[String]) -> Result<LinePlot> {
+    let t = table(path)?;
+    let var = t.meta("oobleck.rdf.variable").unwrap_or("r").to_string();
+    let x = col(&t, path, &var)?;
+    let g = col(&t, path, "g")?;
+    let pair = t.utf8("pair").with_context(|| format!("{}: no pair column (an oobleck-rdf table is expected)", path.display()))?;
+    let mut names: Vec<String> = Vec::new();
+    for p in pair {
+        if !names.contains(p) && (pairs.is_empty() || pairs.contains(p)) {
+            names.push(p.clone());
+        }
+    }
+    if names.is_empty() {
+        bail!("{}: column pair has none of {:?}", path.display(), pairs);
+    }
+    let series = names
+        .iter()
+        .map(|n| (n.clone(), pair.iter().zip(x.iter().zip(g)).filter(|(p, _)| *p == n).map(|(_, (a, b))| (*a, *b)).collect()))
+        .collect();
+    Ok(LinePlot { title: format!("g({var})"), x_label: label(&t, &var), y_label: "g".into(), series, ..Default::default() })
+}
+
+/// The angular map from `rdf_angular.parquet`.
+pub fn rdf_map(path: &Path, g_max: Option<f64>) -> Result<PolarMap> {
+    let t = table(path)?;
+    let c: Vec<&[f64]> = ["r_lo", "r_hi", "theta_lo", "theta_hi", "g"].iter().map(|n| col(&t, path, n)).collect::<Result<_>>()?;
+    let cells: Vec<[f64; 5]> = (0..t.len()).map(|k| [c[0][k], c[1][k], c[2][k], c[3][k], c[4][k]]).collect();
+    let top = g_max.unwrap_or_else(|| cells.iter().map(|c| c[4]).filter(|g| g.is_finite()).fold(1.0, f64::max));
+    if !(top.is_finite() && top > 0.0) {
+        bail!("option --g-max = {top} is out of range: must be a number > 0");
+    }
+    Ok(PolarMap { title: "g(r, theta), x-y plane".into(), cells, g_max: top })
+}
+
+/// P(f/<f>) from `force_distribution.parquet`, log y.
+pub fn force_distribution(path: &Path) -> Result<LinePlot> {
+    let t = table(path)?;
+    let (x, p) = (col(&t, path, "x")?, col(&t, path, "p")?);
+    Ok(LinePlot {
+        title: "P(f/<f>)".into(),
+        x_label: "f / <f>".into(),
+        y_label: "P".into(),
+        series: vec![("P".into(), x.iter().copied().zip(p.iter().copied()).collect())],
+        log_y: true,
+        markers: true,
+        ..Default::default()
+    })
+}
+
+/// Cluster-size distribution from `cluster_sizes.parquet`, log-log.
+pub fn cluster_sizes(path: &Path) -> Result<LinePlot> {
+    let t = table(path)?;
+    let s = t.i64("size").map_err(|_| anyhow::anyhow!("{}: no i64 column size (an oobleck-chains cluster_sizes table is expected)", path.display()))?;
+    let f = col(&t, path, "fraction")?;
+    Ok(LinePlot {
+        title: "strong-contact cluster sizes".into(),
+        x_label: "size / particles".into(),
+        y_label: "fraction of clusters".into(),
+        series: vec![("fraction".into(), s.iter().map(|v| *v as f64).zip(f.iter().copied()).collect())],
+        log_x: true,
+        log_y: true,
+        markers: true,
+        ..Default::default()
+    })
+}
+
+/// A slice of frame `frame` (default: the last) of a run: in 3D the spheres cut by
+/// the plane `z = z0` (default: mid-box) drawn with their cross-section radius, in
+/// 2D all; contacts between drawn particles from `interactions.parquet` (when
+/// present) as lines from each centre along the minimum-image separation.
+pub fn slice(run_dir: &Path, frame: Option<usize>, z0: Option<f64>, max_width: f64) -> Result<Slice> {
+    let fpath = run_dir.join("frames.h5");
+    let frames = read_frames(&fpath)?;
+    if frames.is_empty() {
+        bail!("{}: the file holds no frame", fpath.display());
+    }
+    let k = frame.unwrap_or(frames.len() - 1);
+    if k >= frames.len() {
+        bail!("option --frame = {k} is out of range: {} has frames 0 to {}", fpath.display(), frames.len() - 1);
+    }
+    if !(max_width.is_finite() && max_width >= 0.0) {
+        bail!("option --max-width = {max_width} is out of range: must be a number >= 0");
+    }
+    let b = frames.simbox(k);
+    let z = z0.unwrap_or(0.5 * b.lz);
+    let mut shown = vec![None; frames.radius.len()];
+    let mut circles = Vec::new();
+    for (i, r) in frames.position[k].iter().enumerate() {
+        let mut w = *r;
+        b.wrap(&mut w);
+        let a = frames.radius[i];
+        let cut = match frames.dim {
+            Dim::Two => Some(a),
+            Dim::Three => {
+                let mut dz = w.z - z;
+                dz -= (dz / b.lz).round() * b.lz;
+                (dz.abs() < a).then(|| (a * a - dz * dz).sqrt())
+            }
+        };
+        if let Some(rc) = cut {
+            shown[i] = Some(circles.len());
+            circles.push((w.x, w.y, rc, frames.species[i]));
+        }
+    }
+    let ipath = run_dir.join("interactions.parquet");
+    let mut lines = Vec::new();
+    if ipath.is_file() || oobleck::io::parts_dir_for(&ipath).is_dir() {
+        let t = read_table(&ipath)?;
+        let cf = ContactFrames::from_table(&t, &ipath, &frames.radius)?;
+        if let Some((_, contacts)) = cf.frames.get(&(k as i64)) {
+            for c in contacts {
+                if let (Some(a), Some(_)) = (shown[c.i], shown[c.j]) {
+                    let (x, y, _, _) = circles[a];
+                    let d = c.n * c.r;
+                    lines.push((x, y, x + d.x, y + d.y, c.f_normal));
+                }
+            }
+        }
+    }
+    let where_ = if frames.dim == Dim::Three { format!(", slice z = {z:.2} a") } else { String::new() };
+    Ok(Slice { title: format!("frame {k}, strain {:.3}{where_}", frames.strain[k]), lx: b.lx, ly: b.ly, circles, lines, max_width })
+}
