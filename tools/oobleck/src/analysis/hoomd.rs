@@ -17,7 +17,9 @@
 //! | `log/bonds/force_tangential` | f32 (Nb) | tangential contact force magnitude, F0 |
 //! | `log/configuration/strain`, `log/configuration/le_offset` | f64 (1) | strain; offset in a |
 //!
-//! Frames without contacts have `bonds/N = 0` and no other bond chunk.
+//! Frames without contacts have `bonds/N = 0` and no other `bonds/*` chunk; their
+//! `log/bonds/*` arrays hold one NaN placeholder (GSD chunks cannot be empty, and the
+//! gsd reader takes a log array that a frame lacks from the first frame).
 
 use crate::geometry::{Dim, SimBox};
 use crate::Vec3;
@@ -101,11 +103,17 @@ pub fn add_frame(w: &mut GsdWriter, f: &ExportFrame, species_count: usize) {
         w.u32s("bonds/typeid", 1, &typeid);
         let group: Vec<u32> = f.contacts.iter().flat_map(|c| [c.i as u32, c.j as u32]).collect();
         w.u32s("bonds/group", 2, &group);
-        let fnorm: Vec<f32> = f.contacts.iter().map(|c| c.f_normal as f32).collect();
-        w.f32s("log/bonds/force_normal", 1, &fnorm);
-        let ft: Vec<f32> = f.contacts.iter().map(|c| c.f_tangential as f32).collect();
-        w.f32s("log/bonds/force_tangential", 1, &ft);
     }
+    // GSD chunks cannot be empty, and gsd's reader takes a log array missing from a
+    // frame from the first frame (failing when that has none): a frame without
+    // contacts carries a one-element NaN placeholder.
+    let (mut fnorm, mut ft): (Vec<f32>, Vec<f32>) = f.contacts.iter().map(|c| (c.f_normal as f32, c.f_tangential as f32)).unzip();
+    if nb == 0 {
+        fnorm.push(f32::NAN);
+        ft.push(f32::NAN);
+    }
+    w.f32s("log/bonds/force_normal", 1, &fnorm);
+    w.f32s("log/bonds/force_tangential", 1, &ft);
     w.f64s("log/configuration/strain", 1, &[f.strain]);
     w.f64s("log/configuration/le_offset", 1, &[b.le_offset]);
     w.end_frame();
