@@ -325,3 +325,28 @@ impl Figure for Slice {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn line_width_follows_the_force_and_colours_span_the_map() {
+        let s = Slice { title: String::new(), lx: 1.0, ly: 1.0, circles: vec![], lines: vec![(0.0, 0.0, 1.0, 1.0, 4.0), (0.0, 0.0, 1.0, 1.0, 1.0)], max_width: 6.0 };
+        assert_eq!(s.width_of(4.0), 7);
+        assert_eq!(s.width_of(2.0), 4);
+        assert_eq!(s.width_of(-1.0), 1);
+        assert!(s.width_of(1.0) < s.width_of(2.0));
+        assert_eq!(colour_map(0.0), RGBColor(68, 1, 84));
+        assert_eq!(colour_map(1.0), RGBColor(253, 231, 37));
+        assert_eq!(colour_map(f64::NAN), colour_map(0.0));
+    }
+
+    #[test]
+    fn log_ranges_skip_non_positive_points() {
+        let p = LinePlot { series: vec![("a".into(), vec![(0.0, 1.0), (1.0, 10.0), (10.0, 100.0)])], log_x: true, log_y: true, ..Default::default() };
+        let ((x0, x1), (y0, y1)) = p.ranges();
+        assert!(x0 > 0.0 && x0 < 1.0 && x1 > 10.0, "x range {x0}..{x1}");
+        assert!(y0 > 0.0 && y0 < 10.0 && y1 > 100.0);
+    }
+}
