@@ -1,0 +1,187 @@
+//! End to end: a tiny shear run piped through oobleck-rdf, oobleck-chains,
+//! oobleck-order, oobleck-plot and oobleck-export, with the outputs checked against
+//! each other and against the run's own files (finite values, counts that add up,
+//! contacts that match interactions.parquet, provenance hashes of the inputs).
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use oobleck::analysis::gsd::GsdFile;
+use oobleck::io::{read_frames, read_table, sha256_file, Column, Provenance, TableWriter, Value, ColumnData};
+use oobleck_e2e::{binary, make_packing, shear_command};
+
+fn run(tool: &str, args: &[&str], dir: &Path) -> Output {
+    Command::new(binary(tool)).arg(dir).args(args).output().unwrap()
+}
+
+fn ok(o: &Output) -> String {
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    String::from_utf8_lossy(&o.stdout).into_owned()
+}
+
+fn shear(dir: &Path) -> std::path::PathBuf {
+    let pack = dir.join("p.h5");
+    make_packing(&pack, 60, 0.5, 4);
+    let out = dir.join("run");
+    let o = shear_command(&pack, &out, &["time.strain=0.04", "output.series_interval=0.01", "output.frame_interval=0.01"]).output().unwrap();
+    ok(&o);
+    out
+}
+
+#[test]
+fn shear_run_through_every_analysis_tool() {
+    let dir = tempfile::tempdir().unwrap();
+    let r = shear(dir.path());
+    let frames = read_frames(&r.join("frames.h5")).unwrap();
+    let n = frames.radius.len();
+    let inter = read_table(&r.join("interactions.parquet")).unwrap();
+    let frames_hash = sha256_file(r.join("frames.h5")).unwrap();
+
+    // g(r): the species-pair counts add up to the total in every bin; g finite where expected
+    ok(&run("oobleck-rdf", &["--csv"], &r));
+    let t = read_table(&r.join("rdf.parquet")).unwrap();
+    let (pair, count, ideal, g) = (t.utf8("pair").unwrap(), t.i64("count").unwrap(), t.f64("ideal").unwrap(), t.f64("g").unwrap());
+    let bins = pair.iter().filter(|p| *p == "all").count();
+    assert!(bins > 10);
+    for k in 0..bins {
+        let parts: i64 = (1..pair.len() / bins).map(|s| count[s * bins + k]).sum();
+        assert_eq!(parts, count[k], "bin {k}: species pairs add up to the total");
+        let ip: f64 = (1..pair.len() / bins).map(|s| ideal[s * bins + k]).sum();
+        assert!((ip - ideal[k]).abs() <= 1e-9 * ideal[k].max(1.0));
+        assert!(ideal[k] > 0.0 && g[k].is_finite() && g[k] >= 0.0);
+    }
+    assert!(r.join("rdf.csv").exists() && r.join("rdf_angular.csv").exists() && r.join("contact_angles.csv").exists());
+    let prov = t.provenance().unwrap();
+    assert_eq!(prov.tool, "oobleck-rdf");
+    assert!(prov.inputs.iter().any(|(_, h)| *h == frames_hash), "rdf.parquet records the frames' hash");
+    assert!(prov.parameters.contains("bins") && prov.parameters.contains("skip_strain"));
+    // the contact angles count the pairs with negative gap, all of which are in the angular map
+    let ca = read_table(&r.join("contact_angles.parquet")).unwrap();
+    let overlaps: i64 = ca.i64("count").unwrap().iter().sum();
+    let ang = read_table(&r.join("rdf_angular.parquet")).unwrap();
+    let map_total: i64 = ang.i64("count").unwrap().iter().sum();
+    assert!(overlaps <= map_total);
+    let gap_dir = r.join("gap");
+    ok(&run("oobleck-rdf", &["--variable", "gap", "--out-dir", gap_dir.to_str().unwrap()], &r));
+    let tg = read_table(&gap_dir.join("rdf.parquet")).unwrap();
+    assert_eq!(tg.meta("oobleck.rdf.variable"), Some("gap"));
+    assert!(tg.f64("gap").unwrap().iter().all(|x| x.is_finite()));
+
+    // chains: the contacts of each frame are the rows with contact_state > 0
+    ok(&run("oobleck-chains", &[], &r));
+    let c = read_table(&r.join("chains.parquet")).unwrap();
+    let state = inter.u32("contact_state").unwrap();
+    let fr = inter.i64("frame").unwrap();
+    for (k, f) in c.i64("frame").unwrap().iter().enumerate() {
+        let expect = fr.iter().zip(state).filter(|(a, s)| *a == f && **s > 0).count() as i64;
+        assert_eq!(c.i64("contacts").unwrap()[k], expect, "frame {f}");
+        let z = c.f64("z").unwrap()[k];
+        assert!((z - 2.0 * expect as f64 / n as f64).abs() < 1e-12);
+        assert!(c.f64("z_nonrattler").unwrap()[k].is_finite());
+        let rf = c.f64("rattler_fraction").unwrap()[k];
+        assert!((0.0..=1.0).contains(&rf));
+        if expect > 0 {
+            assert_eq!(c.f64("frictional_fraction").unwrap()[k], 0.0, "this run is frictionless");
+            assert!(c.f64("fabric_anisotropy").unwrap()[k].is_finite());
+            let tr = c.f64("fabric_xx").unwrap()[k] + c.f64("fabric_yy").unwrap()[k] + c.f64("fabric_zz").unwrap()[k];
+            assert!((tr - 1.0).abs() < 1e-9);
+        }
+    }
+    let total_contacts: i64 = c.i64("contacts").unwrap().iter().sum();
+    let fd = read_table(&r.join("force_distribution.parquet")).unwrap();
+    let binned: i64 = fd.i64("count").unwrap().iter().sum();
+    let outside: i64 = ["oobleck.force.below_zero", "oobleck.force.above_max"].iter().map(|k| fd.meta(k).unwrap().parse::<i64>().unwrap()).sum();
+    assert_eq!(binned + outside, total_contacts, "every contact force is counted once");
+    let prov = c.provenance().unwrap();
+    assert_eq!(prov.inputs.len(), 2, "frames.h5 and interactions.parquet");
+
+    // order: finite, in range; the density profile integrates to N / V
+    ok(&run("oobleck-order", &["--every", "2"], &r));
+    let o = read_table(&r.join("order.parquet")).unwrap();
+    assert_eq!(o.len(), frames.len().div_ceil(2));
+    for q in o.f64("q6_global").unwrap().iter().chain(o.f64("q6_local_mean").unwrap()) {
+        assert!(q.is_finite() && (0.0..=1.0).contains(q), "q6 = {q}");
+    }
+    for x in o.f64("crystal_fraction").unwrap() {
+        assert!((0.0..=1.0).contains(x));
+    }
+    let p = read_table(&r.join("density_profile.parquet")).unwrap();
+    let (d, y) = (p.f64("density").unwrap(), p.f64("y").unwrap());
+    let dy = y[1] - y[0];
+    let b = frames.simbox(0);
+    let integral: f64 = d.iter().sum::<f64>() * dy / b.ly;
+    assert!((integral - n as f64 / b.measure()).abs() < 1e-9 * integral);
+
+    // plots of every analysis output
+    let plots: [(&str, &str); 5] = [("series", "series.parquet"), ("rdf", "rdf.parquet"), ("rdf-map", "rdf_angular.parquet"), ("force", "force_distribution.parquet"), ("clusters", "cluster_sizes.parquet")];
+    for (what, file) in plots {
+        let png = r.join(format!("{what}.png"));
+        let o = Command::new(binary("oobleck-plot")).arg(what).arg(r.join(file)).arg("-o").arg(&png).args(["--width", "500", "--height", "400"]).output().unwrap();
+        if what == "clusters" && read_table(&r.join(file)).unwrap().is_empty() {
+            continue;
+        }
+        ok(&o);
+        let bytes = std::fs::read(&png).unwrap();
+        assert_eq!(&bytes[1..4], b"PNG");
+        assert_eq!(u32::from_be_bytes(bytes[16..20].try_into().unwrap()), 500, "{what}");
+    }
+    let o = Command::new(binary("oobleck-plot")).arg("slice").arg(&r).arg("-o").arg(r.join("slice.svg")).output().unwrap();
+    ok(&o);
+
+    // export: the GSD bonds are the contacts of each frame
+    ok(&run("oobleck-export", &[], &r));
+    let gsd = GsdFile::read(&r.join("frames.gsd")).unwrap();
+    assert_eq!(gsd.frames() as usize, frames.len());
+    for (k, contacts) in c.i64("contacts").unwrap().iter().enumerate() {
+        assert_eq!(gsd.u32s(k as u64, "bonds/N").unwrap()[0] as i64, *contacts);
+        assert_eq!(gsd.u32s(k as u64, "particles/N").unwrap()[0] as usize, n);
+    }
+}
+
+#[test]
+fn analysis_tools_refuse_bad_input_cleanly() {
+    let dir = tempfile::tempdir().unwrap();
+    for tool in ["oobleck-rdf", "oobleck-order", "oobleck-chains"] {
+        let o = run(tool, &[], &dir.path().join("none"));
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && e.contains("none") && !e.contains("panicked"), "{tool}: {e}");
+    }
+    let r = shear(dir.path());
+    for (tool, args, words) in [
+        ("oobleck-rdf", vec!["--max", "100"], vec!["--max", "100", "half the smallest periodic box edge"]),
+        ("oobleck-rdf", vec!["--bins", "0"], vec!["--bins", ">= 1"]),
+        ("oobleck-order", vec!["--cutoff-factor", "0.5"], vec!["--cutoff-factor", "0.5"]),
+        ("oobleck-order", vec!["--skip-strain", "5"], vec!["frames.h5", "--skip-strain"]),
+        ("oobleck-chains", vec!["--threshold=-1"], vec!["--threshold", ">= 0"]),
+        ("oobleck-chains", vec!["--every", "0"], vec!["--every"]),
+    ] {
+        let o = run(tool, &args, &r);
+        let e = String::from_utf8_lossy(&o.stderr);
+        assert!(!o.status.success() && !e.contains("panicked"), "{tool} {args:?}: {e}");
+        for w in words {
+            assert!(e.contains(w), "{tool} {args:?}: {e} should name {w}");
+        }
+    }
+    // an interactions table without f_contact_normal: the error names the file and the column
+    let t = read_table(&r.join("interactions.parquet")).unwrap();
+    let keep: Vec<usize> = (0..t.columns.len()).filter(|&i| t.columns[i].name != "f_contact_normal").collect();
+    let bad = dir.path().join("bad");
+    std::fs::create_dir(&bad).unwrap();
+    std::fs::copy(r.join("frames.h5"), bad.join("frames.h5")).unwrap();
+    let cols: Vec<Column> = keep.iter().map(|&i| t.columns[i].clone()).collect();
+    let mut w = TableWriter::create(&bad.join("interactions.parquet"), cols, &Provenance::new("test", "0", "")).unwrap();
+    for row in 0..t.len() {
+        let v: Vec<Value> = keep.iter().map(|&i| match &t.data[i] {
+            ColumnData::F64(x) => Value::F64(x[row]),
+            ColumnData::I64(x) => Value::I64(x[row]),
+            ColumnData::U32(x) => Value::U32(x[row]),
+            ColumnData::Bool(x) => Value::Bool(x[row]),
+            ColumnData::Utf8(x) => Value::Utf8(x[row].clone()),
+        }).collect();
+        w.push_row(&v).unwrap();
+    }
+    w.finish().unwrap();
+    let o = run("oobleck-chains", &[], &bad);
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && e.contains("interactions.parquet") && e.contains("f_contact_normal"), "{e}");
+}
