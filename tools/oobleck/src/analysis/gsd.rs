@@ -278,6 +278,11 @@ impl GsdFile {
     /// Read and check a version 2 GSD file; errors name the file and what is wrong.
     pub fn read(path: &Path) -> Result<Self, IoError> {
         let bytes = std::fs::read(path).map_err(|e| IoError::io(path, e))?;
+        Self::from_bytes(path, bytes)
+    }
+
+    /// Parse the content of a GSD file (`path` only names it in errors).
+    pub fn from_bytes(path: &Path, bytes: Vec<u8>) -> Result<Self, IoError> {
         let bad = |what: &str, reason: String| IoError::Invalid { file: path.into(), object: what.into(), reason };
         if bytes.len() < HEADER_SIZE {
             return Err(bad("header", format!("file of {} bytes is shorter than the 256-byte header", bytes.len())));
@@ -292,8 +297,8 @@ impl GsdFile {
         if gsd_version >> 16 != 2 {
             return Err(bad("header", format!("file-layer version {}.{} (this reader knows 2.x)", gsd_version >> 16, gsd_version & 0xffff)));
         }
-        let index_end = index_location.checked_add(allocated.checked_mul(ENTRY_SIZE).unwrap_or(usize::MAX)).unwrap_or(usize::MAX);
-        let names_end = namelist_location.checked_add(segments.checked_mul(NAME_SEGMENT).unwrap_or(usize::MAX)).unwrap_or(usize::MAX);
+        let index_end = index_location.saturating_add(allocated.saturating_mul(ENTRY_SIZE));
+        let names_end = namelist_location.saturating_add(segments.saturating_mul(NAME_SEGMENT));
         if index_end > bytes.len() || names_end > bytes.len() {
             return Err(bad("header", "index or namelist block beyond the end of the file".into()));
         }
@@ -324,8 +329,8 @@ impl GsdFile {
                 return Err(bad("index", format!("entry {k} is not sorted by frame, then name id")));
             }
             last = (frame, id);
-            let size = n as usize * m as usize * ty.size();
-            if location as usize + size > bytes.len() {
+            let size = n as u128 * m as u128 * ty.size() as u128;
+            if location as u128 + size > bytes.len() as u128 {
                 return Err(bad("index", format!("entry {k} ({name}) reaches beyond the end of the file")));
             }
             entries.push(GsdEntry { frame, n, m, ty, name, location });
@@ -411,5 +416,31 @@ mod tests {
         assert_eq!(bytes[index_location + 9 * ENTRY_SIZE..index_location + 10 * ENTRY_SIZE], [0u8; 32], "spare zeroed entry ends the index");
         std::fs::write(&path, &bytes[..100]).unwrap();
         assert!(GsdFile::read(&path).unwrap_err().to_string().contains("header"));
+    }
+
+    /// The reader never panics on damaged files: every byte of a small file flipped in
+    /// turn, and every truncation, gives a file or an error.
+    #[test]
+    fn damaged_files_give_errors_not_panics() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("t.gsd");
+        let mut w = GsdWriter::new("test", "hoomd", (1, 4));
+        w.u32s("particles/N", 1, &[2]);
+        w.f32s("particles/position", 3, &[0.0; 6]);
+        w.end_frame();
+        w.write(&path).unwrap();
+        let good = std::fs::read(&path).unwrap();
+        let bad = dir.path().join("bad.gsd");
+        for k in 0..good.len() {
+            for mask in [0x01u8, 0x80, 0xff] {
+                let mut b = good.clone();
+                b[k] ^= mask;
+                let _ = GsdFile::from_bytes(&bad, b);
+            }
+        }
+        for len in 0..good.len() {
+            let r = GsdFile::from_bytes(&bad, good[..len].to_vec());
+            assert!(r.is_err() || len > good.len() - 64, "truncated to {len}");
+        }
     }
 }

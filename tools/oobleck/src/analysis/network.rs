@@ -428,4 +428,50 @@ mod tests {
         let st = network_stats(5, Dim::Two, edges, b.le_offset, &c, 1.0, false);
         assert!(st.frictional_fraction.is_nan() && st.sliding_fraction.is_nan());
     }
+
+    fn table(with_state: Option<Vec<u32>>, drop: &str) -> Table {
+        use crate::io::Column;
+        let rows = 3;
+        let mut columns = vec![
+            (Column::i64("frame", "1"), ColumnData::I64(vec![0, 0, 1])),
+            (Column::f64("strain", "1"), ColumnData::F64(vec![0.0, 0.0, 0.1])),
+            (Column::u32("i", "1"), ColumnData::U32(vec![0, 1, 0])),
+            (Column::u32("j", "1"), ColumnData::U32(vec![1, 2, 2])),
+            (Column::f64("gap", ""), ColumnData::F64(vec![-0.01, 0.2, -0.02])),
+            (Column::f64("nx", "1"), ColumnData::F64(vec![1.0; rows])),
+            (Column::f64("ny", "1"), ColumnData::F64(vec![0.0; rows])),
+            (Column::f64("nz", "1"), ColumnData::F64(vec![0.0; rows])),
+            (Column::f64("f_contact_normal", "F0"), ColumnData::F64(vec![1.0, 0.0, 2.0])),
+        ];
+        if let Some(s) = with_state {
+            columns.push((Column::u32("contact_state", ""), ColumnData::U32(s)));
+        }
+        columns.retain(|(c, _)| c.name != drop);
+        Table { source: "inter.parquet".into(), columns: columns.iter().map(|c| c.0.clone()).collect(), data: columns.into_iter().map(|c| c.1).collect(), metadata: vec![] }
+    }
+
+    /// Unknown states count as contacts (and are reported); without a state column
+    /// the contacts are the rows with a non-zero normal force; a missing required
+    /// column is an error naming the file and the column.
+    #[test]
+    fn contact_states_unknown_or_absent() {
+        let radius = [1.0; 3];
+        let path = Path::new("inter.parquet");
+        let cf = ContactFrames::from_table(&table(Some(vec![2, 0, 7]), ""), path, &radius).unwrap();
+        assert!(cf.has_state);
+        assert_eq!(cf.frames[&0].1.len(), 1);
+        assert_eq!(cf.frames[&1].1[0].state, Some(7));
+        assert!((cf.frames[&0].1[0].r - 2.0 * (1.0 - 0.005)).abs() < 1e-12, "r = (a_i + a_j)(1 + gap / 2)");
+        let st = network_stats(3, Dim::Three, [10.0; 3], 0.0, &cf.frames[&1].1, 1.0, true);
+        assert_eq!(st.contacts_unknown_state, 1);
+        assert_eq!(st.frictional_fraction, 0.0);
+        let cf = ContactFrames::from_table(&table(None, ""), path, &radius).unwrap();
+        assert!(!cf.has_state);
+        assert_eq!(cf.frames[&0].1.len(), 1, "the zero-force row is no contact");
+        assert_eq!(cf.frames[&0].1[0].state, None);
+        let e = ContactFrames::from_table(&table(None, "f_contact_normal"), path, &radius).unwrap_err().to_string();
+        assert!(e.contains("inter.parquet") && e.contains("f_contact_normal"), "{e}");
+        let e = ContactFrames::from_table(&table(Some(vec![1, 1, 1]), ""), path, &radius[..2]).unwrap_err().to_string();
+        assert!(e.contains("2 particles"), "{e}");
+    }
 }

@@ -371,7 +371,7 @@ pub fn run_chains(input: &ToolInput, opts: ChainOptions, version: &str) -> Resul
         for c in contacts {
             let x = c.f_normal / st.f_mean;
             nforces += 1;
-            if !(x >= 0.0) {
+            if x.is_nan() || x < 0.0 {
                 below += 1;
             } else if x >= opts.force_max {
                 above += 1;

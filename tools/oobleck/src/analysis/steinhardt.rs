@@ -177,7 +177,7 @@ pub fn bond_order(simbox: &SimBox, pos: &[Vec3], radius: &[f64], p: &OrderParams
     let mut sums = vec![vec![Complex::new(0.0, 0.0); l + 1]; n];
     let mut nb = vec![0usize; n];
     let mut pairs = Vec::new();
-    let parity = if l % 2 == 0 { 1.0 } else { -1.0 };
+    let parity = if l & 1 == 0 { 1.0 } else { -1.0 };
     cells.for_each_pair(simbox, pos, |i, j| p.cutoff_factor * (radius[i] + radius[j]), |i, j, d, _| {
         let y = ylm(l, &d);
         for m in 0..=l {
