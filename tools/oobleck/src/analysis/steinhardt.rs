@@ -332,6 +332,29 @@ mod tests {
         assert!(o.q_global < 5.0 / bonds.sqrt(), "Q6 = {}", o.q_global);
     }
 
+    /// Reference: six in-plane neighbours at 60 degree steps (theta = pi/2) leave only
+    /// m = 0, +-6: q6^2 = 4 pi / 13 (|Y60|^2 + 2 |Y66|^2) = 4/13 (325/1024 + 6006/4096),
+    /// q6 = 0.74083. A triangular monolayer (2D mode) has it for every particle, and
+    /// with the 2D threshold (4 connected bonds) every particle is crystal-like.
+    #[test]
+    fn triangular_monolayer() {
+        let (nx, ny) = (8, 6);
+        let mut pos = Vec::new();
+        for j in 0..ny {
+            for i in 0..nx {
+                pos.push(Vec3::new(2.0 * i as f64 + if j % 2 == 1 { 1.0 } else { 0.0 }, 3f64.sqrt() * j as f64, 0.0));
+            }
+        }
+        let b = SimBox::new_2d(2.0 * nx as f64, 3f64.sqrt() * ny as f64, 2.0);
+        let o = bond_order(&b, &pos, &vec![1.0; pos.len()], &OrderParams::defaults(true));
+        let expect = (4.0f64 / 13.0 * (325.0 / 1024.0 + 6006.0 / 4096.0)).sqrt();
+        assert!((expect - 0.74083).abs() < 1e-5);
+        assert!(o.neighbours.iter().all(|&n| n == 6));
+        assert!(o.q_local.iter().all(|q| (q - expect).abs() < 1e-12));
+        assert!((o.q_global - expect).abs() < 1e-12);
+        assert_eq!(o.crystal_fraction(), 1.0);
+    }
+
     #[test]
     fn cutoff_range_is_checked() {
         let b = SimBox::new_3d(10.0, 10.0, 10.0);
