@@ -10,6 +10,26 @@ use oobleck::io::{read_frames, read_table, Table};
 
 use crate::{LinePlot, PolarMap, Slice};
 
+/// The provenance key-values of a picture: tool, version, parameters (the
+/// subcommand and its options), and the SHA-256 of each input that exists (a table's
+/// part files when it has no single file yet).
+pub fn provenance(version: &str, parameters: &str, inputs: &[std::path::PathBuf]) -> Result<Vec<(String, String)>> {
+    let mut p = oobleck::io::Provenance::new("oobleck-plot", version, parameters);
+    for f in inputs {
+        let files = if f.is_file() {
+            vec![f.clone()]
+        } else if f.is_dir() || oobleck::io::parts_dir_for(f).is_dir() {
+            oobleck::io::list_parts_of(f)?
+        } else {
+            vec![]
+        };
+        for file in files {
+            p.add_input(&file).with_context(|| format!("cannot hash {}", file.display()))?;
+        }
+    }
+    Ok(p.to_key_values())
+}
+
 fn table(path: &Path) -> Result<Table> {
     read_table(path).with_context(|| format!("cannot read the table {}", path.display()))
 }

@@ -37,8 +37,10 @@ fn err<E: std::fmt::Debug>(e: E) -> String {
     format!("{e:?}")
 }
 
-/// Render `fig` to `path` (`.png` or `.svg`) at `size` pixels, atomically.
-pub fn render(fig: &impl Figure, path: &Path, size: (u32, u32)) -> anyhow::Result<()> {
+/// Render `fig` to `path` (`.png` or `.svg`) at `size` pixels, atomically. The
+/// key-values `meta` (the provenance) go into PNG `tEXt` chunks, or into an XML
+/// comment before the SVG root element.
+pub fn render(fig: &impl Figure, path: &Path, size: (u32, u32), meta: &[(String, String)]) -> anyhow::Result<()> {
     register_font();
     if size.0 < 100 || size.1 < 100 || size.0 > 10_000 || size.1 > 10_000 {
         anyhow::bail!("option --width/--height = {}x{} is out of range: each must be in [100, 10000] pixels", size.0, size.1);
@@ -57,6 +59,9 @@ pub fn render(fig: &impl Figure, path: &Path, size: (u32, u32)) -> anyhow::Resul
                 let mut enc = png::Encoder::new(file, size.0, size.1);
                 enc.set_color(png::ColorType::Rgb);
                 enc.set_depth(png::BitDepth::Eight);
+                for (k, v) in meta {
+                    enc.add_text_chunk(k.clone(), v.clone())?;
+                }
                 let mut w = enc.write_header()?;
                 w.write_image_data(&buf)?;
                 w.finish()?;
@@ -70,6 +75,12 @@ pub fn render(fig: &impl Figure, path: &Path, size: (u32, u32)) -> anyhow::Resul
                 fig.draw(&root).map_err(|e| anyhow::anyhow!("{}: drawing failed: {e}", path.display()))?;
                 root.present().map_err(|e| anyhow::anyhow!("{}: {e:?}", path.display()))?;
             }
+            let mut comment = String::from("<!--\n");
+            for (k, v) in meta {
+                comment.push_str(&format!("{k}: {}\n", v.replace("--", "- -")));
+            }
+            comment.push_str("-->\n");
+            let text = comment + &text;
             oobleck::io::write_atomically(path, |tmp| std::fs::write(tmp, &text).map_err(anyhow::Error::from))
         }
         _ => anyhow::bail!("{}: unknown image type: the output must end in .png or .svg", path.display()),

@@ -106,14 +106,20 @@ fn main() -> ExitCode {
 
 fn run(a: Args) -> Result<()> {
     let size = (a.width, a.height);
-    match a.what {
-        What::Series { table, y, x, log_y } => render(&figures::series(&table, &x, &y, log_y)?, &a.output, size)?,
-        What::FlowCurve { table, y, x } => render(&figures::flow_curve(&table, &x, &y)?, &a.output, size)?,
-        What::Rdf { table, pair } => render(&figures::rdf(&table, &pair)?, &a.output, size)?,
-        What::RdfMap { table, g_max } => render(&figures::rdf_map(&table, g_max)?, &a.output, size)?,
-        What::Force { table } => render(&figures::force_distribution(&table)?, &a.output, size)?,
-        What::Clusters { table } => render(&figures::cluster_sizes(&table)?, &a.output, size)?,
-        What::Slice { run_dir, frame, z, max_width } => render(&figures::slice(&run_dir, frame, z, max_width)?, &a.output, size)?,
+    let params = format!("{:?}", a.what);
+    let version = env!("CARGO_PKG_VERSION");
+    match &a.what {
+        What::Series { table, y, x, log_y } => render(&figures::series(table, x, y, *log_y)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
+        What::FlowCurve { table, y, x } => render(&figures::flow_curve(table, x, y)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
+        What::Rdf { table, pair } => render(&figures::rdf(table, pair)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
+        What::RdfMap { table, g_max } => render(&figures::rdf_map(table, *g_max)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
+        What::Force { table } => render(&figures::force_distribution(table)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
+        What::Clusters { table } => render(&figures::cluster_sizes(table)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
+        What::Slice { run_dir, frame, z, max_width } => {
+            let fig = figures::slice(run_dir, *frame, *z, *max_width)?;
+            let inputs = [run_dir.join("frames.h5"), run_dir.join("interactions.parquet")];
+            render(&fig, &a.output, size, &figures::provenance(version, &params, &inputs)?)?
+        }
     }
     println!("wrote {}", a.output.display());
     Ok(())

@@ -81,11 +81,16 @@ fn every_figure_is_written_with_the_asked_size() {
         ok(&plot(&[what], input, &png, size));
         assert_eq!(png_size(&png), size, "{what}");
         assert!(std::fs::metadata(&png).unwrap().len() > 2000, "{what}: a picture, not an empty image");
+        let bytes = std::fs::read(&png).unwrap();
+        let hash = oobleck::io::sha256_file(input).unwrap();
+        assert!(bytes.windows(b"oobleck.tool".len()).any(|w| w == b"oobleck.tool"), "{what}: provenance in tEXt");
+        assert!(bytes.windows(64).any(|w| w == hash.as_bytes()), "{what}: the input's hash in the PNG");
         let svg = dir.path().join(format!("{what}.svg"));
         ok(&plot(&[what], input, &svg, size));
         let text = std::fs::read_to_string(&svg).unwrap();
         assert!(text.contains("<svg") && text.contains(&format!("width=\"{}\"", size.0)) && text.contains(&format!("height=\"{}\"", size.1)), "{what}");
         assert!(text.contains("<polyline") || text.contains("<polygon") || text.contains("<path"), "{what}: something drawn");
+        assert!(text.contains("oobleck.input.0.sha256"), "{what}: provenance in the SVG comment");
     }
 }
 
