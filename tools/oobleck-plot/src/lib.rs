@@ -213,6 +213,24 @@ impl Figure for LinePlot {
     }
 }
 
+/// The part of `root` whose plotting region (inside the label areas and margins of
+/// the spatial figures: 60 + 30 px across, 45 + 30 + 40 px down) has the data aspect
+/// ratio `aspect` = width / height, centred; so that circles stay circles.
+fn with_aspect<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, aspect: f64) -> DrawingArea<DB, Shift> {
+    let (w, h) = root.dim_in_pixel();
+    let (pw, ph) = (w.saturating_sub(90) as f64, h.saturating_sub(115) as f64);
+    if !(pw > 0.0 && ph > 0.0 && aspect.is_finite() && aspect > 0.0) {
+        return root.clone();
+    }
+    if pw / ph > aspect {
+        let extra = (pw - ph * aspect) as u32;
+        root.margin(0u32, 0u32, extra / 2, extra - extra / 2)
+    } else {
+        let extra = (ph - pw / aspect) as u32;
+        root.margin(extra / 2, extra - extra / 2, 0u32, 0u32)
+    }
+}
+
 /// A simple perceptual colour map (dark blue - teal - yellow) of t in [0, 1].
 pub fn colour_map(t: f64) -> RGBColor {
     let stops = [(68.0, 1.0, 84.0), (59.0, 82.0, 139.0), (33.0, 145.0, 140.0), (94.0, 201.0, 98.0), (253.0, 231.0, 37.0)];
@@ -242,7 +260,8 @@ impl Figure for PolarMap {
         root.fill(&WHITE).map_err(err)?;
         let r = self.cells.iter().map(|c| c[1]).fold(1e-9, f64::max);
         let title = format!("{} (colour: g from 0 to {:.2})", self.title, self.g_max);
-        let mut chart = ChartBuilder::on(root)
+        let area = with_aspect(root, 1.0);
+        let mut chart = ChartBuilder::on(&area)
             .caption(title, ("sans-serif", 18))
             .margin(15)
             .x_label_area_size(45)
@@ -306,7 +325,8 @@ impl Slice {
 impl Figure for Slice {
     fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
         root.fill(&WHITE).map_err(err)?;
-        let mut chart = ChartBuilder::on(root)
+        let area = with_aspect(root, self.lx / self.ly);
+        let mut chart = ChartBuilder::on(&area)
             .caption(&self.title, ("sans-serif", 18))
             .margin(15)
             .x_label_area_size(45)
