@@ -33,23 +33,36 @@ build-release: deps
 test: build
 	$(CARGO) test --workspace
 
-DEMO := $(OUT)/demo
-demo: build-release
-	@mkdir -p $(DEMO)
-	$(RELEASE)/oobleck-pack --n 500 --phi 0.60 --seed 1 -o $(DEMO)/pack-0.60.h5
-	@for phi in 0.40 0.45 0.50; do \
-	  $(RELEASE)/oobleck-pack --n 200 --phi $$phi --seed 1 -o $(DEMO)/pack-$$phi.h5 > /dev/null && \
-	  echo "phi = $$phi:"; \
-	  $(LAUNCH) $(RELEASE)/oobleck-shear --scene data/scenes/demo.toml --packing $(DEMO)/pack-$$phi.h5 --out $(DEMO)/run-$$phi || exit 1; \
-	done
-	$(RELEASE)/oobleck-viscosity --collect $(DEMO)/run-* --skip-strain 0.2 -o $(DEMO)/flow_curve.parquet --csv $(DEMO)/flow_curve.csv
-	@echo "demo results are in $(DEMO)/ (flow curve: $(DEMO)/flow_curve.csv)"
+include pipelines/common.mk
+
+# The demo study (`make`): four volume fractions at N = 200, strain 0.5, then the viscosity
+# table and the flow-curve plot. It uses the dev-profile binaries that `make test` builds too
+# (optimised: opt-level 2, dependencies 3), so a clean clone needs one build, not two.
+# Every stage is a file target: a second `make` does nothing.
+DEMO      := $(OUT)/demo
+DEMO_PHI  ?= 0.40 0.45 0.50 0.55
+DEMO_RUNS := $(foreach phi,$(DEMO_PHI),$(DEMO)/run-$(phi))
+
+$(DEBUG)/oobleck-shear $(DEBUG)/oobleck-pack $(DEBUG)/oobleck-viscosity $(DEBUG)/oobleck-plot: build-stamp
+	@:
+.PHONY: build-stamp
+build-stamp: build
+
+$(foreach phi,$(DEMO_PHI),$(eval $(call packing_rule_with,$(DEBUG),$(DEMO)/pack-$(phi).h5,200,$(phi),1)))
+$(foreach phi,$(DEMO_PHI),$(eval $(call shear_run_with,$(DEBUG),$(DEMO)/run-$(phi),data/scenes/demo.toml,$(DEMO)/pack-$(phi).h5,)))
+
+$(DEMO)/flow_curve.parquet: $(addsuffix /final.h5,$(DEMO_RUNS)) $(DEBUG)/oobleck-viscosity
+	$(DEBUG)/oobleck-viscosity --collect $(DEMO_RUNS) --skip-strain 0.2 -o $@ --csv $(DEMO)/flow_curve.csv | tail -n 2
+$(DEMO)/flow_curve.png: $(DEMO)/flow_curve.parquet $(DEBUG)/oobleck-plot
+	$(DEBUG)/oobleck-plot flow-curve $< --x phi --y eta_r -o $@
+
+demo: $(DEMO)/flow_curve.png
+	@echo "demo results are in $(DEMO)/: flow_curve.csv (eta_r(phi) with errors), flow_curve.png, run-<phi>/ (series, frames, final state)"
 
 bench: build-release
 	bash scripts/bench.sh $(RELEASE)
 
 # Studies: one make fragment each in pipelines/.
-include pipelines/common.mk
 include $(filter-out pipelines/common.mk,$(wildcard pipelines/*.mk))
 
 clean:

@@ -6,26 +6,36 @@
 # $(LAUNCH) (e.g. LAUNCH="srun -N1 -n1 -c1" on SLURM). oobleck-shear is single-threaded,
 # so `make -j N` runs N simulations without oversubscribing N cores.
 define shear_run
-$(1)/final.h5: $(2) $(3) $(RELEASE)/oobleck-shear
-	@mkdir -p $(1)
-	@if [ -f $(1)/checkpoint.toml ] && [ ! -f $(1)/final.h5 ] && grep -q . $(1)/checkpoint.toml; then \
-	  echo "resuming $(1)"; $(LAUNCH) $(RELEASE)/oobleck-shear --resume $(1) --quiet; \
+$(call shear_run_with,$(RELEASE),$(1),$(2),$(3),$(4))
+endef
+
+# The same with the binaries of directory BIN: $(call shear_run_with,BIN,RUN_DIR,SCENE,PACKING,EXTRA_ARGS).
+define shear_run_with
+$(2)/final.h5: $(3) $(4) $(1)/oobleck-shear
+	@mkdir -p $(2)
+	@if [ -f $(2)/checkpoint.toml ] && [ ! -f $(2)/final.h5 ] && grep -q . $(2)/checkpoint.toml; then \
+	  echo "resuming $(2)"; $(LAUNCH) $(1)/oobleck-shear --resume $(2) --quiet; \
 	else \
-	  rm -rf $(1) && mkdir -p $(1) && \
-	  $(LAUNCH) $(RELEASE)/oobleck-shear --scene $(2) --packing $(3) --out $(1) $(4) --quiet; \
+	  rm -rf $(2) && mkdir -p $(2) && echo "shear $(2)" && \
+	  $(LAUNCH) $(1)/oobleck-shear --scene $(3) --packing $(4) --out $(2) $(5) --quiet; \
 	fi
 endef
 
 # $(call packing_rule,FILE,N,PHI,SEED)
 define packing_rule
-$(1): $(RELEASE)/oobleck-pack
-	@mkdir -p $(dir $(1))
-	$(RELEASE)/oobleck-pack --n $(2) --phi $(3) --seed $(4) -o $(1) > /dev/null
+$(call packing_rule_with,$(RELEASE),$(1),$(2),$(3),$(4))
+endef
+
+# $(call packing_rule_with,BIN,FILE,N,PHI,SEED)
+define packing_rule_with
+$(2): $(1)/oobleck-pack
+	@mkdir -p $(dir $(2))
+	$(1)/oobleck-pack --n $(3) --phi $(4) --seed $(5) -o $(2) > /dev/null
 endef
 
 # The binaries are built by cargo (a no-op when up to date); the file targets above
 # depend on them so a changed solver reruns the studies.
-$(RELEASE)/oobleck-shear $(RELEASE)/oobleck-pack $(RELEASE)/oobleck-viscosity: build-release-stamp
+$(RELEASE)/oobleck-shear $(RELEASE)/oobleck-pack $(RELEASE)/oobleck-viscosity $(RELEASE)/oobleck-plot: build-release-stamp
 	@:
 
 .PHONY: build-release-stamp

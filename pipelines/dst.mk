@@ -7,7 +7,7 @@
 #        [DST_STRAIN=3] [DST_SKIP=1]
 #
 # Outputs in data/runs/study-dst/: phi<phi>/sigma<s>/ (runs), flow_curve-n<N>-phi<phi>.parquet
-# and .csv (shear_rate, stress, eta_r and every other mean with its error), MANIFEST.
+# and .csv (shear_rate, stress, eta_r and every other mean with its error), eta_sigma-n<N>.png, MANIFEST.
 # Stiffness: kn starts at DST_KN0 max(1, sigma) F_CL/a (kt at half of it), then adapts.
 
 PHI        ?= 0.56 0.58
@@ -32,7 +32,10 @@ $(DST_OUT)/flow_curve-n$(N)-phi$(1).parquet: $(addsuffix /final.h5,$(call dst_ru
 endef
 $(foreach phi,$(PHI),$(eval $(call dst_curve,$(phi))))
 
+$(DST_OUT)/eta_sigma-n$(N).png: $(foreach phi,$(PHI),$(DST_OUT)/flow_curve-n$(N)-phi$(phi).parquet) $(RELEASE)/oobleck-plot
+	$(RELEASE)/oobleck-plot flow-curve $(foreach phi,$(PHI),$(DST_OUT)/flow_curve-n$(N)-phi$(phi).parquet) --x stress --y eta_r -o $@
+
 .PHONY: study-dst
-study-dst: $(foreach phi,$(PHI),$(DST_OUT)/flow_curve-n$(N)-phi$(phi).parquet)
+study-dst: $(foreach phi,$(PHI),$(DST_OUT)/flow_curve-n$(N)-phi$(phi).parquet) $(DST_OUT)/eta_sigma-n$(N).png
 	$(call manifest,$(DST_OUT),$(foreach phi,$(PHI),$(call dst_runs,$(phi))))
 	@echo "study-dst results are in $(DST_OUT)/ (flow curves: flow_curve-n$(N)-phi*.csv)"

@@ -7,7 +7,7 @@
 #
 # Outputs in data/runs/study-jamming/: <branch>/phi<phi>/ (runs), flow_curve-<branch>.parquet
 # and .csv (eta_r and every other mean with its error), jamming-<branch>.parquet and .csv
-# (the fit), MANIFEST.
+# (the fit), eta_phi-n<N>.png (both branches), MANIFEST.
 
 N                ?= 500
 JAM_STRAIN       ?= 4
@@ -36,7 +36,10 @@ endef
 $(eval $(call jamming_branch,frictionless,$(JAM_FRICTIONLESS_RUNS)))
 $(eval $(call jamming_branch,frictional,$(JAM_FRICTIONAL_RUNS)))
 
+$(JAM_OUT)/eta_phi-n$(N).png: $(JAM_OUT)/jamming-frictionless-n$(N).parquet $(JAM_OUT)/jamming-frictional-n$(N).parquet $(RELEASE)/oobleck-plot
+	$(RELEASE)/oobleck-plot flow-curve $(JAM_OUT)/flow_curve-frictionless-n$(N).parquet $(JAM_OUT)/flow_curve-frictional-n$(N).parquet --x phi --y eta_r -o $@
+
 .PHONY: study-jamming
-study-jamming: $(JAM_OUT)/jamming-frictionless-n$(N).parquet $(JAM_OUT)/jamming-frictional-n$(N).parquet
+study-jamming: $(JAM_OUT)/jamming-frictionless-n$(N).parquet $(JAM_OUT)/jamming-frictional-n$(N).parquet $(JAM_OUT)/eta_phi-n$(N).png
 	$(call manifest,$(JAM_OUT),$(JAM_FRICTIONLESS_RUNS) $(JAM_FRICTIONAL_RUNS))
 	@echo "study-jamming results are in $(JAM_OUT)/ (fits: jamming-*-n$(N).csv, flow curves: flow_curve-*-n$(N).csv)"

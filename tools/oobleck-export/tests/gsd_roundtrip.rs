@@ -37,13 +37,13 @@ fn write_run(dir: &Path) -> (Vec<Vec<Vec3>>, Vec<SimBox>) {
         positions.push(pos);
     }
     fw.finish().unwrap();
-    let mut t = TableWriter::create(&dir.join("interactions.parquet"), oobleck::run::interaction_columns(), &prov).unwrap();
+    let mut t = TableWriter::create(&dir.join("interactions.parquet"), oobleck::run::interaction_columns(oobleck::scene::UnitSystem::Rate), &prov).unwrap();
     let row = |frame: i64, strain: f64, i: u32, j: u32, n: Vec3, gap: f64, fc: f64, state: u32| {
         vec![
             Value::I64(frame), Value::F64(strain), Value::U32(i), Value::U32(j), Value::F64(gap),
             Value::F64(n.x), Value::F64(n.y), Value::F64(n.z),
             Value::F64(0.0), Value::F64(0.0), Value::F64(0.0), Value::F64(0.0),
-            Value::F64(fc), Value::F64(0.25 * fc), Value::U32(state),
+            Value::F64(fc), Value::F64(0.25 * fc), Value::F64(0.0), Value::U32(state),
         ]
     };
     t.push_row(&row(0, 0.0, 0, 1, Vec3::x(), -0.05, 0.0, 0)).unwrap();

@@ -65,24 +65,25 @@ pub fn series(path: &Path, x: &str, y: &str, log_y: bool) -> Result<LinePlot> {
     })
 }
 
-/// A flow curve from an `oobleck-viscosity --collect` table: `y` (with `y_err` as
-/// error bars) against `x`, log-log.
-pub fn flow_curve(path: &Path, x: &str, y: &str) -> Result<LinePlot> {
-    let t = table(path)?;
-    let (xs, ys) = (col(&t, path, x)?, col(&t, path, y)?);
-    let e = col(&t, path, &format!("{y}_err"))?;
-    let mut pts: Vec<(f64, f64, f64)> = xs.iter().zip(ys).zip(e).map(|((a, b), c)| (*a, *b, *c)).collect();
-    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-    Ok(LinePlot {
-        title: format!("flow curve: {y} vs {x}"),
-        x_label: label(&t, x),
-        y_label: label(&t, y),
-        series: vec![(y.to_string(), pts.iter().map(|p| (p.0, p.1)).collect())],
-        errors: Some(pts.iter().map(|p| p.2).collect()),
-        log_x: true,
-        log_y: true,
-        markers: true,
-    })
+/// Flow curves from `oobleck-viscosity --collect` tables, one series per table (legend:
+/// the file stem): `y` (with `y_err` as error bars) against `x`, log-log.
+pub fn flow_curve(paths: &[std::path::PathBuf], x: &str, y: &str) -> Result<LinePlot> {
+    let mut plot = LinePlot { title: format!("flow curve: {y} vs {x}"), log_x: true, log_y: true, markers: true, ..Default::default() };
+    for path in paths {
+        let t = table(path)?;
+        let (xs, ys) = (col(&t, path, x)?, col(&t, path, y)?);
+        let e = col(&t, path, &format!("{y}_err"))?;
+        let mut pts: Vec<(f64, f64, f64)> = xs.iter().zip(ys).zip(e).map(|((a, b), c)| (*a, *b, *c)).collect();
+        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+        if plot.x_label.is_empty() {
+            plot.x_label = label(&t, x);
+            plot.y_label = label(&t, y);
+        }
+        let name = path.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| y.to_string());
+        plot.series.push((name, pts.iter().map(|p| (p.0, p.1)).collect()));
+        plot.errors.push(pts.iter().map(|p| p.2).collect());
+    }
+    Ok(plot)
 }
 
 /// g against r (or the gap) from `rdf.parquet`, one line per pair in `pairs`

@@ -102,8 +102,8 @@ pub struct LinePlot {
     pub y_label: String,
     /// (legend, points) of each series.
     pub series: Vec<(String, Vec<(f64, f64)>)>,
-    /// Error half-widths of the first series' points (same order).
-    pub errors: Option<Vec<f64>>,
+    /// Error half-widths of each series' points (same order; an empty list: no error bars).
+    pub errors: Vec<Vec<f64>>,
     /// Logarithmic x axis.
     pub log_x: bool,
     /// Logarithmic y axis.
@@ -126,8 +126,8 @@ impl LinePlot {
                 if self.usable(p) {
                     xs.push(p.0);
                     ys.push(p.1);
-                    if let (0, Some(e)) = (k, &self.errors) {
-                        let e = e[i].abs();
+                    if let Some(e) = self.errors.get(k).and_then(|e| e.get(i)) {
+                        let e = e.abs();
                         if e.is_finite() {
                             ys.push(p.1 + e);
                             if !self.log_y || p.1 - e > 0.0 {
@@ -180,7 +180,7 @@ impl LinePlot {
             if self.markers {
                 chart.draw_series(good.iter().map(|p| Circle::new(*p, 3, colour.filled()))).map_err(err)?;
             }
-            if let (0, Some(e)) = (k, &self.errors) {
+            if let Some(e) = self.errors.get(k).filter(|e| !e.is_empty()) {
                 let bars: Vec<PathElement<(f64, f64)>> = pts
                     .iter()
                     .zip(e)

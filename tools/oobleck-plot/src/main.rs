@@ -43,8 +43,9 @@ enum What {
     },
     /// A flow curve (log-log, error bars from the `<y>_err` column) of an oobleck-viscosity --collect table.
     FlowCurve {
-        /// The table.
-        table: PathBuf,
+        /// The tables (one curve each).
+        #[arg(required = true)]
+        tables: Vec<PathBuf>,
         /// Column on the vertical axis.
         #[arg(long, default_value = "eta_r")]
         y: String,
@@ -110,7 +111,7 @@ fn run(a: Args) -> Result<()> {
     let version = env!("CARGO_PKG_VERSION");
     match &a.what {
         What::Series { table, y, x, log_y } => render(&figures::series(table, x, y, *log_y)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
-        What::FlowCurve { table, y, x } => render(&figures::flow_curve(table, x, y)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
+        What::FlowCurve { tables, y, x } => render(&figures::flow_curve(tables, x, y)?, &a.output, size, &figures::provenance(version, &params, tables)?)?,
         What::Rdf { table, pair } => render(&figures::rdf(table, pair)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
         What::RdfMap { table, g_max } => render(&figures::rdf_map(table, *g_max)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
         What::Force { table } => render(&figures::force_distribution(table)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,

@@ -104,9 +104,9 @@ fn slice_of_a_frame_with_contact_forces() {
     let pos = vec![Vec3::new(3.0, 3.0, 0.0), Vec3::new(4.9, 3.0, 0.0), Vec3::new(4.9, 5.3, 0.0)];
     fw.append(&FrameRef { step: 0, time: 0.0, strain: 0.0, simbox: &b, positions: &pos, velocities: &[Vec3::zeros(); 3], angular_velocities: None }).unwrap();
     fw.finish().unwrap();
-    let mut t = TableWriter::create(&dir.path().join("interactions.parquet"), oobleck::run::interaction_columns(), &prov).unwrap();
+    let mut t = TableWriter::create(&dir.path().join("interactions.parquet"), oobleck::run::interaction_columns(oobleck::scene::UnitSystem::Rate), &prov).unwrap();
     for (i, j, n, gap, f) in [(0u32, 1u32, Vec3::x(), -0.05, 3.0), (1, 2, Vec3::y(), -2.0 * 0.1 / 2.4, 1.0)] {
-        t.push_row(&[Value::I64(0), Value::F64(0.0), Value::U32(i), Value::U32(j), Value::F64(gap), Value::F64(n.x), Value::F64(n.y), Value::F64(n.z), Value::F64(0.0), Value::F64(0.0), Value::F64(0.0), Value::F64(0.0), Value::F64(f), Value::F64(0.0), Value::U32(1)]).unwrap();
+        t.push_row(&[Value::I64(0), Value::F64(0.0), Value::U32(i), Value::U32(j), Value::F64(gap), Value::F64(n.x), Value::F64(n.y), Value::F64(n.z), Value::F64(0.0), Value::F64(0.0), Value::F64(0.0), Value::F64(0.0), Value::F64(f), Value::F64(0.0), Value::F64(0.0), Value::U32(1)]).unwrap();
     }
     t.finish().unwrap();
     let png = dir.path().join("slice.png");
