@@ -30,6 +30,19 @@ build: deps
 build-release: deps
 	$(CARGO) build --release --workspace --bins
 
+# The binaries as file targets, out of date when a library or binary source changes, so
+# the runs that depend on them rerun after a change of the code (and `make -n` on an
+# up-to-date study prints no simulation). cargo decides what to recompile; the binaries
+# are touched so that make sees them newer than the sources.
+BINARIES := oobleck-pack oobleck-shear oobleck-viscosity oobleck-plot oobleck-rdf oobleck-order oobleck-chains oobleck-export
+SOURCES  := $(shell find tools -path '*/src/*' -name '*.rs') Cargo.toml Cargo.lock $(wildcard tools/*/Cargo.toml)
+$(addprefix $(DEBUG)/,$(BINARIES)) &: $(SOURCES) | deps
+	$(CARGO) build --workspace --bins
+	@touch $(addprefix $(DEBUG)/,$(BINARIES))
+$(addprefix $(RELEASE)/,$(BINARIES)) &: $(SOURCES) | deps
+	$(CARGO) build --release --workspace --bins
+	@touch $(addprefix $(RELEASE)/,$(BINARIES))
+
 test: build
 	$(CARGO) test --workspace
 
@@ -43,10 +56,6 @@ DEMO      := $(OUT)/demo
 DEMO_PHI  ?= 0.40 0.45 0.50 0.55
 DEMO_RUNS := $(foreach phi,$(DEMO_PHI),$(DEMO)/run-$(phi))
 
-$(DEBUG)/oobleck-shear $(DEBUG)/oobleck-pack $(DEBUG)/oobleck-viscosity $(DEBUG)/oobleck-plot: build-stamp
-	@:
-.PHONY: build-stamp
-build-stamp: build
 
 $(foreach phi,$(DEMO_PHI),$(eval $(call packing_rule_with,$(DEBUG),$(DEMO)/pack-$(phi).h5,200,$(phi),1)))
 $(foreach phi,$(DEMO_PHI),$(eval $(call shear_run_with,$(DEBUG),$(DEMO)/run-$(phi),data/scenes/demo.toml,$(DEMO)/pack-$(phi).h5,)))
@@ -54,7 +63,7 @@ $(foreach phi,$(DEMO_PHI),$(eval $(call shear_run_with,$(DEBUG),$(DEMO)/run-$(ph
 $(DEMO)/flow_curve.parquet: $(addsuffix /final.h5,$(DEMO_RUNS)) $(DEBUG)/oobleck-viscosity
 	$(DEBUG)/oobleck-viscosity --collect $(DEMO_RUNS) --skip-strain 0.2 -o $@ --csv $(DEMO)/flow_curve.csv | tail -n 2
 $(DEMO)/flow_curve.png: $(DEMO)/flow_curve.parquet $(DEBUG)/oobleck-plot
-	$(DEBUG)/oobleck-plot flow-curve $< --x phi --y eta_r -o $@
+	$(DEBUG)/oobleck-plot flow-curve $< --x phi --linear-x --y eta_r -o $@
 
 demo: $(DEMO)/flow_curve.png
 	@echo "demo results are in $(DEMO)/: flow_curve.csv (eta_r(phi) with errors), flow_curve.png, run-<phi>/ (series, frames, final state)"

@@ -33,14 +33,6 @@ $(2): $(1)/oobleck-pack
 	$(1)/oobleck-pack --n $(3) --phi $(4) --seed $(5) -o $(2) > /dev/null
 endef
 
-# The binaries are built by cargo (a no-op when up to date); the file targets above
-# depend on them so a changed solver reruns the studies.
-$(RELEASE)/oobleck-shear $(RELEASE)/oobleck-pack $(RELEASE)/oobleck-viscosity $(RELEASE)/oobleck-plot: build-release-stamp
-	@:
-
-.PHONY: build-release-stamp
-build-release-stamp: build-release
-
 # $(call manifest,STUDY_DIR,RUN_DIRS): what was run, with which versions and inputs.
 define manifest
 	@{ echo "# $(1): runs, tool versions and input hashes (sha256)"; \

@@ -37,7 +37,7 @@ $(eval $(call jamming_branch,frictionless,$(JAM_FRICTIONLESS_RUNS)))
 $(eval $(call jamming_branch,frictional,$(JAM_FRICTIONAL_RUNS)))
 
 $(JAM_OUT)/eta_phi-n$(N).png: $(JAM_OUT)/jamming-frictionless-n$(N).parquet $(JAM_OUT)/jamming-frictional-n$(N).parquet $(RELEASE)/oobleck-plot
-	$(RELEASE)/oobleck-plot flow-curve $(JAM_OUT)/flow_curve-frictionless-n$(N).parquet $(JAM_OUT)/flow_curve-frictional-n$(N).parquet --x phi --y eta_r -o $@
+	$(RELEASE)/oobleck-plot flow-curve $(JAM_OUT)/flow_curve-frictionless-n$(N).parquet $(JAM_OUT)/flow_curve-frictional-n$(N).parquet --x phi --linear-x --y eta_r -o $@
 
 .PHONY: study-jamming
 study-jamming: $(JAM_OUT)/jamming-frictionless-n$(N).parquet $(JAM_OUT)/jamming-frictional-n$(N).parquet $(JAM_OUT)/eta_phi-n$(N).png

@@ -66,9 +66,9 @@ pub fn series(path: &Path, x: &str, y: &str, log_y: bool) -> Result<LinePlot> {
 }
 
 /// Flow curves from `oobleck-viscosity --collect` tables, one series per table (legend:
-/// the file stem): `y` (with `y_err` as error bars) against `x`, log-log.
-pub fn flow_curve(paths: &[std::path::PathBuf], x: &str, y: &str) -> Result<LinePlot> {
-    let mut plot = LinePlot { title: format!("flow curve: {y} vs {x}"), log_x: true, log_y: true, markers: true, ..Default::default() };
+/// the file stem): `y` (with `y_err` as error bars) against `x`, log `y`, log `x` when `log_x`.
+pub fn flow_curve(paths: &[std::path::PathBuf], x: &str, y: &str, log_x: bool) -> Result<LinePlot> {
+    let mut plot = LinePlot { title: format!("flow curve: {y} vs {x}"), log_x, log_y: true, markers: true, ..Default::default() };
     for path in paths {
         let t = table(path)?;
         let (xs, ys) = (col(&t, path, x)?, col(&t, path, y)?);

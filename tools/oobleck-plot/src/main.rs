@@ -52,6 +52,9 @@ enum What {
         /// Column on the horizontal axis (phi, shear_rate...).
         #[arg(long, default_value = "phi")]
         x: String,
+        /// Linear horizontal axis (for phi), instead of logarithmic.
+        #[arg(long)]
+        linear_x: bool,
     },
     /// g(r) from an oobleck-rdf rdf.parquet.
     Rdf {
@@ -111,7 +114,7 @@ fn run(a: Args) -> Result<()> {
     let version = env!("CARGO_PKG_VERSION");
     match &a.what {
         What::Series { table, y, x, log_y } => render(&figures::series(table, x, y, *log_y)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
-        What::FlowCurve { tables, y, x } => render(&figures::flow_curve(tables, x, y)?, &a.output, size, &figures::provenance(version, &params, tables)?)?,
+        What::FlowCurve { tables, y, x, linear_x } => render(&figures::flow_curve(tables, x, y, !*linear_x)?, &a.output, size, &figures::provenance(version, &params, tables)?)?,
         What::Rdf { table, pair } => render(&figures::rdf(table, pair)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
         What::RdfMap { table, g_max } => render(&figures::rdf_map(table, *g_max)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
         What::Force { table } => render(&figures::force_distribution(table)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
