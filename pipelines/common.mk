@@ -1,12 +1,15 @@
 # Shared rules of the study fragments.
 #
+# Studies run the release binaries (STUDY_BIN; the end-to-end test uses the dev ones).
+STUDY_BIN ?= $(RELEASE)
+#
 # $(call shear_run,RUN_DIR,SCENE,PACKING,EXTRA_ARGS) defines the rule for RUN_DIR/final.h5:
 # it reruns when the scene, the packing or the oobleck-shear binary changes, resumes a run
 # that was killed (RUN_DIR/checkpoint.toml without final.h5), and prefixes the command with
 # $(LAUNCH) (e.g. LAUNCH="srun -N1 -n1 -c1" on SLURM). oobleck-shear is single-threaded,
 # so `make -j N` runs N simulations without oversubscribing N cores.
 define shear_run
-$(call shear_run_with,$(RELEASE),$(1),$(2),$(3),$(4))
+$(call shear_run_with,$(STUDY_BIN),$(1),$(2),$(3),$(4))
 endef
 
 # The same with the binaries of directory BIN: $(call shear_run_with,BIN,RUN_DIR,SCENE,PACKING,EXTRA_ARGS).
@@ -23,7 +26,7 @@ endef
 
 # $(call packing_rule,FILE,N,PHI,SEED)
 define packing_rule
-$(call packing_rule_with,$(RELEASE),$(1),$(2),$(3),$(4))
+$(call packing_rule_with,$(STUDY_BIN),$(1),$(2),$(3),$(4))
 endef
 
 # $(call packing_rule_with,BIN,FILE,N,PHI,SEED)
@@ -36,7 +39,7 @@ endef
 # $(call manifest,STUDY_DIR,RUN_DIRS): what was run, with which versions and inputs.
 define manifest
 	@{ echo "# $(1): runs, tool versions and input hashes (sha256)"; \
-	  echo "oobleck-shear $$($(RELEASE)/oobleck-shear --version | cut -d' ' -f2)  git $$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"; \
+	  echo "oobleck-shear $$($(STUDY_BIN)/oobleck-shear --version | cut -d' ' -f2)  git $$(git rev-parse --short HEAD 2>/dev/null || echo unknown)"; \
 	  for r in $(2); do \
 	    echo "$$r  final.h5 $$(sha256sum $$r/final.h5 | cut -c1-16)  series.parquet $$(sha256sum $$r/series.parquet | cut -c1-16)"; \
 	  done; } > $(1)/MANIFEST
