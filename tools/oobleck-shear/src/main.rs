@@ -38,8 +38,20 @@ struct Args {
     quiet: bool,
 }
 
+mod signals;
+
+/// Exit statuses: 0 done, 1 error, 130 stopped by SIGINT and 143 by SIGTERM (resumable).
 fn main() {
     if let Err(e) = run() {
+        if let Some(oobleck::run::RunError::Interrupted { signal, strain, checkpoint }) = e.downcast_ref() {
+            let dir = checkpoint.parent().map(|d| d.display().to_string()).unwrap_or_default();
+            eprintln!(
+                "oobleck-shear: stopped by {} at strain {strain:.6} after the series row; checkpoint {}; continue with: oobleck-shear --resume {dir}",
+                oobleck::interrupt::signal_name(*signal),
+                checkpoint.display()
+            );
+            std::process::exit(oobleck::interrupt::exit_status(*signal));
+        }
         eprintln!("oobleck-shear: error: {e:#}");
         std::process::exit(1);
     }
@@ -57,6 +69,7 @@ fn run() -> Result<()> {
             return Ok(());
         }
         let prov = Provenance::new("oobleck-shear", env!("CARGO_PKG_VERSION"), String::new());
+        signals::install()?;
         let s = oobleck::run::resume_shear(dir, &prov, |_| {})?;
         if !args.quiet {
             println!("done (resumed): strain {:.4}, {} steps, wall {:.2} s, cpu {:.2} s", s.strain, s.steps, s.wall_seconds, s.cpu_seconds);
@@ -94,6 +107,7 @@ fn run() -> Result<()> {
     if !args.quiet {
         eprintln!("oobleck-shear: N = {n}, phi = {phi:.4}, strain {target} -> {}", out.display());
     }
+    signals::install()?;
     let summary = oobleck::run::run_shear(scene, packing, &prov, &out, |p| {
         if let Some(b) = &bar {
             b.set_position((1000.0 * p.strain / p.target) as u64);

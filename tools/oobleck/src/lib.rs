@@ -31,6 +31,7 @@ pub mod contact;
 pub mod repulsion;
 pub mod geometry;
 pub mod integrate;
+pub mod interrupt;
 pub mod onebody;
 pub mod scene;
 pub mod stress;

@@ -47,6 +47,10 @@ pub enum RunError {
     /// The output directory could not be created.
     #[error("cannot create the output directory {0}: {1}")]
     OutDir(PathBuf, std::io::Error),
+    /// Stopped on request (SIGINT, SIGTERM; see [`crate::interrupt`]) at a series row,
+    /// after writing `checkpoint`.
+    #[error("stopped by {} at strain {strain:.6}; checkpoint {}", crate::interrupt::signal_name(*signal), checkpoint.display())]
+    Interrupted { signal: i32, strain: f64, checkpoint: PathBuf },
 }
 
 /// Progress reported to the caller after each output row.
@@ -440,8 +444,10 @@ fn drive(
             while next_series <= sim.strain + slack(sim.strain) {
                 next_series += si;
             }
-            if !done && sim.strain >= next_checkpoint - slack(next_checkpoint) {
-                while next_checkpoint <= sim.strain + slack(sim.strain) {
+            let interrupt = if done { None } else { crate::interrupt::requested() };
+            let scheduled = !done && sim.strain >= next_checkpoint - slack(next_checkpoint);
+            if scheduled || interrupt.is_some() {
+                while scheduled && next_checkpoint <= sim.strain + slack(sim.strain) {
                     next_checkpoint += ci;
                 }
                 let t_out = Instant::now();
@@ -449,6 +455,9 @@ fn drive(
                 let cp = make_checkpoint(&sim, &scene, species_table, provenance, [start_strain, target, next_series, next_frame, next_checkpoint], frame_index, &series, interactions.as_ref());
                 cp.write(out)?;
                 output_seconds += t_out.elapsed().as_secs_f64();
+                if let Some(signal) = interrupt {
+                    return Err(RunError::Interrupted { signal, strain: sim.strain, checkpoint: out.join(crate::checkpoint::CHECKPOINT_FILE) });
+                }
             }
         }
         if done {

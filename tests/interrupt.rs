@@ -1,0 +1,145 @@
+//! SIGINT and SIGTERM: oobleck-shear finishes the series interval it is in, writes a
+//! checkpoint, leaves its outputs resumable, names the checkpoint and exits with
+//! 128 + the signal number; `--resume` then completes the run.
+
+use oobleck::checkpoint::Checkpoint;
+use oobleck::io::{read_packing, read_table, Table};
+use oobleck_e2e::{binary, make_packing, shear_command};
+use std::path::Path;
+use std::process::{Child, Command};
+use std::time::{Duration, Instant};
+
+const SETS: [&str; 4] = ["time.strain=0.06", "output.series_interval=0.002", "output.frame_interval=0.01", "output.checkpoint_interval=0.02"];
+
+/// Columns compared between runs (all but the clocks wall_s and cpu_s).
+const COLUMNS: [&str; 16] = ["strain", "time", "shear_rate", "stress", "eta_r", "eta_hydro", "eta_contact", "n1", "n2", "pressure", "z", "min_gap", "max_overlap", "dt_min", "dt_mean", "interactions"];
+
+/// Wait until the run has written its first series row, so that it is stepping.
+fn wait_for_first_row(child: &mut Child, run: &Path) {
+    let t0 = Instant::now();
+    loop {
+        // complete part files only, not the temporary file of one being written
+        let parts = std::fs::read_dir(run.join("series.parts"))
+            .map(|d| d.filter_map(|e| e.ok()).filter(|e| e.file_name().to_string_lossy().starts_with("part-")).count())
+            .unwrap_or(0);
+        if parts > 0 {
+            return;
+        }
+        assert!(child.try_wait().unwrap().is_none(), "the run ended before its first series row was seen");
+        assert!(t0.elapsed() < Duration::from_secs(120), "no series row after 120 s");
+        std::thread::sleep(Duration::from_millis(2));
+    }
+}
+
+fn send(signal: &str, pid: u32) {
+    let st = Command::new("kill").arg(format!("-{signal}")).arg(pid.to_string()).status().unwrap();
+    assert!(st.success(), "kill -{signal} {pid}");
+}
+
+/// Rows `rows` of column `col` of two tables as bit patterns.
+fn bits(t: &Table, col: &str, rows: std::ops::Range<usize>) -> Vec<u64> {
+    t.f64(col).unwrap()[rows].iter().map(|x| x.to_bits()).collect()
+}
+
+/// Interrupt a run with `signal`, check what it left, resume it; returns the run directory
+/// and the number of series rows written before the stop.
+fn interrupt_and_resume(pack: &Path, run: &Path, signal: &str, status: i32) -> usize {
+    let mut child = shear_command(pack, run, &SETS).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    wait_for_first_row(&mut child, run);
+    send(signal, child.id());
+    let out = child.wait_with_output().unwrap();
+    let msg = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(status), "{msg}");
+    assert!(msg.contains(&format!("stopped by SIG{signal}")) && msg.contains("checkpoint.toml") && msg.contains("--resume"), "{msg}");
+    assert!(!run.join("final.h5").exists(), "an interrupted run must not look complete");
+    assert!(!run.join("series.parquet").exists(), "the series stays in part files until the run ends");
+    let cp = Checkpoint::read(run).unwrap();
+    let rows = cp.series_rows as usize;
+    assert!(rows >= 1 && rows < 30, "stopped at a series row before the end: {rows} of 30");
+    // the checkpoint is at the interrupted row, off the periodic schedule (every 10 rows)
+    let strain = f64::from_bits(cp.strain);
+    assert!((strain - 0.002 * rows as f64).abs() < 1e-9, "checkpoint at strain {strain}, row {rows}");
+    let frames = oobleck::io::read_frames(&run.join("frames.h5")).unwrap();
+    assert!(!frames.is_empty(), "frames written before the stop are readable");
+    // resuming the same checkpoint twice gives the same bits
+    let twin = run.with_extension("twin");
+    copy_dir(run, &twin);
+    for dir in [run, twin.as_path()] {
+        let resumed = Command::new(binary("oobleck-shear")).arg("--resume").arg(dir).arg("--quiet").output().unwrap();
+        assert!(resumed.status.success(), "{}", String::from_utf8_lossy(&resumed.stderr));
+        assert!(dir.join("final.h5").exists());
+    }
+    let (x, y) = (read_table(&run.join("series.parquet")).unwrap(), read_table(&twin.join("series.parquet")).unwrap());
+    for col in COLUMNS {
+        assert_eq!(bits(&x, col, 0..x.len()), bits(&y, col, 0..y.len()), "{col}: two resumes of one checkpoint differ");
+    }
+    rows
+}
+
+fn copy_dir(from: &Path, to: &Path) {
+    std::fs::create_dir_all(to).unwrap();
+    for e in std::fs::read_dir(from).unwrap() {
+        let e = e.unwrap();
+        if e.file_type().unwrap().is_dir() {
+            copy_dir(&e.path(), &to.join(e.file_name()));
+        } else {
+            std::fs::copy(e.path(), to.join(e.file_name())).unwrap();
+        }
+    }
+}
+
+#[test]
+fn sigterm_and_sigint_checkpoint_and_resume() {
+    let dir = tempfile::tempdir().unwrap();
+    let pack = dir.path().join("p.h5");
+    make_packing(&pack, 60, 0.45, 9);
+    let reference = dir.path().join("ref");
+    assert!(shear_command(&pack, &reference, &SETS).status().unwrap().success());
+    let a = read_table(&reference.join("series.parquet")).unwrap();
+    for (signal, status) in [("TERM", 143), ("INT", 130)] {
+        let run = dir.path().join(signal);
+        let rows = interrupt_and_resume(&pack, &run, signal, status);
+        let b = read_table(&run.join("series.parquet")).unwrap();
+        assert_eq!(a.len(), b.len(), "same rows, none duplicated or missing");
+        assert_eq!(a.f64("strain").unwrap(), b.f64("strain").unwrap(), "rows on the same strain grid");
+        // up to the interrupted row the runs are the same computation: equal bit for bit
+        for col in COLUMNS {
+            assert_eq!(bits(&a, col, 0..rows), bits(&b, col, 0..rows), "{col}, rows before the stop");
+        }
+        assert_eq!(a.i64("steps").unwrap()[..rows], b.i64("steps").unwrap()[..rows]);
+        let ia = a.f64("eta_r").unwrap();
+        let ib = b.f64("eta_r").unwrap();
+        for k in rows..a.len() {
+            assert!((ia[k] - ib[k]).abs() <= 1e-6 * ia[k].abs(), "eta_r row {k}: {} vs {}", ia[k], ib[k]);
+        }
+        let (fa, fb) = (read_packing(&reference.join("final.h5")).unwrap(), read_packing(&run.join("final.h5")).unwrap());
+        assert_eq!(fa.strain.to_bits(), fb.strain.to_bits());
+        let (ra, rb) = (oobleck::io::read_frames(&reference.join("frames.h5")).unwrap(), oobleck::io::read_frames(&run.join("frames.h5")).unwrap());
+        assert_eq!(ra.len(), rb.len(), "same frames");
+        let exact = COLUMNS.iter().all(|c| bits(&a, c, 0..a.len()) == bits(&b, c, 0..b.len()));
+        eprintln!("{signal}: stopped after row {rows}; whole series bit for bit equal: {exact}");
+    }
+}
+
+/// A second signal while the first is being handled ends the process at once, with the
+/// same status and without the message (the outputs are then those of a kill).
+#[test]
+fn second_signal_exits_at_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let pack = dir.path().join("p.h5");
+    make_packing(&pack, 60, 0.45, 9);
+    let run = dir.path().join("run");
+    // long series intervals: the first signal waits for a row that is far away
+    let sets = ["time.strain=0.3", "output.series_interval=0.1", "output.frame_interval=0", "output.checkpoint_interval=0"];
+    let mut child = shear_command(&pack, &run, &sets).stderr(std::process::Stdio::piped()).spawn().unwrap();
+    wait_for_first_row(&mut child, &run);
+    send("TERM", child.id());
+    // apart in time, so the kernel does not merge the two into one pending signal
+    std::thread::sleep(Duration::from_millis(50));
+    send("TERM", child.id());
+    let out = child.wait_with_output().unwrap();
+    let msg = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(143), "{:?} {msg}", out.status);
+    assert!(!msg.contains("stopped by"), "the second signal must not wait for the row: {msg}");
+    assert!(!run.join("final.h5").exists());
+}
