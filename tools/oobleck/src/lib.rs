@@ -34,6 +34,7 @@ pub mod integrate;
 pub mod interrupt;
 pub mod onebody;
 pub mod scene;
+pub mod scene_suggest;
 pub mod stress;
 pub mod io;
 pub mod lubrication;

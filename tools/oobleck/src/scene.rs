@@ -555,11 +555,12 @@ impl Scene {
         let mut tree: toml::Table = text
             .parse()
             .map_err(|e: toml::de::Error| SceneError::Parse { file: file.into(), message: e.to_string() })?;
+        crate::scene_suggest::check_keys(&tree, text, overrides, file)?;
         for ov in overrides {
             apply_override(&mut tree, ov)?;
         }
         let scene: Scene = Scene::deserialize(toml::Value::Table(tree))
-            .map_err(|e| SceneError::Parse { file: file.into(), message: e.to_string() })?;
+            .map_err(|e| SceneError::Parse { file: file.into(), message: crate::scene_suggest::annotate(&e.to_string()) })?;
         scene.validate(file)?;
         Ok(scene)
     }
