@@ -36,6 +36,13 @@ struct Args {
     /// No progress output.
     #[arg(long)]
     quiet: bool,
+    /// Start even if spheres of the packing overlap by more than 5% of the smaller radius
+    /// (the overlaps are listed as a warning).
+    #[arg(long, conflicts_with = "resume")]
+    allow_overlap: bool,
+    /// Map spheres outside the box back into it (periodic images) instead of rejecting the packing.
+    #[arg(long, conflicts_with = "resume")]
+    wrap_positions: bool,
 }
 
 mod signals;
@@ -85,7 +92,17 @@ fn run() -> Result<()> {
         None => (String::new(), "<default scene>".to_string()),
     };
     let scene = Scene::from_toml(&text, &args.set, &name)?;
-    let packing = read_packing(&packing_path)?;
+    let mut packing = read_packing(&packing_path)?;
+    let checks = oobleck::pack::check::CheckOptions { allow_overlap: args.allow_overlap, wrap: args.wrap_positions, ..Default::default() };
+    let allowed = oobleck::pack::check::check_packing(&packing_path.display().to_string(), &packing.simbox, &mut packing.particles, &checks)?;
+    if let Some(worst) = allowed.first() {
+        eprintln!(
+            "oobleck-shear: warning: {}: {} pair(s) overlap by more than {} of the smaller radius (allowed by --allow-overlap); worst: {worst}",
+            packing_path.display(),
+            allowed.len(),
+            checks.overlap_tolerance
+        );
+    }
     let mut prov = Provenance::new("oobleck-shear", env!("CARGO_PKG_VERSION"), scene.to_toml());
     prov.add_input(&packing_path).with_context(|| format!("cannot hash {}", packing_path.display()))?;
     if let Some(p) = &args.scene {

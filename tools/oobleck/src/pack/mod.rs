@@ -6,7 +6,8 @@
 //!   PRL 97, 170201, 2006) until no pair overlaps, with thermal annealing rounds
 //!   when the final quench jams;
 //! - [`summarise`]: counts, shares, fraction and surface gaps of any packing;
-//! - [`lfdem`]: import of the text configurations of the C++ LF-DEM code.
+//! - [`lfdem`]: import of the text configurations of the C++ LF-DEM code;
+//! - [`check`]: the checks of a packing a run starts from (inside the box, overlaps).
 //!
 //! Radii are in units of the smallest radius `a`. The largest fractions the
 //! generator accepts are [`PHI_MAX_3D`] = 0.65 and [`PHI_MAX_2D`] = 0.845, found by
@@ -18,6 +19,7 @@
 
 mod anneal;
 pub mod boxsize;
+pub mod check;
 mod compress;
 mod contacts;
 mod counts;
