@@ -1,0 +1,77 @@
+//! oobleck-shear rejects bad inputs before it writes anything: packings with overlapping
+//! spheres or spheres outside the box (unless relaxed by a flag), scenes with unknown keys
+//! (naming the nearest valid key).
+
+use oobleck::io::{write_packing, Provenance};
+use oobleck_e2e::{make_packing, shear_command};
+
+/// A 4 x 4 x 4 lattice of unit spheres 3.5 apart (phi = 0.10) with sphere 1 moved to 1.9
+/// from sphere 0 (overlap 0.1 of the radius, no other pair closer than 2.5), or with
+/// sphere 2 moved one box edge out in x (an image of its place).
+fn damaged(dir: &std::path::Path, what: &str) -> std::path::PathBuf {
+    let mut position = Vec::new();
+    for i in 0..4 {
+        for j in 0..4 {
+            for k in 0..4 {
+                position.push(oobleck::Vec3::new(0.5 + 3.5 * i as f64, 0.5 + 3.5 * j as f64, 0.5 + 3.5 * k as f64));
+            }
+        }
+    }
+    let n = position.len();
+    let mut particles = oobleck::particles::Particles { position, radius: vec![1.0; n], species: vec![0; n] };
+    let simbox = oobleck::geometry::SimBox::new_3d(14.0, 14.0, 14.0);
+    match what {
+        "overlap" => particles.position[1] = particles.position[0] + oobleck::Vec3::new(1.9, 1.9, 0.0) / 2f64.sqrt(),
+        _ => particles.position[2].x += simbox.lx,
+    }
+    let path = dir.join(format!("{what}.h5"));
+    write_packing(&path, &simbox, &particles, &[], &Provenance::new("test", "0", String::new())).unwrap();
+    path
+}
+
+#[test]
+fn overlapping_packing_is_rejected_unless_allowed() {
+    let dir = tempfile::tempdir().unwrap();
+    let pack = damaged(dir.path(), "overlap");
+    let run = dir.path().join("run");
+    let out = shear_command(&pack, &run, &["time.strain=0.004", "output.series_interval=0.002"]).output().unwrap();
+    let msg = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{msg}");
+    assert!(msg.contains("overlap.h5: 1 pair(s)") && msg.contains("spheres 0 and 1 overlap by 0.1000") && msg.contains("--allow-overlap"), "{msg}");
+    assert!(!run.exists(), "nothing written for a rejected packing");
+    let out = shear_command(&pack, &run, &["time.strain=0.004", "output.series_interval=0.002"]).arg("--allow-overlap").output().unwrap();
+    let msg = String::from_utf8_lossy(&out.stderr);
+    assert!(out.status.success(), "{msg}");
+    assert!(msg.contains("warning") && msg.contains("spheres 0 and 1"), "{msg}");
+    assert!(run.join("final.h5").exists());
+}
+
+#[test]
+fn sphere_outside_the_box_is_rejected_unless_wrapped() {
+    let dir = tempfile::tempdir().unwrap();
+    let pack = damaged(dir.path(), "outside");
+    let run = dir.path().join("run");
+    let out = shear_command(&pack, &run, &["time.strain=0.004", "output.series_interval=0.002"]).output().unwrap();
+    let msg = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{msg}");
+    assert!(msg.contains("outside.h5") && msg.contains("sphere 2 at") && msg.contains("outside in x"), "{msg}");
+    let out = shear_command(&pack, &run, &["time.strain=0.004", "output.series_interval=0.002"]).arg("--wrap-positions").output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+}
+
+#[test]
+fn scene_typos_name_the_nearest_key() {
+    let dir = tempfile::tempdir().unwrap();
+    let pack = dir.path().join("p.h5");
+    make_packing(&pack, 40, 0.3, 2);
+    let scene = dir.path().join("s.toml");
+    std::fs::write(&scene, "[time]\nstrain = 0.01\n\n[hydro]\n  xi_mx = 0.3\n").unwrap();
+    let out = shear_command(&pack, &dir.path().join("a"), &[]).arg("--scene").arg(&scene).output().unwrap();
+    let msg = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(msg.contains("s.toml: line 5, column 3: unknown key \"xi_mx\" in [hydro]; did you mean \"xi_max\"?"), "{msg}");
+    let out = shear_command(&pack, &dir.path().join("b"), &["output.checkpoint_intervall=0.5"]).output().unwrap();
+    let msg = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    assert!(msg.contains("did you mean \"output.checkpoint_interval\"?"), "{msg}");
+}
