@@ -86,7 +86,8 @@ fn line_of(e: &LfdemError) -> Option<usize> {
         | LfdemError::BadNumber { line, .. }
         | LfdemError::BadRadius { line, .. }
         | LfdemError::OffPlane { line, .. }
-        | LfdemError::ParticleCount { line, .. } => Some(*line),
+        | LfdemError::ParticleCount { line, .. }
+        | LfdemError::Overflow { line, .. } => Some(*line),
         LfdemError::HeaderMismatch { .. } | LfdemError::BadHeaderValue { .. } => Some(2),
         LfdemError::MissingField { .. } => Some(1),
         LfdemError::Io { .. } => None,
@@ -202,4 +203,16 @@ proptest! {
             prop_assert_eq!(cfg.particles.species[k], u32::from(k >= np1));
         }
     }
+}
+
+/// A subnormal radius makes 1/radius infinite, and huge coordinates overflow when divided
+/// by a small radius: both are errors naming the line of the smallest sphere, never a
+/// configuration with infinite or NaN lengths.
+#[test]
+fn overflowing_lengths_are_errors() {
+    let e = parse_lfdem("# np1 np2 vf lx ly lz disp\n# 2 0 0.1 10 8 6 0\n1 2 3 1\n4 5 1 1e-320\n").unwrap_err();
+    assert!(matches!(e, LfdemError::Overflow { line: 4, what: "1/radius", .. }), "{e}");
+    let e = parse_lfdem("# np1 np2 vf lx ly lz disp\n# 1 1 0.1 1e300 8 6 0\n1 2 3 1e-10\n4 5 1 1\n").unwrap_err();
+    assert!(matches!(e, LfdemError::Overflow { line: 3, what: "a box edge", .. }), "{e}");
+    assert!(e.to_string().starts_with("line 3: with the smallest radius"), "{e}");
 }

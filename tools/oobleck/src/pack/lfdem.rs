@@ -63,6 +63,9 @@ pub enum LfdemError {
     /// A 2D (ly = 0) file with a sphere off the plane y = 0.
     #[error("line {line}: y = {y} but the header has ly = 0 (2D monolayer needs y = 0)")]
     OffPlane { line: usize, y: f64 },
+    /// Lengths in units of the smallest radius that are not finite (a tiny radius, huge coordinates).
+    #[error("line {line}: with the smallest radius {a_min} (this line) as unit, {what} is not a finite number")]
+    Overflow { line: usize, a_min: f64, what: &'static str },
     /// More or fewer sphere lines than np1 + np2.
     #[error("line {line}: found {found} sphere lines, the header announces np1 + np2 = {expected}")]
     ParticleCount { line: usize, expected: usize, found: usize },
@@ -122,6 +125,7 @@ pub fn parse_lfdem(text: &str) -> Result<LfdemConfig, LfdemError> {
     // a sphere line has at least 8 bytes: never reserve more than the text can hold
     let mut raw: Vec<([f64; 3], f64)> = Vec::with_capacity(expected.min(text.len() / 8 + 1));
     let mut last_line = 2;
+    let mut smallest = (f64::INFINITY, 0);
     for (line, content) in lines {
         last_line = line;
         if content.trim().is_empty() {
@@ -148,12 +152,31 @@ pub fn parse_lfdem(text: &str) -> Result<LfdemConfig, LfdemError> {
         if two_d && v[1] != 0.0 {
             return Err(LfdemError::OffPlane { line, y: v[1] });
         }
+        if v[3] < smallest.0 {
+            smallest = (v[3], line);
+        }
         raw.push(([v[0], v[1], v[2]], v[3]));
     }
     if raw.len() != expected {
         return Err(LfdemError::ParticleCount { line: last_line, expected, found: raw.len() });
     }
-    Ok(to_oobleck(header, &raw))
+    let cfg = to_oobleck(header, &raw);
+    let b = &cfg.simbox;
+    let what = if !cfg.scale.is_finite() {
+        Some("1/radius")
+    } else if ![b.lx, b.ly, b.lz, b.le_offset].iter().all(|x| x.is_finite()) {
+        Some("a box edge")
+    } else if !cfg.particles.radius.iter().all(|a| a.is_finite()) {
+        Some("a radius")
+    } else if !cfg.particles.position.iter().all(|r| r.iter().all(|x| x.is_finite())) {
+        Some("a position")
+    } else {
+        None
+    };
+    match what {
+        Some(what) => Err(LfdemError::Overflow { line: smallest.1, a_min: smallest.0, what }),
+        None => Ok(cfg),
+    }
 }
 
 /// Tokens of a header line after its leading '#'.

@@ -1,0 +1,178 @@
+//! No panic on arbitrary input: property tests (short enough for CI) of the scene parser
+//! with its overrides, the LF-DEM importer and the packing reader on corrupt files, each
+//! followed by the packing checks a run applies. The cargo-fuzz targets in `fuzz/` run the
+//! same entry points for longer (`make fuzz`).
+
+use oobleck::geometry::SimBox;
+use oobleck::io::{read_packing, write_packing, Provenance};
+use oobleck::pack::check::{check_packing, CheckOptions};
+use oobleck::pack::lfdem::parse_lfdem;
+use oobleck::particles::Particles;
+use oobleck::scene::Scene;
+use oobleck::Vec3;
+use proptest::prelude::*;
+use std::path::Path;
+
+/// Section names, key names (valid, misspelt, foreign) and values (valid, out of range, of
+/// the wrong type, extreme) from which scene texts are assembled.
+const SECTIONS: [&str; 8] = ["hydro", "contact", "time", "output", "friction", "hydor", "", "control.units"];
+const KEYS: [&str; 10] = ["xi_max", "xi_mx", "delta", "kn", "strain", "mode", "units", "lubrication", "é", "a.b"];
+const VALUES: [&str; 14] = ["0.3", "-1", "1e309", "nan", "inf", "\"full\"", "\"ful\"", "true", "[1, 2]", "{ x = 1 }", "1979-05-27", "0", "\"stress\"", "9223372036854775807"];
+
+fn scene_text() -> impl Strategy<Value = String> {
+    prop::collection::vec((0..SECTIONS.len(), prop::collection::vec((0..KEYS.len(), 0..VALUES.len()), 0..4)), 0..4).prop_map(|sections| {
+        let mut t = String::new();
+        for (s, kv) in sections {
+            t.push_str(&format!("[{}]\n", SECTIONS[s]));
+            for (k, v) in kv {
+                t.push_str(&format!("{} = {}\n", KEYS[k], VALUES[v]));
+            }
+        }
+        t
+    })
+}
+
+/// An Ok scene must be one that validates; an error must name where it comes from.
+fn scene_outcome(text: &str, sets: &[String]) -> Result<(), TestCaseError> {
+    match Scene::from_toml(text, sets, "f.toml") {
+        Ok(s) => {
+            prop_assert!(s.validate("f.toml").is_ok());
+            // what a run records must parse back to the same scene
+            prop_assert_eq!(Scene::from_toml(&s.to_toml(), &[], "again").unwrap(), s);
+        }
+        Err(e) => {
+            let m = e.to_string();
+            prop_assert!(m.starts_with("f.toml") || m.starts_with("--set"), "{}", m);
+        }
+    }
+    Ok(())
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(300))]
+
+    #[test]
+    fn scene_arbitrary_text_never_panics(text in "\\PC*") {
+        scene_outcome(&text, &[])?;
+    }
+
+    #[test]
+    fn scene_structured_text_and_overrides_never_panic(
+        text in scene_text(),
+        sets in prop::collection::vec((0..SECTIONS.len(), 0..KEYS.len(), 0..VALUES.len(), "[=. a-z]{0,3}"), 0..3),
+    ) {
+        let sets: Vec<String> = sets.iter().map(|(s, k, v, junk)| format!("{}.{}={}{junk}", SECTIONS[*s], KEYS[*k], VALUES[*v])).collect();
+        scene_outcome(&text, &sets)?;
+    }
+
+    #[test]
+    fn scene_arbitrary_overrides_never_panic(sets in prop::collection::vec("\\PC{0,20}", 0..4)) {
+        scene_outcome("", &sets)?;
+    }
+
+    #[test]
+    fn lfdem_arbitrary_bytes_never_panic(bytes in prop::collection::vec(any::<u8>(), 0..400)) {
+        let text = String::from_utf8_lossy(&bytes);
+        if let Ok(mut cfg) = parse_lfdem(&text) {
+            let _ = check_packing("x", &cfg.simbox, &mut cfg.particles, &CheckOptions::default());
+        }
+    }
+
+    /// Valid files with one token replaced by an extreme or malformed one.
+    #[test]
+    fn lfdem_mutated_files_never_panic(
+        line in 0usize..6, field in 0usize..9,
+        token in prop::sample::select(vec!["1e308", "-1e308", "nan", "0", "-0", "1e-320", "x", "", "1 2", "18446744073709551616", "4294967296", "#"]),
+    ) {
+        let good = "# np1 np2 vf lx ly lz vf1 vf2 disp\n# 2 1 0.1 10 8 6 0.05 0.05 3\n1 2 3 1\n4 5 1 1\n7 7 5 1.4\n";
+        let mut lines: Vec<Vec<String>> = good.lines().map(|l| l.split(' ').map(String::from).collect()).collect();
+        let l = &mut lines[line % 5];
+        let f = field % l.len();
+        l[f] = token.to_string();
+        let text: String = lines.iter().map(|l| l.join(" ") + "\n").collect();
+        match parse_lfdem(&text) {
+            Ok(mut cfg) => {
+                prop_assert!(cfg.particles.radius.iter().all(|&a| a >= 1.0 - 1e-12 && a.is_finite()));
+                let _ = check_packing("x", &cfg.simbox, &mut cfg.particles, &CheckOptions { wrap: true, ..Default::default() });
+            }
+            Err(e) => prop_assert!(e.to_string().starts_with("line "), "{}", e),
+        }
+    }
+
+    /// The packing checks on arbitrary (finite, as the reader guarantees) packings.
+    #[test]
+    fn packing_checks_never_panic(
+        spheres in prop::collection::vec((-1e6f64..1e6, -50.0f64..50.0, -1e300f64..1e300, 1e-300f64..1e300), 0..12),
+        edges in (1e-6f64..1e6, 1e-6f64..1e6, 1e-6f64..1e6), offset in 0.0f64..1.0, two_d in any::<bool>(), wrap in any::<bool>(),
+    ) {
+        let mut b = if two_d { SimBox::new_2d(edges.0, edges.1, edges.2) } else { SimBox::new_3d(edges.0, edges.1, edges.2) };
+        b.le_offset = offset * b.lx;
+        let mut p = Particles {
+            position: spheres.iter().map(|s| Vec3::new(s.0, s.1, s.2)).collect(),
+            radius: spheres.iter().map(|s| s.3).collect(),
+            species: vec![0; spheres.len()],
+        };
+        let _ = check_packing("x", &b, &mut p, &CheckOptions { wrap, ..Default::default() });
+    }
+}
+
+/// Child half of `corrupt_packing_files_never_panic`: reads the file named by the
+/// environment and runs the checks; exits 0 unless something panics.
+#[test]
+#[ignore = "run by corrupt_packing_files_never_panic in a child process"]
+fn child_read_and_check_packing() {
+    let Ok(path) = std::env::var("OOBLECK_NO_PANIC_READ") else { return };
+    match read_packing(Path::new(&path)) {
+        Ok(mut p) => {
+            let checked = check_packing(&path, &p.simbox, &mut p.particles, &CheckOptions::default());
+            println!("RESULT read, checks {}", if checked.is_ok() { "passed" } else { "failed" });
+        }
+        Err(_) => println!("RESULT error"),
+    }
+}
+
+fn sample(path: &Path) {
+    let mut position = Vec::new();
+    for k in 0..12 {
+        position.push(Vec3::new(1.0 + 2.5 * (k % 4) as f64, 1.0 + 2.5 * (k / 4) as f64, 3.0));
+    }
+    let p = Particles { radius: vec![1.0; position.len()], species: vec![0; position.len()], position };
+    write_packing(path, &SimBox::new_3d(10.0, 10.0, 10.0), &p, &[], &Provenance::new("test", "0", "x = 1")).unwrap();
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig::with_cases(40))]
+
+    /// Random damage to a packing file (bytes xor-ed in a stretch, or the file cut short):
+    /// the reader and the checks return, in a child process because libhdf5 itself may
+    /// crash on a corrupt file (a signal, counted as HDF5's; exit code 101, a Rust panic,
+    /// fails the test).
+    #[test]
+    fn corrupt_packing_files_never_panic(at in 0.0f64..1.0, len in 1usize..64, mask in 1u8..=255, cut in any::<bool>()) {
+        let dir = tempfile::tempdir().unwrap();
+        let good = dir.path().join("good.h5");
+        sample(&good);
+        let mut bytes = std::fs::read(&good).unwrap();
+        let start = (at * bytes.len() as f64) as usize;
+        if cut {
+            bytes.truncate(start);
+        } else {
+            let end = (start + len).min(bytes.len());
+            for b in &mut bytes[start..end] {
+                *b ^= mask;
+            }
+        }
+        let bad = dir.path().join("bad.h5");
+        std::fs::write(&bad, &bytes).unwrap();
+        let out = std::process::Command::new(std::env::current_exe().unwrap())
+            .args(["--exact", "child_read_and_check_packing", "--include-ignored", "--test-threads=1", "--nocapture"])
+            .env("OOBLECK_NO_PANIC_READ", &bad)
+            .output()
+            .unwrap();
+        let stdout = String::from_utf8_lossy(&out.stdout);
+        prop_assert!(out.status.code() != Some(101), "panic on a damaged file (at {}, cut {}):\n{}", start, cut, stdout);
+        if out.status.code() == Some(0) {
+            prop_assert!(stdout.contains("RESULT "), "the child did not read the file:\n{}", stdout);
+        }
+    }
+}
