@@ -22,7 +22,8 @@
 //! - [`assembly`]: the sparse resistance matrix, its Cholesky solve, the force balance;
 //! - [`integrate`]: time stepping under Lees-Edwards shear;
 //! - [`stress`]: stresslets and rheological functions;
-//! - [`scene`]: the run configuration.
+//! - [`scene`]: the run configuration ([`scene_suggest`]: nearest names for unknown keys);
+//! - [`interrupt`]: stop requests (SIGINT, SIGTERM) polled by the run loop.
 
 pub mod assembly;
 pub mod checkpoint;
