@@ -12,7 +12,7 @@
 //! signal reaches no handler, whatever the dispositions are.
 
 use anyhow::{bail, Context, Result};
-use oobleck::interrupt::{exit_status, request_flag};
+use oobleck::interrupt::{exit_status, request_flag, signal_name};
 use std::sync::atomic::Ordering;
 
 /// Block SIGINT and SIGTERM and start the thread that takes them. Call it before any
@@ -47,6 +47,10 @@ pub fn install() -> Result<()> {
                     unsafe { libc::_exit(exit_status(sig)) };
                 }
                 flag.store(sig as usize, Ordering::SeqCst);
+                eprintln!(
+                    "oobleck-shear: {}: finishing the current series interval, then a checkpoint (a second signal ends the run at once)",
+                    signal_name(sig)
+                );
             }
         })
         .context("cannot start the signal thread")?;
