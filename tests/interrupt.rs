@@ -41,10 +41,10 @@ fn bits(t: &Table, col: &str, rows: std::ops::Range<usize>) -> Vec<u64> {
     t.f64(col).unwrap()[rows].iter().map(|x| x.to_bits()).collect()
 }
 
-/// Interrupt a run with `signal`, check what it left, resume it; returns the run directory
-/// and the number of series rows written before the stop.
-fn interrupt_and_resume(pack: &Path, run: &Path, signal: &str, status: i32) -> usize {
-    let mut child = shear_command(pack, run, &SETS).stderr(std::process::Stdio::piped()).spawn().unwrap();
+/// Interrupt a run with `signal`, check what it left, resume it; returns the number of
+/// series rows written before the stop and the strain of the checkpoint.
+fn interrupt_and_resume(pack: &Path, run: &Path, sets: &[&str], signal: &str, status: i32) -> (usize, f64) {
+    let mut child = shear_command(pack, run, sets).stderr(std::process::Stdio::piped()).spawn().unwrap();
     wait_for_first_row(&mut child, run);
     send(signal, child.id());
     let out = child.wait_with_output().unwrap();
@@ -56,9 +56,7 @@ fn interrupt_and_resume(pack: &Path, run: &Path, signal: &str, status: i32) -> u
     let cp = Checkpoint::read(run).unwrap();
     let rows = cp.series_rows as usize;
     assert!(rows >= 1 && rows < 30, "stopped at a series row before the end: {rows} of 30");
-    // the checkpoint is at the interrupted row, off the periodic schedule (every 10 rows)
     let strain = f64::from_bits(cp.strain);
-    assert!((strain - 0.002 * rows as f64).abs() < 1e-9, "checkpoint at strain {strain}, row {rows}");
     let frames = oobleck::io::read_frames(&run.join("frames.h5")).unwrap();
     assert!(!frames.is_empty(), "frames written before the stop are readable");
     // resuming the same checkpoint twice gives the same bits
@@ -73,7 +71,7 @@ fn interrupt_and_resume(pack: &Path, run: &Path, signal: &str, status: i32) -> u
     for col in COLUMNS {
         assert_eq!(bits(&x, col, 0..x.len()), bits(&y, col, 0..y.len()), "{col}: two resumes of one checkpoint differ");
     }
-    rows
+    (rows, strain)
 }
 
 fn copy_dir(from: &Path, to: &Path) {
@@ -90,18 +88,38 @@ fn copy_dir(from: &Path, to: &Path) {
 
 #[test]
 fn sigterm_and_sigint_checkpoint_and_resume() {
+    compare_with_uninterrupted(0.45, &[], &[("TERM", 143), ("INT", 130)]);
+}
+
+/// With friction (contact histories), stiffness adaptation and stress control, as in the
+/// kill test of tests/pipeline.rs.
+#[test]
+fn sigterm_frictional_stress_controlled_run() {
+    let extra = ["friction.mu=1", "friction.critical_load=1", "control.units=critical-load", "control.mode=stress", "control.stress=50", "contact.kn=20000", "friction.kt=10000", "contact.adapt_strain=0.03", "contact.overlap_target=0.01"];
+    compare_with_uninterrupted(0.56, &extra, &[("TERM", 143)]);
+}
+
+fn compare_with_uninterrupted(phi: f64, extra: &[&str], signals: &[(&str, i32)]) {
     let dir = tempfile::tempdir().unwrap();
     let pack = dir.path().join("p.h5");
-    make_packing(&pack, 60, 0.45, 9);
+    make_packing(&pack, 60, phi, 9);
+    let mut sets = SETS.to_vec();
+    sets.extend_from_slice(extra);
     let reference = dir.path().join("ref");
-    assert!(shear_command(&pack, &reference, &SETS).status().unwrap().success());
+    assert!(shear_command(&pack, &reference, &sets).status().unwrap().success());
     let a = read_table(&reference.join("series.parquet")).unwrap();
-    for (signal, status) in [("TERM", 143), ("INT", 130)] {
+    for &(signal, status) in signals {
         let run = dir.path().join(signal);
-        let rows = interrupt_and_resume(&pack, &run, signal, status);
+        let (rows, strain) = interrupt_and_resume(&pack, &run, &sets, signal, status);
+        // the checkpoint is at the interrupted row, off the periodic schedule (every 10 rows)
+        assert_eq!(strain.to_bits(), a.f64("strain").unwrap()[rows - 1].to_bits(), "checkpoint at the strain of row {rows}");
         let b = read_table(&run.join("series.parquet")).unwrap();
         assert_eq!(a.len(), b.len(), "same rows, none duplicated or missing");
-        assert_eq!(a.f64("strain").unwrap(), b.f64("strain").unwrap(), "rows on the same strain grid");
+        // rows at the same strains (under stress control a row ends at the step that crosses
+        // the interval boundary, so its strain follows the round-off of the steps)
+        for (k, (x, y)) in a.f64("strain").unwrap().iter().zip(b.f64("strain").unwrap()).enumerate() {
+            assert!((x - y).abs() <= 1e-9, "strain of row {k}: {x} vs {y}");
+        }
         // up to the interrupted row the runs are the same computation: equal bit for bit
         for col in COLUMNS {
             assert_eq!(bits(&a, col, 0..rows), bits(&b, col, 0..rows), "{col}, rows before the stop");
@@ -113,7 +131,7 @@ fn sigterm_and_sigint_checkpoint_and_resume() {
             assert!((ia[k] - ib[k]).abs() <= 1e-6 * ia[k].abs(), "eta_r row {k}: {} vs {}", ia[k], ib[k]);
         }
         let (fa, fb) = (read_packing(&reference.join("final.h5")).unwrap(), read_packing(&run.join("final.h5")).unwrap());
-        assert_eq!(fa.strain.to_bits(), fb.strain.to_bits());
+        assert!((fa.strain - fb.strain).abs() <= 1e-9, "final strain {} vs {}", fa.strain, fb.strain);
         let (ra, rb) = (oobleck::io::read_frames(&reference.join("frames.h5")).unwrap(), oobleck::io::read_frames(&run.join("frames.h5")).unwrap());
         assert_eq!(ra.len(), rb.len(), "same frames");
         let exact = COLUMNS.iter().all(|c| bits(&a, c, 0..a.len()) == bits(&b, c, 0..b.len()));
@@ -130,9 +148,11 @@ fn second_signal_exits_at_once() {
     make_packing(&pack, 60, 0.45, 9);
     let run = dir.path().join("run");
     // long series intervals: the first signal waits for a row that is far away
-    let sets = ["time.strain=0.3", "output.series_interval=0.1", "output.frame_interval=0", "output.checkpoint_interval=0"];
+    let sets = ["time.strain=0.6", "output.series_interval=0.2", "output.frame_interval=0", "output.checkpoint_interval=0"];
     let mut child = shear_command(&pack, &run, &sets).stderr(std::process::Stdio::piped()).spawn().unwrap();
     wait_for_first_row(&mut child, &run);
+    // past the end of the first row's write (directory fsync), well before the second row
+    std::thread::sleep(Duration::from_millis(100));
     send("TERM", child.id());
     // apart in time, so the kernel does not merge the two into one pending signal
     std::thread::sleep(Duration::from_millis(50));
