@@ -3,8 +3,13 @@
 # Runs each cargo-fuzz target of fuzz/ for FUZZ_SECONDS (libFuzzer -max_total_time).
 # Needs a nightly toolchain (cargo +nightly) and cargo-fuzz, which this target installs
 # with `cargo install cargo-fuzz` when it is missing. Without nightly it says so and stops
-# without failing; `make test` does not depend on it. Findings go to fuzz/artifacts/<target>/.
+# without failing; `make test` does not depend on it. Findings go to fuzz/artifacts/<target>/;
+# an input that runs longer than FUZZ_TIMEOUT seconds is a finding too (timeout-*). Every
+# target runs; the make target fails at the end if one had findings. The packing target
+# also finds libhdf5's own crashes and endless loops on damaged files (H5HG_read on a
+# corrupt global heap: a timeout); read the stack before blaming oobleck.
 FUZZ_SECONDS ?= 60
+FUZZ_TIMEOUT ?= 10
 FUZZ_TARGETS ?= scene lfdem packing
 FUZZ_JOBS    ?= 1
 
@@ -25,8 +30,12 @@ fuzz:
 	  echo "make fuzz: installing cargo-fuzz"; \
 	  $(CARGO) install -j $(FUZZ_JOBS) cargo-fuzz || { echo "make fuzz: cargo install cargo-fuzz failed; fuzzing skipped"; exit 0; }; \
 	fi; \
-	$(MAKE) --no-print-directory fuzz-seeds && \
+	$(MAKE) --no-print-directory fuzz-seeds || exit 1; \
+	failed=""; \
 	for t in $(FUZZ_TARGETS); do \
 	  echo "make fuzz: $$t for $(FUZZ_SECONDS) s"; \
-	  CARGO_BUILD_JOBS=$(FUZZ_JOBS) $(CARGO) +nightly fuzz run $$t fuzz/corpus/$$t -- -max_total_time=$(FUZZ_SECONDS) || exit 1; \
-	done
+	  CARGO_BUILD_JOBS=$(FUZZ_JOBS) $(CARGO) +nightly fuzz run $$t fuzz/corpus/$$t -- \
+	    -max_total_time=$(FUZZ_SECONDS) -timeout=$(FUZZ_TIMEOUT) || failed="$$failed $$t"; \
+	done; \
+	if [ -n "$$failed" ]; then echo "make fuzz: findings in:$$failed (fuzz/artifacts/)"; exit 1; fi; \
+	echo "make fuzz: no findings in $(FUZZ_TARGETS)"

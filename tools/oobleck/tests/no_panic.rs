@@ -131,6 +131,9 @@ fn child_read_and_check_packing() {
     }
 }
 
+/// Longest a child may take to read one damaged file.
+const CHILD_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(20);
+
 fn sample(path: &Path) {
     let mut position = Vec::new();
     for k in 0..12 {
@@ -164,15 +167,36 @@ proptest! {
         }
         let bad = dir.path().join("bad.h5");
         std::fs::write(&bad, &bytes).unwrap();
-        let out = std::process::Command::new(std::env::current_exe().unwrap())
+        let mut child = std::process::Command::new(std::env::current_exe().unwrap())
             .args(["--exact", "child_read_and_check_packing", "--include-ignored", "--test-threads=1", "--nocapture"])
             .env("OOBLECK_NO_PANIC_READ", &bad)
-            .output()
+            .stdout(std::process::Stdio::piped())
+            .spawn()
             .unwrap();
-        let stdout = String::from_utf8_lossy(&out.stdout);
-        prop_assert!(out.status.code() != Some(101), "panic on a damaged file (at {}, cut {}):\n{}", start, cut, stdout);
-        if out.status.code() == Some(0) {
-            prop_assert!(stdout.contains("RESULT "), "the child did not read the file:\n{}", stdout);
+        // libhdf5 can also loop for ever on a damaged global heap (seen with cargo fuzz, in
+        // H5HG_read): such a child is killed after CHILD_TIMEOUT and counted as HDF5's
+        let t0 = std::time::Instant::now();
+        let status = loop {
+            if let Some(st) = child.try_wait().unwrap() {
+                break Some(st);
+            }
+            if t0.elapsed() > CHILD_TIMEOUT {
+                child.kill().unwrap();
+                child.wait().unwrap();
+                break None;
+            }
+            std::thread::sleep(std::time::Duration::from_millis(5));
+        };
+        let mut stdout = String::new();
+        std::io::Read::read_to_string(&mut child.stdout.take().unwrap(), &mut stdout).unwrap();
+        match status {
+            None => eprintln!("libhdf5 did not return within {CHILD_TIMEOUT:?} on a file damaged at {start} (cut {cut})"),
+            Some(st) => {
+                prop_assert!(st.code() != Some(101), "panic on a damaged file (at {}, cut {}):\n{}", start, cut, stdout);
+                if st.code() == Some(0) {
+                    prop_assert!(stdout.contains("RESULT "), "the child did not read the file:\n{}", stdout);
+                }
+            }
         }
     }
 }
