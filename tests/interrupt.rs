@@ -55,7 +55,7 @@ fn interrupt_and_resume(pack: &Path, run: &Path, sets: &[&str], signal: &str, st
     assert!(!run.join("series.parquet").exists(), "the series stays in part files until the run ends");
     let cp = Checkpoint::read(run).unwrap();
     let rows = cp.series_rows as usize;
-    assert!(rows >= 1 && rows < 30, "stopped at a series row before the end: {rows} of 30");
+    assert!((1..30).contains(&rows), "stopped at a series row before the end: {rows} of 30");
     let strain = f64::from_bits(cp.strain);
     let frames = oobleck::io::read_frames(&run.join("frames.h5")).unwrap();
     assert!(!frames.is_empty(), "frames written before the stop are readable");

@@ -64,11 +64,16 @@ fn valid_scenes_still_parse() {
     let s = Scene::from_toml("[hydro]\nxi_max = 0.3\n", &["time.strain=2".into()], "s.toml").unwrap();
     assert_eq!(s.hydro.xi_max, 0.3);
     assert_eq!(s.time.strain, 2.0);
-    for entry in std::fs::read_dir(concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/scenes")).unwrap() {
-        let p = entry.unwrap().path();
-        if p.extension().is_some_and(|e| e == "toml") {
-            let text = std::fs::read_to_string(&p).unwrap();
-            Scene::from_toml(&text, &[], &p.display().to_string()).unwrap();
+    let mut parsed = 0;
+    for dir in ["data/scenes", "pipelines/scenes"] {
+        for entry in std::fs::read_dir(format!("{}/../../{dir}", env!("CARGO_MANIFEST_DIR"))).unwrap() {
+            let p = entry.unwrap().path();
+            if p.extension().is_some_and(|e| e == "toml") {
+                let text = std::fs::read_to_string(&p).unwrap();
+                Scene::from_toml(&text, &[], &p.display().to_string()).unwrap();
+                parsed += 1;
+            }
         }
     }
+    assert!(parsed >= 2, "the shipped scenes were not found");
 }

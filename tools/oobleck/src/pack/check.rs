@@ -170,7 +170,7 @@ pub fn overlaps(simbox: &SimBox, particles: &Particles, tolerance: f64) -> Vec<O
 /// that `options.allow_overlap` let through (empty otherwise), worst first.
 pub fn check_packing(file: &str, simbox: &SimBox, particles: &mut Particles, options: &CheckOptions) -> Result<Vec<Overlap>, PackingDefect> {
     let edge = simbox.min_periodic_edge();
-    if let Some((index, &radius)) = particles.radius.iter().enumerate().find(|(_, &a)| !(4.0 * a < edge)) {
+    if let Some((index, &radius)) = particles.radius.iter().enumerate().find(|(_, &a)| a.is_nan() || 4.0 * a >= edge) {
         return Err(PackingDefect::TooLarge { file: file.into(), index, radius, edge });
     }
     if options.wrap {
