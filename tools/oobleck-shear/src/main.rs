@@ -36,10 +36,29 @@ struct Args {
     /// No progress output.
     #[arg(long)]
     quiet: bool,
+    /// Start even if spheres of the packing overlap by more than 5% of the smaller radius
+    /// (the overlaps are listed as a warning).
+    #[arg(long, conflicts_with = "resume")]
+    allow_overlap: bool,
+    /// Map spheres outside the box back into it (periodic images) instead of rejecting the packing.
+    #[arg(long, conflicts_with = "resume")]
+    wrap_positions: bool,
 }
 
+mod signals;
+
+/// Exit statuses: 0 done, 1 error, 130 stopped by SIGINT and 143 by SIGTERM (resumable).
 fn main() {
     if let Err(e) = run() {
+        if let Some(oobleck::run::RunError::Interrupted { signal, strain, checkpoint }) = e.downcast_ref() {
+            let dir = checkpoint.parent().map(|d| d.display().to_string()).unwrap_or_default();
+            eprintln!(
+                "oobleck-shear: stopped by {} at strain {strain:.6} after the series row; checkpoint {}; continue with: oobleck-shear --resume {dir}",
+                oobleck::interrupt::signal_name(*signal),
+                checkpoint.display()
+            );
+            std::process::exit(oobleck::interrupt::exit_status(*signal));
+        }
         eprintln!("oobleck-shear: error: {e:#}");
         std::process::exit(1);
     }
@@ -57,6 +76,7 @@ fn run() -> Result<()> {
             return Ok(());
         }
         let prov = Provenance::new("oobleck-shear", env!("CARGO_PKG_VERSION"), String::new());
+        signals::install()?;
         let s = oobleck::run::resume_shear(dir, &prov, |_| {})?;
         if !args.quiet {
             println!("done (resumed): strain {:.4}, {} steps, wall {:.2} s, cpu {:.2} s", s.strain, s.steps, s.wall_seconds, s.cpu_seconds);
@@ -72,7 +92,17 @@ fn run() -> Result<()> {
         None => (String::new(), "<default scene>".to_string()),
     };
     let scene = Scene::from_toml(&text, &args.set, &name)?;
-    let packing = read_packing(&packing_path)?;
+    let mut packing = read_packing(&packing_path)?;
+    let checks = oobleck::pack::check::CheckOptions { allow_overlap: args.allow_overlap, wrap: args.wrap_positions, ..Default::default() };
+    let allowed = oobleck::pack::check::check_packing(&packing_path.display().to_string(), &packing.simbox, &mut packing.particles, &checks)?;
+    if let Some(worst) = allowed.first() {
+        eprintln!(
+            "oobleck-shear: warning: {}: {} pair(s) overlap by more than {} of the smaller radius (allowed by --allow-overlap); worst: {worst}",
+            packing_path.display(),
+            allowed.len(),
+            checks.overlap_tolerance
+        );
+    }
     let mut prov = Provenance::new("oobleck-shear", env!("CARGO_PKG_VERSION"), scene.to_toml());
     prov.add_input(&packing_path).with_context(|| format!("cannot hash {}", packing_path.display()))?;
     if let Some(p) = &args.scene {
@@ -94,6 +124,7 @@ fn run() -> Result<()> {
     if !args.quiet {
         eprintln!("oobleck-shear: N = {n}, phi = {phi:.4}, strain {target} -> {}", out.display());
     }
+    signals::install()?;
     let summary = oobleck::run::run_shear(scene, packing, &prov, &out, |p| {
         if let Some(b) = &bar {
             b.set_position((1000.0 * p.strain / p.target) as u64);

@@ -23,7 +23,8 @@
 //! - [`integrate`]: time stepping under Lees-Edwards shear;
 //! - [`stress`]: stresslets and rheological functions;
 //! - [`protocol`]: what a run imposes over its course (steps, reversal);
-//! - [`scene`]: the run configuration.
+//! - [`scene`]: the run configuration ([`scene_suggest`]: nearest names for unknown keys);
+//! - [`interrupt`]: stop requests (SIGINT, SIGTERM) polled by the run loop.
 
 pub mod assembly;
 pub mod checkpoint;
@@ -32,8 +33,10 @@ pub mod contact;
 pub mod repulsion;
 pub mod geometry;
 pub mod integrate;
+pub mod interrupt;
 pub mod onebody;
 pub mod scene;
+pub mod scene_suggest;
 pub mod stress;
 pub mod io;
 pub mod lubrication;
