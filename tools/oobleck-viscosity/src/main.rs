@@ -46,7 +46,7 @@ struct Args {
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
     /// With --collect: fit eta_r = A (phi_J - phi)^-2 to the runs and write the fit
-    /// (phi_j, phi_j_err, amplitude, chi2_per_dof, points) to FILE (Parquet) and FILE with
+    /// (phi_j, phi_j_err, phi_j_err_scaled, amplitude, chi2_per_dof, points) to FILE (Parquet) and FILE with
     /// the extension .csv.
     #[arg(long, value_name = "FILE", requires = "collect")]
     fit_jamming: Option<PathBuf>,
@@ -118,12 +118,13 @@ fn write_jamming_fit(file: &Path, summaries: &[RunSummary], provenance: &Provena
         .collect();
     let fit = fit_jamming(&points).with_context(|| format!("cannot fit the jamming divergence for {}", file.display()))?;
     println!(
-        "jamming fit: phi_J = {:.4} +- {:.4}, A = {:.4}, chi2/dof = {:.3} ({} points)",
-        fit.phi_j, fit.phi_j_err, fit.amplitude, fit.chi2_per_dof, fit.points
+        "jamming fit: phi_J = {:.4} +- {:.4} (scaled by sqrt(chi2/dof): +- {:.4}), A = {:.4}, chi2/dof = {:.3} ({} points)",
+        fit.phi_j, fit.phi_j_err, fit.phi_j_err_scaled, fit.amplitude, fit.chi2_per_dof, fit.points
     );
     let columns = vec![
         Column::f64("phi_j", "1"),
         Column::f64("phi_j_err", "1"),
+        Column::f64("phi_j_err_scaled", "1"),
         Column::f64("amplitude", "eta0"),
         Column::f64("chi2_per_dof", "1"),
         Column::i64("points", "1"),
@@ -132,6 +133,7 @@ fn write_jamming_fit(file: &Path, summaries: &[RunSummary], provenance: &Provena
     t.push_row(&[
         Value::F64(fit.phi_j),
         Value::F64(fit.phi_j_err),
+        Value::F64(fit.phi_j_err_scaled),
         Value::F64(fit.amplitude),
         Value::F64(fit.chi2_per_dof),
         Value::I64(fit.points as i64),

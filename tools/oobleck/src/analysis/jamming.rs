@@ -26,6 +26,8 @@ pub struct JammingFit {
     pub amplitude: f64,
     /// Chi-square of the linear fit per degree of freedom (NaN with two points).
     pub chi2_per_dof: f64,
+    /// `phi_j_err` times `sqrt(max(1, chi2_per_dof))`.
+    pub phi_j_err_scaled: f64,
     /// Points used.
     pub points: usize,
 }
@@ -76,11 +78,14 @@ pub fn fit_jamming(points: &[ViscosityPoint]) -> Result<JammingFit, JammingFitEr
     let var = g0 * g0 * v00 + g1 * g1 * v11 + 2.0 * g0 * g1 * v01;
     let chi2: f64 = used.iter().map(|&(x, y, w)| w * (y - b0 - b1 * x).powi(2)).sum();
     let dof = used.len() as f64 - 2.0;
+    let chi2_per_dof = if dof > 0.0 { chi2 / dof } else { f64::NAN };
+    let phi_j_err = var.max(0.0).sqrt();
     Ok(JammingFit {
         phi_j,
-        phi_j_err: var.max(0.0).sqrt(),
+        phi_j_err,
         amplitude: 1.0 / (b1 * b1),
-        chi2_per_dof: if dof > 0.0 { chi2 / dof } else { f64::NAN },
+        chi2_per_dof,
+        phi_j_err_scaled: phi_j_err * if chi2_per_dof > 1.0 { chi2_per_dof.sqrt() } else { 1.0 },
         points: used.len(),
     })
 }
