@@ -513,7 +513,9 @@ const ADAPT_SOFTEN_BELOW: f64 = 0.25;
 fn adapt_stiffness(sim: &mut Simulation, scene: &Scene, avg: &IntervalAverage) {
     let rule = |k: f64, largest: f64, target: f64| {
         let f = largest / target;
-        if f > 1.0 {
+        if largest <= 0.0 {
+            k // no contact (or no frictional one) in the interval: nothing to adapt to
+        } else if f > 1.0 {
             k * f.min(ADAPT_FACTOR_MAX)
         } else if f < ADAPT_SOFTEN_BELOW {
             k / ADAPT_FACTOR_MAX
