@@ -11,8 +11,9 @@
 //! frictional and sliding fractions are NaN.
 //!
 //! - `Z = 2 N_c / N`; rattlers are removed iteratively (fewer than d + 1 contacts, 4 in
-//!   3D and 3 in 2D, see [`super::graph::non_rattlers`]) and `Z_nr = 2 N_c' / N'` over
-//!   the rest.
+//!   3D and 3 in 2D, for frictionless networks; fewer than [`FRICTIONAL_MIN_CONTACTS`] = 2
+//!   when the frame has frictional contacts, since friction lets two contacts hold a
+//!   sphere; see [`super::graph::non_rattlers`]) and `Z_nr = 2 N_c' / N'` over the rest.
 //! - Normal force `f = f_contact_normal` (F0; positive pushes the spheres apart);
 //!   `<f>` its mean over the frame's contacts; P(f / <f>) is histogrammed by the tool.
 //! - Fabric tensor `R = <n n>` over contacts (Oda, Soils Found. 12, 17 (1972)); its
@@ -49,6 +50,10 @@ pub const STATE_FRICTIONLESS: u32 = 1;
 pub const STATE_STICKING: u32 = 2;
 /// Contact state: sliding frictional contact.
 pub const STATE_SLIDING: u32 = 3;
+
+/// Fewest contacts of a non-rattler in a frictional network: with tangential forces two
+/// contacts can balance the force and torque on a sphere (frictionless spheres need d + 1).
+pub const FRICTIONAL_MIN_CONTACTS: usize = 2;
 
 /// One contact.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -235,9 +240,14 @@ fn principal_angle(xx: f64, yy: f64, xy: f64) -> f64 {
 pub fn network_stats(n: usize, dim: Dim, edges: [f64; 3], le_offset: f64, contacts: &[Contact], strong_threshold: f64, has_state: bool) -> NetworkStats {
     let nc = contacts.len();
     let pairs: Vec<(usize, usize)> = contacts.iter().map(|c| (c.i, c.j)).collect();
-    let k = match dim {
-        Dim::Three => 4,
-        Dim::Two => 3,
+    let frictional = contacts.iter().any(|c| c.state.is_some_and(|s| s == STATE_STICKING || s == STATE_SLIDING));
+    let k = if frictional {
+        FRICTIONAL_MIN_CONTACTS
+    } else {
+        match dim {
+            Dim::Three => 4,
+            Dim::Two => 3,
+        }
     };
     let alive = non_rattlers(n, &pairs, k);
     let n_alive = alive.iter().filter(|a| **a).count();
@@ -329,6 +339,19 @@ mod tests {
     fn contact(b: &SimBox, pos: &[Vec3], i: usize, j: usize, f: f64, state: u32) -> Contact {
         let d = b.separation(&pos[i], &pos[j]);
         Contact { i, j, n: d / d.norm(), r: d.norm(), f_normal: f, f_tangential: 0.0, state: Some(state) }
+    }
+
+    /// A ring of four spheres, each with two contacts: every sphere is a rattler when the
+    /// contacts are frictionless (fewer than 4), none when they are frictional (at least 2).
+    #[test]
+    fn rattler_rule_follows_friction() {
+        let b = SimBox::new_3d(30.0, 30.0, 30.0);
+        let pos = vec![Vec3::new(10.0, 10.0, 10.0), Vec3::new(12.0, 10.0, 10.0), Vec3::new(12.0, 12.0, 10.0), Vec3::new(10.0, 12.0, 10.0)];
+        for (state, rattlers) in [(STATE_FRICTIONLESS, 1.0), (STATE_STICKING, 0.0)] {
+            let c: Vec<Contact> = (0..4).map(|i| contact(&b, &pos, i, (i + 1) % 4, 1.0, state)).collect();
+            let st = network_stats(4, Dim::Three, [b.lx, b.ly, b.lz], 0.0, &c, 1.0, true);
+            assert_eq!(st.rattler_fraction, rattlers, "state {state}");
+        }
     }
 
     /// A hand-built 3D network: a regular octahedron (6 particles, each touching 4:
