@@ -53,6 +53,9 @@ pub fn summary_columns() -> Vec<Column> {
 /// Columns with the units of the series of `s` (the first run sets them).
 fn columns_for(s: &RunSummary) -> Vec<Column> {
     let mut columns = summary_columns();
+    if let Some(c) = columns.iter_mut().find(|c| c.name == "shear_rate") {
+        c.unit = s.shear_rate_unit.clone();
+    }
     for q in &s.quantities {
         for c in columns
             .iter_mut()
@@ -170,6 +173,7 @@ mod tests {
             phi: 0.5,
             n_particles: 10,
             shear_rate: 1.0,
+            shear_rate_unit: "gamma_dot".into(),
             strain_interval: 0.1,
             strain_from: 0.0,
             strain_to: 1.0,

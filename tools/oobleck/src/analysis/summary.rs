@@ -92,8 +92,10 @@ pub struct RunSummary {
     pub phi: f64,
     /// Number of particles.
     pub n_particles: usize,
-    /// Mean shear rate over the kept rows, units of gamma_dot.
+    /// Mean shear rate over the kept rows, units of [`RunSummary::shear_rate_unit`].
     pub shear_rate: f64,
+    /// Unit of the shear rate (from the series: `gamma_dot` in rate units).
+    pub shear_rate_unit: String,
     /// Strain between rows (output interval), dimensionless.
     pub strain_interval: f64,
     /// Start of the strain range averaged over (start of the first kept interval).
@@ -124,7 +126,7 @@ impl RunSummary {
         let _ = writeln!(s, "run            {}", self.run_dir.display());
         let _ = writeln!(s, "particles      {}", self.n_particles);
         let _ = writeln!(s, "phi            {:.6}", self.phi);
-        let _ = writeln!(s, "shear rate     {:.6e} gamma_dot", self.shear_rate);
+        let _ = writeln!(s, "shear rate     {:.6e} {}", self.shear_rate, self.shear_rate_unit);
         let _ = writeln!(
             s,
             "strain         {:.4} .. {:.4} ({} of {} rows, every {:.4}; {})",
@@ -205,6 +207,7 @@ pub fn summarize_run(run_dir: &Path, rule: TransientRule) -> Result<RunSummary, 
         phi: packing.particles.packing_fraction(&packing.simbox),
         n_particles: packing.particles.len(),
         shear_rate: mean_of(&shear_rate[first..]),
+        shear_rate_unit: table.unit("shear_rate").unwrap_or("gamma_dot").to_string(),
         strain_interval,
         strain_from: strain[first] - strain_interval,
         strain_to: strain[n - 1],
