@@ -4,32 +4,18 @@
 //! spanning of the gradient direction). Methods in `oobleck::analysis::network` and
 //! `graph`; columns in `docs/formats.md` ("Analysis outputs").
 
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::Parser;
-use oobleck::analysis::outputs::{run_chains, ChainOptions, ToolInput};
-use oobleck::analysis::select::FrameSelection;
+use oobleck::analysis::outputs::{run_chains, ChainOptions, FrameArgs};
 
 /// Contact networks and force chains of oobleck-shear frames.
 #[derive(Parser, Debug)]
 #[command(version, about)]
 struct Args {
-    /// Run directory of oobleck-shear (reads its frames.h5 and interactions.parquet).
-    run_dir: PathBuf,
-    /// Directory for the output tables [default: RUN_DIR].
-    #[arg(long, value_name = "DIR")]
-    out_dir: Option<PathBuf>,
-    /// Drop the frames below this strain (start-up transient).
-    #[arg(long, value_name = "S", default_value_t = 0.0)]
-    skip_strain: f64,
-    /// Use every K-th of the remaining frames.
-    #[arg(long, value_name = "K", default_value_t = 1)]
-    every: usize,
-    /// Also write each table as CSV beside it (same name, .csv).
-    #[arg(long)]
-    csv: bool,
+    #[command(flatten)]
+    frames: FrameArgs,
     /// Strong contacts (force chains): normal force above this times the frame's mean.
     #[arg(long, default_value_t = 1.0)]
     threshold: f64,
@@ -52,7 +38,7 @@ fn main() -> ExitCode {
 }
 
 fn run(a: Args) -> Result<()> {
-    let input = ToolInput { out_dir: a.out_dir.unwrap_or_else(|| a.run_dir.clone()), run_dir: a.run_dir, selection: FrameSelection::new(a.skip_strain, a.every)?, csv: a.csv };
+    let input = a.frames.input()?;
     let report = run_chains(&input, ChainOptions { threshold: a.threshold, force_bins: a.force_bins, force_max: a.force_max }, env!("CARGO_PKG_VERSION"))?;
     for l in report.lines {
         println!("{l}");

@@ -4,33 +4,19 @@
 //! averaged. Methods in `oobleck::analysis::steinhardt` and `layering`; columns in
 //! `docs/formats.md` ("Analysis outputs").
 
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::Parser;
-use oobleck::analysis::outputs::{run_order, OrderOptions, ToolInput};
-use oobleck::analysis::select::FrameSelection;
+use oobleck::analysis::outputs::{run_order, OrderOptions, FrameArgs};
 use oobleck::analysis::steinhardt::{OrderParams, DEFAULT_BOND_THRESHOLD, DEFAULT_CUTOFF_FACTOR};
 
 /// Steinhardt order and layering of oobleck-shear frames.
 #[derive(Parser, Debug)]
 #[command(version, about)]
 struct Args {
-    /// Run directory of oobleck-shear (reads its frames.h5 and interactions.parquet).
-    run_dir: PathBuf,
-    /// Directory for the output tables [default: RUN_DIR].
-    #[arg(long, value_name = "DIR")]
-    out_dir: Option<PathBuf>,
-    /// Drop the frames below this strain (start-up transient).
-    #[arg(long, value_name = "S", default_value_t = 0.0)]
-    skip_strain: f64,
-    /// Use every K-th of the remaining frames.
-    #[arg(long, value_name = "K", default_value_t = 1)]
-    every: usize,
-    /// Also write each table as CSV beside it (same name, .csv).
-    #[arg(long)]
-    csv: bool,
+    #[command(flatten)]
+    frames: FrameArgs,
     /// Degree l of the bond order.
     #[arg(long, default_value_t = 6)]
     l: usize,
@@ -64,7 +50,7 @@ fn run(a: Args) -> Result<()> {
         let d = OrderParams::defaults(false);
         OrderParams { l: a.l, cutoff_factor: a.cutoff_factor, bond_threshold: a.bond_threshold, min_bonds: a.min_bonds.unwrap_or(d.min_bonds) }
     });
-    let input = ToolInput { out_dir: a.out_dir.unwrap_or_else(|| a.run_dir.clone()), run_dir: a.run_dir, selection: FrameSelection::new(a.skip_strain, a.every)?, csv: a.csv };
+    let input = a.frames.input()?;
     let report = run_order(&input, OrderOptions { bond, profile_bins: a.profile_bins }, env!("CARGO_PKG_VERSION"))?;
     for l in report.lines {
         println!("{l}");

@@ -4,14 +4,12 @@
 //! averaged over frames. Methods in `oobleck::analysis::rdf`; columns in
 //! `docs/formats.md` ("Analysis outputs").
 
-use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::{Parser, ValueEnum};
-use oobleck::analysis::outputs::{run_rdf, ToolInput};
+use oobleck::analysis::outputs::{run_rdf, FrameArgs};
 use oobleck::analysis::rdf::{RdfParams, RdfVariable};
-use oobleck::analysis::select::FrameSelection;
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum Variable {
@@ -25,20 +23,8 @@ enum Variable {
 #[derive(Parser, Debug)]
 #[command(version, about)]
 struct Args {
-    /// Run directory of oobleck-shear (reads its frames.h5 and interactions.parquet).
-    run_dir: PathBuf,
-    /// Directory for the output tables [default: RUN_DIR].
-    #[arg(long, value_name = "DIR")]
-    out_dir: Option<PathBuf>,
-    /// Drop the frames below this strain (start-up transient).
-    #[arg(long, value_name = "S", default_value_t = 0.0)]
-    skip_strain: f64,
-    /// Use every K-th of the remaining frames.
-    #[arg(long, value_name = "K", default_value_t = 1)]
-    every: usize,
-    /// Also write each table as CSV beside it (same name, .csv).
-    #[arg(long)]
-    csv: bool,
+    #[command(flatten)]
+    frames: FrameArgs,
     /// Binning variable.
     #[arg(long, value_enum, default_value_t = Variable::R)]
     variable: Variable,
@@ -80,7 +66,7 @@ fn run(a: Args) -> Result<()> {
     };
     let cap_max = a.max.is_none();
     let params = RdfParams { variable, min: a.min.unwrap_or(dmin), max: a.max.unwrap_or(dmax), bins: a.bins, angular_r_bins: a.angular_r_bins, theta_bins: a.theta_bins };
-    let input = ToolInput { out_dir: a.out_dir.unwrap_or_else(|| a.run_dir.clone()), run_dir: a.run_dir, selection: FrameSelection::new(a.skip_strain, a.every)?, csv: a.csv };
+    let input = a.frames.input()?;
     let report = run_rdf(&input, params, cap_max, env!("CARGO_PKG_VERSION"))?;
     for l in report.lines {
         println!("{l}");
