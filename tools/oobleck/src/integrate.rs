@@ -118,6 +118,8 @@ pub struct Simulation {
     pub box_strain: f64,
     /// Time, units of 1/gamma_dot.
     pub time: f64,
+    /// Length of the last step (time; 0 before the first).
+    last_dt: f64,
     /// Steps taken.
     pub step: u64,
     /// Non-affine velocities of the last accepted configuration.
@@ -168,6 +170,7 @@ impl Simulation {
             strain,
             box_strain: strain,
             time: 0.0,
+            last_dt: 0.0,
             step: 0,
             velocities: Velocities::default(),
             rebuilds: 1,
@@ -319,6 +322,9 @@ impl Simulation {
         let simbox = self.simbox.clone();
         let positions = self.particles.position.clone();
         let start_history = self.balance.histories().to_vec();
+        if self.scene.time.integrator == Integrator::Euler && self.last_dt > 0.0 {
+            self.balance.extrapolate_next(self.last_dt);
+        }
         let v0 = self.solve_at(&simbox, &positions)?;
         self.check_overlap()?;
         let snapshot = self.snapshot(&v0);
@@ -363,6 +369,7 @@ impl Simulation {
                 let predicted = advance(&pred_box, &positions, &v0.du, v0.gamma_dot, dt);
                 let h = self.balance.advance_histories(&simbox, &positions, &pred_box, &predicted, &radius, &v0, dt);
                 self.balance.set_histories(h);
+                self.balance.extrapolate_next(dt);
                 let v1 = self.solve_at(&pred_box, &predicted);
                 self.balance.set_histories(start_history);
                 let v1 = v1?;
@@ -386,6 +393,7 @@ impl Simulation {
         self.box_strain += v.gamma_dot * dt;
         self.simbox = end_box;
         self.time += dt;
+        self.last_dt = dt;
         self.step += 1;
         self.velocities = v0;
         self.last_positions = positions;

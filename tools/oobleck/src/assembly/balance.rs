@@ -22,6 +22,7 @@
 //!
 //! `E_inf = gamma_dot (e_x e_y + e_y e_x)/2`, `Omega_inf = -gamma_dot e_z/2`.
 
+use super::operator::BlockOperator;
 use super::pattern::BlockPattern;
 use super::solver::{CholeskySolver, SolveError};
 use crate::contact::{kinematics, ContactForce, ContactGeometry, ContactHistory, ContactLaw};
@@ -292,7 +293,13 @@ pub struct ForceBalance {
     pairs: Vec<(u32, u32)>,
     pattern: BlockPattern,
     solver: CholeskySolver,
+    /// `R` as dense blocks (assembled at every solve; the CG products use it).
+    operator: BlockOperator,
+    /// `R` in compressed columns over `pattern`, for factorisations; filled from
+    /// `operator` only when one is due.
     values: Vec<f64>,
+    /// `values` holds the current `operator`.
+    values_current: bool,
     /// The right-hand side being solved.
     rhs: Vec<f64>,
     /// Per unit shear rate: strain forces and the dashpots' response to the imposed flow.
@@ -307,6 +314,13 @@ pub struct ForceBalance {
     factor_valid: bool,
     /// The last solutions (warm starts of reused-factor CG): rate-control or rate part, force part.
     last_x: [Vec<f64>; 2],
+    /// Change of each solution over the last step announced by
+    /// [`ForceBalance::extrapolate_next`], and that step's length (time).
+    step_delta: [Vec<f64>; 2],
+    step_delta_dt: f64,
+    /// The step (time) from the configuration of the last solve to that of the next, when
+    /// announced: the warm start is then extrapolated along the last step.
+    pending_step: Option<f64>,
     /// Counters: numeric factorisations, CG solves with a reused factor, CG iterations.
     pub stats: SolveStats,
     coefficients: CoefficientCache,
@@ -322,6 +336,8 @@ impl ForceBalance {
         let history = if model.contact.tracks_history() { vec![None; pairs.len()] } else { Vec::new() };
         Ok(ForceBalance {
             values: vec![0.0; pattern.nnz()],
+            values_current: false,
+            operator: BlockOperator::new(n, model.d),
             rhs: vec![0.0; pattern.dim()],
             rhs_rate: vec![0.0; pattern.dim()],
             rhs_force: vec![0.0; pattern.dim()],
@@ -333,6 +349,9 @@ impl ForceBalance {
             history,
             factor_valid: false,
             last_x: [Vec::new(), Vec::new()],
+            step_delta: [Vec::new(), Vec::new()],
+            step_delta_dt: 0.0,
+            pending_step: None,
             stats: SolveStats::default(),
             coefficients: CoefficientCache::new(radius, species),
             e_inf: shear_rate_of_strain(),
@@ -346,6 +365,7 @@ impl ForceBalance {
         self.pattern = BlockPattern::new(n, self.model.d, &pairs);
         self.solver = CholeskySolver::analyse(&self.pattern, self.model.ordering)?;
         self.values = vec![0.0; self.pattern.nnz()];
+        self.values_current = false;
         let kept = self.contact_histories();
         self.pairs = pairs;
         self.restore_histories(&kept);
@@ -427,6 +447,26 @@ impl ForceBalance {
     /// Assemble `R` and the right-hand sides at `positions`, factorise and solve, at the
     /// imposed shear rate or stress of [`BalanceModel::drive`].
     pub fn solve(&mut self, simbox: &SimBox, positions: &[Vec3], radius: &[f64], species: &[u32]) -> Result<Velocities, BalanceError> {
+        let v = self.solve_drive(simbox, positions, radius, species);
+        if let Some(dt) = self.pending_step.take() {
+            if !self.step_delta[0].is_empty() {
+                self.step_delta_dt = dt;
+            }
+        }
+        v
+    }
+
+    /// Announce that the next solve is at the configuration reached by a full step of
+    /// length `dt` (time) from the last one (the corrector of a predictor-corrector step,
+    /// or every Euler step): its CG starts from the last solution extrapolated linearly
+    /// along the previous announced step, `x + (dt / dt_prev) (x - x_prev)`, instead of
+    /// from the last solution. This halves the corrector's CG iterations; it changes only
+    /// where CG starts, not the tolerance it stops at.
+    pub fn extrapolate_next(&mut self, dt: f64) {
+        self.pending_step = Some(dt);
+    }
+
+    fn solve_drive(&mut self, simbox: &SimBox, positions: &[Vec3], radius: &[f64], species: &[u32]) -> Result<Velocities, BalanceError> {
         let t0 = std::time::Instant::now();
         self.evaluate_pairs(simbox, positions, radius, species);
         self.assemble(radius);
@@ -483,35 +523,64 @@ impl ForceBalance {
     /// last solutions: CG preconditioned by the previous factor when allowed and
     /// convergent, else a fresh numeric factorisation and a direct solve.
     fn linear_solve(&mut self, slot: usize) -> Result<Vec<f64>, BalanceError> {
+        let x = self.linear_solve_from_guess(slot)?;
+        if self.pending_step.is_some() && self.last_x[slot].len() == x.len() {
+            let delta = &mut self.step_delta[slot];
+            delta.clear();
+            delta.extend(x.iter().zip(&self.last_x[slot]).map(|(a, b)| a - b));
+        }
+        self.last_x[slot].clone_from(&x);
+        Ok(x)
+    }
+
+    /// The warm start of a CG solve in `slot` (see [`ForceBalance::extrapolate_next`]).
+    fn guess(&self, slot: usize) -> Option<Vec<f64>> {
+        let last = &self.last_x[slot];
+        if last.len() != self.rhs.len() {
+            return None;
+        }
+        let delta = &self.step_delta[slot];
+        match self.pending_step {
+            Some(dt) if delta.len() == last.len() && self.step_delta_dt > 0.0 => {
+                let c = dt / self.step_delta_dt;
+                Some(last.iter().zip(delta).map(|(x, d)| x + c * d).collect())
+            }
+            _ => Some(last.clone()),
+        }
+    }
+
+    fn linear_solve_from_guess(&mut self, slot: usize) -> Result<Vec<f64>, BalanceError> {
         let m = &self.model;
-        if m.reuse_max_iter > 0 && self.factor_valid && self.last_x[slot].len() == self.rhs.len() {
-            let mut x = self.last_x[slot].clone();
-            if let Some(it) = self.counted_pcg(&mut x) {
-                self.stats.reused += 1;
-                if it > self.model.refactor_after {
-                    self.factor_valid = false;
+        let guess = self.guess(slot);
+        if m.reuse_max_iter > 0 && self.factor_valid {
+            if let Some(mut x) = guess.clone() {
+                if let Some(it) = self.counted_pcg(&mut x) {
+                    self.stats.reused += 1;
+                    if it > self.model.refactor_after {
+                        self.factor_valid = false;
+                    }
+                    return Ok(x);
                 }
-                self.last_x[slot].clone_from(&x);
-                return Ok(x);
             }
         }
         let m = &self.model;
         if m.reuse_max_iter > 0 && m.single_precision_factor {
             // a fresh single-precision factor, refined to full accuracy by CG
             let t = std::time::Instant::now();
+            self.update_values();
             let factored = self.solver.factorize_single(&self.pattern, &self.values).is_ok();
             self.stats.factor_seconds += t.elapsed().as_secs_f64();
             if factored {
                 self.factor_valid = true;
                 self.stats.factorisations += 1;
-                let mut x = if self.last_x[slot].len() == self.rhs.len() { self.last_x[slot].clone() } else { vec![0.0; self.rhs.len()] };
+                let mut x = guess.unwrap_or_else(|| vec![0.0; self.rhs.len()]);
                 if self.counted_pcg(&mut x).is_some() {
-                    self.last_x[slot].clone_from(&x);
                     return Ok(x);
                 }
             }
         }
         let t = std::time::Instant::now();
+        self.update_values();
         self.solver.factorize(&self.pattern, &self.values)?;
         self.stats.factor_seconds += t.elapsed().as_secs_f64();
         self.factor_valid = true;
@@ -520,15 +589,22 @@ impl ForceBalance {
         let t = std::time::Instant::now();
         self.solver.solve_in_place(&mut x);
         self.stats.solve_seconds += t.elapsed().as_secs_f64();
-        self.last_x[slot].clone_from(&x);
         Ok(x)
+    }
+
+    /// Fill the compressed columns from the assembled blocks, if not done since the assembly.
+    fn update_values(&mut self) {
+        if !self.values_current {
+            self.operator.scatter(&self.pattern, &mut self.values);
+            self.values_current = true;
+        }
     }
 
     /// CG preconditioned by the current factor, from `x`; counts its time and iterations.
     fn counted_pcg(&mut self, x: &mut [f64]) -> Option<usize> {
         let t = std::time::Instant::now();
         let (tol, max_iter) = (self.model.reuse_tol, self.model.reuse_max_iter);
-        let done = self.solver.solve_pcg(&self.pattern, &self.values, &self.rhs, x, tol, max_iter);
+        let done = self.solver.solve_pcg(&self.operator, &self.rhs, x, tol, max_iter);
         self.stats.solve_seconds += t.elapsed().as_secs_f64();
         if let Some(it) = done {
             self.stats.cg_iterations += it as u64;
@@ -539,17 +615,18 @@ impl ForceBalance {
     /// Fill values and right-hand sides from the evaluated pair states.
     fn assemble(&mut self, radius: &[f64]) {
         let d = self.model.d;
-        self.values.iter_mut().for_each(|v| *v = 0.0);
+        self.operator.clear();
+        self.values_current = false;
         self.rhs_rate.iter_mut().for_each(|v| *v = 0.0);
         self.rhs_force.iter_mut().for_each(|v| *v = 0.0);
         let ob = self.model.one_body;
         for (j, &a) in radius.iter().enumerate() {
             for c in 0..3 {
-                self.values[self.pattern.diag_entry(j, c, c)] += ob.fu * onebody::translational_drag(a);
+                self.operator.add_diagonal(j, c, ob.fu * onebody::translational_drag(a));
             }
             if d == 6 {
                 for c in 3..6 {
-                    self.values[self.pattern.diag_entry(j, c, c)] += ob.tw * onebody::rotational_drag(a);
+                    self.operator.add_diagonal(j, c, ob.tw * onebody::rotational_drag(a));
                 }
             }
         }
@@ -638,15 +715,9 @@ impl ForceBalance {
                 add3v(&mut fp, 0, &(-f_q));
                 add3v(&mut fq, 0, &f_q);
             }
-            for c in 0..d {
-                for r in 0..=c {
-                    self.values[self.pattern.diag_entry(p, r, c)] += bpp[r][c];
-                    self.values[self.pattern.diag_entry(q, r, c)] += bqq[r][c];
-                }
-                let base = self.pattern.pair_base(k) + self.pattern.col_offset(q, c);
-                for r in 0..d {
-                    self.values[base + r] += bpq[r][c];
-                }
+            let coupled = st.lub.is_some() || st.contact.as_ref().is_some_and(|c| c.gamma_n > 0.0 || c.gamma_t > 0.0);
+            if coupled {
+                self.operator.add_pair(k, p, q, &bpp, &bqq, &bpq);
             }
             for r in 0..d {
                 self.rhs_rate[p * d + r] += rp[r];
@@ -659,16 +730,7 @@ impl ForceBalance {
 
     /// The assembled matrix as a dense symmetric matrix (diagnostics and tests; O(N^2) memory).
     pub fn dense_matrix(&self) -> nalgebra::DMatrix<f64> {
-        let n = self.pattern.dim();
-        let mut m = nalgebra::DMatrix::zeros(n, n);
-        for c in 0..n {
-            for v in self.pattern.col_ptr[c] as usize..self.pattern.col_ptr[c + 1] as usize {
-                let r = self.pattern.row_idx[v] as usize;
-                m[(r, c)] = self.values[v];
-                m[(c, r)] = self.values[v];
-            }
-        }
-        m
+        self.operator.dense()
     }
 
     /// The assembled right-hand side of the last linear solve.

@@ -1,7 +1,9 @@
 //! Assembly of the sparse resistance matrix and its Cholesky solve.
+pub mod operator;
 pub mod ordering;
 pub mod pattern;
 pub mod solver;
+pub use operator::BlockOperator;
 pub use pattern::BlockPattern;
 pub use solver::{CholeskySolver, SolveError};
 pub mod balance;

@@ -6,6 +6,7 @@
 //! particle's unknowns together, which suits the supernodal factorisation. The
 //! ordering and symbolic analysis are redone only when the pattern is rebuilt.
 
+use super::operator::BlockOperator;
 use super::pattern::BlockPattern;
 use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
 use super::ordering::{self, FillOrdering};
@@ -153,7 +154,7 @@ impl CholeskySolver {
     /// factor of a nearby configuration the preconditioned operator is the identity plus a
     /// perturbation from the pairs whose resistance changed, so few iterations suffice
     /// (Golub & Van Loan, *Matrix Computations*, 4th ed., alg. 11.5.1).
-    pub fn solve_pcg(&mut self, pattern: &BlockPattern, values: &[f64], b: &[f64], x: &mut [f64], tol: f64, max_iter: usize) -> Option<usize> {
+    pub fn solve_pcg(&mut self, op: &BlockOperator, b: &[f64], x: &mut [f64], tol: f64, max_iter: usize) -> Option<usize> {
         let n = self.dim;
         let bnorm = dot(b, b).sqrt();
         if bnorm == 0.0 {
@@ -161,7 +162,7 @@ impl CholeskySolver {
             return Some(0);
         }
         let mut r = vec![0.0; n];
-        sym_upper_matvec(pattern, values, x, &mut r);
+        op.apply(x, &mut r);
         for i in 0..n {
             r[i] = b[i] - r[i];
         }
@@ -174,7 +175,7 @@ impl CholeskySolver {
         let mut rz = dot(&r, &z);
         let mut q = vec![0.0; n];
         for it in 1..=max_iter {
-            sym_upper_matvec(pattern, values, &p, &mut q);
+            op.apply(&p, &mut q);
             let pq = dot(&p, &q);
             if !(pq > 0.0) {
                 return None;
@@ -230,7 +231,8 @@ fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
-/// `y = A x` for a symmetric matrix stored as its upper triangle in `pattern`.
+/// `y = A x` for a symmetric matrix stored as its upper triangle in `pattern` (the
+/// entry-by-entry product; [`BlockOperator::apply`] is the fast one, this is its check).
 pub fn sym_upper_matvec(pattern: &BlockPattern, values: &[f64], x: &[f64], y: &mut [f64]) {
     y.iter_mut().for_each(|v| *v = 0.0);
     for c in 0..pattern.dim() {
