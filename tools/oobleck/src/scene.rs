@@ -342,6 +342,18 @@ pub enum FactorPrecision {
     Single,
 }
 
+/// How the resistance system is solved.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SolverMethod {
+    /// `direct` up to [`crate::assembly::AUTO_DIRECT_MAX_PARTICLES`] particles, `subdomains` above.
+    Auto,
+    /// A sparse Cholesky factor of the whole matrix (reused as CG preconditioner).
+    Direct,
+    /// CG preconditioned by Cholesky factors of subdomains of `subdomain_size` particles.
+    Subdomains,
+}
+
 /// Linear solver.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -358,11 +370,19 @@ pub struct SolverScene {
     pub refactor_after: usize,
     /// Precision of the factor when factor reuse is on ("double" | "single").
     pub factor_precision: FactorPrecision,
+    /// "auto" | "direct" | "subdomains".
+    pub method: SolverMethod,
+    /// Particles per subdomain of the `subdomains` method. Range [50, 1e6].
+    pub subdomain_size: usize,
+    /// CG iterations allowed to a `subdomains` solve with fresh factors. Range [1, 10000].
+    pub subdomain_max_iter: usize,
+    /// Layers of coupled particles added to each subdomain (overlapping subdomains). Range [0, 4].
+    pub subdomain_overlap: usize,
 }
 
 impl Default for SolverScene {
     fn default() -> Self {
-        SolverScene { ordering: crate::assembly::ordering::FillOrdering::Metis, reuse_max_iter: 20, reuse_tol: 1e-10, refactor_after: 7, factor_precision: FactorPrecision::Single }
+        SolverScene { ordering: crate::assembly::ordering::FillOrdering::Metis, reuse_max_iter: 20, reuse_tol: 1e-10, refactor_after: 7, factor_precision: FactorPrecision::Single, method: SolverMethod::Auto, subdomain_size: 1000, subdomain_max_iter: 500, subdomain_overlap: 0 }
     }
 }
 
@@ -539,6 +559,17 @@ refactor_after = 7
 # precision of the factor when reuse_max_iter > 0: "double" | "single" (an f32 factor as
 # CG preconditioner; CG still converges to reuse_tol in f64). Default "single".
 factor_precision = "single"
+# "direct" (a Cholesky factor of the whole matrix) | "subdomains" (CG preconditioned by
+# Cholesky factors of METIS subdomains: memory and work per particle independent of N) |
+# "auto" (direct up to 4000 particles, subdomains above). Default "auto".
+method = "auto"
+# particles per subdomain of the subdomains method. Default 1000, range [50, 1e6].
+subdomain_size = 1000
+# CG iterations allowed to a subdomains solve with fresh factors. Default 500, range [1, 10000].
+subdomain_max_iter = 500
+# layers of coupled particles added to each subdomain (overlap: fewer CG iterations, more
+# fill; measured in BENCHMARKS.md). Default 0, range [0, 4].
+subdomain_overlap = 0
 
 [output]
 # strain between rows of series.parquet (stresses averaged over each interval). Default 0.01.
@@ -657,6 +688,9 @@ impl Scene {
         let sv = &self.solver;
         check("solver.reuse_max_iter", sv.reuse_max_iter as f64, sv.reuse_max_iter <= 100, "[0, 100]")?;
         check("solver.refactor_after", sv.refactor_after as f64, sv.refactor_after <= sv.reuse_max_iter, "[0, solver.reuse_max_iter]")?;
+        check("solver.subdomain_size", sv.subdomain_size as f64, (50..=1_000_000).contains(&sv.subdomain_size), "[50, 1e6]")?;
+        check("solver.subdomain_max_iter", sv.subdomain_max_iter as f64, (1..=10_000).contains(&sv.subdomain_max_iter), "[1, 10000]")?;
+        check("solver.subdomain_overlap", sv.subdomain_overlap as f64, sv.subdomain_overlap <= 4, "[0, 4]")?;
         check("solver.reuse_tol", sv.reuse_tol, sv.reuse_tol > 0.0 && sv.reuse_tol <= 1e-3, "(0, 1e-3]")?;
         let o = &self.output;
         check("output.series_interval", o.series_interval, o.series_interval > 0.0 && o.series_interval <= 1e6, "(0, 1e6]")?;

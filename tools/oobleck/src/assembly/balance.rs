@@ -25,12 +25,13 @@
 use super::operator::BlockOperator;
 use super::pattern::BlockPattern;
 use super::solver::{CholeskySolver, SolveError};
+use super::subdomain::SubdomainPreconditioner;
 use crate::contact::{kinematics, ContactForce, ContactGeometry, ContactHistory, ContactLaw};
 use crate::geometry::SimBox;
 use crate::repulsion::Repulsion;
 use crate::lubrication::{LubricationLevel, NearFieldCoefficients, PairResistance};
 use crate::onebody::{self, OneBodyFactors};
-use crate::scene::{ControlMode, Lubrication, Regularisation, Scene};
+use crate::scene::{ControlMode, Lubrication, Regularisation, Scene, SolverMethod};
 use crate::stress::StressletSums;
 use crate::Vec3;
 use nalgebra::Matrix3;
@@ -55,6 +56,53 @@ pub enum BalanceError {
     /// The solution holds NaN or infinity.
     #[error("non-finite velocity of particle {particle} after the solve")]
     NonFinite { particle: usize },
+    /// Subdomain-preconditioned CG did not converge even with fresh factors.
+    #[error("conjugate gradients preconditioned by the subdomain factors did not reach the relative residual {tol:.1e} in {iterations} iterations (solver.subdomain_max_iter); use solver.method = \"direct\" or larger solver.subdomain_size")]
+    NotConverged { iterations: usize, tol: f64 },
+}
+
+/// The preconditioner of the current pattern.
+enum Preconditioner {
+    /// A Cholesky factor of the whole matrix.
+    Direct(CholeskySolver),
+    /// Cholesky factors of the subdomain blocks.
+    Subdomains(SubdomainPreconditioner),
+}
+
+impl Preconditioner {
+    /// Order and analyse the pattern for the method of `model` (resolving `auto` by size).
+    fn analyse(model: &BalanceModel, pattern: &BlockPattern, pairs: &[(u32, u32)]) -> Result<Self, SolveError> {
+        let n = pattern.n_particles;
+        let subdomains = match model.method {
+            SolverMethod::Direct => false,
+            SolverMethod::Subdomains => true,
+            SolverMethod::Auto => n > AUTO_DIRECT_MAX_PARTICLES,
+        };
+        Ok(if subdomains {
+            Preconditioner::Subdomains(SubdomainPreconditioner::new(n, model.d, pairs, model.subdomain_size, model.subdomain_overlap, model.ordering)?)
+        } else {
+            Preconditioner::Direct(CholeskySolver::analyse(pattern, model.ordering)?)
+        })
+    }
+
+    fn is_direct(&self) -> bool {
+        matches!(self, Preconditioner::Direct(_))
+    }
+
+    /// The direct factor (only called on the direct path).
+    fn direct(&mut self) -> &mut CholeskySolver {
+        match self {
+            Preconditioner::Direct(s) => s,
+            Preconditioner::Subdomains(_) => unreachable!("direct solve requested with the subdomain preconditioner"),
+        }
+    }
+
+    fn factor_nnz(&self) -> usize {
+        match self {
+            Preconditioner::Direct(s) => s.factor_nnz(),
+            Preconditioner::Subdomains(s) => s.factor_nnz(),
+        }
+    }
 }
 
 /// The physics parameters of the balance, resolved from a scene.
@@ -89,7 +137,19 @@ pub struct BalanceModel {
     pub refactor_after: usize,
     /// Factorise in single precision (a CG preconditioner; CG restores full accuracy).
     pub single_precision_factor: bool,
+    /// Direct factor, subdomain factors, or chosen by size.
+    pub method: SolverMethod,
+    /// Particles per subdomain, and the CG iterations a subdomain solve may take.
+    pub subdomain_size: usize,
+    pub subdomain_max_iter: usize,
+    /// Layers of coupled particles added to each subdomain.
+    pub subdomain_overlap: usize,
 }
+
+/// Largest system (particles) that [`SolverMethod::Auto`] solves with a direct factor;
+/// above it the subdomain preconditioner is used (the crossover measured in
+/// BENCHMARKS.md, "Direct factor against subdomains").
+pub const AUTO_DIRECT_MAX_PARTICLES: usize = 4000;
 
 impl BalanceModel {
     /// Resolve a scene for a packing at volume fraction `phi`.
@@ -112,6 +172,10 @@ impl BalanceModel {
             reuse_tol: scene.solver.reuse_tol,
             refactor_after: scene.solver.refactor_after,
             single_precision_factor: scene.solver.factor_precision == crate::scene::FactorPrecision::Single,
+            method: scene.solver.method,
+            subdomain_size: scene.solver.subdomain_size,
+            subdomain_max_iter: scene.solver.subdomain_max_iter,
+            subdomain_overlap: scene.solver.subdomain_overlap,
         }
     }
 
@@ -292,7 +356,11 @@ pub struct ForceBalance {
     pub model: BalanceModel,
     pairs: Vec<(u32, u32)>,
     pattern: BlockPattern,
-    solver: CholeskySolver,
+    /// The preconditioner (direct factor or subdomain factors) of the current pattern.
+    preconditioner: Preconditioner,
+    /// Subdomain solves since the last factorisation (counted up to 2) and the most CG
+    /// iterations among them.
+    fresh_iterations: Option<(usize, usize)>,
     /// `R` as dense blocks (assembled at every solve; the CG products use it).
     operator: BlockOperator,
     /// `R` in compressed columns over `pattern`, for factorisations; filled from
@@ -332,10 +400,10 @@ impl ForceBalance {
     pub fn new(model: BalanceModel, radius: &[f64], species: &[u32], pairs: Vec<(u32, u32)>) -> Result<Self, BalanceError> {
         let n = radius.len();
         let pattern = BlockPattern::new(n, model.d, &pairs);
-        let solver = CholeskySolver::analyse(&pattern, model.ordering)?;
+        let preconditioner = Preconditioner::analyse(&model, &pattern, &pairs)?;
         let history = if model.contact.tracks_history() { vec![None; pairs.len()] } else { Vec::new() };
         Ok(ForceBalance {
-            values: vec![0.0; pattern.nnz()],
+            values: if preconditioner.is_direct() { vec![0.0; pattern.nnz()] } else { Vec::new() },
             values_current: false,
             operator: BlockOperator::new(n, model.d),
             rhs: vec![0.0; pattern.dim()],
@@ -344,7 +412,8 @@ impl ForceBalance {
             model,
             pairs,
             pattern,
-            solver,
+            preconditioner,
+            fresh_iterations: None,
             states: Vec::new(),
             history,
             factor_valid: false,
@@ -363,8 +432,8 @@ impl ForceBalance {
     pub fn set_pairs(&mut self, pairs: Vec<(u32, u32)>) -> Result<(), BalanceError> {
         let n = self.pattern.n_particles;
         self.pattern = BlockPattern::new(n, self.model.d, &pairs);
-        self.solver = CholeskySolver::analyse(&self.pattern, self.model.ordering)?;
-        self.values = vec![0.0; self.pattern.nnz()];
+        self.preconditioner = Preconditioner::analyse(&self.model, &self.pattern, &pairs)?;
+        self.values = if self.preconditioner.is_direct() { vec![0.0; self.pattern.nnz()] } else { Vec::new() };
         self.values_current = false;
         let kept = self.contact_histories();
         self.pairs = pairs;
@@ -407,7 +476,7 @@ impl ForceBalance {
 
     /// Stored entries of the matrix and of its Cholesky factor.
     pub fn matrix_stats(&self) -> (usize, usize) {
-        (self.pattern.nnz(), self.solver.factor_nnz())
+        (self.pattern.nnz(), self.preconditioner.factor_nnz())
     }
 
     /// Evaluate every pair at `positions` (no assembly).
@@ -550,11 +619,14 @@ impl ForceBalance {
     }
 
     fn linear_solve_from_guess(&mut self, slot: usize) -> Result<Vec<f64>, BalanceError> {
-        let m = &self.model;
         let guess = self.guess(slot);
+        if !self.preconditioner.is_direct() {
+            return self.subdomain_solve(guess);
+        }
+        let m = &self.model;
         if m.reuse_max_iter > 0 && self.factor_valid {
             if let Some(mut x) = guess.clone() {
-                if let Some(it) = self.counted_pcg(&mut x) {
+                if let Some(it) = self.counted_pcg(&mut x, self.model.reuse_max_iter) {
                     self.stats.reused += 1;
                     if it > self.model.refactor_after {
                         self.factor_valid = false;
@@ -568,28 +640,68 @@ impl ForceBalance {
             // a fresh single-precision factor, refined to full accuracy by CG
             let t = std::time::Instant::now();
             self.update_values();
-            let factored = self.solver.factorize_single(&self.pattern, &self.values).is_ok();
+            let factored = self.preconditioner.direct().factorize_single(&self.pattern, &self.values).is_ok();
             self.stats.factor_seconds += t.elapsed().as_secs_f64();
             if factored {
                 self.factor_valid = true;
                 self.stats.factorisations += 1;
                 let mut x = guess.unwrap_or_else(|| vec![0.0; self.rhs.len()]);
-                if self.counted_pcg(&mut x).is_some() {
+                if self.counted_pcg(&mut x, self.model.reuse_max_iter).is_some() {
                     return Ok(x);
                 }
             }
         }
         let t = std::time::Instant::now();
         self.update_values();
-        self.solver.factorize(&self.pattern, &self.values)?;
+        self.preconditioner.direct().factorize(&self.pattern, &self.values)?;
         self.stats.factor_seconds += t.elapsed().as_secs_f64();
         self.factor_valid = true;
         self.stats.factorisations += 1;
         let mut x = self.rhs.clone();
         let t = std::time::Instant::now();
-        self.solver.solve_in_place(&mut x);
+        self.preconditioner.direct().solve_in_place(&mut x);
         self.stats.solve_seconds += t.elapsed().as_secs_f64();
         Ok(x)
+    }
+
+    /// CG preconditioned by the subdomain factors, refactorised when a solve needs more
+    /// than `refactor_after` iterations beyond those of the first two solves after the last
+    /// factorisation (the subdomain preconditioner leaves the cut couplings to CG, so its
+    /// iteration count does not fall to one as the direct factor's does).
+    fn subdomain_solve(&mut self, guess: Option<Vec<f64>>) -> Result<Vec<f64>, BalanceError> {
+        let max_iter = self.model.subdomain_max_iter;
+        let mut fresh_attempt = false;
+        loop {
+            if !self.factor_valid {
+                let t = std::time::Instant::now();
+                let single = self.model.single_precision_factor;
+                if let Preconditioner::Subdomains(s) = &mut self.preconditioner {
+                    s.factorize(&self.operator, single)?;
+                }
+                self.stats.factor_seconds += t.elapsed().as_secs_f64();
+                self.stats.factorisations += 1;
+                self.factor_valid = true;
+                self.fresh_iterations = None;
+                fresh_attempt = true;
+            }
+            let mut x = guess.clone().unwrap_or_else(|| vec![0.0; self.rhs.len()]);
+            match self.counted_pcg(&mut x, max_iter) {
+                Some(it) => {
+                    self.stats.reused += u64::from(!fresh_attempt);
+                    // the base: the most iterations of the first two solves after the
+                    // factorisation (a predictor's and a corrector's, whose warm starts differ)
+                    let (count, base) = self.fresh_iterations.unwrap_or((0, 0));
+                    if count < 2 {
+                        self.fresh_iterations = Some((count + 1, base.max(it)));
+                    } else if it > base + self.model.refactor_after {
+                        self.factor_valid = false;
+                    }
+                    return Ok(x);
+                }
+                None if fresh_attempt => return Err(BalanceError::NotConverged { iterations: max_iter, tol: self.model.reuse_tol }),
+                None => self.factor_valid = false,
+            }
+        }
     }
 
     /// Fill the compressed columns from the assembled blocks, if not done since the assembly.
@@ -600,11 +712,15 @@ impl ForceBalance {
         }
     }
 
-    /// CG preconditioned by the current factor, from `x`; counts its time and iterations.
-    fn counted_pcg(&mut self, x: &mut [f64]) -> Option<usize> {
+    /// CG preconditioned by the current factor(s), from `x`; counts its time and iterations.
+    fn counted_pcg(&mut self, x: &mut [f64], max_iter: usize) -> Option<usize> {
         let t = std::time::Instant::now();
-        let (tol, max_iter) = (self.model.reuse_tol, self.model.reuse_max_iter);
-        let done = self.solver.solve_pcg(&self.operator, &self.rhs, x, tol, max_iter);
+        let tol = self.model.reuse_tol;
+        let op = &self.operator;
+        let done = match &mut self.preconditioner {
+            Preconditioner::Direct(solver) => solver.solve_pcg(op, &self.rhs, x, tol, max_iter),
+            Preconditioner::Subdomains(s) => super::cg::pcg(op, |z| s.apply_inverse(z), &self.rhs, x, tol, max_iter),
+        };
         self.stats.solve_seconds += t.elapsed().as_secs_f64();
         if let Some(it) = done {
             self.stats.cg_iterations += it as u64;

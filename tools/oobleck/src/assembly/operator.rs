@@ -122,26 +122,23 @@ impl BlockOperator {
     /// Write `R` into `values`, the upper triangle over `pattern` (zero where a listed
     /// pair does not interact), for a factorisation.
     pub fn scatter(&self, pattern: &BlockPattern, values: &mut [f64]) {
-        let d = self.d;
-        assert_eq!(pattern.d, d);
+        assert_eq!(pattern.d, self.d);
         assert_eq!(values.len(), pattern.nnz());
         values.iter_mut().for_each(|v| *v = 0.0);
-        for (j, blk) in self.diag.chunks_exact(d * d).enumerate() {
-            for c in 0..d {
-                for r in 0..=c {
-                    values[pattern.diag_entry(j, r, c)] = blk[r * d + c];
-                }
-            }
-        }
-        for (blk, &(_, q, k)) in self.off.chunks_exact(d * d).zip(&self.pairs) {
-            let base = pattern.pair_base(k as usize);
-            for c in 0..d {
-                let col = base + pattern.col_offset(q as usize, c);
-                for r in 0..d {
-                    values[col + r] = blk[r * d + c];
-                }
-            }
-        }
+        let diag = (0..self.dim() / self.d).map(|i| (i, self.diag_block(i)));
+        let pairs = self.pair_blocks().map(|(_, q, k, blk)| (q, k, blk));
+        write_blocks(pattern, values, diag, pairs);
+    }
+
+    /// The diagonal block of particle `i` (row-major `d x d`).
+    pub fn diag_block(&self, i: usize) -> &[f64] {
+        let dd = self.d * self.d;
+        &self.diag[i * dd..(i + 1) * dd]
+    }
+
+    /// The interacting pairs: `(p, q, k, block)`, `k` the pair's index in the pattern.
+    pub fn pair_blocks(&self) -> impl Iterator<Item = (usize, usize, usize, &[f64])> {
+        self.off.chunks_exact(self.d * self.d).zip(&self.pairs).map(|(blk, &(p, q, k))| (p as usize, q as usize, k as usize, blk))
     }
 
     /// `R` as a dense symmetric matrix (tests and diagnostics; O(dim^2) memory).
@@ -165,6 +162,34 @@ impl BlockOperator {
             }
         }
         m
+    }
+}
+
+/// Add blocks into the compressed columns `values` of `pattern` (upper triangle):
+/// `diag` yields `(j, block)` for the diagonal block of particle `j` of the pattern,
+/// `pairs` yields `(q, k, block)` for the `(p, q)` block of the pattern's pair `k`.
+pub fn write_blocks<'a>(
+    pattern: &BlockPattern,
+    values: &mut [f64],
+    diag: impl Iterator<Item = (usize, &'a [f64])>,
+    pairs: impl Iterator<Item = (usize, usize, &'a [f64])>,
+) {
+    let d = pattern.d;
+    for (j, blk) in diag {
+        for c in 0..d {
+            for r in 0..=c {
+                values[pattern.diag_entry(j, r, c)] += blk[r * d + c];
+            }
+        }
+    }
+    for (q, k, blk) in pairs {
+        let base = pattern.pair_base(k);
+        for c in 0..d {
+            let col = base + pattern.col_offset(q, c);
+            for r in 0..d {
+                values[col + r] += blk[r * d + c];
+            }
+        }
     }
 }
 

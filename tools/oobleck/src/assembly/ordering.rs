@@ -43,8 +43,9 @@ fn amd_order(n: usize, col_ptr: &[u32], row_idx: &[u32]) -> Result<(Vec<u32>, Ve
     Ok((fwd, inv))
 }
 
-fn metis_order(n: usize, col_ptr: &[u32], row_idx: &[u32]) -> Result<(Vec<u32>, Vec<u32>), String> {
-    // full symmetric adjacency without self loops, in CSR (METIS's xadj/adjncy)
+/// The full symmetric adjacency (no self loops) of a graph given by its upper triangle
+/// in CSC, in METIS's CSR form `(xadj, adjncy)`.
+fn metis_adjacency(n: usize, col_ptr: &[u32], row_idx: &[u32]) -> (Vec<i32>, Vec<i32>) {
     let mut degree = vec![0i32; n];
     for j in 0..n {
         for &i in &row_idx[col_ptr[j] as usize..col_ptr[j + 1] as usize] {
@@ -58,11 +59,6 @@ fn metis_order(n: usize, col_ptr: &[u32], row_idx: &[u32]) -> Result<(Vec<u32>, 
     for i in 0..n {
         xadj[i + 1] = xadj[i] + degree[i];
     }
-    if xadj[n] == 0 {
-        // no edges: any order is optimal
-        let id: Vec<u32> = (0..n as u32).collect();
-        return Ok((id.clone(), id));
-    }
     let mut fill = xadj[..n].to_vec();
     let mut adjncy = vec![0i32; xadj[n] as usize];
     for j in 0..n {
@@ -75,6 +71,77 @@ fn metis_order(n: usize, col_ptr: &[u32], row_idx: &[u32]) -> Result<(Vec<u32>, 
                 fill[j] += 1;
             }
         }
+    }
+    (xadj, adjncy)
+}
+
+/// Split a graph of `n` nodes with weighted edges `(i, j, w)` into `parts` parts of nearly
+/// equal size and least total weight of cut edges: METIS `METIS_PartGraphKway` (Karypis &
+/// Kumar 1998, as above). Weights are positive integers. Returns the part of each node;
+/// deterministic.
+pub fn partition(n: usize, edges: &[(u32, u32, i32)], parts: usize) -> Result<Vec<u32>, String> {
+    if parts <= 1 || n <= parts {
+        return Ok((0..n as u32).map(|i| if parts <= 1 { 0 } else { i }).collect());
+    }
+    let mut degree = vec![0i32; n];
+    for &(i, j, _) in edges {
+        degree[i as usize] += 1;
+        degree[j as usize] += 1;
+    }
+    let mut xadj = vec![0i32; n + 1];
+    for i in 0..n {
+        xadj[i + 1] = xadj[i] + degree[i];
+    }
+    let mut fill = xadj[..n].to_vec();
+    let mut adjncy = vec![0i32; xadj[n] as usize];
+    let mut adjwgt = vec![0i32; xadj[n] as usize];
+    for &(i, j, w) in edges {
+        for (a, b) in [(i as usize, j), (j as usize, i)] {
+            adjncy[fill[a] as usize] = b as i32;
+            adjwgt[fill[a] as usize] = w;
+            fill[a] += 1;
+        }
+    }
+    let mut nv = n as i32;
+    let mut ncon = 1i32;
+    let mut nparts = parts as i32;
+    let mut options = [0i32; metis_sys::METIS_NOPTIONS as usize];
+    let mut objval = 0i32;
+    let mut part = vec![0i32; n];
+    // SAFETY: array lengths as METIS_PartGraphKway documents (xadj n+1, adjncy and adjwgt
+    // xadj[n], part n, options METIS_NOPTIONS); null for the optional node weights and
+    // part fractions; all live for the call.
+    let status = unsafe {
+        metis_sys::METIS_SetDefaultOptions(options.as_mut_ptr());
+        options[metis_sys::moptions_et_METIS_OPTION_SEED as usize] = 1;
+        metis_sys::METIS_PartGraphKway(
+            &mut nv,
+            &mut ncon,
+            xadj.as_mut_ptr(),
+            adjncy.as_mut_ptr(),
+            std::ptr::null_mut(),
+            std::ptr::null_mut(),
+            adjwgt.as_mut_ptr(),
+            &mut nparts,
+            std::ptr::null_mut(),
+            std::ptr::null_mut(),
+            options.as_mut_ptr(),
+            &mut objval,
+            part.as_mut_ptr(),
+        )
+    };
+    if status != metis_sys::rstatus_et_METIS_OK {
+        return Err(format!("METIS_PartGraphKway failed with status {status}"));
+    }
+    Ok(part.into_iter().map(|p| p as u32).collect())
+}
+
+fn metis_order(n: usize, col_ptr: &[u32], row_idx: &[u32]) -> Result<(Vec<u32>, Vec<u32>), String> {
+    let (mut xadj, mut adjncy) = metis_adjacency(n, col_ptr, row_idx);
+    if xadj[n] == 0 {
+        // no edges: any order is optimal
+        let id: Vec<u32> = (0..n as u32).collect();
+        return Ok((id.clone(), id));
     }
     let mut nv = n as i32;
     let mut options = [0i32; metis_sys::METIS_NOPTIONS as usize];

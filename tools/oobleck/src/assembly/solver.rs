@@ -145,63 +145,19 @@ impl CholeskySolver {
         Ok(())
     }
 
-    /// Solve `R x = b` by conjugate gradients preconditioned with the last factorisation
-    /// (which may belong to an earlier matrix of the same pattern), starting from `x`.
-    /// Stops when `|b - R x| <= tol |b|`; returns the iterations used, or `None` when
-    /// `max_iter` iterations did not reach the tolerance (then `x` is unspecified).
+    /// Solve `R x = b` by conjugate gradients ([`super::cg::pcg`]) preconditioned with the
+    /// last factorisation (which may belong to an earlier matrix of the same pattern),
+    /// starting from `x`; returns the iterations used, or `None` without convergence.
     ///
     /// With the factor of the current matrix this converges in one iteration; with the
     /// factor of a nearby configuration the preconditioned operator is the identity plus a
-    /// perturbation from the pairs whose resistance changed, so few iterations suffice
-    /// (Golub & Van Loan, *Matrix Computations*, 4th ed., alg. 11.5.1).
+    /// perturbation from the pairs whose resistance changed, so few iterations suffice.
     pub fn solve_pcg(&mut self, op: &BlockOperator, b: &[f64], x: &mut [f64], tol: f64, max_iter: usize) -> Option<usize> {
-        let n = self.dim;
-        let bnorm = dot(b, b).sqrt();
-        if bnorm == 0.0 {
-            x.iter_mut().for_each(|v| *v = 0.0);
-            return Some(0);
-        }
-        let mut r = vec![0.0; n];
-        op.apply(x, &mut r);
-        for i in 0..n {
-            r[i] = b[i] - r[i];
-        }
-        if dot(&r, &r).sqrt() <= tol * bnorm {
-            return Some(0);
-        }
-        let mut z = r.clone();
-        self.precondition(&mut z);
-        let mut p = z.clone();
-        let mut rz = dot(&r, &z);
-        let mut q = vec![0.0; n];
-        for it in 1..=max_iter {
-            op.apply(&p, &mut q);
-            let pq = dot(&p, &q);
-            if !(pq > 0.0) {
-                return None;
-            }
-            let alpha = rz / pq;
-            for i in 0..n {
-                x[i] += alpha * p[i];
-                r[i] -= alpha * q[i];
-            }
-            if dot(&r, &r).sqrt() <= tol * bnorm {
-                return Some(it);
-            }
-            z.copy_from_slice(&r);
-            self.precondition(&mut z);
-            let rz_new = dot(&r, &z);
-            let beta = rz_new / rz;
-            rz = rz_new;
-            for i in 0..n {
-                p[i] = z[i] + beta * p[i];
-            }
-        }
-        None
+        super::cg::pcg(op, |z| self.apply_inverse(z), b, x, tol, max_iter)
     }
 
     /// Apply the inverse of the current factor (of either precision) to `rhs` in place.
-    fn precondition(&mut self, rhs: &mut [f64]) {
+    pub fn apply_inverse(&mut self, rhs: &mut [f64]) {
         match (self.current, self.single.as_mut()) {
             (Precision::F32, Some(s)) => {
                 for (a, v) in s.rhs.iter_mut().zip(rhs.iter()) {
@@ -224,11 +180,6 @@ impl CholeskySolver {
         let m = MatMut::from_column_major_slice_mut(rhs, self.dim, 1);
         llt.solve_in_place_with_conj(Conj::No, m, self.par, MemStack::new(&mut self.mem));
     }
-}
-
-#[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }
 
 /// `y = A x` for a symmetric matrix stored as its upper triangle in `pattern` (the

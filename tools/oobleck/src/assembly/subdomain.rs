@@ -1,0 +1,272 @@
+//! Subdomain (block-Jacobi) preconditioner for large systems: the particles are split into
+//! subdomains of bounded size, and `M` is `R` with the couplings between subdomains
+//! removed, so `M^-1` is a set of independent sparse Cholesky solves.
+//!
+//! This is the non-overlapping additive Schwarz method (Smith, Bjorstad & Gropp, *Domain
+//! Decomposition*, Cambridge 1996, ch. 1). A Cholesky factor of the whole of `R` has fill
+//! growing like `N^(4/3)` for 3D neighbour graphs (nested dissection separators of
+//! `N^(2/3)` unknowns; George, SIAM J. Numer. Anal. 10, 345 (1973)), so its memory and its
+//! triangular solves grow faster than `N`. With subdomains of a fixed size each factor
+//! has a fixed fill, and memory and work per particle stay constant as `N` grows. The
+//! price is CG iterations: the lubrication couplings across subdomain boundaries are left
+//! to CG. No coarse space is needed because the one-body drag bounds `R` below by a
+//! multiple of the identity, so the condition number of `M^-1 R` does not grow with `N`.
+//!
+//! The split is METIS's k-way partition of the particle graph (fewest cut pairs); it is
+//! remade with the neighbour list, and the factors are reused across solves like the
+//! direct factor (see [`super::ForceBalance`]).
+
+use super::operator::{write_blocks, BlockOperator};
+use super::ordering::{self, FillOrdering};
+use super::pattern::BlockPattern;
+use super::solver::{CholeskySolver, SolveError};
+
+/// Marks a pair cut by the split.
+const CUT: u32 = u32::MAX;
+
+/// Partition weight of a pair per unit of its coupling strength (the trace of its
+/// translational coupling block, units of the one-body drag 6 pi eta a); pairs weaker than
+/// `1 / WEIGHT_PER_DRAG` of the drag weigh 1, the least METIS accepts.
+const WEIGHT_PER_DRAG: f64 = 10.0;
+/// Largest partition weight (keeps METIS's integer sums far from overflow).
+const WEIGHT_MAX: f64 = 1e5;
+
+/// One subdomain: its particles, the pattern and factor of its diagonal block of `R`.
+struct Subdomain {
+    /// Global indices of its particles, in local order (increasing).
+    particles: Vec<u32>,
+    /// Its pairs: `(k, kk)`, `k` the index in the global pattern, `kk` in the local one.
+    pairs: Vec<(u32, u32)>,
+    pattern: BlockPattern,
+    solver: CholeskySolver,
+    values: Vec<f64>,
+    rhs: Vec<f64>,
+}
+
+/// Factors of the diagonal blocks of `R` over a split of the particles.
+pub struct SubdomainPreconditioner {
+    d: usize,
+    n: usize,
+    size: usize,
+    overlap: usize,
+    fill_ordering: FillOrdering,
+    /// The global pattern's pair list.
+    pairs: Vec<(u32, u32)>,
+    parts: Vec<Subdomain>,
+    /// Cut pairs of the last split (interacting pairs in no subdomain).
+    cut: usize,
+    /// Scratch for `apply_inverse` (the overlapping contributions are summed).
+    sum: Vec<f64>,
+}
+
+impl SubdomainPreconditioner {
+    /// A preconditioner for `n` particles over the global pattern's pair list `pairs`, with
+    /// `ceil(n / size)` subdomains, each grown by `overlap` layers of the particles coupled
+    /// to it; the split is made at each factorisation.
+    pub fn new(n: usize, d: usize, pairs: &[(u32, u32)], size: usize, overlap: usize, fill_ordering: FillOrdering) -> Result<Self, SolveError> {
+        Ok(SubdomainPreconditioner { d, n, size: size.max(1), overlap, fill_ordering, pairs: pairs.to_vec(), parts: Vec::new(), cut: 0, sum: vec![0.0; n * d] })
+    }
+
+    /// Number of subdomains.
+    pub fn parts(&self) -> usize {
+        self.n.div_ceil(self.size).max(1)
+    }
+
+    /// Stored values of all the subdomain factors.
+    pub fn factor_nnz(&self) -> usize {
+        self.parts.iter().map(|s| s.solver.factor_nnz()).sum()
+    }
+
+    /// Fraction of the interacting pairs of `op` in no subdomain after the last split.
+    pub fn cut_fraction(&self, op: &BlockOperator) -> f64 {
+        if op.pair_count() == 0 { 0.0 } else { self.cut as f64 / op.pair_count() as f64 }
+    }
+
+    /// Split the particles so that the cut pairs of `op` are the weakly coupled ones, grow
+    /// each part by the overlap, and analyse each subdomain's pattern.
+    fn split(&mut self, op: &BlockOperator) -> Result<(), SolveError> {
+        let (n, d) = (self.n, self.d);
+        let mut weight = vec![1i32; self.pairs.len()];
+        let mut neighbours: Vec<Vec<u32>> = vec![Vec::new(); if self.overlap > 0 { n } else { 0 }];
+        for (p, q, k, blk) in op.pair_blocks() {
+            let trace = (0..3).map(|c| blk[c * d + c].abs()).sum::<f64>();
+            weight[k] = (1.0 + trace * WEIGHT_PER_DRAG).min(WEIGHT_MAX) as i32;
+            if self.overlap > 0 {
+                neighbours[p].push(q as u32);
+                neighbours[q].push(p as u32);
+            }
+        }
+        let edges: Vec<(u32, u32, i32)> = self.pairs.iter().zip(&weight).map(|(&(p, q), &w)| (p, q, w)).collect();
+        let parts = self.parts();
+        let part_of = ordering::partition(n, &edges, parts).map_err(SolveError::Analysis)?;
+        let mut members: Vec<Vec<u32>> = vec![Vec::new(); parts];
+        for (i, &s) in part_of.iter().enumerate() {
+            members[s as usize].push(i as u32);
+        }
+        // local index of each particle in the part being built (u32::MAX: not in it)
+        let mut local = vec![CUT; n];
+        let mut covered = vec![false; self.pairs.len()];
+        self.parts.clear();
+        for mut particles in members {
+            for _ in 0..self.overlap {
+                for &i in &particles {
+                    local[i as usize] = 0;
+                }
+                let mut grown = particles.clone();
+                for &i in &particles {
+                    for &j in &neighbours[i as usize] {
+                        if local[j as usize] == CUT {
+                            local[j as usize] = 0;
+                            grown.push(j);
+                        }
+                    }
+                }
+                for &i in &grown {
+                    local[i as usize] = CUT;
+                }
+                particles = grown;
+            }
+            particles.sort_unstable();
+            for (l, &i) in particles.iter().enumerate() {
+                local[i as usize] = l as u32;
+            }
+            let mut pairs = Vec::new();
+            let mut local_pairs = Vec::new();
+            for (k, &(p, q)) in self.pairs.iter().enumerate() {
+                let (lp, lq) = (local[p as usize], local[q as usize]);
+                if lp != CUT && lq != CUT {
+                    pairs.push((k as u32, local_pairs.len() as u32));
+                    // local indices keep p < q: particles are listed in increasing global order
+                    local_pairs.push((lp, lq));
+                    covered[k] = true;
+                }
+            }
+            for &i in &particles {
+                local[i as usize] = CUT;
+            }
+            let pattern = BlockPattern::new(particles.len(), d, &local_pairs);
+            let solver = CholeskySolver::analyse(&pattern, self.fill_ordering)?;
+            self.parts.push(Subdomain { values: vec![0.0; pattern.nnz()], rhs: vec![0.0; pattern.dim()], particles, pairs, pattern, solver });
+        }
+        self.cut = op.pair_blocks().filter(|&(_, _, k, _)| !covered[k]).count();
+        Ok(())
+    }
+
+    /// Split by the couplings of `op` and factorise every subdomain's block of `op`, in
+    /// single precision when `single`.
+    pub fn factorize(&mut self, op: &BlockOperator, single: bool) -> Result<(), SolveError> {
+        self.split(op)?;
+        // the operator's block of each global pair, if it interacts
+        let mut block_of: Vec<Option<&[f64]>> = vec![None; self.pairs.len()];
+        for (_, _, k, blk) in op.pair_blocks() {
+            block_of[k] = Some(blk);
+        }
+        for part in &mut self.parts {
+            part.values.iter_mut().for_each(|v| *v = 0.0);
+            let diag = part.particles.iter().enumerate().map(|(l, &i)| (l, op.diag_block(i as usize)));
+            let pattern = &part.pattern;
+            let pairs = part.pairs.iter().filter_map(|&(k, kk)| {
+                let (_, q) = self.pairs[k as usize];
+                block_of[k as usize].map(|blk| (part.particles.binary_search(&q).unwrap(), kk as usize, blk))
+            });
+            write_blocks(pattern, &mut part.values, diag, pairs);
+            if single {
+                part.solver.factorize_single(&part.pattern, &part.values)?;
+            } else {
+                part.solver.factorize(&part.pattern, &part.values)?;
+            }
+        }
+        Ok(())
+    }
+
+    /// `r <- M^-1 r`, `M^-1` the sum over subdomains of the inverses of their blocks
+    /// (additive Schwarz; without overlap, block Jacobi).
+    pub fn apply_inverse(&mut self, r: &mut [f64]) {
+        let d = self.d;
+        self.sum.iter_mut().for_each(|v| *v = 0.0);
+        for part in &mut self.parts {
+            for (l, &i) in part.particles.iter().enumerate() {
+                let i = i as usize;
+                part.rhs[l * d..(l + 1) * d].copy_from_slice(&r[i * d..(i + 1) * d]);
+            }
+            part.solver.apply_inverse(&mut part.rhs);
+            for (l, &i) in part.particles.iter().enumerate() {
+                let i = i as usize;
+                for c in 0..d {
+                    self.sum[i * d + c] += part.rhs[l * d + c];
+                }
+            }
+        }
+        r.copy_from_slice(&self.sum);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::assembly::cg::pcg;
+
+    /// A chain-and-ring graph of 60 "particles" with random SPD-making blocks: with one
+    /// subdomain the preconditioner is the exact inverse (CG converges in one iteration);
+    /// with several, CG still reaches the solution of a dense solve (nalgebra Cholesky),
+    /// and every particle belongs to exactly one subdomain.
+    #[test]
+    fn subdomain_preconditioned_cg_solves_the_system() {
+        let n = 60;
+        let mut pairs: Vec<(u32, u32)> = (0..n as u32 - 1).map(|i| (i, i + 1)).collect();
+        pairs.extend((0..n as u32 - 7).step_by(3).map(|i| (i, i + 7)));
+        let mut seed = 99u64;
+        let mut rnd = move || {
+            seed = seed.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+            ((seed >> 11) as f64 / (1u64 << 53) as f64) - 0.5
+        };
+        for d in [3usize, 6] {
+            let mut op = BlockOperator::new(n, d);
+            for i in 0..n {
+                for c in 0..d {
+                    op.add_diagonal(i, c, 1.0);
+                }
+            }
+            for (k, &(p, q)) in pairs.iter().enumerate() {
+                // a pair resistance w (e e^T) on (u_p - u_q): positive semi-definite
+                let w = 10.0 + 100.0 * rnd().abs();
+                let e: Vec<f64> = (0..d).map(|_| rnd()).collect();
+                let mut bpp = [[0.0; 6]; 6];
+                let mut bpq = [[0.0; 6]; 6];
+                for r in 0..d {
+                    for c in 0..d {
+                        bpp[r][c] = w * e[r] * e[c];
+                        bpq[r][c] = -w * e[r] * e[c];
+                    }
+                }
+                op.add_pair(k, p as usize, q as usize, &bpp, &bpp, &bpq);
+            }
+            let b: Vec<f64> = (0..n * d).map(|_| rnd()).collect();
+            let dense = op.dense();
+            let exact = dense.clone().cholesky().unwrap().solve(&nalgebra::DVector::from_column_slice(&b));
+            for (size, overlap) in [(n, 0), (15, 0), (7, 0), (15, 1), (7, 2)] {
+                let mut pre = SubdomainPreconditioner::new(n, d, &pairs, size, overlap, FillOrdering::Metis).unwrap();
+                assert_eq!(pre.parts(), n.div_ceil(size));
+                pre.factorize(&op, false).unwrap();
+                let mut seen = vec![0; n];
+                for part in &pre.parts {
+                    for &i in &part.particles {
+                        seen[i as usize] += 1;
+                    }
+                }
+                // without overlap every particle is in one subdomain, with it in at least one
+                assert!(seen.iter().all(|&c| if overlap == 0 { c == 1 } else { c >= 1 }));
+                let mut x = vec![0.0; n * d];
+                let it = pcg(&op, |z| pre.apply_inverse(z), &b, &mut x, 1e-12, 500).unwrap();
+                if size == n {
+                    assert!(it <= 1, "exact preconditioner: {it} iterations");
+                } else if overlap == 0 {
+                    assert!(pre.cut_fraction(&op) > 0.0);
+                }
+                let err = x.iter().zip(exact.iter()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                let scale = exact.iter().map(|v| v.abs()).fold(0.0, f64::max);
+                assert!(err < 1e-8 * scale, "d {d} size {size}: error {err}");
+            }
+        }
+    }
+}
