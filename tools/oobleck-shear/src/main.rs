@@ -48,6 +48,8 @@ struct Args {
 mod signals;
 
 /// Exit statuses: 0 done, 1 error, 130 stopped by SIGINT and 143 by SIGTERM (resumable).
+/// The environment variable `OOBLECK_INJECT_FAULT` (tests only, see `oobleck::fault`)
+/// makes the force balance of a chosen step fail.
 fn main() {
     if let Err(e) = run() {
         if let Some(oobleck::run::RunError::Interrupted { signal, strain, checkpoint }) = e.downcast_ref() {
@@ -69,6 +71,11 @@ fn run() -> Result<()> {
     if args.print_scene {
         print!("{DEFAULT_SCENE_TOML}");
         return Ok(());
+    }
+    // a deliberate fault for tests of the failure path (oobleck::fault)
+    if let Some(fault) = oobleck::fault::from_env()? {
+        eprintln!("oobleck-shear: warning: {} is set: a {:?} fault will be injected at step {}", oobleck::fault::ENV_VAR, fault.kind, fault.step);
+        oobleck::fault::arm(fault);
     }
     if let Some(dir) = &args.resume {
         if dir.join("final.h5").exists() {

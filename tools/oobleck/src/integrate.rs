@@ -138,6 +138,8 @@ pub struct Simulation {
     /// When set, the next step keeps a copy of the pair states of its starting configuration.
     pub record_start_states: bool,
     start_states: Vec<crate::assembly::PairState>,
+    /// A deliberate fault fired in the step it names ([`crate::fault`]; tests of the failure path).
+    pub fault: Option<crate::fault::Fault>,
 }
 
 impl Simulation {
@@ -182,6 +184,7 @@ impl Simulation {
             last_positions: Vec::new(),
             record_start_states: false,
             start_states: Vec::new(),
+            fault: None,
         })
     }
 
@@ -217,6 +220,13 @@ impl Simulation {
     pub fn set_box_strain(&mut self, box_strain: f64) {
         self.box_strain = box_strain;
         self.simbox.set_strain(box_strain);
+    }
+
+    /// Apply a constant external force to each particle from the next step on (one per
+    /// particle, force units; empty for none): see [`BalanceModel::external_force`].
+    pub fn set_external_forces(&mut self, forces: Vec<Vec3>) {
+        assert!(forces.is_empty() || forces.len() == self.particles.len(), "one external force per particle");
+        self.balance.model.external_force = forces;
     }
 
     /// Impose another rate or stress from the next step on (see [`crate::protocol`]).
@@ -316,6 +326,9 @@ impl Simulation {
     /// Take one step, not going beyond `strain_limit` (rate control). On error the state is unchanged.
     pub fn step(&mut self, strain_limit: f64) -> Result<StepReport, StepError> {
         self.maybe_rebuild()?;
+        if let Some(f) = self.fault.filter(|f| f.step == self.step) {
+            self.balance.inject_fault(f.kind);
+        }
         let simbox = self.simbox.clone();
         let positions = self.particles.position.clone();
         let start_history = self.balance.histories().to_vec();

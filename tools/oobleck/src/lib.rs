@@ -24,12 +24,14 @@
 //! - [`stress`]: stresslets and rheological functions;
 //! - [`protocol`]: what a run imposes over its course (steps, reversal);
 //! - [`scene`]: the run configuration ([`scene_suggest`]: nearest names for unknown keys);
-//! - [`interrupt`]: stop requests (SIGINT, SIGTERM) polled by the run loop.
+//! - [`interrupt`]: stop requests (SIGINT, SIGTERM) polled by the run loop;
+//! - [`fault`]: deliberate numerical faults, for tests of the failure path.
 
 pub mod assembly;
 pub mod checkpoint;
 pub mod analysis;
 pub mod contact;
+pub mod fault;
 pub mod repulsion;
 pub mod geometry;
 pub mod integrate;

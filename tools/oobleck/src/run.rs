@@ -6,7 +6,8 @@
 //! `output.frame_interval`), `interactions.parquet` (per frame, every listed pair in
 //! range) and `final.h5` (the end state in the packing format). On numerical trouble
 //! the run stops, the tables written so far are closed, and the last good state is
-//! written to `last_good.h5` before the error is returned.
+//! written to `last_good.h5` before the error is returned (no `final.h5`; the tables stay
+//! as part files). A fault armed by [`crate::fault::arm`] is handed to the simulation.
 
 use crate::checkpoint::{bits, from_bits, Checkpoint};
 use crate::integrate::{Simulation, Snapshot, StepError};
@@ -327,6 +328,9 @@ fn drive(
 ) -> Result<RunSummary, RunError> {
     let wall0 = Instant::now();
     let cpu0 = cpu_seconds();
+    if sim.fault.is_none() {
+        sim.fault = crate::fault::armed();
+    }
     let scene = sim.scene.clone();
     let Writers { mut series, mut interactions, mut frames } = writers;
     let LoopState { start_strain, target, mut next_series, mut next_frame, mut next_checkpoint, mut frame_index } = st;

@@ -11,8 +11,14 @@
 //! range the near-field blocks of [`crate::lubrication::PairResistance`], and the contact
 //! dashpots; `b_rate` holds the strain forces `R_FE : E` (and the dashpots' response to
 //! the imposed flow) per unit shear rate, `b_force` the contact springs, friction and
-//! repulsion. `R` is sparse, symmetric and positive definite and is solved by sparse
-//! Cholesky ([`super::CholeskySolver`]).
+//! repulsion, and any external force per particle ([`BalanceModel::external_force`]). `R`
+//! is sparse, symmetric and positive definite and is solved by sparse Cholesky
+//! ([`super::CholeskySolver`]).
+//!
+//! External forces are body forces on the particles: they do work `F_ext . U` but are not
+//! interparticle forces, so they add nothing to the stresslet sums (with a non-zero net
+//! force their virial would not even be defined in a periodic box). The power balance of
+//! the stress (`tests/dynamics_balance.rs`) therefore holds as it stands only without them.
 //!
 //! Rate control fixes `gamma_dot`. Stress control (Mari, Seto, Morris & Denn, PNAS 112,
 //! 15326 (2015), sect. "Methods") uses the linearity: the velocities are
@@ -30,6 +36,7 @@ use crate::repulsion::Repulsion;
 use crate::lubrication::{LubricationLevel, NearFieldCoefficients, PairResistance};
 use crate::onebody::{self, OneBodyFactors};
 use crate::scene::{ControlMode, Lubrication, Regularisation, Scene};
+use crate::fault::FaultKind;
 use crate::stress::StressletSums;
 use crate::Vec3;
 use nalgebra::Matrix3;
@@ -88,6 +95,10 @@ pub struct BalanceModel {
     pub refactor_after: usize,
     /// Factorise in single precision (a CG preconditioner; CG restores full accuracy).
     pub single_precision_factor: bool,
+    /// Constant external force on each particle (e.g. two spheres pressed together), force
+    /// units (`F0 = 6 pi eta0 a^2 gamma_dot` in rate units, else the scene's force unit);
+    /// empty = none, else one per particle. Not set by any scene: a library input.
+    pub external_force: Vec<Vec3>,
 }
 
 impl BalanceModel {
@@ -111,6 +122,7 @@ impl BalanceModel {
             reuse_tol: scene.solver.reuse_tol,
             refactor_after: scene.solver.refactor_after,
             single_precision_factor: scene.solver.factor_precision == crate::scene::FactorPrecision::Single,
+            external_force: Vec::new(),
         }
     }
 
@@ -311,6 +323,8 @@ pub struct ForceBalance {
     pub stats: SolveStats,
     coefficients: CoefficientCache,
     e_inf: Matrix3<f64>,
+    /// A fault to inject into the next solve ([`crate::fault`]).
+    pending_fault: Option<FaultKind>,
 }
 
 impl ForceBalance {
@@ -336,6 +350,7 @@ impl ForceBalance {
             stats: SolveStats::default(),
             coefficients: CoefficientCache::new(radius, species),
             e_inf: shear_rate_of_strain(),
+            pending_fault: None,
         })
     }
 
@@ -431,6 +446,9 @@ impl ForceBalance {
         self.evaluate_pairs(simbox, positions, radius, species);
         self.assemble(radius);
         self.stats.assembly_seconds += t0.elapsed().as_secs_f64();
+        if let Some(kind) = self.pending_fault.take() {
+            self.corrupt(kind);
+        }
         match self.model.drive {
             Drive::Rate(gamma_dot) => {
                 self.rhs = self.rhs_rate.iter().zip(&self.rhs_force).map(|(r, f)| gamma_dot * r + f).collect();
@@ -454,6 +472,23 @@ impl ForceBalance {
                 }
                 Ok(Velocities::combine(gamma_dot, &vr, 1.0, &vf))
             }
+        }
+    }
+
+    /// Make the next [`ForceBalance::solve`] fail with `kind` (once; see [`crate::fault`]).
+    pub fn inject_fault(&mut self, kind: FaultKind) {
+        self.pending_fault = Some(kind);
+    }
+
+    /// Corrupt the assembled system as [`crate::fault`] describes.
+    fn corrupt(&mut self, kind: FaultKind) {
+        match kind {
+            FaultKind::Factorisation => {
+                let k = self.pattern.diag_entry(0, 0, 0);
+                self.values[k] = -self.values[k].abs() - 1.0;
+                self.factor_valid = false;
+            }
+            FaultKind::NonFinite => self.rhs_force[0] = f64::NAN,
         }
     }
 
@@ -551,6 +586,13 @@ impl ForceBalance {
                 for c in 3..6 {
                     self.values[self.pattern.diag_entry(j, c, c)] += ob.tw * onebody::rotational_drag(a);
                 }
+            }
+        }
+        let ext = &self.model.external_force;
+        assert!(ext.is_empty() || ext.len() == radius.len(), "BalanceModel::external_force must be empty or hold one force per particle");
+        for (j, f) in ext.iter().enumerate() {
+            for c in 0..3 {
+                self.rhs_force[j * d + c] += f[c];
             }
         }
         let e = self.e_inf;
