@@ -10,9 +10,9 @@ use std::path::Path;
 /// Series and frame intervals of the runs (strain).
 const SERIES: f64 = 0.005;
 const FRAMES: f64 = 0.01;
-/// Step in which the fault fires: well inside the run (about 20 steps per 0.01 of strain
-/// here), after several series rows and frames.
-const FAULT_STEP: u64 = 60;
+/// Step in which the fault fires: well inside the run (about 22 steps per 0.01 of strain
+/// here, so near strain 0.045), after several series rows and frames.
+const FAULT_STEP: u64 = 100;
 
 fn sets(strain: &str) -> Vec<String> {
     vec![format!("time.strain={strain}"), format!("output.series_interval={SERIES}"), format!("output.frame_interval={FRAMES}")]
@@ -71,7 +71,7 @@ fn same_as_fault_free(pack: &Path, run: &Path, strain: f64) {
     assert!(worst < 1e-10, "last good state vs fault-free state at the same strain: largest distance {worst:e} a");
 }
 
-/// A failed Cholesky factorisation (a negative diagonal entry made at step 60): the
+/// A failed Cholesky factorisation (a negative diagonal entry made at step 100): the
 /// "not positive definite" diagnostic; the last good state is the fault-free state.
 #[test]
 fn injected_factorisation_failure_stops_with_the_last_good_state() {
@@ -83,7 +83,7 @@ fn injected_factorisation_failure_stops_with_the_last_good_state() {
     same_as_fault_free(&pack, &run, strain);
 }
 
-/// A NaN in the force balance of step 60: the "non-finite velocity" diagnostic, and the
+/// A NaN in the force balance of step 100: the "non-finite velocity" diagnostic, and the
 /// NaN does not reach the state on disk.
 #[test]
 fn injected_nan_stops_with_a_finite_last_good_state() {

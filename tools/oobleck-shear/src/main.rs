@@ -61,7 +61,11 @@ fn main() {
             );
             std::process::exit(oobleck::interrupt::exit_status(*signal));
         }
-        eprintln!("oobleck-shear: error: {e:#}");
+        // a run error's message already carries its causes: print it without the chain
+        match e.downcast_ref::<oobleck::run::RunError>() {
+            Some(run_error) => eprintln!("oobleck-shear: error: {run_error}"),
+            None => eprintln!("oobleck-shear: error: {e:#}"),
+        }
         std::process::exit(1);
     }
 }
