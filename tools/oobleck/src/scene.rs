@@ -382,7 +382,7 @@ pub struct SolverScene {
 
 impl Default for SolverScene {
     fn default() -> Self {
-        SolverScene { ordering: crate::assembly::ordering::FillOrdering::Metis, reuse_max_iter: 20, reuse_tol: 1e-10, refactor_after: 7, factor_precision: FactorPrecision::Single, method: SolverMethod::Auto, subdomain_size: 1000, subdomain_max_iter: 500, subdomain_overlap: 0 }
+        SolverScene { ordering: crate::assembly::ordering::FillOrdering::Metis, reuse_max_iter: 20, reuse_tol: 1e-6, refactor_after: 5, factor_precision: FactorPrecision::Single, method: SolverMethod::Auto, subdomain_size: 1000, subdomain_max_iter: 500, subdomain_overlap: 0 }
     }
 }
 
@@ -551,11 +551,12 @@ ordering = "metis"
 # reuse the last Cholesky factor as a CG preconditioner while CG converges within this many
 # iterations (0 = factorise at every solve). Default 20, range [0, 100].
 reuse_max_iter = 20
-# relative residual accepted from a reused-factor CG solve. Default 1e-10, range (0, 1e-3].
-reuse_tol = 1e-10
+# relative residual |b - R x| / |b| at which CG stops (reused-factor and subdomain
+# solves). Default 1e-6 (its error against 1e-10 is measured in BENCHMARKS.md), range (0, 1e-3].
+reuse_tol = 1e-6
 # a reused-factor solve needing more CG iterations than this makes the next solve refactorise.
-# Default 7, range [0, reuse_max_iter].
-refactor_after = 7
+# Default 5, range [0, reuse_max_iter].
+refactor_after = 5
 # precision of the factor when reuse_max_iter > 0: "double" | "single" (an f32 factor as
 # CG preconditioner; CG still converges to reuse_tol in f64). Default "single".
 factor_precision = "single"

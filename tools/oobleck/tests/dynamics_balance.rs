@@ -144,7 +144,9 @@ fn resistance_matrix_is_symmetric_positive_definite() {
 #[test]
 fn three_and_six_unknowns_agree_without_rotational_coupling() {
     let (simbox, p) = random_spheres(50, 11.0, 1.4, 1e-4, 7);
-    let scene = dense_scene(Lubrication::Squeeze, ContactModel::Spring);
+    let mut scene = dense_scene(Lubrication::Squeeze, ContactModel::Spring);
+    // CG (refining the single-precision factor) to round-off, so the comparison is at 1e-10
+    scene.solver.reuse_tol = 1e-13;
     let m3 = BalanceModel::new(&scene, p.packing_fraction(&simbox));
     assert_eq!(m3.d, 3);
     let mut m6 = m3.clone();
@@ -351,6 +353,7 @@ fn reused_factor_cg_matches_direct_solves() {
         let mut reuse = direct.clone();
         reuse.solver.reuse_max_iter = 20;
         reuse.solver.refactor_after = 8;
+        reuse.solver.reuse_tol = 1e-10;
         reuse.solver.factor_precision = precision;
         let mut a = Simulation::new(direct.clone(), simbox.clone(), p.clone(), 0.0).unwrap();
         let mut b = Simulation::new(reuse, simbox.clone(), p.clone(), 0.0).unwrap();

@@ -115,6 +115,8 @@ fn stress_control_is_rate_control_at_the_rate_that_carries_the_stress() {
     scene.repulsion.force = 1.0;
     scene.control.mode = ControlMode::Stress;
     scene.control.stress = 7.0;
+    // solves to round-off: the identities are checked at 1e-9
+    scene.solver.reuse_tol = 1e-13;
     scene.validate("test").unwrap();
     let model = BalanceModel::new(&scene, p.packing_fraction(&simbox));
     let pairs: Vec<(u32, u32)> = oobleck::neighbour::brute_force_pairs(&simbox, &p.position, |i, j| p.radius[i] + p.radius[j] + 1.0)

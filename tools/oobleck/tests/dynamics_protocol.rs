@@ -24,6 +24,8 @@ fn forward_and_back(disp_max: f64, strain: f64) -> (f64, f64, f64) {
     scene.hydro.xi_max = 2.0;
     scene.contact.model = ContactModel::None;
     scene.time.disp_max = disp_max;
+    // solves to round-off: the test resolves reversibility at 1e-10 a
+    scene.solver.reuse_tol = 1e-13;
     let start = p.position.clone();
     let mut sim = Simulation::new(scene, simbox, p, 0.0).unwrap();
     sim.set_drive(Drive::Rate(1.0));
