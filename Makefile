@@ -34,7 +34,7 @@ build-release: deps
 # the runs that depend on them rerun after a change of the code (and `make -n` on an
 # up-to-date study prints no simulation). cargo decides what to recompile; the binaries
 # are touched so that make sees them newer than the sources.
-BINARIES := oobleck-pack oobleck-shear oobleck-viscosity oobleck-plot oobleck-rdf oobleck-order oobleck-chains oobleck-export
+BINARIES := oobleck-pack oobleck-shear oobleck-viscosity oobleck-plot oobleck-rdf oobleck-order oobleck-chains oobleck-export oobleck-accuracy
 SOURCES  := $(shell find tools -path '*/src/*' -name '*.rs') Cargo.toml Cargo.lock $(wildcard tools/*/Cargo.toml)
 $(addprefix $(DEBUG)/,$(BINARIES)) &: $(SOURCES) | deps
 	$(CARGO) build --workspace --bins

@@ -8,7 +8,7 @@ use oobleck::analysis::network::ContactFrames;
 use oobleck::geometry::Dim;
 use oobleck::io::{read_frames, read_table, Table};
 
-use crate::{LinePlot, PolarMap, Slice};
+use crate::{LinePlot, PolarMap, Scatter, ScatterGroup, Slice};
 
 /// The provenance key-values of a picture: tool, version, parameters (the
 /// subcommand and its options), and the SHA-256 of each input that exists (a table's
@@ -84,6 +84,48 @@ pub fn flow_curve(paths: &[std::path::PathBuf], x: &str, y: &str, log_x: bool) -
         plot.errors.push(pts.iter().map(|p| p.2).collect());
     }
     Ok(plot)
+}
+
+/// Cost against error from an `oobleck-accuracy` table: one group per scene, the CPU
+/// seconds per unit strain (x) against the relative paired error |q_error| / q_reference
+/// of the column `q` (y, error bars: its standard error), each point labelled by its
+/// variant; the scene's horizontal line is the relative statistical error of the reference
+/// mean, q_ref_err / q_reference. The reference rows (paired error 0) are left out of the
+/// log axes. q_reference = q - q_error of the row.
+pub fn accuracy(path: &Path, q: &str) -> Result<Scatter> {
+    let t = table(path)?;
+    let scene = t.utf8("scene").with_context(|| format!("{}: no scene column (an oobleck-accuracy table is expected)", path.display()))?;
+    let variant = t.utf8("variant").with_context(|| format!("{}: no variant column (an oobleck-accuracy table is expected)", path.display()))?;
+    let cost = col(&t, path, "cpu_s_per_strain")?;
+    let mean = col(&t, path, q)?;
+    let e = col(&t, path, &format!("{q}_error"))?;
+    let ee = col(&t, path, &format!("{q}_error_err"))?;
+    let re = col(&t, path, &format!("{q}_ref_err"))?;
+    let mut groups: Vec<ScatterGroup> = Vec::new();
+    for i in 0..t.len() {
+        let reference = mean[i] - e[i];
+        let k = match groups.iter().position(|g| g.name == scene[i]) {
+            Some(k) => k,
+            None => {
+                groups.push(ScatterGroup { name: scene[i].clone(), ..Default::default() });
+                groups.len() - 1
+            }
+        };
+        if variant[i] == oobleck::analysis::variants::REFERENCE {
+            groups[k].threshold = Some(re[i] / reference.abs());
+            continue;
+        }
+        groups[k].points.push((cost[i], e[i].abs() / reference.abs(), ee[i] / reference.abs(), variant[i].clone()));
+    }
+    if groups.is_empty() {
+        bail!("{}: the table has no row", path.display());
+    }
+    Ok(Scatter {
+        title: format!("accuracy against cost ({q}; lines: statistical error of the reference)"),
+        x_label: "CPU s per unit strain".into(),
+        y_label: format!("|paired error of {q}| / {q}"),
+        groups,
+    })
 }
 
 /// g against r (or the gap) from `rdf.parquet`, one line per pair in `pairs`

@@ -4,7 +4,7 @@
 //! plotters' `ab_glyph` backend, so no system font is needed.
 //!
 //! Figures: [`LinePlot`] (series, flow curve with error bars on log axes, g(r),
-//! P(f), cluster sizes), [`PolarMap`] (g(r, theta) in the flow-gradient plane) and
+//! P(f), cluster sizes), [`Scatter`] (labelled points on log-log axes: cost against error), [`PolarMap`] (g(r, theta) in the flow-gradient plane) and
 //! [`Slice`] (particles as circles, contact forces as lines whose width follows the
 //! force). The table readers that fill them are in [`figures`].
 
@@ -210,6 +210,91 @@ impl Figure for LinePlot {
             (false, true) => self.body(root, x0..x1, (y0..y1).log_scale()),
             (true, true) => self.body(root, (x0..x1).log_scale(), (y0..y1).log_scale()),
         }
+    }
+}
+
+/// One group of labelled points of a [`Scatter`], with an optional horizontal threshold line.
+#[derive(Clone, Debug, Default)]
+pub struct ScatterGroup {
+    /// Legend.
+    pub name: String,
+    /// (x, y, vertical error half-width, label) of each point.
+    pub points: Vec<(f64, f64, f64, String)>,
+    /// A horizontal line at this y, drawn in the group's colour (e.g. a statistical error).
+    pub threshold: Option<f64>,
+}
+
+/// Labelled points on log-log axes, in groups (one colour each), with vertical error bars.
+#[derive(Clone, Debug, Default)]
+pub struct Scatter {
+    /// Title.
+    pub title: String,
+    /// Axis label.
+    pub x_label: String,
+    /// Axis label.
+    pub y_label: String,
+    /// The groups.
+    pub groups: Vec<ScatterGroup>,
+}
+
+impl Scatter {
+    /// Points with positive finite coordinates (drawable on log axes).
+    fn usable(p: &(f64, f64, f64, String)) -> bool {
+        p.0.is_finite() && p.1.is_finite() && p.0 > 0.0 && p.1 > 0.0
+    }
+
+    /// Log ranges covering every usable point, error bar top and threshold, padded.
+    fn ranges(&self) -> ((f64, f64), (f64, f64)) {
+        let as_line = LinePlot {
+            series: self
+                .groups
+                .iter()
+                .map(|g| {
+                    let mut pts: Vec<(f64, f64)> = g.points.iter().filter(|p| Self::usable(p)).flat_map(|p| [(p.0, p.1), (p.0, p.1 + p.2.abs())]).collect();
+                    if let (Some(t), Some(x)) = (g.threshold, pts.first().map(|p| p.0)) {
+                        pts.push((x, t));
+                    }
+                    (g.name.clone(), pts)
+                })
+                .collect(),
+            log_x: true,
+            log_y: true,
+            ..Default::default()
+        };
+        as_line.ranges()
+    }
+}
+
+impl Figure for Scatter {
+    fn draw<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+        root.fill(&WHITE).map_err(err)?;
+        let ((x0, x1), (y0, y1)) = self.ranges();
+        let mut chart = ChartBuilder::on(root)
+            .caption(&self.title, ("sans-serif", 20))
+            .margin(15)
+            .x_label_area_size(45)
+            .y_label_area_size(70)
+            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+            .map_err(err)?;
+        chart.configure_mesh().x_desc(&self.x_label).y_desc(&self.y_label).label_style(("sans-serif", 14)).draw().map_err(err)?;
+        for (k, g) in self.groups.iter().enumerate() {
+            let colour = PALETTE[k % PALETTE.len()];
+            let good: Vec<&(f64, f64, f64, String)> = g.points.iter().filter(|p| Self::usable(p)).collect();
+            let s = chart.draw_series(good.iter().map(|p| Circle::new((p.0, p.1), 4, colour.filled()))).map_err(err)?;
+            s.label(g.name.clone()).legend(move |(x, y)| Circle::new((x + 10, y), 4, colour.filled()));
+            let bars = good.iter().filter(|p| p.2.is_finite() && p.2 != 0.0).map(|p| {
+                let lo = if p.1 - p.2.abs() > y0 { p.1 - p.2.abs() } else { y0 };
+                PathElement::new(vec![(p.0, lo), (p.0, p.1 + p.2.abs())], colour.stroke_width(1))
+            });
+            chart.draw_series(bars).map_err(err)?;
+            let labels = good.iter().map(|p| EmptyElement::at((p.0, p.1)) + Text::new(p.3.clone(), (6, -6), ("sans-serif", 12).into_font().color(&colour)));
+            chart.draw_series(labels).map_err(err)?;
+            if let Some(t) = g.threshold.filter(|t| t.is_finite() && *t > 0.0) {
+                chart.draw_series(LineSeries::new([(x0, t), (x1, t)], colour.mix(0.6).stroke_width(1))).map_err(err)?;
+            }
+        }
+        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).label_font(("sans-serif", 14)).draw().map_err(err)?;
+        Ok(())
     }
 }
 

@@ -56,6 +56,14 @@ enum What {
         #[arg(long)]
         linear_x: bool,
     },
+    /// Cost (CPU s per strain) against the relative paired error of an oobleck-accuracy table, log-log.
+    Accuracy {
+        /// The table.
+        table: PathBuf,
+        /// Quantity whose error is plotted (eta_r, n1, z).
+        #[arg(long, default_value = "eta_r")]
+        y: String,
+    },
     /// g(r) from an oobleck-rdf rdf.parquet.
     Rdf {
         /// The table.
@@ -115,6 +123,7 @@ fn run(a: Args) -> Result<()> {
     match &a.what {
         What::Series { table, y, x, log_y } => render(&figures::series(table, x, y, *log_y)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
         What::FlowCurve { tables, y, x, linear_x } => render(&figures::flow_curve(tables, x, y, !*linear_x)?, &a.output, size, &figures::provenance(version, &params, tables)?)?,
+        What::Accuracy { table, y } => render(&figures::accuracy(table, y)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
         What::Rdf { table, pair } => render(&figures::rdf(table, pair)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
         What::RdfMap { table, g_max } => render(&figures::rdf_map(table, *g_max)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
         What::Force { table } => render(&figures::force_distribution(table)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,

@@ -16,7 +16,12 @@
 //! the gradient, layering peak), [`network`] (coordination, rattlers, fabric, force
 //! chains) on the graph logic of [`graph`] (clusters, rattler removal, spanning);
 //! [`gsd`] and [`hoomd`] write frames and contacts as GSD files for OVITO.
+//!
+//! Accuracy against cost of the simulation settings: [`accuracy`] compares a run with a
+//! reference run started from the same state (paired errors, CPU seconds per strain) for
+//! the settings listed in a [`variants`] file.
 
+pub mod accuracy;
 pub mod autocorr;
 pub mod blocking;
 pub mod flow_curve;
@@ -32,6 +37,7 @@ pub mod select;
 pub mod steinhardt;
 pub mod summary;
 pub mod transient;
+pub mod variants;
 
 use std::path::PathBuf;
 

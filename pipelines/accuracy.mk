@@ -1,0 +1,72 @@
+# accuracy-report: accuracy against cost of the simulation settings (BENCHMARKS.md,
+# "Accuracy against cost").
+#
+#   make accuracy-report [ACC_N=500] [ACC_WARM=0.5] [ACC_WINDOW_frictionless=0.15]
+#        [ACC_WINDOW_frictional=0.1] [ACC_SCENES="frictionless-0.50 ..."]
+#        [ACC_VARIANTS=pipelines/accuracy/variants.txt] [ACC_SKIP=0]
+#
+# A scene is KIND-PHI (scene file $(ACC_SCENE_DIR)/accuracy-KIND.toml, packing at PHI). Per
+# scene: one warm-up run of ACC_WARM strain from a fresh packing at the defaults, then every
+# variant of ACC_VARIANTS that applies to the scene (the reference among them) from the
+# warm-up's final.h5 over the same window ACC_WINDOW_KIND; oobleck-accuracy compares each
+# with the reference (paired errors, CPU s per strain) and oobleck-plot draws cost against
+# error. The runs are single-threaded: run with -j1 (and LAUNCH="nice -n 19") to measure
+# CPU times on a shared machine; a run resumed after a kill counts only the CPU time
+# since the resume, so rerun it from scratch (delete its directory) before reporting.
+#
+# Outputs in $(ACC_OUT)/: SCENE/warmup/, SCENE/VARIANT/ (runs), accuracy.parquet and
+# .csv (the table), accuracy.png (the plot), MANIFEST.
+
+ACC_N        ?= 500
+ACC_SEED     ?= 1
+ACC_WARM     ?= 0.5
+ACC_WINDOW_frictionless ?= 0.15
+ACC_WINDOW_frictional   ?= 0.1
+ACC_SKIP     ?= 0
+ACC_SCENES   ?= frictionless-0.50 frictionless-0.56 frictional-0.55
+ACC_VARIANTS ?= pipelines/accuracy/variants.txt
+ACC_OUT      ?= $(OUT)/accuracy-n$(ACC_N)
+ACC_SCENE_DIR ?= pipelines/scenes
+
+acc_kind = $(word 1,$(subst -, ,$(1)))
+acc_phi  = $(word 2,$(subst -, ,$(1)))
+# variant names of scene $(1), and the overrides of variant $(1), from the variant list
+acc_variants  = $(shell awk '!/^[ \t]*(\#|$$)/ { s = "," $$2 ","; if ($$2 == "*" || index(s, ",$(1),")) print $$1 }' $(ACC_VARIANTS))
+acc_overrides = $(shell awk '$$1 == "$(1)" { sub(/\#.*/, ""); for (i = 3; i <= NF; i++) printf "%s ", $$i }' $(ACC_VARIANTS))
+
+$(foreach phi,$(sort $(foreach s,$(ACC_SCENES),$(call acc_phi,$(s)))),$(eval $(call packing_rule,$(ACC_OUT)/packs/phi$(phi).h5,$(ACC_N),$(phi),$(ACC_SEED))))
+
+# $(1) scene, $(2) variant: its overrides and window, as written to SCENE/VARIANT.overrides.
+acc_stamp = $(strip $(call acc_overrides,$(2)) window=$(ACC_WINDOW_$(call acc_kind,$(1))))
+
+# $(1) scene, $(2) variant: the run, rerun when the variant's overrides or the window change:
+# the run depends on SCENE/VARIANT.overrides, which is rewritten when make reads this file
+# if its text differs (so `make -n` sees the change too), and created with the run.
+# --allow-overlap: the start is the warm-up's end state under the same contact law,
+# whatever its overlaps.
+define acc_variant_run
+$(call shear_run,$(ACC_OUT)/$(1)/$(2),$(ACC_SCENE_DIR)/accuracy-$(call acc_kind,$(1)).toml,$(ACC_OUT)/$(1)/warmup/final.h5,--allow-overlap --set time.strain=$(ACC_WINDOW_$(call acc_kind,$(1))) $(addprefix --set ,$(call acc_overrides,$(2))))
+$(ACC_OUT)/$(1)/$(2)/final.h5: $(ACC_OUT)/$(1)/$(2).overrides
+$(ACC_OUT)/$(1)/$(2).overrides:
+	@mkdir -p $$(dir $$@) && echo '$(call acc_stamp,$(1),$(2))' > $$@
+$(shell [ ! -f $(ACC_OUT)/$(1)/$(2).overrides ] || [ "`cat $(ACC_OUT)/$(1)/$(2).overrides`" = '$(call acc_stamp,$(1),$(2))' ] || echo '$(call acc_stamp,$(1),$(2))' > $(ACC_OUT)/$(1)/$(2).overrides)
+endef
+
+define acc_scene
+$(call shear_run,$(ACC_OUT)/$(1)/warmup,$(ACC_SCENE_DIR)/accuracy-$(call acc_kind,$(1)).toml,$(ACC_OUT)/packs/phi$(call acc_phi,$(1)).h5,--set time.strain=$(ACC_WARM))
+$(foreach v,$(call acc_variants,$(1)),$(eval $(call acc_variant_run,$(1),$(v))))
+ACC_RUNS += $(foreach v,$(call acc_variants,$(1)),$(ACC_OUT)/$(1)/$(v))
+endef
+ACC_RUNS :=
+$(foreach s,$(ACC_SCENES),$(eval $(call acc_scene,$(s))))
+
+$(ACC_OUT)/accuracy.parquet: $(addsuffix /final.h5,$(ACC_RUNS)) $(ACC_VARIANTS) $(STUDY_BIN)/oobleck-accuracy
+	$(STUDY_BIN)/oobleck-accuracy --variants $(ACC_VARIANTS) $(foreach s,$(ACC_SCENES),--scene $(s)=$(ACC_OUT)/$(s)) \
+	  --skip-strain $(ACC_SKIP) -o $@ --csv $(ACC_OUT)/accuracy.csv > $(ACC_OUT)/accuracy.log && cat $(ACC_OUT)/accuracy.log
+$(ACC_OUT)/accuracy.png: $(ACC_OUT)/accuracy.parquet $(STUDY_BIN)/oobleck-plot
+	$(STUDY_BIN)/oobleck-plot accuracy $< --y eta_r -o $@
+
+.PHONY: accuracy-report
+accuracy-report: $(ACC_OUT)/accuracy.parquet $(ACC_OUT)/accuracy.png
+	$(call manifest,$(ACC_OUT),$(ACC_RUNS))
+	@echo "accuracy-report results are in $(ACC_OUT)/ (table: accuracy.csv, plot: accuracy.png)"

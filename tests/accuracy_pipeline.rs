@@ -1,0 +1,89 @@
+//! `make accuracy-report` end to end (issue 7), tiny: N = 40, a short warm-up and window,
+//! three variants through the dev binaries. Checked against independent computations from
+//! the run files: the reference compared with itself has zero paired error; a variant's
+//! paired error is the difference of the series means; its CPU seconds per strain are the
+//! series' last cpu_s over the window (last strain minus the warm-up strain); the rows are
+//! the variants that apply to the scene, in the list's order; the plot is a PNG. Then
+//! incrementality: an up-to-date report does nothing, and changing one variant's overrides
+//! reruns that variant only.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+}
+
+const WARM: f64 = 0.03;
+const WINDOW: f64 = 0.05;
+
+fn make(out: &Path, variants: &Path, dry_run: bool) -> String {
+    let mut c = Command::new("make");
+    c.current_dir(root()).arg("--no-print-directory");
+    if dry_run {
+        c.arg("-n");
+    }
+    c.arg("accuracy-report")
+        .arg(format!("ACC_OUT={}", out.display()))
+        .arg("STUDY_BIN=target/debug")
+        .arg("ACC_N=40")
+        .arg("ACC_SCENES=frictionless-0.45")
+        .arg(format!("ACC_WARM={WARM}"))
+        .arg(format!("ACC_WINDOW_frictionless={WINDOW}"))
+        .arg(format!("ACC_VARIANTS={}", variants.display()));
+    let o = c.output().expect("make runs");
+    let text = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "make failed:\n{text}");
+    text
+}
+
+fn mean(x: &[f64]) -> f64 {
+    x.iter().sum::<f64>() / x.len() as f64
+}
+
+#[test]
+fn tiny_accuracy_report_matches_the_runs_and_reruns_only_what_changed() {
+    let dir = tempfile::tempdir().unwrap();
+    let variants = dir.path().join("variants.txt");
+    let list = "# test list\nreference * time.disp_max=5e-4 solver.reuse_max_iter=0 solver.refactor_after=0\ndefault *\nother-scene frictional-0.55 time.spring_step_fraction=0\ndisp-4e-3 * time.disp_max=4e-3 # coarse\n";
+    std::fs::write(&variants, list).unwrap();
+    let out = dir.path().join("acc");
+    make(&out, &variants, false);
+    let t = oobleck::io::read_table(&out.join("accuracy.parquet")).unwrap();
+    assert_eq!(t.utf8("variant").unwrap(), &["reference", "default", "disp-4e-3"], "rows: the variants of the scene, in order");
+    assert!(t.utf8("scene").unwrap().iter().all(|s| s == "frictionless-0.45"));
+    assert_eq!(t.utf8("overrides").unwrap()[2], "time.disp_max=4e-3");
+    assert_eq!(t.unit("eta_r_error"), Some("eta0"));
+    let scene = out.join("frictionless-0.45");
+    let series = |v: &str| oobleck::io::read_table(&scene.join(v).join("series.parquet")).unwrap();
+    let (r, v) = (series("reference"), series("disp-4e-3"));
+    // the reference against itself
+    assert_eq!(t.f64("eta_r_error").unwrap()[0], 0.0);
+    assert_eq!(t.f64("n1_error_err").unwrap()[0], 0.0);
+    assert!((t.f64("eta_r").unwrap()[0] - mean(r.f64("eta_r").unwrap())).abs() < 1e-12);
+    assert!(t.f64("eta_r_ref_err").unwrap()[0] > 0.0);
+    // a variant: paired error = difference of the means; cost = last cpu_s / window
+    for q in ["eta_r", "n1", "z"] {
+        let want = mean(v.f64(q).unwrap()) - mean(r.f64(q).unwrap());
+        let got = t.f64(&format!("{q}_error")).unwrap()[2];
+        assert!((got - want).abs() <= 1e-12 * want.abs().max(1.0), "{q}: {got} vs {want}");
+    }
+    let strain = v.f64("strain").unwrap();
+    assert!((strain.last().unwrap() - WARM - WINDOW).abs() < 1e-9, "window ends at warm-up + window");
+    let cpu = v.f64("cpu_s").unwrap().last().unwrap() / (strain.last().unwrap() - WARM);
+    assert!((t.f64("cpu_s_per_strain").unwrap()[2] / cpu - 1.0).abs() < 1e-9);
+    let steps = *v.i64("steps").unwrap().last().unwrap() as f64 / WINDOW;
+    assert!((t.f64("steps_per_strain").unwrap()[2] / steps - 1.0).abs() < 1e-6);
+    // a coarser step takes fewer steps than the reference (disp_max 8x larger)
+    assert!(t.f64("steps_per_strain").unwrap()[2] < t.f64("steps_per_strain").unwrap()[0]);
+    let png = std::fs::read(out.join("accuracy.png")).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n");
+    // incrementality
+    let again = make(&out, &variants, true);
+    assert!(!again.contains("oobleck-shear --scene"), "an up-to-date report must do nothing:\n{again}");
+    std::fs::write(&variants, list.replace("time.disp_max=4e-3 #", "time.disp_max=3e-3 #")).unwrap();
+    let changed = make(&out, &variants, true);
+    let reruns: Vec<&str> = changed.lines().filter(|l| l.contains("oobleck-shear --scene")).collect();
+    assert_eq!(reruns.len(), 1, "{changed}");
+    assert!(reruns[0].contains("disp-4e-3") && reruns[0].contains("time.disp_max=3e-3"), "{changed}");
+}

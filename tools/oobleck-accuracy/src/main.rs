@@ -1,0 +1,105 @@
+//! `oobleck-accuracy`: accuracy against cost of simulation settings.
+//!
+//! `oobleck-accuracy --variants VARIANTS.txt --scene NAME=DIR... [-o accuracy.parquet] [--csv F] [--skip-strain S]`
+//! reads, for every scene `NAME`, the run `DIR/reference` and the runs `DIR/<variant>` of
+//! every variant of the list that applies to the scene (the list format is in
+//! `oobleck::analysis::variants`), all started from the same state over the same strain
+//! window, and writes one row per (scene, variant) with the CPU seconds and steps per
+//! unit strain and, for eta_r, N1 and Z, the variant mean, its paired error against the
+//! reference and the statistical error of the reference mean (`oobleck::analysis::accuracy`).
+//! The reference itself is a row too (paired error 0, its own cost).
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use anyhow::{bail, Context, Result};
+use clap::Parser;
+use oobleck::analysis::accuracy::{accuracy_columns, accuracy_row, compare_series, COMPARED};
+use oobleck::analysis::summary::SERIES_FILE;
+use oobleck::analysis::variants::{read_variants, REFERENCE};
+use oobleck::io::{read_table, write_csv, Provenance, TableWriter};
+
+/// Default output table, in the current directory.
+const OUTPUT: &str = "accuracy.parquet";
+
+/// Accuracy (paired errors against a reference run) and cost (CPU s per strain) of simulation settings.
+#[derive(Parser, Debug)]
+#[command(version, about)]
+struct Args {
+    /// The variant list (NAME SCENES OVERRIDES... per line).
+    #[arg(long, value_name = "FILE")]
+    variants: PathBuf,
+    /// A scene: its name and the directory holding its runs, one subdirectory per variant (repeatable).
+    #[arg(long = "scene", value_name = "NAME=DIR", required = true)]
+    scenes: Vec<String>,
+    /// Strain to drop at the start of the window before averaging (the cost covers the whole window).
+    #[arg(long, value_name = "S", default_value_t = 0.0)]
+    skip_strain: f64,
+    /// Output table (Parquet).
+    #[arg(short = 'o', long = "output", value_name = "FILE", default_value = OUTPUT)]
+    output: PathBuf,
+    /// Also export the table as CSV.
+    #[arg(long, value_name = "FILE")]
+    csv: Option<PathBuf>,
+}
+
+fn main() -> ExitCode {
+    match run(Args::parse()) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("oobleck-accuracy: error: {e:#}");
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(args: Args) -> Result<()> {
+    let variants = read_variants(&args.variants)?;
+    let mut scenes = Vec::new();
+    for s in &args.scenes {
+        let Some((name, dir)) = s.split_once('=').filter(|(n, d)| !n.is_empty() && !d.is_empty()) else {
+            bail!("option --scene = {s:?} is not NAME=DIR");
+        };
+        scenes.push((name.to_string(), PathBuf::from(dir)));
+    }
+    let mut parameters = toml::Table::new();
+    parameters.insert("skip_strain".into(), toml::Value::Float(args.skip_strain));
+    parameters.insert("variants".into(), toml::Value::String(args.variants.display().to_string()));
+    parameters.insert("scenes".into(), toml::Value::Array(args.scenes.iter().map(|s| toml::Value::String(s.clone())).collect()));
+    let mut provenance = Provenance::new("oobleck-accuracy", env!("CARGO_PKG_VERSION"), toml::to_string(&parameters)?);
+    provenance.add_input(&args.variants).with_context(|| format!("cannot hash {}", args.variants.display()))?;
+    let mut rows = Vec::new();
+    let mut units = None;
+    for (scene, dir) in &scenes {
+        let ref_file = dir.join(REFERENCE).join(SERIES_FILE);
+        let reference = read_table(&ref_file).with_context(|| format!("scene {scene}: cannot read the reference run"))?;
+        provenance.add_input(&ref_file).with_context(|| format!("cannot hash {}", ref_file.display()))?;
+        for v in variants.iter().filter(|v| v.applies_to(scene)) {
+            let file = dir.join(&v.name).join(SERIES_FILE);
+            let series = read_table(&file).with_context(|| format!("scene {scene}, variant {}: cannot read the run", v.name))?;
+            if v.name != REFERENCE {
+                provenance.add_input(&file).with_context(|| format!("cannot hash {}", file.display()))?;
+            }
+            let c = compare_series(&reference, &series, COMPARED, args.skip_strain)?;
+            units.get_or_insert_with(|| c.quantities.iter().map(|q| (q.name.clone(), q.unit.clone())).collect::<Vec<_>>());
+            let eta = &c.quantities[0].estimate;
+            println!(
+                "{scene:<20} {:<16} {:>10.2} CPU s/strain  eta_r {:>10.4} error {:>+10.2e} +- {:<9.1e} (reference +- {:.1e})",
+                v.name, c.cost.cpu_per_strain, eta.variant_mean, eta.error, eta.error_err, eta.reference_err
+            );
+            rows.push(accuracy_row(scene, &v.name, &v.overrides, &c));
+        }
+    }
+    let Some(units) = units else { bail!("no run compared: no variant of {} applies to the scenes given", args.variants.display()) };
+    let mut t = TableWriter::create(&args.output, accuracy_columns(&units), &provenance)?;
+    for r in &rows {
+        t.push_row(r)?;
+    }
+    t.finish()?;
+    println!("wrote {} ({} rows)", args.output.display(), rows.len());
+    if let Some(csv) = &args.csv {
+        write_csv(&read_table(&args.output)?, csv)?;
+        println!("wrote {}", csv.display());
+    }
+    Ok(())
+}
