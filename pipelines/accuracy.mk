@@ -2,7 +2,7 @@
 # "Accuracy against cost").
 #
 #   make accuracy-report [ACC_N=500] [ACC_WARM=0.5] [ACC_WINDOW_frictionless=0.15]
-#        [ACC_WINDOW_frictional=0.1] [ACC_SCENES="frictionless-0.50 ..."]
+#        [ACC_WINDOW_frictional=0.05] [ACC_SCENES="frictionless-0.50 ..."]
 #        [ACC_VARIANTS=pipelines/accuracy/variants.txt] [ACC_SKIP=0]
 #
 # A scene is KIND-PHI (scene file $(ACC_SCENE_DIR)/accuracy-KIND.toml, packing at PHI). Per
@@ -21,7 +21,7 @@ ACC_N        ?= 500
 ACC_SEED     ?= 1
 ACC_WARM     ?= 0.5
 ACC_WINDOW_frictionless ?= 0.15
-ACC_WINDOW_frictional   ?= 0.1
+ACC_WINDOW_frictional   ?= 0.05
 ACC_SKIP     ?= 0
 ACC_SCENES   ?= frictionless-0.50 frictionless-0.56 frictional-0.55
 ACC_VARIANTS ?= pipelines/accuracy/variants.txt
@@ -36,8 +36,11 @@ acc_overrides = $(shell awk '$$1 == "$(1)" { sub(/\#.*/, ""); for (i = 3; i <= N
 
 $(foreach phi,$(sort $(foreach s,$(ACC_SCENES),$(call acc_phi,$(s)))),$(eval $(call packing_rule,$(ACC_OUT)/packs/phi$(phi).h5,$(ACC_N),$(phi),$(ACC_SEED))))
 
+# the overrides of every variant, read once: ACC_OVERRIDES_<variant>
+$(foreach v,$(sort $(foreach s,$(ACC_SCENES),$(call acc_variants,$(s)))),$(eval ACC_OVERRIDES_$(v) := $(call acc_overrides,$(v))))
+
 # $(1) scene, $(2) variant: its overrides and window, as written to SCENE/VARIANT.overrides.
-acc_stamp = $(strip $(call acc_overrides,$(2)) window=$(ACC_WINDOW_$(call acc_kind,$(1))))
+acc_stamp = $(strip $(ACC_OVERRIDES_$(2)) window=$(ACC_WINDOW_$(call acc_kind,$(1))))
 
 # $(1) scene, $(2) variant: the run, rerun when the variant's overrides or the window change:
 # the run depends on SCENE/VARIANT.overrides, which is rewritten when make reads this file
@@ -45,17 +48,18 @@ acc_stamp = $(strip $(call acc_overrides,$(2)) window=$(ACC_WINDOW_$(call acc_ki
 # --allow-overlap: the start is the warm-up's end state under the same contact law,
 # whatever its overlaps.
 define acc_variant_run
-$(call shear_run,$(ACC_OUT)/$(1)/$(2),$(ACC_SCENE_DIR)/accuracy-$(call acc_kind,$(1)).toml,$(ACC_OUT)/$(1)/warmup/final.h5,--allow-overlap --set time.strain=$(ACC_WINDOW_$(call acc_kind,$(1))) $(addprefix --set ,$(call acc_overrides,$(2))))
+$(call shear_run,$(ACC_OUT)/$(1)/$(2),$(ACC_SCENE_DIR)/accuracy-$(call acc_kind,$(1)).toml,$(ACC_OUT)/$(1)/warmup/final.h5,--allow-overlap --set time.strain=$(ACC_WINDOW_$(call acc_kind,$(1))) $(addprefix --set ,$(ACC_OVERRIDES_$(2))))
 $(ACC_OUT)/$(1)/$(2)/final.h5: $(ACC_OUT)/$(1)/$(2).overrides
 $(ACC_OUT)/$(1)/$(2).overrides:
 	@mkdir -p $$(dir $$@) && echo '$(call acc_stamp,$(1),$(2))' > $$@
-$(shell [ ! -f $(ACC_OUT)/$(1)/$(2).overrides ] || [ "`cat $(ACC_OUT)/$(1)/$(2).overrides`" = '$(call acc_stamp,$(1),$(2))' ] || echo '$(call acc_stamp,$(1),$(2))' > $(ACC_OUT)/$(1)/$(2).overrides)
+$(if $(wildcard $(ACC_OUT)/$(1)/$(2).overrides),$(shell [ "`cat $(ACC_OUT)/$(1)/$(2).overrides`" = '$(call acc_stamp,$(1),$(2))' ] || echo '$(call acc_stamp,$(1),$(2))' > $(ACC_OUT)/$(1)/$(2).overrides))
 endef
 
 define acc_scene
+ACC_VARIANTS_$(1) := $(call acc_variants,$(1))
 $(call shear_run,$(ACC_OUT)/$(1)/warmup,$(ACC_SCENE_DIR)/accuracy-$(call acc_kind,$(1)).toml,$(ACC_OUT)/packs/phi$(call acc_phi,$(1)).h5,--set time.strain=$(ACC_WARM))
-$(foreach v,$(call acc_variants,$(1)),$(eval $(call acc_variant_run,$(1),$(v))))
-ACC_RUNS += $(foreach v,$(call acc_variants,$(1)),$(ACC_OUT)/$(1)/$(v))
+$$(foreach v,$$(ACC_VARIANTS_$(1)),$$(eval $$(call acc_variant_run,$(1),$$(v))))
+ACC_RUNS += $$(foreach v,$$(ACC_VARIANTS_$(1)),$(ACC_OUT)/$(1)/$$(v))
 endef
 ACC_RUNS :=
 $(foreach s,$(ACC_SCENES),$(eval $(call acc_scene,$(s))))
