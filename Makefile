@@ -70,6 +70,7 @@ demo: $(DEMO)/flow_curve.png
 
 bench: build-release
 	bash scripts/bench.sh $(RELEASE)
+	bash scripts/bench_scaling.sh $(RELEASE)
 
 # Studies: one make fragment each in pipelines/.
 include $(filter-out pipelines/common.mk,$(wildcard pipelines/*.mk))
