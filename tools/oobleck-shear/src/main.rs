@@ -104,6 +104,8 @@ fn run() -> Result<()> {
         );
     }
     let mut prov = Provenance::new("oobleck-shear", env!("CARGO_PKG_VERSION"), scene.to_toml());
+    // the seed of the Brownian forces' random stream, when they are on
+    prov.seed = scene.thermal_energy().map(|_| scene.brownian.seed);
     prov.add_input(&packing_path).with_context(|| format!("cannot hash {}", packing_path.display()))?;
     if let Some(p) = &args.scene {
         prov.add_input(p).with_context(|| format!("cannot hash {}", p.display()))?;

@@ -6,7 +6,8 @@
 //! run starts from exactly the same numbers. At each checkpoint the solver state is
 //! reset (neighbour list rebuilt, Cholesky factor and CG warm start dropped) in the
 //! run that continues as well as in a resumed one, which is what makes a resumed run
-//! bit-for-bit identical to one never interrupted.
+//! bit-for-bit identical to one never interrupted. A Brownian run also stores the position
+//! of its random stream, so the resumed run draws the same forces.
 
 use crate::contact::{ContactHistory, ContactState};
 use crate::geometry::{Dim, SimBox};
@@ -63,6 +64,10 @@ pub struct Checkpoint {
     /// Signed box strain (bits), when it differs from `strain` after a shear reversal.
     #[serde(default)]
     pub box_strain: Option<u64>,
+    /// Position of the Brownian random stream (32-bit words from its start, decimal; a
+    /// `u128` does not fit a TOML integer), when Brownian forces are on.
+    #[serde(default)]
+    pub brownian_stream: Option<String>,
 }
 
 /// Encode contact histories for a checkpoint.

@@ -2,14 +2,18 @@
 //!
 //! Positions advance with the total velocity `U = U_inf(x) + dU`, where the
 //! non-affine part `dU` solves the force balance ([`crate::assembly::ForceBalance`]).
-//! Explicit Euler (first order) or Heun's predictor-corrector (explicit trapezoid,
+//! Explicit Euler (first order), Heun's predictor-corrector (explicit trapezoid,
 //! second order; the scheme of the LF-DEM code, Mari et al., J. Rheol. 58, 1693
-//! (2014)). The affine displacement `gamma_dot y dt` is integrated in the
+//! (2014)) or the explicit midpoint (second order). With Brownian forces the step is the
+//! midpoint scheme of [`crate::brownian`]: exact factorisation at the start, the noise
+//! drawn from it after the step size is fixed, the same noise at the midpoint solve. The affine displacement `gamma_dot y dt` is integrated in the
 //! unwrapped frame and the position is then wrapped with the Lees-Edwards offset of
 //! the end of the step, which is exact for the image convention of
 //! [`crate::geometry::SimBox`].
 //!
-//! The step is adaptive: `dt = disp_max / max_i |dU_i|` (and, with friction, over the
+//! The step is adaptive: `dt = disp_max / max_i |dU_i|` (with Brownian forces over the
+//! deterministic velocities only, and at most the step of [`crate::brownian`]'s bound on the
+//! free Brownian displacement; and, with friction, over the
 //! sliding and rolling speeds of the contacts too), at least `dt_min`, at most a strain of
 //! `dt_max` (`gamma_dot dt <= dt_max`; the step itself in rate units), and below
 //! the relaxation time of the friction springs while any contact is frictional
@@ -29,6 +33,7 @@
 //! plus the affine shear of a separation of at most `r_list_max`).
 
 use crate::assembly::{BalanceError, BalanceModel, Drive, ForceBalance, Velocities};
+use crate::brownian::BrownianNoise;
 use crate::geometry::SimBox;
 use crate::neighbour::CellList;
 use crate::particles::Particles;
@@ -70,7 +75,8 @@ pub struct PhaseTimes {
     pub stress: f64,
 }
 
-/// Instantaneous observables of the configuration at the start of a step.
+/// Instantaneous observables of the configuration at the start of a step (with Brownian
+/// forces the stresslets and the shear rate are those of the midpoint, see [`crate::brownian`]).
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Snapshot {
     /// Stresslet sums, units of 6 pi eta a^3 gamma_dot.
@@ -138,6 +144,16 @@ pub struct Simulation {
     /// When set, the next step keeps a copy of the pair states of its starting configuration.
     pub record_start_states: bool,
     start_states: Vec<crate::assembly::PairState>,
+    /// The thermal energy and random stream, when Brownian forces are on.
+    brownian: Option<BrownianNoise>,
+    /// Largest step the bound on the free Brownian displacement allows (infinite without).
+    dt_brownian: f64,
+    /// The velocities that moved the particles in the last step (with Brownian forces they
+    /// include the noise; [`Simulation::velocities`] holds the deterministic ones of the start).
+    pub step_velocities: Velocities,
+    /// With Brownian forces: the response to the step's Brownian force at the start
+    /// configuration (the Euler velocity of the noise; empty without).
+    pub start_noise_velocities: Velocities,
 }
 
 impl Simulation {
@@ -161,6 +177,11 @@ impl Simulation {
             .map_err(|source| StepError::Balance { step: 0, strain, source })?;
         let n = particles.len();
         let dt_spring = spring_step_limit(&balance.model, &particles, scene.time.spring_step_fraction);
+        let brownian = scene.thermal_energy().map(|kt| BrownianNoise::new(kt, scene.brownian.seed));
+        let a_min = particles.radius.iter().cloned().fold(f64::INFINITY, f64::min);
+        let dt_brownian = brownian.as_ref().map_or(f64::INFINITY, |b| {
+            b.step_for_displacement(scene.brownian.step_disp, balance.model.one_body.fu * crate::onebody::translational_drag(a_min))
+        });
         Ok(Simulation {
             scene,
             simbox,
@@ -182,6 +203,10 @@ impl Simulation {
             last_positions: Vec::new(),
             record_start_states: false,
             start_states: Vec::new(),
+            brownian,
+            dt_brownian,
+            step_velocities: Velocities::default(),
+            start_noise_velocities: Velocities::default(),
         })
     }
 
@@ -211,6 +236,18 @@ impl Simulation {
             .map_err(|source| StepError::Balance { step: self.step, strain: self.strain, source })?;
         self.balance.restore_histories(&kept);
         Ok(())
+    }
+
+    /// The Brownian noise (thermal energy and random stream), when Brownian forces are on.
+    pub fn noise(&self) -> Option<&BrownianNoise> {
+        self.brownian.as_ref()
+    }
+
+    /// Continue the Brownian random stream from `pos` (from a checkpoint); no-op without.
+    pub fn set_noise_position(&mut self, pos: u128) {
+        if let Some(b) = self.brownian.as_mut() {
+            b.set_stream_position(pos);
+        }
     }
 
     /// Set the signed box strain (and with it the Lees-Edwards offset), e.g. from a checkpoint.
@@ -313,20 +350,11 @@ impl Simulation {
         Ok(())
     }
 
-    /// Take one step, not going beyond `strain_limit` (rate control). On error the state is unchanged.
-    pub fn step(&mut self, strain_limit: f64) -> Result<StepReport, StepError> {
-        self.maybe_rebuild()?;
-        let simbox = self.simbox.clone();
-        let positions = self.particles.position.clone();
-        let start_history = self.balance.histories().to_vec();
-        let v0 = self.solve_at(&simbox, &positions)?;
-        self.check_overlap()?;
-        let snapshot = self.snapshot(&v0);
-        if self.record_start_states {
-            self.start_states.clone_from(&self.balance.states);
-        }
+    /// The step for the deterministic velocities `v0` of the start configuration, not going
+    /// beyond `strain_limit` under rate control (see the module docs).
+    fn choose_dt(&self, v0: &Velocities, frictional: usize, strain_limit: f64) -> Result<f64, StepError> {
         let t = &self.scene.time;
-        let speed = v0.max_speed().max(self.balance.max_contact_speed(&v0));
+        let speed = v0.max_speed().max(self.balance.max_contact_speed(v0));
         let mut dt = if t.dt_fixed > 0.0 {
             t.dt_fixed
         } else {
@@ -337,45 +365,80 @@ impl Simulation {
                 return Err(StepError::StepTooSmall { step: self.step, strain: self.strain, dt, dt_min: t.dt_min, speed });
             }
             // the friction springs' limit applies while a contact is frictional
-            let dt_spring = if snapshot.frictional > 0 { self.dt_spring } else { f64::INFINITY };
-            dt.min(dt_max).min(dt_spring)
+            let dt_spring = if frictional > 0 { self.dt_spring } else { f64::INFINITY };
+            dt.min(dt_max).min(dt_spring).min(self.dt_brownian)
         };
-        let stress_control = matches!(self.balance.model.drive, Drive::Stress(_));
-        if !stress_control {
+        if !matches!(self.balance.model.drive, Drive::Stress(_)) && v0.gamma_dot != 0.0 {
             // land exactly on the next output strain
             let remaining = strain_limit - self.strain;
             if dt * v0.gamma_dot.abs() >= remaining {
                 dt = remaining / v0.gamma_dot.abs();
             }
         }
+        Ok(dt)
+    }
+
+    fn balance_error(&self, source: BalanceError) -> StepError {
+        StepError::Balance { step: self.step, strain: self.strain, source }
+    }
+
+    /// Take one step, not going beyond `strain_limit` (rate control). On error the state is unchanged.
+    pub fn step(&mut self, strain_limit: f64) -> Result<StepReport, StepError> {
+        if self.brownian.is_some() {
+            return self.step_brownian(strain_limit);
+        }
+        self.maybe_rebuild()?;
+        let simbox = self.simbox.clone();
+        let positions = self.particles.position.clone();
+        let start_history = self.balance.histories().to_vec();
+        let v0 = self.solve_at(&simbox, &positions)?;
+        self.check_overlap()?;
+        let snapshot = self.snapshot(&v0);
+        if self.record_start_states {
+            self.start_states.clone_from(&self.balance.states);
+        }
+        let dt = self.choose_dt(&v0, snapshot.frictional, strain_limit)?;
+        let stress_control = matches!(self.balance.model.drive, Drive::Stress(_));
         let radius = self.particles.radius.clone();
         let (start_strain, start_box_strain) = (self.strain, self.box_strain);
         let strain0 = self.box_strain;
-        let box_at = |gamma_dot: f64| {
+        let box_at = |gamma_dot: f64, t: f64| {
             let mut b = simbox.clone();
-            b.set_strain(strain0 + gamma_dot * dt);
+            b.set_strain(strain0 + gamma_dot * t);
             b
         };
         let v = match self.scene.time.integrator {
             Integrator::Euler => v0.clone(),
-            Integrator::PredictorCorrector => {
-                let pred_box = box_at(v0.gamma_dot);
-                let predicted = advance(&pred_box, &positions, &v0.du, v0.gamma_dot, dt);
-                let h = self.balance.advance_histories(&simbox, &positions, &pred_box, &predicted, &radius, &v0, dt);
+            Integrator::PredictorCorrector | Integrator::Midpoint => {
+                // predictor: the full step (Heun) or half of it (midpoint) with v0
+                let t_pred = if self.scene.time.integrator == Integrator::Midpoint { 0.5 * dt } else { dt };
+                let pred_box = box_at(v0.gamma_dot, t_pred);
+                let predicted = advance(&pred_box, &positions, &v0.du, v0.gamma_dot, t_pred);
+                let h = self.balance.advance_histories(&simbox, &positions, &pred_box, &predicted, &radius, &v0, t_pred);
                 self.balance.set_histories(h);
                 let v1 = self.solve_at(&pred_box, &predicted);
                 self.balance.set_histories(start_history);
                 let v1 = v1?;
-                let mut v = Velocities::combine(0.5, &v0, 0.5, &v1);
+                let mut v = if self.scene.time.integrator == Integrator::Midpoint { v1 } else { Velocities::combine(0.5, &v0, 0.5, &v1) };
                 if !stress_control {
                     v.gamma_dot = v0.gamma_dot; // exactly the imposed rate, without round-off
                 }
                 v
             }
         };
-        let end_box = box_at(v.gamma_dot);
+        self.finish_step(&simbox, positions, &v, dt);
+        self.velocities = v0;
+        self.step_velocities = v;
+        Ok(StepReport { dt, start_strain, start_box_strain, snapshot })
+    }
+
+    /// Move the particles from `positions` in `simbox` with `v` over `dt`, advance the
+    /// contact histories, the drift bookkeeping, strains, time and step count.
+    fn finish_step(&mut self, simbox: &SimBox, positions: Vec<Vec3>, v: &Velocities, dt: f64) {
+        let mut end_box = simbox.clone();
+        end_box.set_strain(self.box_strain + v.gamma_dot * dt);
         let end_positions = advance(&end_box, &positions, &v.du, v.gamma_dot, dt);
-        let h = self.balance.advance_histories(&simbox, &positions, &end_box, &end_positions, &radius, &v, dt);
+        let h = self.balance.advance_histories(simbox, &positions, &end_box, &end_positions, &self.particles.radius, v, dt);
         self.balance.set_histories(h);
         self.particles.position = end_positions;
         for (d, u) in self.drift.iter_mut().zip(&v.du) {
@@ -387,8 +450,79 @@ impl Simulation {
         self.simbox = end_box;
         self.time += dt;
         self.step += 1;
-        self.velocities = v0;
         self.last_positions = positions;
+    }
+
+    /// One step of the Brownian midpoint scheme ([`crate::brownian`]). On error the state
+    /// is unchanged (the random stream has advanced).
+    fn step_brownian(&mut self, strain_limit: f64) -> Result<StepReport, StepError> {
+        self.maybe_rebuild()?;
+        let simbox = self.simbox.clone();
+        let positions = self.particles.position.clone();
+        let start_history = self.balance.histories().to_vec();
+        let radius = self.particles.radius.clone();
+        let species = self.particles.species.clone();
+        let stress_c = 6.0 * std::f64::consts::PI / simbox.stress_volume();
+        let t0 = Instant::now();
+        self.balance.assemble_at(&simbox, &positions, &radius, &species);
+        self.balance.factorize_exact().map_err(|e| self.balance_error(e))?;
+        let parts0 = self.balance.solve_deterministic(&simbox, &radius).map_err(|e| self.balance_error(e))?;
+        let det0 = self.balance.drive_velocities(&parts0, 0.0).map_err(|e| self.balance_error(e))?;
+        self.times.solve += t0.elapsed().as_secs_f64();
+        self.check_overlap()?;
+        let mut snapshot = self.snapshot(&det0);
+        if self.record_start_states {
+            self.start_states.clone_from(&self.balance.states);
+        }
+        // the step depends on the configuration only, not on the noise
+        let dt = self.choose_dt(&det0, snapshot.frictional, strain_limit)?;
+        let t0 = Instant::now();
+        let noise = self.brownian.as_mut().expect("a Brownian step has noise");
+        let f_b = self.balance.brownian_force(noise, dt);
+        let vb0 = self.balance.solve_force(&f_b).map_err(|e| self.balance_error(e))?;
+        let s0 = self.balance.response_stresslet(&vb0, &radius);
+        let det0b = self.balance.drive_velocities(&parts0, s0[(0, 1)] * stress_c).map_err(|e| self.balance_error(e))?;
+        let v0 = Velocities::combine(1.0, &det0b, 1.0, &vb0);
+        let stress_control = matches!(self.balance.model.drive, Drive::Stress(_));
+        let (start_strain, start_box_strain) = (self.strain, self.box_strain);
+        let v = match self.scene.time.integrator {
+            // no drift correction: only for demonstrating its absence (the scene refuses it)
+            Integrator::Euler => v0.clone(),
+            _ => {
+                let half = 0.5 * dt;
+                let mut mid_box = simbox.clone();
+                mid_box.set_strain(self.box_strain + v0.gamma_dot * half);
+                let mid = advance(&mid_box, &positions, &v0.du, v0.gamma_dot, half);
+                let h = self.balance.advance_histories(&simbox, &positions, &mid_box, &mid, &radius, &v0, half);
+                self.balance.set_histories(h);
+                let b = &mut self.balance;
+                let solved = (|| {
+                    b.assemble_at(&mid_box, &mid, &radius, &species);
+                    let parts = b.solve_deterministic(&mid_box, &radius)?;
+                    let vb = b.solve_force(&f_b)?;
+                    let s_mid = b.response_stresslet(&vb, &radius);
+                    let det = b.drive_velocities(&parts, s_mid[(0, 1)] * stress_c)?;
+                    Ok::<_, BalanceError>((det, vb, s_mid))
+                })();
+                self.balance.set_histories(start_history);
+                let (det_mid, vb_mid, s_mid) = solved.map_err(|e| self.balance_error(e))?;
+                // the stress of the step: deterministic parts at the midpoint, and the
+                // Brownian stress as the midpoint change of the noise's stresslet
+                snapshot.stresslets = self.balance.stresslets(&det_mid, &radius);
+                snapshot.stresslets.brownian = s_mid - s0;
+                snapshot.gamma_dot = det_mid.gamma_dot;
+                let mut v = Velocities::combine(1.0, &det_mid, 1.0, &vb_mid);
+                if !stress_control {
+                    v.gamma_dot = v0.gamma_dot;
+                }
+                v
+            }
+        };
+        self.times.solve += t0.elapsed().as_secs_f64();
+        self.finish_step(&simbox, positions, &v, dt);
+        self.velocities = det0;
+        self.step_velocities = v;
+        self.start_noise_velocities = vb0;
         Ok(StepReport { dt, start_strain, start_box_strain, snapshot })
     }
 }

@@ -2,7 +2,8 @@
 //!
 //! Lubrication-flow discrete-element simulation ("LF-DEM") of dense suspensions of
 //! spheres in simple shear. Overdamped spheres: hydrodynamic, contact and surface
-//! forces balance at every instant, `F_H + F_C = 0`.
+//! forces balance at every instant, `F_H + F_C = 0` (`F_H + F_C + F_B = 0` with Brownian
+//! forces).
 //!
 //! Conventions used everywhere: x is the flow direction, y the gradient, z the
 //! vorticity; the imposed flow is `U_inf = gamma_dot * y * e_x`. Lengths are in
@@ -19,6 +20,7 @@
 //! - [`onebody`]: isolated-sphere drag and the Einstein stresslet;
 //! - [`contact`]: contact springs and dashpots, cohesion, sliding and rolling friction;
 //! - [`repulsion`]: electrostatic double-layer repulsion;
+//! - [`brownian`]: Brownian forces (thermal noise through the Cholesky factor, midpoint drift);
 //! - [`assembly`]: the sparse resistance matrix, its Cholesky solve, the force balance;
 //! - [`integrate`]: time stepping under Lees-Edwards shear;
 //! - [`stress`]: stresslets and rheological functions;
@@ -27,6 +29,7 @@
 //! - [`interrupt`]: stop requests (SIGINT, SIGTERM) polled by the run loop.
 
 pub mod assembly;
+pub mod brownian;
 pub mod checkpoint;
 pub mod analysis;
 pub mod contact;

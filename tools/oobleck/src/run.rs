@@ -1,4 +1,4 @@
-//! A rate-controlled shear run from a packing to its output files.
+//! A rate- or stress-controlled shear run from a packing to its output files.
 //!
 //! Writes into the output directory (layouts in `docs/formats.md`):
 //! `series.parquet` (one row per `output.series_interval` of strain, stresses averaged
@@ -109,7 +109,7 @@ pub fn cpu_seconds() -> f64 {
 }
 
 /// Origins of the particle stress, in the order of the `eta_*` and `*_<part>` columns.
-pub const STRESS_PARTS: [&str; 5] = ["hydro", "einstein", "contact", "dashpot", "repulsion"];
+pub const STRESS_PARTS: [&str; 6] = ["hydro", "einstein", "contact", "dashpot", "repulsion", "brownian"];
 
 /// The columns of `series.parquet` (names and units in the unit system `u`), shared with
 /// readers and tests.
@@ -276,6 +276,7 @@ pub fn resume_shear(out: &Path, provenance: &Provenance, progress: impl FnMut(Pr
     let mut prov = provenance.clone();
     prov.parameters = c.scene.clone();
     prov.inputs = c.inputs.clone();
+    prov.seed = scene.thermal_energy().map(|_| scene.brownian.seed);
     let strain = from_bits(c.strain);
     let mut sim = Simulation::new(scene.clone(), c.simbox(), c.particles(), strain).map_err(RunError::Setup)?;
     sim.time = from_bits(c.time);
@@ -288,6 +289,12 @@ pub fn resume_shear(out: &Path, provenance: &Provenance, progress: impl FnMut(Pr
         sim.set_stiffness(from_bits(kn), from_bits(kt));
     }
     sim.restore_contacts(&crate::checkpoint::decode_contacts(&c.contacts).map_err(RunError::Checkpoint)?);
+    match (&c.brownian_stream, sim.noise().is_some()) {
+        (Some(pos), true) => sim.set_noise_position(pos.parse().map_err(|e| RunError::Checkpoint(format!("brownian_stream = {pos:?}: {e}")))?),
+        (None, false) => {}
+        (Some(_), false) => return Err(RunError::Checkpoint("the checkpoint holds a Brownian random stream but the scene has no Brownian forces".into())),
+        (None, true) => return Err(RunError::Checkpoint("the scene has Brownian forces but the checkpoint holds no position of their random stream".into())),
+    }
     let o = &scene.output;
     let writers = Writers {
         series: TableWriter::resume(&out.join("series.parquet"), series_columns(scene.control.units), &prov, c.series_rows as usize)?,
@@ -404,7 +411,7 @@ fn drive(
             let w = avg.weight;
             let mean = avg.stresslets.scaled(1.0 / w);
             let gamma_dot = avg.gamma_dot / w;
-            let parts = [mean.hydro, mean.einstein, mean.contact, mean.dashpot, mean.repulsion].map(|m| Rheology::of(&e_scale(&m)));
+            let parts = [mean.hydro, mean.einstein, mean.contact, mean.dashpot, mean.repulsion, mean.brownian].map(|m| Rheology::of(&e_scale(&m)));
             let all = Rheology::of(&e_scale(&mean.total()));
             let eta_r = 1.0 + all.sigma_xy / gamma_dot;
             let mut row: Vec<Value> = vec![
@@ -420,7 +427,7 @@ fn drive(
             let pick = |r: &Rheology, k: usize| [r.n1, r.n2, r.pressure][k];
             for k in 0..3 {
                 row.push(pick(&all, k).into());
-                for idx in [0usize, 2, 3, 4] {
+                for idx in [0usize, 2, 3, 4, 5] {
                     row.push(pick(&parts[idx], k).into());
                 }
             }
@@ -602,5 +609,6 @@ fn make_checkpoint(
         contacts: crate::checkpoint::encode_contacts(&sim.balance().contact_histories()),
         stiffness: Some([bits(sim.stiffness().0), bits(sim.stiffness().1)]),
         box_strain: Some(bits(sim.box_strain)),
+        brownian_stream: sim.noise().map(|b| b.stream_position().to_string()),
     }
 }

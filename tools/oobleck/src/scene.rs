@@ -8,7 +8,10 @@
 //! `Scene::default()`.
 //!
 //! Units (rate control): lengths in the smallest radius `a`, time in `1/gamma_dot`,
-//! forces in `F0 = 6 pi eta0 a^2 gamma_dot`, stiffnesses in `F0 / a`.
+//! forces in `F0 = 6 pi eta0 a^2 gamma_dot`, stiffnesses in `F0 / a`. The other unit
+//! systems ([`UnitSystem`]) take a force that does not depend on the shear rate as the
+//! unit: the repulsion, the critical load, or the thermal force `kT/a` (Brownian runs,
+//! [`crate::brownian`]).
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
@@ -75,6 +78,10 @@ pub enum Integrator {
     Euler,
     /// Heun predictor-corrector (explicit trapezoid), second order.
     PredictorCorrector,
+    /// Explicit midpoint, second order: a half step with the velocities of the start, the
+    /// full step with those of the midpoint. The scheme Brownian runs need (the drift
+    /// correction of Ball & Melrose 1997 and Banchio & Brady 2003; [`crate::brownian`]).
+    Midpoint,
 }
 
 /// Hydrodynamic interactions.
@@ -205,6 +212,11 @@ pub enum UnitSystem {
     Repulsion,
     /// `F_CL` (friction.critical_load = 1): time `6 pi eta0 a^2 / F_CL`, stress `sigma_0 = F_CL / (6 pi a^2)`.
     CriticalLoad,
+    /// `kT/a` (kT = 1; Brownian forces on): time `6 pi eta0 a^3 / kT` (the time a free sphere
+    /// of radius a takes to diffuse over a^2), stress `kT/(6 pi a^3)`, shear rate
+    /// `kT/(6 pi eta0 a^3)`, so the shear rate in these units is the Peclet number
+    /// `Pe = 6 pi eta0 a^3 gamma_dot / kT`.
+    Brownian,
 }
 
 impl UnitSystem {
@@ -214,6 +226,7 @@ impl UnitSystem {
             UnitSystem::Rate => "F0",
             UnitSystem::Repulsion => "F_R0",
             UnitSystem::CriticalLoad => "F_CL",
+            UnitSystem::Brownian => "kT/a",
         }
     }
     /// Name of the time unit.
@@ -222,6 +235,7 @@ impl UnitSystem {
             UnitSystem::Rate => "1/gamma_dot",
             UnitSystem::Repulsion => "6 pi eta0 a^2/F_R0",
             UnitSystem::CriticalLoad => "6 pi eta0 a^2/F_CL",
+            UnitSystem::Brownian => "6 pi eta0 a^3/kT",
         }
     }
     /// Name of the stress unit.
@@ -230,6 +244,7 @@ impl UnitSystem {
             UnitSystem::Rate => "eta0 gamma_dot",
             UnitSystem::Repulsion => "F_R0/(6 pi a^2)",
             UnitSystem::CriticalLoad => "F_CL/(6 pi a^2)",
+            UnitSystem::Brownian => "kT/(6 pi a^3)",
         }
     }
     /// Name of the shear-rate unit.
@@ -238,6 +253,7 @@ impl UnitSystem {
             UnitSystem::Rate => "gamma_dot",
             UnitSystem::Repulsion => "F_R0/(6 pi eta0 a^2)",
             UnitSystem::CriticalLoad => "F_CL/(6 pi eta0 a^2)",
+            UnitSystem::Brownian => "kT/(6 pi eta0 a^3)",
         }
     }
 }
@@ -366,6 +382,28 @@ impl Default for SolverScene {
     }
 }
 
+/// Brownian forces (thermal fluctuations), off by default; see [`crate::brownian`].
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct BrownianScene {
+    /// Peclet number `Pe = 6 pi eta0 a^3 gamma_dot / kT` in rate units (kT = 1/Pe in units of
+    /// `F0 a`); 0 = no Brownian force. In `control.units = "brownian"` it stays 0 (the
+    /// Peclet number is then the shear rate). Range [0, 1e9].
+    pub pe: f64,
+    /// Seed of the ChaCha8 random stream of the Brownian forces.
+    pub seed: u64,
+    /// Largest root-mean-square Brownian displacement per step of a free sphere of the
+    /// smallest radius, `sqrt(2 D0 dt)` with `D0 = kT / (6 pi eta0 a_min)`, units of a:
+    /// bounds the step. Range (0, 0.2].
+    pub step_disp: f64,
+}
+
+impl Default for BrownianScene {
+    fn default() -> Self {
+        BrownianScene { pe: 0.0, seed: 1, step_disp: 0.02 }
+    }
+}
+
 /// Outputs.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -406,6 +444,8 @@ pub struct Scene {
     pub neighbour: NeighbourScene,
     /// Linear solver.
     pub solver: SolverScene,
+    /// Brownian forces.
+    pub brownian: BrownianScene,
     /// Outputs.
     pub output: OutputScene,
 }
@@ -413,13 +453,15 @@ pub struct Scene {
 /// The complete default scene with a comment on every field (meaning, units, default, range).
 pub const DEFAULT_SCENE_TOML: &str = r#"# oobleck-shear scene. Lengths in the smallest radius a. Forces in the unit of
 # [control] units: "rate" F0 = 6 pi eta0 a^2 gamma_dot (time 1/gamma_dot), "repulsion"
-# F_R0 or "critical-load" F_CL (time 6 pi eta0 a^2/F, stress F/(6 pi a^2)). "force" and
-# "time" below mean those units; stiffnesses are in force/a.
+# F_R0 or "critical-load" F_CL (time 6 pi eta0 a^2/F, stress F/(6 pi a^2)), "brownian"
+# kT/a (time 6 pi eta0 a^3/kT, stress kT/(6 pi a^3)). "force" and "time" below mean
+# those units; stiffnesses are in force/a.
 
 [control]
 # "rate" (imposed shear rate) | "stress" (imposed shear stress; needs a force unit). Default "rate".
 mode = "rate"
-# "rate" | "repulsion" (repulsion.force = 1) | "critical-load" (friction.critical_load = 1). Default "rate".
+# "rate" | "repulsion" (repulsion.force = 1) | "critical-load" (friction.critical_load = 1)
+# | "brownian" (kT = 1: Brownian forces on, the shear rate is the Peclet number). Default "rate".
 units = "rate"
 # imposed shear rate under rate control, units force/(6 pi eta0 a^2); 1 in rate units. Default 1, range (0, 1e6].
 shear_rate = 1.0
@@ -499,7 +541,8 @@ force = 0.0
 debye_length = 0.02
 
 [time]
-# "euler" | "predictor-corrector" (Heun, second order). Default "predictor-corrector".
+# "euler" | "predictor-corrector" (Heun, second order) | "midpoint" (explicit midpoint, second
+# order; required with Brownian forces). Default "predictor-corrector".
 integrator = "predictor-corrector"
 # largest non-affine displacement per step, units of a. Default 1e-3, range (0, 0.1].
 disp_max = 1e-3
@@ -539,6 +582,16 @@ refactor_after = 7
 # precision of the factor when reuse_max_iter > 0: "double" | "single" (an f32 factor as
 # CG preconditioner; CG still converges to reuse_tol in f64). Default "single".
 factor_precision = "single"
+
+[brownian]
+# Peclet number 6 pi eta0 a^3 gamma_dot/kT in rate units (kT = 1/pe); 0 = no Brownian force.
+# Keep 0 with control.units = "brownian" (there the shear rate is Pe). Default 0, range [0, 1e9].
+pe = 0.0
+# seed of the random stream of the Brownian forces (recorded in the provenance). Default 1.
+seed = 1
+# largest rms Brownian displacement per step of a free sphere of the smallest radius,
+# sqrt(2 D0 dt), units of a: bounds the step. Default 0.02, range (0, 0.2].
+step_disp = 0.02
 
 [output]
 # strain between rows of series.parquet (stresses averaged over each interval). Default 0.01.
@@ -594,6 +647,16 @@ impl Scene {
     /// solve needs 6 unknowns per particle instead of 3.
     pub fn needs_rotation(&self) -> bool {
         self.hydro.lubrication == Lubrication::Full || self.has_friction()
+    }
+
+    /// The thermal energy `kT` in units of force times a when Brownian forces are on:
+    /// `1/Pe` in rate units, 1 in Brownian units (see [`crate::brownian`]).
+    pub fn thermal_energy(&self) -> Option<f64> {
+        match self.control.units {
+            UnitSystem::Brownian => Some(1.0),
+            UnitSystem::Rate if self.brownian.pe > 0.0 => Some(1.0 / self.brownian.pe),
+            _ => None,
+        }
     }
 
     /// True when contacts carry tangential or rolling friction.
@@ -653,6 +716,9 @@ impl Scene {
         check("time.strain", t.strain, t.strain > 0.0 && t.strain <= 1e6, "(0, 1e6]")?;
         check("time.spring_step_fraction", t.spring_step_fraction, (0.0..=10.0).contains(&t.spring_step_fraction), "[0, 10]")?;
         check("time.time_max", t.time_max, (0.0..=1e9).contains(&t.time_max), "[0, 1e9]")?;
+        let b = &self.brownian;
+        check("brownian.pe", b.pe, (0.0..=1e9).contains(&b.pe), "[0, 1e9]")?;
+        check("brownian.step_disp", b.step_disp, b.step_disp > 0.0 && b.step_disp <= 0.2, "(0, 0.2]")?;
         check("neighbour.skin", self.neighbour.skin, self.neighbour.skin > 0.0 && self.neighbour.skin <= 5.0, "(0, 5]")?;
         let sv = &self.solver;
         check("solver.reuse_max_iter", sv.reuse_max_iter as f64, sv.reuse_max_iter <= 100, "[0, 100]")?;
@@ -674,7 +740,7 @@ impl Scene {
         match ct.units {
             UnitSystem::Rate => {
                 if ct.mode == ControlMode::Stress {
-                    return bad("control.mode = \"stress\" needs a force unit that does not depend on the shear rate: set control.units = \"repulsion\" or \"critical-load\"".into());
+                    return bad("control.mode = \"stress\" needs a force unit that does not depend on the shear rate: set control.units = \"repulsion\", \"critical-load\" or \"brownian\"".into());
                 }
                 if ct.mode == ControlMode::Rate && !ct.steps.is_empty() {
                     return bad("control.steps change the shear rate, but in control.units = \"rate\" the shear rate is the unit; use a force unit".into());
@@ -688,6 +754,7 @@ impl Scene {
                     return bad(format!("control.units = \"repulsion\" makes repulsion.force the force unit, so it must be 1 (it is {})", self.repulsion.force));
                 }
             }
+            UnitSystem::Brownian => {}
             UnitSystem::CriticalLoad => {
                 if self.friction.critical_load != 1.0 {
                     return bad(format!("control.units = \"critical-load\" makes friction.critical_load the force unit, so it must be 1 (it is {})", self.friction.critical_load));
@@ -696,6 +763,15 @@ impl Scene {
                     return bad("control.units = \"critical-load\" needs friction (friction.mu > 0): the critical load only switches friction on".into());
                 }
             }
+        }
+        if self.brownian.pe > 0.0 && ct.units != UnitSystem::Rate {
+            return bad(match ct.units {
+                UnitSystem::Brownian => format!("brownian.pe = {} but in control.units = \"brownian\" kT is the unit and the Peclet number is the shear rate (control.shear_rate, or the rate that carries control.stress): leave brownian.pe at 0", self.brownian.pe),
+                _ => "brownian.pe sets kT = 1/Pe in rate units only; with a force unit use control.units = \"brownian\" (kT = 1)".into(),
+            });
+        }
+        if self.thermal_energy().is_some() && self.time.integrator != Integrator::Midpoint {
+            return bad("Brownian forces need time.integrator = \"midpoint\": its second solve at the midpoint with the same Brownian force supplies the drift kT div R^-1 (Banchio & Brady 2003)".into());
         }
         let fr = &self.friction;
         if self.contact.model == ContactModel::None && (fr.mu > 0.0 || fr.mu_r > 0.0 || self.contact.cohesion > 0.0) {

@@ -4,7 +4,9 @@
 //! particle stresslets, split by origin: pair lubrication (`-R_SU U + R_SE E` of the
 //! pairs), the one-body (Einstein) stresslet, and contact forces through the virial
 //! `-(1/V) sum_pairs r_pq F_q` (`r_pq = x_q - x_p`, `F_q` the force on q from p), and
-//! likewise for the contact dashpots and the repulsion. Stresslets are accumulated in
+//! likewise for the contact dashpots and the repulsion; with Brownian forces, the
+//! Brownian stress `-kT div(R_SU R^-1)` from the midpoint difference of the Brownian
+//! force's stresslet ([`crate::brownian`]). Stresslets are accumulated in
 //! units of force times a (`6 pi eta a^3 gamma_dot` in rate units); the reported stress
 //! is `6 pi S / V`, in units of `eta0 gamma_dot` in rate units and of `F/(6 pi a^2)` in
 //! force units, so that `eta_r = 1 + sigma_xy / gamma_dot` in both.
@@ -25,12 +27,14 @@ pub struct StressletSums {
     pub dashpot: Matrix3<f64>,
     /// Double-layer repulsion (virial).
     pub repulsion: Matrix3<f64>,
+    /// Brownian stress (midpoint estimator, [`crate::brownian`]); zero without Brownian forces.
+    pub brownian: Matrix3<f64>,
 }
 
 impl StressletSums {
     /// Sum of all particle contributions.
     pub fn total(&self) -> Matrix3<f64> {
-        self.hydro + self.einstein + self.contact + self.dashpot + self.repulsion
+        self.hydro + self.einstein + self.contact + self.dashpot + self.repulsion + self.brownian
     }
 
     /// `self += w * other`, for time averages.
@@ -40,6 +44,7 @@ impl StressletSums {
         self.contact += other.contact * w;
         self.dashpot += other.dashpot * w;
         self.repulsion += other.repulsion * w;
+        self.brownian += other.brownian * w;
     }
 
     /// Scale every part.
@@ -50,6 +55,7 @@ impl StressletSums {
             contact: self.contact * w,
             dashpot: self.dashpot * w,
             repulsion: self.repulsion * w,
+            brownian: self.brownian * w,
         }
     }
 }

@@ -21,6 +21,14 @@
 //! target: `gamma_dot = (sigma - s_force) / (1 + s_rate)` in units of `F/(6 pi a^2)`.
 //!
 //! `E_inf = gamma_dot (e_x e_y + e_y e_x)/2`, `Omega_inf = -gamma_dot e_z/2`.
+//!
+//! A Brownian step ([`crate::brownian`]) uses the parts separately: it assembles
+//! ([`ForceBalance::assemble_at`]), factorises exactly ([`ForceBalance::factorize_exact`]),
+//! solves the deterministic parts ([`ForceBalance::solve_deterministic`]), draws the
+//! Brownian force from the factor ([`ForceBalance::brownian_force`]) and solves for its
+//! response ([`ForceBalance::solve_force`]); [`ForceBalance::drive_velocities`] then fixes
+//! the shear rate (under stress control the imposed stress also carries the stress of that
+//! response).
 
 use super::pattern::BlockPattern;
 use super::solver::{CholeskySolver, SolveError};
@@ -242,6 +250,20 @@ impl Velocities {
     }
 }
 
+/// The deterministic solutions of one configuration ([`ForceBalance::solve_deterministic`]).
+#[derive(Clone, Debug)]
+pub struct DeterministicParts {
+    /// Rate control: the velocities at the imposed rate; stress control: the response to the
+    /// static forces (shear rate 0).
+    pub fixed: Velocities,
+    /// Stress control: the response per unit shear rate.
+    pub per_rate: Option<Velocities>,
+    /// Stress control: particle shear stress per unit rate, and of the static forces and
+    /// their response, units of the stress.
+    pub s_rate: f64,
+    pub s_force: f64,
+}
+
 /// Cached near-field coefficients per species pair.
 struct CoefficientCache {
     n_species: usize,
@@ -305,8 +327,11 @@ pub struct ForceBalance {
     history: Vec<Option<ContactHistory>>,
     /// A factor of the current pattern exists (possibly of an earlier matrix).
     factor_valid: bool,
-    /// The last solutions (warm starts of reused-factor CG): rate-control or rate part, force part.
-    last_x: [Vec<f64>; 2],
+    /// The last solutions (warm starts of reused-factor CG): rate-control or rate part,
+    /// force part, Brownian force.
+    last_x: [Vec<f64>; 3],
+    /// The factor is the double-precision factor of the matrix assembled last: solves are direct.
+    exact_current: bool,
     /// Counters: numeric factorisations, CG solves with a reused factor, CG iterations.
     pub stats: SolveStats,
     coefficients: CoefficientCache,
@@ -332,7 +357,8 @@ impl ForceBalance {
             states: Vec::new(),
             history,
             factor_valid: false,
-            last_x: [Vec::new(), Vec::new()],
+            last_x: [Vec::new(), Vec::new(), Vec::new()],
+            exact_current: false,
             stats: SolveStats::default(),
             coefficients: CoefficientCache::new(radius, species),
             e_inf: shear_rate_of_strain(),
@@ -350,6 +376,7 @@ impl ForceBalance {
         self.pairs = pairs;
         self.restore_histories(&kept);
         self.factor_valid = false;
+        self.exact_current = false;
         Ok(())
     }
 
@@ -427,17 +454,43 @@ impl ForceBalance {
     /// Assemble `R` and the right-hand sides at `positions`, factorise and solve, at the
     /// imposed shear rate or stress of [`BalanceModel::drive`].
     pub fn solve(&mut self, simbox: &SimBox, positions: &[Vec3], radius: &[f64], species: &[u32]) -> Result<Velocities, BalanceError> {
+        self.assemble_at(simbox, positions, radius, species);
+        let parts = self.solve_deterministic(simbox, radius)?;
+        self.drive_velocities(&parts, 0.0)
+    }
+
+    /// Evaluate every pair at `positions` and assemble `R` and the right-hand sides.
+    pub fn assemble_at(&mut self, simbox: &SimBox, positions: &[Vec3], radius: &[f64], species: &[u32]) {
         let t0 = std::time::Instant::now();
         self.evaluate_pairs(simbox, positions, radius, species);
         self.assemble(radius);
+        self.exact_current = false;
         self.stats.assembly_seconds += t0.elapsed().as_secs_f64();
+    }
+
+    /// Factorise the assembled matrix in double precision; the solves of this configuration
+    /// are then direct, and [`ForceBalance::brownian_force`] may draw from the factor.
+    pub fn factorize_exact(&mut self) -> Result<(), BalanceError> {
+        let t = std::time::Instant::now();
+        self.solver.factorize(&self.pattern, &self.values)?;
+        self.stats.factor_seconds += t.elapsed().as_secs_f64();
+        self.stats.factorisations += 1;
+        self.factor_valid = true;
+        self.exact_current = true;
+        Ok(())
+    }
+
+    /// Solve the deterministic right-hand sides of the assembled system: under rate control
+    /// the velocities at the imposed rate, under stress control the responses per unit rate
+    /// and to the static forces, with their shear stresses.
+    pub fn solve_deterministic(&mut self, simbox: &SimBox, radius: &[f64]) -> Result<DeterministicParts, BalanceError> {
         match self.model.drive {
             Drive::Rate(gamma_dot) => {
                 self.rhs = self.rhs_rate.iter().zip(&self.rhs_force).map(|(r, f)| gamma_dot * r + f).collect();
                 let x = self.linear_solve(0)?;
-                self.velocities_of(&x, gamma_dot)
+                Ok(DeterministicParts { fixed: self.velocities_of(&x, gamma_dot)?, per_rate: None, s_rate: 0.0, s_force: 0.0 })
             }
-            Drive::Stress(sigma) => {
+            Drive::Stress(_) => {
                 self.rhs.clone_from(&self.rhs_rate);
                 let xr = self.linear_solve(0)?;
                 self.rhs.clone_from(&self.rhs_force);
@@ -447,14 +500,52 @@ impl ForceBalance {
                 let c = 6.0 * std::f64::consts::PI / simbox.stress_volume();
                 let s_rate = self.stresslet_sums(&vr, radius, false).total()[(0, 1)] * c;
                 let s_force = self.stresslet_sums(&vf, radius, true).total()[(0, 1)] * c;
-                // total shear stress: gamma_dot (solvent) + gamma_dot s_rate + s_force = sigma
-                let gamma_dot = (sigma - s_force) / (1.0 + s_rate);
+                Ok(DeterministicParts { fixed: vf, per_rate: Some(vr), s_rate, s_force })
+            }
+        }
+    }
+
+    /// The deterministic velocities at the drive. Under stress control the shear rate makes
+    /// the total shear stress (solvent included) equal the target, `extra_shear_stress` (a
+    /// further response's share, units of the stress) included:
+    /// `gamma_dot = (sigma - s_force - extra) / (1 + s_rate)`.
+    pub fn drive_velocities(&self, parts: &DeterministicParts, extra_shear_stress: f64) -> Result<Velocities, BalanceError> {
+        match (self.model.drive, &parts.per_rate) {
+            (Drive::Stress(sigma), Some(vr)) => {
+                // total shear stress: gamma_dot (solvent) + gamma_dot s_rate + s_force + extra = sigma
+                let gamma_dot = (sigma - parts.s_force - extra_shear_stress) / (1.0 + parts.s_rate);
                 if !gamma_dot.is_finite() {
                     return Err(BalanceError::NonFinite { particle: 0 });
                 }
-                Ok(Velocities::combine(gamma_dot, &vr, 1.0, &vf))
+                Ok(Velocities::combine(gamma_dot, vr, 1.0, &parts.fixed))
             }
+            _ => Ok(parts.fixed.clone()),
         }
+    }
+
+    /// Velocities (at zero shear rate) that respond to the generalised force `f` (forces and,
+    /// with rotations, torques interleaved per particle) in the assembled system.
+    pub fn solve_force(&mut self, f: &[f64]) -> Result<Velocities, BalanceError> {
+        self.rhs.clear();
+        self.rhs.extend_from_slice(f);
+        let x = self.linear_solve(2)?;
+        self.velocities_of(&x, 0.0)
+    }
+
+    /// A Brownian force `sqrt(2 kT / dt) P^T L psi` for the step `dt`, drawn from `noise`
+    /// through the exact factor of the assembled matrix (covariance `2 kT R / dt`).
+    /// Panics unless [`ForceBalance::factorize_exact`] followed the last assembly.
+    pub fn brownian_force(&self, noise: &mut crate::brownian::BrownianNoise, dt: f64) -> Vec<f64> {
+        assert!(self.exact_current, "a Brownian force needs the exact factor of the assembled matrix");
+        let psi = noise.standard_normals(self.pattern.dim());
+        let scale = noise.force_scale(dt);
+        self.solver.factor_times(&psi).into_iter().map(|y| y * scale).collect()
+    }
+
+    /// Stresslet sum of a velocity response at zero shear rate (lubrication and dashpots;
+    /// no static forces), units of force times a.
+    pub fn response_stresslet(&self, v: &Velocities, radius: &[f64]) -> Matrix3<f64> {
+        self.stresslet_sums(v, radius, false).total()
     }
 
     /// Unpack a solution vector, checking it is finite.
@@ -483,6 +574,14 @@ impl ForceBalance {
     /// last solutions: CG preconditioned by the previous factor when allowed and
     /// convergent, else a fresh numeric factorisation and a direct solve.
     fn linear_solve(&mut self, slot: usize) -> Result<Vec<f64>, BalanceError> {
+        if self.exact_current {
+            let mut x = self.rhs.clone();
+            let t = std::time::Instant::now();
+            self.solver.solve_in_place(&mut x);
+            self.stats.solve_seconds += t.elapsed().as_secs_f64();
+            self.last_x[slot].clone_from(&x);
+            return Ok(x);
+        }
         let m = &self.model;
         if m.reuse_max_iter > 0 && self.factor_valid && self.last_x[slot].len() == self.rhs.len() {
             let mut x = self.last_x[slot].clone();

@@ -5,4 +5,4 @@ pub mod solver;
 pub use pattern::BlockPattern;
 pub use solver::{CholeskySolver, SolveError};
 pub mod balance;
-pub use balance::{BalanceError, BalanceModel, Drive, ForceBalance, PairState, SolveStats, Velocities};
+pub use balance::{BalanceError, BalanceModel, DeterministicParts, Drive, ForceBalance, PairState, SolveStats, Velocities};

@@ -225,6 +225,69 @@ impl CholeskySolver {
     }
 }
 
+impl CholeskySolver {
+    /// `y = P^T L psi` with the last double-precision factor `P R P^T = L L^T`, so that
+    /// `y y^T` has mean `R` when `psi` has independent standard normal entries
+    /// (`(P^T L)(P^T L)^T = R`): the square root used for Brownian forces
+    /// ([`crate::brownian`]). Works on either storage of faer's factor: simplicial (a
+    /// compressed-column `L`) or supernodal (per supernode a dense column-major block whose
+    /// first rows are the lower-triangular diagonal block and whose other rows are listed
+    /// in the supernode's row pattern).
+    ///
+    /// Panics unless the current factor is the double-precision one.
+    pub fn factor_times(&self, psi: &[f64]) -> Vec<f64> {
+        use faer::sparse::linalg::cholesky::SymbolicCholeskyRaw;
+        assert_eq!(self.current, Precision::F64, "factor_times needs the double-precision factor");
+        assert_eq!(psi.len(), self.dim);
+        let mut y = vec![0.0; self.dim];
+        match self.symbolic.raw() {
+            SymbolicCholeskyRaw::Simplicial(s) => {
+                let (cp, ri) = (s.col_ptr(), s.row_idx());
+                for c in 0..self.dim {
+                    let pc = psi[c];
+                    for k in cp[c] as usize..cp[c + 1] as usize {
+                        y[ri[k] as usize] += self.l_values[k] * pc;
+                    }
+                }
+            }
+            SymbolicCholeskyRaw::Supernodal(s) => {
+                let (begin, end) = (s.supernode_begin(), s.supernode_end());
+                let (rp, vp, ri, len) = (s.col_ptr_for_row_idx(), s.col_ptr_for_val(), s.row_idx(), s.nnz_per_super());
+                for k in 0..s.n_supernodes() {
+                    let (c0, c1) = (begin[k] as usize, end[k] as usize);
+                    let ncols = c1 - c0;
+                    let pattern = &ri[rp[k] as usize..][..len[k] as usize];
+                    let nrows = ncols + pattern.len();
+                    let block = &self.l_values[vp[k] as usize..][..nrows * ncols];
+                    for j in 0..ncols {
+                        let pc = psi[c0 + j];
+                        let col = &block[j * nrows..(j + 1) * nrows];
+                        // the diagonal block is lower triangular: rows j.. of column j
+                        for i in j..ncols {
+                            y[c0 + i] += col[i] * pc;
+                        }
+                        for (i, &r) in pattern.iter().enumerate() {
+                            y[r as usize] += col[ncols + i] * pc;
+                        }
+                    }
+                }
+            }
+        }
+        // undo the fill-reducing permutation: row `new` of L belongs to unknown fwd[new]
+        let mut out = vec![0.0; self.dim];
+        match self.symbolic.perm() {
+            Some(perm) => {
+                let (fwd, _) = perm.arrays();
+                for (new, &old) in fwd.iter().enumerate() {
+                    out[old as usize] = y[new];
+                }
+            }
+            None => out = y,
+        }
+        out
+    }
+}
+
 #[inline]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()
@@ -247,5 +310,79 @@ pub fn sym_upper_matvec(pattern: &BlockPattern, values: &[f64], x: &[f64], y: &m
             }
         }
         y[c] += acc;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use faer::sparse::linalg::cholesky::SymbolicCholeskyRaw;
+    use rand::{Rng, SeedableRng};
+
+    /// A random symmetric positive definite matrix on `pattern` (upper triangle):
+    /// entries uniform in [-1, 1], diagonal raised above the row sums (Gershgorin).
+    fn spd_values(pattern: &BlockPattern, seed: u64) -> Vec<f64> {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+        let dim = pattern.dim();
+        let mut values = vec![0.0; pattern.nnz()];
+        let mut row_sum = vec![0.0; dim];
+        let mut diag = vec![0usize; dim];
+        for c in 0..dim {
+            for k in pattern.col_ptr[c] as usize..pattern.col_ptr[c + 1] as usize {
+                let r = pattern.row_idx[k] as usize;
+                if r == c {
+                    diag[c] = k;
+                } else {
+                    values[k] = rng.random::<f64>() * 2.0 - 1.0;
+                    row_sum[r] += values[k].abs();
+                    row_sum[c] += values[k].abs();
+                }
+            }
+        }
+        for c in 0..dim {
+            values[diag[c]] = row_sum[c] + 0.5 + rng.random::<f64>();
+        }
+        values
+    }
+
+    /// Reference: a Cholesky factor of the permuted matrix gives `R = (P^T L)(P^T L)^T`
+    /// exactly. The columns of `P^T L` are [`CholeskySolver::factor_times`] of the unit
+    /// vectors; their outer product must reproduce the assembled matrix to round-off.
+    /// Checked on a sparse chain (faer picks its simplicial factor) and on a complete
+    /// graph (supernodal factor), so both storage layouts are covered.
+    #[test]
+    fn factor_times_is_a_square_root_of_the_matrix() {
+        let chain: Vec<(u32, u32)> = (0..29).map(|i| (i, i + 1)).chain((0..20).map(|i| (i, i + 7))).collect();
+        let complete: Vec<(u32, u32)> = (0..40u32).flat_map(|i| (i + 1..40).map(move |j| (i, j))).collect();
+        let mut kinds = Vec::new();
+        for (n, d, pairs) in [(30usize, 3usize, chain), (40, 6, complete)] {
+            let pattern = BlockPattern::new(n, d, &pairs);
+            let values = spd_values(&pattern, n as u64);
+            let mut solver = CholeskySolver::analyse(&pattern, FillOrdering::Metis).unwrap();
+            kinds.push(matches!(solver.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)));
+            solver.factorize(&pattern, &values).unwrap();
+            let dim = pattern.dim();
+            let mut b = nalgebra::DMatrix::<f64>::zeros(dim, dim);
+            for k in 0..dim {
+                let mut e = vec![0.0; dim];
+                e[k] = 1.0;
+                let col = solver.factor_times(&e);
+                for r in 0..dim {
+                    b[(r, k)] = col[r];
+                }
+            }
+            let bbt = &b * b.transpose();
+            let mut r = nalgebra::DMatrix::<f64>::zeros(dim, dim);
+            for c in 0..dim {
+                for k in pattern.col_ptr[c] as usize..pattern.col_ptr[c + 1] as usize {
+                    let row = pattern.row_idx[k] as usize;
+                    r[(row, c)] = values[k];
+                    r[(c, row)] = values[k];
+                }
+            }
+            let err = (&bbt - &r).amax() / r.amax();
+            assert!(err < 1e-13, "n = {n}, d = {d}: |(P^T L)(P^T L)^T - R| / |R| = {err:.3e}");
+        }
+        assert_eq!(kinds, [false, true], "one simplicial and one supernodal factor (supernodal flags {kinds:?})");
     }
 }
