@@ -105,6 +105,20 @@ fn killed_and_resumed_frictional_stress_controlled_run_equals_uninterrupted_run(
     );
 }
 
+/// The same with Brownian forces at Pe = 10 (rate control): the checkpoint carries the
+/// position of the random stream, so the resumed run draws the same forces.
+#[test]
+fn killed_and_resumed_brownian_run_equals_uninterrupted_run() {
+    kill_and_resume(0.45, &["brownian.pe=10", "brownian.seed=77", "time.integrator=midpoint"]);
+}
+
+/// Brownian forces under stress control in Brownian units (kT = 1, stress in kT/(6 pi a^3);
+/// stiffnesses in kT/a, so ten times their rate-unit values at Pe of order 10).
+#[test]
+fn killed_and_resumed_brownian_stress_controlled_run_equals_uninterrupted_run() {
+    kill_and_resume(0.45, &["control.units=brownian", "control.mode=stress", "control.stress=30", "contact.kn=1e5", "time.integrator=midpoint"]);
+}
+
 fn kill_and_resume(phi: f64, extra: &[&str]) {
     let dir = tempfile::tempdir().unwrap();
     let pack = dir.path().join("p.h5");
@@ -158,14 +172,23 @@ fn kill_and_resume(phi: f64, extra: &[&str]) {
     let a = read_table(&reference.join("series.parquet")).unwrap();
     let b = read_table(&killed.join("series.parquet")).unwrap();
     assert_eq!(a.len(), b.len(), "same rows, none duplicated or missing");
-    for col in ["strain", "time", "shear_rate", "eta_r", "eta_hydro", "eta_contact", "n1", "n2", "pressure", "z", "z_frictional", "max_stretch", "kn", "kt", "min_gap", "max_overlap", "dt_min", "dt_mean"] {
+    for col in ["strain", "time", "shear_rate", "eta_r", "eta_hydro", "eta_contact", "eta_brownian", "n1", "n2", "pressure", "z", "z_frictional", "max_stretch", "kn", "kt", "min_gap", "max_overlap", "dt_min", "dt_mean"] {
         let (x, y) = (a.f64(col).unwrap(), b.f64(col).unwrap());
         for (k, (p, q)) in x.iter().zip(y).enumerate() {
             assert_eq!(p.to_bits(), q.to_bits(), "{col} row {k}: {p} vs {q}");
         }
     }
     assert_eq!(a.i64("steps").unwrap(), b.i64("steps").unwrap());
-    if !extra.is_empty() {
+    let brownian = extra.iter().any(|s| s.starts_with("brownian.") || s.contains("units=brownian"));
+    if brownian {
+        // the Brownian case must exercise what it claims: a Brownian stress part, the seed recorded
+        assert!(a.f64("eta_brownian").unwrap().iter().any(|&x| x != 0.0), "no Brownian stress");
+        assert!(a.provenance().unwrap().seed.is_some(), "the seed of the Brownian forces is in the provenance");
+        if extra.iter().any(|s| s.contains("mode=stress")) {
+            let rate = a.f64("shear_rate").unwrap();
+            assert!(rate.iter().any(|&r| r != rate[0]), "the shear rate should follow the stress");
+        }
+    } else if !extra.is_empty() {
         // the frictional case must exercise what it claims: frictional contacts, adapted kn, a varying rate
         assert!(a.f64("z_frictional").unwrap().iter().any(|&z| z > 0.0), "no frictional contacts");
         let kn = a.f64("kn").unwrap();

@@ -192,7 +192,7 @@ fn sampled_drift(mut sim: Simulation, samples: usize) -> (Vec<f64>, Vec<f64>) {
 /// no other force: the mean of `U_mid - U_n` over the noise (the velocity of the step minus
 /// the Euler velocity of the same noise, whose mean is zero) must equal `kT div M` computed
 /// by finite differences of the assembled `R`, each component within 4.5 standard errors
-/// (plus 2% for the O(dt) bias). The relative drift along the line of centres is many
+/// (plus 1% for the O(dt) bias). The relative drift along the line of centres is many
 /// standard errors from zero, so a scheme without drift (plain Euler, checked too) fails.
 #[test]
 fn the_midpoint_step_has_the_drift_that_keeps_equilibrium() {
@@ -203,10 +203,10 @@ fn the_midpoint_step_has_the_drift_that_keeps_equilibrium() {
     let sep = |v: &[f64]| (Vec3::new(v[6], v[7], v[8]) - Vec3::new(v[0], v[1], v[2])).dot(&n);
     let mut sim = Simulation::new(scene.clone(), simbox.clone(), particles.clone(), 0.0).unwrap();
     sim.set_drive(Drive::Rate(0.0));
-    let (mean, se) = sampled_drift(sim, 4000);
+    let (mean, se) = sampled_drift(sim, 40000);
     for i in 0..12 {
         eprintln!("unknown {i}: sampled {:+.5} +- {:.5}, kT div M {:+.5}", mean[i], se[i], expected[i]);
-        let tol = 4.5 * se[i] + 0.02 * expected[i].abs();
+        let tol = 4.5 * se[i] + 0.01 * expected[i].abs();
         assert!((mean[i] - expected[i]).abs() < tol, "unknown {i}: drift {} +- {}, expected {}", mean[i], se[i], expected[i]);
     }
     let se_sep = (0..3).map(|c| se[c].powi(2) + se[6 + c].powi(2)).sum::<f64>().sqrt();
@@ -220,4 +220,39 @@ fn the_midpoint_step_has_the_drift_that_keeps_equilibrium() {
     let (mean_euler, _) = sampled_drift(sim, 50);
     assert!(mean_euler.iter().all(|m| *m == 0.0), "Euler takes the start velocity: no drift");
     assert!((sep(&mean_euler) - sep(&expected)).abs() > 10.0 * se_sep, "Euler must fail the drift comparison");
+}
+
+/// Mean relative viscosity (dt-weighted, stresslets of every part) over `strain` of a
+/// sheared run of `particles` at Peclet number `pe` (`None`: no Brownian force), and the
+/// mean Brownian part.
+fn sheared_viscosity(pe: Option<f64>, simbox: &SimBox, particles: &Particles, strain: f64) -> (f64, f64) {
+    let mut scene = brownian_scene(pe.unwrap_or(0.0), 0.0);
+    scene.contact.kn = 2e4;
+    let mut sim = Simulation::new(scene, simbox.clone(), particles.clone(), 0.0).unwrap();
+    let (mut w, mut s_xy, mut s_b) = (0.0, 0.0, 0.0);
+    while sim.strain < strain - 1e-12 {
+        let r = sim.step(strain).unwrap();
+        w += r.dt;
+        s_xy += r.dt * r.snapshot.stresslets.total()[(0, 1)];
+        s_b += r.dt * r.snapshot.stresslets.brownian[(0, 1)];
+    }
+    let c = 6.0 * std::f64::consts::PI / simbox.stress_volume();
+    (1.0 + c * s_xy / w, c * s_b / w)
+}
+
+/// Reference: the non-Brownian limit. The Brownian force scales as `Pe^-1/2` against the
+/// hydrodynamic forces and the Brownian stress as `Pe^-1`, so at large Pe the viscosity
+/// of a run must approach that of the same run without Brownian forces: from the same
+/// packing over the same strain, within 1% at Pe = 1e4, while at Pe = 10 the Brownian
+/// stress is a sizeable part of it (the comparison would not distinguish otherwise).
+#[test]
+fn at_large_peclet_number_the_viscosity_approaches_the_non_brownian_one() {
+    let (simbox, particles) = common::random_spheres(40, 10.4, 1.4, 0.02, 5);
+    let strain = 0.3;
+    let (eta_0, _) = sheared_viscosity(None, &simbox, &particles, strain);
+    let (eta_hi, b_hi) = sheared_viscosity(Some(1e4), &simbox, &particles, strain);
+    let (eta_lo, b_lo) = sheared_viscosity(Some(10.0), &simbox, &particles, strain);
+    eprintln!("eta_r: non-Brownian {eta_0:.5}, Pe 1e4 {eta_hi:.5} (Brownian part {b_hi:.2e}), Pe 10 {eta_lo:.5} (Brownian part {b_lo:.4})");
+    assert!((eta_hi / eta_0 - 1.0).abs() < 0.01, "Pe = 1e4: eta_r {eta_hi} vs non-Brownian {eta_0}");
+    assert!((eta_lo / eta_0 - 1.0).abs() > 5.0 * (eta_hi / eta_0 - 1.0).abs(), "Pe = 10 ({eta_lo}) should differ clearly more than Pe = 1e4 ({eta_hi}) from {eta_0}");
 }
