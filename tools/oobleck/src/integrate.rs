@@ -126,7 +126,8 @@ pub struct Simulation {
     pub time: f64,
     /// Steps taken.
     pub step: u64,
-    /// Non-affine velocities of the last accepted configuration.
+    /// Non-affine velocities of the last accepted configuration (with Brownian forces the
+    /// deterministic ones, without the response to the noise: see [`Simulation::step_velocities`]).
     pub velocities: Velocities,
     /// Number of neighbour-list rebuilds.
     pub rebuilds: u64,
