@@ -1,4 +1,4 @@
-//! Time-integration tests: convergence order of Euler and predictor-corrector, and
+//! Time-integration tests: convergence order of Euler, predictor-corrector and midpoint, and
 //! Lees-Edwards consistency of the trajectories.
 
 use oobleck::geometry::SimBox;
@@ -39,9 +39,10 @@ fn error(a: &[Vec3], b: &[Vec3]) -> f64 {
 /// divides it by 2^p. Measured against a run with a 16x smaller step.
 #[test]
 fn euler_is_first_order_and_predictor_corrector_second_order() {
+    // (the explicit midpoint, the Brownian runs' scheme, is second order too)
     let strain = 0.4;
     let dt0 = 0.02;
-    for (integrator, order) in [(Integrator::Euler, 1.0), (Integrator::PredictorCorrector, 2.0)] {
+    for (integrator, order) in [(Integrator::Euler, 1.0), (Integrator::PredictorCorrector, 2.0), (Integrator::Midpoint, 2.0)] {
         let reference = run(Integrator::PredictorCorrector, dt0 / 64.0, strain);
         let e1 = error(&run(integrator, dt0, strain), &reference);
         let e2 = error(&run(integrator, dt0 / 2.0, strain), &reference);
