@@ -830,4 +830,24 @@ mod tests {
         let e = Scene::from_toml("[hydro]\ndelta = -1\n", &[], "bad.toml").unwrap_err().to_string();
         assert!(e.contains("hydro.delta") && e.contains("(0, 0.1]"), "{e}");
     }
+
+    /// Brownian forces: kT = 1/Pe in rate units, 1 in Brownian units (docs/model.md); the
+    /// combinations that cannot work are refused naming the field.
+    #[test]
+    fn brownian_units_and_refusals() {
+        let ov = |v: &[&str]| v.iter().map(|s| s.to_string()).collect::<Vec<_>>();
+        assert_eq!(Scene::default().thermal_energy(), None, "off by default");
+        let s = Scene::from_toml("", &ov(&["brownian.pe=20", "time.integrator=midpoint"]), "x").unwrap();
+        assert_eq!(s.thermal_energy(), Some(0.05));
+        let s = Scene::from_toml("", &ov(&["control.units=brownian", "control.mode=stress", "control.stress=30", "time.integrator=midpoint"]), "x").unwrap();
+        assert_eq!(s.thermal_energy(), Some(1.0));
+        let e = Scene::from_toml("", &ov(&["brownian.pe=20"]), "x").unwrap_err().to_string();
+        assert!(e.contains("time.integrator") && e.contains("midpoint"), "{e}");
+        let e = Scene::from_toml("", &ov(&["control.units=brownian", "brownian.pe=20", "time.integrator=midpoint"]), "x").unwrap_err().to_string();
+        assert!(e.contains("brownian.pe") && e.contains("control.shear_rate"), "{e}");
+        let e = Scene::from_toml("", &ov(&["control.units=repulsion", "repulsion.force=1", "brownian.pe=20", "time.integrator=midpoint"]), "x").unwrap_err().to_string();
+        assert!(e.contains("brownian.pe") && e.contains("\"brownian\""), "{e}");
+        let e = Scene::from_toml("", &ov(&["brownian.step_disp=0.5"]), "x").unwrap_err().to_string();
+        assert!(e.contains("brownian.step_disp") && e.contains("(0, 0.2]"), "{e}");
+    }
 }
