@@ -27,6 +27,14 @@
 //! target: `gamma_dot = (sigma - s_force) / (1 + s_rate)` in units of `F/(6 pi a^2)`.
 //!
 //! `E_inf = gamma_dot (e_x e_y + e_y e_x)/2`, `Omega_inf = -gamma_dot e_z/2`.
+//!
+//! A Brownian step ([`crate::brownian`]) uses the parts separately: it assembles
+//! ([`ForceBalance::assemble_at`]), factorises exactly ([`ForceBalance::factorize_exact`]),
+//! solves the deterministic parts ([`ForceBalance::solve_deterministic`]), draws the
+//! Brownian force from the factor ([`ForceBalance::brownian_force`]) and solves for its
+//! response ([`ForceBalance::solve_force`]); [`ForceBalance::drive_velocities`] then fixes
+//! the shear rate (under stress control the imposed stress also carries the stress of that
+//! response).
 
 use super::operator::BlockOperator;
 use super::pattern::BlockPattern;
@@ -97,6 +105,14 @@ impl Preconditioner {
     }
 
     /// The direct factor (only called on the direct path).
+    fn direct_ref(&self) -> &CholeskySolver {
+        match self {
+            Preconditioner::Direct(s) => s,
+            Preconditioner::Subdomains(_) => unreachable!("direct factor requested with the subdomain preconditioner"),
+        }
+    }
+
+    /// The direct factor, mutable (only called on the direct path).
     fn direct(&mut self) -> &mut CholeskySolver {
         match self {
             Preconditioner::Direct(s) => s,
@@ -183,7 +199,11 @@ impl BalanceModel {
             reuse_tol: scene.solver.reuse_tol,
             refactor_after: scene.solver.refactor_after,
             single_precision_factor: scene.solver.factor_precision == crate::scene::FactorPrecision::Single,
-            method: scene.solver.method,
+            // Brownian forces are drawn through the whole factor: `auto` means direct then
+            method: match (scene.solver.method, scene.thermal_energy()) {
+                (SolverMethod::Auto, Some(_)) => SolverMethod::Direct,
+                (m, _) => m,
+            },
             subdomain_size: scene.solver.subdomain_size,
             subdomain_max_iter: scene.solver.subdomain_max_iter,
             subdomain_overlap: scene.solver.subdomain_overlap,
@@ -319,6 +339,20 @@ impl Velocities {
     }
 }
 
+/// The deterministic solutions of one configuration ([`ForceBalance::solve_deterministic`]).
+#[derive(Clone, Debug)]
+pub struct DeterministicParts {
+    /// Rate control: the velocities at the imposed rate; stress control: the response to the
+    /// static forces (shear rate 0).
+    pub fixed: Velocities,
+    /// Stress control: the response per unit shear rate.
+    pub per_rate: Option<Velocities>,
+    /// Stress control: particle shear stress per unit rate, and of the static forces and
+    /// their response, units of the stress.
+    pub s_rate: f64,
+    pub s_force: f64,
+}
+
 /// Cached near-field coefficients per species pair.
 struct CoefficientCache {
     n_species: usize,
@@ -392,15 +426,18 @@ pub struct ForceBalance {
     history: Vec<Option<ContactHistory>>,
     /// A factor of the current pattern exists (possibly of an earlier matrix).
     factor_valid: bool,
-    /// The last solutions (warm starts of reused-factor CG): rate-control or rate part, force part.
-    last_x: [Vec<f64>; 2],
+    /// The last solutions (warm starts of reused-factor CG): rate-control or rate part,
+    /// force part, Brownian force.
+    last_x: [Vec<f64>; 3],
     /// Change of each solution over the last step announced by
     /// [`ForceBalance::extrapolate_next`], and that step's length (time).
-    step_delta: [Vec<f64>; 2],
+    step_delta: [Vec<f64>; 3],
     step_delta_dt: f64,
     /// The step (time) from the configuration of the last solve to that of the next, when
     /// announced: the warm start is then extrapolated along the last step.
     pending_step: Option<f64>,
+    /// The factor is the double-precision factor of the matrix assembled last: solves are direct.
+    exact_current: bool,
     /// Counters: numeric factorisations, CG solves with a reused factor, CG iterations.
     pub stats: SolveStats,
     coefficients: CoefficientCache,
@@ -431,10 +468,11 @@ impl ForceBalance {
             states: Vec::new(),
             history,
             factor_valid: false,
-            last_x: [Vec::new(), Vec::new()],
-            step_delta: [Vec::new(), Vec::new()],
+            last_x: [Vec::new(), Vec::new(), Vec::new()],
+            step_delta: [Vec::new(), Vec::new(), Vec::new()],
             step_delta_dt: 0.0,
             pending_step: None,
+            exact_current: false,
             stats: SolveStats::default(),
             coefficients: CoefficientCache::new(radius, species),
             e_inf: shear_rate_of_strain(),
@@ -454,6 +492,7 @@ impl ForceBalance {
         self.pairs = pairs;
         self.restore_histories(&kept);
         self.factor_valid = false;
+        self.exact_current = false;
         Ok(())
     }
 
@@ -531,7 +570,8 @@ impl ForceBalance {
     /// Assemble `R` and the right-hand sides at `positions`, factorise and solve, at the
     /// imposed shear rate or stress of [`BalanceModel::drive`].
     pub fn solve(&mut self, simbox: &SimBox, positions: &[Vec3], radius: &[f64], species: &[u32]) -> Result<Velocities, BalanceError> {
-        let v = self.solve_drive(simbox, positions, radius, species);
+        self.assemble_at(simbox, positions, radius, species);
+        let v = self.solve_deterministic(simbox, radius).and_then(|parts| self.drive_velocities(&parts, 0.0));
         if let Some(dt) = self.pending_step.take() {
             if !self.step_delta[0].is_empty() {
                 self.step_delta_dt = dt;
@@ -544,27 +584,52 @@ impl ForceBalance {
     /// length `dt` (time) from the last one (the corrector of a predictor-corrector step,
     /// or every Euler step): its CG starts from the last solution extrapolated linearly
     /// along the previous announced step, `x + (dt / dt_prev) (x - x_prev)`, instead of
-    /// from the last solution. This halves the corrector's CG iterations; it changes only
+    /// from the last solution. This cuts the corrector's CG iterations; it changes only
     /// where CG starts, not the tolerance it stops at.
     pub fn extrapolate_next(&mut self, dt: f64) {
         self.pending_step = Some(dt);
     }
 
-    fn solve_drive(&mut self, simbox: &SimBox, positions: &[Vec3], radius: &[f64], species: &[u32]) -> Result<Velocities, BalanceError> {
+    /// Evaluate every pair at `positions` and assemble `R` and the right-hand sides.
+    pub fn assemble_at(&mut self, simbox: &SimBox, positions: &[Vec3], radius: &[f64], species: &[u32]) {
         let t0 = std::time::Instant::now();
         self.evaluate_pairs(simbox, positions, radius, species);
         self.assemble(radius);
+        self.exact_current = false;
         self.stats.assembly_seconds += t0.elapsed().as_secs_f64();
         if let Some(kind) = self.pending_fault.take() {
             self.corrupt(kind);
         }
+    }
+
+    /// Factorise the assembled matrix in double precision; the solves of this configuration
+    /// are then direct, and [`ForceBalance::brownian_force`] may draw from the factor.
+    /// Needs the direct method (scenes with Brownian forces resolve `auto` to it).
+    pub fn factorize_exact(&mut self) -> Result<(), BalanceError> {
+        if !self.preconditioner.is_direct() {
+            return Err(BalanceError::Solve(SolveError::Analysis("Brownian forces need the direct factor: set solver.method = \"direct\"".into())));
+        }
+        let t = std::time::Instant::now();
+        self.update_values();
+        self.preconditioner.direct().factorize(&self.pattern, &self.values)?;
+        self.stats.factor_seconds += t.elapsed().as_secs_f64();
+        self.stats.factorisations += 1;
+        self.factor_valid = true;
+        self.exact_current = true;
+        Ok(())
+    }
+
+    /// Solve the deterministic right-hand sides of the assembled system: under rate control
+    /// the velocities at the imposed rate, under stress control the responses per unit rate
+    /// and to the static forces, with their shear stresses.
+    pub fn solve_deterministic(&mut self, simbox: &SimBox, radius: &[f64]) -> Result<DeterministicParts, BalanceError> {
         match self.model.drive {
             Drive::Rate(gamma_dot) => {
                 self.rhs = self.rhs_rate.iter().zip(&self.rhs_force).map(|(r, f)| gamma_dot * r + f).collect();
                 let x = self.linear_solve(0)?;
-                self.velocities_of(&x, gamma_dot)
+                Ok(DeterministicParts { fixed: self.velocities_of(&x, gamma_dot)?, per_rate: None, s_rate: 0.0, s_force: 0.0 })
             }
-            Drive::Stress(sigma) => {
+            Drive::Stress(_) => {
                 self.rhs.clone_from(&self.rhs_rate);
                 let xr = self.linear_solve(0)?;
                 self.rhs.clone_from(&self.rhs_force);
@@ -574,13 +639,26 @@ impl ForceBalance {
                 let c = 6.0 * std::f64::consts::PI / simbox.stress_volume();
                 let s_rate = self.stresslet_sums(&vr, radius, false).total()[(0, 1)] * c;
                 let s_force = self.stresslet_sums(&vf, radius, true).total()[(0, 1)] * c;
-                // total shear stress: gamma_dot (solvent) + gamma_dot s_rate + s_force = sigma
-                let gamma_dot = (sigma - s_force) / (1.0 + s_rate);
+                Ok(DeterministicParts { fixed: vf, per_rate: Some(vr), s_rate, s_force })
+            }
+        }
+    }
+
+    /// The deterministic velocities at the drive. Under stress control the shear rate makes
+    /// the total shear stress (solvent included) equal the target, `extra_shear_stress` (a
+    /// further response's share, units of the stress) included:
+    /// `gamma_dot = (sigma - s_force - extra) / (1 + s_rate)`.
+    pub fn drive_velocities(&self, parts: &DeterministicParts, extra_shear_stress: f64) -> Result<Velocities, BalanceError> {
+        match (self.model.drive, &parts.per_rate) {
+            (Drive::Stress(sigma), Some(vr)) => {
+                // total shear stress: gamma_dot (solvent) + gamma_dot s_rate + s_force + extra = sigma
+                let gamma_dot = (sigma - parts.s_force - extra_shear_stress) / (1.0 + parts.s_rate);
                 if !gamma_dot.is_finite() {
                     return Err(BalanceError::NonFinite { particle: 0 });
                 }
-                Ok(Velocities::combine(gamma_dot, &vr, 1.0, &vf))
+                Ok(Velocities::combine(gamma_dot, vr, 1.0, &parts.fixed))
             }
+            _ => Ok(parts.fixed.clone()),
         }
     }
 
@@ -601,6 +679,31 @@ impl ForceBalance {
             }
             FaultKind::NonFinite => self.rhs_force[0] = f64::NAN,
         }
+    }
+
+    /// Velocities (at zero shear rate) that respond to the generalised force `f` (forces and,
+    /// with rotations, torques interleaved per particle) in the assembled system.
+    pub fn solve_force(&mut self, f: &[f64]) -> Result<Velocities, BalanceError> {
+        self.rhs.clear();
+        self.rhs.extend_from_slice(f);
+        let x = self.linear_solve(2)?;
+        self.velocities_of(&x, 0.0)
+    }
+
+    /// A Brownian force `sqrt(2 kT / dt) P^T L psi` for the step `dt`, drawn from `noise`
+    /// through the exact factor of the assembled matrix (covariance `2 kT R / dt`).
+    /// Panics unless [`ForceBalance::factorize_exact`] followed the last assembly.
+    pub fn brownian_force(&self, noise: &mut crate::brownian::BrownianNoise, dt: f64) -> Vec<f64> {
+        assert!(self.exact_current, "a Brownian force needs the exact factor of the assembled matrix");
+        let psi = noise.standard_normals(self.pattern.dim());
+        let scale = noise.force_scale(dt);
+        self.preconditioner.direct_ref().factor_times(&psi).into_iter().map(|y| y * scale).collect()
+    }
+
+    /// Stresslet sum of a velocity response at zero shear rate (lubrication and dashpots;
+    /// no static forces), units of force times a.
+    pub fn response_stresslet(&self, v: &Velocities, radius: &[f64]) -> Matrix3<f64> {
+        self.stresslet_sums(v, radius, false).total()
     }
 
     /// Unpack a solution vector, checking it is finite.
@@ -629,7 +732,15 @@ impl ForceBalance {
     /// last solutions: CG preconditioned by the previous factor when allowed and
     /// convergent, else a fresh numeric factorisation and a direct solve.
     fn linear_solve(&mut self, slot: usize) -> Result<Vec<f64>, BalanceError> {
-        let x = self.linear_solve_from_guess(slot)?;
+        let x = if self.exact_current {
+            let mut x = self.rhs.clone();
+            let t = std::time::Instant::now();
+            self.preconditioner.direct().solve_in_place(&mut x);
+            self.stats.solve_seconds += t.elapsed().as_secs_f64();
+            x
+        } else {
+            self.linear_solve_from_guess(slot)?
+        };
         if self.pending_step.is_some() && self.last_x[slot].len() == x.len() {
             let delta = &mut self.step_delta[slot];
             delta.clear();

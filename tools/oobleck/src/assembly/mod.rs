@@ -10,4 +10,4 @@ pub use pattern::BlockPattern;
 pub use solver::{CholeskySolver, SolveError};
 pub use subdomain::SubdomainPreconditioner;
 pub mod balance;
-pub use balance::{BalanceError, BalanceModel, Drive, ForceBalance, PairState, SolveStats, Velocities};
+pub use balance::{BalanceError, BalanceModel, DeterministicParts, Drive, ForceBalance, PairState, SolveStats, Velocities};
