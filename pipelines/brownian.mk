@@ -45,7 +45,7 @@ $(eval $(call brownian_curve,frictionless))
 $(eval $(call brownian_curve,frictional))
 
 $(BROWNIAN_OUT)/eta_pe-n$(N).png: $(BROWNIAN_OUT)/flow_curve-frictionless-n$(N).parquet $(BROWNIAN_OUT)/flow_curve-frictional-n$(N).parquet $(STUDY_BIN)/oobleck-plot
-	$(STUDY_BIN)/oobleck-plot flow-curve $^ --x shear_rate --y eta_r -o $@
+	$(STUDY_BIN)/oobleck-plot flow-curve $(BROWNIAN_OUT)/flow_curve-frictionless-n$(N).parquet $(BROWNIAN_OUT)/flow_curve-frictional-n$(N).parquet --x shear_rate --y eta_r -o $@
 
 .PHONY: study-brownian
 study-brownian: $(BROWNIAN_OUT)/flow_curve-frictionless-n$(N).parquet $(BROWNIAN_OUT)/flow_curve-frictional-n$(N).parquet $(BROWNIAN_OUT)/eta_pe-n$(N).png
