@@ -356,7 +356,9 @@ fn drive(
         if at_frame {
             next_frame += fi;
         }
-        let since = sim.strain - start_strain;
+        // under stress control with Brownian forces a step's shear rate can be negative (the
+        // strain of a finite system fluctuates), so the strain may dip below the start
+        let since = (sim.strain - start_strain).max(0.0);
         sim.set_drive(schedule.drive_at(since + slack(since)));
         let change = start_strain + schedule.next_change(since + slack(since));
         let boundary = next_series.min(if fi > 0.0 { next_frame } else { f64::INFINITY }).min(target).min(change);
