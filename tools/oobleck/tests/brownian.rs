@@ -162,8 +162,8 @@ fn drift_by_differences(scene: &Scene, simbox: &SimBox, particles: &Particles, k
 /// `samples` steps each starting from the same configuration.
 fn sampled_drift(mut sim: Simulation, samples: usize) -> (Vec<f64>, Vec<f64>) {
     let start = sim.particles.position.clone();
-    let mut sum = vec![0.0; 12];
-    let mut sum_sq = vec![0.0; 12];
+    let mut sum = [0.0; 12];
+    let mut sum_sq = [0.0; 12];
     for _ in 0..samples {
         sim.particles.position.clone_from(&start);
         sim.step(f64::INFINITY).unwrap();
