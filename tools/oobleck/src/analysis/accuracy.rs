@@ -24,7 +24,7 @@
 use std::path::PathBuf;
 
 use super::blocking::{block_average, BlockingError};
-use super::transient::{first_kept_row, TransientError, TransientRule};
+use super::transient::{first_kept_row, TransientRule};
 use crate::io::{Column, IoError, Table, Value};
 
 /// Two runs are on the same strain grid when their row strains agree to this (absolute,
@@ -52,24 +52,10 @@ pub enum AccuracyError {
         /// Its strain in the reference (NaN when missing).
         reference: f64,
     },
-    /// The start of the window cannot be dropped.
-    #[error("{}: {cause}", file.display())]
-    Transient {
-        /// The series file.
-        file: PathBuf,
-        /// What is wrong.
-        cause: TransientError,
-    },
-    /// A column cannot be averaged.
-    #[error("{}: column {column}: {cause}", file.display())]
-    Column {
-        /// The series file.
-        file: PathBuf,
-        /// The column.
-        column: String,
-        /// What is wrong.
-        cause: BlockingError,
-    },
+    /// The start of the window cannot be dropped, or a column cannot be averaged (the
+    /// errors of the other analyses, naming the file and the column).
+    #[error(transparent)]
+    Analysis(#[from] super::AnalysisError),
     /// The cost columns are unusable.
     #[error("{}: {reason}", file.display())]
     Cost {
@@ -188,7 +174,7 @@ pub fn compare_series(reference: &Table, variant: &Table, quantities: &[&str], s
         }
     }
     let first = first_kept_row(rs, TransientRule::SkipStrain(skip_strain))
-        .map_err(|cause| AccuracyError::Transient { file: reference.source.clone(), cause })?;
+        .map_err(|cause| super::AnalysisError::Transient { file: reference.source.clone(), cause })?;
     let cost = window_cost(vs, variant.f64("cpu_s")?, variant.i64("steps")?).ok_or_else(|| AccuracyError::Cost {
         file: variant.source.clone(),
         reason: "no row, or the strain window is not positive".into(),
@@ -197,7 +183,7 @@ pub fn compare_series(reference: &Table, variant: &Table, quantities: &[&str], s
     for &name in quantities {
         let r = &reference.f64(name)?[first..];
         let v = &variant.f64(name)?[first..];
-        let estimate = paired_estimate(r, v).map_err(|cause| AccuracyError::Column {
+        let estimate = paired_estimate(r, v).map_err(|cause| super::AnalysisError::Column {
             file: variant.source.clone(),
             column: name.to_string(),
             cause,
