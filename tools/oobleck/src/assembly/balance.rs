@@ -94,7 +94,7 @@ impl Preconditioner {
             SolverMethod::Auto => n > AUTO_DIRECT_MAX_PARTICLES,
         };
         Ok(if subdomains {
-            Preconditioner::Subdomains(SubdomainPreconditioner::new(n, model.d, pairs, model.subdomain_size, model.subdomain_overlap, model.ordering)?)
+            Preconditioner::Subdomains(SubdomainPreconditioner::new(n, model.d, pairs, model.subdomain_size, model.subdomain_overlap, model.ordering))
         } else {
             Preconditioner::Direct(CholeskySolver::analyse(pattern, model.ordering)?)
         })

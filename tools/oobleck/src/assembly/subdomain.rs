@@ -35,8 +35,9 @@ const WEIGHT_MAX: f64 = 1e5;
 struct Subdomain {
     /// Global indices of its particles, in local order (increasing).
     particles: Vec<u32>,
-    /// Its pairs: `(k, kk)`, `k` the index in the global pattern, `kk` in the local one.
-    pairs: Vec<(u32, u32)>,
+    /// Its pairs: `(k, kk, lq)`, `k` the index in the global pattern, `kk` in the local
+    /// one, `lq` the local index of the pair's second particle.
+    pairs: Vec<(u32, u32, u32)>,
     pattern: BlockPattern,
     solver: CholeskySolver,
     values: Vec<f64>,
@@ -52,6 +53,8 @@ pub struct SubdomainPreconditioner {
     fill_ordering: FillOrdering,
     /// The global pattern's pair list.
     pairs: Vec<(u32, u32)>,
+    /// Per particle, the indices of the pairs `(p, q)` with `p` that particle.
+    pairs_of: Vec<Vec<u32>>,
     parts: Vec<Subdomain>,
     /// Cut pairs of the last split (interacting pairs in no subdomain).
     cut: usize,
@@ -63,8 +66,12 @@ impl SubdomainPreconditioner {
     /// A preconditioner for `n` particles over the global pattern's pair list `pairs`, with
     /// `ceil(n / size)` subdomains, each grown by `overlap` layers of the particles coupled
     /// to it; the split is made at each factorisation.
-    pub fn new(n: usize, d: usize, pairs: &[(u32, u32)], size: usize, overlap: usize, fill_ordering: FillOrdering) -> Result<Self, SolveError> {
-        Ok(SubdomainPreconditioner { d, n, size: size.max(1), overlap, fill_ordering, pairs: pairs.to_vec(), parts: Vec::new(), cut: 0, sum: vec![0.0; n * d] })
+    pub fn new(n: usize, d: usize, pairs: &[(u32, u32)], size: usize, overlap: usize, fill_ordering: FillOrdering) -> Self {
+        let mut pairs_of = vec![Vec::new(); n];
+        for (k, &(p, _)) in pairs.iter().enumerate() {
+            pairs_of[p as usize].push(k as u32);
+        }
+        SubdomainPreconditioner { d, n, size: size.max(1), overlap, fill_ordering, pairs: pairs.to_vec(), pairs_of, parts: Vec::new(), cut: 0, sum: vec![0.0; n * d] }
     }
 
     /// Number of subdomains.
@@ -130,16 +137,18 @@ impl SubdomainPreconditioner {
             for (l, &i) in particles.iter().enumerate() {
                 local[i as usize] = l as u32;
             }
-            let mut pairs = Vec::new();
-            let mut local_pairs = Vec::new();
-            for (k, &(p, q)) in self.pairs.iter().enumerate() {
+            // the pairs with both particles here, in the order of the global list
+            let mut inside: Vec<u32> = particles.iter().flat_map(|&i| &self.pairs_of[i as usize]).copied().filter(|&k| local[self.pairs[k as usize].1 as usize] != CUT).collect();
+            inside.sort_unstable();
+            let mut pairs = Vec::with_capacity(inside.len());
+            let mut local_pairs = Vec::with_capacity(inside.len());
+            for k in inside {
+                let (p, q) = self.pairs[k as usize];
                 let (lp, lq) = (local[p as usize], local[q as usize]);
-                if lp != CUT && lq != CUT {
-                    pairs.push((k as u32, local_pairs.len() as u32));
-                    // local indices keep p < q: particles are listed in increasing global order
-                    local_pairs.push((lp, lq));
-                    covered[k] = true;
-                }
+                pairs.push((k, local_pairs.len() as u32, lq));
+                // local indices keep p < q: particles are listed in increasing global order
+                local_pairs.push((lp, lq));
+                covered[k as usize] = true;
             }
             for &i in &particles {
                 local[i as usize] = CUT;
@@ -165,10 +174,7 @@ impl SubdomainPreconditioner {
             part.values.iter_mut().for_each(|v| *v = 0.0);
             let diag = part.particles.iter().enumerate().map(|(l, &i)| (l, op.diag_block(i as usize)));
             let pattern = &part.pattern;
-            let pairs = part.pairs.iter().filter_map(|&(k, kk)| {
-                let (_, q) = self.pairs[k as usize];
-                block_of[k as usize].map(|blk| (part.particles.binary_search(&q).unwrap(), kk as usize, blk))
-            });
+            let pairs = part.pairs.iter().filter_map(|&(k, kk, lq)| block_of[k as usize].map(|blk| (lq as usize, kk as usize, blk)));
             write_blocks(pattern, &mut part.values, diag, pairs);
             if single {
                 part.solver.factorize_single(&part.pattern, &part.values)?;
@@ -245,7 +251,7 @@ mod tests {
             let dense = op.dense();
             let exact = dense.clone().cholesky().unwrap().solve(&nalgebra::DVector::from_column_slice(&b));
             for (size, overlap) in [(n, 0), (15, 0), (7, 0), (15, 1), (7, 2)] {
-                let mut pre = SubdomainPreconditioner::new(n, d, &pairs, size, overlap, FillOrdering::Metis).unwrap();
+                let mut pre = SubdomainPreconditioner::new(n, d, &pairs, size, overlap, FillOrdering::Metis);
                 assert_eq!(pre.parts(), n.div_ceil(size));
                 pre.factorize(&op, false).unwrap();
                 let mut seen = vec![0; n];
