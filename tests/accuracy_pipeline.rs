@@ -7,34 +7,23 @@
 //! incrementality: an up-to-date report does nothing, and changing one variant's overrides
 //! reruns that variant only.
 
-use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
-}
+use std::path::Path;
+use oobleck_e2e::run_make;
 
 const WARM: f64 = 0.03;
 const WINDOW: f64 = 0.05;
 
 fn make(out: &Path, variants: &Path, dry_run: bool) -> String {
-    let mut c = Command::new("make");
-    c.current_dir(root()).arg("--no-print-directory");
-    if dry_run {
-        c.arg("-n");
-    }
-    c.arg("accuracy-report")
-        .arg(format!("ACC_OUT={}", out.display()))
-        .arg("STUDY_BIN=target/debug")
-        .arg("ACC_N=40")
-        .arg("ACC_SCENES=frictionless-0.45")
-        .arg(format!("ACC_WARM={WARM}"))
-        .arg(format!("ACC_WINDOW_frictionless={WINDOW}"))
-        .arg(format!("ACC_VARIANTS={}", variants.display()));
-    let o = c.output().expect("make runs");
-    let text = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
-    assert!(o.status.success(), "make failed:\n{text}");
-    text
+    let vars = [
+        format!("ACC_OUT={}", out.display()),
+        "STUDY_BIN=target/debug".into(),
+        "ACC_N=40".into(),
+        "ACC_SCENES=frictionless-0.45".into(),
+        format!("ACC_WARM={WARM}"),
+        format!("ACC_WINDOW_frictionless={WINDOW}"),
+        format!("ACC_VARIANTS={}", variants.display()),
+    ];
+    run_make("accuracy-report", &vars, dry_run)
 }
 
 fn mean(x: &[f64]) -> f64 {

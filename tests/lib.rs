@@ -1,9 +1,28 @@
 //! Helpers of the end-to-end tests: locate the workspace's built binaries.
 use std::path::PathBuf;
 
+/// The workspace root (where the Makefile is).
+pub fn workspace_root() -> PathBuf {
+    std::path::Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
+}
+
+/// `make [-n] TARGET VARS...` in the workspace root, asserting success; returns stdout and
+/// stderr together.
+pub fn run_make(target: &str, vars: &[String], dry_run: bool) -> String {
+    let mut c = std::process::Command::new("make");
+    c.current_dir(workspace_root()).arg("--no-print-directory");
+    if dry_run {
+        c.arg("-n");
+    }
+    let o = c.arg(target).args(vars).output().expect("make runs");
+    let text = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
+    assert!(o.status.success(), "make failed:\n{text}");
+    text
+}
+
 /// Path of a binary built by `cargo build --workspace --bins` in the same profile as the tests.
 pub fn binary(name: &str) -> PathBuf {
-    let root = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("..");
+    let root = workspace_root();
     let target = std::env::var_os("CARGO_TARGET_DIR").map(PathBuf::from).unwrap_or_else(|| root.join("target"));
     let profile = if cfg!(debug_assertions) { "debug" } else { "release" };
     let p = target.join(profile).join(name);

@@ -5,32 +5,21 @@
 //! branch's runs (and what depends on them).
 
 use std::path::{Path, PathBuf};
-use std::process::Command;
-
-fn root() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).parent().unwrap().to_path_buf()
-}
+use oobleck_e2e::{run_make, workspace_root};
 
 fn make(out: &Path, scenes: &Path, dry_run: bool) -> String {
-    let mut c = Command::new("make");
-    c.current_dir(root()).arg("--no-print-directory");
-    if dry_run {
-        c.arg("-n");
-    }
-    c.arg("study-jamming")
-        .arg(format!("OUT={}", out.display()))
-        .arg("STUDY_BIN=target/debug")
-        .arg("N=40")
-        .arg("PHI_FRICTIONLESS=0.40 0.50")
-        .arg("PHI_FRICTIONAL=0.40 0.50")
-        .arg("JAM_STRAIN=0.06")
-        .arg("JAM_SKIP=0.01")
-        .arg(format!("JAM_SCENE_FRICTIONLESS={}", scenes.join("frictionless.toml").display()))
-        .arg(format!("JAM_SCENE_FRICTIONAL={}", scenes.join("frictional.toml").display()));
-    let o = c.output().expect("make runs");
-    let text = format!("{}{}", String::from_utf8_lossy(&o.stdout), String::from_utf8_lossy(&o.stderr));
-    assert!(o.status.success(), "make failed:\n{text}");
-    text
+    let vars = [
+        format!("OUT={}", out.display()),
+        "STUDY_BIN=target/debug".into(),
+        "N=40".into(),
+        "PHI_FRICTIONLESS=0.40 0.50".into(),
+        "PHI_FRICTIONAL=0.40 0.50".into(),
+        "JAM_STRAIN=0.06".into(),
+        "JAM_SKIP=0.01".into(),
+        format!("JAM_SCENE_FRICTIONLESS={}", scenes.join("frictionless.toml").display()),
+        format!("JAM_SCENE_FRICTIONAL={}", scenes.join("frictional.toml").display()),
+    ];
+    run_make("study-jamming", &vars, dry_run)
 }
 
 fn sha256_hex(path: &Path) -> String {
@@ -45,7 +34,7 @@ fn tiny_study_runs_end_to_end_and_reruns_only_what_changed() {
     let scenes = dir.path().join("scenes");
     std::fs::create_dir_all(&scenes).unwrap();
     for (name, shipped) in [("frictionless", "jamming-frictionless.toml"), ("frictional", "jamming-frictional.toml")] {
-        let text = std::fs::read_to_string(root().join("pipelines/scenes").join(shipped)).unwrap();
+        let text = std::fs::read_to_string(workspace_root().join("pipelines/scenes").join(shipped)).unwrap();
         let text = text.replace("series_interval = 0.05", "series_interval = 0.004").replace("adapt_strain = 1.0", "adapt_strain = 0.0");
         std::fs::write(scenes.join(format!("{name}.toml")), text).unwrap();
     }
@@ -65,7 +54,7 @@ fn tiny_study_runs_end_to_end_and_reruns_only_what_changed() {
         let prov = t.provenance().unwrap();
         assert!(!prov.inputs.is_empty());
         for (path, hash) in &prov.inputs {
-            let p = if Path::new(path).is_absolute() { PathBuf::from(path) } else { root().join(path) };
+            let p = if Path::new(path).is_absolute() { PathBuf::from(path) } else { workspace_root().join(path) };
             assert_eq!(&sha256_hex(&p), hash, "{branch}: provenance hash of {path}");
         }
         let fit = oobleck::io::read_table(&study.join(format!("jamming-{branch}-n40.parquet"))).unwrap();
