@@ -569,7 +569,7 @@ fn write_interactions(t: &mut TableWriter, sim: &Simulation, frame: i64, strain:
             Value::F64(fc_n),
             Value::F64((fc - n * fc_n).norm()),
             Value::F64(st.repulsion),
-            Value::U32(st.contact.map_or(0, |c| c.state.code())),
+            Value::U32(st.contact.as_ref().map_or(0, |c| c.state.code())),
         ])?;
     }
     Ok(())

@@ -229,7 +229,7 @@ fn stress_power_equals_dissipation_plus_elastic_power() {
         }
         let v: Velocities = b.solve(&simbox, &p.position, &p.radius, &p.species).unwrap();
         let d = b.model.d;
-        let contacts: Vec<_> = b.states.iter().filter_map(|s| s.contact.map(|c| (s, c))).collect();
+        let contacts: Vec<_> = b.states.iter().filter_map(|s| s.contact.as_deref().map(|c| (s, *c))).collect();
         assert!(!contacts.is_empty());
         if scene.has_friction() {
             let states: Vec<_> = contacts.iter().map(|(_, c)| c.state).collect();

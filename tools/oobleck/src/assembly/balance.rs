@@ -76,18 +76,53 @@ pub enum BalanceError {
     NotConverged { iterations: usize, tol: f64 },
 }
 
-/// The preconditioner of the current pattern.
+/// The preconditioner of the current pair list.
 enum Preconditioner {
     /// A Cholesky factor of the whole matrix.
-    Direct(CholeskySolver),
+    Direct(DirectFactor),
     /// Cholesky factors of the subdomain blocks.
     Subdomains(SubdomainPreconditioner),
 }
 
+/// The direct path: the compressed-column pattern of the whole matrix (every listed pair),
+/// its values and its Cholesky factor. The subdomain path keeps none of these: its
+/// subdomains have their own patterns.
+struct DirectFactor {
+    pattern: BlockPattern,
+    /// `R` in compressed columns over `pattern`, filled from the operator only when a
+    /// factorisation is due.
+    values: Vec<f64>,
+    /// `values` holds the current operator.
+    values_current: bool,
+    solver: CholeskySolver,
+}
+
+impl DirectFactor {
+    /// Fill the compressed columns from the assembled blocks, if not done since the assembly.
+    fn update_values(&mut self, op: &BlockOperator) {
+        if !self.values_current {
+            self.values.resize(self.pattern.nnz(), 0.0);
+            op.scatter(&self.pattern, &mut self.values);
+            self.values_current = true;
+        }
+    }
+
+    /// Factorise the assembled operator in double precision.
+    fn factorize(&mut self, op: &BlockOperator) -> Result<(), SolveError> {
+        self.update_values(op);
+        self.solver.factorize(&self.pattern, &self.values)
+    }
+
+    /// Factorise the assembled operator in single precision (a CG preconditioner).
+    fn factorize_single(&mut self, op: &BlockOperator) -> Result<(), SolveError> {
+        self.update_values(op);
+        self.solver.factorize_single(&self.pattern, &self.values)
+    }
+}
+
 impl Preconditioner {
-    /// Order and analyse the pattern for the method of `model` (resolving `auto` by size).
-    fn analyse(model: &BalanceModel, pattern: &BlockPattern, pairs: &[(u32, u32)]) -> Result<Self, SolveError> {
-        let n = pattern.n_particles;
+    /// Order and analyse the pair list for the method of `model` (resolving `auto` by size).
+    fn analyse(model: &BalanceModel, n: usize, pairs: &[(u32, u32)]) -> Result<Self, SolveError> {
         let subdomains = match model.method {
             SolverMethod::Direct => false,
             SolverMethod::Subdomains => true,
@@ -96,7 +131,9 @@ impl Preconditioner {
         Ok(if subdomains {
             Preconditioner::Subdomains(SubdomainPreconditioner::new(n, model.d, pairs, model.subdomain_size, model.subdomain_overlap, model.ordering))
         } else {
-            Preconditioner::Direct(CholeskySolver::analyse(pattern, model.ordering)?)
+            let pattern = BlockPattern::new(n, model.d, pairs);
+            let solver = CholeskySolver::analyse(&pattern, model.ordering)?;
+            Preconditioner::Direct(DirectFactor { pattern, values: Vec::new(), values_current: false, solver })
         })
     }
 
@@ -105,7 +142,7 @@ impl Preconditioner {
     }
 
     /// The direct factor (only called on the direct path).
-    fn direct_ref(&self) -> &CholeskySolver {
+    fn direct_ref(&self) -> &DirectFactor {
         match self {
             Preconditioner::Direct(s) => s,
             Preconditioner::Subdomains(_) => unreachable!("direct factor requested with the subdomain preconditioner"),
@@ -113,16 +150,23 @@ impl Preconditioner {
     }
 
     /// The direct factor, mutable (only called on the direct path).
-    fn direct(&mut self) -> &mut CholeskySolver {
+    fn direct(&mut self) -> &mut DirectFactor {
         match self {
             Preconditioner::Direct(s) => s,
             Preconditioner::Subdomains(_) => unreachable!("direct solve requested with the subdomain preconditioner"),
         }
     }
 
+    /// The operator changed: compressed values filled from the old one are stale.
+    fn operator_changed(&mut self) {
+        if let Preconditioner::Direct(f) = self {
+            f.values_current = false;
+        }
+    }
+
     fn factor_nnz(&self) -> usize {
         match self {
-            Preconditioner::Direct(s) => s.factor_nnz(),
+            Preconditioner::Direct(s) => s.solver.factor_nnz(),
             Preconditioner::Subdomains(s) => s.factor_nnz(),
         }
     }
@@ -254,7 +298,10 @@ impl Drive {
 }
 
 /// One pair of the neighbour list, evaluated at the current configuration.
-#[derive(Clone, Copy, Debug)]
+///
+/// The contact is boxed: few listed pairs touch, and an inline contact would make every
+/// state 150 bytes larger (the states are the largest per-pair array of the solver).
+#[derive(Clone, Debug)]
 pub struct PairState {
     /// Particle indices, `p < q`.
     pub p: u32,
@@ -270,7 +317,7 @@ pub struct PairState {
     /// Lubrication of the pair, when within range and switched on.
     pub lub: Option<PairResistance>,
     /// The contact, when the spheres touch.
-    pub contact: Option<ContactForce>,
+    pub contact: Option<Box<ContactForce>>,
     /// Repulsive force on q along n (0 when off), force units.
     pub repulsion: f64,
 }
@@ -286,6 +333,12 @@ impl PairState {
     #[inline]
     pub fn in_contact(&self) -> bool {
         self.contact.is_some()
+    }
+
+    /// True when the pair adds a resistance block to `R` (lubrication or contact dashpots).
+    #[inline]
+    pub fn couples(&self) -> bool {
+        self.lub.is_some() || self.contact.as_ref().is_some_and(|c| c.gamma_n > 0.0 || c.gamma_t > 0.0)
     }
 }
 
@@ -401,19 +454,15 @@ pub struct ForceBalance {
     /// The physics switched on.
     pub model: BalanceModel,
     pairs: Vec<(u32, u32)>,
-    pattern: BlockPattern,
-    /// The preconditioner (direct factor or subdomain factors) of the current pattern.
+    /// Number of particles.
+    n: usize,
+    /// The preconditioner (direct factor or subdomain factors) of the current pair list.
     preconditioner: Preconditioner,
     /// Subdomain solves since the last factorisation (counted up to 2) and the most CG
     /// iterations among them.
     fresh_iterations: Option<(usize, usize)>,
     /// `R` as dense blocks (assembled at every solve; the CG products use it).
     operator: BlockOperator,
-    /// `R` in compressed columns over `pattern`, for factorisations; filled from
-    /// `operator` only when one is due.
-    values: Vec<f64>,
-    /// `values` holds the current `operator`.
-    values_current: bool,
     /// The right-hand side being solved.
     rhs: Vec<f64>,
     /// Per unit shear rate: strain forces and the dashpots' response to the imposed flow.
@@ -450,19 +499,17 @@ impl ForceBalance {
     /// A balance for particles with the given radii and species, and an initial pair list.
     pub fn new(model: BalanceModel, radius: &[f64], species: &[u32], pairs: Vec<(u32, u32)>) -> Result<Self, BalanceError> {
         let n = radius.len();
-        let pattern = BlockPattern::new(n, model.d, &pairs);
-        let preconditioner = Preconditioner::analyse(&model, &pattern, &pairs)?;
+        let dim = n * model.d;
+        let preconditioner = Preconditioner::analyse(&model, n, &pairs)?;
         let history = if model.contact.tracks_history() { vec![None; pairs.len()] } else { Vec::new() };
         Ok(ForceBalance {
-            values: if preconditioner.is_direct() { vec![0.0; pattern.nnz()] } else { Vec::new() },
-            values_current: false,
             operator: BlockOperator::new(n, model.d),
-            rhs: vec![0.0; pattern.dim()],
-            rhs_rate: vec![0.0; pattern.dim()],
-            rhs_force: vec![0.0; pattern.dim()],
+            rhs: vec![0.0; dim],
+            rhs_rate: vec![0.0; dim],
+            rhs_force: vec![0.0; dim],
             model,
             pairs,
-            pattern,
+            n,
             preconditioner,
             fresh_iterations: None,
             states: Vec::new(),
@@ -483,11 +530,7 @@ impl ForceBalance {
     /// Replace the pair list: rebuilds the pattern, the ordering and the symbolic
     /// factorisation, and carries the contact histories over to the new list.
     pub fn set_pairs(&mut self, pairs: Vec<(u32, u32)>) -> Result<(), BalanceError> {
-        let n = self.pattern.n_particles;
-        self.pattern = BlockPattern::new(n, self.model.d, &pairs);
-        self.preconditioner = Preconditioner::analyse(&self.model, &self.pattern, &pairs)?;
-        self.values = if self.preconditioner.is_direct() { vec![0.0; self.pattern.nnz()] } else { Vec::new() };
-        self.values_current = false;
+        self.preconditioner = Preconditioner::analyse(&self.model, self.n, &pairs)?;
         let kept = self.contact_histories();
         self.pairs = pairs;
         self.restore_histories(&kept);
@@ -530,7 +573,7 @@ impl ForceBalance {
 
     /// Stored entries of the matrix and of its Cholesky factor.
     pub fn matrix_stats(&self) -> (usize, usize) {
-        (self.pattern.nnz(), self.preconditioner.factor_nnz())
+        (BlockPattern::nnz_of(self.n, self.model.d, self.pairs.len()), self.preconditioner.factor_nnz())
     }
 
     /// Evaluate every pair at `positions` (no assembly).
@@ -543,6 +586,8 @@ impl ForceBalance {
         };
         let tracks = m.contact.tracks_history();
         self.states.clear();
+        // exactly one state per listed pair (growth by doubling would waste up to half)
+        self.states.reserve_exact(self.pairs.len());
         for (k, &(p, q)) in self.pairs.iter().enumerate() {
             let (pu, qu) = (p as usize, q as usize);
             let r_vec = simbox.separation(&positions[pu], &positions[qu]);
@@ -551,8 +596,8 @@ impl ForceBalance {
             let (r, n, overlap) = (geometry.r, geometry.n, geometry.overlap);
             let xi = 2.0 * r / (a_p + a_q) - 2.0;
             let history = if tracks { self.history[k].as_ref() } else { None };
-            let contact = m.contact.in_contact(overlap, history.is_some()).then(|| m.contact.evaluate(&geometry, history));
-            let lub_here = xi < m.xi_max && !contact.is_some_and(|c| c.gamma_n > 0.0);
+            let contact = m.contact.in_contact(overlap, history.is_some()).then(|| Box::new(m.contact.evaluate(&geometry, history)));
+            let lub_here = xi < m.xi_max && !contact.as_ref().is_some_and(|c| c.gamma_n > 0.0);
             let lub = match (level, lub_here) {
                 (Some(level), true) => {
                     let xe = m.effective_gap(xi);
@@ -610,8 +655,7 @@ impl ForceBalance {
             return Err(BalanceError::Solve(SolveError::Analysis("Brownian forces need the direct factor: set solver.method = \"direct\"".into())));
         }
         let t = std::time::Instant::now();
-        self.update_values();
-        self.preconditioner.direct().factorize(&self.pattern, &self.values)?;
+        self.preconditioner.direct().factorize(&self.operator)?;
         self.stats.factor_seconds += t.elapsed().as_secs_f64();
         self.stats.factorisations += 1;
         self.factor_valid = true;
@@ -674,7 +718,7 @@ impl ForceBalance {
                 // make R[0][0] negative: no Cholesky factor exists
                 let v = self.operator.diag_block(0)[0];
                 self.operator.add_diagonal(0, 0, -2.0 * v.abs() - 1.0);
-                self.values_current = false;
+                self.preconditioner.operator_changed();
                 self.factor_valid = false;
             }
             FaultKind::NonFinite => self.rhs_force[0] = f64::NAN,
@@ -695,9 +739,9 @@ impl ForceBalance {
     /// Panics unless [`ForceBalance::factorize_exact`] followed the last assembly.
     pub fn brownian_force(&self, noise: &mut crate::brownian::BrownianNoise, dt: f64) -> Vec<f64> {
         assert!(self.exact_current, "a Brownian force needs the exact factor of the assembled matrix");
-        let psi = noise.standard_normals(self.pattern.dim());
+        let psi = noise.standard_normals(self.n * self.model.d);
         let scale = noise.force_scale(dt);
-        self.preconditioner.direct_ref().factor_times(&psi).into_iter().map(|y| y * scale).collect()
+        self.preconditioner.direct_ref().solver.factor_times(&psi).into_iter().map(|y| y * scale).collect()
     }
 
     /// Stresslet sum of a velocity response at zero shear rate (lubrication and dashpots;
@@ -709,7 +753,7 @@ impl ForceBalance {
     /// Unpack a solution vector, checking it is finite.
     fn velocities_of(&self, x: &[f64], gamma_dot: f64) -> Result<Velocities, BalanceError> {
         let d = self.model.d;
-        let n = self.pattern.n_particles;
+        let n = self.n;
         let mut v = Velocities { du: Vec::with_capacity(n), dw: Vec::new(), gamma_dot };
         for i in 0..n {
             let u = Vec3::new(x[i * d], x[i * d + 1], x[i * d + 2]);
@@ -735,7 +779,7 @@ impl ForceBalance {
         let x = if self.exact_current {
             let mut x = self.rhs.clone();
             let t = std::time::Instant::now();
-            self.preconditioner.direct().solve_in_place(&mut x);
+            self.preconditioner.direct().solver.solve_in_place(&mut x);
             self.stats.solve_seconds += t.elapsed().as_secs_f64();
             x
         } else {
@@ -787,8 +831,7 @@ impl ForceBalance {
         if m.reuse_max_iter > 0 && m.single_precision_factor {
             // a fresh single-precision factor, refined to full accuracy by CG
             let t = std::time::Instant::now();
-            self.update_values();
-            let factored = self.preconditioner.direct().factorize_single(&self.pattern, &self.values).is_ok();
+            let factored = self.preconditioner.direct().factorize_single(&self.operator).is_ok();
             self.stats.factor_seconds += t.elapsed().as_secs_f64();
             if factored {
                 self.factor_valid = true;
@@ -800,14 +843,13 @@ impl ForceBalance {
             }
         }
         let t = std::time::Instant::now();
-        self.update_values();
-        self.preconditioner.direct().factorize(&self.pattern, &self.values)?;
+        self.preconditioner.direct().factorize(&self.operator)?;
         self.stats.factor_seconds += t.elapsed().as_secs_f64();
         self.factor_valid = true;
         self.stats.factorisations += 1;
         let mut x = self.rhs.clone();
         let t = std::time::Instant::now();
-        self.preconditioner.direct().solve_in_place(&mut x);
+        self.preconditioner.direct().solver.solve_in_place(&mut x);
         self.stats.solve_seconds += t.elapsed().as_secs_f64();
         Ok(x)
     }
@@ -852,21 +894,13 @@ impl ForceBalance {
         }
     }
 
-    /// Fill the compressed columns from the assembled blocks, if not done since the assembly.
-    fn update_values(&mut self) {
-        if !self.values_current {
-            self.operator.scatter(&self.pattern, &mut self.values);
-            self.values_current = true;
-        }
-    }
-
     /// CG preconditioned by the current factor(s), from `x`; counts its time and iterations.
     fn counted_pcg(&mut self, x: &mut [f64], max_iter: usize) -> Option<usize> {
         let t = std::time::Instant::now();
         let tol = self.model.reuse_tol;
         let op = &self.operator;
         let done = match &mut self.preconditioner {
-            Preconditioner::Direct(solver) => solver.solve_pcg(op, &self.rhs, x, tol, max_iter),
+            Preconditioner::Direct(f) => f.solver.solve_pcg(op, &self.rhs, x, tol, max_iter),
             Preconditioner::Subdomains(s) => super::cg::pcg(op, |z| s.apply_inverse(z), &self.rhs, x, tol, max_iter),
         };
         self.stats.solve_seconds += t.elapsed().as_secs_f64();
@@ -879,8 +913,9 @@ impl ForceBalance {
     /// Fill values and right-hand sides from the evaluated pair states.
     fn assemble(&mut self, radius: &[f64]) {
         let d = self.model.d;
-        self.operator.clear();
-        self.values_current = false;
+        let coupled = self.states.iter().filter(|st| st.couples()).count();
+        self.operator.clear(coupled);
+        self.preconditioner.operator_changed();
         self.rhs_rate.iter_mut().for_each(|v| *v = 0.0);
         self.rhs_force.iter_mut().for_each(|v| *v = 0.0);
         let ob = self.model.one_body;
@@ -986,8 +1021,7 @@ impl ForceBalance {
                 add3v(&mut fp, 0, &(-f_q));
                 add3v(&mut fq, 0, &f_q);
             }
-            let coupled = st.lub.is_some() || st.contact.as_ref().is_some_and(|c| c.gamma_n > 0.0 || c.gamma_t > 0.0);
-            if coupled {
+            if st.couples() {
                 self.operator.add_pair(k, p, q, &bpp, &bqq, &bpq);
             }
             for r in 0..d {

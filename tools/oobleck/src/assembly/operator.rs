@@ -50,11 +50,20 @@ impl BlockOperator {
         self.pairs.len()
     }
 
-    /// Set every block to zero and forget the pairs (start of an assembly).
-    pub fn clear(&mut self) {
+    /// Set every block to zero and forget the pairs (start of an assembly), with room for
+    /// `pairs` coupling blocks: the storage is resized to `pairs` plus a sixteenth when it
+    /// is too small or more than a quarter too large, instead of doubling as it grows
+    /// (which can leave half of the largest array of the solver unused).
+    pub fn clear(&mut self, pairs: usize) {
         self.diag.iter_mut().for_each(|v| *v = 0.0);
         self.off.clear();
         self.pairs.clear();
+        let cap = self.pairs.capacity();
+        if cap < pairs || cap > pairs + pairs / 4 {
+            let room = pairs + pairs / 16;
+            self.off = Vec::with_capacity(room * self.d * self.d);
+            self.pairs = Vec::with_capacity(room);
+        }
     }
 
     /// Add `value` to diagonal entry `(c, c)` of particle `i`'s block.

@@ -40,7 +40,8 @@ impl BlockPattern {
             by_col[j as usize].push((i, k as u32));
         }
         let mut col_ptr = Vec::with_capacity(n * d + 1);
-        let mut row_idx = Vec::new();
+        // exact size: growing by doubling would leave up to half of it unused
+        let mut row_idx = Vec::with_capacity(Self::nnz_of(n, d, pairs.len()));
         let mut pair_start = vec![0u32; pairs.len()];
         let mut diag_start = vec![0u32; n];
         let mut upper_count = vec![0u32; n];
@@ -79,6 +80,13 @@ impl BlockPattern {
     /// Number of stored entries.
     pub fn nnz(&self) -> usize {
         self.row_idx.len()
+    }
+
+    /// Stored entries of the pattern of `n` particles with `d` unknowns and `pairs` pairs
+    /// (upper triangle: a full block per pair, the upper half of each diagonal block),
+    /// without building it.
+    pub fn nnz_of(n: usize, d: usize, pairs: usize) -> usize {
+        pairs * d * d + n * d * (d + 1) / 2
     }
 
     /// Length of column `c` of block column `j`.

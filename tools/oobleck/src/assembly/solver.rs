@@ -8,7 +8,7 @@
 
 use super::operator::BlockOperator;
 use super::pattern::BlockPattern;
-use faer::dyn_stack::{MemBuffer, MemStack, StackReq};
+use faer::dyn_stack::{MemBuffer, MemStack};
 use super::ordering::{self, FillOrdering};
 use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
@@ -27,14 +27,18 @@ pub enum SolveError {
 }
 
 /// Cholesky factorisation of the resistance matrix for one sparsity pattern.
+///
+/// The storage of each precision's factor (values and scratch) is allocated by its first
+/// factorisation, so a solver used only as a single-precision preconditioner (the default)
+/// never holds a double-precision factor, and the reverse.
 pub struct CholeskySolver {
     symbolic: SymbolicCholesky<u32>,
-    l_values: Vec<f64>,
-    mem: MemBuffer,
     dim: usize,
     par: Par,
+    /// Double-precision factor, allocated on first use.
+    double: Option<Factor<f64>>,
     /// Single-precision factor (a preconditioner only), allocated on first use.
-    single: Option<SingleFactor>,
+    single: Option<Factor<f32>>,
     /// Which factor the last successful factorisation produced.
     current: Precision,
 }
@@ -49,11 +53,27 @@ pub enum Precision {
     F32,
 }
 
-struct SingleFactor {
-    l_values: Vec<f32>,
-    a_values: Vec<f32>,
+/// The values of `L` in one precision, the scratch of its solves, and a right-hand side in
+/// that precision.
+struct Factor<T> {
+    l_values: Vec<T>,
     mem: MemBuffer,
-    rhs: Vec<f32>,
+    rhs: Vec<T>,
+}
+
+impl<T: faer::traits::ComplexField + Copy + Default> Factor<T> {
+    fn new(symbolic: &SymbolicCholesky<u32>, par: Par, dim: usize) -> Self {
+        Factor { l_values: vec![T::default(); symbolic.len_val()], mem: MemBuffer::new(symbolic.solve_in_place_scratch::<T>(1, par)), rhs: vec![T::default(); dim] }
+    }
+
+    /// Numeric factorisation of `a` into `l_values`. The factorisation's scratch (of the
+    /// order of the largest frontal matrix: for a subdomain of 500 particles 0.65 MB, 40 %
+    /// of its single-precision factor) lives only during the call, so the many
+    /// subdomain factors do not each keep one.
+    fn factorize(&mut self, symbolic: &SymbolicCholesky<u32>, a: SparseColMatRef<'_, u32, T>, par: Par) -> Result<(), faer::linalg::cholesky::llt::factor::LltError> {
+        let mut scratch = MemBuffer::new(symbolic.factorize_numeric_llt_scratch::<T>(par, Default::default()));
+        symbolic.factorize_numeric_llt::<T>(&mut self.l_values, a, Side::Upper, Default::default(), par, MemStack::new(&mut scratch), Default::default()).map(|_| ())
+    }
 }
 
 impl CholeskySolver {
@@ -77,19 +97,12 @@ impl CholeskySolver {
         let perm = faer::perm::PermRef::new_checked(&big_fwd, &big_inv, dim);
         let symbolic = factorize_symbolic_cholesky(a, Side::Upper, SymmetricOrdering::Custom(perm), CholeskySymbolicParams::default())
             .map_err(|e| SolveError::Analysis(format!("{e:?}")))?;
-        let par = Par::Seq;
-        let req = StackReq::any_of(&[
-            symbolic.factorize_numeric_llt_scratch::<f64>(par, Default::default()),
-            symbolic.solve_in_place_scratch::<f64>(1, par),
-        ]);
-        let mem = MemBuffer::new(req);
-        let l_values = vec![0.0; symbolic.len_val()];
-        Ok(CholeskySolver { symbolic, l_values, mem, dim, par, single: None, current: Precision::F64 })
+        Ok(CholeskySolver { symbolic, dim, par: Par::Seq, double: None, single: None, current: Precision::F64 })
     }
 
     /// Number of stored values of the factor `L` (a measure of fill).
     pub fn factor_nnz(&self) -> usize {
-        self.l_values.len()
+        self.symbolic.len_val()
     }
 
     /// Precision of the current factor.
@@ -97,29 +110,16 @@ impl CholeskySolver {
         self.current
     }
 
-    /// Numeric factorisation in single precision (for use as a CG preconditioner).
+    /// Numeric factorisation in single precision (for use as a CG preconditioner); the
+    /// single-precision copy of the matrix lives only during the call.
     pub fn factorize_single(&mut self, pattern: &BlockPattern, values: &[f64]) -> Result<(), SolveError> {
         let dim = self.dim;
-        let symbolic = &self.symbolic;
-        let par = self.par;
-        let single = self.single.get_or_insert_with(|| SingleFactor {
-            l_values: vec![0.0; symbolic.len_val()],
-            a_values: vec![0.0; values.len()],
-            mem: MemBuffer::new(StackReq::any_of(&[
-                symbolic.factorize_numeric_llt_scratch::<f32>(par, Default::default()),
-                symbolic.solve_in_place_scratch::<f32>(1, par),
-            ])),
-            rhs: vec![0.0; dim],
-        });
-        for (a, v) in single.a_values.iter_mut().zip(values) {
-            *a = *v as f32;
-        }
+        let (symbolic, par) = (&self.symbolic, self.par);
+        let single = self.single.get_or_insert_with(|| Factor::new(symbolic, par, dim));
+        let a_values: Vec<f32> = values.iter().map(|v| *v as f32).collect();
         let sym = SymbolicSparseColMatRef::new_checked(dim, dim, &pattern.col_ptr, None, &pattern.row_idx);
-        let a = SparseColMatRef::new(sym, &single.a_values);
-        self.symbolic
-            .factorize_numeric_llt::<f32>(&mut single.l_values, a, Side::Upper, Default::default(), par, MemStack::new(&mut single.mem), Default::default())
-            .map(|_| ())
-            .map_err(|e| SolveError::NotPositiveDefinite(format!("single precision: {e:?}")))?;
+        let a = SparseColMatRef::new(sym, &a_values);
+        single.factorize(&self.symbolic, a, par).map_err(|e| SolveError::NotPositiveDefinite(format!("single precision: {e:?}")))?;
         self.current = Precision::F32;
         Ok(())
     }
@@ -127,20 +127,11 @@ impl CholeskySolver {
     /// Numeric factorisation of the matrix with `pattern` and `values` (upper triangle).
     pub fn factorize(&mut self, pattern: &BlockPattern, values: &[f64]) -> Result<(), SolveError> {
         let dim = self.dim;
+        let (symbolic, par) = (&self.symbolic, self.par);
+        let double = self.double.get_or_insert_with(|| Factor::new(symbolic, par, dim));
         let sym = SymbolicSparseColMatRef::new_checked(dim, dim, &pattern.col_ptr, None, &pattern.row_idx);
         let a = SparseColMatRef::new(sym, values);
-        self.symbolic
-            .factorize_numeric_llt::<f64>(
-                &mut self.l_values,
-                a,
-                Side::Upper,
-                Default::default(),
-                self.par,
-                MemStack::new(&mut self.mem),
-                Default::default(),
-            )
-            .map(|_| ())
-            .map_err(|e| SolveError::NotPositiveDefinite(format!("{e:?}")))?;
+        double.factorize(&self.symbolic, a, par).map_err(|e| SolveError::NotPositiveDefinite(format!("{e:?}")))?;
         self.current = Precision::F64;
         Ok(())
     }
@@ -175,10 +166,18 @@ impl CholeskySolver {
     }
 
     /// Solve `R x = b` in place with the last double-precision factorisation.
+    ///
+    /// Panics if no double-precision factorisation was made.
     pub fn solve_in_place(&mut self, rhs: &mut [f64]) {
-        let llt = LltRef::<u32, f64>::new(&self.symbolic, &self.l_values);
+        let double = self.double.as_mut().expect("solve_in_place needs a double-precision factorisation");
+        let llt = LltRef::<u32, f64>::new(&self.symbolic, &double.l_values);
         let m = MatMut::from_column_major_slice_mut(rhs, self.dim, 1);
-        llt.solve_in_place_with_conj(Conj::No, m, self.par, MemStack::new(&mut self.mem));
+        llt.solve_in_place_with_conj(Conj::No, m, self.par, MemStack::new(&mut double.mem));
+    }
+
+    /// The double-precision values of `L` (panics without a double-precision factorisation).
+    fn double_values(&self) -> &[f64] {
+        &self.double.as_ref().expect("the double-precision factor was never computed").l_values
     }
 }
 
@@ -197,13 +196,14 @@ impl CholeskySolver {
         assert_eq!(self.current, Precision::F64, "factor_times needs the double-precision factor");
         assert_eq!(psi.len(), self.dim);
         let mut y = vec![0.0; self.dim];
+        let l_values = self.double_values();
         match self.symbolic.raw() {
             SymbolicCholeskyRaw::Simplicial(s) => {
                 let (cp, ri) = (s.col_ptr(), s.row_idx());
                 for c in 0..self.dim {
                     let pc = psi[c];
                     for k in cp[c] as usize..cp[c + 1] as usize {
-                        y[ri[k] as usize] += self.l_values[k] * pc;
+                        y[ri[k] as usize] += l_values[k] * pc;
                     }
                 }
             }
@@ -215,7 +215,7 @@ impl CholeskySolver {
                     let ncols = c1 - c0;
                     let pattern = &ri[rp[k] as usize..][..len[k] as usize];
                     let nrows = ncols + pattern.len();
-                    let block = &self.l_values[vp[k] as usize..][..nrows * ncols];
+                    let block = &l_values[vp[k] as usize..][..nrows * ncols];
                     for j in 0..ncols {
                         let pc = psi[c0 + j];
                         let col = &block[j * nrows..(j + 1) * nrows];

@@ -40,7 +40,6 @@ struct Subdomain {
     pairs: Vec<(u32, u32, u32)>,
     pattern: BlockPattern,
     solver: CholeskySolver,
-    values: Vec<f64>,
     rhs: Vec<f64>,
 }
 
@@ -60,6 +59,9 @@ pub struct SubdomainPreconditioner {
     cut: usize,
     /// Scratch for `apply_inverse` (the overlapping contributions are summed).
     sum: Vec<f64>,
+    /// Scratch for one subdomain's matrix values during `factorize` (only the factors are
+    /// kept).
+    values: Vec<f64>,
 }
 
 impl SubdomainPreconditioner {
@@ -71,7 +73,7 @@ impl SubdomainPreconditioner {
         for (k, &(p, _)) in pairs.iter().enumerate() {
             pairs_of[p as usize].push(k as u32);
         }
-        SubdomainPreconditioner { d, n, size: size.max(1), overlap, fill_ordering, pairs: pairs.to_vec(), pairs_of, parts: Vec::new(), cut: 0, sum: vec![0.0; n * d] }
+        SubdomainPreconditioner { d, n, size: size.max(1), overlap, fill_ordering, pairs: pairs.to_vec(), pairs_of, parts: Vec::new(), cut: 0, sum: vec![0.0; n * d], values: Vec::new() }
     }
 
     /// Number of subdomains.
@@ -155,7 +157,7 @@ impl SubdomainPreconditioner {
             }
             let pattern = BlockPattern::new(particles.len(), d, &local_pairs);
             let solver = CholeskySolver::analyse(&pattern, self.fill_ordering)?;
-            self.parts.push(Subdomain { values: vec![0.0; pattern.nnz()], rhs: vec![0.0; pattern.dim()], particles, pairs, pattern, solver });
+            self.parts.push(Subdomain { rhs: vec![0.0; pattern.dim()], particles, pairs, pattern, solver });
         }
         self.cut = op.pair_blocks().filter(|&(_, _, k, _)| !covered[k]).count();
         Ok(())
@@ -170,16 +172,18 @@ impl SubdomainPreconditioner {
         for (_, _, k, blk) in op.pair_blocks() {
             block_of[k] = Some(blk);
         }
+        let values = &mut self.values;
         for part in &mut self.parts {
-            part.values.iter_mut().for_each(|v| *v = 0.0);
+            values.clear();
+            values.resize(part.pattern.nnz(), 0.0);
             let diag = part.particles.iter().enumerate().map(|(l, &i)| (l, op.diag_block(i as usize)));
             let pattern = &part.pattern;
             let pairs = part.pairs.iter().filter_map(|&(k, kk, lq)| block_of[k as usize].map(|blk| (lq as usize, kk as usize, blk)));
-            write_blocks(pattern, &mut part.values, diag, pairs);
+            write_blocks(pattern, values, diag, pairs);
             if single {
-                part.solver.factorize_single(&part.pattern, &part.values)?;
+                part.solver.factorize_single(&part.pattern, values)?;
             } else {
-                part.solver.factorize(&part.pattern, &part.values)?;
+                part.solver.factorize(&part.pattern, values)?;
             }
         }
         Ok(())
