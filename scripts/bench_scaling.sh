@@ -3,12 +3,13 @@
 # disp_max = 1e-3, predictor-corrector, default solver tolerance; each row starts from
 # the state after a warm-up from the packing and runs a short strain. Printed as
 # Markdown. Usage: scripts/bench_scaling.sh target/release
-# ROWS lists "N method [subdomain_size]"; REPEATS runs per row (median CPU s).
+# ROWS lists "N method [subdomain_size]" (without a size: the scene default); REPEATS runs
+# per row (median CPU s).
 set -euo pipefail
 BIN=${1:-target/release}
 REPEATS=${REPEATS:-3}
 WORK=${WORK:-bench-out}
-ROWS=${ROWS:-"500 direct;2000 direct;8000 direct;2000 subdomains 500;8000 subdomains 500;32000 subdomains 500"}
+ROWS=${ROWS:-"500 direct;2000 direct;8000 direct;2000 subdomains;8000 subdomains;32000 subdomains"}
 mkdir -p "$WORK"
 median() { sort -g | awk '{a[NR]=$1} END {if (NR%2) print a[(NR+1)/2]; else print (a[NR/2]+a[NR/2+1])/2}'; }
 echo "| N | method | strain | CPU s per unit strain (median) | CPU s per particle per unit strain | steps per unit strain | CG iterations per solve | factor nnz per particle | peak RSS kB per particle |"
@@ -16,14 +17,15 @@ echo "|---|---|---|---|---|---|---|---|---|"
 IFS=';' read -ra rows <<< "$ROWS"
 for row in "${rows[@]}"; do
   set -- $row
-  n=$1; method=$2; size=${3:-1000}
+  n=$1; method=$2; size=${3:-}
+  size_set=(); [ -n "$size" ] && size_set=(--set solver.subdomain_size="$size")
   strain=$(awk -v n="$n" 'BEGIN { s = 0.05 * 500 / n; if (s < 0.002) s = 0.002; print s }')
   warm=$(awk -v n="$n" 'BEGIN { s = 0.1 * 500 / n; if (s < 0.005) s = 0.005; print s }')
   [ -f "$WORK/shear-pack-$n.h5" ] || "$BIN/oobleck-pack" --n "$n" --phi 0.50 --seed 1 -o "$WORK/shear-pack-$n.h5" > /dev/null
   [ -f "$WORK/scal-warm-$n/final.h5" ] || "$BIN/oobleck-shear" --packing "$WORK/shear-pack-$n.h5" --out "$WORK/scal-warm-$n" --set time.strain="$warm" --set output.series_interval="$warm" --set output.frame_interval=0 --set solver.method=subdomains --set solver.subdomain_size=500 --quiet
   rates=(); mem=0; line=""
   for r in $(seq "$REPEATS"); do
-    line=$(/usr/bin/time -f "RSS %M" "$BIN/oobleck-shear" --packing "$WORK/scal-warm-$n/final.h5" --out "$WORK/scal-run-$n" --set time.strain="$strain" --set output.series_interval="$strain" --set output.frame_interval=0 --set solver.method="$method" --set solver.subdomain_size="$size" 2>&1 | grep '^done\|^RSS' | tr '\n' ' ')
+    line=$(/usr/bin/time -f "RSS %M" "$BIN/oobleck-shear" --packing "$WORK/scal-warm-$n/final.h5" --out "$WORK/scal-run-$n" --set time.strain="$strain" --set output.series_interval="$strain" --set output.frame_interval=0 --set solver.method="$method" "${size_set[@]}" 2>&1 | grep '^done\|^RSS' | tr '\n' ' ')
     rates+=("$(echo "$line" | sed 's/.*(\([0-9.]*\) cpu s per unit strain).*/\1/')")
     m=$(echo "$line" | sed 's/.*RSS \([0-9]*\).*/\1/'); mem=$(( m > mem ? m : mem ))
   done
@@ -31,6 +33,6 @@ for row in "${rows[@]}"; do
   its=$(echo "$line" | sed 's/.*factorisations \([0-9]*\), reused-factor CG solves \([0-9]*\) (\([0-9]*\) iterations).*/\1 \2 \3/')
   lnnz=$(echo "$line" | sed 's/.*L nnz \([0-9]*\).*/\1/')
   med=$(printf '%s\n' "${rates[@]}" | median)
-  label=$method; [ "$method" = subdomains ] && label="subdomains of $size"
+  label=$method; [ "$method" = subdomains ] && label="subdomains of ${size:-default size}"
   echo "| $n | $label | $strain | $med | $(awk -v c="$med" -v n="$n" 'BEGIN {printf "%.4f", c / n}') | $(awk -v s="$steps" -v g="$strain" 'BEGIN {printf "%.0f", s / g}') | $(echo "$its" | awk '{printf "%.1f", $3 / ($1 + $2)}') | $(awk -v l="$lnnz" -v n="$n" 'BEGIN {printf "%.0f", l / n}') | $(awk -v m="$mem" -v n="$n" 'BEGIN {printf "%.1f", m / n}') |"
 done

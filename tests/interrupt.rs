@@ -9,7 +9,11 @@ use std::path::Path;
 use std::process::{Child, Command};
 use std::time::{Duration, Instant};
 
-const SETS: [&str; 4] = ["time.strain=0.06", "output.series_interval=0.002", "output.frame_interval=0.01", "output.checkpoint_interval=0.02"];
+/// The run is solved to round-off (`solver.reuse_tol`): a resume from a checkpoint taken off
+/// the schedule restarts CG from a cold start, so at the default tolerance (1e-4) the rows
+/// after it differ from the uninterrupted run at about that level; solved tightly, a real
+/// resume error would stand out above the 1e-6 this test allows.
+const SETS: [&str; 5] = ["time.strain=0.06", "output.series_interval=0.002", "output.frame_interval=0.01", "output.checkpoint_interval=0.02", "solver.reuse_tol=1e-10"];
 
 /// Columns compared between runs (all but the clocks wall_s and cpu_s).
 const COLUMNS: [&str; 16] = ["strain", "time", "shear_rate", "stress", "eta_r", "eta_hydro", "eta_contact", "n1", "n2", "pressure", "z", "min_gap", "max_overlap", "dt_min", "dt_mean", "interactions"];

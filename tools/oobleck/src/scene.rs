@@ -398,7 +398,7 @@ pub struct SolverScene {
 
 impl Default for SolverScene {
     fn default() -> Self {
-        SolverScene { ordering: crate::assembly::ordering::FillOrdering::Metis, reuse_max_iter: 20, reuse_tol: 1e-6, refactor_after: 5, factor_precision: FactorPrecision::Single, method: SolverMethod::Auto, subdomain_size: 1000, subdomain_max_iter: 500, subdomain_overlap: 0 }
+        SolverScene { ordering: crate::assembly::ordering::FillOrdering::Metis, reuse_max_iter: 20, reuse_tol: 1e-4, refactor_after: 5, factor_precision: FactorPrecision::Single, method: SolverMethod::Auto, subdomain_size: 1000, subdomain_max_iter: 500, subdomain_overlap: 0 }
     }
 }
 
@@ -595,8 +595,9 @@ ordering = "metis"
 # iterations (0 = factorise at every solve). Default 20, range [0, 100].
 reuse_max_iter = 20
 # relative residual |b - R x| / |b| at which CG stops (reused-factor and subdomain
-# solves). Default 1e-6 (its error against 1e-10 is measured in BENCHMARKS.md), range (0, 1e-3].
-reuse_tol = 1e-6
+# solves). Default 1e-4 (its error against tighter tolerances and a converged reference is
+# measured in BENCHMARKS.md, "Accuracy against cost"), range (0, 1e-3].
+reuse_tol = 1e-4
 # a reused-factor solve needing more CG iterations than this makes the next solve refactorise.
 # Default 5, range [0, reuse_max_iter].
 refactor_after = 5

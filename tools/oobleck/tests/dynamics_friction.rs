@@ -72,6 +72,8 @@ fn pair_run(shift_y: f64) -> Vec<(Vec3, f64)> {
     scene.time.dt_fixed = 2e-3;
     scene.contact.kn = 100.0; // soft, so the contact lasts through the compressional quadrant
     scene.friction.kt = 50.0;
+    // the two runs are compared to 1e-8: solve to round-off, not to the default tolerance
+    scene.solver.reuse_tol = 1e-12;
     let mut sim = Simulation::new(scene, simbox, particles, 0.0).unwrap();
     let mut out = Vec::new();
     while sim.strain < 1.0 - 1e-12 {

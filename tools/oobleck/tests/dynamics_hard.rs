@@ -164,6 +164,8 @@ fn pushed_pair(h: f64) -> Simulation {
     let mut scene = Scene::default();
     scene.hydro.regularisation = Regularisation::Shift;
     scene.hydro.delta = SQUEEZE_DELTA;
+    // the solved speed is compared with the law to 1e-8: solve to round-off
+    scene.solver.reuse_tol = 1e-12;
     scene.validate("test").unwrap();
     let mut sim = Simulation::new(scene, simbox, particles, 0.0).unwrap();
     sim.set_external_forces(vec![Vec3::new(0.0, 0.0, PUSH), Vec3::new(0.0, 0.0, -PUSH)]);

@@ -15,6 +15,9 @@ fn run(integrator: Integrator, dt: f64, strain: f64) -> Vec<Vec3> {
     scene.time.integrator = integrator;
     scene.time.dt_fixed = dt;
     scene.hydro.xi_max = 2.0;
+    // the truncation errors measured reach 1e-7: solve to round-off so that the solver's
+    // tolerance does not add to them
+    scene.solver.reuse_tol = 1e-12;
     let simbox = SimBox::new_3d(24.0, 24.0, 24.0);
     let particles = Particles {
         position: vec![Vec3::new(10.0, 12.0, 12.0), Vec3::new(12.2, 14.3, 12.3), Vec3::new(13.5, 11.0, 11.6)],
