@@ -398,7 +398,7 @@ pub struct SolverScene {
 
 impl Default for SolverScene {
     fn default() -> Self {
-        SolverScene { ordering: crate::assembly::ordering::FillOrdering::Metis, reuse_max_iter: 20, reuse_tol: 1e-4, refactor_after: 5, factor_precision: FactorPrecision::Single, method: SolverMethod::Auto, subdomain_size: 1000, subdomain_max_iter: 500, subdomain_overlap: 0 }
+        SolverScene { ordering: crate::assembly::ordering::FillOrdering::Metis, reuse_max_iter: 20, reuse_tol: 1e-4, refactor_after: 5, factor_precision: FactorPrecision::Single, method: SolverMethod::Auto, subdomain_size: 250, subdomain_max_iter: 500, subdomain_overlap: 0 }
     }
 }
 
@@ -606,10 +606,10 @@ refactor_after = 5
 factor_precision = "single"
 # "direct" (a Cholesky factor of the whole matrix) | "subdomains" (CG preconditioned by
 # Cholesky factors of METIS subdomains: memory and work per particle independent of N) |
-# "auto" (direct up to 4000 particles, subdomains above). Default "auto".
+# "auto" (direct up to 2000 particles, subdomains above). Default "auto".
 method = "auto"
-# particles per subdomain of the subdomains method. Default 1000, range [50, 1e6].
-subdomain_size = 1000
+# particles per subdomain of the subdomains method. Default 250, range [50, 1e6].
+subdomain_size = 250
 # CG iterations allowed to a subdomains solve with fresh factors. Default 500, range [1, 10000].
 subdomain_max_iter = 500
 # layers of coupled particles added to each subdomain (overlap: fewer CG iterations, more

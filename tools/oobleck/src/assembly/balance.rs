@@ -220,7 +220,7 @@ pub struct BalanceModel {
 /// Largest system (particles) that [`SolverMethod::Auto`] solves with a direct factor;
 /// above it the subdomain preconditioner is used (the crossover measured in
 /// BENCHMARKS.md, "Direct factor against subdomains").
-pub const AUTO_DIRECT_MAX_PARTICLES: usize = 4000;
+pub const AUTO_DIRECT_MAX_PARTICLES: usize = 2000;
 
 impl BalanceModel {
     /// Resolve a scene for a packing at volume fraction `phi`.
