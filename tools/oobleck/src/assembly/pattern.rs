@@ -153,6 +153,20 @@ impl BlockPattern {
 mod tests {
     use super::*;
 
+    /// The entry count reported without building a pattern (the subdomain path) is that of
+    /// the built pattern, whose row index array is allocated to exactly that size.
+    #[test]
+    fn nnz_without_building_matches_the_pattern() {
+        let pairs = vec![(0u32, 3u32), (1, 3), (0, 1), (2, 4), (3, 4)];
+        for d in [3usize, 6] {
+            for k in 0..=pairs.len() {
+                let p = BlockPattern::new(5, d, &pairs[..k]);
+                assert_eq!(BlockPattern::nnz_of(5, d, k), p.nnz());
+                assert_eq!(p.row_idx.capacity(), p.nnz());
+            }
+        }
+    }
+
     #[test]
     fn offsets_address_the_right_rows_and_columns() {
         let pairs = vec![(0u32, 3u32), (1, 3), (0, 1), (2, 4)];

@@ -338,4 +338,35 @@ mod tests {
         }
         assert_eq!(kinds, [false, true], "one simplicial and one supernodal factor (supernodal flags {kinds:?})");
     }
+
+    /// A solver used only as a single-precision preconditioner holds no double-precision
+    /// factor (its storage is the largest array of the solver), and the single-precision
+    /// factor solves the system to single precision (against the f64 factor's solve).
+    #[test]
+    fn each_precision_is_allocated_only_when_used() {
+        let pairs: Vec<(u32, u32)> = (0..29).map(|i| (i, i + 1)).chain((0..20).map(|i| (i, i + 7))).collect();
+        let pattern = BlockPattern::new(30, 6, &pairs);
+        let values = spd_values(&pattern, 7);
+        let mut solver = CholeskySolver::analyse(&pattern, FillOrdering::Metis).unwrap();
+        assert!(solver.double.is_none() && solver.single.is_none());
+        solver.factorize_single(&pattern, &values).unwrap();
+        assert!(solver.double.is_none() && solver.single.is_some());
+        assert_eq!(solver.precision(), Precision::F32);
+        let b: Vec<f64> = (0..pattern.dim()).map(|i| (i as f64 * 0.37).sin()).collect();
+        let mut x32 = b.clone();
+        solver.apply_inverse(&mut x32);
+        solver.factorize(&pattern, &values).unwrap();
+        assert!(solver.double.is_some());
+        assert_eq!(solver.precision(), Precision::F64);
+        let mut x64 = b.clone();
+        solver.solve_in_place(&mut x64);
+        // the f64 solve is exact to round-off
+        let mut y = vec![0.0; pattern.dim()];
+        sym_upper_matvec(&pattern, &values, &x64, &mut y);
+        let res = y.iter().zip(&b).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+        assert!(res < 1e-12, "f64 residual {res:.2e}");
+        let scale = x64.iter().map(|v| v.abs()).fold(0.0, f64::max);
+        let err = x64.iter().zip(&x32).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max) / scale;
+        assert!(err > 0.0 && err < 1e-4, "f32 against f64 solve: {err:.2e}");
+    }
 }
