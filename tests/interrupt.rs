@@ -151,8 +151,9 @@ fn second_signal_exits_at_once() {
     let pack = dir.path().join("p.h5");
     make_packing(&pack, 60, 0.45, 9);
     let run = dir.path().join("run");
-    // long series intervals: the first signal waits for a row that is far away
-    let sets = ["time.strain=0.6", "output.series_interval=0.2", "output.frame_interval=0", "output.checkpoint_interval=0"];
+    // long series intervals: the first signal waits for a row that is far away (small steps
+    // and round-off solves make each row take seconds, whatever the solver's speed)
+    let sets = ["time.strain=0.6", "output.series_interval=0.2", "output.frame_interval=0", "output.checkpoint_interval=0", "time.disp_max=2.5e-4", "solver.reuse_tol=1e-12"];
     let mut child = shear_command(&pack, &run, &sets).stderr(std::process::Stdio::piped()).spawn().unwrap();
     wait_for_first_row(&mut child, &run);
     // past the end of the first row's write (directory fsync), well before the second row
