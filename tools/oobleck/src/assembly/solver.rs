@@ -53,8 +53,8 @@ pub enum Precision {
     F32,
 }
 
-/// The values of `L` in one precision, the scratch of its solves, and a right-hand side in
-/// that precision.
+/// The values of `L` in one precision, the scratch of its solves, and (single precision
+/// only: the f64 solve works in the caller's vector) a right-hand side in that precision.
 struct Factor<T> {
     l_values: Vec<T>,
     mem: MemBuffer,
@@ -62,8 +62,9 @@ struct Factor<T> {
 }
 
 impl<T: faer::traits::ComplexField + Copy + Default> Factor<T> {
-    fn new(symbolic: &SymbolicCholesky<u32>, par: Par, dim: usize) -> Self {
-        Factor { l_values: vec![T::default(); symbolic.len_val()], mem: MemBuffer::new(symbolic.solve_in_place_scratch::<T>(1, par)), rhs: vec![T::default(); dim] }
+    /// Storage for a factor of `symbolic`, with a right-hand side of `rhs_len` entries.
+    fn new(symbolic: &SymbolicCholesky<u32>, par: Par, rhs_len: usize) -> Self {
+        Factor { l_values: vec![T::default(); symbolic.len_val()], mem: MemBuffer::new(symbolic.solve_in_place_scratch::<T>(1, par)), rhs: vec![T::default(); rhs_len] }
     }
 
     /// Numeric factorisation of `a` into `l_values`. The factorisation's scratch (of the
@@ -128,7 +129,7 @@ impl CholeskySolver {
     pub fn factorize(&mut self, pattern: &BlockPattern, values: &[f64]) -> Result<(), SolveError> {
         let dim = self.dim;
         let (symbolic, par) = (&self.symbolic, self.par);
-        let double = self.double.get_or_insert_with(|| Factor::new(symbolic, par, dim));
+        let double = self.double.get_or_insert_with(|| Factor::new(symbolic, par, 0));
         let sym = SymbolicSparseColMatRef::new_checked(dim, dim, &pattern.col_ptr, None, &pattern.row_idx);
         let a = SparseColMatRef::new(sym, values);
         double.factorize(&self.symbolic, a, par).map_err(|e| SolveError::NotPositiveDefinite(format!("{e:?}")))?;
