@@ -331,9 +331,8 @@ impl Simulation {
     fn snapshot(&mut self, v: &Velocities) -> Snapshot {
         let t0 = Instant::now();
         let stresslets = self.balance.stresslets(v, &self.particles.radius);
-        let mut s = Snapshot { stresslets, min_gap: f64::INFINITY, gamma_dot: v.gamma_dot, ..Default::default() };
+        let mut s = Snapshot { stresslets, min_gap: self.balance.min_gap(), gamma_dot: v.gamma_dot, ..Default::default() };
         for st in &self.balance.states {
-            s.min_gap = s.min_gap.min(st.xi);
             if let Some(c) = &st.contact {
                 s.contacts += 1;
                 if c.state.is_frictional() {

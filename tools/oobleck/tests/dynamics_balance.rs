@@ -139,6 +139,40 @@ fn resistance_matrix_is_symmetric_positive_definite() {
     }
 }
 
+/// Only the listed pairs that act get a state: with a list reaching 1.5 a beyond contact
+/// and lubrication to xi_max = 0.5, the states are exactly the listed pairs within xi_max
+/// or overlapping (checked against the geometry of every listed pair, computed here
+/// independently), each carrying its index in the list; the smallest gap is still taken
+/// over the whole list.
+#[test]
+fn states_are_the_acting_listed_pairs() {
+    let (simbox, p) = random_spheres(60, 11.5, 1.4, 1e-4, 5);
+    let scene = dense_scene(Lubrication::Full, ContactModel::Spring);
+    let model = BalanceModel::new(&scene, p.packing_fraction(&simbox));
+    let xi_max = model.xi_max;
+    let pairs = all_pairs_within(&simbox, &p, 1.5);
+    let mut b = ForceBalance::new(model, &p.radius, &p.species, pairs.clone()).unwrap();
+    b.solve(&simbox, &p.position, &p.radius, &p.species).unwrap();
+    let mut acting = Vec::new();
+    let mut min_gap = f64::INFINITY;
+    for (k, &(i, j)) in pairs.iter().enumerate() {
+        let (i, j) = (i as usize, j as usize);
+        let r = simbox.separation(&p.position[i], &p.position[j]).norm();
+        let xi = 2.0 * r / (p.radius[i] + p.radius[j]) - 2.0;
+        min_gap = min_gap.min(xi);
+        if xi < xi_max || r < p.radius[i] + p.radius[j] {
+            acting.push(k as u32);
+        }
+    }
+    let states: Vec<u32> = b.states.iter().map(|s| s.k).collect();
+    assert!(acting.len() < pairs.len() && acting.len() > 20, "{} acting of {} listed", acting.len(), pairs.len());
+    assert_eq!(states, acting);
+    for s in &b.states {
+        assert_eq!((s.p, s.q), pairs[s.k as usize]);
+    }
+    assert!((b.min_gap() - min_gap).abs() < 1e-12, "{} vs {min_gap}", b.min_gap());
+}
+
 /// At squeeze level nothing couples to rotation: solving with 6 unknowns per particle
 /// gives the same translational velocities as with 3, and zero non-affine rotation.
 #[test]

@@ -297,7 +297,10 @@ impl Drive {
     }
 }
 
-/// One pair of the neighbour list, evaluated at the current configuration.
+/// One pair of the neighbour list that acts at the current configuration: lubricated,
+/// in contact, repelled, or overlapping. Listed pairs that do none of these (about half
+/// of the list with the default skin) get no state: they add nothing to `R`, the
+/// right-hand sides or the stress.
 ///
 /// The contact is boxed: few listed pairs touch, and an inline contact would make every
 /// state 150 bytes larger (the states are the largest per-pair array of the solver).
@@ -306,6 +309,8 @@ pub struct PairState {
     /// Particle indices, `p < q`.
     pub p: u32,
     pub q: u32,
+    /// Index of the pair in the pair list ([`ForceBalance::pairs`]).
+    pub k: u32,
     /// Minimum-image separation `x_q - x_p`, units of a.
     pub r_vec: Vec3,
     /// Centre distance, units of a.
@@ -469,8 +474,10 @@ pub struct ForceBalance {
     rhs_rate: Vec<f64>,
     /// Springs, friction, repulsion.
     rhs_force: Vec<f64>,
-    /// The pairs evaluated by the last [`ForceBalance::solve`].
+    /// The acting pairs evaluated by the last [`ForceBalance::solve`], in pair-list order.
     pub states: Vec<PairState>,
+    /// Smallest gap `xi` over all listed pairs at the last evaluation (infinite without pairs).
+    min_gap: f64,
     /// Contact histories aligned with the pair list (empty unless the law keeps histories).
     history: Vec<Option<ContactHistory>>,
     /// A factor of the current pattern exists (possibly of an earlier matrix).
@@ -513,6 +520,7 @@ impl ForceBalance {
             preconditioner,
             fresh_iterations: None,
             states: Vec::new(),
+            min_gap: f64::INFINITY,
             history,
             factor_valid: false,
             last_x: [Vec::new(), Vec::new(), Vec::new()],
@@ -586,8 +594,7 @@ impl ForceBalance {
         };
         let tracks = m.contact.tracks_history();
         self.states.clear();
-        // exactly one state per listed pair (growth by doubling would waste up to half)
-        self.states.reserve_exact(self.pairs.len());
+        self.min_gap = f64::INFINITY;
         for (k, &(p, q)) in self.pairs.iter().enumerate() {
             let (pu, qu) = (p as usize, q as usize);
             let r_vec = simbox.separation(&positions[pu], &positions[qu]);
@@ -595,6 +602,7 @@ impl ForceBalance {
             let geometry = ContactGeometry::new(&r_vec, a_p, a_q);
             let (r, n, overlap) = (geometry.r, geometry.n, geometry.overlap);
             let xi = 2.0 * r / (a_p + a_q) - 2.0;
+            self.min_gap = self.min_gap.min(xi);
             let history = if tracks { self.history[k].as_ref() } else { None };
             let contact = m.contact.in_contact(overlap, history.is_some()).then(|| Box::new(m.contact.evaluate(&geometry, history)));
             let lub_here = xi < m.xi_max && !contact.as_ref().is_some_and(|c| c.gamma_n > 0.0);
@@ -608,8 +616,20 @@ impl ForceBalance {
                 _ => None,
             };
             let repulsion = m.repulsion.map_or(0.0, |rep| rep.force_on_q(a_p, a_q, -overlap));
-            self.states.push(PairState { p, q, r_vec, r, xi, overlap, lub, contact, repulsion });
+            if lub.is_some() || contact.is_some() || repulsion != 0.0 || overlap > 0.0 {
+                self.states.push(PairState { p, q, k: k as u32, r_vec, r, xi, overlap, lub, contact, repulsion });
+            }
         }
+        // the next evaluation will act on about as many pairs (no growth by doubling)
+        if self.states.capacity() > self.states.len() + self.states.len() / 4 {
+            self.states.shrink_to(self.states.len() + self.states.len() / 8);
+        }
+    }
+
+    /// Smallest gap `xi` (units of the pair's mean radius) over all listed pairs at the last
+    /// evaluation, acting or not; infinite without pairs.
+    pub fn min_gap(&self) -> f64 {
+        self.min_gap
     }
 
     /// Assemble `R` and the right-hand sides at `positions`, factorise and solve, at the
@@ -937,8 +957,8 @@ impl ForceBalance {
             }
         }
         let e = self.e_inf;
-        for (k, st) in self.states.iter().enumerate() {
-            let (p, q) = (st.p as usize, st.q as usize);
+        for st in &self.states {
+            let (k, p, q) = (st.k as usize, st.p as usize, st.q as usize);
             let mut bpp = [[0.0f64; 6]; 6];
             let mut bqq = [[0.0f64; 6]; 6];
             let mut bpq = [[0.0f64; 6]; 6];
