@@ -36,7 +36,7 @@
 //! the shear rate (under stress control the imposed stress also carries the stress of that
 //! response).
 
-use super::operator::BlockOperator;
+use super::operator::{BlockOperator, PairBlock::{Pp, Pq, Qq}};
 use super::pattern::BlockPattern;
 use super::solver::{CholeskySolver, SolveError};
 use super::subdomain::SubdomainPreconditioner;
@@ -605,19 +605,19 @@ impl ForceBalance {
             self.min_gap = self.min_gap.min(xi);
             let history = if tracks { self.history[k].as_ref() } else { None };
             let contact = m.contact.in_contact(overlap, history.is_some()).then(|| Box::new(m.contact.evaluate(&geometry, history)));
-            let lub_here = xi < m.xi_max && !contact.as_ref().is_some_and(|c| c.gamma_n > 0.0);
-            let lub = match (level, lub_here) {
-                (Some(level), true) => {
-                    let xe = m.effective_gap(xi);
-                    let cp = self.coefficients.get(species[pu], species[qu], a_p, a_q);
-                    let cq = self.coefficients.get(species[qu], species[pu], a_q, a_p);
-                    Some(PairResistance::new(a_p, a_q, n, cp.evaluate(xe, level), cq.evaluate(xe, level)))
-                }
-                _ => None,
-            };
+            let lub_level = level.filter(|_| xi < m.xi_max && !contact.as_ref().is_some_and(|c| c.gamma_n > 0.0));
             let repulsion = m.repulsion.map_or(0.0, |rep| rep.force_on_q(a_p, a_q, -overlap));
-            if lub.is_some() || contact.is_some() || repulsion != 0.0 || overlap > 0.0 {
-                self.states.push(PairState { p, q, k: k as u32, r_vec, r, xi, overlap, lub, contact, repulsion });
+            if lub_level.is_none() && contact.is_none() && repulsion == 0.0 && overlap <= 0.0 {
+                continue;
+            }
+            self.states.push(PairState { p, q, k: k as u32, r_vec, r, xi, overlap, lub: None, contact, repulsion });
+            if let Some(level) = lub_level {
+                // built in place: the resistance is most of the state's 430 bytes
+                let xe = m.effective_gap(xi);
+                let cp = self.coefficients.get(species[pu], species[qu], a_p, a_q);
+                let cq = self.coefficients.get(species[qu], species[pu], a_q, a_p);
+                let st = self.states.last_mut().expect("just pushed");
+                st.lub = Some(PairResistance::new(a_p, a_q, n, cp.evaluate(xe, level), cq.evaluate(xe, level)));
             }
         }
         // the next evaluation will act on about as many pairs (no growth by doubling)
@@ -959,32 +959,32 @@ impl ForceBalance {
         let e = self.e_inf;
         for st in &self.states {
             let (k, p, q) = (st.k as usize, st.p as usize, st.q as usize);
-            let mut bpp = [[0.0f64; 6]; 6];
-            let mut bqq = [[0.0f64; 6]; 6];
-            let mut bpq = [[0.0f64; 6]; 6];
+            // the blocks go straight into the operator; only the coupling pairs have them
+            let mut blocks = st.couples().then(|| self.operator.pair_mut(k, p, q));
             // per unit shear rate, and static
             let mut rp = [0.0f64; 6];
             let mut rq = [0.0f64; 6];
             let mut fp = [0.0f64; 6];
             let mut fq = [0.0f64; 6];
             if let Some(lub) = &st.lub {
+                let blk = blocks.as_mut().expect("a lubricated pair couples");
                 let b = lub.blocks();
-                put3(&mut bpp, 0, 0, &b.a_pp);
-                put3(&mut bqq, 0, 0, &b.a_qq);
-                put3(&mut bpq, 0, 0, &b.a_pq);
+                blk.add3(Pp, 0, 0, &b.a_pp);
+                blk.add3(Qq, 0, 0, &b.a_qq);
+                blk.add3(Pq, 0, 0, &b.a_pq);
                 let sf = lub.strain_forces(&e);
                 add3v(&mut rp, 0, &sf.f_p);
                 add3v(&mut rq, 0, &sf.f_q);
                 if d == 6 {
-                    put3(&mut bpp, 3, 0, &b.b_pp);
-                    put3(&mut bpp, 0, 3, &b.b_pp.transpose());
-                    put3(&mut bpp, 3, 3, &b.c_pp);
-                    put3(&mut bqq, 3, 0, &b.b_qq);
-                    put3(&mut bqq, 0, 3, &b.b_qq.transpose());
-                    put3(&mut bqq, 3, 3, &b.c_qq);
-                    put3(&mut bpq, 3, 0, &b.b_pq);
-                    put3(&mut bpq, 0, 3, &b.b_qp.transpose());
-                    put3(&mut bpq, 3, 3, &b.c_pq);
+                    blk.add3(Pp, 3, 0, &b.b_pp);
+                    blk.add3(Pp, 0, 3, &b.b_pp.transpose());
+                    blk.add3(Pp, 3, 3, &b.c_pp);
+                    blk.add3(Qq, 3, 0, &b.b_qq);
+                    blk.add3(Qq, 0, 3, &b.b_qq.transpose());
+                    blk.add3(Qq, 3, 3, &b.c_qq);
+                    blk.add3(Pq, 3, 0, &b.b_pq);
+                    blk.add3(Pq, 0, 3, &b.b_qp.transpose());
+                    blk.add3(Pq, 3, 3, &b.c_pq);
                     add3v(&mut rp, 3, &sf.t_p);
                     add3v(&mut rq, 3, &sf.t_q);
                 }
@@ -993,10 +993,8 @@ impl ForceBalance {
                 let g = &c.geometry;
                 let n = g.n;
                 if c.gamma_n > 0.0 {
-                    let gm = crate::lubrication::tensors::nn(&n) * c.gamma_n;
-                    put3(&mut bpp, 0, 0, &gm);
-                    put3(&mut bqq, 0, 0, &gm);
-                    put3(&mut bpq, 0, 0, &(-gm));
+                    let blk = blocks.as_mut().expect("a contact with a normal dashpot couples");
+                    blk.add3_relative(0, 0, &(crate::lubrication::tensors::nn(&n) * c.gamma_n));
                     // affine part of the relative velocity: n.(U_inf(p) - U_inf(q)) = -r n.E.n
                     let f = n * (c.gamma_n * g.r * n.dot(&(e * n)));
                     add3v(&mut rp, 0, &f);
@@ -1005,22 +1003,23 @@ impl ForceBalance {
                 if c.gamma_t > 0.0 {
                     // F_q = -gamma_t v_s with v_s = J (U_p, Omega_p, U_q, Omega_q) + T E r,
                     // J = [-T, l_p [n]x, T, l_q [n]x]: R gains gamma_t J^T J (module docs of contact::kinematics)
+                    let blk = blocks.as_mut().expect("a contact with a tangential dashpot couples");
                     let gt = c.gamma_t;
                     let t = (Matrix3::identity() - crate::lubrication::tensors::nn(&n)) * gt;
                     let nx = n.cross_matrix() * gt;
                     let (lp, lq) = (g.lever_p, g.lever_q);
-                    put3(&mut bpp, 0, 0, &t);
-                    put3(&mut bpp, 0, 3, &(-nx * lp));
-                    put3(&mut bpp, 3, 0, &(nx * lp));
-                    put3(&mut bpp, 3, 3, &(t * (lp * lp)));
-                    put3(&mut bqq, 0, 0, &t);
-                    put3(&mut bqq, 0, 3, &(nx * lq));
-                    put3(&mut bqq, 3, 0, &(-nx * lq));
-                    put3(&mut bqq, 3, 3, &(t * (lq * lq)));
-                    put3(&mut bpq, 0, 0, &(-t));
-                    put3(&mut bpq, 0, 3, &(-nx * lq));
-                    put3(&mut bpq, 3, 0, &(-nx * lp));
-                    put3(&mut bpq, 3, 3, &(t * (lp * lq)));
+                    blk.add3(Pp, 0, 0, &t);
+                    blk.add3(Pp, 0, 3, &(-nx * lp));
+                    blk.add3(Pp, 3, 0, &(nx * lp));
+                    blk.add3(Pp, 3, 3, &(t * (lp * lp)));
+                    blk.add3(Qq, 0, 0, &t);
+                    blk.add3(Qq, 0, 3, &(nx * lq));
+                    blk.add3(Qq, 3, 0, &(-nx * lq));
+                    blk.add3(Qq, 3, 3, &(t * (lq * lq)));
+                    blk.add3(Pq, 0, 0, &(-t));
+                    blk.add3(Pq, 0, 3, &(-nx * lq));
+                    blk.add3(Pq, 3, 0, &(-nx * lp));
+                    blk.add3(Pq, 3, 3, &(t * (lp * lq)));
                     let v_aff = kinematics::tangential(&n, &(e * (n * g.r)));
                     let f = v_aff * gt; // on p; -f on q
                     add3v(&mut rp, 0, &f);
@@ -1040,9 +1039,6 @@ impl ForceBalance {
                 let f_q = st.n() * st.repulsion;
                 add3v(&mut fp, 0, &(-f_q));
                 add3v(&mut fq, 0, &f_q);
-            }
-            if st.couples() {
-                self.operator.add_pair(k, p, q, &bpp, &bqq, &bpq);
             }
             for r in 0..d {
                 self.rhs_rate[p * d + r] += rp[r];
@@ -1194,15 +1190,6 @@ impl ForceBalance {
 #[inline]
 fn virial(r: &Vec3, f: &Vec3) -> Matrix3<f64> {
     (r * f.transpose() + f * r.transpose()) * 0.5
-}
-
-#[inline]
-fn put3(blk: &mut [[f64; 6]; 6], r0: usize, c0: usize, m: &Matrix3<f64>) {
-    for r in 0..3 {
-        for c in 0..3 {
-            blk[r0 + r][c0 + c] += m[(r, c)];
-        }
-    }
 }
 
 #[inline]

@@ -77,15 +77,27 @@ impl BlockOperator {
     /// each 6 x 6 array is read; `bpp` and `bqq` must be symmetric).
     pub fn add_pair(&mut self, k: usize, p: usize, q: usize, bpp: &[[f64; 6]; 6], bqq: &[[f64; 6]; 6], bpq: &[[f64; 6]; 6]) {
         let d = self.d;
-        let (dp, dq) = (p * d * d, q * d * d);
+        let blk = self.pair_mut(k, p, q);
         for r in 0..d {
             for c in 0..d {
-                self.diag[dp + r * d + c] += bpp[r][c];
-                self.diag[dq + r * d + c] += bqq[r][c];
+                blk.pp[r * d + c] += bpp[r][c];
+                blk.qq[r * d + c] += bqq[r][c];
+                blk.pq[r * d + c] += bpq[r][c];
             }
-            self.off.extend_from_slice(&bpq[r][..d]);
         }
+    }
+
+    /// Start the blocks of pair `k = (p, q)` of the pattern, `p < q`: a zero coupling block
+    /// is appended, and the returned view adds into it and into the diagonal blocks of `p`
+    /// and `q` in place (no temporaries; the assembly's contributions are summed there).
+    pub fn pair_mut(&mut self, k: usize, p: usize, q: usize) -> PairBlocksMut<'_> {
+        assert!(p < q, "pair blocks need p < q");
+        let dd = self.d * self.d;
+        let start = self.off.len();
+        self.off.resize(start + dd, 0.0);
         self.pairs.push((p as u32, q as u32, k as u32));
+        let (head, tail) = self.diag.split_at_mut(q * dd);
+        PairBlocksMut { d: self.d, pp: &mut head[p * dd..(p + 1) * dd], qq: &mut tail[..dd], pq: &mut self.off[start..] }
     }
 
     /// `y = R x`.
@@ -171,6 +183,56 @@ impl BlockOperator {
             }
         }
         m
+    }
+}
+
+/// The three blocks of one pair being assembled ([`BlockOperator::pair_mut`]): the
+/// diagonal blocks of `p` and `q` and their coupling block `(p, q)`, each row-major `d x d`.
+pub struct PairBlocksMut<'a> {
+    d: usize,
+    pp: &'a mut [f64],
+    qq: &'a mut [f64],
+    pq: &'a mut [f64],
+}
+
+/// Which block of a pair: the diagonal block of `p` or `q`, or the coupling block `(p, q)`.
+#[derive(Clone, Copy, Debug)]
+pub enum PairBlock {
+    Pp,
+    Qq,
+    Pq,
+}
+
+impl PairBlocksMut<'_> {
+    /// Add the 3 x 3 matrix `m` at rows `r0..r0 + 3`, columns `c0..c0 + 3` of `block`
+    /// (`r0`, `c0` in {0, 3}: translation or rotation); a rotation part is skipped when the
+    /// operator has 3 unknowns per particle.
+    #[inline]
+    pub fn add3(&mut self, block: PairBlock, r0: usize, c0: usize, m: &nalgebra::Matrix3<f64>) {
+        let d = self.d;
+        if r0 >= d || c0 >= d {
+            return;
+        }
+        let blk: &mut [f64] = match block {
+            PairBlock::Pp => self.pp,
+            PairBlock::Qq => self.qq,
+            PairBlock::Pq => self.pq,
+        };
+        for r in 0..3 {
+            let row = &mut blk[(r0 + r) * d + c0..(r0 + r) * d + c0 + 3];
+            for c in 0..3 {
+                row[c] += m[(r, c)];
+            }
+        }
+    }
+
+    /// Add `m` to the diagonal block of `p` and of `q`, and `-m` to the coupling block
+    /// (a resistance on the relative motion), at the same rows and columns.
+    #[inline]
+    pub fn add3_relative(&mut self, r0: usize, c0: usize, m: &nalgebra::Matrix3<f64>) {
+        self.add3(PairBlock::Pp, r0, c0, m);
+        self.add3(PairBlock::Qq, r0, c0, m);
+        self.add3(PairBlock::Pq, r0, c0, &(-m));
     }
 }
 
