@@ -223,6 +223,100 @@ fn power_scenes() -> Vec<(&'static str, Scene)> {
     out
 }
 
+/// The assembled matrix is the linear response of the pair forces: for random non-affine
+/// velocities `x` (and no imposed flow), `R x` equals minus the sum of the one-body drag,
+/// the lubrication forces and torques ([`ForceBalance::lubrication_forces`], from the
+/// 3 x 3 tensors of `PairResistance::blocks`) and the dashpot forces and torques
+/// ([`ForceBalance::dashpot_force_on_q`], from the contact kinematics) evaluated pair by
+/// pair; an independent computation of every block the assembly writes, in every scene
+/// of the power balance below (both lubrication levels, dashpots, friction, rolling).
+#[test]
+fn assembled_matrix_is_the_response_of_the_pair_forces() {
+    use rand::{Rng, SeedableRng};
+    for (name, scene) in power_scenes() {
+        let (simbox, p) = random_spheres(50, 11.0, 1.4, -0.02, 3);
+        let model = BalanceModel::new(&scene, p.packing_fraction(&simbox));
+        let pairs = all_pairs_within(&simbox, &p, 1.5);
+        let mut b = ForceBalance::new(model, &p.radius, &p.species, pairs.clone()).unwrap();
+        if scene.has_friction() {
+            // unstretched springs: the contacts stick, so their tangential dashpots act
+            let touching = pairs.iter().filter(|&&(i, j)| simbox.separation(&p.position[i as usize], &p.position[j as usize]).norm() < p.radius[i as usize] + p.radius[j as usize]);
+            let kept: Vec<_> = touching.map(|&k| (k, oobleck::contact::ContactHistory::default())).collect();
+            b.restore_histories(&kept);
+        }
+        b.assemble_at(&simbox, &p.position, &p.radius, &p.species);
+        let d = b.model.d;
+        let n = p.len();
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
+        let mut rand3 = || Vec3::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5);
+        let v = Velocities { du: (0..n).map(|_| rand3()).collect(), dw: if d == 6 { (0..n).map(|_| rand3()).collect() } else { Vec::new() }, gamma_dot: 0.0 };
+        let mut x = nalgebra::DVector::zeros(n * d);
+        for i in 0..n {
+            for c in 0..3 {
+                x[i * d + c] = v.du[i][c];
+                if d == 6 {
+                    x[i * d + 3 + c] = v.dw[i][c];
+                }
+            }
+        }
+        let rx = b.dense_matrix() * &x;
+        // minus the forces: drag, lubrication, dashpots
+        let mut f = nalgebra::DVector::zeros(n * d);
+        let ob = b.model.one_body;
+        for i in 0..n {
+            for c in 0..3 {
+                f[i * d + c] += ob.fu * oobleck::onebody::translational_drag(p.radius[i]) * v.du[i][c];
+                if d == 6 {
+                    f[i * d + 3 + c] += ob.tw * oobleck::onebody::rotational_drag(p.radius[i]) * v.dw[i][c];
+                }
+            }
+        }
+        let mut add = |i: usize, o: usize, g: &Vec3| {
+            if o < d {
+                for c in 0..3 {
+                    f[i * d + o + c] -= g[c];
+                }
+            }
+        };
+        let (mut lubricated, mut dashpots, mut tangential) = (0, 0, 0);
+        for st in &b.states {
+            let (i, j) = (st.p as usize, st.q as usize);
+            if st.lub.is_some() {
+                lubricated += 1;
+                let l = b.lubrication_forces(st, &v);
+                add(i, 0, &l.f_p);
+                add(j, 0, &l.f_q);
+                add(i, 3, &l.t_p);
+                add(j, 3, &l.t_q);
+            }
+            if let Some(c) = st.contact.as_deref() {
+                if c.gamma_n > 0.0 || c.gamma_t > 0.0 {
+                    dashpots += 1;
+                    tangential += usize::from(c.gamma_t > 0.0);
+                    let f_q = b.dashpot_force_on_q(st, &v);
+                    add(j, 0, &f_q);
+                    add(i, 0, &(-f_q));
+                    // the tangential part acts at the contact point: torque l n_i x F_i
+                    let nn = st.n();
+                    let ft_q = f_q - nn * nn.dot(&f_q);
+                    add(i, 3, &(nn.cross(&(-ft_q)) * c.geometry.lever_p));
+                    add(j, 3, &((-nn).cross(&ft_q) * c.geometry.lever_q));
+                }
+            }
+        }
+        assert!(lubricated > 20, "{name}: {lubricated} lubricated pairs");
+        if scene.contact.model == ContactModel::SpringDashpot {
+            assert!(dashpots > 0, "{name}: no dashpot in contact");
+        }
+        if scene.has_friction() {
+            assert!(tangential > 0, "{name}: no tangential dashpot");
+        }
+        let scale = rx.amax();
+        let err = (&rx - &f).amax();
+        assert!(err < 1e-12 * scale, "{name}: |R x - F| = {err:e} of {scale:e} ({dashpots} dashpots)");
+    }
+}
+
 /// Energy conservation: the work done by the imposed flow on the particles,
 /// V sigma_p : E (the particle stress; the solvent's own 2 eta E : E is left out),
 /// equals the dissipation (the quadratic form of the grand resistance matrix:

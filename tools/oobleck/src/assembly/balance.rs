@@ -956,11 +956,21 @@ impl ForceBalance {
                 self.rhs_force[j * d + c] += f[c];
             }
         }
+        match d {
+            3 => self.assemble_pairs::<3, 9>(),
+            _ => self.assemble_pairs::<6, 36>(),
+        }
+    }
+
+    /// The pairs' part of [`ForceBalance::assemble`], for `D` unknowns per particle
+    /// (`DD = D * D`): a compile-time block size lets the block kernels unroll.
+    fn assemble_pairs<const D: usize, const DD: usize>(&mut self) {
+        let d = D;
         let e = self.e_inf;
         for st in &self.states {
             let (k, p, q) = (st.k as usize, st.p as usize, st.q as usize);
             // the blocks go straight into the operator; only the coupling pairs have them
-            let mut blocks = st.couples().then(|| self.operator.pair_mut(k, p, q));
+            let mut blocks = st.couples().then(|| self.operator.pair_mut::<D, DD>(k, p, q));
             // per unit shear rate, and static
             let mut rp = [0.0f64; 6];
             let mut rq = [0.0f64; 6];
@@ -968,23 +978,24 @@ impl ForceBalance {
             let mut fq = [0.0f64; 6];
             if let Some(lub) = &st.lub {
                 let blk = blocks.as_mut().expect("a lubricated pair couples");
-                let b = lub.blocks();
-                blk.add3(Pp, 0, 0, &b.a_pp);
-                blk.add3(Qq, 0, 0, &b.a_qq);
-                blk.add3(Pq, 0, 0, &b.a_pq);
+                let b = lub.couplings();
+                let n = &b.n;
+                blk.add_xy(Pp, 0, 0, b.a_pp[0], b.a_pp[1], n);
+                blk.add_xy(Qq, 0, 0, b.a_qq[0], b.a_qq[1], n);
+                blk.add_xy(Pq, 0, 0, b.a_pq[0], b.a_pq[1], n);
                 let sf = lub.strain_forces(&e);
                 add3v(&mut rp, 0, &sf.f_p);
                 add3v(&mut rq, 0, &sf.f_q);
                 if d == 6 {
-                    blk.add3(Pp, 3, 0, &b.b_pp);
-                    blk.add3(Pp, 0, 3, &b.b_pp.transpose());
-                    blk.add3(Pp, 3, 3, &b.c_pp);
-                    blk.add3(Qq, 3, 0, &b.b_qq);
-                    blk.add3(Qq, 0, 3, &b.b_qq.transpose());
-                    blk.add3(Qq, 3, 3, &b.c_qq);
-                    blk.add3(Pq, 3, 0, &b.b_pq);
-                    blk.add3(Pq, 0, 3, &b.b_qp.transpose());
-                    blk.add3(Pq, 3, 3, &b.c_pq);
+                    blk.add_cross(Pp, 3, 0, b.b_pp, n, false);
+                    blk.add_cross(Pp, 0, 3, b.b_pp, n, true);
+                    blk.add_xy(Pp, 3, 3, b.c_pp[0], b.c_pp[1], n);
+                    blk.add_cross(Qq, 3, 0, b.b_qq, n, false);
+                    blk.add_cross(Qq, 0, 3, b.b_qq, n, true);
+                    blk.add_xy(Qq, 3, 3, b.c_qq[0], b.c_qq[1], n);
+                    blk.add_cross(Pq, 3, 0, b.b_pq, n, false);
+                    blk.add_cross(Pq, 0, 3, b.b_qp, n, true);
+                    blk.add_xy(Pq, 3, 3, b.c_pq[0], b.c_pq[1], n);
                     add3v(&mut rp, 3, &sf.t_p);
                     add3v(&mut rq, 3, &sf.t_q);
                 }
@@ -994,7 +1005,9 @@ impl ForceBalance {
                 let n = g.n;
                 if c.gamma_n > 0.0 {
                     let blk = blocks.as_mut().expect("a contact with a normal dashpot couples");
-                    blk.add3_relative(0, 0, &(crate::lubrication::tensors::nn(&n) * c.gamma_n));
+                    blk.add_xy(Pp, 0, 0, c.gamma_n, 0.0, &n);
+                    blk.add_xy(Qq, 0, 0, c.gamma_n, 0.0, &n);
+                    blk.add_xy(Pq, 0, 0, -c.gamma_n, 0.0, &n);
                     // affine part of the relative velocity: n.(U_inf(p) - U_inf(q)) = -r n.E.n
                     let f = n * (c.gamma_n * g.r * n.dot(&(e * n)));
                     add3v(&mut rp, 0, &f);
@@ -1004,22 +1017,21 @@ impl ForceBalance {
                     // F_q = -gamma_t v_s with v_s = J (U_p, Omega_p, U_q, Omega_q) + T E r,
                     // J = [-T, l_p [n]x, T, l_q [n]x]: R gains gamma_t J^T J (module docs of contact::kinematics)
                     let blk = blocks.as_mut().expect("a contact with a tangential dashpot couples");
+                    // T = gamma_t (I - n n); gamma_t l [n]x is add_cross with y = -gamma_t l
                     let gt = c.gamma_t;
-                    let t = (Matrix3::identity() - crate::lubrication::tensors::nn(&n)) * gt;
-                    let nx = n.cross_matrix() * gt;
                     let (lp, lq) = (g.lever_p, g.lever_q);
-                    blk.add3(Pp, 0, 0, &t);
-                    blk.add3(Pp, 0, 3, &(-nx * lp));
-                    blk.add3(Pp, 3, 0, &(nx * lp));
-                    blk.add3(Pp, 3, 3, &(t * (lp * lp)));
-                    blk.add3(Qq, 0, 0, &t);
-                    blk.add3(Qq, 0, 3, &(nx * lq));
-                    blk.add3(Qq, 3, 0, &(-nx * lq));
-                    blk.add3(Qq, 3, 3, &(t * (lq * lq)));
-                    blk.add3(Pq, 0, 0, &(-t));
-                    blk.add3(Pq, 0, 3, &(-nx * lq));
-                    blk.add3(Pq, 3, 0, &(-nx * lp));
-                    blk.add3(Pq, 3, 3, &(t * (lp * lq)));
+                    blk.add_xy(Pp, 0, 0, 0.0, gt, &n);
+                    blk.add_cross(Pp, 0, 3, gt * lp, &n, false);
+                    blk.add_cross(Pp, 3, 0, -gt * lp, &n, false);
+                    blk.add_xy(Pp, 3, 3, 0.0, gt * lp * lp, &n);
+                    blk.add_xy(Qq, 0, 0, 0.0, gt, &n);
+                    blk.add_cross(Qq, 0, 3, -gt * lq, &n, false);
+                    blk.add_cross(Qq, 3, 0, gt * lq, &n, false);
+                    blk.add_xy(Qq, 3, 3, 0.0, gt * lq * lq, &n);
+                    blk.add_xy(Pq, 0, 0, 0.0, -gt, &n);
+                    blk.add_cross(Pq, 0, 3, gt * lq, &n, false);
+                    blk.add_cross(Pq, 3, 0, gt * lp, &n, false);
+                    blk.add_xy(Pq, 3, 3, 0.0, gt * lp * lq, &n);
                     let v_aff = kinematics::tangential(&n, &(e * (n * g.r)));
                     let f = v_aff * gt; // on p; -f on q
                     add3v(&mut rp, 0, &f);

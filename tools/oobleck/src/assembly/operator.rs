@@ -14,6 +14,7 @@
 //! block of `R` (rows of `p`, columns of `q`); the `(q, p)` block is its transpose.
 
 use super::pattern::BlockPattern;
+use crate::Vec3;
 
 /// `R` as diagonal blocks and the coupling blocks of the interacting pairs.
 #[derive(Clone, Debug, Default)]
@@ -76,28 +77,24 @@ impl BlockOperator {
     /// diagonal blocks, `bpq` as the pair's coupling block (only the leading `d x d` of
     /// each 6 x 6 array is read; `bpp` and `bqq` must be symmetric).
     pub fn add_pair(&mut self, k: usize, p: usize, q: usize, bpp: &[[f64; 6]; 6], bqq: &[[f64; 6]; 6], bpq: &[[f64; 6]; 6]) {
-        let d = self.d;
-        let blk = self.pair_mut(k, p, q);
-        for r in 0..d {
-            for c in 0..d {
-                blk.pp[r * d + c] += bpp[r][c];
-                blk.qq[r * d + c] += bqq[r][c];
-                blk.pq[r * d + c] += bpq[r][c];
-            }
+        match self.d {
+            3 => self.pair_mut::<3, 9>(k, p, q).add_full(bpp, bqq, bpq),
+            _ => self.pair_mut::<6, 36>(k, p, q).add_full(bpp, bqq, bpq),
         }
     }
 
     /// Start the blocks of pair `k = (p, q)` of the pattern, `p < q`: a zero coupling block
     /// is appended, and the returned view adds into it and into the diagonal blocks of `p`
     /// and `q` in place (no temporaries; the assembly's contributions are summed there).
-    pub fn pair_mut(&mut self, k: usize, p: usize, q: usize) -> PairBlocksMut<'_> {
+    /// `D` must be the operator's unknowns per particle and `DD = D * D`.
+    pub fn pair_mut<const D: usize, const DD: usize>(&mut self, k: usize, p: usize, q: usize) -> PairBlocksMut<'_, D, DD> {
         assert!(p < q, "pair blocks need p < q");
-        let dd = self.d * self.d;
+        assert!(D == self.d && DD == D * D, "block size {D} of an operator with {} unknowns per particle", self.d);
         let start = self.off.len();
-        self.off.resize(start + dd, 0.0);
+        self.off.resize(start + DD, 0.0);
         self.pairs.push((p as u32, q as u32, k as u32));
-        let (head, tail) = self.diag.split_at_mut(q * dd);
-        PairBlocksMut { d: self.d, pp: &mut head[p * dd..(p + 1) * dd], qq: &mut tail[..dd], pq: &mut self.off[start..] }
+        let (head, tail) = self.diag.split_at_mut(q * DD);
+        PairBlocksMut { pp: as_block(&mut head[p * DD..(p + 1) * DD]), qq: as_block(&mut tail[..DD]), pq: as_block(&mut self.off[start..]) }
     }
 
     /// `y = R x`.
@@ -186,13 +183,17 @@ impl BlockOperator {
     }
 }
 
+/// A slice of exactly `DD` values as a block.
+fn as_block<const DD: usize>(s: &mut [f64]) -> &mut [f64; DD] {
+    s.try_into().expect("a d x d block")
+}
+
 /// The three blocks of one pair being assembled ([`BlockOperator::pair_mut`]): the
-/// diagonal blocks of `p` and `q` and their coupling block `(p, q)`, each row-major `d x d`.
-pub struct PairBlocksMut<'a> {
-    d: usize,
-    pp: &'a mut [f64],
-    qq: &'a mut [f64],
-    pq: &'a mut [f64],
+/// diagonal blocks of `p` and `q` and their coupling block `(p, q)`, each row-major `D x D`.
+pub struct PairBlocksMut<'a, const D: usize, const DD: usize> {
+    pp: &'a mut [f64; DD],
+    qq: &'a mut [f64; DD],
+    pq: &'a mut [f64; DD],
 }
 
 /// Which block of a pair: the diagonal block of `p` or `q`, or the coupling block `(p, q)`.
@@ -203,36 +204,69 @@ pub enum PairBlock {
     Pq,
 }
 
-impl PairBlocksMut<'_> {
-    /// Add the 3 x 3 matrix `m` at rows `r0..r0 + 3`, columns `c0..c0 + 3` of `block`
-    /// (`r0`, `c0` in {0, 3}: translation or rotation); a rotation part is skipped when the
-    /// operator has 3 unknowns per particle.
-    #[inline]
-    pub fn add3(&mut self, block: PairBlock, r0: usize, c0: usize, m: &nalgebra::Matrix3<f64>) {
-        let d = self.d;
-        if r0 >= d || c0 >= d {
-            return;
-        }
-        let blk: &mut [f64] = match block {
+impl<const D: usize, const DD: usize> PairBlocksMut<'_, D, DD> {
+    #[inline(always)]
+    fn block(&mut self, block: PairBlock) -> &mut [f64; DD] {
+        match block {
             PairBlock::Pp => self.pp,
             PairBlock::Qq => self.qq,
             PairBlock::Pq => self.pq,
-        };
-        for r in 0..3 {
-            let row = &mut blk[(r0 + r) * d + c0..(r0 + r) * d + c0 + 3];
-            for c in 0..3 {
-                row[c] += m[(r, c)];
+        }
+    }
+
+    /// Add the leading `D x D` of each 6 x 6 array (`bpp`, `bqq`, `bpq`) to the blocks.
+    fn add_full(mut self, bpp: &[[f64; 6]; 6], bqq: &[[f64; 6]; 6], bpq: &[[f64; 6]; 6]) {
+        for (which, m) in [(PairBlock::Pp, bpp), (PairBlock::Qq, bqq), (PairBlock::Pq, bpq)] {
+            let blk = self.block(which);
+            for r in 0..D {
+                for c in 0..D {
+                    blk[r * D + c] += m[r][c];
+                }
             }
         }
     }
 
-    /// Add `m` to the diagonal block of `p` and of `q`, and `-m` to the coupling block
-    /// (a resistance on the relative motion), at the same rows and columns.
-    #[inline]
-    pub fn add3_relative(&mut self, r0: usize, c0: usize, m: &nalgebra::Matrix3<f64>) {
-        self.add3(PairBlock::Pp, r0, c0, m);
-        self.add3(PairBlock::Qq, r0, c0, m);
-        self.add3(PairBlock::Pq, r0, c0, &(-m));
+    /// Add `x n n + y (I - n n)` at rows `r0..r0 + 3`, columns `c0..c0 + 3` of `block`
+    /// (`r0`, `c0` in {0, 3}: translation or rotation; a rotation part is skipped when the
+    /// operator has 3 unknowns per particle): the form of translational and rotational
+    /// resistances of a pair, and of dashpots along and across `n`.
+    #[inline(always)]
+    pub fn add_xy(&mut self, block: PairBlock, r0: usize, c0: usize, x: f64, y: f64, n: &Vec3) {
+        if r0 >= D || c0 >= D {
+            return;
+        }
+        let blk = self.block(block);
+        let n = [n.x, n.y, n.z];
+        let xy = x - y;
+        for r in 0..3 {
+            for c in 0..3 {
+                // n_r n_c first: the block stays exactly symmetric
+                blk[(r0 + r) * D + c0 + c] += xy * (n[r] * n[c]);
+            }
+            blk[(r0 + r) * D + c0 + r] += y;
+        }
+    }
+
+    /// Add `y` times the matrix of `u -> u x n` (that is `-y [n]x`, the form of a
+    /// torque-translation coupling; [`crate::lubrication::tensors::b_tensor`]) at rows
+    /// `r0..r0 + 3`, columns `c0..c0 + 3` of `block` (skipped like
+    /// [`PairBlocksMut::add_xy`]), or its transpose when `transposed`.
+    #[inline(always)]
+    pub fn add_cross(&mut self, block: PairBlock, r0: usize, c0: usize, y: f64, n: &Vec3, transposed: bool) {
+        if r0 >= D || c0 >= D {
+            return;
+        }
+        let blk = self.block(block);
+        // -y [n]x; the transpose flips the sign
+        let y = if transposed { -y } else { y };
+        let (a, b, c) = (y * n.x, y * n.y, y * n.z);
+        let at = |r: usize, col: usize| (r0 + r) * D + c0 + col;
+        blk[at(0, 1)] += c;
+        blk[at(0, 2)] -= b;
+        blk[at(1, 0)] -= c;
+        blk[at(1, 2)] += a;
+        blk[at(2, 0)] += b;
+        blk[at(2, 1)] -= a;
     }
 }
 

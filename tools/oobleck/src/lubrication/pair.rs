@@ -138,6 +138,25 @@ pub struct PairBlocks {
     pub c_qq: Matrix3<f64>,
 }
 
+/// The blocks of [`PairBlocks`] as the scalars of their tensor forms about `n` (from p to
+/// q): `A` and `C` blocks are `X n n + Y (I - n n)` (`[X, Y]`), `B` blocks are
+/// `b_tensor(Y, n)` (`u -> Y (u x n)`, so a view seen along `-n` changes the sign). The
+/// assembly adds these straight into the matrix without building 3 x 3 tensors.
+#[derive(Clone, Copy, Debug)]
+pub struct PairCouplings {
+    pub n: Vec3,
+    pub a_pp: [f64; 2],
+    pub a_pq: [f64; 2],
+    pub a_qq: [f64; 2],
+    pub b_pp: f64,
+    pub b_pq: f64,
+    pub b_qp: f64,
+    pub b_qq: f64,
+    pub c_pp: [f64; 2],
+    pub c_pq: [f64; 2],
+    pub c_qq: [f64; 2],
+}
+
 /// Forces and torques on p and q from the imposed strain rate, `R_FE : E`.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct StrainForces {
@@ -167,6 +186,29 @@ impl PairResistance {
             c_pp: self.p.c11(),
             c_pq: self.p.c12(),
             c_qq: self.q.c11(),
+        }
+    }
+
+    /// The blocks as scalars of their tensor forms ([`PairCouplings`]); the same blocks as
+    /// [`PairResistance::blocks`] (tested to round-off).
+    pub fn couplings(&self) -> PairCouplings {
+        let (p, q) = (&self.p, &self.q);
+        let (sa_p, sa_q) = (scale_a(p.a1), scale_a(q.a1));
+        let (sb_p, sb_q) = (scale_bg(p.a1), scale_bg(q.a1));
+        let (sc_p, sc_q) = (scale_ch(p.a1), scale_ch(q.a1));
+        PairCouplings {
+            n: p.n,
+            a_pp: [p.s.xa11 * sa_p, p.s.ya11 * sa_p],
+            a_pq: [p.s.xa12 * sa_p, p.s.ya12 * sa_p],
+            a_qq: [q.s.xa11 * sa_q, q.s.ya11 * sa_q],
+            b_pp: p.s.yb11 * sb_p,
+            b_pq: p.s.yb12 * sb_p,
+            // q's view has -n
+            b_qp: -q.s.yb12 * sb_q,
+            b_qq: -q.s.yb11 * sb_q,
+            c_pp: [0.0, p.s.yc11 * sc_p],
+            c_pq: [0.0, p.s.yc12 * sc_p],
+            c_qq: [0.0, q.s.yc11 * sc_q],
         }
     }
 
