@@ -86,28 +86,30 @@ impl PairView {
     pub fn c12(&self) -> Matrix3<f64> {
         xy_tensor(0.0, self.s.yc12, &self.n) * scale_ch(self.a1)
     }
-    /// `G11^T : E` plus the `G21^T : E` of the *other* view is the force from the strain;
-    /// this returns this view's `G11^T : E` (force on self from own G).
-    fn g11_colon_e(&self, e: &Matrix3<f64>) -> Vec3 {
-        g_colon_e(self.s.xg11, self.s.yg11, &self.n, e) * scale_bg(self.a1)
-    }
-    /// `G12^T : E`: the part of the *other* sphere's strain force carried by this view.
-    fn g12_colon_e(&self, e: &Matrix3<f64>) -> Vec3 {
-        g_colon_e(self.s.xg12, self.s.yg12, &self.n, e) * scale_bg(self.a1)
-    }
-    fn h11_colon_e(&self, e: &Matrix3<f64>) -> Vec3 {
-        h_colon_e(self.s.yh11, &self.n, e) * scale_ch(self.a1)
-    }
-    fn h12_colon_e(&self, e: &Matrix3<f64>) -> Vec3 {
-        h_colon_e(self.s.yh12, &self.n, e) * scale_ch(self.a1)
-    }
-    /// Stresslet on this sphere given the non-affine velocities of both spheres.
+    /// Stresslet on this sphere given the non-affine velocities of both spheres:
+    /// `M : E - G11 . dU_self - G12 . dU_other - H11 . dW_self - H12 . dW_other`, the forms
+    /// of [`super::tensors`] (`g_dot_u`, `h_dot_w`, `m_colon_e`) summed before they are built:
+    /// all of them are `alpha n n + beta I + n w^T + w n^T`, so only `alpha`, `beta` and
+    /// `w` are accumulated (tested against the sum of the separate tensors).
     fn stresslet(&self, du_self: &Vec3, du_other: &Vec3, dw_self: &Vec3, dw_other: &Vec3, e: &Matrix3<f64>) -> Matrix3<f64> {
-        let s = &self.s;
-        let g = (g_dot_u(s.xg11, s.yg11, &self.n, du_self) + g_dot_u(s.xg12, s.yg12, &self.n, du_other)) * scale_bg(self.a1);
-        let h = (h_dot_w(s.yh11, &self.n, dw_self) + h_dot_w(s.yh12, &self.n, dw_other)) * scale_ch(self.a1);
-        let m = m_colon_e(s.xm11 + s.xm12, s.ym11 + s.ym12, &self.n, e) * scale_m(self.a1);
-        m - g - h
+        let (s, n) = (&self.s, &self.n);
+        let (sg, sh, sm) = (scale_bg(self.a1), scale_ch(self.a1), scale_m(self.a1));
+        let en = e * n;
+        let nen = n.dot(&en);
+        let (nu1, nu2) = (n.dot(du_self), n.dot(du_other));
+        // X parts (n n - I/3) c and the -2 n n (Y n.u) parts
+        let c_m = 1.5 * (s.xm11 + s.xm12) * nen * sm;
+        let c_g = (s.xg11 * nu1 + s.xg12 * nu2) * sg;
+        let y_m = (s.ym11 + s.ym12) * sm;
+        let alpha = c_m - c_g - 2.0 * y_m * nen + 2.0 * (s.yg11 * nu1 + s.yg12 * nu2) * sg;
+        let beta = (c_g - c_m) / 3.0;
+        // the symmetrised n w^T parts
+        let w = en * y_m - (du_self * s.yg11 + du_other * s.yg12) * sg - (dw_self * s.yh11 + dw_other * s.yh12).cross(n) * sh;
+        let mut out = n * (n * alpha + w).transpose() + w * n.transpose();
+        for i in 0..3 {
+            out[(i, i)] += beta;
+        }
+        out
     }
 }
 
@@ -212,13 +214,25 @@ impl PairResistance {
         }
     }
 
-    /// `R_FE : E` for both spheres: `F_p = G11p^T:E + G12q^T:E` (G~ symmetry), likewise torques.
+    /// `R_FE : E` for both spheres: `F_p = G11p^T:E + G12q^T:E` (G~ symmetry), likewise
+    /// torques. With `g(x, y) = (x - 2 y)(n.E.n) n + 2 y E n` (`tensors::g_colon_e` about
+    /// p's `n`; odd in `n`, so q's view, along `-n`, enters with a minus sign) and
+    /// `h(y) = 2 y n x E n` (`tensors::h_colon_e`, even in `n`), both linear in the scalars,
+    /// each force and torque is one such form (tested against the separate contractions).
     pub fn strain_forces(&self, e: &Matrix3<f64>) -> StrainForces {
+        let (p, q) = (&self.p.s, &self.q.s);
+        let n = &self.p.n;
+        let en = e * n;
+        let nen = n.dot(&en);
+        let g = |x: f64, y: f64| n * ((x - 2.0 * y) * nen) + en * (2.0 * y);
+        let h = n.cross(&en) * 2.0;
+        let (sg_p, sg_q) = (scale_bg(self.p.a1), scale_bg(self.q.a1));
+        let (sh_p, sh_q) = (scale_ch(self.p.a1), scale_ch(self.q.a1));
         StrainForces {
-            f_p: self.p.g11_colon_e(e) + self.q.g12_colon_e(e),
-            f_q: self.q.g11_colon_e(e) + self.p.g12_colon_e(e),
-            t_p: self.p.h11_colon_e(e) + self.q.h12_colon_e(e),
-            t_q: self.q.h11_colon_e(e) + self.p.h12_colon_e(e),
+            f_p: g(p.xg11 * sg_p - q.xg12 * sg_q, p.yg11 * sg_p - q.yg12 * sg_q),
+            f_q: g(p.xg12 * sg_p - q.xg11 * sg_q, p.yg12 * sg_p - q.yg11 * sg_q),
+            t_p: h * (p.yh11 * sh_p + q.yh12 * sh_q),
+            t_q: h * (q.yh11 * sh_q + p.yh12 * sh_p),
         }
     }
 
@@ -237,6 +251,51 @@ impl PairResistance {
             f_q: se.f_q - (b.a_pq.transpose() * du_p + b.a_qq * du_q + b.b_pq.transpose() * dw_p + b.b_qq.transpose() * dw_q),
             t_p: se.t_p - (b.b_pp * du_p + b.b_pq * du_q + b.c_pp * dw_p + b.c_pq * dw_q),
             t_q: se.t_q - (b.b_qp * du_p + b.b_qq * du_q + b.c_pq.transpose() * dw_p + b.c_qq * dw_q),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::lubrication::{LubricationLevel, NearFieldCoefficients};
+
+    /// The fused strain forces and stresslets equal the sums of the separate tensor
+    /// contractions of [`super::super::tensors`] (themselves tested against their index
+    /// definitions), for unequal spheres, both views, random velocities and a general
+    /// symmetric traceless rate of strain.
+    #[test]
+    fn fused_forms_equal_the_separate_contractions() {
+        let mut e = Matrix3::new(0.1, 0.5, -0.2, 0.5, 0.3, 0.4, -0.2, 0.4, -0.4);
+        e = (e + e.transpose()) / 2.0;
+        let u = [Vec3::new(0.2, 1.1, -0.4), Vec3::new(-0.9, 0.3, 0.5)];
+        let w = [Vec3::new(-0.7, 0.3, 0.9), Vec3::new(0.4, -1.3, 0.2)];
+        for &(a_p, a_q, xi) in &[(1.0, 1.4, 1e-3), (1.4, 1.0, 0.05), (1.0, 3.0, 0.3)] {
+            let n = Vec3::new(0.3, -0.5, 0.7).normalize();
+            let sp = NearFieldCoefficients::new(a_q / a_p).evaluate(xi, LubricationLevel::Full);
+            let sq = NearFieldCoefficients::new(a_p / a_q).evaluate(xi, LubricationLevel::Full);
+            let pr = PairResistance::new(a_p, a_q, n, sp, sq);
+            let (vp, vq) = (&pr.p, &pr.q);
+            // strain forces from the separate G^T:E and H^T:E of each view
+            let g = |v: &PairView, x: f64, y: f64| g_colon_e(x, y, &v.n, &e) * scale_bg(v.a1);
+            let h = |v: &PairView, y: f64| h_colon_e(y, &v.n, &e) * scale_ch(v.a1);
+            let f = pr.strain_forces(&e);
+            let f_p = g(vp, vp.s.xg11, vp.s.yg11) + g(vq, vq.s.xg12, vq.s.yg12);
+            let f_q = g(vq, vq.s.xg11, vq.s.yg11) + g(vp, vp.s.xg12, vp.s.yg12);
+            let t_p = h(vp, vp.s.yh11) + h(vq, vq.s.yh12);
+            let t_q = h(vq, vq.s.yh11) + h(vp, vp.s.yh12);
+            for (a, b) in [(f.f_p, f_p), (f.f_q, f_q), (f.t_p, t_p), (f.t_q, t_q)] {
+                assert!((a - b).norm() <= 1e-12 * (1.0 + b.norm()), "{a_p} {a_q} {xi}: {a} vs {b}");
+            }
+            // stresslets from the separate G . u, H . w and M : E
+            for (v, us, uo, ws, wo) in [(vp, u[0], u[1], w[0], w[1]), (vq, u[1], u[0], w[1], w[0])] {
+                let s = &v.s;
+                let reference = m_colon_e(s.xm11 + s.xm12, s.ym11 + s.ym12, &v.n, &e) * scale_m(v.a1)
+                    - (g_dot_u(s.xg11, s.yg11, &v.n, &us) + g_dot_u(s.xg12, s.yg12, &v.n, &uo)) * scale_bg(v.a1)
+                    - (h_dot_w(s.yh11, &v.n, &ws) + h_dot_w(s.yh12, &v.n, &wo)) * scale_ch(v.a1);
+                let fused = v.stresslet(&us, &uo, &ws, &wo, &e);
+                assert!((fused - reference).norm() <= 1e-12 * (1.0 + reference.norm()), "{a_p} {a_q} {xi}: {fused} vs {reference}");
+            }
         }
     }
 }
