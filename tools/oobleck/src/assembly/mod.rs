@@ -5,6 +5,7 @@ pub mod ordering;
 pub mod pattern;
 pub mod solver;
 pub mod subdomain;
+mod trisolve;
 pub use operator::BlockOperator;
 pub use pattern::BlockPattern;
 pub use solver::{CholeskySolver, SolveError};

@@ -10,7 +10,7 @@ use super::operator::BlockOperator;
 use super::pattern::BlockPattern;
 use faer::dyn_stack::{MemBuffer, MemStack};
 use super::ordering::{self, FillOrdering};
-use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymmetricOrdering};
+use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 use thiserror::Error;
@@ -59,12 +59,14 @@ struct Factor<T> {
     l_values: Vec<T>,
     mem: MemBuffer,
     rhs: Vec<T>,
+    /// Scratch of the supernodal solve (`super::trisolve`), one supernode's row pattern.
+    scratch: Vec<T>,
 }
 
 impl<T: faer::traits::ComplexField + Copy + Default> Factor<T> {
     /// Storage for a factor of `symbolic`, with a right-hand side of `rhs_len` entries.
     fn new(symbolic: &SymbolicCholesky<u32>, par: Par, rhs_len: usize) -> Self {
-        Factor { l_values: vec![T::default(); symbolic.len_val()], mem: MemBuffer::new(symbolic.solve_in_place_scratch::<T>(1, par)), rhs: vec![T::default(); rhs_len] }
+        Factor { l_values: vec![T::default(); symbolic.len_val()], mem: MemBuffer::new(symbolic.solve_in_place_scratch::<T>(1, par)), rhs: vec![T::default(); rhs_len], scratch: Vec::new() }
     }
 
     /// Numeric factorisation of `a` into `l_values`. The factorisation's scratch (of the
@@ -151,17 +153,30 @@ impl CholeskySolver {
     /// Apply the inverse of the current factor (of either precision) to `rhs` in place.
     pub fn apply_inverse(&mut self, rhs: &mut [f64]) {
         match (self.current, self.single.as_mut()) {
-            (Precision::F32, Some(s)) => {
-                for (a, v) in s.rhs.iter_mut().zip(rhs.iter()) {
-                    *a = *v as f32;
+            (Precision::F32, Some(s)) => match (self.symbolic.raw(), self.symbolic.perm()) {
+                // the supernodal factor: our single-pass solve (super::trisolve), permuting here
+                (SymbolicCholeskyRaw::Supernodal(sn), Some(perm)) => {
+                    let (fwd, _) = perm.arrays();
+                    for (a, &old) in s.rhs.iter_mut().zip(fwd) {
+                        *a = rhs[old as usize] as f32;
+                    }
+                    super::trisolve::solve_llt_in_place(sn, &s.l_values, &mut s.rhs, &mut s.scratch);
+                    for (a, &old) in s.rhs.iter().zip(fwd) {
+                        rhs[old as usize] = *a as f64;
+                    }
                 }
-                let llt = LltRef::<u32, f32>::new(&self.symbolic, &s.l_values);
-                let m = MatMut::from_column_major_slice_mut(&mut s.rhs, self.dim, 1);
-                llt.solve_in_place_with_conj(Conj::No, m, self.par, MemStack::new(&mut s.mem));
-                for (v, a) in rhs.iter_mut().zip(&s.rhs) {
-                    *v = *a as f64;
+                _ => {
+                    for (a, v) in s.rhs.iter_mut().zip(rhs.iter()) {
+                        *a = *v as f32;
+                    }
+                    let llt = LltRef::<u32, f32>::new(&self.symbolic, &s.l_values);
+                    let m = MatMut::from_column_major_slice_mut(&mut s.rhs, self.dim, 1);
+                    llt.solve_in_place_with_conj(Conj::No, m, self.par, MemStack::new(&mut s.mem));
+                    for (v, a) in rhs.iter_mut().zip(&s.rhs) {
+                        *v = *a as f64;
+                    }
                 }
-            }
+            },
             _ => self.solve_in_place(rhs),
         }
     }
@@ -193,7 +208,6 @@ impl CholeskySolver {
     ///
     /// Panics unless the current factor is the double-precision one.
     pub fn factor_times(&self, psi: &[f64]) -> Vec<f64> {
-        use faer::sparse::linalg::cholesky::SymbolicCholeskyRaw;
         assert_eq!(self.current, Precision::F64, "factor_times needs the double-precision factor");
         assert_eq!(psi.len(), self.dim);
         let mut y = vec![0.0; self.dim];
@@ -338,6 +352,51 @@ mod tests {
             assert!(err < 1e-13, "n = {n}, d = {d}: |(P^T L)(P^T L)^T - R| / |R| = {err:.3e}");
         }
         assert_eq!(kinds, [false, true], "one simplicial and one supernodal factor (supernodal flags {kinds:?})");
+    }
+
+    /// The single-pass supernodal solve (`super::trisolve`) that `apply_inverse` uses with
+    /// the single-precision factor agrees with faer's own solve with the same factor (to
+    /// f32 round-off) and with the double-precision solve (to single precision), on a
+    /// 6 x 6 x 6 lattice of particles coupled to their nearest and diagonal neighbours: a
+    /// 3D graph whose factor has both small supernodes with row patterns and large dense ones.
+    #[test]
+    fn supernodal_single_precision_solve_matches_faer() {
+        let side = 6u32;
+        let id = |x: u32, y: u32, z: u32| x + side * (y + side * z);
+        let mut pairs = Vec::new();
+        for z in 0..side {
+            for y in 0..side {
+                for x in 0..side {
+                    for (dx, dy, dz) in [(1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 1, 0), (1, 0, 1), (0, 1, 1)] {
+                        if x + dx < side && y + dy < side && z + dz < side {
+                            pairs.push((id(x, y, z), id(x + dx, y + dy, z + dz)));
+                        }
+                    }
+                }
+            }
+        }
+        let n = (side * side * side) as usize;
+        let pattern = BlockPattern::new(n, 6, &pairs);
+        let values = spd_values(&pattern, 3);
+        let mut solver = CholeskySolver::analyse(&pattern, FillOrdering::Metis).unwrap();
+        assert!(matches!(solver.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)));
+        let dim = pattern.dim();
+        let b: Vec<f64> = (0..dim).map(|i| ((i * 7919) % 101) as f64 / 50.0 - 1.0).collect();
+        solver.factorize(&pattern, &values).unwrap();
+        let mut exact = b.clone();
+        solver.solve_in_place(&mut exact);
+        solver.factorize_single(&pattern, &values).unwrap();
+        let mut ours = b.clone();
+        solver.apply_inverse(&mut ours);
+        let single = solver.single.as_mut().unwrap();
+        let mut theirs: Vec<f32> = b.iter().map(|&v| v as f32).collect();
+        let llt = LltRef::<u32, f32>::new(&solver.symbolic, &single.l_values);
+        llt.solve_in_place_with_conj(Conj::No, MatMut::from_column_major_slice_mut(&mut theirs, dim, 1), solver.par, MemStack::new(&mut single.mem));
+        let scale = exact.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let vs_faer = ours.iter().zip(&theirs).fold(0.0f64, |m, (a, b)| m.max((a - *b as f64).abs())) / scale;
+        let vs_exact = ours.iter().zip(&exact).fold(0.0f64, |m, (a, b)| m.max((a - b).abs())) / scale;
+        assert!(vs_faer < 1e-5, "against faer's f32 solve: {vs_faer:.2e}");
+        assert!(vs_exact < 1e-4, "against the f64 solve: {vs_exact:.2e}");
     }
 
     /// A solver used only as a single-precision preconditioner holds no double-precision

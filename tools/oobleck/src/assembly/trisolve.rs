@@ -1,0 +1,98 @@
+//! The two triangular solves `L L^T x = b` with a supernodal Cholesky factor in single
+//! precision: the preconditioner applied at every conjugate-gradient iteration.
+//!
+//! Each supernode of faer's supernodal factor (columns `c0..c1`) stores a dense
+//! column-major block of `ncols + len` rows: the lower-triangular diagonal block, then the
+//! rows listed in the supernode's row pattern (George & Liu, *Computer Solution of Large
+//! Sparse Positive Definite Systems*, 1981, ch. 5; the layout `CholeskySolver::factor_times`
+//! reads too). The resistance matrix's supernodes are small (a particle's 6 unknowns, a few
+//! particles at the top of the elimination tree), so a general dense kernel per supernode
+//! spends much of its time on dispatch. Here each supernode is one pass: the below-diagonal
+//! rows are gathered once into a contiguous scratch, and every column is one contiguous
+//! `axpy` (forward) or dot product (backward) over it, which the compiler vectorises (the
+//! dot products keep 8 partial sums). Measured in BENCHMARKS.md ("Triangular solves").
+
+use faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky;
+
+/// Lanes of the partial sums of [`dot`] (one AVX register of f32).
+const LANES: usize = 8;
+
+/// `x <- (L L^T)^-1 x` for the supernodal factor `l` (values in faer's layout) of
+/// `symbolic`, in the factor's (permuted) ordering; `scratch` is resized as needed.
+pub fn solve_llt_in_place(symbolic: &SymbolicSupernodalCholesky<u32>, l: &[f32], x: &mut [f32], scratch: &mut Vec<f32>) {
+    let (begin, end) = (symbolic.supernode_begin(), symbolic.supernode_end());
+    let (row_ptr, val_ptr, rows, len) = (symbolic.col_ptr_for_row_idx(), symbolic.col_ptr_for_val(), symbolic.row_idx(), symbolic.nnz_per_super());
+    let supernodes = symbolic.n_supernodes();
+    let widest = (0..supernodes).map(|k| len[k] as usize).max().unwrap_or(0);
+    if scratch.len() < widest {
+        scratch.resize(widest, 0.0);
+    }
+    // the block of supernode k: (columns c0..c1, its row pattern, its values)
+    let block = |k: usize| {
+        let (c0, c1) = (begin[k] as usize, end[k] as usize);
+        let pattern = &rows[row_ptr[k] as usize..][..len[k] as usize];
+        let nrows = (c1 - c0) + pattern.len();
+        (c0, c1, pattern, &l[val_ptr[k] as usize..][..nrows * (c1 - c0)])
+    };
+    // forward: L y = b
+    for k in 0..supernodes {
+        let (c0, c1, pattern, values) = block(k);
+        let (ncols, nrows) = (c1 - c0, c1 - c0 + pattern.len());
+        let xs = &mut x[c0..c1];
+        for j in 0..ncols {
+            let col = &values[j * nrows..j * nrows + ncols];
+            let xj = xs[j] / col[j];
+            xs[j] = xj;
+            for (x, &v) in xs[j + 1..].iter_mut().zip(&col[j + 1..]) {
+                *x -= v * xj;
+            }
+        }
+        let tmp = &mut scratch[..pattern.len()];
+        tmp.fill(0.0);
+        for j in 0..ncols {
+            let xj = x[c0 + j];
+            for (t, &v) in tmp.iter_mut().zip(&values[j * nrows + ncols..(j + 1) * nrows]) {
+                *t += v * xj;
+            }
+        }
+        for (&r, &t) in pattern.iter().zip(tmp.iter()) {
+            x[r as usize] -= t;
+        }
+    }
+    // backward: L^T x = y
+    for k in (0..supernodes).rev() {
+        let (c0, c1, pattern, values) = block(k);
+        let (ncols, nrows) = (c1 - c0, c1 - c0 + pattern.len());
+        let tmp = &mut scratch[..pattern.len()];
+        for (t, &r) in tmp.iter_mut().zip(pattern) {
+            *t = x[r as usize];
+        }
+        for j in 0..ncols {
+            x[c0 + j] -= dot(&values[j * nrows + ncols..(j + 1) * nrows], tmp);
+        }
+        let xs = &mut x[c0..c1];
+        for j in (0..ncols).rev() {
+            let col = &values[j * nrows..j * nrows + ncols];
+            let v = xs[j] - dot(&col[j + 1..], &xs[j + 1..]);
+            xs[j] = v / col[j];
+        }
+    }
+}
+
+/// `a . b` with `LANES` partial sums (so that it vectorises).
+#[inline]
+fn dot(a: &[f32], b: &[f32]) -> f32 {
+    let (ca, ra) = a.as_chunks::<LANES>();
+    let (cb, rb) = b.as_chunks::<LANES>();
+    let mut acc = [0.0f32; LANES];
+    for (x, y) in ca.iter().zip(cb) {
+        for l in 0..LANES {
+            acc[l] += x[l] * y[l];
+        }
+    }
+    let mut s: f32 = acc.iter().sum();
+    for (x, y) in ra.iter().zip(rb) {
+        s += x * y;
+    }
+    s
+}
