@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Cost and memory against N (issue 7): phi = 0.50 frictionless, full lubrication,
 # disp_max = 1e-3, predictor-corrector, default solver tolerance; each row starts from
-# the state after a warm-up from the packing and runs a short strain. Printed as
+# the state after a warm-up of strain 0.05 from the packing and runs a short strain. Printed as
 # Markdown. Usage: scripts/bench_scaling.sh target/release
 # ROWS lists "N method [subdomain_size]" (without a size: the scene default); REPEATS runs
 # per row (median CPU s).
@@ -19,10 +19,16 @@ for row in "${rows[@]}"; do
   set -- $row
   n=$1; method=$2; size=${3:-}
   size_set=(); [ -n "$size" ] && size_set=(--set solver.subdomain_size="$size")
-  strain=$(awk -v n="$n" 'BEGIN { s = 0.05 * 500 / n; if (s < 0.002) s = 0.002; print s }')
-  warm=$(awk -v n="$n" 'BEGIN { s = 0.1 * 500 / n; if (s < 0.005) s = 0.005; print s }')
+  # every N from the same sheared state (strain 0.05 from its packing), over a window of
+  # at least strain 0.01 (about 40 steps: short windows follow the fluctuating top speed)
+  strain=$(awk -v n="$n" 'BEGIN { s = 0.05 * 500 / n; if (s < 0.01) s = 0.01; print s }')
+  warm=0.05
   [ -f "$WORK/shear-pack-$n.h5" ] || "$BIN/oobleck-pack" --n "$n" --phi 0.50 --seed 1 -o "$WORK/shear-pack-$n.h5" > /dev/null
-  [ -f "$WORK/scal-warm-$n/final.h5" ] || "$BIN/oobleck-shear" --packing "$WORK/shear-pack-$n.h5" --out "$WORK/scal-warm-$n" --set time.strain="$warm" --set output.series_interval="$warm" --set output.frame_interval=0 --set solver.method=subdomains --set solver.subdomain_size=500 --quiet
+  if [ ! -f "$WORK/scal-warm-$n/final.h5" ] || [ "$(cat "$WORK/scal-warm-$n/strain.txt" 2>/dev/null)" != "$warm" ]; then
+    rm -rf "$WORK/scal-warm-$n"
+    "$BIN/oobleck-shear" --packing "$WORK/shear-pack-$n.h5" --out "$WORK/scal-warm-$n" --set time.strain="$warm" --set output.series_interval="$warm" --set output.frame_interval=0 --set solver.method=subdomains --quiet
+    echo "$warm" > "$WORK/scal-warm-$n/strain.txt"
+  fi
   rates=(); mem=0; line=""
   for r in $(seq "$REPEATS"); do
     line=$(/usr/bin/time -f "RSS %M" "$BIN/oobleck-shear" --packing "$WORK/scal-warm-$n/final.h5" --out "$WORK/scal-run-$n" --set time.strain="$strain" --set output.series_interval="$strain" --set output.frame_interval=0 --set solver.method="$method" "${size_set[@]}" 2>&1 | grep '^done\|^RSS' | tr '\n' ' ')

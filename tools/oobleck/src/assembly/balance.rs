@@ -444,12 +444,14 @@ impl CoefficientCache {
         CoefficientCache { n_species, table, valid }
     }
 
+    /// The coefficients of the pair seen from p (borrowed from the table: they are 288
+    /// bytes, and this runs for every lubricated pair at every solve).
     #[inline]
-    fn get(&self, sp: u32, sq: u32, a_p: f64, a_q: f64) -> NearFieldCoefficients {
+    fn get(&self, sp: u32, sq: u32, a_p: f64, a_q: f64) -> std::borrow::Cow<'_, NearFieldCoefficients> {
         if self.valid {
-            self.table[sp as usize * self.n_species + sq as usize]
+            std::borrow::Cow::Borrowed(&self.table[sp as usize * self.n_species + sq as usize])
         } else {
-            NearFieldCoefficients::new(a_q / a_p)
+            std::borrow::Cow::Owned(NearFieldCoefficients::new(a_q / a_p))
         }
     }
 }
