@@ -10,7 +10,7 @@
 //! spends much of its time on dispatch. Here each supernode is one pass: the below-diagonal
 //! rows are gathered once into a contiguous scratch, and every column is one contiguous
 //! `axpy` (forward) or dot product (backward) over it, which the compiler vectorises (the
-//! dot products keep 8 partial sums). Measured in BENCHMARKS.md ("Triangular solves").
+//! dot products keep 8 partial sums). Measured in BENCHMARKS.md ("Assembly and triangular solves").
 
 use faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky;
 
