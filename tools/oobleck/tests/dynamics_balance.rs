@@ -223,6 +223,16 @@ fn power_scenes() -> Vec<(&'static str, Scene)> {
     out
 }
 
+/// The dense configuration of the power-balance scenes (50 spheres, a small negative
+/// min_gap: some overlaps, so contact springs act), its pairs within 1.5 a and a balance.
+fn power_scene_balance(scene: &Scene) -> (oobleck::geometry::SimBox, oobleck::particles::Particles, Vec<(u32, u32)>, ForceBalance) {
+    let (simbox, p) = random_spheres(50, 11.0, 1.4, -0.02, 3);
+    let model = BalanceModel::new(scene, p.packing_fraction(&simbox));
+    let pairs = all_pairs_within(&simbox, &p, 1.5);
+    let b = ForceBalance::new(model, &p.radius, &p.species, pairs.clone()).unwrap();
+    (simbox, p, pairs, b)
+}
+
 /// The assembled matrix is the linear response of the pair forces: for random non-affine
 /// velocities `x` (and no imposed flow), `R x` equals minus the sum of the one-body drag,
 /// the lubrication forces and torques ([`ForceBalance::lubrication_forces`], from the
@@ -234,10 +244,7 @@ fn power_scenes() -> Vec<(&'static str, Scene)> {
 fn assembled_matrix_is_the_response_of_the_pair_forces() {
     use rand::{Rng, SeedableRng};
     for (name, scene) in power_scenes() {
-        let (simbox, p) = random_spheres(50, 11.0, 1.4, -0.02, 3);
-        let model = BalanceModel::new(&scene, p.packing_fraction(&simbox));
-        let pairs = all_pairs_within(&simbox, &p, 1.5);
-        let mut b = ForceBalance::new(model, &p.radius, &p.species, pairs.clone()).unwrap();
+        let (simbox, p, pairs, mut b) = power_scene_balance(&scene);
         if scene.has_friction() {
             // unstretched springs: the contacts stick, so their tangential dashpots act
             let touching = pairs.iter().filter(|&&(i, j)| simbox.separation(&p.position[i as usize], &p.position[j as usize]).norm() < p.radius[i as usize] + p.radius[j as usize]);
@@ -333,11 +340,7 @@ fn stress_power_equals_dissipation_plus_elastic_power() {
     use rand::{Rng, SeedableRng};
     let e = oobleck::assembly::balance::shear_rate_of_strain();
     for (name, scene) in power_scenes() {
-        // small negative min_gap: some overlaps, so contact springs act
-        let (simbox, p) = random_spheres(50, 11.0, 1.4, -0.02, 3);
-        let model = BalanceModel::new(&scene, p.packing_fraction(&simbox));
-        let pairs = all_pairs_within(&simbox, &p, 1.5);
-        let mut b = ForceBalance::new(model, &p.radius, &p.species, pairs.clone()).unwrap();
+        let (simbox, p, pairs, mut b) = power_scene_balance(&scene);
         if scene.has_friction() {
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
             let mut kept = Vec::new();
