@@ -219,7 +219,8 @@ mod tests {
     /// A chain-and-ring graph of 60 "particles" with random SPD-making blocks: with one
     /// subdomain the preconditioner is the exact inverse (CG converges in one iteration);
     /// with several, CG still reaches the solution of a dense solve (nalgebra Cholesky),
-    /// and every particle belongs to exactly one subdomain.
+    /// and every particle belongs to exactly one subdomain; with single-precision factors
+    /// (the default) CG reaches the same solution to 1e-12 in at most 50 % more iterations.
     #[test]
     fn subdomain_preconditioned_cg_solves_the_system() {
         let n = 60;
@@ -276,6 +277,14 @@ mod tests {
                 let err = x.iter().zip(exact.iter()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
                 let scale = exact.iter().map(|v| v.abs()).fold(0.0, f64::max);
                 assert!(err < 1e-8 * scale, "d {d} size {size}: error {err}");
+                // the default path: single-precision factors, refined by CG to the same solution
+                pre.factorize(&op, true).unwrap();
+                let mut x = vec![0.0; n * d];
+                let it32 = pcg(&op, |z| pre.apply_inverse(z), &b, &mut x, 1e-12, 500).unwrap();
+                let err = x.iter().zip(exact.iter()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
+                assert!(err < 1e-8 * scale, "d {d} size {size}, f32 factors: error {err}");
+                // at a tolerance far below f32's round-off the inexact factors cost iterations
+                assert!(it32 <= it + it / 2 + 2, "f32 factors: {it32} iterations against {it}");
             }
         }
     }
