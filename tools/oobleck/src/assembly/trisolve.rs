@@ -18,27 +18,22 @@ use faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky;
 const LANES: usize = 8;
 
 /// `x <- (L L^T)^-1 x` for the supernodal factor `l` (values in faer's layout) of
-/// `symbolic`, in the factor's (permuted) ordering; `scratch` is resized as needed.
+/// `symbolic`, in the factor's (permuted) ordering; `scratch` grows as needed.
 pub fn solve_llt_in_place(symbolic: &SymbolicSupernodalCholesky<u32>, l: &[f32], x: &mut [f32], scratch: &mut Vec<f32>) {
     let (begin, end) = (symbolic.supernode_begin(), symbolic.supernode_end());
     let (row_ptr, val_ptr, rows, len) = (symbolic.col_ptr_for_row_idx(), symbolic.col_ptr_for_val(), symbolic.row_idx(), symbolic.nnz_per_super());
     let supernodes = symbolic.n_supernodes();
-    let widest = (0..supernodes).map(|k| len[k] as usize).max().unwrap_or(0);
-    if scratch.len() < widest {
-        scratch.resize(widest, 0.0);
-    }
-    // the block of supernode k: (columns c0..c1, its row pattern, its values)
+    // the block of supernode k: (first column, columns, rows, its row pattern, its values)
     let block = |k: usize| {
-        let (c0, c1) = (begin[k] as usize, end[k] as usize);
+        let (c0, ncols) = (begin[k] as usize, (end[k] - begin[k]) as usize);
         let pattern = &rows[row_ptr[k] as usize..][..len[k] as usize];
-        let nrows = (c1 - c0) + pattern.len();
-        (c0, c1, pattern, &l[val_ptr[k] as usize..][..nrows * (c1 - c0)])
+        let nrows = ncols + pattern.len();
+        (c0, ncols, nrows, pattern, &l[val_ptr[k] as usize..][..nrows * ncols])
     };
     // forward: L y = b
     for k in 0..supernodes {
-        let (c0, c1, pattern, values) = block(k);
-        let (ncols, nrows) = (c1 - c0, c1 - c0 + pattern.len());
-        let xs = &mut x[c0..c1];
+        let (c0, ncols, nrows, pattern, values) = block(k);
+        let xs = &mut x[c0..c0 + ncols];
         for j in 0..ncols {
             let col = &values[j * nrows..j * nrows + ncols];
             let xj = xs[j] / col[j];
@@ -46,6 +41,9 @@ pub fn solve_llt_in_place(symbolic: &SymbolicSupernodalCholesky<u32>, l: &[f32],
             for (x, &v) in xs[j + 1..].iter_mut().zip(&col[j + 1..]) {
                 *x -= v * xj;
             }
+        }
+        if scratch.len() < pattern.len() {
+            scratch.resize(pattern.len(), 0.0);
         }
         let tmp = &mut scratch[..pattern.len()];
         tmp.fill(0.0);
@@ -61,8 +59,8 @@ pub fn solve_llt_in_place(symbolic: &SymbolicSupernodalCholesky<u32>, l: &[f32],
     }
     // backward: L^T x = y
     for k in (0..supernodes).rev() {
-        let (c0, c1, pattern, values) = block(k);
-        let (ncols, nrows) = (c1 - c0, c1 - c0 + pattern.len());
+        let (c0, ncols, nrows, pattern, values) = block(k);
+        // the forward pass sized the scratch for every supernode
         let tmp = &mut scratch[..pattern.len()];
         for (t, &r) in tmp.iter_mut().zip(pattern) {
             *t = x[r as usize];
@@ -70,7 +68,7 @@ pub fn solve_llt_in_place(symbolic: &SymbolicSupernodalCholesky<u32>, l: &[f32],
         for j in 0..ncols {
             x[c0 + j] -= dot(&values[j * nrows + ncols..(j + 1) * nrows], tmp);
         }
-        let xs = &mut x[c0..c1];
+        let xs = &mut x[c0..c0 + ncols];
         for j in (0..ncols).rev() {
             let col = &values[j * nrows..j * nrows + ncols];
             let v = xs[j] - dot(&col[j + 1..], &xs[j + 1..]);
