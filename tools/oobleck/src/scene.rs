@@ -356,6 +356,12 @@ pub enum FactorPrecision {
     Double,
     /// f32 factor, refined by CG in f64 (falls back to f64 when the f32 factorisation fails).
     Single,
+    /// f32 factorisation stored in bfloat16 for the triangular solves (supernodal factors;
+    /// simplicial ones, of small systems, stay f32), refined by CG in f64 like `Single`.
+    Bfloat16,
+    /// `Bfloat16` for subdomain factors, `Single` for a direct factor
+    /// ([`crate::assembly::BalanceModel::single_storage`]).
+    Auto,
 }
 
 /// How the resistance system is solved.
@@ -398,7 +404,7 @@ pub struct SolverScene {
 
 impl Default for SolverScene {
     fn default() -> Self {
-        SolverScene { ordering: crate::assembly::ordering::FillOrdering::Metis, reuse_max_iter: 20, reuse_tol: 1e-4, refactor_after: 5, factor_precision: FactorPrecision::Single, method: SolverMethod::Auto, subdomain_size: 250, subdomain_max_iter: 500, subdomain_overlap: 0 }
+        SolverScene { ordering: crate::assembly::ordering::FillOrdering::Metis, reuse_max_iter: 20, reuse_tol: 1e-4, refactor_after: 5, factor_precision: FactorPrecision::Auto, method: SolverMethod::Auto, subdomain_size: 250, subdomain_max_iter: 500, subdomain_overlap: 0 }
     }
 }
 
@@ -602,8 +608,11 @@ reuse_tol = 1e-4
 # Default 5, range [0, reuse_max_iter].
 refactor_after = 5
 # precision of the factor when reuse_max_iter > 0: "double" | "single" (an f32 factor as
-# CG preconditioner; CG still converges to reuse_tol in f64). Default "single".
-factor_precision = "single"
+# CG preconditioner; CG still converges to reuse_tol in f64) | "bfloat16" (factorised in
+# f32, stored in bfloat16 for the triangular solves: half the memory traffic of "single",
+# the same CG iterations) | "auto" (bfloat16 for subdomain factors, single for a direct
+# factor). Default "auto".
+factor_precision = "auto"
 # "direct" (a Cholesky factor of the whole matrix) | "subdomains" (CG preconditioned by
 # Cholesky factors of METIS subdomains: memory and work per particle independent of N) |
 # "auto" (direct up to 2000 particles, subdomains above). Default "auto".

@@ -38,14 +38,14 @@
 
 use super::operator::{BlockOperator, PairBlock::{Pp, Pq, Qq}};
 use super::pattern::BlockPattern;
-use super::solver::{CholeskySolver, SolveError};
+use super::solver::{CholeskySolver, SingleStorage, SolveError};
 use super::subdomain::SubdomainPreconditioner;
 use crate::contact::{kinematics, ContactForce, ContactGeometry, ContactHistory, ContactLaw};
 use crate::geometry::SimBox;
 use crate::repulsion::Repulsion;
 use crate::lubrication::{LubricationLevel, NearFieldCoefficients, PairResistance};
 use crate::onebody::{self, OneBodyFactors};
-use crate::scene::{ControlMode, Lubrication, Regularisation, Scene, SolverMethod};
+use crate::scene::{ControlMode, FactorPrecision, Lubrication, Regularisation, Scene, SolverMethod};
 use crate::fault::FaultKind;
 use crate::stress::StressletSums;
 use crate::Vec3;
@@ -113,10 +113,11 @@ impl DirectFactor {
         self.solver.factorize(&self.pattern, &self.values)
     }
 
-    /// Factorise the assembled operator in single precision (a CG preconditioner).
-    fn factorize_single(&mut self, op: &BlockOperator) -> Result<(), SolveError> {
+    /// Factorise the assembled operator in single precision (a CG preconditioner), kept
+    /// as `storage`.
+    fn factorize_single(&mut self, op: &BlockOperator, storage: SingleStorage) -> Result<(), SolveError> {
         self.update_values(op);
-        self.solver.factorize_single(&self.pattern, &self.values)
+        self.solver.factorize_single(&self.pattern, &self.values, storage)
     }
 }
 
@@ -202,8 +203,8 @@ pub struct BalanceModel {
     /// A reused-factor solve that needed more iterations than this makes the next solve
     /// refactorise (the factor has drifted too far from the matrix).
     pub refactor_after: usize,
-    /// Factorise in single precision (a CG preconditioner; CG restores full accuracy).
-    pub single_precision_factor: bool,
+    /// Precision of the preconditioner's factors ([`BalanceModel::single_storage`]).
+    pub factor_precision: FactorPrecision,
     /// Direct factor, subdomain factors, or chosen by size.
     pub method: SolverMethod,
     /// Particles per subdomain, and the CG iterations a subdomain solve may take.
@@ -223,6 +224,23 @@ pub struct BalanceModel {
 pub const AUTO_DIRECT_MAX_PARTICLES: usize = 2000;
 
 impl BalanceModel {
+    /// How the factors of the direct solver (`subdomains` false) or of the subdomain
+    /// preconditioner are kept: `None` in double precision, else factorised in single
+    /// precision and stored as returned. `auto` stores subdomain factors in bfloat16 and a
+    /// direct factor in f32 (BENCHMARKS.md, "bfloat16 factors"): a subdomain's f32 values
+    /// are transient, so bfloat16 cuts memory and the traffic of the bandwidth-bound
+    /// solves at large N; a direct factor would hold both copies during each
+    /// factorisation (a higher peak), and at N = 500 it is in cache, where the widening
+    /// costs instructions and saves nothing.
+    pub fn single_storage(&self, subdomains: bool) -> Option<SingleStorage> {
+        match self.factor_precision {
+            FactorPrecision::Double => None,
+            FactorPrecision::Single => Some(SingleStorage::F32),
+            FactorPrecision::Bfloat16 => Some(SingleStorage::Bf16),
+            FactorPrecision::Auto => Some(if subdomains { SingleStorage::Bf16 } else { SingleStorage::F32 }),
+        }
+    }
+
     /// Resolve a scene for a packing at volume fraction `phi`.
     pub fn new(scene: &Scene, phi: f64) -> Self {
         BalanceModel {
@@ -242,7 +260,7 @@ impl BalanceModel {
             reuse_max_iter: scene.solver.reuse_max_iter,
             reuse_tol: scene.solver.reuse_tol,
             refactor_after: scene.solver.refactor_after,
-            single_precision_factor: scene.solver.factor_precision == crate::scene::FactorPrecision::Single,
+            factor_precision: scene.solver.factor_precision,
             // Brownian forces are drawn through the whole factor: `auto` means direct then
             method: match (scene.solver.method, scene.thermal_energy()) {
                 (SolverMethod::Auto, Some(_)) => SolverMethod::Direct,
@@ -850,10 +868,10 @@ impl ForceBalance {
             }
         }
         let m = &self.model;
-        if m.reuse_max_iter > 0 && m.single_precision_factor {
+        if let (true, Some(storage)) = (m.reuse_max_iter > 0, m.single_storage(false)) {
             // a fresh single-precision factor, refined to full accuracy by CG
             let t = std::time::Instant::now();
-            let factored = self.preconditioner.direct().factorize_single(&self.operator).is_ok();
+            let factored = self.preconditioner.direct().factorize_single(&self.operator, storage).is_ok();
             self.stats.factor_seconds += t.elapsed().as_secs_f64();
             if factored {
                 self.factor_valid = true;
@@ -886,7 +904,7 @@ impl ForceBalance {
         loop {
             if !self.factor_valid {
                 let t = std::time::Instant::now();
-                let single = self.model.single_precision_factor;
+                let single = self.model.single_storage(true);
                 if let Preconditioner::Subdomains(s) = &mut self.preconditioner {
                     s.factorize(&self.operator, single)?;
                 }

@@ -8,7 +8,7 @@ pub mod subdomain;
 mod trisolve;
 pub use operator::BlockOperator;
 pub use pattern::BlockPattern;
-pub use solver::{CholeskySolver, SolveError};
+pub use solver::{CholeskySolver, SingleStorage, SolveError};
 pub use subdomain::SubdomainPreconditioner;
 pub mod balance;
 pub use balance::{BalanceError, BalanceModel, DeterministicParts, Drive, ForceBalance, PairState, SolveStats, Velocities};

@@ -37,8 +37,13 @@ pub struct CholeskySolver {
     par: Par,
     /// Double-precision factor, allocated on first use.
     double: Option<Factor<f64>>,
-    /// Single-precision factor (a preconditioner only), allocated on first use.
+    /// Single-precision factor (a preconditioner only), allocated on first use. With
+    /// [`SingleStorage::Bfloat16`] and a supernodal factor its `l_values` live only during
+    /// the factorisation, and `packed` keeps them.
     single: Option<Factor<f32>>,
+    /// The single-precision factor's values rounded to bfloat16 (empty unless
+    /// [`Precision::Bf16`]).
+    packed: Vec<half::bf16>,
     /// Which factor the last successful factorisation produced.
     current: Precision,
 }
@@ -51,6 +56,23 @@ pub enum Precision {
     /// Single precision: half the memory traffic and twice the SIMD width; accurate only
     /// to about `kappa * 6e-8`, so it is used as a CG preconditioner.
     F32,
+    /// Factorised in single precision, stored in bfloat16 (8 significant bits, f32's
+    /// exponent range): a quarter of the f64 factor's memory traffic in the triangular
+    /// solves, which at large N are limited by memory bandwidth. A preconditioner only.
+    Bf16,
+}
+
+/// How a single-precision factor is kept for its triangular solves.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum SingleStorage {
+    /// f32 values as factorised.
+    F32,
+    /// Values rounded to bfloat16 (round to nearest even) after the factorisation. Only a
+    /// supernodal factor is packed; a simplicial one (small systems, solved by faer) stays
+    /// f32. Measured in BENCHMARKS.md ("bfloat16 factors"): the same CG iterations as f32
+    /// factors, because the preconditioner's error is dominated by the couplings it leaves
+    /// out (cut pairs, a factor of an earlier configuration), not by its rounding.
+    Bf16,
 }
 
 /// The values of `L` in one precision, the scratch of its solves, and (single precision
@@ -74,6 +96,8 @@ impl<T: faer::traits::ComplexField + Copy + Default> Factor<T> {
     /// of its single-precision factor) lives only during the call, so the many
     /// subdomain factors do not each keep one.
     fn factorize(&mut self, symbolic: &SymbolicCholesky<u32>, a: SparseColMatRef<'_, u32, T>, par: Par) -> Result<(), faer::linalg::cholesky::llt::factor::LltError> {
+        // released after packing a bfloat16 copy (CholeskySolver::factorize_single)
+        self.l_values.resize(symbolic.len_val(), T::default());
         let mut scratch = MemBuffer::new(symbolic.factorize_numeric_llt_scratch::<T>(par, Default::default()));
         symbolic.factorize_numeric_llt::<T>(&mut self.l_values, a, Side::Upper, Default::default(), par, MemStack::new(&mut scratch), Default::default()).map(|_| ())
     }
@@ -100,7 +124,7 @@ impl CholeskySolver {
         let perm = faer::perm::PermRef::new_checked(&big_fwd, &big_inv, dim);
         let symbolic = factorize_symbolic_cholesky(a, Side::Upper, SymmetricOrdering::Custom(perm), CholeskySymbolicParams::default())
             .map_err(|e| SolveError::Analysis(format!("{e:?}")))?;
-        Ok(CholeskySolver { symbolic, dim, par: Par::Seq, double: None, single: None, current: Precision::F64 })
+        Ok(CholeskySolver { symbolic, dim, par: Par::Seq, double: None, single: None, packed: Vec::new(), current: Precision::F64 })
     }
 
     /// Number of stored values of the factor `L` (a measure of fill).
@@ -113,17 +137,23 @@ impl CholeskySolver {
         self.current
     }
 
-    /// Numeric factorisation in single precision (for use as a CG preconditioner); the
-    /// single-precision copy of the matrix lives only during the call.
-    pub fn factorize_single(&mut self, pattern: &BlockPattern, values: &[f64]) -> Result<(), SolveError> {
+    /// Numeric factorisation in single precision (for use as a CG preconditioner), kept as
+    /// `storage` says; the single-precision copy of the matrix lives only during the call.
+    pub fn factorize_single(&mut self, pattern: &BlockPattern, values: &[f64], storage: SingleStorage) -> Result<(), SolveError> {
         let dim = self.dim;
         let (symbolic, par) = (&self.symbolic, self.par);
         let single = self.single.get_or_insert_with(|| Factor::new(symbolic, par, dim));
         let a_values: Vec<f32> = values.iter().map(|v| *v as f32).collect();
         let sym = SymbolicSparseColMatRef::new_checked(dim, dim, &pattern.col_ptr, None, &pattern.row_idx);
         let a = SparseColMatRef::new(sym, &a_values);
+        self.packed = Vec::new();
         single.factorize(&self.symbolic, a, par).map_err(|e| SolveError::NotPositiveDefinite(format!("single precision: {e:?}")))?;
         self.current = Precision::F32;
+        if storage == SingleStorage::Bf16 && matches!(self.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)) {
+            self.packed = single.l_values.iter().map(|&v| half::bf16::from_f32(v)).collect();
+            single.l_values = Vec::new();
+            self.current = Precision::Bf16;
+        }
         Ok(())
     }
 
@@ -150,17 +180,21 @@ impl CholeskySolver {
         super::cg::pcg(op, |z| self.apply_inverse(z), b, x, tol, max_iter)
     }
 
-    /// Apply the inverse of the current factor (of either precision) to `rhs` in place.
+    /// Apply the inverse of the current factor (of any precision) to `rhs` in place.
     pub fn apply_inverse(&mut self, rhs: &mut [f64]) {
         match (self.current, self.single.as_mut()) {
-            (Precision::F32, Some(s)) => match (self.symbolic.raw(), self.symbolic.perm()) {
+            (Precision::F32 | Precision::Bf16, Some(s)) => match (self.symbolic.raw(), self.symbolic.perm()) {
                 // the supernodal factor: our single-pass solve (super::trisolve), permuting here
                 (SymbolicCholeskyRaw::Supernodal(sn), Some(perm)) => {
                     let (fwd, _) = perm.arrays();
                     for (a, &old) in s.rhs.iter_mut().zip(fwd) {
                         *a = rhs[old as usize] as f32;
                     }
-                    super::trisolve::solve_llt_in_place(sn, &s.l_values, &mut s.rhs, &mut s.scratch);
+                    if self.current == Precision::Bf16 {
+                        super::trisolve::solve_llt_in_place(sn, &self.packed, &mut s.rhs, &mut s.scratch);
+                    } else {
+                        super::trisolve::solve_llt_in_place(sn, &s.l_values, &mut s.rhs, &mut s.scratch);
+                    }
                     for (a, &old) in s.rhs.iter().zip(fwd) {
                         rhs[old as usize] = *a as f64;
                     }
@@ -359,6 +393,10 @@ mod tests {
     /// f32 round-off) and with the double-precision solve (to single precision), on a
     /// 6 x 6 x 6 lattice of particles coupled to their nearest and diagonal neighbours: a
     /// 3D graph whose factor has both small supernodes with row patterns and large dense ones.
+    /// With bfloat16 storage the solve is faer's f32 solve with the factor's values rounded
+    /// to bfloat16 (the same arithmetic, to f32 round-off), and it differs from the f32
+    /// solve by the rounding: more than f32's round-off, at most the `kappa * 2^-8` of an
+    /// 8-bit significand.
     #[test]
     fn supernodal_single_precision_solve_matches_faer() {
         let side = 6u32;
@@ -385,18 +423,34 @@ mod tests {
         solver.factorize(&pattern, &values).unwrap();
         let mut exact = b.clone();
         solver.solve_in_place(&mut exact);
-        solver.factorize_single(&pattern, &values).unwrap();
+        let scale = exact.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let max_diff = |a: &[f64], b: &[f64]| a.iter().zip(b).fold(0.0f64, |m, (x, y)| m.max((x - y).abs())) / scale;
+        // faer's f32 solve of b with the factor values `l`
+        let faer_solve = |solver: &mut CholeskySolver, l: &[f32]| -> Vec<f64> {
+            let single = solver.single.as_mut().unwrap();
+            let mut x: Vec<f32> = b.iter().map(|&v| v as f32).collect();
+            let llt = LltRef::<u32, f32>::new(&solver.symbolic, l);
+            llt.solve_in_place_with_conj(Conj::No, MatMut::from_column_major_slice_mut(&mut x, dim, 1), solver.par, MemStack::new(&mut single.mem));
+            x.iter().map(|&v| v as f64).collect()
+        };
+        solver.factorize_single(&pattern, &values, SingleStorage::F32).unwrap();
+        assert_eq!(solver.precision(), Precision::F32);
         let mut ours = b.clone();
         solver.apply_inverse(&mut ours);
-        let single = solver.single.as_mut().unwrap();
-        let mut theirs: Vec<f32> = b.iter().map(|&v| v as f32).collect();
-        let llt = LltRef::<u32, f32>::new(&solver.symbolic, &single.l_values);
-        llt.solve_in_place_with_conj(Conj::No, MatMut::from_column_major_slice_mut(&mut theirs, dim, 1), solver.par, MemStack::new(&mut single.mem));
-        let scale = exact.iter().fold(0.0f64, |m, v| m.max(v.abs()));
-        let vs_faer = ours.iter().zip(&theirs).fold(0.0f64, |m, (a, b)| m.max((a - *b as f64).abs())) / scale;
-        let vs_exact = ours.iter().zip(&exact).fold(0.0f64, |m, (a, b)| m.max((a - b).abs())) / scale;
-        assert!(vs_faer < 1e-5, "against faer's f32 solve: {vs_faer:.2e}");
-        assert!(vs_exact < 1e-4, "against the f64 solve: {vs_exact:.2e}");
+        let l32 = solver.single.as_ref().unwrap().l_values.clone();
+        let theirs = faer_solve(&mut solver, &l32);
+        assert!(max_diff(&ours, &theirs) < 1e-5, "against faer's f32 solve: {:.2e}", max_diff(&ours, &theirs));
+        assert!(max_diff(&ours, &exact) < 1e-4, "against the f64 solve: {:.2e}", max_diff(&ours, &exact));
+        solver.factorize_single(&pattern, &values, SingleStorage::Bf16).unwrap();
+        assert_eq!(solver.precision(), Precision::Bf16);
+        assert!(solver.single.as_ref().unwrap().l_values.is_empty(), "the f32 values are released");
+        let mut packed = b.clone();
+        solver.apply_inverse(&mut packed);
+        let rounded: Vec<f32> = l32.iter().map(|&v| half::bf16::from_f32(v).to_f32()).collect();
+        let theirs = faer_solve(&mut solver, &rounded);
+        assert!(max_diff(&packed, &theirs) < 1e-5, "bfloat16 against faer's f32 solve of the rounded factor: {:.2e}", max_diff(&packed, &theirs));
+        let vs_f32 = max_diff(&packed, &ours);
+        assert!(vs_f32 > 1e-5 && vs_f32 < 0.05, "bfloat16 against the f32 factor: {vs_f32:.2e}");
     }
 
     /// A solver used only as a single-precision preconditioner holds no double-precision
@@ -409,7 +463,7 @@ mod tests {
         let values = spd_values(&pattern, 7);
         let mut solver = CholeskySolver::analyse(&pattern, FillOrdering::Metis).unwrap();
         assert!(solver.double.is_none() && solver.single.is_none());
-        solver.factorize_single(&pattern, &values).unwrap();
+        solver.factorize_single(&pattern, &values, SingleStorage::F32).unwrap();
         assert!(solver.double.is_none() && solver.single.is_some());
         assert_eq!(solver.precision(), Precision::F32);
         let b: Vec<f64> = (0..pattern.dim()).map(|i| (i as f64 * 0.37).sin()).collect();

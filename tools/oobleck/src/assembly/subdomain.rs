@@ -19,7 +19,7 @@
 use super::operator::{write_blocks, BlockOperator};
 use super::ordering::{self, FillOrdering};
 use super::pattern::BlockPattern;
-use super::solver::{CholeskySolver, SolveError};
+use super::solver::{CholeskySolver, SingleStorage, SolveError};
 
 /// Marks a pair cut by the split.
 const CUT: u32 = u32::MAX;
@@ -164,8 +164,8 @@ impl SubdomainPreconditioner {
     }
 
     /// Split by the couplings of `op` and factorise every subdomain's block of `op`, in
-    /// single precision when `single`.
-    pub fn factorize(&mut self, op: &BlockOperator, single: bool) -> Result<(), SolveError> {
+    /// single precision kept as `single` says, else (`None`) in double precision.
+    pub fn factorize(&mut self, op: &BlockOperator, single: Option<SingleStorage>) -> Result<(), SolveError> {
         self.split(op)?;
         // the operator's block of each global pair, if it interacts
         let mut block_of: Vec<Option<&[f64]>> = vec![None; self.pairs.len()];
@@ -180,8 +180,8 @@ impl SubdomainPreconditioner {
             let pattern = &part.pattern;
             let pairs = part.pairs.iter().filter_map(|&(k, kk, lq)| block_of[k as usize].map(|blk| (lq as usize, kk as usize, blk)));
             write_blocks(pattern, values, diag, pairs);
-            if single {
-                part.solver.factorize_single(&part.pattern, values)?;
+            if let Some(storage) = single {
+                part.solver.factorize_single(&part.pattern, values, storage)?;
             } else {
                 part.solver.factorize(&part.pattern, values)?;
             }
@@ -258,7 +258,7 @@ mod tests {
             for (size, overlap) in [(n, 0), (15, 0), (7, 0), (15, 1), (7, 2)] {
                 let mut pre = SubdomainPreconditioner::new(n, d, &pairs, size, overlap, FillOrdering::Metis);
                 assert_eq!(pre.parts(), n.div_ceil(size));
-                pre.factorize(&op, false).unwrap();
+                pre.factorize(&op, None).unwrap();
                 let mut seen = vec![0; n];
                 for part in &pre.parts {
                     for &i in &part.particles {
@@ -277,8 +277,10 @@ mod tests {
                 let err = x.iter().zip(exact.iter()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
                 let scale = exact.iter().map(|v| v.abs()).fold(0.0, f64::max);
                 assert!(err < 1e-8 * scale, "d {d} size {size}: error {err}");
-                // the default path: single-precision factors, refined by CG to the same solution
-                pre.factorize(&op, true).unwrap();
+                // single-precision factors, refined by CG to the same solution (these small
+                // subdomains have simplicial factors, which bfloat16 storage leaves in f32:
+                // its solve is tested in `solver`)
+                pre.factorize(&op, Some(SingleStorage::F32)).unwrap();
                 let mut x = vec![0.0; n * d];
                 let it32 = pcg(&op, |z| pre.apply_inverse(z), &b, &mut x, 1e-12, 500).unwrap();
                 let err = x.iter().zip(exact.iter()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);

@@ -1,5 +1,6 @@
-//! The two triangular solves `L L^T x = b` with a supernodal Cholesky factor in single
-//! precision: the preconditioner applied at every conjugate-gradient iteration.
+//! The two triangular solves `L L^T x = b` with a supernodal Cholesky factor, in single
+//! precision arithmetic with the factor's values stored in f32 or bfloat16: the
+//! preconditioner applied at every conjugate-gradient iteration.
 //!
 //! Each supernode of faer's supernodal factor (columns `c0..c1`) stores a dense
 //! column-major block of `ncols + len` rows: the lower-triangular diagonal block, then the
@@ -19,7 +20,7 @@ const LANES: usize = 8;
 
 /// `x <- (L L^T)^-1 x` for the supernodal factor `l` (values in faer's layout) of
 /// `symbolic`, in the factor's (permuted) ordering; `scratch` grows as needed.
-pub fn solve_llt_in_place(symbolic: &SymbolicSupernodalCholesky<u32>, l: &[f32], x: &mut [f32], scratch: &mut Vec<f32>) {
+pub fn solve_llt_in_place<V: FactorValue>(symbolic: &SymbolicSupernodalCholesky<u32>, l: &[V], x: &mut [f32], scratch: &mut Vec<f32>) {
     let (begin, end) = (symbolic.supernode_begin(), symbolic.supernode_end());
     let (row_ptr, val_ptr, rows, len) = (symbolic.col_ptr_for_row_idx(), symbolic.col_ptr_for_val(), symbolic.row_idx(), symbolic.nnz_per_super());
     let supernodes = symbolic.n_supernodes();
@@ -36,10 +37,10 @@ pub fn solve_llt_in_place(symbolic: &SymbolicSupernodalCholesky<u32>, l: &[f32],
         let xs = &mut x[c0..c0 + ncols];
         for j in 0..ncols {
             let col = &values[j * nrows..j * nrows + ncols];
-            let xj = xs[j] / col[j];
+            let xj = xs[j] / col[j].get();
             xs[j] = xj;
             for (x, &v) in xs[j + 1..].iter_mut().zip(&col[j + 1..]) {
-                *x -= v * xj;
+                *x -= v.get() * xj;
             }
         }
         if scratch.len() < pattern.len() {
@@ -50,7 +51,7 @@ pub fn solve_llt_in_place(symbolic: &SymbolicSupernodalCholesky<u32>, l: &[f32],
         for j in 0..ncols {
             let xj = x[c0 + j];
             for (t, &v) in tmp.iter_mut().zip(&values[j * nrows + ncols..(j + 1) * nrows]) {
-                *t += v * xj;
+                *t += v.get() * xj;
             }
         }
         for (&r, &t) in pattern.iter().zip(tmp.iter()) {
@@ -72,25 +73,45 @@ pub fn solve_llt_in_place(symbolic: &SymbolicSupernodalCholesky<u32>, l: &[f32],
         for j in (0..ncols).rev() {
             let col = &values[j * nrows..j * nrows + ncols];
             let v = xs[j] - dot(&col[j + 1..], &xs[j + 1..]);
-            xs[j] = v / col[j];
+            xs[j] = v / col[j].get();
         }
     }
 }
 
 /// `a . b` with `LANES` partial sums (so that it vectorises).
 #[inline]
-fn dot(a: &[f32], b: &[f32]) -> f32 {
+fn dot<V: FactorValue>(a: &[V], b: &[f32]) -> f32 {
     let (ca, ra) = a.as_chunks::<LANES>();
     let (cb, rb) = b.as_chunks::<LANES>();
     let mut acc = [0.0f32; LANES];
     for (x, y) in ca.iter().zip(cb) {
         for l in 0..LANES {
-            acc[l] += x[l] * y[l];
+            acc[l] += x[l].get() * y[l];
         }
     }
     let mut s: f32 = acc.iter().sum();
     for (x, y) in ra.iter().zip(rb) {
-        s += x * y;
+        s += x.get() * y;
     }
     s
+}
+
+/// A stored value of the factor, read as f32 by the solves.
+pub trait FactorValue: Copy {
+    /// The value as f32 (exact: both storages are subsets of f32).
+    fn get(self) -> f32;
+}
+impl FactorValue for f32 {
+    #[inline(always)]
+    fn get(self) -> f32 {
+        self
+    }
+}
+/// bfloat16 is the upper half of an f32's bits, so widening is a shift (which vectorises;
+/// `half::bf16::to_f32` has a branch for NaN, which the shift maps to a NaN as well).
+impl FactorValue for half::bf16 {
+    #[inline(always)]
+    fn get(self) -> f32 {
+        f32::from_bits((self.to_bits() as u32) << 16)
+    }
 }
