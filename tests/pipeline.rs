@@ -40,6 +40,17 @@ fn pack_then_shear_produces_consistent_files() {
     assert!((fin.strain - 0.05).abs() < 1e-12);
     let frames = oobleck::io::read_frames(&run.join("frames.h5")).unwrap();
     assert_eq!(frames.len(), 2, "frames at strain 0 and 0.025");
+    // the run's numbering (docs/formats.md, "Numbering"): frame 0 is the packing, particle k
+    // the packing's particle source_index[k], and the numbering is a permutation
+    let source = frames.source_index.as_ref().expect("oobleck-shear records source_index");
+    let mut sorted = source.clone();
+    sorted.sort();
+    assert!(sorted.iter().enumerate().all(|(k, &i)| i as usize == k), "a permutation");
+    for (k, &i) in source.iter().enumerate() {
+        assert_eq!(frames.position[0][k], p.particles.position[i as usize], "frame 0, particle {k}");
+        assert_eq!(frames.radius[k], p.particles.radius[i as usize]);
+    }
+    assert!(source.iter().enumerate().any(|(k, &i)| i as usize != k), "renumbered");
 }
 
 #[test]
@@ -73,7 +84,14 @@ fn numerical_trouble_leaves_the_last_good_state() {
     assert!(msg.contains("dt_min") && msg.contains("last_good.h5"), "{msg}");
     let last = read_packing(&run.join("last_good.h5")).unwrap();
     let first = read_packing(&pack).unwrap();
-    assert_eq!(last.particles.position, first.particles.position, "the failed step changed nothing");
+    // the run renumbers the particles (docs/formats.md, "Numbering"): compare the spheres
+    // as sets, each sorted by position
+    let spheres = |p: &oobleck::particles::Particles| {
+        let mut v: Vec<[f64; 4]> = p.position.iter().zip(&p.radius).map(|(r, a)| [r.x, r.y, r.z, *a]).collect();
+        v.sort_by(|a, b| a.partial_cmp(b).unwrap());
+        v
+    };
+    assert_eq!(spheres(&last.particles), spheres(&first.particles), "the failed step changed nothing");
     assert!(!run.join("final.h5").exists(), "nothing looks complete");
 }
 

@@ -33,6 +33,18 @@ impl Particles {
         solid_measure(&self.radius, simbox.dim)
     }
 
+    /// The same spheres renumbered: sphere `k` of the result is sphere `order[k]` of `self`
+    /// (`order` a permutation, e.g. [`crate::neighbour::slab_order`]).
+    pub fn renumbered(&self, order: &[u32]) -> Particles {
+        assert_eq!(order.len(), self.len(), "a renumbering lists every sphere once");
+        let pick = |i: &u32| *i as usize;
+        Particles {
+            position: order.iter().map(|i| self.position[pick(i)]).collect(),
+            radius: order.iter().map(|i| self.radius[pick(i)]).collect(),
+            species: order.iter().map(|i| self.species[pick(i)]).collect(),
+        }
+    }
+
     /// Volume (3D) or area (2D) fraction in the box.
     pub fn packing_fraction(&self, simbox: &SimBox) -> f64 {
         self.solid_measure(simbox) / simbox.measure()

@@ -8,6 +8,11 @@
 //! the run stops, the tables written so far are closed, and the last good state is
 //! written to `last_good.h5` before the error is returned (no `final.h5`; the tables stay
 //! as part files). A fault armed by [`crate::fault::arm`] is handed to the simulation.
+//!
+//! A run from a packing first renumbers its particles in slabs across y (memory locality,
+//! [`crate::neighbour::slab_order`]); every output uses the run's numbering, and
+//! `frames.h5` records each particle's index in the packing (`source_index`). A resumed run
+//! keeps the numbering of its checkpoint.
 
 use crate::checkpoint::{bits, from_bits, Checkpoint};
 use crate::integrate::{Simulation, Snapshot, StepError};
@@ -239,7 +244,11 @@ pub fn run_shear(
 ) -> Result<RunSummary, RunError> {
     std::fs::create_dir_all(out).map_err(|e| RunError::OutDir(out.to_path_buf(), e))?;
     let start_strain = packing.strain;
-    let sim = Simulation::new(scene.clone(), packing.simbox, packing.particles, start_strain).map_err(RunError::Setup)?;
+    // numbered in slabs across y for memory locality (crate::neighbour::locality); the
+    // frames record each particle's index in the packing
+    let source_index = crate::neighbour::slab_order(&packing.particles.position);
+    let particles = packing.particles.renumbered(&source_index);
+    let sim = Simulation::new(scene.clone(), packing.simbox, particles, start_strain).map_err(RunError::Setup)?;
     let has_rotation = sim.balance().model.d == 6;
     let o = &scene.output;
     let writers = Writers {
@@ -250,7 +259,9 @@ pub fn run_shear(
             None
         },
         frames: if o.frame_interval > 0.0 {
-            Some(FramesWriter::create(&out.join("frames.h5"), &sim.particles, sim.simbox.dim, has_rotation, provenance)?)
+            let mut frames = FramesWriter::create(&out.join("frames.h5"), &sim.particles, sim.simbox.dim, has_rotation, provenance)?;
+            frames.set_source_index(&source_index)?;
+            Some(frames)
         } else {
             None
         },

@@ -8,6 +8,8 @@
 //! /particles/all/velocity/{step,time,value}   value f64 (F, N, 3), units of a gamma_dot
 //! /particles/all/angular_velocity/{...}       value f64 (F, N, 3), units of gamma_dot (only with rotations)
 //! /particles/all/radius, species              f64 / u32 (N,), time-independent
+//! /particles/all/source_index                 u32 (N,): each particle's index in the run's
+//!                                             input packing (oobleck-shear renumbers; optional)
 //! /observables/strain/{step,time,value}       value f64 (F,), dimensionless
 //! /observables/le_offset/{step,time,value}    value f64 (F,), units of a
 //! /parameters                                 @oobleck_format = "frames", @format_version = 1,
@@ -208,6 +210,17 @@ impl FramesWriter {
         set::<i32>(&w.params, "complete", 0).map_err(w.ctx.h5("/parameters@complete"))?;
         w.flush()?;
         Ok(w)
+    }
+
+    /// Record for each particle its index in the input it was renumbered from
+    /// (`/particles/all/source_index`, written once, before the frames).
+    pub fn set_source_index(&mut self, source: &[u32]) -> Result<(), IoError> {
+        if source.len() != self.n {
+            return Err(self.ctx.shape_err("/particles/all/source_index", &format!("({},)", self.n), &[source.len()]));
+        }
+        let all = self.file.group("/particles/all").map_err(self.ctx.h5("/particles/all"))?;
+        put_dataset(&all, "source_index", &[self.n], source, None).map_err(self.ctx.h5("/particles/all/source_index"))?;
+        self.flush()
     }
 
     /// Number of frames in the file.

@@ -21,6 +21,9 @@ pub struct Frames {
     pub radius: Vec<f64>,
     /// Species indices, (N).
     pub species: Vec<u32>,
+    /// Index of each particle in the run's input packing (`/particles/all/source_index`,
+    /// written by oobleck-shear), (N).
+    pub source_index: Option<Vec<u32>>,
     /// Step number of each frame, (F).
     pub step: Vec<u64>,
     /// Time of each frame, units of 1/gamma_dot, (F).
@@ -84,6 +87,14 @@ pub fn read_frames(path: &Path) -> Result<Frames, IoError> {
         let reason = format!("particle {i} has radius {}, not a positive number", radius[i]);
         return Err(ctx.invalid("/particles/all/radius", reason));
     }
+    let source_index = if H5Ctx::exists(&file, "/particles/all/source_index") {
+        Some(ctx.read::<u32>(&file, "/particles/all/source_index", &[Some(n)], &words)?.0)
+    } else {
+        None
+    };
+    if let Some(k) = source_index.as_ref().and_then(|s| s.iter().position(|&i| i as usize >= n)) {
+        return Err(ctx.invalid("/particles/all/source_index", format!("particle {k}: index out of range [0, {n})")));
+    }
     let has_rotation = H5Ctx::exists(&file, ANGULAR_VELOCITY);
     let complete = ctx.attr::<i64>(&params, h5md::PARAMETERS, "complete")? == 1;
 
@@ -114,6 +125,7 @@ pub fn read_frames(path: &Path) -> Result<Frames, IoError> {
         dim,
         radius,
         species,
+        source_index,
         step: step.into_iter().map(|s| s as u64).collect(),
         time,
         strain: Vec::new(),

@@ -12,16 +12,19 @@
 //! - `grid`: cell counts and sizes for a box and a minimum cell edge;
 //! - `stencil`: the neighbour cells of a cell under a given offset;
 //! - `celllist`: binning and the pair loop;
-//! - `brute`: the O(N^2) reference used by the tests.
+//! - `brute`: the O(N^2) reference used by the tests;
+//! - `locality`: a numbering of the particles by slabs across y, for memory locality.
 
 mod brute;
 mod celllist;
 mod grid;
+mod locality;
 mod stencil;
 
 pub use brute::brute_force_pairs;
 pub use celllist::CellList;
 pub use grid::{CellGrid, CELL_EDGE_SLACK, MAX_CELLS};
+pub use locality::{slab_order, LOCALITY_CELL};
 
 use crate::Vec3;
 
