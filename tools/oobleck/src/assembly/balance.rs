@@ -990,7 +990,7 @@ impl ForceBalance {
         for st in &self.states {
             let (k, p, q) = (st.k as usize, st.p as usize, st.q as usize);
             // the blocks go straight into the operator; only the coupling pairs have them
-            let mut blocks = st.couples().then(|| self.operator.pair_mut::<D, DD>(k, p, q));
+            let mut blocks = st.couples().then(|| self.operator.pair_mut::<D, DD>(k, p, q, &st.n()));
             // per unit shear rate, and static
             let mut rp = [0.0f64; 6];
             let mut rq = [0.0f64; 6];

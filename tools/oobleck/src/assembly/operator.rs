@@ -1,14 +1,27 @@
-//! The resistance matrix as dense `d x d` blocks: one symmetric block per particle and
-//! one coupling block per *interacting* pair.
+//! The resistance matrix as one dense `d x d` block per particle and one coupling per
+//! *interacting* pair, the latter in its tensor form.
 //!
 //! The sparse Cholesky needs the matrix in compressed sparse columns over the superset
 //! pattern of [`super::BlockPattern`] (every listed pair, interacting or not). Conjugate
 //! gradients only need products `R x`, and most solves reuse an earlier factor, so the
 //! assembly writes these blocks and the compressed columns are filled from them only when
-//! a factorisation is due ([`BlockOperator::scatter`]). The product then runs over dense
-//! blocks with contiguous storage (no per-entry index lookups) and skips the listed pairs
+//! a factorisation is due ([`BlockOperator::scatter`]). The product skips the listed pairs
 //! that are out of range (zero blocks of the superset pattern), about half of them with
 //! the default skin.
+//!
+//! Every coupling block of a pair has the tensor form of the two-sphere resistances
+//! (Jeffrey & Onishi, J. Fluid Mech. 139, 261 (1984); `crate::lubrication::pair`) about
+//! the pair's line of centres `n`, which the contact dashpots share:
+//!
+//! ```text
+//! B_pq = [ xa n n + ya (I - n n)    tr [x n] ]      [x n] u = u x n
+//!        [ rt [x n]                 xc n n + yc (I - n n) ]
+//! ```
+//!
+//! so it is stored as `n` and six scalars ([`PairCoupling`], 72 bytes against the 288 of a
+//! dense 6 x 6 block): at large N the CG products are limited by memory bandwidth, and the
+//! couplings are most of the operator's bytes. Diagonal blocks sum the self terms of
+//! several pairs with different `n` and stay dense.
 //!
 //! Block layout: row-major `d x d`; the pair block of `(p, q)`, `p < q`, is the `(p, q)`
 //! block of `R` (rows of `p`, columns of `q`); the `(q, p)` block is its transpose.
@@ -16,15 +29,72 @@
 use super::pattern::BlockPattern;
 use crate::Vec3;
 
-/// `R` as diagonal blocks and the coupling blocks of the interacting pairs.
+/// The coupling block `(p, q)` of a pair in tensor form (module docs): the unit vector
+/// `n` and the scalars `xa`, `ya` (translation), `xc`, `yc` (rotation), `tr` (rows of
+/// translation, columns of rotation), `rt` (the reverse); resistance units.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PairCoupling {
+    pub n: [f64; 3],
+    pub xa: f64,
+    pub ya: f64,
+    pub xc: f64,
+    pub yc: f64,
+    pub tr: f64,
+    pub rt: f64,
+}
+
+impl PairCoupling {
+    /// The block as a dense row-major `d x d` array (leading `d * d` entries of 36).
+    pub fn dense(&self, d: usize) -> [f64; 36] {
+        let mut b = [0.0; 36];
+        let n = self.n;
+        let xy = |x: f64, y: f64, b: &mut [f64; 36], r0: usize| {
+            for r in 0..3 {
+                for c in 0..3 {
+                    b[(r0 + r) * d + r0 + c] = (x - y) * (n[r] * n[c]) + if r == c { y } else { 0.0 };
+                }
+            }
+        };
+        xy(self.xa, self.ya, &mut b, 0);
+        if d == 6 {
+            xy(self.xc, self.yc, &mut b, 3);
+            // s [x n] at rows r0, columns c0: u -> s (u x n)
+            let cross = |s: f64, b: &mut [f64; 36], r0: usize, c0: usize| {
+                let at = |r: usize, c: usize| (r0 + r) * d + c0 + c;
+                b[at(0, 1)] = s * n[2];
+                b[at(0, 2)] = -s * n[1];
+                b[at(1, 0)] = -s * n[2];
+                b[at(1, 2)] = s * n[0];
+                b[at(2, 0)] = s * n[1];
+                b[at(2, 1)] = -s * n[0];
+            };
+            cross(self.tr, &mut b, 0, 3);
+            cross(self.rt, &mut b, 3, 0);
+        }
+        b
+    }
+}
+
+#[inline(always)]
+fn dot3(a: &[f64; 3], b: &[f64]) -> f64 {
+    a[0] * b[0] + a[1] * b[1] + a[2] * b[2]
+}
+
+/// `u x n`.
+#[inline(always)]
+fn cross_n(u: &[f64], n: &[f64; 3]) -> [f64; 3] {
+    [u[1] * n[2] - u[2] * n[1], u[2] * n[0] - u[0] * n[2], u[0] * n[1] - u[1] * n[0]]
+}
+
+/// `R` as diagonal blocks and the couplings of the interacting pairs.
 #[derive(Clone, Debug, Default)]
 pub struct BlockOperator {
     /// Unknowns per particle (3 or 6).
     d: usize,
     /// Per particle, its `d x d` diagonal block (full, symmetric), row-major.
     diag: Vec<f64>,
-    /// Per interacting pair, its `d x d` coupling block, row-major.
-    off: Vec<f64>,
+    /// Per interacting pair, its coupling block.
+    off: Vec<PairCoupling>,
     /// Per interacting pair: `(p, q, k)`, `k` its index in the pattern's pair list.
     pairs: Vec<(u32, u32, u32)>,
 }
@@ -52,9 +122,8 @@ impl BlockOperator {
     }
 
     /// Set every block to zero and forget the pairs (start of an assembly), with room for
-    /// `pairs` coupling blocks: the storage is resized to `pairs` plus a sixteenth when it
-    /// is too small or more than a quarter too large, instead of doubling as it grows
-    /// (which can leave half of the largest array of the solver unused).
+    /// `pairs` couplings: the storage is resized to `pairs` plus a sixteenth when it is too
+    /// small or more than a quarter too large, instead of doubling as it grows.
     pub fn clear(&mut self, pairs: usize) {
         self.diag.iter_mut().for_each(|v| *v = 0.0);
         self.off.clear();
@@ -62,7 +131,7 @@ impl BlockOperator {
         let cap = self.pairs.capacity();
         if cap < pairs || cap > pairs + pairs / 4 {
             let room = pairs + pairs / 16;
-            self.off = Vec::with_capacity(room * self.d * self.d);
+            self.off = Vec::with_capacity(room);
             self.pairs = Vec::with_capacity(room);
         }
     }
@@ -73,28 +142,17 @@ impl BlockOperator {
         self.diag[i * d * d + c * d + c] += value;
     }
 
-    /// Add the blocks of pair `k = (p, q)` of the pattern, `p < q`: `bpp` and `bqq` to the
-    /// diagonal blocks, `bpq` as the pair's coupling block (only the leading `d x d` of
-    /// each 6 x 6 array is read; `bpp` and `bqq` must be symmetric).
-    pub fn add_pair(&mut self, k: usize, p: usize, q: usize, bpp: &[[f64; 6]; 6], bqq: &[[f64; 6]; 6], bpq: &[[f64; 6]; 6]) {
-        match self.d {
-            3 => self.pair_mut::<3, 9>(k, p, q).add_full(bpp, bqq, bpq),
-            _ => self.pair_mut::<6, 36>(k, p, q).add_full(bpp, bqq, bpq),
-        }
-    }
-
-    /// Start the blocks of pair `k = (p, q)` of the pattern, `p < q`: a zero coupling block
-    /// is appended, and the returned view adds into it and into the diagonal blocks of `p`
-    /// and `q` in place (no temporaries; the assembly's contributions are summed there).
-    /// `D` must be the operator's unknowns per particle and `DD = D * D`.
-    pub fn pair_mut<const D: usize, const DD: usize>(&mut self, k: usize, p: usize, q: usize) -> PairBlocksMut<'_, D, DD> {
+    /// Start the blocks of pair `k = (p, q)` of the pattern, `p < q`, about the line of
+    /// centres `n` (unit): a zero coupling is appended, and the returned view adds into it
+    /// and into the diagonal blocks of `p` and `q` in place (the assembly's contributions
+    /// are summed there). `D` must be the operator's unknowns per particle and `DD = D * D`.
+    pub fn pair_mut<const D: usize, const DD: usize>(&mut self, k: usize, p: usize, q: usize, n: &Vec3) -> PairBlocksMut<'_, D, DD> {
         assert!(p < q, "pair blocks need p < q");
         assert!(D == self.d && DD == D * D, "block size {D} of an operator with {} unknowns per particle", self.d);
-        let start = self.off.len();
-        self.off.resize(start + DD, 0.0);
+        self.off.push(PairCoupling { n: [n.x, n.y, n.z], ..Default::default() });
         self.pairs.push((p as u32, q as u32, k as u32));
         let (head, tail) = self.diag.split_at_mut(q * DD);
-        PairBlocksMut { pp: as_block(&mut head[p * DD..(p + 1) * DD]), qq: as_block(&mut tail[..DD]), pq: as_block(&mut self.off[start..]) }
+        PairBlocksMut { pp: as_block(&mut head[p * DD..(p + 1) * DD]), qq: as_block(&mut tail[..DD]), pq: self.off.last_mut().expect("just pushed") }
     }
 
     /// `y = R x`.
@@ -117,17 +175,28 @@ impl BlockOperator {
                 yi[r] = acc;
             }
         }
-        for (blk, &(p, q, _)) in self.off.chunks_exact(DD).zip(&self.pairs) {
+        for (b, &(p, q, _)) in self.off.iter().zip(&self.pairs) {
             let (p, q) = (p as usize * D, q as usize * D);
-            let xp: [f64; D] = x[p..p + D].try_into().unwrap();
-            let xq: [f64; D] = x[q..q + D].try_into().unwrap();
-            let mut yp = [0.0; D];
-            let mut yq = [0.0; D];
-            for r in 0..D {
-                for c in 0..D {
-                    let b = blk[r * D + c];
-                    yp[r] += b * xq[c];
-                    yq[c] += b * xp[r];
+            let n = &b.n;
+            // y_p += B x_q, y_q += B^T x_p (module docs; [x n]^T v = n x v = -(v x n))
+            let (uq, up) = (&x[q..q + 3], &x[p..p + 3]);
+            let (nuq, nup) = (dot3(n, uq), dot3(n, up));
+            let (da, dc) = (b.xa - b.ya, b.xc - b.yc);
+            let mut yp = [0.0; 6];
+            let mut yq = [0.0; 6];
+            for c in 0..3 {
+                yp[c] = b.ya * uq[c] + da * nuq * n[c];
+                yq[c] = b.ya * up[c] + da * nup * n[c];
+            }
+            if D == 6 {
+                let (wq, wp) = (&x[q + 3..q + 6], &x[p + 3..p + 6]);
+                let (nwq, nwp) = (dot3(n, wq), dot3(n, wp));
+                let (wq_n, wp_n, uq_n, up_n) = (cross_n(wq, n), cross_n(wp, n), cross_n(uq, n), cross_n(up, n));
+                for c in 0..3 {
+                    yp[c] += b.tr * wq_n[c];
+                    yp[3 + c] = b.rt * uq_n[c] + b.yc * wq[c] + dc * nwq * n[c];
+                    yq[c] -= b.rt * wp_n[c];
+                    yq[3 + c] = -b.tr * up_n[c] + b.yc * wp[c] + dc * nwp * n[c];
                 }
             }
             for r in 0..D {
@@ -154,9 +223,22 @@ impl BlockOperator {
         &self.diag[i * dd..(i + 1) * dd]
     }
 
-    /// The interacting pairs: `(p, q, k, block)`, `k` the pair's index in the pattern.
-    pub fn pair_blocks(&self) -> impl Iterator<Item = (usize, usize, usize, &[f64])> {
-        self.off.chunks_exact(self.d * self.d).zip(&self.pairs).map(|(blk, &(p, q, k))| (p as usize, q as usize, k as usize, blk))
+    /// The interacting pairs: `(p, q, k, block)`, `k` the pair's index in the pattern,
+    /// `block` the coupling as a dense row-major `d x d` array (leading entries of 36).
+    pub fn pair_blocks(&self) -> impl Iterator<Item = (usize, usize, usize, [f64; 36])> + '_ {
+        let d = self.d;
+        self.off.iter().zip(&self.pairs).map(move |(b, &(p, q, k))| (p as usize, q as usize, k as usize, b.dense(d)))
+    }
+
+    /// The pattern index `k` of each interacting pair, in the operator's order.
+    pub fn pair_indices(&self) -> impl Iterator<Item = usize> + '_ {
+        self.pairs.iter().map(|&(_, _, k)| k as usize)
+    }
+
+    /// The coupling of the operator's `i`-th interacting pair as a dense row-major `d x d`
+    /// block (leading entries of 36).
+    pub fn coupling_block(&self, i: usize) -> [f64; 36] {
+        self.off[i].dense(self.d)
     }
 
     /// `R` as a dense symmetric matrix (tests and diagnostics; O(dim^2) memory).
@@ -170,8 +252,7 @@ impl BlockOperator {
                 }
             }
         }
-        for (blk, &(p, q, _)) in self.off.chunks_exact(d * d).zip(&self.pairs) {
-            let (p, q) = (p as usize, q as usize);
+        for (p, q, _, blk) in self.pair_blocks() {
             for r in 0..d {
                 for c in 0..d {
                     m[(p * d + r, q * d + c)] += blk[r * d + c];
@@ -189,11 +270,11 @@ fn as_block<const DD: usize>(s: &mut [f64]) -> &mut [f64; DD] {
 }
 
 /// The three blocks of one pair being assembled ([`BlockOperator::pair_mut`]): the
-/// diagonal blocks of `p` and `q` and their coupling block `(p, q)`, each row-major `D x D`.
+/// diagonal blocks of `p` and `q` (row-major `D x D`) and their coupling `(p, q)`.
 pub struct PairBlocksMut<'a, const D: usize, const DD: usize> {
     pp: &'a mut [f64; DD],
     qq: &'a mut [f64; DD],
-    pq: &'a mut [f64; DD],
+    pq: &'a mut PairCoupling,
 }
 
 /// Which block of a pair: the diagonal block of `p` or `q`, or the coupling block `(p, q)`.
@@ -204,38 +285,49 @@ pub enum PairBlock {
     Pq,
 }
 
+/// The coupling's `n` and a contribution's `n` agree to this (both are the pair's line of
+/// centres, computed from the same positions).
+const SAME_AXIS: f64 = 1e-9;
+
 impl<const D: usize, const DD: usize> PairBlocksMut<'_, D, DD> {
     #[inline(always)]
-    fn block(&mut self, block: PairBlock) -> &mut [f64; DD] {
+    fn diag_block(&mut self, block: PairBlock) -> &mut [f64; DD] {
         match block {
             PairBlock::Pp => self.pp,
             PairBlock::Qq => self.qq,
-            PairBlock::Pq => self.pq,
+            PairBlock::Pq => unreachable!("the coupling block is kept in tensor form"),
         }
     }
 
-    /// Add the leading `D x D` of each 6 x 6 array (`bpp`, `bqq`, `bpq`) to the blocks.
-    fn add_full(mut self, bpp: &[[f64; 6]; 6], bqq: &[[f64; 6]; 6], bpq: &[[f64; 6]; 6]) {
-        for (which, m) in [(PairBlock::Pp, bpp), (PairBlock::Qq, bqq), (PairBlock::Pq, bpq)] {
-            let blk = self.block(which);
-            for r in 0..D {
-                for c in 0..D {
-                    blk[r * D + c] += m[r][c];
-                }
-            }
-        }
+    #[inline(always)]
+    fn check_axis(&self, n: &Vec3) {
+        let m = &self.pq.n;
+        debug_assert!((m[0] - n.x).abs() + (m[1] - n.y).abs() + (m[2] - n.z).abs() < SAME_AXIS, "a coupling about another axis: {m:?} and {n}");
     }
 
     /// Add `x n n + y (I - n n)` at rows `r0..r0 + 3`, columns `c0..c0 + 3` of `block`
     /// (`r0`, `c0` in {0, 3}: translation or rotation; a rotation part is skipped when the
     /// operator has 3 unknowns per particle): the form of translational and rotational
-    /// resistances of a pair, and of dashpots along and across `n`.
+    /// resistances of a pair, and of dashpots along and across `n`. In the coupling block
+    /// only the diagonal parts (`r0 == c0`) have this form, about the pair's own `n`.
     #[inline(always)]
     pub fn add_xy(&mut self, block: PairBlock, r0: usize, c0: usize, x: f64, y: f64, n: &Vec3) {
         if r0 >= D || c0 >= D {
             return;
         }
-        let blk = self.block(block);
+        if let PairBlock::Pq = block {
+            assert_eq!(r0, c0, "the coupling's off-diagonal parts are cross products");
+            self.check_axis(n);
+            if r0 == 0 {
+                self.pq.xa += x;
+                self.pq.ya += y;
+            } else {
+                self.pq.xc += x;
+                self.pq.yc += y;
+            }
+            return;
+        }
+        let blk = self.diag_block(block);
         let n = [n.x, n.y, n.z];
         let xy = x - y;
         for r in 0..3 {
@@ -256,9 +348,19 @@ impl<const D: usize, const DD: usize> PairBlocksMut<'_, D, DD> {
         if r0 >= D || c0 >= D {
             return;
         }
-        let blk = self.block(block);
         // -y [n]x; the transpose flips the sign
         let y = if transposed { -y } else { y };
+        if let PairBlock::Pq = block {
+            assert_ne!(r0, c0, "the coupling's diagonal parts are x n n + y (I - n n)");
+            self.check_axis(n);
+            if r0 == 0 {
+                self.pq.tr += y;
+            } else {
+                self.pq.rt += y;
+            }
+            return;
+        }
+        let blk = self.diag_block(block);
         let (a, b, c) = (y * n.x, y * n.y, y * n.z);
         let at = |r: usize, col: usize| (r0 + r) * D + c0 + col;
         blk[at(0, 1)] += c;
@@ -272,12 +374,13 @@ impl<const D: usize, const DD: usize> PairBlocksMut<'_, D, DD> {
 
 /// Add blocks into the compressed columns `values` of `pattern` (upper triangle):
 /// `diag` yields `(j, block)` for the diagonal block of particle `j` of the pattern,
-/// `pairs` yields `(q, k, block)` for the `(p, q)` block of the pattern's pair `k`.
+/// `pairs` yields `(q, k, block)` for the `(p, q)` block of the pattern's pair `k`
+/// (row-major `d x d`, the leading entries of 36).
 pub fn write_blocks<'a>(
     pattern: &BlockPattern,
     values: &mut [f64],
     diag: impl Iterator<Item = (usize, &'a [f64])>,
-    pairs: impl Iterator<Item = (usize, usize, &'a [f64])>,
+    pairs: impl Iterator<Item = (usize, usize, [f64; 36])>,
 ) {
     let d = pattern.d;
     for (j, blk) in diag {
@@ -303,9 +406,31 @@ mod tests {
     use super::*;
     use crate::assembly::solver::sym_upper_matvec;
 
-    /// A random symmetric block matrix: the block product, the scattered compressed
-    /// columns (through the independent scalar product `sym_upper_matvec`) and the dense
-    /// matrix agree to round-off.
+    /// Random scalars in every form of every block of a pair: the diagonal blocks stay
+    /// symmetric (a cross block and its transpose), the coupling gets both cross blocks,
+    /// each in both orientations.
+    fn add_random_forms<const D: usize, const DD: usize>(b: &mut PairBlocksMut<'_, D, DD>, n: &Vec3, rnd: &mut impl FnMut() -> f64) {
+        for which in [PairBlock::Pp, PairBlock::Qq, PairBlock::Pq] {
+            b.add_xy(which, 0, 0, rnd(), rnd(), n);
+            b.add_xy(which, 3, 3, rnd(), rnd(), n);
+            if let PairBlock::Pq = which {
+                for transposed in [false, true] {
+                    b.add_cross(which, 0, 3, rnd(), n, transposed);
+                    b.add_cross(which, 3, 0, rnd(), n, transposed);
+                }
+            } else {
+                let y = rnd();
+                b.add_cross(which, 3, 0, y, n, false);
+                b.add_cross(which, 0, 3, y, n, true);
+            }
+        }
+    }
+
+    /// A random symmetric block matrix of the assembly's forms (random `n` per pair,
+    /// random scalars of `x n n + y (I - n n)` and `y [x n]` in every block): the product
+    /// (from the couplings' scalars), the scattered compressed columns (through the
+    /// independent scalar product `sym_upper_matvec`) and the dense matrix (from the
+    /// couplings expanded entry by entry) agree to round-off.
     #[test]
     fn product_scatter_and_dense_agree() {
         let pairs = vec![(0u32, 3u32), (1, 3), (0, 1), (2, 4), (1, 4)];
@@ -324,21 +449,11 @@ mod tests {
             }
             // pair 3 = (2, 4) left out: a listed pair that does not interact
             for (k, &(p, q)) in pairs.iter().enumerate().filter(|(k, _)| *k != 3) {
-                let mut bpp = [[0.0; 6]; 6];
-                let mut bqq = [[0.0; 6]; 6];
-                let mut bpq = [[0.0; 6]; 6];
-                for r in 0..6 {
-                    for c in 0..=r {
-                        bpp[r][c] = rnd();
-                        bpp[c][r] = bpp[r][c];
-                        bqq[r][c] = rnd();
-                        bqq[c][r] = bqq[r][c];
-                    }
-                    for c in 0..6 {
-                        bpq[r][c] = rnd();
-                    }
+                let n = Vec3::new(rnd(), rnd(), rnd()).normalize();
+                match d {
+                    3 => add_random_forms(&mut op.pair_mut::<3, 9>(k, p as usize, q as usize, &n), &n, &mut rnd),
+                    _ => add_random_forms(&mut op.pair_mut::<6, 36>(k, p as usize, q as usize, &n), &n, &mut rnd),
                 }
-                op.add_pair(k, p as usize, q as usize, &bpp, &bqq, &bpq);
             }
             let x: Vec<f64> = (0..5 * d).map(|_| rnd()).collect();
             let mut y_block = vec![0.0; 5 * d];

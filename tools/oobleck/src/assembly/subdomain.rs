@@ -167,10 +167,12 @@ impl SubdomainPreconditioner {
     /// single precision kept as `single` says, else (`None`) in double precision.
     pub fn factorize(&mut self, op: &BlockOperator, single: Option<SingleStorage>) -> Result<(), SolveError> {
         self.split(op)?;
-        // the operator's block of each global pair, if it interacts
-        let mut block_of: Vec<Option<&[f64]>> = vec![None; self.pairs.len()];
-        for (_, _, k, blk) in op.pair_blocks() {
-            block_of[k] = Some(blk);
+        // the operator's coupling of each global pair, if it interacts (expanded to a dense
+        // block only as it is written)
+        const NO_COUPLING: u32 = u32::MAX;
+        let mut coupling_of: Vec<u32> = vec![NO_COUPLING; self.pairs.len()];
+        for (i, k) in op.pair_indices().enumerate() {
+            coupling_of[k] = i as u32;
         }
         let values = &mut self.values;
         for part in &mut self.parts {
@@ -178,7 +180,10 @@ impl SubdomainPreconditioner {
             values.resize(part.pattern.nnz(), 0.0);
             let diag = part.particles.iter().enumerate().map(|(l, &i)| (l, op.diag_block(i as usize)));
             let pattern = &part.pattern;
-            let pairs = part.pairs.iter().filter_map(|&(k, kk, lq)| block_of[k as usize].map(|blk| (lq as usize, kk as usize, blk)));
+            let pairs = part.pairs.iter().filter_map(|&(k, kk, lq)| {
+                let i = coupling_of[k as usize];
+                (i != NO_COUPLING).then(|| (lq as usize, kk as usize, op.coupling_block(i as usize)))
+            });
             write_blocks(pattern, values, diag, pairs);
             if let Some(storage) = single {
                 part.solver.factorize_single(&part.pattern, values, storage)?;
@@ -215,6 +220,7 @@ impl SubdomainPreconditioner {
 mod tests {
     use super::*;
     use crate::assembly::cg::pcg;
+    use crate::assembly::operator::PairBlock;
 
     /// A chain-and-ring graph of 60 "particles" with random SPD-making blocks: with one
     /// subdomain the preconditioner is the exact inverse (CG converges in one iteration);
@@ -239,18 +245,28 @@ mod tests {
                 }
             }
             for (k, &(p, q)) in pairs.iter().enumerate() {
-                // a pair resistance w (e e^T) on (u_p - u_q): positive semi-definite
+                // a pair resistance A = x n n + y (I - n n) (x, y > 0) on the relative
+                // translations and another on the relative rotations: [[A, -A], [-A, A]]
+                // is positive semi-definite
+                let n = crate::Vec3::new(rnd(), rnd(), rnd()).normalize();
                 let w = 10.0 + 100.0 * rnd().abs();
-                let e: Vec<f64> = (0..d).map(|_| rnd()).collect();
-                let mut bpp = [[0.0; 6]; 6];
-                let mut bpq = [[0.0; 6]; 6];
-                for r in 0..d {
-                    for c in 0..d {
-                        bpp[r][c] = w * e[r] * e[c];
-                        bpq[r][c] = -w * e[r] * e[c];
+                let (xa, ya, xc, yc) = (w * (1.0 + rnd()), w * (0.6 + rnd()), w * (1.0 + rnd()), w * (0.6 + rnd()));
+                let (p, q) = (p as usize, q as usize);
+                match d {
+                    3 => {
+                        let mut b = op.pair_mut::<3, 9>(k, p, q, &n);
+                        for (which, s) in [(PairBlock::Pp, 1.0), (PairBlock::Qq, 1.0), (PairBlock::Pq, -1.0)] {
+                            b.add_xy(which, 0, 0, s * xa, s * ya, &n);
+                        }
+                    }
+                    _ => {
+                        let mut b = op.pair_mut::<6, 36>(k, p, q, &n);
+                        for (which, s) in [(PairBlock::Pp, 1.0), (PairBlock::Qq, 1.0), (PairBlock::Pq, -1.0)] {
+                            b.add_xy(which, 0, 0, s * xa, s * ya, &n);
+                            b.add_xy(which, 3, 3, s * xc, s * yc, &n);
+                        }
                     }
                 }
-                op.add_pair(k, p as usize, q as usize, &bpp, &bpp, &bpq);
             }
             let b: Vec<f64> = (0..n * d).map(|_| rnd()).collect();
             let dense = op.dense();
