@@ -152,8 +152,10 @@ fn second_signal_exits_at_once() {
     make_packing(&pack, 60, 0.45, 9);
     let run = dir.path().join("run");
     // long series intervals: the first signal waits for a row that is far away (small steps
-    // and round-off solves make each row take seconds, whatever the solver's speed)
-    let sets = ["time.strain=0.6", "output.series_interval=0.2", "output.frame_interval=0", "output.checkpoint_interval=0", "time.disp_max=2.5e-4", "solver.reuse_tol=1e-12"];
+    // and round-off solves make each row take about 1.7 s with the test build of
+    // 811e0d1, against the 150 ms the two signals take; with disp_max 2.5e-4 a row had
+    // become 0.5 s, too close under a loaded machine)
+    let sets = ["time.strain=0.6", "output.series_interval=0.2", "output.frame_interval=0", "output.checkpoint_interval=0", "time.disp_max=1e-4", "solver.reuse_tol=1e-12"];
     let mut child = shear_command(&pack, &run, &sets).stderr(std::process::Stdio::piped()).spawn().unwrap();
     wait_for_first_row(&mut child, &run);
     // past the end of the first row's write (directory fsync), well before the second row
