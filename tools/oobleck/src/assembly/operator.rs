@@ -47,32 +47,42 @@ impl PairCoupling {
     /// The block as a dense row-major `d x d` array (leading `d * d` entries of 36).
     pub fn dense(&self, d: usize) -> [f64; 36] {
         let mut b = [0.0; 36];
-        let n = self.n;
-        let xy = |x: f64, y: f64, b: &mut [f64; 36], r0: usize| {
-            for r in 0..3 {
-                for c in 0..3 {
-                    b[(r0 + r) * d + r0 + c] = (x - y) * (n[r] * n[c]) + if r == c { y } else { 0.0 };
-                }
-            }
-        };
-        xy(self.xa, self.ya, &mut b, 0);
+        add_xy_to(&mut b, d, 0, 0, self.xa, self.ya, &self.n);
         if d == 6 {
-            xy(self.xc, self.yc, &mut b, 3);
-            // s [x n] at rows r0, columns c0: u -> s (u x n)
-            let cross = |s: f64, b: &mut [f64; 36], r0: usize, c0: usize| {
-                let at = |r: usize, c: usize| (r0 + r) * d + c0 + c;
-                b[at(0, 1)] = s * n[2];
-                b[at(0, 2)] = -s * n[1];
-                b[at(1, 0)] = -s * n[2];
-                b[at(1, 2)] = s * n[0];
-                b[at(2, 0)] = s * n[1];
-                b[at(2, 1)] = -s * n[0];
-            };
-            cross(self.tr, &mut b, 0, 3);
-            cross(self.rt, &mut b, 3, 0);
+            add_xy_to(&mut b, d, 3, 3, self.xc, self.yc, &self.n);
+            add_cross_to(&mut b, d, 0, 3, self.tr, &self.n);
+            add_cross_to(&mut b, d, 3, 0, self.rt, &self.n);
         }
         b
     }
+}
+
+/// Add `x n n + y (I - n n)` at rows `r0..r0 + 3`, columns `c0..c0 + 3` of the row-major
+/// `d x d` block `blk`.
+#[inline(always)]
+fn add_xy_to(blk: &mut [f64], d: usize, r0: usize, c0: usize, x: f64, y: f64, n: &[f64; 3]) {
+    let xy = x - y;
+    for r in 0..3 {
+        for c in 0..3 {
+            // n_r n_c first: the block stays exactly symmetric
+            blk[(r0 + r) * d + c0 + c] += xy * (n[r] * n[c]);
+        }
+        blk[(r0 + r) * d + c0 + r] += y;
+    }
+}
+
+/// Add `s` times the matrix of `u -> u x n` at rows `r0..r0 + 3`, columns `c0..c0 + 3` of
+/// the row-major `d x d` block `blk`.
+#[inline(always)]
+fn add_cross_to(blk: &mut [f64], d: usize, r0: usize, c0: usize, s: f64, n: &[f64; 3]) {
+    let (a, b, c) = (s * n[0], s * n[1], s * n[2]);
+    let at = |r: usize, col: usize| (r0 + r) * d + c0 + col;
+    blk[at(0, 1)] += c;
+    blk[at(0, 2)] -= b;
+    blk[at(1, 0)] -= c;
+    blk[at(1, 2)] += a;
+    blk[at(2, 0)] += b;
+    blk[at(2, 1)] -= a;
 }
 
 #[inline(always)]
@@ -327,16 +337,7 @@ impl<const D: usize, const DD: usize> PairBlocksMut<'_, D, DD> {
             }
             return;
         }
-        let blk = self.diag_block(block);
-        let n = [n.x, n.y, n.z];
-        let xy = x - y;
-        for r in 0..3 {
-            for c in 0..3 {
-                // n_r n_c first: the block stays exactly symmetric
-                blk[(r0 + r) * D + c0 + c] += xy * (n[r] * n[c]);
-            }
-            blk[(r0 + r) * D + c0 + r] += y;
-        }
+        add_xy_to(self.diag_block(block), D, r0, c0, x, y, &[n.x, n.y, n.z]);
     }
 
     /// Add `y` times the matrix of `u -> u x n` (that is `-y [n]x`, the form of a
@@ -360,15 +361,7 @@ impl<const D: usize, const DD: usize> PairBlocksMut<'_, D, DD> {
             }
             return;
         }
-        let blk = self.diag_block(block);
-        let (a, b, c) = (y * n.x, y * n.y, y * n.z);
-        let at = |r: usize, col: usize| (r0 + r) * D + c0 + col;
-        blk[at(0, 1)] += c;
-        blk[at(0, 2)] -= b;
-        blk[at(1, 0)] -= c;
-        blk[at(1, 2)] += a;
-        blk[at(2, 0)] += b;
-        blk[at(2, 1)] -= a;
+        add_cross_to(self.diag_block(block), D, r0, c0, y, &[n.x, n.y, n.z]);
     }
 }
 
