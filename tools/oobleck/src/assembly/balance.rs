@@ -227,7 +227,7 @@ impl BalanceModel {
     /// How the factors of the direct solver (`subdomains` false) or of the subdomain
     /// preconditioner are kept: `None` in double precision, else factorised in single
     /// precision and stored as returned. `auto` stores subdomain factors in bfloat16 and a
-    /// direct factor in f32 (BENCHMARKS.md, "bfloat16 factors"): a subdomain's f32 values
+    /// direct factor in f32 (BENCHMARKS.md, "Memory traffic at large N"): a subdomain's f32 values
     /// are transient, so bfloat16 cuts memory and the traffic of the bandwidth-bound
     /// solves at large N; a direct factor would hold both copies during each
     /// factorisation (a higher peak), and at N = 500 it is in cache, where the widening

@@ -38,7 +38,7 @@ pub struct CholeskySolver {
     /// Double-precision factor, allocated on first use.
     double: Option<Factor<f64>>,
     /// Single-precision factor (a preconditioner only), allocated on first use. With
-    /// [`SingleStorage::Bfloat16`] and a supernodal factor its `l_values` live only during
+    /// [`SingleStorage::Bf16`] and a supernodal factor its `l_values` live only during
     /// the factorisation, and `packed` keeps them.
     single: Option<Factor<f32>>,
     /// The single-precision factor's values rounded to bfloat16 (empty unless
@@ -69,7 +69,7 @@ pub enum SingleStorage {
     F32,
     /// Values rounded to bfloat16 (round to nearest even) after the factorisation. Only a
     /// supernodal factor is packed; a simplicial one (small systems, solved by faer) stays
-    /// f32. Measured in BENCHMARKS.md ("bfloat16 factors"): the same CG iterations as f32
+    /// f32. Measured in BENCHMARKS.md ("Memory traffic at large N"): the same CG iterations as f32
     /// factors, because the preconditioner's error is dominated by the couplings it leaves
     /// out (cut pairs, a factor of an earlier configuration), not by its rounding.
     Bf16,

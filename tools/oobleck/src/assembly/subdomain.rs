@@ -225,8 +225,9 @@ mod tests {
     /// A chain-and-ring graph of 60 "particles" with random SPD-making blocks: with one
     /// subdomain the preconditioner is the exact inverse (CG converges in one iteration);
     /// with several, CG still reaches the solution of a dense solve (nalgebra Cholesky),
-    /// and every particle belongs to exactly one subdomain; with single-precision factors
-    /// (the default) CG reaches the same solution to 1e-12 in at most 50 % more iterations.
+    /// and every particle belongs to exactly one subdomain; with f32 factors CG reaches the
+    /// same solution to 1e-12 in at most 50 % more iterations (these small subdomains have
+    /// simplicial factors, which stay f32 under bfloat16 storage too).
     #[test]
     fn subdomain_preconditioned_cg_solves_the_system() {
         let n = 60;
