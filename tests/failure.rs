@@ -37,6 +37,10 @@ fn failed_run(pack: &Path, run: &Path, fault: &str, cause: &str) -> f64 {
     assert!((named - strain).abs() < 1e-6, "the diagnostic's strain {named} is the last good state's {strain}");
     assert!(strain > 3.0 * FRAMES && strain < 0.2, "failed inside the run, after a few frames: strain {strain}");
     assert!(good.particles.position.iter().all(|x| x.iter().all(|c| c.is_finite())), "the last good state is finite");
+    // in the run's numbering, which it records like the frames do (docs/formats.md, "Numbering")
+    let frames = oobleck::io::read_frames(&run.join("frames.h5")).unwrap();
+    assert!(good.source_index.is_some());
+    assert_eq!(good.source_index, frames.source_index, "last_good.h5 carries the run's source_index");
     // nothing half-written looks complete
     assert!(!run.join("final.h5").exists(), "a failed run must not write final.h5");
     assert!(!run.join("series.parquet").exists(), "the series stays in part files");

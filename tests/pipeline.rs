@@ -51,6 +51,11 @@ fn pack_then_shear_produces_consistent_files() {
         assert_eq!(frames.radius[k], p.particles.radius[i as usize]);
     }
     assert!(source.iter().enumerate().any(|(k, &i)| i as usize != k), "renumbered");
+    // final.h5 is in the run's numbering too and says so
+    assert_eq!(fin.source_index.as_ref(), Some(source), "final.h5 carries the frames' source_index");
+    for (k, &i) in source.iter().enumerate() {
+        assert_eq!(fin.particles.radius[k], p.particles.radius[i as usize], "final.h5, particle {k}");
+    }
 }
 
 #[test]
@@ -216,6 +221,9 @@ fn kill_and_resume(phi: f64, extra: &[&str]) {
     }
     let (fa, fb) = (read_packing(&reference.join("final.h5")).unwrap(), read_packing(&killed.join("final.h5")).unwrap());
     assert_eq!(fa.particles.position, fb.particles.position);
+    // the numbering survives the checkpoints: the resumed run's final.h5 maps to the packing
+    assert!(fa.source_index.is_some());
+    assert_eq!(fa.source_index, fb.source_index, "source_index of final.h5 after kills and resumes");
     let (ra, rb) = (oobleck::io::read_frames(&reference.join("frames.h5")).unwrap(), oobleck::io::read_frames(&killed.join("frames.h5")).unwrap());
     assert_eq!(ra.len(), rb.len());
     let (ia, ib) = (read_table(&reference.join("interactions.parquet")).unwrap(), read_table(&killed.join("interactions.parquet")).unwrap());

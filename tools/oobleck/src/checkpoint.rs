@@ -68,6 +68,10 @@ pub struct Checkpoint {
     /// `u128` does not fit a TOML integer), when Brownian forces are on.
     #[serde(default)]
     pub brownian_stream: Option<String>,
+    /// Each particle's index in the run's input packing (the run renumbers it;
+    /// `PackingFile::source_index`), carried to `final.h5` of a resumed run.
+    #[serde(default)]
+    pub source_index: Option<Vec<u32>>,
 }
 
 /// Encode contact histories for a checkpoint.

@@ -274,7 +274,7 @@ pub fn run_shear(
         next_checkpoint: if o.checkpoint_interval > 0.0 { start_strain + o.checkpoint_interval } else { f64::INFINITY },
         frame_index: 0,
     };
-    drive(sim, state, writers, &packing.species_table, provenance, out, progress)
+    drive(sim, state, writers, &packing.species_table, Some(&source_index), provenance, out, progress)
 }
 
 /// Continue the run in `out` from its `checkpoint.toml`, appending to its outputs (rows and
@@ -331,15 +331,17 @@ pub fn resume_shear(out: &Path, provenance: &Provenance, progress: impl FnMut(Pr
         next_checkpoint: from_bits(c.next_checkpoint),
         frame_index: c.frames as i64,
     };
-    drive(sim, state, writers, &c.species_rows(), &prov, out, progress)
+    drive(sim, state, writers, &c.species_rows(), c.source_index.as_deref(), &prov, out, progress)
 }
 
 /// The step loop shared by fresh and resumed runs.
+#[allow(clippy::too_many_arguments)]
 fn drive(
     mut sim: Simulation,
     st: LoopState,
     writers: Writers,
     species_table: &[crate::io::SpeciesRow],
+    source_index: Option<&[u32]>,
     provenance: &Provenance,
     out: &Path,
     mut progress: impl FnMut(Progress),
@@ -386,7 +388,7 @@ fn drive(
                     t.flush()?;
                 }
                 let last_good = out.join("last_good.h5");
-                crate::io::write_packing_at_strain(&last_good, &sim.simbox, &sim.particles, species_table, sim.strain, provenance)?;
+                crate::io::write_packing_at_strain(&last_good, &sim.simbox, &sim.particles, species_table, sim.strain, source_index, provenance)?;
                 return Err(RunError::Numerical { source, strain: sim.strain, last_good });
             }
         };
@@ -484,7 +486,7 @@ fn drive(
                 }
                 let t_out = Instant::now();
                 sim.reset_solver().map_err(RunError::Setup)?;
-                let cp = make_checkpoint(&sim, &scene, species_table, provenance, [start_strain, target, next_series, next_frame, next_checkpoint], frame_index, &series, interactions.as_ref());
+                let cp = make_checkpoint(&sim, &scene, species_table, source_index, provenance, [start_strain, target, next_series, next_frame, next_checkpoint], frame_index, &series, interactions.as_ref());
                 cp.write(out)?;
                 output_seconds += t_out.elapsed().as_secs_f64();
                 if let Some(signal) = interrupt {
@@ -504,7 +506,7 @@ fn drive(
     if let Some(f) = frames {
         f.finish()?;
     }
-    crate::io::write_packing_at_strain(&out.join("final.h5"), &sim.simbox, &sim.particles, species_table, sim.strain, provenance)?;
+    crate::io::write_packing_at_strain(&out.join("final.h5"), &sim.simbox, &sim.particles, species_table, sim.strain, source_index, provenance)?;
     output_seconds += t_out.elapsed().as_secs_f64();
     let mean_eta = 1.0 + Rheology::of(&e_scale(&total.scaled(1.0 / total_w).total())).sigma_xy / (total_rate / total_w);
     let (matrix_nnz, factor_nnz) = sim.balance().matrix_stats();
@@ -593,6 +595,7 @@ fn make_checkpoint(
     sim: &Simulation,
     scene: &Scene,
     species_table: &[crate::io::SpeciesRow],
+    source_index: Option<&[u32]>,
     provenance: &Provenance,
     loop_strains: [f64; 5],
     frames: i64,
@@ -627,5 +630,6 @@ fn make_checkpoint(
         stiffness: Some([bits(sim.stiffness().0), bits(sim.stiffness().1)]),
         box_strain: Some(bits(sim.box_strain)),
         brownian_stream: sim.noise().map(|b| b.stream_position().to_string()),
+        source_index: source_index.map(<[u32]>::to_vec),
     }
 }

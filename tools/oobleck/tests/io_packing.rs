@@ -66,7 +66,7 @@ fn write_sample(path: &Path, two_d: bool) -> (SimBox, Particles) {
     };
     b.set_strain(0.3);
     let p = particles(20, two_d);
-    write_packing_at_strain(path, &b, &p, &species_table(), 0.3, &provenance()).unwrap();
+    write_packing_at_strain(path, &b, &p, &species_table(), 0.3, None, &provenance()).unwrap();
     (b, p)
 }
 
@@ -145,6 +145,39 @@ fn fresh_packing_has_zero_strain() {
     let back = read_packing(&path).unwrap();
     assert_eq!(back.strain, 0.0);
     assert!(back.species_table.is_empty());
+}
+
+/// A run's end state records its numbering (`source_index`, a permutation of the input's
+/// particles): it reads back as written; a fresh packing has none; a repeated index is
+/// refused on writing (nothing is left under the name) and on reading, naming the dataset.
+#[test]
+fn source_index_round_trips_and_must_be_a_permutation() {
+    let dir = tempfile::tempdir().unwrap();
+    let b = SimBox::new_3d(10.0, 8.0, 9.0);
+    let p = particles(20, false);
+    let source: Vec<u32> = (0..20u32).map(|k| (7 * k + 3) % 20).collect();
+    let path = dir.path().join("final.h5");
+    write_packing_at_strain(&path, &b, &p, &species_table(), 0.1, Some(&source), &provenance()).unwrap();
+    assert_eq!(read_packing(&path).unwrap().source_index, Some(source.clone()));
+    let fresh = dir.path().join("fresh.h5");
+    write_packing(&fresh, &b, &p, &species_table(), &provenance()).unwrap();
+    assert_eq!(read_packing(&fresh).unwrap().source_index, None);
+
+    let mut twice = source.clone();
+    twice[4] = twice[9];
+    let bad = dir.path().join("bad.h5");
+    let err = write_packing_at_strain(&bad, &b, &p, &species_table(), 0.1, Some(&twice), &provenance()).unwrap_err();
+    assert_names(&err, &bad, "/particles/all/source_index");
+    assert!(err.to_string().contains("appears twice"), "{err}");
+    assert!(!bad.exists(), "nothing written under the name");
+
+    let f = hdf5::File::with_options().with_fapl(|p| p.file_locking(false)).open_rw(&path).unwrap();
+    f.dataset("/particles/all/source_index").unwrap().write_raw(&twice).unwrap();
+    f.close().unwrap();
+    let err = read_packing(&path).unwrap_err();
+    assert!(matches!(err, IoError::Invalid { .. }), "{err:?}");
+    assert_names(&err, &path, "/particles/all/source_index");
+    assert!(err.to_string().contains(&format!("index {}", twice[4])), "{err}");
 }
 
 /// Write a valid file, then change it with the plain HDF5 API.

@@ -119,7 +119,7 @@ fn check_packing(dir: &Path, two_d: bool) {
             count: 3,
         },
     ];
-    write_packing_at_strain(&path, &b, &p, &table, 0.37, &prov()).unwrap();
+    write_packing_at_strain(&path, &b, &p, &table, 0.37, None, &prov()).unwrap();
     let out = python(PACKING, &[&path]);
     let pos = bits(p.position.iter().flat_map(|r| [r.x, r.y, r.z]));
     let expected = vec![

@@ -92,8 +92,8 @@ pub fn read_frames(path: &Path) -> Result<Frames, IoError> {
     } else {
         None
     };
-    if let Some(k) = source_index.as_ref().and_then(|s| s.iter().position(|&i| i as usize >= n)) {
-        return Err(ctx.invalid("/particles/all/source_index", format!("particle {k}: index out of range [0, {n})")));
+    if let Some(s) = &source_index {
+        ctx.check_source_index("/particles/all/source_index", s, n)?;
     }
     let has_rotation = H5Ctx::exists(&file, ANGULAR_VELOCITY);
     let complete = ctx.attr::<i64>(&params, h5md::PARAMETERS, "complete")? == 1;

@@ -44,6 +44,25 @@ impl H5Ctx {
         IoError::invalid(&self.path, object, reason)
     }
 
+    /// Check that `source` (dataset `object`) numbers `n` particles: length `n` and a
+    /// permutation of `0..n` (each particle of the input appears once).
+    pub fn check_source_index(&self, object: &str, source: &[u32], n: usize) -> Result<(), IoError> {
+        if source.len() != n {
+            return Err(self.shape_err(object, &format!("({n},)"), &[source.len()]));
+        }
+        let mut seen = vec![false; n];
+        for (k, &i) in source.iter().enumerate() {
+            let i = i as usize;
+            if i >= n {
+                return Err(self.invalid(object, format!("particle {k}: index {i} out of range [0, {n})")));
+            }
+            if std::mem::replace(&mut seen[i], true) {
+                return Err(self.invalid(object, format!("particle {k}: index {i} appears twice (not a permutation of 0..{n})")));
+            }
+        }
+        Ok(())
+    }
+
     pub fn shape_err(&self, object: &str, expected: &str, found: &[usize]) -> IoError {
         IoError::Shape {
             file: self.path.clone(),

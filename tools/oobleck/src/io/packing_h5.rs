@@ -58,6 +58,10 @@ pub struct PackingFile {
     pub species_table: Vec<SpeciesRow>,
     /// Where the packing comes from.
     pub provenance: Provenance,
+    /// For the end state of a run (`final.h5`, `last_good.h5`): each particle's index in
+    /// that run's input packing (`/particles/all/source_index`; `oobleck-shear` renumbers
+    /// its input, see docs/formats.md "Numbering"); `None` for a generated packing.
+    pub source_index: Option<Vec<u32>>,
 }
 
 /// Write a fresh (unsheared, strain 0) packing; see [`write_packing_at_strain`].
@@ -68,10 +72,12 @@ pub fn write_packing(
     species_table: &[SpeciesRow],
     provenance: &Provenance,
 ) -> Result<(), IoError> {
-    write_packing_at_strain(path, simbox, particles, species_table, 0.0, provenance)
+    write_packing_at_strain(path, simbox, particles, species_table, 0.0, None, provenance)
 }
 
-/// Write a packing at accumulated `strain` (e.g. `final.h5` of a shear run), atomically.
+/// Write a packing at accumulated `strain` (e.g. `final.h5` of a shear run), atomically,
+/// with each particle's index in the run's input when `source_index` is given (see
+/// [`PackingFile::source_index`]).
 ///
 /// The data are validated first with the same rules as [`read_packing`], so a
 /// file that this writes can always be read back.
@@ -81,16 +87,27 @@ pub fn write_packing_at_strain(
     particles: &Particles,
     species_table: &[SpeciesRow],
     strain: f64,
+    source_index: Option<&[u32]>,
     provenance: &Provenance,
 ) -> Result<(), IoError> {
     let ctx = H5Ctx::new(path);
     validate(&ctx, simbox, strain, particles, species_table)?;
+    if let Some(s) = source_index {
+        ctx.check_source_index(SOURCE_INDEX, s, particles.len())?;
+    }
     write_atomically(path, |tmp| {
         let file = H5Ctx::create_unlocked(tmp).map_err(ctx.h5("/"))?;
         write_content(&ctx, &file, simbox, particles, species_table, strain, provenance)?;
+        if let Some(s) = source_index {
+            let all = file.group("/particles/all").map_err(ctx.h5("/particles/all"))?;
+            put_dataset(&all, "source_index", &[s.len()], s, None).map_err(ctx.h5(SOURCE_INDEX))?;
+        }
         file.close().map_err(ctx.h5("/"))
     })
 }
+
+/// The dataset of [`PackingFile::source_index`].
+const SOURCE_INDEX: &str = "/particles/all/source_index";
 
 fn write_content(
     ctx: &H5Ctx,
@@ -162,6 +179,13 @@ pub fn read_packing(path: &Path) -> Result<PackingFile, IoError> {
         species,
     };
     validate(&ctx, &simbox, strain, &particles, &table)?;
+    let source_index = if H5Ctx::exists(&file, SOURCE_INDEX) {
+        let (s, _) = ctx.read::<u32>(&file, SOURCE_INDEX, &[Some(n)], &words)?;
+        ctx.check_source_index(SOURCE_INDEX, &s, n)?;
+        Some(s)
+    } else {
+        None
+    };
     let provenance = h5md::read_provenance(&ctx, &file)?;
     Ok(PackingFile {
         simbox,
@@ -169,6 +193,7 @@ pub fn read_packing(path: &Path) -> Result<PackingFile, IoError> {
         particles,
         species_table: table,
         provenance,
+        source_index,
     })
 }
 
