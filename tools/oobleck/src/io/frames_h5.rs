@@ -215,9 +215,8 @@ impl FramesWriter {
     /// Record for each particle its index in the input it was renumbered from
     /// (`/particles/all/source_index`, written once, before the frames).
     pub fn set_source_index(&mut self, source: &[u32]) -> Result<(), IoError> {
-        self.ctx.check_source_index("/particles/all/source_index", source, self.n)?;
-        let all = self.file.group("/particles/all").map_err(self.ctx.h5("/particles/all"))?;
-        put_dataset(&all, "source_index", &[self.n], source, None).map_err(self.ctx.h5("/particles/all/source_index"))?;
+        self.ctx.check_source_index(h5md::SOURCE_INDEX, source, self.n)?;
+        h5md::write_source_index(&self.ctx, &self.file, source)?;
         self.flush()
     }
 

@@ -87,14 +87,7 @@ pub fn read_frames(path: &Path) -> Result<Frames, IoError> {
         let reason = format!("particle {i} has radius {}, not a positive number", radius[i]);
         return Err(ctx.invalid("/particles/all/radius", reason));
     }
-    let source_index = if H5Ctx::exists(&file, "/particles/all/source_index") {
-        Some(ctx.read::<u32>(&file, "/particles/all/source_index", &[Some(n)], &words)?.0)
-    } else {
-        None
-    };
-    if let Some(s) = &source_index {
-        ctx.check_source_index("/particles/all/source_index", s, n)?;
-    }
+    let source_index = h5md::read_source_index(&ctx, &file, n, &words)?;
     let has_rotation = H5Ctx::exists(&file, ANGULAR_VELOCITY);
     let complete = ctx.attr::<i64>(&params, h5md::PARAMETERS, "complete")? == 1;
 

@@ -10,7 +10,7 @@
 
 use hdf5::{File, Group};
 
-use super::h5util::{put, put_str, put_strs, put_vec, H5Ctx};
+use super::h5util::{put, put_dataset, put_str, put_strs, put_vec, H5Ctx};
 use super::provenance::Provenance;
 use super::IoError;
 use crate::geometry::Dim;
@@ -21,6 +21,9 @@ pub const PROVENANCE: &str = "/parameters/provenance";
 pub const PARAMETERS: &str = "/parameters";
 /// HDF5 path of the simulation box group.
 pub const BOX: &str = "/particles/all/box";
+/// HDF5 path of each particle's index in the input it was renumbered from (frames and
+/// end states of `oobleck-shear`; docs/formats.md, "Numbering").
+pub const SOURCE_INDEX: &str = "/particles/all/source_index";
 /// Description of the unit system, stored as `/parameters@unit_system`.
 pub const UNIT_SYSTEM: &str = super::table::UNIT_SYSTEM;
 
@@ -134,4 +137,22 @@ pub fn check_finite(ctx: &H5Ctx, object: &str, values: &[f64]) -> Result<(), IoE
         None => Ok(()),
         Some(i) => Err(ctx.invalid(object, format!("entry {i} is {}, not a finite number", values[i]))),
     }
+}
+
+/// Write [`SOURCE_INDEX`] (checked by the caller with [`H5Ctx::check_source_index`]).
+pub fn write_source_index(ctx: &H5Ctx, file: &File, source: &[u32]) -> Result<(), IoError> {
+    let all = file.group("/particles/all").map_err(ctx.h5("/particles/all"))?;
+    put_dataset(&all, "source_index", &[source.len()], source, None).map_err(ctx.h5(SOURCE_INDEX))?;
+    Ok(())
+}
+
+/// Read [`SOURCE_INDEX`] when the file has it, checked to number the file's `n` particles
+/// (`words`: the expected shape, for the error).
+pub fn read_source_index(ctx: &H5Ctx, file: &File, n: usize, words: &str) -> Result<Option<Vec<u32>>, IoError> {
+    if !H5Ctx::exists(file, SOURCE_INDEX) {
+        return Ok(None);
+    }
+    let (source, _) = ctx.read::<u32>(file, SOURCE_INDEX, &[Some(n)], words)?;
+    ctx.check_source_index(SOURCE_INDEX, &source, n)?;
+    Ok(Some(source))
 }

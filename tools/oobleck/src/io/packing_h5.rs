@@ -93,21 +93,17 @@ pub fn write_packing_at_strain(
     let ctx = H5Ctx::new(path);
     validate(&ctx, simbox, strain, particles, species_table)?;
     if let Some(s) = source_index {
-        ctx.check_source_index(SOURCE_INDEX, s, particles.len())?;
+        ctx.check_source_index(h5md::SOURCE_INDEX, s, particles.len())?;
     }
     write_atomically(path, |tmp| {
         let file = H5Ctx::create_unlocked(tmp).map_err(ctx.h5("/"))?;
         write_content(&ctx, &file, simbox, particles, species_table, strain, provenance)?;
         if let Some(s) = source_index {
-            let all = file.group("/particles/all").map_err(ctx.h5("/particles/all"))?;
-            put_dataset(&all, "source_index", &[s.len()], s, None).map_err(ctx.h5(SOURCE_INDEX))?;
+            h5md::write_source_index(&ctx, &file, s)?;
         }
         file.close().map_err(ctx.h5("/"))
     })
 }
-
-/// The dataset of [`PackingFile::source_index`].
-const SOURCE_INDEX: &str = "/particles/all/source_index";
 
 fn write_content(
     ctx: &H5Ctx,
@@ -179,13 +175,7 @@ pub fn read_packing(path: &Path) -> Result<PackingFile, IoError> {
         species,
     };
     validate(&ctx, &simbox, strain, &particles, &table)?;
-    let source_index = if H5Ctx::exists(&file, SOURCE_INDEX) {
-        let (s, _) = ctx.read::<u32>(&file, SOURCE_INDEX, &[Some(n)], &words)?;
-        ctx.check_source_index(SOURCE_INDEX, &s, n)?;
-        Some(s)
-    } else {
-        None
-    };
+    let source_index = h5md::read_source_index(&ctx, &file, n, &words)?;
     let provenance = h5md::read_provenance(&ctx, &file)?;
     Ok(PackingFile {
         simbox,
