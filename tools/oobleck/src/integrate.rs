@@ -367,7 +367,7 @@ impl Simulation {
     /// beyond `strain_limit` under rate control (see the module docs).
     fn choose_dt(&self, v0: &Velocities, frictional: usize, strain_limit: f64) -> Result<f64, StepError> {
         let t = &self.scene.time;
-        let speed = v0.max_speed().max(self.balance.max_contact_speed(v0));
+        let speed = step_speed(v0, t.disp_fraction, t.disp_cap).max(self.balance.max_contact_speed(v0));
         let mut dt = if t.dt_fixed > 0.0 {
             t.dt_fixed
         } else {
@@ -552,6 +552,23 @@ impl Simulation {
         self.start_noise_velocities = vb0;
         Ok(StepReport { dt, start_strain, start_box_strain, snapshot })
     }
+}
+
+/// The speed that sets the step `disp_max / speed`: the speed exceeded by
+/// `floor(fraction N)` of the `N` particles, or, if larger, the fastest one's divided by
+/// `cap`. With `fraction N < 1` it is the fastest particle's (LF-DEM's rule, Mari et al.
+/// 2014). The fastest of `N` samples grows with `N` (about like `ln N` for the
+/// exponential-like tails of the non-affine speeds), so with the fastest-particle rule a
+/// larger system takes more steps per strain for the same displacement statistics; this
+/// rule keeps those statistics of a system of `1 / fraction` particles at any size, with
+/// `cap` bounding the outliers.
+pub fn step_speed(v: &Velocities, fraction: f64, cap: f64) -> f64 {
+    let fastest = v.max_speed();
+    let exceed = (fraction * v.du.len() as f64).floor() as usize;
+    if exceed == 0 {
+        return fastest;
+    }
+    v.speed_exceeded_by(exceed).max(fastest / cap)
 }
 
 /// The largest step the friction springs allow: `fraction` of the shortest relaxation time

@@ -19,6 +19,18 @@ use thiserror::Error;
 /// Largest spring stiffness a scene or the adaptation may set, force per a.
 pub const STIFFNESS_MAX: f64 = 1e9;
 
+/// Default `time.disp_fraction`: one particle in a thousand may move farther than
+/// `disp_max` in a step, so every run below 1000 particles (the accuracy report's N = 500
+/// scenes among them) keeps the fastest-particle rule, and a larger run steps at the
+/// displacement statistics of those runs instead of at the extreme of its own larger
+/// sample (BENCHMARKS.md, "The step rule at large N").
+pub const DEFAULT_DISP_FRACTION: f64 = 1e-3;
+
+/// Default `time.disp_cap`: the fastest particle moves at most 4 `disp_max` in a step,
+/// the largest displacement per step of the accuracy report's time-step rows (disp_max =
+/// 4e-3 at N = 500: every paired error within the reference's statistical error).
+pub const DEFAULT_DISP_CAP: f64 = 4.0;
+
 /// How much of the two-sphere near-field expansion is kept (Jeffrey & Onishi 1984; Jeffrey 1992).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -299,8 +311,16 @@ impl Default for ControlScene {
 pub struct TimeScene {
     /// Integrator.
     pub integrator: Integrator,
-    /// Largest non-affine displacement per step, units of a. Range (0, 0.1].
+    /// Largest non-affine displacement per step, units of a, of all but a fraction
+    /// `disp_fraction` of the particles. Range (0, 0.1].
     pub disp_max: f64,
+    /// Fraction of the particles allowed to move farther than `disp_max` in a step,
+    /// rounded down to a number of particles: below `1 / disp_fraction` particles the step
+    /// is set by the fastest one; 0 = always by the fastest one (see
+    /// `integrate::step_speed`). Range [0, 0.01].
+    pub disp_fraction: f64,
+    /// No particle moves farther than `disp_cap * disp_max` in a step. Range [1, 100].
+    pub disp_cap: f64,
     /// Smallest allowed step, units of 1/gamma_dot; a smaller step needed ends the run. Range (0, dt_max].
     pub dt_min: f64,
     /// Largest allowed step, as a strain `gamma_dot dt` (the step in 1/gamma_dot in rate units). Range (0, 1].
@@ -323,6 +343,8 @@ impl Default for TimeScene {
         TimeScene {
             integrator: Integrator::PredictorCorrector,
             disp_max: 1e-3,
+            disp_fraction: DEFAULT_DISP_FRACTION,
+            disp_cap: DEFAULT_DISP_CAP,
             dt_min: 1e-9,
             dt_max: 1e-2,
             dt_fixed: 0.0,
@@ -570,8 +592,15 @@ debye_length = 0.02
 # "euler" | "predictor-corrector" (Heun, second order) | "midpoint" (explicit midpoint, second
 # order; required with Brownian forces). Default "predictor-corrector".
 integrator = "predictor-corrector"
-# largest non-affine displacement per step, units of a. Default 1e-3, range (0, 0.1].
+# largest non-affine displacement per step of all but a fraction disp_fraction of the particles,
+# units of a. Default 1e-3, range (0, 0.1].
 disp_max = 1e-3
+# fraction of the particles that may move farther than disp_max in a step, rounded down to a
+# number of particles (below 1/disp_fraction particles the fastest one sets the step; 0 = always
+# the fastest one). Default 1e-3, range [0, 0.01].
+disp_fraction = 1e-3
+# no particle moves farther than disp_cap * disp_max in a step. Default 4, range [1, 100].
+disp_cap = 4.0
 # smallest step; needing a smaller one ends the run with a diagnostic, units of time. Default 1e-9.
 dt_min = 1e-9
 # largest step, as a strain gamma_dot dt (in rate units: the step in 1/gamma_dot). Default 1e-2, range (0, 1].
@@ -752,6 +781,8 @@ impl Scene {
         self.check_consistency(file)?;
         let t = &self.time;
         check("time.disp_max", t.disp_max, t.disp_max > 0.0 && t.disp_max <= 0.1, "(0, 0.1]")?;
+        check("time.disp_fraction", t.disp_fraction, (0.0..=0.01).contains(&t.disp_fraction), "[0, 0.01]")?;
+        check("time.disp_cap", t.disp_cap, (1.0..=100.0).contains(&t.disp_cap), "[1, 100]")?;
         check("time.dt_max", t.dt_max, t.dt_max > 0.0 && t.dt_max <= 1.0, "(0, 1]")?;
         check("time.dt_min", t.dt_min, t.dt_min > 0.0 && t.dt_min <= t.dt_max, "(0, time.dt_max]")?;
         check("time.dt_fixed", t.dt_fixed, t.dt_fixed >= 0.0 && t.dt_fixed <= 1.0, "[0, 1]")?;
@@ -877,6 +908,10 @@ mod tests {
         assert!(e.contains("xi_mx") && e.contains("bad.toml"), "{e}");
         let e = Scene::from_toml("[hydro]\ndelta = -1\n", &[], "bad.toml").unwrap_err().to_string();
         assert!(e.contains("hydro.delta") && e.contains("(0, 0.1]"), "{e}");
+        let e = Scene::from_toml("[time]\ndisp_fraction = 0.5\n", &[], "bad.toml").unwrap_err().to_string();
+        assert!(e.contains("time.disp_fraction") && e.contains("[0, 0.01]") && e.contains("bad.toml"), "{e}");
+        let e = Scene::from_toml("", &["time.disp_cap=0.5".into()], "x.toml").unwrap_err().to_string();
+        assert!(e.contains("time.disp_cap") && e.contains("[1, 100]"), "{e}");
     }
 
     /// Brownian forces: kT = 1/Pe in rate units, 1 in Brownian units (docs/model.md); the

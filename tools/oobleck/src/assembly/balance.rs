@@ -399,6 +399,21 @@ impl Velocities {
     pub fn max_speed(&self) -> f64 {
         self.du.iter().map(|u| u.norm()).fold(0.0, f64::max)
     }
+
+    /// The non-affine speed that exactly `exceed` particles are faster than (the
+    /// `(exceed + 1)`-th largest; the largest for `exceed = 0`, zero when `exceed` is at
+    /// least the number of particles).
+    pub fn speed_exceeded_by(&self, exceed: usize) -> f64 {
+        if exceed == 0 {
+            return self.max_speed();
+        }
+        if exceed >= self.du.len() {
+            return 0.0;
+        }
+        let mut speeds: Vec<f64> = self.du.iter().map(|u| u.norm()).collect();
+        let (_, kth, _) = speeds.select_nth_unstable_by(exceed, |a, b| b.total_cmp(a));
+        *kth
+    }
     /// Non-affine angular velocity of particle `i` (zero when rotation is not solved for).
     #[inline]
     pub fn dw(&self, i: usize) -> Vec3 {
