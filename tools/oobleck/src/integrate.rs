@@ -11,7 +11,9 @@
 //! the end of the step, which is exact for the image convention of
 //! [`crate::geometry::SimBox`].
 //!
-//! The step is adaptive: `dt = disp_max / max_i |dU_i|` (with Brownian forces over the
+//! The step is adaptive: `dt = disp_max / v_step`, with `v_step` from the non-affine
+//! speeds `|dU_i|` by [`step_speed`] (the fastest particle's below `1 / disp_fraction`
+//! particles; with Brownian forces over the
 //! deterministic velocities only, and at most the step of [`crate::brownian`]'s bound on the
 //! free Brownian displacement; and, with friction, over the
 //! sliding and rolling speeds of the contacts too), at least `dt_min`, at most a strain of
