@@ -19,6 +19,13 @@ use thiserror::Error;
 /// Largest spring stiffness a scene or the adaptation may set, force per a.
 pub const STIFFNESS_MAX: f64 = 1e9;
 
+/// Default `solver.reuse_tol`: the relative residual `|b - R x| / |b|` at which CG stops.
+/// Against 1e-4 (the default before) and 1e-6 it moves every paired error of the accuracy
+/// report by under 1 % of the statistical error (N = 500, three scenes; N = 8000; N = 2000
+/// over strain 0.5), and it halves the CG iterations of the subdomain solver at large N
+/// (BENCHMARKS.md, "The CG tolerance at large N").
+pub const DEFAULT_REUSE_TOL: f64 = 3e-4;
+
 /// Default `time.disp_fraction`: one particle in a thousand may move farther than
 /// `disp_max` in a step, so every run below 1000 particles (the accuracy report's N = 500
 /// scenes among them) keeps the fastest-particle rule, and a larger run steps at the
@@ -426,7 +433,7 @@ pub struct SolverScene {
 
 impl Default for SolverScene {
     fn default() -> Self {
-        SolverScene { ordering: crate::assembly::ordering::FillOrdering::Metis, reuse_max_iter: 20, reuse_tol: 1e-4, refactor_after: 5, factor_precision: FactorPrecision::Auto, method: SolverMethod::Auto, subdomain_size: 250, subdomain_max_iter: 500, subdomain_overlap: 0 }
+        SolverScene { ordering: crate::assembly::ordering::FillOrdering::Metis, reuse_max_iter: 20, reuse_tol: DEFAULT_REUSE_TOL, refactor_after: 5, factor_precision: FactorPrecision::Auto, method: SolverMethod::Auto, subdomain_size: 250, subdomain_max_iter: 500, subdomain_overlap: 0 }
     }
 }
 
@@ -630,9 +637,10 @@ ordering = "metis"
 # iterations (0 = factorise at every solve). Default 20, range [0, 100].
 reuse_max_iter = 20
 # relative residual |b - R x| / |b| at which CG stops (reused-factor and subdomain
-# solves). Default 1e-4 (its error against tighter tolerances and a converged reference is
-# measured in BENCHMARKS.md, "Accuracy against cost"), range (0, 1e-3].
-reuse_tol = 1e-4
+# solves). Default 3e-4 (its error against tighter tolerances and a converged reference is
+# measured in BENCHMARKS.md, "Accuracy against cost" and "The CG tolerance at large N"),
+# range (0, 1e-3].
+reuse_tol = 3e-4
 # a reused-factor solve needing more CG iterations than this makes the next solve refactorise.
 # Default 5, range [0, reuse_max_iter].
 refactor_after = 5
