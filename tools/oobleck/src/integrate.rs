@@ -56,7 +56,7 @@ pub enum StepError {
     #[error("step {step}, strain {strain:.6}: {source}")]
     Balance { step: u64, strain: f64, source: BalanceError },
     /// The adaptive step fell below `time.dt_min`.
-    #[error("step {step}, strain {strain:.6}: the step needed ({dt:.3e}) is below time.dt_min ({dt_min:.3e}); largest non-affine speed {speed:.3e}")]
+    #[error("step {step}, strain {strain:.6}: the step needed ({dt:.3e}) is below time.dt_min ({dt_min:.3e}); the speed that sets it (time.disp_fraction, contacts) {speed:.3e}")]
     StepTooSmall { step: u64, strain: f64, dt: f64, dt_min: f64, speed: f64 },
     /// An overlap beyond [`MAX_OVERLAP`].
     #[error("step {step}, strain {strain:.6}: runaway overlap {overlap:.4} (fraction of the smaller radius) between particles {p} and {q}; stiffen contact.kn or lower time.disp_max")]
