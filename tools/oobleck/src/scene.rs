@@ -397,7 +397,7 @@ pub enum FactorPrecision {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum SolverMethod {
-    /// `direct` up to [`crate::assembly::AUTO_DIRECT_MAX_PARTICLES`] particles, `subdomains` above.
+    /// `direct` up to [`crate::assembly::balance::AUTO_DIRECT_MAX_PARTICLES`] particles, `subdomains` above.
     Auto,
     /// A sparse Cholesky factor of the whole matrix (reused as CG preconditioner).
     Direct,

@@ -15,7 +15,7 @@
 //!   when the frame has frictional contacts, since friction lets two contacts hold a
 //!   sphere; see [`super::graph::non_rattlers`]) and `Z_nr = 2 N_c' / N'` over the rest.
 //! - Normal force `f = f_contact_normal` (F0; positive pushes the spheres apart);
-//!   `<f>` its mean over the frame's contacts; P(f / <f>) is histogrammed by the tool.
+//!   `<f>` its mean over the frame's contacts; `P(f / <f>)` is histogrammed by the tool.
 //! - Fabric tensor `R = <n n>` over contacts (Oda, Soils Found. 12, 17 (1972)); its
 //!   anisotropy `a = sqrt(3/2 R':R')` (3D) or `sqrt(2 R':R')` (2D), R' the deviator,
 //!   0 for isotropic and 1 for all contacts along one axis; `fabric_angle` is the

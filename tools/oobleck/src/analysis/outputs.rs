@@ -353,11 +353,11 @@ pub fn run_order(input: &ToolInput, opts: OrderOptions, version: &str) -> Result
 /// Options of `oobleck-chains`.
 #[derive(Clone, Copy, Debug)]
 pub struct ChainOptions {
-    /// Strong contacts: f > threshold <f>.
+    /// Strong contacts: `f > threshold <f>`.
     pub threshold: f64,
-    /// Bins of P(f / <f>).
+    /// Bins of `P(f / <f>)`.
     pub force_bins: usize,
-    /// Upper end of the f / <f> histogram.
+    /// Upper end of the `f / <f>` histogram.
     pub force_max: f64,
 }
 
