@@ -565,12 +565,12 @@ impl Simulation {
 /// rule keeps those statistics of a system of `1 / fraction` particles at any size, with
 /// `cap` bounding the outliers.
 pub fn step_speed(v: &Velocities, fraction: f64, cap: f64) -> f64 {
-    let fastest = v.max_speed();
     let exceed = (fraction * v.du.len() as f64).floor() as usize;
     if exceed == 0 {
-        return fastest;
+        return v.max_speed();
     }
-    v.speed_exceeded_by(exceed).max(fastest / cap)
+    let (kth, fastest) = v.speed_exceeded_by(exceed);
+    kth.max(fastest / cap)
 }
 
 /// The largest step the friction springs allow: `fraction` of the shortest relaxation time

@@ -400,19 +400,17 @@ impl Velocities {
         self.du.iter().map(|u| u.norm()).fold(0.0, f64::max)
     }
 
-    /// The non-affine speed that exactly `exceed` particles are faster than (the
-    /// `(exceed + 1)`-th largest; the largest for `exceed = 0`, zero when `exceed` is at
-    /// least the number of particles).
-    pub fn speed_exceeded_by(&self, exceed: usize) -> f64 {
-        if exceed == 0 {
-            return self.max_speed();
-        }
-        if exceed >= self.du.len() {
-            return 0.0;
-        }
+    /// The non-affine speed that `exceed` particles are faster than (the `(exceed + 1)`-th
+    /// largest; zero when `exceed` is at least the number of particles) and the largest,
+    /// from one pass over the speeds.
+    pub fn speed_exceeded_by(&self, exceed: usize) -> (f64, f64) {
         let mut speeds: Vec<f64> = self.du.iter().map(|u| u.norm()).collect();
-        let (_, kth, _) = speeds.select_nth_unstable_by(exceed, |a, b| b.total_cmp(a));
-        *kth
+        if exceed >= speeds.len() {
+            return (0.0, speeds.into_iter().fold(0.0, f64::max));
+        }
+        // the faster ones end up before the selected one
+        let (faster, kth, _) = speeds.select_nth_unstable_by(exceed, |a, b| b.total_cmp(a));
+        (*kth, faster.iter().copied().fold(*kth, f64::max))
     }
     /// Non-affine angular velocity of particle `i` (zero when rotation is not solved for).
     #[inline]
