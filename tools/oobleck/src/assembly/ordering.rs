@@ -8,12 +8,19 @@
 //!
 //! Both order the `N`-particle graph; the caller expands the permutation to the `d`
 //! unknowns of each particle. Permutations follow faer's convention: `fwd[new] = old`,
-//! `inv[old] = new`. Both orderings are deterministic.
+//! `inv[old] = new`. Both orderings are deterministic, also with several threads in one
+//! process: METIS seeds a random number generator that is global to the process at the
+//! start of each call, so concurrent calls would draw from each other's stream (the
+//! orderings, and with them the Brownian noise drawn through the factor, then depended on
+//! thread timing); every METIS call here holds [`METIS_LOCK`].
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::amd;
 use faer::sparse::SymbolicSparseColMatRef;
 use serde::{Deserialize, Serialize};
+
+/// Held for the whole of every METIS call (module docs).
+static METIS_LOCK: std::sync::Mutex<()> = std::sync::Mutex::new(());
 
 /// Which fill-reducing ordering to use.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
@@ -108,6 +115,7 @@ pub fn partition(n: usize, edges: &[(u32, u32, i32)], parts: usize) -> Result<Ve
     let mut options = [0i32; metis_sys::METIS_NOPTIONS as usize];
     let mut objval = 0i32;
     let mut part = vec![0i32; n];
+    let _metis = METIS_LOCK.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
     // SAFETY: array lengths as METIS_PartGraphKway documents (xadj n+1, adjncy and adjwgt
     // xadj[n], part n, options METIS_NOPTIONS); null for the optional node weights and
     // part fractions; all live for the call.
@@ -147,6 +155,7 @@ fn metis_order(n: usize, col_ptr: &[u32], row_idx: &[u32]) -> Result<(Vec<u32>, 
     let mut options = [0i32; metis_sys::METIS_NOPTIONS as usize];
     let mut perm = vec![0i32; n];
     let mut iperm = vec![0i32; n];
+    let _metis = METIS_LOCK.lock().unwrap_or_else(|poisoned| poisoned.into_inner());
     // SAFETY: the arrays have the lengths METIS_NodeND documents (xadj n+1, adjncy xadj[n],
     // perm and iperm n, options METIS_NOPTIONS), all valid for the duration of the calls.
     let status = unsafe {
@@ -163,6 +172,46 @@ fn metis_order(n: usize, col_ptr: &[u32], row_idx: &[u32]) -> Result<(Vec<u32>, 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Determinism across threads: orderings computed by several threads at once equal the
+    /// ordering computed alone (METIS's random state is global to the process; without
+    /// `METIS_LOCK` concurrent calls draw from each other's stream).
+    #[test]
+    fn metis_orderings_from_concurrent_threads_are_the_sequential_one() {
+        // a 3D grid graph with diagonals in one plane, upper triangle with diagonal
+        let m = 9;
+        let n = m * m * m;
+        let mut cp = vec![0u32];
+        let mut ri = Vec::new();
+        for j in 0..n {
+            let (x, y, z) = (j % m, (j / m) % m, j / (m * m));
+            let mut rows = vec![j as u32];
+            if x > 0 {
+                rows.push((j - 1) as u32);
+            }
+            if y > 0 {
+                rows.push((j - m) as u32);
+            }
+            if z > 0 {
+                rows.push((j - m * m) as u32);
+            }
+            if x > 0 && y > 0 {
+                rows.push((j - m - 1) as u32);
+            }
+            rows.sort();
+            ri.extend(rows);
+            cp.push(ri.len() as u32);
+        }
+        let alone = order(FillOrdering::Metis, n, &cp, &ri).unwrap();
+        std::thread::scope(|scope| {
+            let handles: Vec<_> = (0..4).map(|_| scope.spawn(|| (0..8).map(|_| order(FillOrdering::Metis, n, &cp, &ri).unwrap()).collect::<Vec<_>>())).collect();
+            for h in handles {
+                for o in h.join().unwrap() {
+                    assert_eq!(o, alone, "a concurrent METIS ordering differs from the sequential one");
+                }
+            }
+        });
+    }
 
     #[test]
     fn both_orderings_are_permutations() {
