@@ -173,14 +173,11 @@ fn metis_order(n: usize, col_ptr: &[u32], row_idx: &[u32]) -> Result<(Vec<u32>, 
 mod tests {
     use super::*;
 
-    /// Determinism across threads: orderings computed by several threads at once equal the
-    /// ordering computed alone (METIS's random state is global to the process; without
-    /// `METIS_LOCK` concurrent calls draw from each other's stream).
-    #[test]
-    fn metis_orderings_from_concurrent_threads_are_the_sequential_one() {
-        // a 3D grid graph with diagonals in one plane, upper triangle with diagonal
-        let m = 9;
-        let n = m * m * m;
+    /// The upper triangle with diagonal (compressed columns) of the graph of an
+    /// `m x m x planes` grid: each node joined to its `-x`, `-y` and `-z` neighbours, and
+    /// to its `-x-y` one when `diagonal`. Returns the node count, column pointers, rows.
+    fn grid_graph(m: usize, planes: usize, diagonal: bool) -> (usize, Vec<u32>, Vec<u32>) {
+        let n = m * m * planes;
         let mut cp = vec![0u32];
         let mut ri = Vec::new();
         for j in 0..n {
@@ -195,13 +192,24 @@ mod tests {
             if z > 0 {
                 rows.push((j - m * m) as u32);
             }
-            if x > 0 && y > 0 {
+            if diagonal && x > 0 && y > 0 {
                 rows.push((j - m - 1) as u32);
             }
             rows.sort();
             ri.extend(rows);
             cp.push(ri.len() as u32);
         }
+        (n, cp, ri)
+    }
+
+    /// Determinism across threads: orderings computed by several threads at once equal the
+    /// ordering computed alone (METIS's random state is global to the process; without
+    /// `METIS_LOCK` concurrent calls draw from each other's stream).
+    #[test]
+    fn metis_orderings_from_concurrent_threads_are_the_sequential_one() {
+        // a 3D grid graph with diagonals in the x-y planes
+        let m = 9;
+        let (n, cp, ri) = grid_graph(m, m, true);
         let alone = order(FillOrdering::Metis, n, &cp, &ri).unwrap();
         std::thread::scope(|scope| {
             let handles: Vec<_> = (0..4).map(|_| scope.spawn(|| (0..8).map(|_| order(FillOrdering::Metis, n, &cp, &ri).unwrap()).collect::<Vec<_>>())).collect();
@@ -215,24 +223,7 @@ mod tests {
 
     #[test]
     fn both_orderings_are_permutations() {
-        // a 2D grid graph, upper triangle with diagonal
-        let m = 12;
-        let n = m * m;
-        let mut cp = vec![0u32];
-        let mut ri = Vec::new();
-        for j in 0..n {
-            let (x, y) = (j % m, j / m);
-            let mut rows = vec![j as u32];
-            if x > 0 {
-                rows.push((j - 1) as u32);
-            }
-            if y > 0 {
-                rows.push((j - m) as u32);
-            }
-            rows.sort();
-            ri.extend(rows);
-            cp.push(ri.len() as u32);
-        }
+        let (n, cp, ri) = grid_graph(12, 1, false);
         for kind in [FillOrdering::Amd, FillOrdering::Metis] {
             let (fwd, inv) = order(kind, n, &cp, &ri).unwrap();
             let mut seen = vec![false; n];
