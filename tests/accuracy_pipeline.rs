@@ -60,7 +60,9 @@ fn tiny_accuracy_report_matches_the_runs_and_reruns_only_what_changed() {
     let strain = v.f64("strain").unwrap();
     assert!((strain.last().unwrap() - WARM - WINDOW).abs() < 1e-9, "window ends at warm-up + window");
     let cpu = v.f64("cpu_s").unwrap().last().unwrap() / (strain.last().unwrap() - WARM);
-    assert!((t.f64("cpu_s_per_strain").unwrap()[2] / cpu - 1.0).abs() < 1e-9);
+    assert!(cpu > 0.0, "the run's CPU time is measured, not a tick count that reads 0");
+    let reported = t.f64("cpu_s_per_strain").unwrap()[2];
+    assert!((reported - cpu).abs() <= 1e-9 * cpu, "cost {reported} against {cpu} s per strain");
     let steps = *v.i64("steps").unwrap().last().unwrap() as f64 / WINDOW;
     assert!((t.f64("steps_per_strain").unwrap()[2] / steps - 1.0).abs() < 1e-6);
     // a coarser step takes fewer steps than the reference (disp_max 8x larger)

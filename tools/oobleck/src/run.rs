@@ -97,21 +97,17 @@ pub struct RunSummary {
     pub output_seconds: f64,
 }
 
-/// CPU seconds of this process (user + system), from `/proc/self/stat` (clock ticks of
-/// 1/100 s, the Linux `USER_HZ`); falls back to 0 where unavailable.
+/// CPU seconds of this process (user + system, all threads), from the POSIX clock
+/// `CLOCK_PROCESS_CPUTIME_ID` (nanosecond resolution: the clock ticks of `/proc/self/stat`,
+/// 1/100 s, read 0 for a run shorter than a tick); falls back to 0 where unavailable.
 pub fn cpu_seconds() -> f64 {
-    const USER_HZ: f64 = 100.0;
-    std::fs::read_to_string("/proc/self/stat")
-        .ok()
-        .and_then(|s| {
-            let rest = s.rsplit_once(')')?.1.to_string();
-            let f: Vec<&str> = rest.split_whitespace().collect();
-            // after the command name: state is field 3, utime 14, stime 15 (1-based in proc(5))
-            let ut: f64 = f.get(11)?.parse().ok()?;
-            let st: f64 = f.get(12)?.parse().ok()?;
-            Some((ut + st) / USER_HZ)
-        })
-        .unwrap_or(0.0)
+    let mut t = libc::timespec { tv_sec: 0, tv_nsec: 0 };
+    // SAFETY: `t` is a valid, writable timespec; clock_gettime only writes into it.
+    let status = unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut t) };
+    if status != 0 {
+        return 0.0;
+    }
+    t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
 }
 
 /// Origins of the particle stress, in the order of the `eta_*` and `*_<part>` columns.
@@ -631,5 +627,24 @@ fn make_checkpoint(
         box_strain: Some(bits(sim.box_strain)),
         brownian_stream: sim.noise().map(|b| b.stream_position().to_string()),
         source_index: source_index.map(<[u32]>::to_vec),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::cpu_seconds;
+
+    /// The CPU clock resolves far below the 10 ms tick of `/proc/self/stat`: spinning until
+    /// it changes, the first change is under 1 ms (a tick clock would jump by 10 ms).
+    #[test]
+    fn the_cpu_clock_resolves_below_a_millisecond() {
+        let t0 = cpu_seconds();
+        let wall = std::time::Instant::now();
+        let mut t = t0;
+        while t == t0 && wall.elapsed().as_secs() < 1 {
+            t = cpu_seconds();
+        }
+        assert!(t > t0, "the CPU clock did not advance in 1 s of spinning");
+        assert!(t - t0 < 1e-3, "first change {} s", t - t0);
     }
 }
