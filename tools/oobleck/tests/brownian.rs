@@ -223,10 +223,11 @@ fn the_midpoint_step_has_the_drift_that_keeps_equilibrium() {
 }
 
 /// Mean relative viscosity (dt-weighted, stresslets of every part) over `strain` of a
-/// sheared run of `particles` at Peclet number `pe` (`None`: no Brownian force), and the
-/// mean Brownian part.
-fn sheared_viscosity(pe: Option<f64>, simbox: &SimBox, particles: &Particles, strain: f64) -> (f64, f64) {
+/// sheared run of `particles` at Peclet number `pe` (`None`: no Brownian force) with the
+/// noise stream `seed`, and the mean Brownian part.
+fn sheared_viscosity(pe: Option<f64>, seed: u64, simbox: &SimBox, particles: &Particles, strain: f64) -> (f64, f64) {
     let mut scene = brownian_scene(pe.unwrap_or(0.0), 0.0);
+    scene.brownian.seed = seed;
     scene.contact.kn = 2e4;
     let mut sim = Simulation::new(scene, simbox.clone(), particles.clone(), 0.0).unwrap();
     let (mut w, mut s_xy, mut s_b) = (0.0, 0.0, 0.0);
@@ -240,19 +241,44 @@ fn sheared_viscosity(pe: Option<f64>, simbox: &SimBox, particles: &Particles, st
     (1.0 + c * s_xy / w, c * s_b / w)
 }
 
-/// Reference: the non-Brownian limit. The Brownian force scales as `Pe^-1/2` against the
-/// hydrodynamic forces and the Brownian stress as `Pe^-1`, so at large Pe the viscosity
-/// of a run must approach that of the same run without Brownian forces: from the same
-/// packing over the same strain, within 1% at Pe = 1e4, while at Pe = 10 the Brownian
-/// stress is a sizeable part of it (the comparison would not distinguish otherwise).
+/// Mean and standard error of the mean.
+fn mean_and_error(x: &[f64]) -> (f64, f64) {
+    let n = x.len() as f64;
+    let m = x.iter().sum::<f64>() / n;
+    let var = x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1.0);
+    (m, (var / n).sqrt())
+}
+
+/// Noise streams averaged over in the Peclet-number test.
+const SEEDS: [u64; 4] = [1, 2, 3, 4];
+
+/// Reference: the non-Brownian limit, and the sign of the Brownian stress. The Brownian
+/// force scales as `Pe^-1/2` against the hydrodynamic forces and, at a given structure,
+/// the Brownian stress as `kT = Pe^-1` (Batchelor 1977; Brady 1993), so:
+/// - at Pe = 1e4 the viscosity of a run equals that of the same run without Brownian
+///   forces (same packing, same strain) within 1 %, for every noise stream;
+/// - the Brownian viscosity is positive (Foss & Brady 2000): at Pe = 10 its mean over the
+///   noise streams exceeds 3 standard errors of that mean;
+/// - from Pe = 10 to 1e4 it falls by at least 100x (1000x at a fixed structure).
+///
+/// Averaging over streams makes the test one of the physics, not of a realization (a
+/// single stream's total viscosity at Pe = 10 lies anywhere from -0.4 % to +2 % of the
+/// non-Brownian one in this short run).
 #[test]
 fn at_large_peclet_number_the_viscosity_approaches_the_non_brownian_one() {
     let (simbox, particles) = common::random_spheres(40, 10.4, 1.4, 0.02, 5);
     let strain = 0.3;
-    let (eta_0, _) = sheared_viscosity(None, &simbox, &particles, strain);
-    let (eta_hi, b_hi) = sheared_viscosity(Some(1e4), &simbox, &particles, strain);
-    let (eta_lo, b_lo) = sheared_viscosity(Some(10.0), &simbox, &particles, strain);
-    eprintln!("eta_r: non-Brownian {eta_0:.5}, Pe 1e4 {eta_hi:.5} (Brownian part {b_hi:.2e}), Pe 10 {eta_lo:.5} (Brownian part {b_lo:.4})");
-    assert!((eta_hi / eta_0 - 1.0).abs() < 0.01, "Pe = 1e4: eta_r {eta_hi} vs non-Brownian {eta_0}");
-    assert!((eta_lo / eta_0 - 1.0).abs() > 5.0 * (eta_hi / eta_0 - 1.0).abs(), "Pe = 10 ({eta_lo}) should differ clearly more than Pe = 1e4 ({eta_hi}) from {eta_0}");
+    let (eta_0, _) = sheared_viscosity(None, 1, &simbox, &particles, strain);
+    let (mut b_hi, mut b_lo) = (Vec::new(), Vec::new());
+    for seed in SEEDS {
+        let (eta_hi, b) = sheared_viscosity(Some(1e4), seed, &simbox, &particles, strain);
+        assert!((eta_hi / eta_0 - 1.0).abs() < 0.01, "Pe = 1e4, seed {seed}: eta_r {eta_hi} vs non-Brownian {eta_0}");
+        b_hi.push(b);
+        let (eta_lo, b) = sheared_viscosity(Some(10.0), seed, &simbox, &particles, strain);
+        eprintln!("seed {seed}: eta_r non-Brownian {eta_0:.5}, Pe 1e4 {eta_hi:.5} (Brownian part {:.2e}), Pe 10 {eta_lo:.5} (Brownian part {b:.4})", b_hi[b_hi.len() - 1]);
+        b_lo.push(b);
+    }
+    let ((lo, lo_err), (hi, _)) = (mean_and_error(&b_lo), mean_and_error(&b_hi));
+    assert!(lo > 3.0 * lo_err, "Pe = 10: Brownian viscosity {lo} +- {lo_err} is not positive");
+    assert!(hi.abs() < 1e-2 * lo, "Brownian viscosity at Pe = 1e4 ({hi}) against Pe = 10 ({lo})");
 }
