@@ -15,8 +15,8 @@
 //! speeds `|dU_i|` by [`step_speed`] (the fastest particle's below `1 / disp_fraction`
 //! particles; with Brownian forces over the
 //! deterministic velocities only, and at most the step of [`crate::brownian`]'s bound on the
-//! free Brownian displacement; and, with friction, over the
-//! sliding and rolling speeds of the contacts too), at least `dt_min`, at most a strain of
+//! free Brownian displacement; and, with friction, the same rule over the
+//! sliding and rolling speeds of the frictional contacts too, [`contact_step_speed`]), at least `dt_min`, at most a strain of
 //! `dt_max` (`gamma_dot dt <= dt_max`; the step itself in rate units), and below
 //! the relaxation time of the friction springs while any contact is frictional
 //! (`time.spring_step_fraction`, see [`spring_step_limit`]); under rate
@@ -369,7 +369,8 @@ impl Simulation {
     /// beyond `strain_limit` under rate control (see the module docs).
     fn choose_dt(&self, v0: &Velocities, frictional: usize, strain_limit: f64) -> Result<f64, StepError> {
         let t = &self.scene.time;
-        let speed = step_speed(v0, t.disp_fraction, t.disp_cap).max(self.balance.max_contact_speed(v0));
+        let contacts = contact_step_speed(&mut self.balance.contact_speeds(v0), v0.du.len(), t.disp_fraction, t.disp_cap);
+        let speed = step_speed(v0, t.disp_fraction, t.disp_cap).max(contacts);
         let mut dt = if t.dt_fixed > 0.0 {
             t.dt_fixed
         } else {
@@ -556,7 +557,29 @@ impl Simulation {
     }
 }
 
-/// The speed that sets the step `disp_max / speed`: the speed exceeded by
+/// How many particles, or frictional contacts, may move farther than `disp_max` in a step
+/// under `time.disp_fraction = fraction` in a system of `n_particles`: `floor(fraction N)`.
+pub fn exceed_allowed(fraction: f64, n_particles: usize) -> usize {
+    (fraction * n_particles as f64).floor() as usize
+}
+
+/// The step rule on a set of speeds: the speed exceeded by `exceed` of them, or, if larger,
+/// the fastest one's divided by `cap`; with `exceed = 0` the fastest (0 for no speeds).
+/// Reorders `speeds`.
+pub fn rule_speed(speeds: &mut [f64], exceed: usize, cap: f64) -> f64 {
+    if exceed == 0 {
+        return speeds.iter().copied().fold(0.0, f64::max);
+    }
+    if exceed >= speeds.len() {
+        return speeds.iter().copied().fold(0.0, f64::max) / cap;
+    }
+    // the faster ones end up before the selected one
+    let (faster, kth, _) = speeds.select_nth_unstable_by(exceed, |a, b| b.total_cmp(a));
+    let kth = *kth;
+    kth.max(faster.iter().copied().fold(kth, f64::max) / cap)
+}
+
+/// The speed that sets the step `disp_max / speed` by the particles: the speed exceeded by
 /// `floor(fraction N)` of the `N` particles, or, if larger, the fastest one's divided by
 /// `cap`. With `fraction N < 1` it is the fastest particle's (LF-DEM's rule, Mari et al.
 /// 2014). The fastest of `N` samples grows with `N` (about like `ln N` for the
@@ -565,12 +588,16 @@ impl Simulation {
 /// rule keeps those statistics of a system of `1 / fraction` particles at any size, with
 /// `cap` bounding the outliers.
 pub fn step_speed(v: &Velocities, fraction: f64, cap: f64) -> f64 {
-    let exceed = (fraction * v.du.len() as f64).floor() as usize;
-    if exceed == 0 {
-        return v.max_speed();
-    }
-    let (kth, fastest) = v.speed_exceeded_by(exceed);
-    kth.max(fastest / cap)
+    rule_speed(&mut v.speeds(), exceed_allowed(fraction, v.du.len()), cap)
+}
+
+/// The speed that sets the step by the frictional contacts' sliding (and rolling) speeds
+/// `contact_speeds`, in a system of `n_particles`: the same rule as [`step_speed`] with
+/// the same number `floor(fraction N)` allowed beyond `disp_max`, so that a larger system
+/// keeps the sliding statistics per step of a system of `1 / fraction` particles; below
+/// `1 / fraction` particles the fastest contact's.
+pub fn contact_step_speed(contact_speeds: &mut [f64], n_particles: usize, fraction: f64, cap: f64) -> f64 {
+    rule_speed(contact_speeds, exceed_allowed(fraction, n_particles), cap)
 }
 
 /// The largest step the friction springs allow: `fraction` of the shortest relaxation time

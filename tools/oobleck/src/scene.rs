@@ -30,7 +30,8 @@ pub const DEFAULT_REUSE_TOL: f64 = 3e-4;
 /// `disp_max` in a step, so every run below 1000 particles (the accuracy report's N = 500
 /// scenes among them) keeps the fastest-particle rule, and a larger run steps at the
 /// displacement statistics of those runs instead of at the extreme of its own larger
-/// sample (BENCHMARKS.md, "The step rule at large N").
+/// sample (BENCHMARKS.md, "The step rule at large N"); the frictional contacts' sliding
+/// speeds follow the same rule (BENCHMARKS.md, "The contacts' step rule at large N").
 pub const DEFAULT_DISP_FRACTION: f64 = 1e-3;
 
 /// Default `time.disp_cap`: the fastest particle moves at most 4 `disp_max` in a step,
@@ -324,7 +325,8 @@ pub struct TimeScene {
     /// Fraction of the particles allowed to move farther than `disp_max` in a step,
     /// rounded down to a number of particles: below `1 / disp_fraction` particles the step
     /// is set by the fastest one; 0 = always by the fastest one (see
-    /// `integrate::step_speed`). Range [0, 0.01].
+    /// `integrate::step_speed`). With friction as many frictional contacts may slide
+    /// farther than `disp_max` (`integrate::contact_step_speed`). Range [0, 0.01].
     pub disp_fraction: f64,
     /// No particle moves farther than `disp_cap * disp_max` in a step. Range [1, 100].
     pub disp_cap: f64,
@@ -604,7 +606,8 @@ integrator = "predictor-corrector"
 disp_max = 1e-3
 # fraction of the particles that may move farther than disp_max in a step, rounded down to a
 # number of particles (below 1/disp_fraction particles the fastest one sets the step; 0 = always
-# the fastest one). Default 1e-3, range [0, 0.01].
+# the fastest one); with friction as many frictional contacts may slide farther than disp_max.
+# Default 1e-3, range [0, 0.01].
 disp_fraction = 1e-3
 # no particle moves farther than disp_cap * disp_max in a step. Default 4, range [1, 100].
 disp_cap = 4.0

@@ -1,10 +1,11 @@
 //! The adaptive step rule (`time.disp_max`, `time.disp_fraction`, `time.disp_cap`;
 //! [`oobleck::integrate::step_speed`]): all but `floor(disp_fraction N)` particles move at
 //! most `disp_max` in a step, none more than `disp_cap disp_max`, and the step is the
-//! largest that allows it.
+//! largest that allows it; with friction the same holds for the contacts' sliding speeds
+//! ([`oobleck::integrate::contact_step_speed`]), with the same number allowed.
 
 use oobleck::assembly::Velocities;
-use oobleck::integrate::{step_speed, Simulation};
+use oobleck::integrate::{contact_step_speed, step_speed, Simulation};
 use oobleck::pack::{generate, PackSpec};
 use oobleck::scene::Scene;
 use oobleck::Vec3;
@@ -49,6 +50,27 @@ fn step_speed_is_the_quantile_of_the_sorted_speeds_with_the_cap() {
     let mut v = exponential_speeds(2000, 7);
     v.du[123] = Vec3::new(0.0, 1e3, 0.0);
     assert_eq!(step_speed(&v, 1e-3, 4.0), 1e3 / 4.0);
+}
+
+/// Against a full sort: the contacts' step speed allows as many contacts beyond
+/// `disp_max` as the particles' rule allows particles, `floor(f N)` with `N` the number of
+/// particles (not of contacts): below `1 / f` particles it is the fastest contact's however
+/// many contacts there are; with more allowed than there are contacts, the fastest over the
+/// cap; no contacts, no bound.
+#[test]
+fn contact_step_speed_allows_as_many_contacts_as_particles() {
+    let f = 1e-3;
+    for (n_particles, n_contacts, seed) in [(500, 1500, 11), (999, 3000, 12), (4000, 10_000, 13), (32_000, 90_000, 14), (8000, 5, 15)] {
+        let mut speeds: Vec<f64> = exponential_speeds(n_contacts, seed).du.iter().map(|u| u.norm()).collect();
+        let mut sorted = speeds.clone();
+        sorted.sort_by(|a, b| b.total_cmp(a));
+        let k = (f * n_particles as f64).floor() as usize;
+        let s = contact_step_speed(&mut speeds, n_particles, f, 4.0);
+        let expected = if k == 0 { sorted[0] } else if k >= n_contacts { sorted[0] / 4.0 } else { sorted[k].max(sorted[0] / 4.0) };
+        assert_eq!(s, expected, "{n_particles} particles, {n_contacts} contacts");
+        assert!(sorted.iter().filter(|&&u| u > s).count() <= k);
+    }
+    assert_eq!(contact_step_speed(&mut [], 4000, f, 4.0), 0.0);
 }
 
 /// In a sheared packing (N = 200, phi = 0.5, frictionless): with `disp_fraction = 1e-2`

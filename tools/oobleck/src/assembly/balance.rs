@@ -400,18 +400,11 @@ impl Velocities {
         self.du.iter().map(|u| u.norm()).fold(0.0, f64::max)
     }
 
-    /// The non-affine speed that `exceed` particles are faster than (the `(exceed + 1)`-th
-    /// largest; zero when `exceed` is at least the number of particles) and the largest,
-    /// from one pass over the speeds.
-    pub fn speed_exceeded_by(&self, exceed: usize) -> (f64, f64) {
-        let mut speeds: Vec<f64> = self.du.iter().map(|u| u.norm()).collect();
-        if exceed >= speeds.len() {
-            return (0.0, speeds.into_iter().fold(0.0, f64::max));
-        }
-        // the faster ones end up before the selected one
-        let (faster, kth, _) = speeds.select_nth_unstable_by(exceed, |a, b| b.total_cmp(a));
-        (*kth, faster.iter().copied().fold(*kth, f64::max))
+    /// The non-affine speeds `|dU_i|` of the particles, units of `a gamma_dot`.
+    pub fn speeds(&self) -> Vec<f64> {
+        self.du.iter().map(|u| u.norm()).collect()
     }
+
     /// Non-affine angular velocity of particle `i` (zero when rotation is not solved for).
     #[inline]
     pub fn dw(&self, i: usize) -> Vec3 {
@@ -1178,12 +1171,14 @@ impl ForceBalance {
         }
     }
 
-    /// Largest sliding or rolling speed of a frictional contact at velocities `v` (0 without
-    /// friction), units of a per unit time: bounds the step like the particle speeds do.
-    pub fn max_contact_speed(&self, v: &Velocities) -> f64 {
-        let Some(f) = &self.model.contact.friction else { return 0.0 };
+    /// The speed of each frictional contact at velocities `v`, its sliding speed or, with
+    /// rolling friction, its rolling speed if larger (empty without friction), units of a
+    /// per unit time: they bound the step like the particle speeds do
+    /// ([`crate::integrate::contact_step_speed`]).
+    pub fn contact_speeds(&self, v: &Velocities) -> Vec<f64> {
+        let Some(f) = &self.model.contact.friction else { return Vec::new() };
         let e = self.e_inf * v.gamma_dot;
-        let mut speed: f64 = 0.0;
+        let mut speeds = Vec::new();
         for st in &self.states {
             let Some(c) = &st.contact else { continue };
             if !c.state.is_frictional() {
@@ -1191,12 +1186,13 @@ impl ForceBalance {
             }
             let (p, q) = (st.p as usize, st.q as usize);
             let m = kinematics::PairMotion { du_p: v.du[p], du_q: v.du[q], dw_p: v.dw(p), dw_q: v.dw(q), e: &e };
-            speed = speed.max(kinematics::sliding_velocity(&c.geometry, &m).norm());
+            let mut speed = kinematics::sliding_velocity(&c.geometry, &m).norm();
             if f.mu_rolling > 0.0 {
                 speed = speed.max(kinematics::rolling_velocity(&c.geometry, &m).norm());
             }
+            speeds.push(speed);
         }
-        speed
+        speeds
     }
 
     /// The contact histories at the end of a step from `(box0, x0)` to `(box1, x1)` taken
