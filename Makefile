@@ -2,6 +2,7 @@
 #   make          the demo study (packings -> shear runs -> viscosity table)
 #   make test     everything CI runs (installs missing system packages first)
 #   make bench    benchmarks (release build), results for BENCHMARKS.md
+#   make bench-steady  the cost growth 500 -> 32,000 in steady shear (about 30 min)
 #   make check-scenes  the N = 500 phi = 0.50/0.55 scenes to strain 5 (long)
 
 CARGO    ?= cargo
@@ -11,7 +12,7 @@ DEBUG    := target/debug
 RELEASE  := target/release
 LAUNCH   ?=
 
-.PHONY: all demo deps build build-release test bench check-scenes clean
+.PHONY: all demo deps build build-release test bench bench-steady check-scenes clean
 
 all: demo
 
@@ -71,6 +72,9 @@ demo: $(DEMO)/flow_curve.png
 bench: build-release
 	bash scripts/bench.sh $(RELEASE)
 	bash scripts/bench_scaling.sh $(RELEASE)
+
+bench-steady: build-release
+	bash scripts/bench_steady.sh $(RELEASE)
 
 # Studies: one make fragment each in pipelines/.
 include $(filter-out pipelines/common.mk,$(wildcard pipelines/*.mk))
