@@ -12,7 +12,7 @@
 //! process: METIS seeds a random number generator that is global to the process at the
 //! start of each call, so concurrent calls would draw from each other's stream (the
 //! orderings, and with them the Brownian noise drawn through the factor, then depended on
-//! thread timing); every METIS call here holds [`METIS_LOCK`].
+//! thread timing); every METIS call here holds `METIS_LOCK` (a process-wide mutex).
 
 use faer::dyn_stack::{MemBuffer, MemStack};
 use faer::sparse::linalg::amd;
