@@ -330,9 +330,13 @@ impl Simulation {
     }
 
     /// Observables of the configuration whose pairs the balance evaluated last.
-    fn snapshot(&mut self, v: &Velocities) -> Snapshot {
+    fn snapshot(&mut self, v: &Velocities) -> Result<Snapshot, StepError> {
         let t0 = Instant::now();
-        let stresslets = self.balance.stresslets(v, &self.particles.radius);
+        let stresslets = if self.balance.model.split_by_source {
+            self.balance.stresslets_by_source(v, &self.particles.radius).map_err(|e| self.balance_error(e))?
+        } else {
+            self.balance.stresslets(v, &self.particles.radius)
+        };
         let mut s = Snapshot { stresslets, min_gap: self.balance.min_gap(), gamma_dot: v.gamma_dot, ..Default::default() };
         for st in &self.balance.states {
             if let Some(c) = &st.contact {
@@ -352,7 +356,7 @@ impl Simulation {
         }
         s.max_stretch = self.balance.histories().iter().flatten().map(|h| h.stretch.norm()).fold(0.0, f64::max);
         self.times.stress += t0.elapsed().as_secs_f64();
-        s
+        Ok(s)
     }
 
     fn check_overlap(&self) -> Result<(), StepError> {
@@ -420,7 +424,7 @@ impl Simulation {
         }
         let v0 = self.solve_at(&simbox, &positions)?;
         self.check_overlap()?;
-        let snapshot = self.snapshot(&v0);
+        let snapshot = self.snapshot(&v0)?;
         if self.record_start_states {
             self.start_states.clone_from(&self.balance.states);
         }
@@ -500,7 +504,7 @@ impl Simulation {
         let det0 = self.balance.drive_velocities(&parts0, 0.0).map_err(|e| self.balance_error(e))?;
         self.times.solve += t0.elapsed().as_secs_f64();
         self.check_overlap()?;
-        let mut snapshot = self.snapshot(&det0);
+        let mut snapshot = self.snapshot(&det0)?;
         if self.record_start_states {
             self.start_states.clone_from(&self.balance.states);
         }
@@ -612,13 +616,17 @@ pub fn spring_step_limit(model: &BalanceModel, particles: &Particles, fraction: 
         return f64::INFINITY;
     }
     let a_min = particles.radius.iter().cloned().fold(f64::INFINITY, f64::min);
+    // the stiffest pair: the lfdem model's springs grow with the pair's mean radius
+    let a_max = particles.radius.iter().cloned().fold(0.0, f64::max);
+    let probe = crate::contact::ContactGeometry::new(&Vec3::new(2.0 * a_max, 0.0, 0.0), a_max, a_max);
+    let scale = model.contact.stiffness_scale(&probe);
     let ob = model.one_body;
     let drag = ob.fu * crate::onebody::translational_drag(a_min);
-    let mut dt = fraction * (f.gamma_t + 0.5 * drag) / f.kt;
+    let mut dt = fraction * (f.gamma_t + 0.5 * drag) / (f.kt * scale);
     if f.mu_rolling > 0.0 {
         let a_pq = 0.5 * a_min;
         let rot = ob.tw * crate::onebody::rotational_drag(a_min);
-        dt = dt.min(fraction * 0.5 * rot / (a_pq * a_pq * f.kr));
+        dt = dt.min(fraction * 0.5 * rot / (a_pq * a_pq * f.kr * scale));
     }
     dt
 }

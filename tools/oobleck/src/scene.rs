@@ -47,8 +47,11 @@ pub enum Lubrication {
     None,
     /// The 1/xi squeeze terms of X^A, X^G, X^M only (no rotational coupling).
     Squeeze,
-    /// Squeeze plus the log(1/xi) terms of X^A, Y^A, Y^B, Y^C, Y^G, Y^H, Y^M.
+    /// Squeeze plus the log(1/xi) terms of X^A, X^G, X^M and of Y^A, Y^B, Y^C, Y^G, Y^H, Y^M.
     Full,
+    /// The 1/xi terms of X^A, X^G, X^M and the log(1/xi) terms of the Y functions only (no
+    /// log terms of the X functions): the C++ LF-DEM code's `lubrication_model = tangential`.
+    Tangential,
 }
 
 /// How the gap singularity is regularised.
@@ -85,8 +88,14 @@ pub enum ContactModel {
     None,
     /// Linear normal spring; the regularised lubrication at zero gap keeps acting in contact.
     Spring,
-    /// Linear normal spring plus a normal dashpot `4 kn tau`, lubrication switched off in
-    /// contact (the default of the C++ LF-DEM code).
+    /// The in-contact model of the C++ LF-DEM code (ryseto/LF_DEM): lubrication off while
+    /// the spheres overlap and a dashpot in its place with the A, B, C blocks of the pair at
+    /// zero gap (`1/(xi + delta)` replaced by `4 kn tau`, `log(1/(xi + delta))` by
+    /// `log(1/delta)`), springs per unit mean radius of the pair, and that code's stress
+    /// conventions ([`crate::contact::lfdem`]).
+    Lfdem,
+    /// Retired: a normal dashpot `4 kn tau` alone, which is not the C++ LF-DEM code's
+    /// in-contact resistance. Refused by [`Scene::validate`], which names `lfdem`.
     SpringDashpot,
 }
 
@@ -149,7 +158,8 @@ pub struct ContactScene {
     pub model: ContactModel,
     /// Normal spring stiffness, units of force / a. Range (0, 1e9].
     pub kn: f64,
-    /// Contact relaxation time of the `spring-dashpot` model, units of time. Range (0, 1].
+    /// Contact relaxation time of the `lfdem` model: its normal dashpot factor is `4 kn tau`;
+    /// 0 = the lubrication's `1/delta` instead. Units of time. Range [0, 1].
     pub tau: f64,
     /// Cohesive (pull-off) force `F_a`: a contact persists while `kn delta + F_a >= 0`,
     /// units of force; 0 = none. Range [0, 1e6].
@@ -532,7 +542,9 @@ steps = []
 
 [hydro]
 # pair lubrication: "none" | "squeeze" (1/xi terms of X^A, X^G, X^M; no rotations)
-# | "full" (adds the log(1/xi) terms of Y^A, Y^B, Y^C, Y^G, Y^H, Y^M). Default "full".
+# | "full" (adds the log(1/xi) terms of X^A, X^G, X^M and Y^A, Y^B, Y^C, Y^G, Y^H, Y^M)
+# | "tangential" (the 1/xi terms of X and the log terms of Y only: the C++ LF-DEM code's
+# lubrication_model = tangential). Default "full".
 lubrication = "full"
 # gap regularisation: "shift" (evaluate at xi + delta, at delta in overlap)
 # | "cutoff" (evaluate at max(xi, delta)). Default "shift".
@@ -553,11 +565,13 @@ einstein_stresslet = true
 
 [contact]
 # "none" | "spring" (normal spring, lubrication continues through contact)
-# | "spring-dashpot" (spring + normal dashpot 4 kn tau, lubrication off in contact). Default "spring".
+# | "lfdem" (the C++ LF-DEM code's contacts: lubrication off in contact, a dashpot with the pair's
+# A, B, C blocks at zero gap in its place, springs per unit mean radius; docs/model.md). Default "spring".
 model = "spring"
 # normal stiffness, units of force/a. Default 1e4, range (0, 1e9].
 kn = 1e4
-# contact relaxation time of "spring-dashpot", units of time. Default 1e-3, range (0, 1].
+# contact relaxation time of "lfdem" (normal dashpot factor 4 kn tau; 0 = the lubrication's 1/delta),
+# units of time. Default 1e-3, range [0, 1].
 tau = 1e-3
 # cohesive pull-off force F_a: a contact persists while kn delta + F_a >= 0 (the spring may
 # pull), and friction is limited by mu (F_n + F_a); units of force, 0 = none. Default 0, range [0, 1e6].
@@ -728,7 +742,7 @@ impl Scene {
     /// True when anything in the scene couples to particle rotation, so the
     /// solve needs 6 unknowns per particle instead of 3.
     pub fn needs_rotation(&self) -> bool {
-        self.hydro.lubrication == Lubrication::Full || self.has_friction()
+        matches!(self.hydro.lubrication, Lubrication::Full | Lubrication::Tangential) || self.has_friction()
     }
 
     /// The thermal energy `kT` in units of force times a when Brownian forces are on:
@@ -763,7 +777,7 @@ impl Scene {
         check("hydro.phi_max", h.phi_max, h.phi_max > 0.0 && h.phi_max < 1.0, "(0, 1)")?;
         let c = &self.contact;
         check("contact.kn", c.kn, c.kn > 0.0 && c.kn <= 1e9, "(0, 1e9]")?;
-        check("contact.tau", c.tau, c.tau > 0.0 && c.tau <= 1.0, "(0, 1]")?;
+        check("contact.tau", c.tau, (0.0..=1.0).contains(&c.tau), "[0, 1]")?;
         check("contact.cohesion", c.cohesion, c.cohesion >= 0.0 && c.cohesion <= 1e6, "[0, 1e6]")?;
         check("contact.adapt_strain", c.adapt_strain, (0.0..=1e6).contains(&c.adapt_strain), "[0, 1e6]")?;
         check("contact.overlap_target", c.overlap_target, c.overlap_target > 0.0 && c.overlap_target <= 0.2, "(0, 0.2]")?;
@@ -865,7 +879,7 @@ impl Scene {
         }
         let fr = &self.friction;
         if self.contact.model == ContactModel::None && (fr.mu > 0.0 || fr.mu_r > 0.0 || self.contact.cohesion > 0.0) {
-            return bad("friction and cohesion act in contacts: they need contact.model = \"spring\" or \"spring-dashpot\"".into());
+            return bad("friction and cohesion act in contacts: they need contact.model = \"spring\" or \"lfdem\"".into());
         }
         if fr.critical_load > 0.0 && fr.mu == 0.0 && fr.mu_r == 0.0 {
             return bad("friction.critical_load is set but there is no friction to switch (friction.mu and friction.mu_r are 0)".into());
@@ -873,8 +887,114 @@ impl Scene {
         if ct.mode == ControlMode::Stress && self.time.dt_fixed > 0.0 {
             return bad("time.dt_fixed fixes a step in time, but under stress control the strain per step follows the rate: use the adaptive step (dt_fixed = 0)".into());
         }
+        self.check_hydro(file)?;
+        self.check_lfdem(file)
+    }
+
+    /// Lubrication and one-body settings that would leave `R` without positive dissipation.
+    fn check_hydro(&self, file: &str) -> Result<(), SceneError> {
+        let bad = |message: String| Err(SceneError::Inconsistent { file: file.into(), message });
+        let h = &self.hydro;
+        let has_log = matches!(h.lubrication, Lubrication::Full | Lubrication::Tangential);
+        // the largest gap at which the near-field forms are evaluated
+        let reach = match h.regularisation {
+            Regularisation::Shift => h.xi_max + h.delta,
+            Regularisation::Cutoff => h.xi_max,
+        };
+        if has_log && reach > 1.0 {
+            let limit = match h.regularisation {
+                Regularisation::Shift => "1 - hydro.delta",
+                Regularisation::Cutoff => "1",
+            };
+            return bad(format!(
+                "hydro.xi_max = {} is out of range with hydro.lubrication = \"{}\": the log terms log(1/xi) are evaluated up to xi = {reach} and are negative beyond xi = 1, where the pair's tangential blocks would dissipate negatively; allowed (0, {limit}] (or \"squeeze\", which has no log terms)",
+                h.xi_max,
+                lubrication_name(h.lubrication)
+            ));
+        }
+        match (h.one_body, h.lubrication) {
+            (OneBody::KumarSqueeze, Lubrication::Full | Lubrication::Tangential) => {
+                return bad(format!("hydro.one_body = \"kumar-squeeze\" is Kumar's fit for squeeze-level lubrication, but hydro.lubrication = \"{}\" has log terms: use \"kumar-full\" (or lubrication \"squeeze\")", lubrication_name(h.lubrication)));
+            }
+            (OneBody::KumarFull, Lubrication::Squeeze | Lubrication::None) => {
+                return bad(format!("hydro.one_body = \"kumar-full\" is Kumar's fit for log-level lubrication, but hydro.lubrication = \"{}\": use \"kumar-squeeze\" (or lubrication \"full\")", lubrication_name(h.lubrication)));
+            }
+            _ => {}
+        }
         Ok(())
     }
+
+    /// Check that the one-body resistances stay positive at the packing's volume fraction
+    /// `phi`: they are what keeps `R` positive definite for pairs out of lubrication range.
+    /// `file` names the scene in the error.
+    pub fn check_one_body_at(&self, phi: f64, file: &str) -> Result<(), SceneError> {
+        let f = crate::onebody::OneBodyFactors::new(&self.hydro, phi);
+        let uses_rotation = self.needs_rotation();
+        if f.fu > 0.0 && (!uses_rotation || f.tw > 0.0) {
+            return Ok(());
+        }
+        let why = match self.hydro.one_body {
+            OneBody::PhiMax => format!("(phi_max - phi)/phi_max = {:.4} with hydro.phi_max = {}: set hydro.phi_max above phi", f.fu, self.hydro.phi_max),
+            _ => format!("Kumar's fit gives a translational factor {:.4} and a rotational factor {:.4} there (the fits hold below phi of about 0.65): use \"stokes\" or \"constant\"", f.fu, f.tw),
+        };
+        Err(SceneError::Inconsistent {
+            file: file.into(),
+            message: format!("hydro.one_body = \"{}\" at the packing's phi = {phi:.4}: the one-body drag is not positive, {why}", one_body_name(self.hydro.one_body)),
+        })
+    }
+
+    /// The combinations the `lfdem` contact model (the C++ LF-DEM code's) supports.
+    fn check_lfdem(&self, file: &str) -> Result<(), SceneError> {
+        let bad = |message: String| Err(SceneError::Inconsistent { file: file.into(), message });
+        let c = &self.contact;
+        if c.model == ContactModel::SpringDashpot {
+            return bad("contact.model = \"spring-dashpot\" is retired: its normal dashpot 4 kn tau alone was not the C++ LF-DEM code's in-contact resistance (that code's normal dashpot is kn tau for two equal spheres, with the pair's tangential blocks beside it); use \"lfdem\" for that code's model, or \"spring\"".into());
+        }
+        if c.model != ContactModel::Lfdem {
+            if c.tau == 0.0 {
+                return bad("contact.tau = 0 means the lubrication's 1/delta in the \"lfdem\" model only; with another model leave it at its default".into());
+            }
+            return Ok(());
+        }
+        match self.hydro.lubrication {
+            Lubrication::Squeeze | Lubrication::Tangential => {}
+            other => {
+                return bad(format!(
+                    "contact.model = \"lfdem\" is the C++ LF-DEM code's model, whose lubrication is \"normal\" (hydro.lubrication = \"squeeze\") or \"tangential\" (hydro.lubrication = \"tangential\"); hydro.lubrication = \"{}\" {}",
+                    lubrication_name(other),
+                    if other == Lubrication::Full { "adds the log terms of X^A, X^G and X^M, which that code does not have" } else { "leaves its in-contact dashpot without the lubrication it replaces" }
+                ));
+            }
+        }
+        if self.hydro.regularisation != Regularisation::Shift {
+            return bad("contact.model = \"lfdem\": that code evaluates lubrication at xi + delta: set hydro.regularisation = \"shift\"".into());
+        }
+        if self.has_friction() && self.friction.tau_t > 0.0 {
+            return bad(format!("friction.tau_t = {}: contact.model = \"lfdem\" has no separate tangential dashpot (that code refuses one with lubrication: its tangential in-contact resistance is the pair's log(1/delta) blocks); set friction.tau_t = 0", self.friction.tau_t));
+        }
+        if c.cohesion > 0.0 {
+            return bad("contact.cohesion: the cohesive contacts of oobleck have not been checked against the C++ LF-DEM code's; contact.model = \"lfdem\" does not take them".into());
+        }
+        if self.thermal_energy().is_some() {
+            return bad("Brownian forces with contact.model = \"lfdem\": that code's Brownian stress has not been checked against oobleck's; use contact.model = \"spring\"".into());
+        }
+        Ok(())
+    }
+}
+
+/// The scene name of a lubrication level (as written in TOML).
+fn lubrication_name(l: Lubrication) -> String {
+    toml_name(&l)
+}
+
+/// The scene name of a one-body model (as written in TOML).
+fn one_body_name(o: OneBody) -> String {
+    toml_name(&o)
+}
+
+/// The TOML spelling of a unit enum value.
+fn toml_name<T: Serialize>(v: &T) -> String {
+    toml::Value::try_from(v).ok().and_then(|v| v.as_str().map(str::to_string)).unwrap_or_default()
 }
 
 /// Apply one `section.key=value` override to a TOML tree. The value is read as a

@@ -166,8 +166,9 @@ fn cohesive_contact_pulls_off_at_f_a() {
     assert!((broke_at + f_a / KN).abs() <= step, "broke at delta {broke_at}, expected {}", -f_a / KN);
     assert!((largest_tension - f_a).abs() <= KN * step, "tension before pull-off {largest_tension} vs F_a {f_a}");
     // no attraction without a formed contact
-    assert!(!law.in_contact(-0.5 * f_a / KN, false));
-    assert!(law.in_contact(-0.5 * f_a / KN, true));
+    let stretched = geometry(Vec3::new(1.0, 0.0, 0.0), -0.5 * f_a / KN);
+    assert!(!law.in_contact(&stretched, false));
+    assert!(law.in_contact(&stretched, true));
 }
 
 /// Reference: the critical-load model (Seto, Mari, Morris & Denn, PRL 111, 218301 (2013)):

@@ -200,17 +200,23 @@ fn three_and_six_unknowns_agree_without_rotational_coupling() {
 fn power_scenes() -> Vec<(&'static str, Scene)> {
     let mut out = Vec::new();
     for level in [Lubrication::Squeeze, Lubrication::Full] {
-        for contact in [ContactModel::Spring, ContactModel::SpringDashpot] {
-            out.push(("frictionless", dense_scene(level, contact)));
-        }
+        out.push(("frictionless", dense_scene(level, ContactModel::Spring)));
     }
+    for level in [Lubrication::Squeeze, Lubrication::Tangential] {
+        out.push(("lfdem frictionless", dense_scene(level, ContactModel::Lfdem)));
+    }
+    let mut lf = dense_scene(Lubrication::Tangential, ContactModel::Lfdem);
+    lf.friction.mu = 1.0;
+    lf.friction.tau_t = 0.0;
+    lf.friction.kt = 500.0;
+    out.push(("lfdem friction", lf));
     let mut fr = dense_scene(Lubrication::Full, ContactModel::Spring);
     fr.friction.mu = 1.0;
     fr.friction.mu_r = 0.1;
     fr.friction.kt = 500.0;
     fr.friction.kr = 300.0;
     out.push(("friction + rolling", fr));
-    let mut all = dense_scene(Lubrication::Squeeze, ContactModel::SpringDashpot);
+    let mut all = dense_scene(Lubrication::Squeeze, ContactModel::Spring);
     all.friction.mu = 0.5;
     all.friction.mu_dynamic_ratio = 0.8;
     all.friction.mu_r = 0.05;
@@ -296,8 +302,17 @@ fn assembled_matrix_is_the_response_of_the_pair_forces() {
                 add(i, 3, &l.t_p);
                 add(j, 3, &l.t_q);
             }
+            if let Some(dp) = st.contact.as_deref().and_then(|c| c.dashpot.as_ref()) {
+                // the lfdem dashpot: the A, B, C blocks of its PairResistance, as lubrication
+                dashpots += 1;
+                let l = dp.forces(&v.du[i], &v.du[j], &v.dw(i), &v.dw(j), &nalgebra::Matrix3::zeros());
+                add(i, 0, &l.f_p);
+                add(j, 0, &l.f_q);
+                add(i, 3, &l.t_p);
+                add(j, 3, &l.t_q);
+            }
             if let Some(c) = st.contact.as_deref() {
-                if c.gamma_n > 0.0 || c.gamma_t > 0.0 {
+                if c.gamma_t > 0.0 {
                     dashpots += 1;
                     tangential += usize::from(c.gamma_t > 0.0);
                     let f_q = b.dashpot_force_on_q(st, &v);
@@ -312,10 +327,10 @@ fn assembled_matrix_is_the_response_of_the_pair_forces() {
             }
         }
         assert!(lubricated > 20, "{name}: {lubricated} lubricated pairs");
-        if scene.contact.model == ContactModel::SpringDashpot {
+        if scene.contact.model == ContactModel::Lfdem {
             assert!(dashpots > 0, "{name}: no dashpot in contact");
         }
-        if scene.has_friction() {
+        if scene.has_friction() && scene.contact.model != ContactModel::Lfdem {
             assert!(tangential > 0, "{name}: no tangential dashpot");
         }
         let scale = rx.amax();
@@ -340,6 +355,12 @@ fn stress_power_equals_dissipation_plus_elastic_power() {
     use rand::{Rng, SeedableRng};
     let e = oobleck::assembly::balance::shear_rate_of_strain();
     for (name, scene) in power_scenes() {
+        if scene.contact.model == ContactModel::Lfdem {
+            // the C++ code's conventions break the Onsager symmetry this balance rests on:
+            // its dashpot's affine load carries surface-lever torques rather than B and C,
+            // and its rotation stresslet uses the Y^M coefficients (contact::lfdem)
+            continue;
+        }
         let (simbox, p, pairs, mut b) = power_scene_balance(&scene);
         if scene.has_friction() {
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
@@ -400,13 +421,6 @@ fn stress_power_equals_dissipation_plus_elastic_power() {
             }
             if let Some(c) = &st.contact {
                 let n = st.n();
-                if c.gamma_n > 0.0 {
-                    let a = st.r * n.dot(&(e * n));
-                    let f = n * (c.gamma_n * a);
-                    add(i, 0, &f);
-                    add(j, 0, &(-f));
-                    ere += c.gamma_n * a * a;
-                }
                 if c.gamma_t > 0.0 {
                     let va = e * st.r_vec - n * n.dot(&(e * st.r_vec));
                     let f = va * c.gamma_t;

@@ -40,12 +40,12 @@ use super::operator::{BlockOperator, PairBlock::{Pp, Pq, Qq}};
 use super::pattern::BlockPattern;
 use super::solver::{CholeskySolver, SingleStorage, SolveError};
 use super::subdomain::SubdomainPreconditioner;
-use crate::contact::{kinematics, ContactForce, ContactGeometry, ContactHistory, ContactLaw};
+use crate::contact::{kinematics, ContactForce, ContactHistory, ContactLaw};
 use crate::geometry::SimBox;
 use crate::repulsion::Repulsion;
-use crate::lubrication::{LubricationLevel, NearFieldCoefficients, PairResistance};
+use crate::lubrication::{LubricationLevel, NearFieldCoefficients, PairCouplings, PairResistance, StressletConvention};
 use crate::onebody::{self, OneBodyFactors};
-use crate::scene::{ControlMode, FactorPrecision, Lubrication, Regularisation, Scene, SolverMethod};
+use crate::scene::{ContactModel, ControlMode, FactorPrecision, Lubrication, Regularisation, Scene, SolverMethod};
 use crate::fault::FaultKind;
 use crate::stress::StressletSums;
 use crate::Vec3;
@@ -216,6 +216,11 @@ pub struct BalanceModel {
     /// units (`F0 = 6 pi eta0 a^2 gamma_dot` in rate units, else the scene's force unit);
     /// empty = none, else one per particle. Not set by any scene: a library input.
     pub external_force: Vec<Vec3>,
+    /// How the pair stresslets are written (traceless, or the C++ LF-DEM code's way).
+    pub stresslet_convention: StressletConvention,
+    /// Split the stress by the source of the velocities, as the C++ LF-DEM code reports it
+    /// ([`ForceBalance::stresslets_by_source`]), instead of by the force that carries it.
+    pub split_by_source: bool,
 }
 
 /// Largest system (particles) that [`SolverMethod::Auto`] solves with a direct factor;
@@ -270,6 +275,8 @@ impl BalanceModel {
             subdomain_max_iter: scene.solver.subdomain_max_iter,
             subdomain_overlap: scene.solver.subdomain_overlap,
             external_force: Vec::new(),
+            stresslet_convention: if scene.contact.model == ContactModel::Lfdem { StressletConvention::Lfdem } else { StressletConvention::Traceless },
+            split_by_source: scene.contact.model == ContactModel::Lfdem,
         }
     }
 
@@ -361,7 +368,7 @@ impl PairState {
     /// True when the pair adds a resistance block to `R` (lubrication or contact dashpots).
     #[inline]
     pub fn couples(&self) -> bool {
-        self.lub.is_some() || self.contact.as_ref().is_some_and(|c| c.gamma_n > 0.0 || c.gamma_t > 0.0)
+        self.lub.is_some() || self.contact.as_ref().is_some_and(|c| c.gamma_t > 0.0 || c.dashpot.is_some())
     }
 }
 
@@ -480,6 +487,25 @@ impl CoefficientCache {
     }
 }
 
+/// The right-hand sides whose last solutions are kept as warm starts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+enum Slot {
+    /// Rate control: the whole right-hand side; stress control: its part per unit rate.
+    Rate = 0,
+    /// Stress control: the static forces.
+    Force = 1,
+    /// A Brownian force.
+    Brownian = 2,
+    /// The sources of [`ForceBalance::stresslets_by_source`]: contact springs, the
+    /// dashpots' affine load, the repulsion.
+    Contact = 3,
+    Dashpot = 4,
+    Repulsion = 5,
+}
+
+/// Number of [`Slot`]s.
+const SLOTS: usize = 6;
+
 /// Assembles and solves the force balance for a fixed neighbour list.
 pub struct ForceBalance {
     /// The physics switched on.
@@ -500,6 +526,12 @@ pub struct ForceBalance {
     rhs_rate: Vec<f64>,
     /// Springs, friction, repulsion.
     rhs_force: Vec<f64>,
+    /// With [`BalanceModel::split_by_source`]: the parts of the right-hand sides by source,
+    /// the contact springs and friction, the `lfdem` dashpots' affine load (per unit rate)
+    /// and the repulsion (empty otherwise).
+    rhs_contact: Vec<f64>,
+    rhs_dashpot: Vec<f64>,
+    rhs_repulsion: Vec<f64>,
     /// The acting pairs evaluated by the last [`ForceBalance::solve`], in pair-list order.
     pub states: Vec<PairState>,
     /// Smallest gap `xi` over all listed pairs at the last evaluation (infinite without pairs).
@@ -508,12 +540,11 @@ pub struct ForceBalance {
     history: Vec<Option<ContactHistory>>,
     /// A factor of the current pattern exists (possibly of an earlier matrix).
     factor_valid: bool,
-    /// The last solutions (warm starts of reused-factor CG): rate-control or rate part,
-    /// force part, Brownian force.
-    last_x: [Vec<f64>; 3],
+    /// The last solutions (warm starts of reused-factor CG), one per [`Slot`].
+    last_x: [Vec<f64>; SLOTS],
     /// Change of each solution over the last step announced by
     /// [`ForceBalance::extrapolate_next`], and that step's length (time).
-    step_delta: [Vec<f64>; 3],
+    step_delta: [Vec<f64>; SLOTS],
     step_delta_dt: f64,
     /// The step (time) from the configuration of the last solve to that of the next, when
     /// announced: the warm start is then extrapolated along the last step.
@@ -540,6 +571,9 @@ impl ForceBalance {
             rhs: vec![0.0; dim],
             rhs_rate: vec![0.0; dim],
             rhs_force: vec![0.0; dim],
+            rhs_contact: Vec::new(),
+            rhs_dashpot: Vec::new(),
+            rhs_repulsion: Vec::new(),
             model,
             pairs,
             n,
@@ -549,8 +583,8 @@ impl ForceBalance {
             min_gap: f64::INFINITY,
             history,
             factor_valid: false,
-            last_x: [Vec::new(), Vec::new(), Vec::new()],
-            step_delta: [Vec::new(), Vec::new(), Vec::new()],
+            last_x: Default::default(),
+            step_delta: Default::default(),
             step_delta_dt: 0.0,
             pending_step: None,
             exact_current: false,
@@ -615,9 +649,12 @@ impl ForceBalance {
         let m = &self.model;
         let level = match m.lubrication {
             Lubrication::Full => Some(LubricationLevel::Full),
+            Lubrication::Tangential => Some(LubricationLevel::Tangential),
             Lubrication::Squeeze => Some(LubricationLevel::Squeeze),
             Lubrication::None => None,
         };
+        // the lfdem model: lubrication only at positive gaps out of contact, a dashpot in contact
+        let dashpot = m.contact.lfdem;
         let tracks = m.contact.tracks_history();
         self.states.clear();
         self.min_gap = f64::INFINITY;
@@ -625,13 +662,18 @@ impl ForceBalance {
             let (pu, qu) = (p as usize, q as usize);
             let r_vec = simbox.separation(&positions[pu], &positions[qu]);
             let (a_p, a_q) = (radius[pu], radius[qu]);
-            let geometry = ContactGeometry::new(&r_vec, a_p, a_q);
+            let geometry = m.contact.geometry(&r_vec, a_p, a_q);
             let (r, n, overlap) = (geometry.r, geometry.n, geometry.overlap);
             let xi = 2.0 * r / (a_p + a_q) - 2.0;
             self.min_gap = self.min_gap.min(xi);
             let history = if tracks { self.history[k].as_ref() } else { None };
-            let contact = m.contact.in_contact(overlap, history.is_some()).then(|| Box::new(m.contact.evaluate(&geometry, history)));
-            let lub_level = level.filter(|_| xi < m.xi_max && !contact.as_ref().is_some_and(|c| c.gamma_n > 0.0));
+            let mut contact = m.contact.in_contact(&geometry, history.is_some()).then(|| Box::new(m.contact.evaluate(&geometry, history)));
+            let lub_level = level.filter(|_| xi < m.xi_max && !(dashpot.is_some() && (contact.is_some() || xi <= 0.0)));
+            if let (Some(d), Some(c)) = (&dashpot, contact.as_mut()) {
+                let cp = self.coefficients.get(species[pu], species[qu], a_p, a_q);
+                let cq = self.coefficients.get(species[qu], species[pu], a_q, a_p);
+                c.dashpot = Some(d.resistance(a_p, a_q, n, &cp, &cq));
+            }
             let repulsion = m.repulsion.map_or(0.0, |rep| rep.force_on_q(a_p, a_q, -overlap));
             if lub_level.is_none() && contact.is_none() && repulsion == 0.0 && overlap <= 0.0 {
                 continue;
@@ -664,7 +706,7 @@ impl ForceBalance {
         self.assemble_at(simbox, positions, radius, species);
         let v = self.solve_deterministic(simbox, radius).and_then(|parts| self.drive_velocities(&parts, 0.0));
         if let Some(dt) = self.pending_step.take() {
-            if !self.step_delta[0].is_empty() {
+            if !self.step_delta[Slot::Rate as usize].is_empty() {
                 self.step_delta_dt = dt;
             }
         }
@@ -716,14 +758,14 @@ impl ForceBalance {
         match self.model.drive {
             Drive::Rate(gamma_dot) => {
                 self.rhs = self.rhs_rate.iter().zip(&self.rhs_force).map(|(r, f)| gamma_dot * r + f).collect();
-                let x = self.linear_solve(0)?;
+                let x = self.linear_solve(Slot::Rate)?;
                 Ok(DeterministicParts { fixed: self.velocities_of(&x, gamma_dot)?, per_rate: None, s_rate: 0.0, s_force: 0.0 })
             }
             Drive::Stress(_) => {
                 self.rhs.clone_from(&self.rhs_rate);
-                let xr = self.linear_solve(0)?;
+                let xr = self.linear_solve(Slot::Rate)?;
                 self.rhs.clone_from(&self.rhs_force);
-                let xf = self.linear_solve(1)?;
+                let xf = self.linear_solve(Slot::Force)?;
                 let vr = self.velocities_of(&xr, 1.0)?;
                 let vf = self.velocities_of(&xf, 0.0)?;
                 let c = 6.0 * std::f64::consts::PI / simbox.stress_volume();
@@ -776,7 +818,7 @@ impl ForceBalance {
     pub fn solve_force(&mut self, f: &[f64]) -> Result<Velocities, BalanceError> {
         self.rhs.clear();
         self.rhs.extend_from_slice(f);
-        let x = self.linear_solve(2)?;
+        let x = self.linear_solve(Slot::Brownian)?;
         self.velocities_of(&x, 0.0)
     }
 
@@ -821,7 +863,8 @@ impl ForceBalance {
     /// Solve the assembled system for `self.rhs`, warm-starting from slot `slot` of the
     /// last solutions: CG preconditioned by the previous factor when allowed and
     /// convergent, else a fresh numeric factorisation and a direct solve.
-    fn linear_solve(&mut self, slot: usize) -> Result<Vec<f64>, BalanceError> {
+    fn linear_solve(&mut self, slot: Slot) -> Result<Vec<f64>, BalanceError> {
+        let slot = slot as usize;
         let x = if self.exact_current {
             let mut x = self.rhs.clone();
             let t = std::time::Instant::now();
@@ -964,6 +1007,11 @@ impl ForceBalance {
         self.preconditioner.operator_changed();
         self.rhs_rate.iter_mut().for_each(|v| *v = 0.0);
         self.rhs_force.iter_mut().for_each(|v| *v = 0.0);
+        let by_source = if self.model.split_by_source { self.rhs_rate.len() } else { 0 };
+        for part in [&mut self.rhs_contact, &mut self.rhs_dashpot, &mut self.rhs_repulsion] {
+            part.clear();
+            part.resize(by_source, 0.0);
+        }
         let ob = self.model.one_body;
         for (j, &a) in radius.iter().enumerate() {
             for c in 0..3 {
@@ -993,6 +1041,8 @@ impl ForceBalance {
     fn assemble_pairs<const D: usize, const DD: usize>(&mut self) {
         let d = D;
         let e = self.e_inf;
+        let w_inf = shear_vorticity();
+        let by_source = self.model.split_by_source;
         for st in &self.states {
             let (k, p, q) = (st.k as usize, st.p as usize, st.q as usize);
             // the blocks go straight into the operator; only the coupling pairs have them
@@ -1004,24 +1054,11 @@ impl ForceBalance {
             let mut fq = [0.0f64; 6];
             if let Some(lub) = &st.lub {
                 let blk = blocks.as_mut().expect("a lubricated pair couples");
-                let b = lub.couplings();
-                let n = &b.n;
-                blk.add_xy(Pp, 0, 0, b.a_pp[0], b.a_pp[1], n);
-                blk.add_xy(Qq, 0, 0, b.a_qq[0], b.a_qq[1], n);
-                blk.add_xy(Pq, 0, 0, b.a_pq[0], b.a_pq[1], n);
+                add_resistance_blocks(blk, &lub.couplings(), d);
                 let sf = lub.strain_forces(&e);
                 add3v(&mut rp, 0, &sf.f_p);
                 add3v(&mut rq, 0, &sf.f_q);
                 if d == 6 {
-                    blk.add_cross(Pp, 3, 0, b.b_pp, n, false);
-                    blk.add_cross(Pp, 0, 3, b.b_pp, n, true);
-                    blk.add_xy(Pp, 3, 3, b.c_pp[0], b.c_pp[1], n);
-                    blk.add_cross(Qq, 3, 0, b.b_qq, n, false);
-                    blk.add_cross(Qq, 0, 3, b.b_qq, n, true);
-                    blk.add_xy(Qq, 3, 3, b.c_qq[0], b.c_qq[1], n);
-                    blk.add_cross(Pq, 3, 0, b.b_pq, n, false);
-                    blk.add_cross(Pq, 0, 3, b.b_qp, n, true);
-                    blk.add_xy(Pq, 3, 3, b.c_pq[0], b.c_pq[1], n);
                     add3v(&mut rp, 3, &sf.t_p);
                     add3v(&mut rq, 3, &sf.t_q);
                 }
@@ -1029,15 +1066,28 @@ impl ForceBalance {
             if let Some(c) = &st.contact {
                 let g = &c.geometry;
                 let n = g.n;
-                if c.gamma_n > 0.0 {
-                    let blk = blocks.as_mut().expect("a contact with a normal dashpot couples");
-                    blk.add_xy(Pp, 0, 0, c.gamma_n, 0.0, &n);
-                    blk.add_xy(Qq, 0, 0, c.gamma_n, 0.0, &n);
-                    blk.add_xy(Pq, 0, 0, -c.gamma_n, 0.0, &n);
-                    // affine part of the relative velocity: n.(U_inf(p) - U_inf(q)) = -r n.E.n
-                    let f = n * (c.gamma_n * g.r * n.dot(&(e * n)));
-                    add3v(&mut rp, 0, &f);
-                    add3v(&mut rq, 0, &(-f));
+                if let Some(dp) = &c.dashpot {
+                    let blk = blocks.as_mut().expect("a contact with a dashpot couples");
+                    add_resistance_blocks(blk, &dp.couplings(), d);
+                    // the affine motion of the pair, per unit rate: U_inf(p) - U_inf(q) = -(E r + Omega_inf x r)
+                    let u_rel = -(e * st.r_vec + w_inf.cross(&st.r_vec));
+                    let load = crate::contact::lfdem::affine_load(dp, &u_rel, &w_inf);
+                    let mut lp = [0.0f64; 6];
+                    let mut lq = [0.0f64; 6];
+                    add3v(&mut lp, 0, &load.f_p);
+                    add3v(&mut lq, 0, &(-load.f_p));
+                    if d == 6 {
+                        add3v(&mut lp, 3, &load.t_p);
+                        add3v(&mut lq, 3, &load.t_q);
+                    }
+                    for r in 0..d {
+                        rp[r] += lp[r];
+                        rq[r] += lq[r];
+                        if by_source {
+                            self.rhs_dashpot[p * d + r] += lp[r];
+                            self.rhs_dashpot[q * d + r] += lq[r];
+                        }
+                    }
                 }
                 if c.gamma_t > 0.0 {
                     // F_q = -gamma_t v_s with v_s = J (U_p, Omega_p, U_q, Omega_q) + T E r,
@@ -1072,11 +1122,21 @@ impl ForceBalance {
                     add3v(&mut fp, 3, &c.torque_on_p());
                     add3v(&mut fq, 3, &c.torque_on_q());
                 }
+                if by_source {
+                    for r in 0..d {
+                        self.rhs_contact[p * d + r] += fp[r];
+                        self.rhs_contact[q * d + r] += fq[r];
+                    }
+                }
             }
             if st.repulsion != 0.0 {
                 let f_q = st.n() * st.repulsion;
                 add3v(&mut fp, 0, &(-f_q));
                 add3v(&mut fq, 0, &f_q);
+                if by_source {
+                    add3(&mut self.rhs_repulsion, p * d, &(-f_q));
+                    add3(&mut self.rhs_repulsion, q * d, &f_q);
+                }
             }
             for r in 0..d {
                 self.rhs_rate[p * d + r] += rp[r];
@@ -1107,6 +1167,69 @@ impl ForceBalance {
         self.stresslet_sums(v, radius, true)
     }
 
+    /// Stresslet sums split by the source of the velocities, the way the C++ LF-DEM code
+    /// reports its stress (`System::calcStressPerParticle` of ryseto/LF_DEM 00fa7cc0): the
+    /// velocities are the sum of the responses `R^-1 b` to each source of the right-hand side,
+    /// and each part holds the lubrication stresslet `-G U` of its source's response besides
+    /// its own force's virial:
+    /// - `contact`: the springs' and the dashpots' virial (the dashpots on the total
+    ///   velocities) and `-G U_contact`, `U_contact` the response to the springs and friction;
+    /// - `dashpot`: `-G U_dashpot`, the response to the dashpots' affine load;
+    /// - `repulsion`: the repulsion's virial and `-G U_repulsion`;
+    /// - `hydro`: `M : E - G U_hydro`, the rest of the lubrication stresslets (the response to
+    ///   the strain forces `R_FE : E`);
+    /// - `einstein` and `brownian` as in [`ForceBalance::stresslets`].
+    ///
+    /// The totals equal those of [`ForceBalance::stresslets`] (up to the solver tolerance of
+    /// the extra solves, which reuse the current factor). Needs the assembly of the
+    /// configuration of `v` and [`BalanceModel::split_by_source`]; `v` at its shear rate.
+    pub fn stresslets_by_source(&mut self, v: &Velocities, radius: &[f64]) -> Result<StressletSums, BalanceError> {
+        assert!(self.model.split_by_source, "stresslets_by_source needs BalanceModel::split_by_source");
+        let mut s = self.stresslet_sums(v, radius, true);
+        // the dashpots' virial belongs to the contact part in that code
+        s.contact += s.dashpot;
+        s.dashpot = Matrix3::zeros();
+        let sources = [(Slot::Contact, 1.0), (Slot::Dashpot, v.gamma_dot), (Slot::Repulsion, 1.0)];
+        for (slot, scale) in sources {
+            let b = match slot {
+                Slot::Contact => &self.rhs_contact,
+                Slot::Dashpot => &self.rhs_dashpot,
+                _ => &self.rhs_repulsion,
+            };
+            if b.iter().all(|x| *x == 0.0) {
+                continue;
+            }
+            self.rhs.clone_from(b);
+            let x = self.linear_solve(slot)?;
+            let mut u = self.velocities_of(&x, 0.0)?;
+            u.du.iter_mut().for_each(|x| *x *= scale);
+            u.dw.iter_mut().for_each(|x| *x *= scale);
+            let gu = self.lubrication_stresslet(&u);
+            s.hydro -= gu;
+            match slot {
+                Slot::Contact => s.contact += gu,
+                Slot::Dashpot => s.dashpot += gu,
+                _ => s.repulsion += gu,
+            }
+        }
+        Ok(s)
+    }
+
+    /// The lubrication stresslets `-G U - H Omega` of velocities `u` alone (no strain term).
+    fn lubrication_stresslet(&self, u: &Velocities) -> Matrix3<f64> {
+        let zero = Matrix3::zeros();
+        let convention = self.model.stresslet_convention;
+        let mut total = Matrix3::zeros();
+        for st in &self.states {
+            if let Some(lub) = &st.lub {
+                let (p, q) = (st.p as usize, st.q as usize);
+                let (sp, sq) = lub.stresslets_with(&u.du[p], &u.du[q], &u.dw(p), &u.dw(q), &zero, convention);
+                total += sp + sq;
+            }
+        }
+        total
+    }
+
     /// Stresslet sums: the velocity-dependent parts (lubrication, Einstein, dashpots) at
     /// `v`, plus the static forces' virials (contact springs, repulsion) when `with_static`.
     fn stresslet_sums(&self, v: &Velocities, radius: &[f64], with_static: bool) -> StressletSums {
@@ -1114,17 +1237,18 @@ impl ForceBalance {
         let mut s = StressletSums::default();
         let ein: f64 = radius.iter().map(|&a| onebody::einstein_stresslet(a)).sum();
         s.einstein = e * (ein * self.model.one_body.se);
+        let convention = self.model.stresslet_convention;
         for st in &self.states {
             let (p, q) = (st.p as usize, st.q as usize);
             if let Some(lub) = &st.lub {
-                let (sp, sq) = lub.stresslets(&v.du[p], &v.du[q], &v.dw(p), &v.dw(q), &e);
+                let (sp, sq) = lub.stresslets_with(&v.du[p], &v.du[q], &v.dw(p), &v.dw(q), &e, convention);
                 s.hydro += sp + sq;
             }
             if let Some(c) = &st.contact {
                 if with_static {
                     s.contact -= virial(&st.r_vec, &c.static_force_on_q());
                 }
-                if c.gamma_n > 0.0 || c.gamma_t > 0.0 {
+                if c.gamma_t > 0.0 || c.dashpot.is_some() {
                     s.dashpot -= virial(&st.r_vec, &self.dashpot_force_on_q(st, v));
                 }
             }
@@ -1140,12 +1264,12 @@ impl ForceBalance {
         let Some(c) = &st.contact else { return Vec3::zeros() };
         let (p, q) = (st.p as usize, st.q as usize);
         let e = self.e_inf * v.gamma_dot;
-        let n = c.geometry.n;
         let mut f = Vec3::zeros();
-        if c.gamma_n > 0.0 {
-            // F_q = -gamma n n.(U_q - U_p), with U_q - U_p = dU_q - dU_p + (E + W) r
-            let rel = n.dot(&(v.du[q] - v.du[p])) + st.r * n.dot(&(e * n));
-            f -= n * (c.gamma_n * rel);
+        if let Some(dp) = &c.dashpot {
+            // the lfdem dashpot on the total velocities: U_p - U_q = dU_p - dU_q - (E r + Omega_inf x r)
+            let w_inf = shear_vorticity() * v.gamma_dot;
+            let rel = v.du[p] - v.du[q] - (e * st.r_vec + w_inf.cross(&st.r_vec));
+            f -= crate::contact::lfdem::force_on_p(dp, &rel, &(v.dw(p) + w_inf), &(v.dw(q) + w_inf));
         }
         if c.gamma_t > 0.0 {
             let m = kinematics::PairMotion { du_p: v.du[p], du_q: v.du[q], dw_p: v.dw(p), dw_q: v.dw(q), e: &e };
@@ -1212,11 +1336,11 @@ impl ForceBalance {
             .map(|(&(p, q), h)| {
                 let (pu, qu) = (p as usize, q as usize);
                 let (a_p, a_q) = (radius[pu], radius[qu]);
-                let g1 = ContactGeometry::new(&box1.separation(&x1[pu], &x1[qu]), a_p, a_q);
+                let g1 = law.geometry(&box1.separation(&x1[pu], &x1[qu]), a_p, a_q);
                 match h {
-                    None => law.in_contact(g1.overlap, false).then(ContactHistory::default),
+                    None => law.in_contact(&g1, false).then(ContactHistory::default),
                     Some(h) => {
-                        let g0 = ContactGeometry::new(&box0.separation(&x0[pu], &x0[qu]), a_p, a_q);
+                        let g0 = law.geometry(&box0.separation(&x0[pu], &x0[qu]), a_p, a_q);
                         let m = kinematics::PairMotion { du_p: v.du[pu], du_q: v.du[qu], dw_p: v.dw(pu), dw_q: v.dw(qu), e: &e };
                         let spin = (v.dw(pu) + v.dw(qu)) * 0.5 + w_inf;
                         law.advance(h, &g0, &g1, &m, &spin, dt)
@@ -1231,6 +1355,32 @@ impl ForceBalance {
 #[inline]
 fn virial(r: &Vec3, f: &Vec3) -> Matrix3<f64> {
     (r * f.transpose() + f * r.transpose()) * 0.5
+}
+
+/// Add a pair's translation and (with `d = 6`) rotation blocks to its operator blocks.
+fn add_resistance_blocks<const D: usize, const DD: usize>(blk: &mut super::operator::PairBlocksMut<'_, D, DD>, b: &PairCouplings, d: usize) {
+    let n = &b.n;
+    blk.add_xy(Pp, 0, 0, b.a_pp[0], b.a_pp[1], n);
+    blk.add_xy(Qq, 0, 0, b.a_qq[0], b.a_qq[1], n);
+    blk.add_xy(Pq, 0, 0, b.a_pq[0], b.a_pq[1], n);
+    if d == 6 {
+        blk.add_cross(Pp, 3, 0, b.b_pp, n, false);
+        blk.add_cross(Pp, 0, 3, b.b_pp, n, true);
+        blk.add_xy(Pp, 3, 3, b.c_pp[0], b.c_pp[1], n);
+        blk.add_cross(Qq, 3, 0, b.b_qq, n, false);
+        blk.add_cross(Qq, 0, 3, b.b_qq, n, true);
+        blk.add_xy(Qq, 3, 3, b.c_qq[0], b.c_qq[1], n);
+        blk.add_cross(Pq, 3, 0, b.b_pq, n, false);
+        blk.add_cross(Pq, 0, 3, b.b_qp, n, true);
+        blk.add_xy(Pq, 3, 3, b.c_pq[0], b.c_pq[1], n);
+    }
+}
+
+#[inline]
+fn add3(v: &mut [f64], o: usize, x: &Vec3) {
+    v[o] += x.x;
+    v[o + 1] += x.y;
+    v[o + 2] += x.z;
 }
 
 #[inline]

@@ -1,7 +1,9 @@
 //! The contact law of a scene and the forces of one contact.
 //!
-//! Normal: a spring `F_n = kn delta` along `n` on q (Mari et al. 2014, eq. 8), with the
-//! normal dashpot of the `spring-dashpot` model. Cohesion (pull-off force `F_a`): once
+//! Normal: a spring `F_n = kn delta` along `n` on q (Mari et al. 2014, eq. 8). In the
+//! `lfdem` model (the C++ LF-DEM code's, [`super::lfdem`]) the springs are per unit mean
+//! radius of the pair (`kn (a_p + a_q)/2`, likewise kt and kr), the lever arms are the
+//! radii, and a dashpot with the pair's zero-gap lubrication blocks acts in contact. Cohesion (pull-off force `F_a`): once
 //! formed, a contact persists while `kn delta + F_a >= 0`, so the spring may pull with up
 //! to `F_a` before the spheres come apart, and friction sees the load `F_n + F_a`.
 //! Tangential: a spring `F_t = -kt xi` on q with the Coulomb limit: a sticking contact
@@ -17,8 +19,10 @@
 use super::geometry::ContactGeometry;
 use super::history::{ContactHistory, ContactState};
 use super::kinematics::{self, PairMotion};
-use super::normal::{dashpot_coefficient, DASHPOT_KN_TAU_FACTOR};
-use crate::scene::{ContactModel, Scene};
+use super::lfdem::LfdemDashpot;
+use super::normal::DASHPOT_KN_TAU_FACTOR;
+use crate::lubrication::PairResistance;
+use crate::scene::{ContactModel, Lubrication, Scene};
 use crate::Vec3;
 
 /// Relative tolerance of the Coulomb test of a sliding contact, whose stretch was set to the
@@ -49,12 +53,17 @@ pub struct Friction {
 pub struct ContactLaw {
     /// Contact model.
     pub model: ContactModel,
-    /// Normal stiffness, force per a.
+    /// Normal stiffness, force per a (`lfdem`: per a and per unit mean radius of the pair).
     pub kn: f64,
-    /// Normal dashpot coefficient (spring-dashpot model, else 0), units of 6 pi eta a.
-    pub gamma_n: f64,
-    /// Contact relaxation time of the spring-dashpot model.
+    /// Contact relaxation time of the `lfdem` dashpot, units of time (`<= 0`: `1/delta`).
     pub tau: f64,
+    /// The `lfdem` model's in-contact dashpot (None for the other models).
+    pub lfdem: Option<LfdemDashpot>,
+    /// Regularisation gap `delta` of the lubrication (units of the mean radius), and whether
+    /// the `lfdem` dashpot has tangential terms: what [`ContactLaw::with_stiffness`] needs to
+    /// rebuild that dashpot.
+    lfdem_delta: f64,
+    lfdem_tangential: bool,
     /// Cohesive pull-off force (0: none).
     pub cohesion: f64,
     /// Friction, when the scene has any.
@@ -72,12 +81,12 @@ pub struct ContactForce {
     pub tangential: Vec3,
     /// Rolling spring force "on p": the couple `a_pq n x F_r` acts on p, its opposite on q.
     pub rolling: Vec3,
-    /// Normal dashpot coefficient (0 unless spring-dashpot), units of 6 pi eta a.
-    pub gamma_n: f64,
     /// Tangential dashpot coefficient (sticking contacts only), units of 6 pi eta a.
     pub gamma_t: f64,
     /// Frictionless, sticking or sliding.
     pub state: ContactState,
+    /// The `lfdem` model's dashpot of this pair (its A, B, C blocks), set by the force balance.
+    pub dashpot: Option<PairResistance>,
 }
 
 impl ContactForce {
@@ -102,11 +111,14 @@ impl ContactLaw {
     pub fn new(scene: &Scene) -> Self {
         let c = &scene.contact;
         let f = &scene.friction;
+        let lfdem_tangential = scene.hydro.lubrication == Lubrication::Tangential || scene.has_friction();
         ContactLaw {
             model: c.model,
             kn: c.kn,
-            gamma_n: if c.model == ContactModel::SpringDashpot { dashpot_coefficient(c.kn, c.tau) } else { 0.0 },
             tau: c.tau,
+            lfdem: (c.model == ContactModel::Lfdem).then(|| LfdemDashpot::new(c.kn, c.tau, scene.hydro.delta, lfdem_tangential)),
+            lfdem_delta: scene.hydro.delta,
+            lfdem_tangential,
             cohesion: c.cohesion,
             friction: scene.has_friction().then(|| Friction {
                 kt: f.kt,
@@ -125,14 +137,37 @@ impl ContactLaw {
     pub fn with_stiffness(&self, kn: f64, kt: f64) -> ContactLaw {
         let mut law = *self;
         law.kn = kn;
-        if law.gamma_n > 0.0 {
-            law.gamma_n = dashpot_coefficient(kn, law.tau);
+        if law.lfdem.is_some() {
+            law.lfdem = Some(LfdemDashpot::new(kn, law.tau, law.lfdem_delta, law.lfdem_tangential));
         }
         if let Some(f) = law.friction.as_mut() {
             f.kt = kt;
             f.gamma_t = DASHPOT_KN_TAU_FACTOR * kt * f.tau_t;
         }
         law
+    }
+
+    /// The geometry of a pair at separation `r_vec = x_q - x_p` (radii `a_p`, `a_q`, units of
+    /// a), with the lever arms of the model: to the middle of the overlap, or the radii in
+    /// the `lfdem` model (`Contact.cpp`, `addUpForceTorque`: `a0 n x F`).
+    pub fn geometry(&self, r_vec: &Vec3, a_p: f64, a_q: f64) -> ContactGeometry {
+        let mut g = ContactGeometry::new(r_vec, a_p, a_q);
+        if self.model == ContactModel::Lfdem {
+            g.lever_p = a_p;
+            g.lever_q = a_q;
+        }
+        g
+    }
+
+    /// Factor of the spring stiffnesses for a pair: 1, or the pair's mean radius (units of a)
+    /// in the `lfdem` model.
+    #[inline]
+    pub fn stiffness_scale(&self, g: &ContactGeometry) -> f64 {
+        if self.model == ContactModel::Lfdem {
+            0.5 * (g.r + g.overlap)
+        } else {
+            1.0
+        }
     }
 
     /// The tangential stiffness (0 without friction).
@@ -154,22 +189,28 @@ impl ContactLaw {
         }
     }
 
-    /// Whether a pair with this overlap is in contact, given whether it was at the end of the last step.
-    pub fn in_contact(&self, overlap: f64, was_in_contact: bool) -> bool {
-        self.model != ContactModel::None && (overlap > 0.0 || (was_in_contact && self.kn * overlap + self.cohesion >= 0.0))
+    /// Whether a pair with geometry `g` is in contact, given whether it was at the end of the last step.
+    pub fn in_contact(&self, g: &ContactGeometry, was_in_contact: bool) -> bool {
+        self.model != ContactModel::None && (g.overlap > 0.0 || (was_in_contact && self.normal_force(g) + self.cohesion >= 0.0))
+    }
+
+    /// The normal spring force `kn delta` (times the stiffness scale), force units.
+    #[inline]
+    pub fn normal_force(&self, g: &ContactGeometry) -> f64 {
+        self.kn * self.stiffness_scale(g) * g.overlap
     }
 
     /// The load that friction sees, `kn delta + F_a`.
     #[inline]
-    fn load(&self, overlap: f64) -> f64 {
-        (self.kn * overlap + self.cohesion).max(0.0)
+    fn load(&self, g: &ContactGeometry) -> f64 {
+        (self.normal_force(g) + self.cohesion).max(0.0)
     }
 
-    /// True when friction acts at this overlap (there is friction, and the normal spring
+    /// True when friction acts at this geometry (there is friction, and the normal spring
     /// force is above the critical load).
-    pub fn is_frictional(&self, overlap: f64) -> bool {
+    pub fn is_frictional(&self, g: &ContactGeometry) -> bool {
         match &self.friction {
-            Some(f) => f.critical_load == 0.0 || self.kn * overlap > f.critical_load,
+            Some(f) => f.critical_load == 0.0 || self.normal_force(g) > f.critical_load,
             None => false,
         }
     }
@@ -178,30 +219,32 @@ impl ContactLaw {
     pub fn evaluate(&self, g: &ContactGeometry, h: Option<&ContactHistory>) -> ContactForce {
         let mut cf = ContactForce {
             geometry: *g,
-            normal: self.kn * g.overlap,
+            normal: self.normal_force(g),
             tangential: Vec3::zeros(),
             rolling: Vec3::zeros(),
-            gamma_n: self.gamma_n,
             gamma_t: 0.0,
             state: ContactState::Frictionless,
+            dashpot: None,
         };
-        if let (Some(f), Some(h), true) = (&self.friction, h, self.is_frictional(g.overlap)) {
-            let load = self.load(g.overlap);
+        if let (Some(f), Some(h), true) = (&self.friction, h, self.is_frictional(g)) {
+            let scale = self.stiffness_scale(g);
+            let (kt, kr) = (f.kt * scale, f.kr * scale);
+            let load = self.load(g);
             let xi = h.stretch.norm();
             let sliding = xi > 0.0
-                && (f.kt * xi > f.mu_static * load || (h.state == ContactState::Sliding && f.kt * xi >= f.mu_dynamic * load * (1.0 - COULOMB_TOLERANCE)));
+                && (kt * xi > f.mu_static * load || (h.state == ContactState::Sliding && kt * xi >= f.mu_dynamic * load * (1.0 - COULOMB_TOLERANCE)));
             if sliding {
                 cf.state = ContactState::Sliding;
                 cf.tangential = -h.stretch * (f.mu_dynamic * load / xi);
             } else {
                 cf.state = ContactState::Sticking;
-                cf.tangential = -h.stretch * f.kt;
+                cf.tangential = -h.stretch * kt;
                 cf.gamma_t = f.gamma_t;
             }
             if f.mu_rolling > 0.0 {
                 let psi = h.roll.norm();
                 let rlimit = f.mu_rolling * load;
-                cf.rolling = if f.kr * psi > rlimit { -h.roll * (rlimit / psi) } else { -h.roll * f.kr };
+                cf.rolling = if kr * psi > rlimit { -h.roll * (rlimit / psi) } else { -h.roll * kr };
             }
         }
         cf
@@ -212,16 +255,18 @@ impl ContactLaw {
     /// geometry `g1` (`spin`: the pair's mean total angular velocity, for the twist), and
     /// apply the Coulomb limits at the end load. None when the contact has opened.
     pub fn advance(&self, h: &ContactHistory, g0: &ContactGeometry, g1: &ContactGeometry, m: &PairMotion, spin: &Vec3, dt: f64) -> Option<ContactHistory> {
-        if !self.in_contact(g1.overlap, true) {
+        if !self.in_contact(g1, true) {
             return None;
         }
         let Some(f) = &self.friction else {
             return Some(ContactHistory::default());
         };
-        if !self.is_frictional(g1.overlap) {
+        if !self.is_frictional(g1) {
             return Some(ContactHistory::default());
         }
-        let was = if self.is_frictional(g0.overlap) { *h } else { ContactHistory::default() };
+        let scale = self.stiffness_scale(g1);
+        let (kt, kr) = (f.kt * scale, f.kr * scale);
+        let was = if self.is_frictional(g0) { *h } else { ContactHistory::default() };
         let mut stretch = was.stretch + kinematics::sliding_velocity(g0, m) * dt;
         let mut roll = was.roll;
         if f.mu_rolling > 0.0 {
@@ -230,11 +275,11 @@ impl ContactLaw {
         let twist = 0.5 * spin.dot(&(g0.n + g1.n)) * dt;
         stretch = super::history::carry(&stretch, &g0.n, &g1.n, twist);
         roll = super::history::carry(&roll, &g0.n, &g1.n, twist);
-        let load = self.load(g1.overlap);
+        let load = self.load(g1);
         let xi = stretch.norm();
         let limit = if was.state == ContactState::Sliding { f.mu_dynamic } else { f.mu_static } * load;
-        let state = if f.kt * xi > limit {
-            let cap = f.mu_dynamic * load / f.kt;
+        let state = if kt * xi > limit {
+            let cap = f.mu_dynamic * load / kt;
             stretch *= if xi > 0.0 { cap / xi } else { 0.0 };
             ContactState::Sliding
         } else {
@@ -242,7 +287,7 @@ impl ContactLaw {
         };
         if f.mu_rolling > 0.0 {
             let psi = roll.norm();
-            let cap = f.mu_rolling * load / f.kr;
+            let cap = f.mu_rolling * load / kr;
             if psi > cap {
                 roll *= cap / psi;
             }

@@ -9,7 +9,8 @@
 //! - [`kinematics`]: the sliding and rolling velocities the springs integrate;
 //! - [`history`]: the stretched springs carried from step to step, kept in the tangent
 //!   plane as the pair turns, and the Coulomb limits that make a contact slide;
-//! - [`law`]: the parameters of a scene, and the evaluation of a contact's forces.
+//! - [`law`]: the parameters of a scene, and the evaluation of a contact's forces;
+//! - [`lfdem`]: the in-contact dashpot of the C++ LF-DEM code (the `lfdem` model).
 //!
 //! Only scenes with friction or cohesion keep a history; frictionless contacts are a
 //! function of the overlap alone.
@@ -18,9 +19,11 @@ pub mod geometry;
 pub mod history;
 pub mod kinematics;
 pub mod law;
+pub mod lfdem;
 pub mod normal;
 
 pub use geometry::ContactGeometry;
 pub use history::{ContactHistory, ContactState};
 pub use law::{ContactForce, ContactLaw, Friction};
-pub use normal::{dashpot_coefficient, spring_force_on_q, DASHPOT_KN_TAU_FACTOR};
+pub use lfdem::LfdemDashpot;
+pub use normal::{spring_force_on_q, DASHPOT_KN_TAU_FACTOR};

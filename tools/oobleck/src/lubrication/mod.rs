@@ -13,4 +13,4 @@ pub use scalars::*;
 
 pub mod pair;
 pub mod tensors;
-pub use pair::{PairBlocks, PairCouplings, PairResistance, PairView, StrainForces};
+pub use pair::{PairBlocks, PairCouplings, PairResistance, PairView, StrainForces, StressletConvention};

@@ -51,7 +51,7 @@ fn scale_m(a1: f64) -> f64 {
 
 /// One sphere's view of a pair: its radius, the unit vector to the other sphere,
 /// and the near-field scalars with itself as sphere 1.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PairView {
     /// Radius of this sphere ("sphere 1"), units of a.
     pub a1: f64,
@@ -91,9 +91,14 @@ impl PairView {
     /// of [`super::tensors`] (`g_dot_u`, `h_dot_w`, `m_colon_e`) summed before they are built:
     /// all of them are `alpha n n + beta I + n w^T + w n^T`, so only `alpha`, `beta` and
     /// `w` are accumulated (tested against the sum of the separate tensors).
-    fn stresslet(&self, du_self: &Vec3, du_other: &Vec3, dw_self: &Vec3, dw_other: &Vec3, e: &Matrix3<f64>) -> Matrix3<f64> {
+    fn stresslet(&self, du_self: &Vec3, du_other: &Vec3, dw_self: &Vec3, dw_other: &Vec3, e: &Matrix3<f64>, convention: StressletConvention) -> Matrix3<f64> {
         let (s, n) = (&self.s, &self.n);
         let (sg, sh, sm) = (scale_bg(self.a1), scale_ch(self.a1), scale_m(self.a1));
+        // the rotation term's coefficients: Y^H, or that code's Y^M in their place
+        let (rot11, rot12, s_rot) = match convention {
+            StressletConvention::Traceless => (s.yh11, s.yh12, sh),
+            StressletConvention::Lfdem => (s.ym11, s.ym12, sm),
+        };
         let en = e * n;
         let nen = n.dot(&en);
         let (nu1, nu2) = (n.dot(du_self), n.dot(du_other));
@@ -102,9 +107,12 @@ impl PairView {
         let c_g = (s.xg11 * nu1 + s.xg12 * nu2) * sg;
         let y_m = (s.ym11 + s.ym12) * sm;
         let alpha = c_m - c_g - 2.0 * y_m * nen + 2.0 * (s.yg11 * nu1 + s.yg12 * nu2) * sg;
-        let beta = (c_g - c_m) / 3.0;
+        let beta = match convention {
+            StressletConvention::Traceless => (c_g - c_m) / 3.0,
+            StressletConvention::Lfdem => 0.0,
+        };
         // the symmetrised n w^T parts
-        let w = en * y_m - (du_self * s.yg11 + du_other * s.yg12) * sg - (dw_self * s.yh11 + dw_other * s.yh12).cross(n) * sh;
+        let w = en * y_m - (du_self * s.yg11 + du_other * s.yg12) * sg - (dw_self * rot11 + dw_other * rot12).cross(n) * s_rot;
         let mut out = n * (n * alpha + w).transpose() + w * n.transpose();
         for i in 0..3 {
             out[(i, i)] += beta;
@@ -113,8 +121,22 @@ impl PairView {
     }
 }
 
+/// How the pair stresslets are written.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum StressletConvention {
+    /// Jeffrey (1992): the `X^G` and `X^M` terms carry `(n n - I/3)`, so the stresslets are
+    /// traceless and the pair lubrication adds no particle pressure.
+    Traceless,
+    /// The C++ LF-DEM code's (ryseto/LF_DEM 00fa7cc0, `Lubrication::addGUStresslet` and
+    /// `addMEStresslet`): the `X^G` and `X^M` terms carry `n n` without the trace removal
+    /// (so its particle pressure has a lubrication part), and the rotation term
+    /// `H . Omega` is evaluated with the `Y^M` coefficients in place of `Y^H` (for equal
+    /// spheres the two sums `11 + 12` agree; the terms differ for unequal rotations).
+    Lfdem,
+}
+
 /// The lubrication resistance of one pair (p, q), from both views.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct PairResistance {
     /// View of sphere p (n from p to q).
     pub p: PairView,
@@ -236,9 +258,14 @@ impl PairResistance {
         }
     }
 
-    /// Lubrication stresslets of p and q for non-affine velocities `du`, `dw`.
+    /// Lubrication stresslets of p and q for non-affine velocities `du`, `dw` (traceless).
     pub fn stresslets(&self, du_p: &Vec3, du_q: &Vec3, dw_p: &Vec3, dw_q: &Vec3, e: &Matrix3<f64>) -> (Matrix3<f64>, Matrix3<f64>) {
-        (self.p.stresslet(du_p, du_q, dw_p, dw_q, e), self.q.stresslet(du_q, du_p, dw_q, dw_p, e))
+        self.stresslets_with(du_p, du_q, dw_p, dw_q, e, StressletConvention::Traceless)
+    }
+
+    /// Lubrication stresslets of p and q in a given [`StressletConvention`].
+    pub fn stresslets_with(&self, du_p: &Vec3, du_q: &Vec3, dw_p: &Vec3, dw_q: &Vec3, e: &Matrix3<f64>, convention: StressletConvention) -> (Matrix3<f64>, Matrix3<f64>) {
+        (self.p.stresslet(du_p, du_q, dw_p, dw_q, e, convention), self.q.stresslet(du_q, du_p, dw_q, dw_p, e, convention))
     }
 
     /// Lubrication forces and torques on p and q for given non-affine velocities:
@@ -293,7 +320,7 @@ mod tests {
                 let reference = m_colon_e(s.xm11 + s.xm12, s.ym11 + s.ym12, &v.n, &e) * scale_m(v.a1)
                     - (g_dot_u(s.xg11, s.yg11, &v.n, &us) + g_dot_u(s.xg12, s.yg12, &v.n, &uo)) * scale_bg(v.a1)
                     - (h_dot_w(s.yh11, &v.n, &ws) + h_dot_w(s.yh12, &v.n, &wo)) * scale_ch(v.a1);
-                let fused = v.stresslet(&us, &uo, &ws, &wo, &e);
+                let fused = v.stresslet(&us, &uo, &ws, &wo, &e, StressletConvention::Traceless);
                 assert!((fused - reference).norm() <= 1e-12 * (1.0 + reference.norm()), "{a_p} {a_q} {xi}: {fused} vs {reference}");
             }
         }

@@ -103,6 +103,10 @@ pub enum LubricationLevel {
     /// The `1/xi` terms plus every `ln(1/xi)` term: `X^A, X^G, X^M` (log part) and
     /// `Y^A, Y^B, Y^C, Y^G, Y^H, Y^M`.
     Full,
+    /// The `1/xi` terms of `X^A, X^G, X^M` and the `ln(1/xi)` terms of the `Y` functions
+    /// only: the X functions keep their leading term alone. The level "tangential" of the
+    /// C++ LF-DEM code (ryseto/LF_DEM, `Lubrication::calcXYFunctions`).
+    Tangential,
 }
 
 /// Near-field resistance scalars of a pair, "11" (self) and "12" (cross) functions, in the
@@ -301,6 +305,8 @@ pub struct NearFieldCoefficients {
     singular: PairScalars,
     /// Coefficients of `ln(1/xi)`.
     log: PairScalars,
+    /// Coefficients of `ln(1/xi)` of the `Y` fields only (the X fields zero).
+    log_y: PairScalars,
 }
 
 impl NearFieldCoefficients {
@@ -344,10 +350,12 @@ impl NearFieldCoefficients {
             ym11: g2_ym(l),
             ym12: g5_ym(l),
         };
+        let log_y = PairScalars { xa11: 0.0, xa12: 0.0, xg11: 0.0, xg12: 0.0, xm11: 0.0, xm12: 0.0, ..log };
         NearFieldCoefficients {
             lambda,
             singular,
             log,
+            log_y,
         }
     }
 
@@ -386,6 +394,16 @@ impl NearFieldCoefficients {
         match level {
             LubricationLevel::Squeeze => self.singular.combine(inv, &PairScalars::default(), 0.0),
             LubricationLevel::Full => self.singular.combine(inv, &self.log, inv.ln()),
+            LubricationLevel::Tangential => self.singular.combine(inv, &self.log_y, inv.ln()),
         }
+    }
+
+    /// The scalars with the singular factor `1/xi` and the log factor `ln(1/xi)` replaced by
+    /// given numbers, `singular_factor` and `log_factor` (the `Y` log terms only, as at level
+    /// [`LubricationLevel::Tangential`]); dimensionless, in the normalisation of
+    /// [`PairScalars`]. The in-contact dashpot of the C++ LF-DEM code is this form with
+    /// `4 kn tau` and `log(1/delta)` ([`crate::contact::lfdem`]).
+    pub fn with_factors(&self, singular_factor: f64, log_factor: f64) -> PairScalars {
+        self.singular.combine(singular_factor, &self.log_y, log_factor)
     }
 }
