@@ -50,6 +50,9 @@ pub enum RunError {
     /// The checkpoint cannot be used.
     #[error("cannot resume: {0}")]
     Checkpoint(String),
+    /// The scene cannot be used with this packing.
+    #[error(transparent)]
+    Scene(#[from] crate::scene::SceneError),
     /// The output directory could not be created.
     #[error("cannot create the output directory {0}: {1}")]
     OutDir(PathBuf, std::io::Error),
@@ -238,6 +241,8 @@ pub fn run_shear(
     out: &Path,
     progress: impl FnMut(Progress),
 ) -> Result<RunSummary, RunError> {
+    let phi = packing.particles.packing_fraction(&packing.simbox);
+    scene.check_one_body_at(phi, "the scene")?;
     std::fs::create_dir_all(out).map_err(|e| RunError::OutDir(out.to_path_buf(), e))?;
     let start_strain = packing.strain;
     // numbered in slabs across y for memory locality (crate::neighbour::locality); the
