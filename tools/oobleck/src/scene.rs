@@ -1045,6 +1045,41 @@ mod tests {
         assert!(e.contains("time.disp_cap") && e.contains("[1, 100]"), "{e}");
     }
 
+    /// The guards of the hydrodynamic model and of the lfdem contact model: each refusal names
+    /// the field and says why (log terms negative beyond xi = 1, Kumar's fits for the other
+    /// lubrication level, a one-body drag that vanishes at the packing's phi, the C++ LF-DEM
+    /// code's lubrication levels and settings, the retired spring-dashpot).
+    #[test]
+    fn hydro_and_lfdem_guards() {
+        let err = |set: &[&str]| Scene::from_toml("", &set.iter().map(|s| s.to_string()).collect::<Vec<_>>(), "g.toml").unwrap_err().to_string();
+        let ok = |set: &[&str]| Scene::from_toml("", &set.iter().map(|s| s.to_string()).collect::<Vec<_>>(), "g.toml").unwrap();
+        let e = err(&["hydro.xi_max=1.5"]);
+        assert!(e.contains("hydro.xi_max") && e.contains("1 - hydro.delta") && e.contains("g.toml"), "{e}");
+        ok(&["hydro.xi_max=1.5", "hydro.lubrication=squeeze"]);
+        ok(&["hydro.xi_max=0.999"]);
+        assert!(err(&["hydro.xi_max=0.9995"]).contains("hydro.xi_max"), "xi_max + delta above 1");
+        let e = err(&["hydro.one_body=kumar-squeeze"]);
+        assert!(e.contains("kumar-squeeze") && e.contains("\"full\""), "{e}");
+        assert!(err(&["hydro.one_body=kumar-full", "hydro.lubrication=squeeze"]).contains("kumar-full"));
+        let s = ok(&["hydro.one_body=phi-max", "hydro.phi_max=0.6"]);
+        let e = s.check_one_body_at(0.62, "g.toml").unwrap_err().to_string();
+        assert!(e.contains("phi-max") && e.contains("hydro.phi_max") && e.contains("0.62"), "{e}");
+        assert!(s.check_one_body_at(0.55, "g.toml").is_ok());
+        let s = ok(&["hydro.one_body=kumar-full"]);
+        assert!(s.check_one_body_at(0.70, "g.toml").is_err() && s.check_one_body_at(0.55, "g.toml").is_ok());
+        let e = err(&["contact.model=spring-dashpot"]);
+        assert!(e.contains("retired") && e.contains("\"lfdem\""), "{e}");
+        let e = err(&["contact.model=lfdem"]);
+        assert!(e.contains("hydro.lubrication") && e.contains("X^A"), "{e}");
+        ok(&["contact.model=lfdem", "hydro.lubrication=tangential"]);
+        ok(&["contact.model=lfdem", "hydro.lubrication=squeeze", "contact.tau=0"]);
+        let e = err(&["contact.model=lfdem", "hydro.lubrication=tangential", "friction.mu=1"]);
+        assert!(e.contains("friction.tau_t"), "{e}");
+        ok(&["contact.model=lfdem", "hydro.lubrication=tangential", "friction.mu=1", "friction.tau_t=0"]);
+        assert!(err(&["contact.tau=0"]).contains("contact.tau"));
+        assert!(err(&["contact.model=lfdem", "hydro.lubrication=tangential", "hydro.regularisation=cutoff"]).contains("shift"));
+    }
+
     /// Brownian forces: kT = 1/Pe in rate units, 1 in Brownian units (docs/model.md); the
     /// combinations that cannot work are refused naming the field.
     #[test]
