@@ -1,7 +1,8 @@
 //! `oobleck-shear`: rate-controlled simple shear of a packing (lubrication + contacts).
 //!
 //! A thin binary: parses arguments, reads the scene and the packing, calls
-//! [`oobleck::run::run_shear`] and reports.
+//! [`oobleck::run::run_shear`] and reports; `--from-lfdem-params` translates a parameter
+//! file of the C++ LF-DEM code into a scene instead ([`oobleck::lfdem_params`]).
 
 use anyhow::{bail, Context, Result};
 use clap::Parser;
@@ -19,11 +20,19 @@ struct Args {
     #[arg(long)]
     scene: Option<PathBuf>,
     /// Packing file (HDF5, from oobleck-pack or a previous run's final.h5).
-    #[arg(long, required_unless_present_any = ["print_scene", "resume"])]
+    #[arg(long, required_unless_present_any = ["print_scene", "resume", "from_lfdem_params"])]
     packing: Option<PathBuf>,
     /// Output directory.
-    #[arg(long, required_unless_present_any = ["print_scene", "resume"])]
+    #[arg(long, required_unless_present_any = ["print_scene", "resume", "from_lfdem_params"])]
     out: Option<PathBuf>,
+    /// Translate a parameter file of the C++ LF-DEM code (ryseto/LF_DEM, a rate-controlled
+    /// run `LF_DEM -r 1h`) into a scene, write it (--scene-out, else stdout) and exit
+    /// without running; untranslatable parameters are errors naming them.
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["packing", "out", "resume", "scene", "set", "print_scene"])]
+    from_lfdem_params: Option<PathBuf>,
+    /// Where --from-lfdem-params writes the scene (atomically: a temporary file beside it, then a rename).
+    #[arg(long, value_name = "FILE", requires = "from_lfdem_params")]
+    scene_out: Option<PathBuf>,
     /// Continue the run in this directory from its checkpoint.toml (same scene, same files).
     #[arg(long, value_name = "RUN_DIR", conflicts_with_all = ["packing", "out", "scene", "set"])]
     resume: Option<PathBuf>,
@@ -75,6 +84,9 @@ fn run() -> Result<()> {
     if args.print_scene {
         print!("{DEFAULT_SCENE_TOML}");
         return Ok(());
+    }
+    if let Some(params) = &args.from_lfdem_params {
+        return translate_lfdem(params, args.scene_out.as_deref());
     }
     // a deliberate fault for tests of the failure path (oobleck::fault)
     if let Some(fault) = oobleck::fault::from_env()? {
@@ -176,6 +188,20 @@ fn run() -> Result<()> {
             summary.solves.reused,
             summary.solves.cg_iterations
         );
+    }
+    Ok(())
+}
+
+/// `--from-lfdem-params`: translate an LF-DEM parameter file into a scene
+/// ([`oobleck::lfdem_params`]) and write it to `out` atomically, or to stdout.
+fn translate_lfdem(params: &std::path::Path, out: Option<&std::path::Path>) -> Result<()> {
+    let text = std::fs::read_to_string(params).with_context(|| format!("cannot read the LF-DEM parameter file {}", params.display()))?;
+    let scene = oobleck::lfdem_params::translate(&text, &params.display().to_string())?;
+    match out {
+        Some(path) => {
+            oobleck::io::write_atomically(path, |tmp| std::fs::write(tmp, &scene).map_err(|source| oobleck::io::IoError::Io { file: tmp.to_path_buf(), source }))?;
+        }
+        None => print!("{scene}"),
     }
     Ok(())
 }

@@ -26,6 +26,7 @@
 //! - [`stress`]: stresslets and rheological functions;
 //! - [`protocol`]: what a run imposes over its course (steps, reversal);
 //! - [`scene`]: the run configuration ([`scene_suggest`]: nearest names for unknown keys);
+//! - [`lfdem_params`]: parameter files of the C++ LF-DEM code translated into scenes;
 //! - [`interrupt`]: stop requests (SIGINT, SIGTERM) polled by the run loop;
 //! - [`fault`]: deliberate numerical faults, for tests of the failure path.
 
@@ -44,6 +45,7 @@ pub mod scene;
 pub mod scene_suggest;
 pub mod stress;
 pub mod io;
+pub mod lfdem_params;
 pub mod lubrication;
 pub mod neighbour;
 pub mod pack;
