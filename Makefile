@@ -4,6 +4,8 @@
 #   make bench    benchmarks (release build), results for BENCHMARKS.md
 #   make bench-steady  the cost growth 500 -> 32,000 in steady shear (about 30 min)
 #   make check-scenes  the N = 500 phi = 0.50/0.55 scenes to strain 5 (long)
+#   make check-lfdem   the LF-DEM compatibility mode against the C++ code's reference series
+#                      (pipelines/lfdem.mk; long), tables in docs/lfdem-check-*.md
 
 CARGO    ?= cargo
 SUDO     := $(shell [ "$$(id -u)" = 0 ] || echo sudo)
@@ -12,7 +14,7 @@ DEBUG    := target/debug
 RELEASE  := target/release
 LAUNCH   ?=
 
-.PHONY: all demo deps build build-release test bench bench-steady check-scenes clean
+.PHONY: all demo deps build build-release test bench bench-steady check-scenes check-lfdem clean
 
 all: demo
 

@@ -10,12 +10,20 @@
 //! per run and a `varying` column with the scene parameters that differ between
 //! the runs; `--fit-jamming FIT.parquet` adds the fit of eta_r = A (phi_J - phi)^-2 over
 //! the runs (`oobleck::analysis::jamming`). The methods and rules are in `oobleck::analysis`.
+//!
+//! `oobleck-viscosity RUN_DIR --against-lfdem DATA.dat --from 1 --to 3 [--blocks 5]
+//! [--markdown FILE] [--csv FILE]` compares the run with a time series of the C++ LF-DEM
+//! code over the strain window (from, to] (`oobleck::analysis::lfdem_series`): it prints
+//! a table of each side's mean +- block standard error, the difference and its ratio to
+//! the combined standard error, and exits with [`EXIT_OUTSIDE`] when a quantity differs by
+//! more than two combined standard errors.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use clap::Parser;
+use oobleck::analysis::lfdem_series::{compare_run, CompareOptions, LfdemSeries, DEFAULT_BLOCKS};
 use oobleck::analysis::{fit_jamming, flow_curve::analysis_parameters, summarize_run, write_summaries, RunSummary, TransientRule, ViscosityPoint};
 use oobleck::io::{read_table, write_csv, Column, Provenance, TableWriter, Value};
 
@@ -25,9 +33,21 @@ const SINGLE_OUTPUT: &str = "viscosity.parquet";
 /// Output of `--collect`, in the current directory.
 const COLLECT_OUTPUT: &str = "flow_curve.parquet";
 
+/// Exit status of a failed analysis (and of a bad command line).
+const EXIT_ERROR: u8 = 1;
+
+/// Exit status of `--against-lfdem` when a quantity differs by more than 2 combined SE.
+const EXIT_OUTSIDE: u8 = 2;
+
 /// Steady-state rheology of oobleck-shear runs, with block-averaging errors.
 #[derive(Parser, Debug)]
-#[command(version, about)]
+#[command(
+    version,
+    about,
+    after_help = "Exit status: 0 success (with --against-lfdem: every quantity within 2 combined standard \
+errors of LF-DEM); 1 error (unreadable input, bad options, too short a series); 2 with \
+--against-lfdem: at least one quantity differs by more than 2 combined standard errors."
+)]
 struct Args {
     /// Run directories (exactly one unless --collect).
     #[arg(required = true)]
@@ -42,9 +62,29 @@ struct Args {
     /// Output table (Parquet) [default: RUN_DIR/viscosity.parquet, or flow_curve.parquet with --collect].
     #[arg(short = 'o', long = "output", value_name = "FILE")]
     output: Option<PathBuf>,
-    /// Also export the table as CSV.
+    /// Also export the table as CSV (with --against-lfdem: the comparison table).
     #[arg(long, value_name = "FILE")]
     csv: Option<PathBuf>,
+    /// Compare the run with a time series (data_*.dat) of the C++ LF-DEM code over the strain
+    /// window (--from, --to]: means +- standard errors of --blocks consecutive blocks on both
+    /// sides; exit status 2 when a quantity differs by more than 2 combined standard errors.
+    #[arg(long, value_name = "DATA", requires_all = ["from", "to"], conflicts_with_all = ["collect", "skip_strain", "output", "fit_jamming"])]
+    against_lfdem: Option<PathBuf>,
+    /// With --against-lfdem: start of the strain window (excluded).
+    #[arg(long, value_name = "STRAIN", requires = "against_lfdem", allow_negative_numbers = true)]
+    from: Option<f64>,
+    /// With --against-lfdem: end of the strain window (included).
+    #[arg(long, value_name = "STRAIN", requires = "against_lfdem", allow_negative_numbers = true)]
+    to: Option<f64>,
+    /// With --against-lfdem: blocks of each side's standard error.
+    #[arg(long, value_name = "B", default_value_t = DEFAULT_BLOCKS, requires = "against_lfdem")]
+    blocks: usize,
+    /// With --against-lfdem: LF-DEM's CPU seconds per unit strain, when known (its data file has none).
+    #[arg(long, value_name = "S", requires = "against_lfdem")]
+    lfdem_cpu_per_strain: Option<f64>,
+    /// With --against-lfdem: also write the comparison as a markdown document.
+    #[arg(long, value_name = "FILE", requires = "against_lfdem")]
+    markdown: Option<PathBuf>,
     /// With --collect: fit eta_r = A (phi_J - phi)^-2 to the runs and write the fit
     /// (phi_j, phi_j_err, phi_j_err_scaled, amplitude, chi2_per_dof, points) to FILE (Parquet) and FILE with
     /// the extension .csv.
@@ -53,13 +93,53 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    match run(Args::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
+    let args = match Args::try_parse() {
+        Ok(a) => a,
+        Err(e) => {
+            // --help and --version print and succeed; a bad command line is an error (1,
+            // not clap's 2, which is the status of a failed comparison here)
+            let _ = e.print();
+            return if e.use_stderr() { ExitCode::from(EXIT_ERROR) } else { ExitCode::SUCCESS };
+        }
+    };
+    let result = if args.against_lfdem.is_some() { against_lfdem(&args) } else { run(args).map(|()| true) };
+    match result {
+        Ok(true) => ExitCode::SUCCESS,
+        Ok(false) => ExitCode::from(EXIT_OUTSIDE),
         Err(e) => {
             eprintln!("oobleck-viscosity: error: {e:#}");
-            ExitCode::FAILURE
+            ExitCode::from(EXIT_ERROR)
         }
     }
+}
+
+/// `--against-lfdem`: compare, print, write the requested files; whether all agree.
+fn against_lfdem(args: &Args) -> Result<bool> {
+    let (Some(data), Some(from), Some(to)) = (&args.against_lfdem, args.from, args.to) else {
+        bail!("--against-lfdem needs --from and --to");
+    };
+    if args.runs.len() != 1 {
+        bail!("{} run directories given: --against-lfdem compares exactly one", args.runs.len());
+    }
+    let lfdem = LfdemSeries::read(data)?;
+    let opts = CompareOptions { blocks: args.blocks, lfdem_cpu_per_strain: args.lfdem_cpu_per_strain, ..CompareOptions::new(from, to) };
+    let run_dir = &args.runs[0];
+    let comparison = compare_run(run_dir, &lfdem, &opts).with_context(|| format!("cannot compare run {} with {}", run_dir.display(), data.display()))?;
+    println!("{}", comparison.report());
+    if let Some(md) = &args.markdown {
+        write_text(md, &comparison.to_markdown())?;
+        println!("wrote {}", md.display());
+    }
+    if let Some(csv) = &args.csv {
+        write_text(csv, &comparison.to_csv())?;
+        println!("wrote {}", csv.display());
+    }
+    Ok(comparison.all_within())
+}
+
+/// Write a text file atomically (under a temporary name, then renamed).
+fn write_text(path: &Path, text: &str) -> Result<()> {
+    oobleck::io::write_atomically(path, |tmp| std::fs::write(tmp, text).with_context(|| format!("cannot write {}", path.display())))
 }
 
 fn run(args: Args) -> Result<()> {

@@ -30,6 +30,7 @@ pub mod gsd;
 pub mod hoomd;
 pub mod jamming;
 pub mod layering;
+pub mod lfdem_series;
 pub mod network;
 pub mod outputs;
 pub mod rdf;

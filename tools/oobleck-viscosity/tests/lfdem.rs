@@ -1,0 +1,218 @@
+//! End-to-end tests of `oobleck-viscosity RUN --against-lfdem DATA`: exit statuses and
+//! the printed, markdown and CSV tables.
+//!
+//! The run directories are synthetic: their `series.parquet` (the columns of
+//! `oobleck-shear`) is written here from the rows of the LF-DEM reference series in
+//! `data/reference/lfdem/`, read by a parser of this file (not the library's), with
+//! oobleck's conventions (viscosity parts without the solvent's 1, stresses not divided
+//! by the shear rate). Compared with that same series, every difference is zero and the
+//! LF-DEM column must show the README's published means and 5-block standard errors.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use oobleck::io::{Column, Provenance, TableWriter, Value};
+
+const BIN: &str = env!("CARGO_BIN_EXE_oobleck-viscosity");
+
+/// Shear rate of the synthetic oobleck runs, gamma_dot (not 1, to exercise the division).
+const RATE: f64 = 2.0;
+
+fn reference(name: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/reference/lfdem").join(name)
+}
+
+/// The numeric rows of an LF-DEM data file (`#` lines and blank lines skipped).
+fn lfdem_rows(file: &Path) -> Vec<Vec<f64>> {
+    std::fs::read_to_string(file)
+        .unwrap()
+        .lines()
+        .filter(|l| !l.trim().is_empty() && !l.starts_with('#'))
+        .map(|l| l.split_whitespace().map(|w| w.parse().unwrap()).collect())
+        .collect()
+}
+
+/// Write RUN/series.parquet from LF-DEM rows (1-based columns as in its README), with
+/// `shift` added to eta_r.
+fn write_run(dir: &Path, rows: &[Vec<f64>], shift: f64) {
+    std::fs::create_dir_all(dir).unwrap();
+    let columns = oobleck::run::series_columns(oobleck::scene::UnitSystem::Rate);
+    let prov = Provenance::new("oobleck-shear", "0.1.0", "[contact]\nmodel = \"lfdem\"\n");
+    let mut w = TableWriter::create(&dir.join("series.parquet"), columns.clone(), &prov).unwrap();
+    for (i, r) in rows.iter().enumerate() {
+        let c = |k: usize| r[k - 1];
+        let row: Vec<Value> = columns
+            .iter()
+            .map(|col: &Column| match col.name.as_str() {
+                "strain" => Value::F64(c(2)),
+                "shear_rate" => Value::F64(RATE),
+                "eta_r" => Value::F64(c(4) + shift),
+                "eta_contact" => Value::F64(c(5)),
+                "eta_dashpot" => Value::F64(c(6)),
+                "eta_hydro" => Value::F64(c(7) - 1.0),
+                "n1" => Value::F64(c(10) * RATE),
+                "n2" => Value::F64(c(11) * RATE),
+                "pressure" => Value::F64(c(12) * RATE),
+                "pressure_contact" => Value::F64(c(13) * RATE),
+                "z" => Value::F64(c(18)),
+                // 0.5 CPU s and 100 steps per row of 0.01 strain
+                "cpu_s" => Value::F64(0.5 * (i + 1) as f64),
+                "steps" => Value::I64(100 * (i as i64 + 1)),
+                "rebuilds" => Value::I64(0),
+                _ => Value::F64(0.0),
+            })
+            .collect();
+        w.push_row(&row).unwrap();
+    }
+    w.finish().unwrap();
+}
+
+fn run_bin(args: &[&std::ffi::OsStr]) -> Output {
+    Command::new(BIN).args(args).output().expect("the binary runs")
+}
+
+fn text(out: &Output) -> (String, String) {
+    (String::from_utf8_lossy(&out.stdout).into_owned(), String::from_utf8_lossy(&out.stderr).into_owned())
+}
+
+/// The printed table line of a quantity (its label starts the line).
+fn line<'a>(stdout: &'a str, label: &str) -> &'a str {
+    stdout.lines().find(|l| l.starts_with(label)).unwrap_or_else(|| panic!("no line {label} in\n{stdout}"))
+}
+
+#[test]
+fn a_run_equal_to_the_frictionless_reference_agrees_and_shows_the_readme_figures() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = reference("data_phi055_frictionless.dat");
+    let run = tmp.path().join("run");
+    write_run(&run, &lfdem_rows(&data), 0.0);
+    let (md, csv) = (tmp.path().join("check.md"), tmp.path().join("check.csv"));
+    let out = run_bin(&[
+        run.as_os_str(),
+        "--against-lfdem".as_ref(),
+        data.as_os_str(),
+        "--from".as_ref(),
+        "1".as_ref(),
+        "--to".as_ref(),
+        "3".as_ref(),
+        "--markdown".as_ref(),
+        md.as_os_str(),
+        "--csv".as_ref(),
+        csv.as_os_str(),
+        "--lfdem-cpu-per-strain".as_ref(),
+        "475".as_ref(),
+    ]);
+    let (stdout, stderr) = text(&out);
+    println!("{stdout}");
+    assert_eq!(out.status.code(), Some(0), "{stdout}\n{stderr}");
+    // the README's summary (strain 1-3, 5 blocks), both sides, difference zero
+    for (label, figure) in [
+        ("eta_r (eta0)", "24.458 +- 0.723"),
+        ("contact part (eta0)", "17.400 +- 0.734"),
+        ("hydro part incl. solvent (eta0)", "6.718 +- 0.075"),
+        ("N1/gamma_dot (eta0)", "-4.073 +- 0.341"),
+        ("N2/gamma_dot (eta0)", "-4.905 +- 0.751"),
+        ("pressure/gamma_dot (eta0)", "25.979 +- 1.174"),
+        ("Z (contacts per particle)", "2.823 +- 0.024"),
+    ] {
+        let l = line(&stdout, label);
+        assert_eq!(l.matches(figure).count(), 2, "{l}");
+        assert!(l.contains("| 0.00") && l.trim_end().ends_with("yes"), "{l}");
+    }
+    assert!(stdout.contains("200 oobleck rows, 200 LF-DEM rows"), "{stdout}");
+    // 0.5 CPU s per 0.01 strain; the README's mean dt 2.980e-4: about 3356 steps per strain
+    assert!(stdout.contains("oobleck 50 CPU s per unit strain, 10000 steps per unit strain"), "{stdout}");
+    assert!(stdout.contains("LF-DEM 475 CPU s per unit strain, 3356 steps per unit strain"), "{stdout}");
+    assert!(stdout.contains("all 9 quantities within 2 combined SE"), "{stdout}");
+
+    let md = std::fs::read_to_string(&md).unwrap();
+    assert!(md.starts_with("# oobleck against LF-DEM (LF_DEM version 00fa7cc0)"), "{md}");
+    assert!(md.contains("| quantity | oobleck mean +- SE | LF-DEM mean +- SE |"), "{md}");
+    assert!(md.contains("| eta_r (eta0) | 24.458 ± 0.723 | 24.458 ± 0.723 |"), "{md}");
+    assert_eq!(md.lines().filter(|l| l.starts_with("| ") && l.ends_with("| yes |")).count(), 9, "{md}");
+    let csv = std::fs::read_to_string(&csv).unwrap();
+    assert!(csv.starts_with("quantity,unit,oobleck_mean,oobleck_se"), "{csv}");
+    assert_eq!(csv.lines().count(), 10);
+    assert!(csv.lines().all(|l| l.starts_with("quantity") || l.ends_with(",true")), "{csv}");
+}
+
+#[test]
+fn a_run_shifted_by_three_combined_se_exits_2_and_names_the_quantity() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = reference("data_phi052_mu1.dat");
+    let run = tmp.path().join("run");
+    // the README's frictional eta_r error 3.175 on both sides: combined sqrt(2) * 3.175
+    let shift = 3.0 * 2f64.sqrt() * 3.175;
+    write_run(&run, &lfdem_rows(&data), shift);
+    let md = tmp.path().join("docs/check.md");
+    std::fs::create_dir_all(md.parent().unwrap()).unwrap();
+    let args = |from: &str, to: &str| -> Vec<std::ffi::OsString> {
+        vec![
+            run.clone().into(),
+            "--against-lfdem".into(),
+            data.clone().into(),
+            "--from".into(),
+            from.into(),
+            "--to".into(),
+            to.into(),
+            "--markdown".into(),
+            md.clone().into(),
+        ]
+    };
+    let a = args("1", "2");
+    let out = run_bin(&a.iter().map(|s| s.as_os_str()).collect::<Vec<_>>());
+    let (stdout, stderr) = text(&out);
+    println!("{stdout}");
+    assert_eq!(out.status.code(), Some(2), "{stdout}\n{stderr}");
+    let l = line(&stdout, "eta_r (eta0)");
+    assert!(l.contains("127.533 +- 3.175") && l.contains("| 3.00") && l.trim_end().ends_with("NO"), "{l}");
+    assert!(line(&stdout, "contact part").trim_end().ends_with("yes"));
+    assert!(stdout.contains("1 of 9 quantities outside 2 combined SE: eta_r"), "{stdout}");
+    // the table is written even when the comparison fails
+    assert!(std::fs::read_to_string(&md).unwrap().contains("| NO |"));
+
+    // the same run over a window it does not reach is an error (1), naming the file
+    let a = args("1", "2.5");
+    let out = run_bin(&a.iter().map(|s| s.as_os_str()).collect::<Vec<_>>());
+    let (_, stderr) = text(&out);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.contains("series.parquet") && stderr.contains("ends at strain 2"), "{stderr}");
+}
+
+#[test]
+fn bad_inputs_and_command_lines_exit_1_and_help_documents_the_statuses() {
+    let tmp = tempfile::tempdir().unwrap();
+    let run = tmp.path().join("run");
+    write_run(&run, &lfdem_rows(&reference("data_phi052_mu1.dat")), 0.0);
+    let missing = tmp.path().join("no_such.dat");
+    let out = run_bin(&[run.as_os_str(), "--against-lfdem".as_ref(), missing.as_os_str(), "--from".as_ref(), "1".as_ref(), "--to".as_ref(), "2".as_ref()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out).1.contains("no_such.dat"), "{}", text(&out).1);
+
+    let bad = tmp.path().join("bad.dat");
+    std::fs::write(&bad, "#1: time\n#2: cumulated shear strain\n0 0\n0.01 x\n").unwrap();
+    let out = run_bin(&[run.as_os_str(), "--against-lfdem".as_ref(), bad.as_os_str(), "--from".as_ref(), "0".as_ref(), "--to".as_ref(), "0.01".as_ref()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out).1.contains("bad.dat:4"), "{}", text(&out).1);
+
+    let no_run = tmp.path().join("no_such_run");
+    let data = reference("data_phi052_mu1.dat");
+    let out = run_bin(&[no_run.as_os_str(), "--against-lfdem".as_ref(), data.as_os_str(), "--from".as_ref(), "1".as_ref(), "--to".as_ref(), "2".as_ref()]);
+    assert_eq!(out.status.code(), Some(1));
+    assert!(text(&out).1.contains("no_such_run") && text(&out).1.contains("not a run directory"), "{}", text(&out).1);
+
+    // --from without --against-lfdem, --against-lfdem without --to: usage errors, status 1
+    for args in [
+        vec![run.as_os_str(), "--from".as_ref(), "1".as_ref()],
+        vec![run.as_os_str(), "--against-lfdem".as_ref(), data.as_os_str(), "--from".as_ref(), "1".as_ref()],
+        vec![run.as_os_str(), "--against-lfdem".as_ref(), data.as_os_str(), "--from".as_ref(), "1".as_ref(), "--to".as_ref(), "2".as_ref(), "--collect".as_ref()],
+    ] {
+        let out = run_bin(&args);
+        assert_eq!(out.status.code(), Some(1), "{args:?}: {}", text(&out).1);
+    }
+
+    let out = run_bin(&["--help".as_ref()]);
+    assert_eq!(out.status.code(), Some(0));
+    let help = text(&out).0;
+    assert!(help.contains("--against-lfdem") && help.contains("Exit status") && help.contains("2 with"), "{help}");
+}
