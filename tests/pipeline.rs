@@ -39,7 +39,9 @@ fn pack_then_shear_produces_consistent_files() {
     let fin = read_packing(&run.join("final.h5")).unwrap();
     assert!((fin.strain - 0.05).abs() < 1e-12);
     let frames = oobleck::io::read_frames(&run.join("frames.h5")).unwrap();
-    assert_eq!(frames.len(), 2, "frames at strain 0 and 0.025");
+    assert_eq!(frames.len(), 3, "frames at strain 0, 0.025 and 0.05 (the final strain, a multiple of the interval)");
+    assert!((frames.strain[2] - 0.05).abs() < 1e-12, "{:?}", frames.strain);
+    assert_eq!(frames.position[2], fin.particles.position, "the last frame is the final state");
     // the run's numbering (docs/formats.md, "Numbering"): frame 0 is the packing, particle k
     // the packing's particle source_index[k], and the numbering is a permutation
     let source = frames.source_index.as_ref().expect("oobleck-shear records source_index");

@@ -225,6 +225,20 @@ impl Simulation {
         &self.last_positions
     }
 
+    /// Solve the force balance at the current configuration without moving: afterwards
+    /// [`Simulation::last_positions`], [`Simulation::velocities`] (deterministic) and
+    /// [`Simulation::start_states`] describe the current state, as they describe the start
+    /// of a step after [`Simulation::step`]. The frame of a run's final state.
+    pub fn observe(&mut self) -> Result<(), StepError> {
+        self.maybe_rebuild()?;
+        let simbox = self.simbox.clone();
+        let positions = self.particles.position.clone();
+        self.velocities = self.solve_at(&simbox, &positions)?;
+        self.start_states.clone_from(&self.balance.states);
+        self.last_positions = positions;
+        Ok(())
+    }
+
     /// Pair states at the start of the last step, kept when [`Simulation::record_start_states`] was set.
     pub fn start_states(&self) -> &[crate::assembly::PairState] {
         &self.start_states

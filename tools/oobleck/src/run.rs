@@ -357,7 +357,6 @@ fn drive(
     let LoopState { start_strain, target, mut next_series, mut next_frame, mut next_checkpoint, mut frame_index } = st;
     let n = sim.particles.len();
     let volume = sim.simbox.stress_volume();
-    let has_rotation = sim.balance().model.d == 6;
     let si = scene.output.series_interval;
     let fi = scene.output.frame_interval;
     let ci = scene.output.checkpoint_interval;
@@ -396,28 +395,8 @@ fn drive(
         // The snapshot describes the configuration at the start of the step.
         if at_frame {
             let t_out = Instant::now();
-            let strain_frame = report.start_strain;
-            if let Some(fw) = frames.as_mut() {
-                let pos = sim.last_positions();
-                let v = &sim.velocities;
-                let u: Vec<Vec3> = v.du.iter().zip(pos).map(|(du, x)| du + Vec3::new(v.gamma_dot * x.y, 0.0, 0.0)).collect();
-                let w: Vec<Vec3> = v.dw.iter().map(|dw| dw + crate::assembly::balance::shear_vorticity() * v.gamma_dot).collect();
-                let mut b = sim.simbox.clone();
-                b.set_strain(report.start_box_strain);
-                fw.append(&FrameRef {
-                    step: sim.step - 1,
-                    time: sim.time - report.dt,
-                    strain: strain_frame,
-                    simbox: &b,
-                    positions: pos,
-                    velocities: &u,
-                    angular_velocities: if has_rotation { Some(&w) } else { None },
-                })?;
-            }
-            if let Some(t) = interactions.as_mut() {
-                write_interactions(t, &sim, frame_index, strain_frame)?;
-                t.flush()?;
-            }
+            let at = FrameTime { step: sim.step - 1, time: sim.time - report.dt, strain: report.start_strain, box_strain: report.start_box_strain };
+            write_frame(&sim, &at, frame_index, frames.as_mut(), interactions.as_mut())?;
             frame_index += 1;
             output_seconds += t_out.elapsed().as_secs_f64();
         }
@@ -500,6 +479,18 @@ fn drive(
         }
     }
     let t_out = Instant::now();
+    // a frame due at the final strain (the strain a multiple of the frame interval): the
+    // final state, observed without a further step
+    if fi > 0.0 && sim.strain >= next_frame - slack(next_frame) {
+        sim.record_start_states = interactions.is_some();
+        if let Err(source) = sim.observe() {
+            let last_good = out.join("last_good.h5");
+            crate::io::write_packing_at_strain(&last_good, &sim.simbox, &sim.particles, species_table, sim.strain, source_index, provenance)?;
+            return Err(RunError::Numerical { source, strain: sim.strain, last_good });
+        }
+        let at = FrameTime { step: sim.step, time: sim.time, strain: sim.strain, box_strain: sim.box_strain };
+        write_frame(&sim, &at, frame_index, frames.as_mut(), interactions.as_mut())?;
+    }
     series.finish()?;
     if let Some(t) = interactions {
         t.finish()?;
@@ -554,6 +545,42 @@ fn adapt_stiffness(sim: &mut Simulation, scene: &Scene, avg: &IntervalAverage) {
     let kn = rule(kn, avg.max_overlap, scene.contact.overlap_target).min(crate::scene::STIFFNESS_MAX);
     let kt = if kt > 0.0 { rule(kt, avg.max_stretch, scene.contact.stretch_target).min(crate::scene::STIFFNESS_MAX) } else { kt };
     sim.set_stiffness(kn, kt);
+}
+
+/// When a frame is: step count, time, accumulated strain and box strain of its configuration.
+struct FrameTime {
+    step: u64,
+    time: f64,
+    strain: f64,
+    box_strain: f64,
+}
+
+/// Append frame `frame_index` (the configuration that the simulation's last positions,
+/// velocities and start states describe) to the frames and interactions writers that are on.
+fn write_frame(sim: &Simulation, at: &FrameTime, frame_index: i64, frames: Option<&mut FramesWriter>, interactions: Option<&mut TableWriter>) -> Result<(), IoError> {
+    if let Some(fw) = frames {
+        let pos = sim.last_positions();
+        let v = &sim.velocities;
+        let u: Vec<Vec3> = v.du.iter().zip(pos).map(|(du, x)| du + Vec3::new(v.gamma_dot * x.y, 0.0, 0.0)).collect();
+        let w: Vec<Vec3> = v.dw.iter().map(|dw| dw + crate::assembly::balance::shear_vorticity() * v.gamma_dot).collect();
+        let mut b = sim.simbox.clone();
+        b.set_strain(at.box_strain);
+        let has_rotation = sim.balance().model.d == 6;
+        fw.append(&FrameRef {
+            step: at.step,
+            time: at.time,
+            strain: at.strain,
+            simbox: &b,
+            positions: pos,
+            velocities: &u,
+            angular_velocities: if has_rotation { Some(&w) } else { None },
+        })?;
+    }
+    if let Some(t) = interactions {
+        write_interactions(t, sim, frame_index, at.strain)?;
+        t.flush()?;
+    }
+    Ok(())
 }
 
 fn write_interactions(t: &mut TableWriter, sim: &Simulation, frame: i64, strain: f64) -> Result<(), IoError> {
