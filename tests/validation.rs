@@ -75,3 +75,24 @@ fn scene_typos_name_the_nearest_key() {
     assert!(!out.status.success());
     assert!(msg.contains("did you mean \"output.checkpoint_interval\"?"), "{msg}");
 }
+
+/// `--print-scene` with `--scene` and `--set` prints the resolved scene: read back, it is
+/// the scene the run would use (the file's values, then the overrides), not the default;
+/// a bad override is refused there too, naming the field.
+#[test]
+fn print_scene_prints_the_resolved_scene() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("s.toml");
+    std::fs::write(&scene, "[time]\nstrain = 0.7\n\n[contact]\nkn = 3000\n").unwrap();
+    let out = std::process::Command::new(oobleck_e2e::binary("oobleck-shear")).arg("--print-scene").arg("--scene").arg(&scene).args(["--set", "hydro.xi_max=0.3"]).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let text = String::from_utf8(out.stdout).unwrap();
+    let printed = oobleck::scene::Scene::from_toml(&text, &[], "printed").unwrap();
+    assert_eq!(printed.time.strain, 0.7);
+    assert_eq!(printed.contact.kn, 3000.0);
+    assert_eq!(printed.hydro.xi_max, 0.3);
+    let expected = oobleck::scene::Scene::from_toml("[time]\nstrain = 0.7\n\n[contact]\nkn = 3000\n", &["hydro.xi_max=0.3".into()], "x").unwrap();
+    assert_eq!(printed, expected);
+    let out = std::process::Command::new(oobleck_e2e::binary("oobleck-shear")).args(["--print-scene", "--set", "hydro.delta=-1"]).output().unwrap();
+    assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("hydro.delta"));
+}

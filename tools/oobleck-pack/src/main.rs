@@ -80,7 +80,7 @@ fn run() -> Result<()> {
             seed: args.seed,
         };
         let (simbox, particles, report) = pack::generate(&spec)?;
-        let params = serde_json_like(&spec);
+        let params = spec_toml(&spec);
         let prov = Provenance::new("oobleck-pack", env!("CARGO_PKG_VERSION"), params).with_seed(args.seed);
         let table = species_table(&report, &particles, Some(&spec));
         (simbox, particles, report, table, prov)
@@ -91,19 +91,8 @@ fn run() -> Result<()> {
 }
 
 /// The generator's parameters as TOML (recorded as provenance).
-fn serde_json_like(spec: &PackSpec) -> String {
-    let species: Vec<String> = spec.species.iter().map(|s| format!("{{ radius = {}, volume_share = {} }}", s.radius, s.volume_share)).collect();
-    format!(
-        "n = {}\nphi = {}\nseed = {}\ndim = \"{:?}\"\naspect = [{}, {}, {}]\nspecies = [{}]\n",
-        spec.n,
-        spec.phi,
-        spec.seed,
-        spec.dim,
-        spec.aspect[0],
-        spec.aspect[1],
-        spec.aspect[2],
-        species.join(", ")
-    )
+fn spec_toml(spec: &PackSpec) -> String {
+    toml::to_string(spec).expect("a packing spec serialises")
 }
 
 fn species_table(report: &PackReport, particles: &Particles, spec: Option<&PackSpec>) -> Vec<SpeciesRow> {
@@ -124,7 +113,7 @@ fn species_table(report: &PackReport, particles: &Particles, spec: Option<&PackS
 fn print_summary(simbox: &SimBox, r: &PackReport, table: &[SpeciesRow], out: &std::path::Path) {
     println!("packing: {}", out.display());
     println!("  N = {} ({} )", r.counts.iter().sum::<usize>(), table.iter().map(|t| format!("{} of radius {:.4} [share {:.4}, asked {:.4}]", t.count, t.radius, t.share_achieved, t.share_asked)).collect::<Vec<_>>().join(", "));
-    println!("  phi = {:.12} ({:?})", r.phi, simbox.dim);
+    println!("  phi = {:.12} ({})", r.phi, simbox.dim.describe());
     println!("  box = {:.6} x {:.6} x {:.6} a (units of the smallest radius)", simbox.lx, simbox.ly, simbox.lz);
     println!("  min gap = {:.3e} a (overlap tolerance {:.1e} a); pairs with gap < 0.01 a: {}; overlapping pairs: {}", r.min_gap, r.gap_tolerance, r.n_close_pairs, r.n_overlapping_pairs);
 }

@@ -1,4 +1,5 @@
-//! `oobleck-shear`: rate-controlled simple shear of a packing (lubrication + contacts).
+//! `oobleck-shear`: simple shear of a packing under rate or stress control (lubrication,
+//! contacts, friction, repulsion, Brownian forces).
 //!
 //! A thin binary: parses arguments, reads the scene and the packing, calls
 //! [`oobleck::run::run_shear`] and reports; `--from-lfdem-params` translates a parameter
@@ -12,7 +13,7 @@ use oobleck::scene::{Scene, DEFAULT_SCENE_TOML};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
-/// Rate-controlled simple shear of a dense suspension (lubrication-flow DEM).
+/// Simple shear of a dense suspension under rate or stress control (lubrication-flow DEM).
 #[derive(Parser, Debug)]
 #[command(version, about)]
 struct Args {
@@ -39,8 +40,10 @@ struct Args {
     /// Override a scene field, e.g. --set hydro.xi_max=0.3 (repeatable).
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
-    /// Print the complete default scene with a comment on every field, and exit.
-    #[arg(long)]
+    /// Print the scene and exit: without --scene and --set the complete default scene with a
+    /// comment on every field; with them the resolved scene (every field, as the run would
+    /// use it and record it).
+    #[arg(long, conflicts_with = "resume")]
     print_scene: bool,
     /// No progress output.
     #[arg(long)]
@@ -55,6 +58,14 @@ struct Args {
 }
 
 mod signals;
+
+/// The text of the scene file and its name for messages (the default scene: empty text).
+fn read_scene_text(path: Option<&std::path::Path>) -> Result<(String, String)> {
+    Ok(match path {
+        Some(p) => (std::fs::read_to_string(p).with_context(|| format!("cannot read the scene {}", p.display()))?, p.display().to_string()),
+        None => (String::new(), "<default scene>".to_string()),
+    })
+}
 
 /// Exit statuses: 0 done, 1 error, 130 stopped by SIGINT and 143 by SIGTERM (resumable).
 /// The environment variable `OOBLECK_INJECT_FAULT` (tests only, see `oobleck::fault`)
@@ -82,7 +93,14 @@ fn main() {
 fn run() -> Result<()> {
     let args = Args::parse();
     if args.print_scene {
-        print!("{DEFAULT_SCENE_TOML}");
+        if args.scene.is_none() && args.set.is_empty() {
+            print!("{DEFAULT_SCENE_TOML}");
+        } else {
+            let (text, name) = read_scene_text(args.scene.as_deref())?;
+            let scene = Scene::from_toml(&text, &args.set, &name)?;
+            println!("# the scene resolved from {name}{}; every field with its value ({} for the meaning of each)", if args.set.is_empty() { String::new() } else { format!(" with --set {}", args.set.join(" --set ")) }, "oobleck-shear --print-scene");
+            print!("{}", scene.to_toml());
+        }
         return Ok(());
     }
     if let Some(params) = &args.from_lfdem_params {
@@ -110,10 +128,7 @@ fn run() -> Result<()> {
         (Some(p), Some(o)) => (p, o),
         _ => bail!("--packing and --out are required"),
     };
-    let (text, name) = match &args.scene {
-        Some(p) => (std::fs::read_to_string(p).with_context(|| format!("cannot read the scene {}", p.display()))?, p.display().to_string()),
-        None => (String::new(), "<default scene>".to_string()),
-    };
+    let (text, name) = read_scene_text(args.scene.as_deref())?;
     let scene = Scene::from_toml(&text, &args.set, &name)?;
     let mut packing = read_packing(&packing_path)?;
     let checks = oobleck::pack::check::CheckOptions { allow_overlap: args.allow_overlap, wrap: args.wrap_positions, ..Default::default() };

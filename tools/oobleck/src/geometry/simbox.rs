@@ -21,6 +21,16 @@ pub enum Dim {
     Two,
 }
 
+impl Dim {
+    /// The dimension in words, for messages: "3D", or "2D (a monolayer)".
+    pub fn describe(self) -> &'static str {
+        match self {
+            Dim::Three => "3D",
+            Dim::Two => "2D (a monolayer)",
+        }
+    }
+}
+
 /// Periodic box `[0, lx) x [0, ly) x [0, lz)` with a Lees-Edwards offset in x.
 ///
 /// Lengths in units of the smallest radius `a`. In 2D `lz` is unused for

@@ -11,7 +11,7 @@ pub enum PackError {
     #[error("n = {n}: the number of spheres must be in [{min}, {max}]")]
     ParticleCount { n: usize, min: usize, max: usize },
     /// Target volume (3D) or area (2D) fraction outside `(0, max]`.
-    #[error("phi = {phi}: the {} fraction must be in (0, {max}] for {dim:?} (the densest the generator reaches reliably)", if *.dim == Dim::Three { "volume" } else { "area" })]
+    #[error("phi = {phi}: the {} fraction must be in (0, {max}] in {} (the densest the generator reaches reliably)", if *.dim == Dim::Three { "volume" } else { "area" }, .dim.describe())]
     PhiOutOfRange { phi: f64, max: f64, dim: Dim },
     /// Empty species table.
     #[error("species: the table is empty; give at least one radius:share pair")]
