@@ -166,8 +166,13 @@ fn kill_and_resume(phi: f64, extra: &[&str]) {
         if killed.join("final.h5").exists() {
             break;
         }
-        let mut cmd = if first || !killed.join("checkpoint.toml").exists() {
+        let mut cmd = if first {
             args(&killed)
+        } else if !killed.join("checkpoint.toml").exists() {
+            // killed before its first checkpoint: start afresh over its partial outputs
+            let mut c = args(&killed);
+            c.arg("--force");
+            c
         } else {
             resumes += 1;
             let mut c = Command::new(binary("oobleck-shear"));
@@ -188,7 +193,7 @@ fn kill_and_resume(phi: f64, extra: &[&str]) {
             resumes += 1;
             Command::new(binary("oobleck-shear")).arg("--resume").arg(&killed).arg("--quiet").status().unwrap()
         } else {
-            args(&killed).status().unwrap()
+            args(&killed).arg("--force").status().unwrap()
         };
         assert!(st.success());
     }

@@ -96,3 +96,26 @@ fn print_scene_prints_the_resolved_scene() {
     let out = std::process::Command::new(oobleck_e2e::binary("oobleck-shear")).args(["--print-scene", "--set", "hydro.delta=-1"]).output().unwrap();
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("hydro.delta"));
 }
+
+/// A new run never mixes with an old one: starting in a directory that holds another run's
+/// outputs is refused (naming them, nothing touched), and `--force` replaces them, so a
+/// `--resume` afterwards does not find the earlier run's checkpoint or final state.
+#[test]
+fn a_reused_out_directory_is_refused_unless_forced() {
+    let dir = tempfile::tempdir().unwrap();
+    let pack = dir.path().join("p.h5");
+    make_packing(&pack, 40, 0.3, 2);
+    let out = dir.path().join("run");
+    let first = shear_command(&pack, &out, &["time.strain=0.02", "output.series_interval=0.01", "output.frame_interval=0", "output.checkpoint_interval=0.01"]).output().unwrap();
+    assert!(first.status.success(), "{}", String::from_utf8_lossy(&first.stderr));
+    let final_hash = oobleck::io::sha256_file(out.join("final.h5")).unwrap();
+    let again = shear_command(&pack, &out, &["time.strain=0.01", "output.series_interval=0.01", "output.frame_interval=0"]).output().unwrap();
+    let msg = String::from_utf8_lossy(&again.stderr);
+    assert!(!again.status.success() && msg.contains("final.h5") && msg.contains("--force"), "{msg}");
+    assert_eq!(oobleck::io::sha256_file(out.join("final.h5")).unwrap(), final_hash, "the refused run touched nothing");
+    let forced = shear_command(&pack, &out, &["time.strain=0.01", "output.series_interval=0.01", "output.frame_interval=0", "output.checkpoint_interval=0"]).arg("--force").output().unwrap();
+    assert!(forced.status.success(), "{}", String::from_utf8_lossy(&forced.stderr));
+    assert!(!out.join("checkpoint.toml").exists(), "the earlier run's checkpoint is gone");
+    let fin = oobleck::io::read_packing(&out.join("final.h5")).unwrap();
+    assert!((fin.strain - 0.01).abs() < 1e-12, "final.h5 is the new run's");
+}

@@ -55,6 +55,9 @@ struct Args {
     /// Map spheres outside the box back into it (periodic images) instead of rejecting the packing.
     #[arg(long, conflicts_with = "resume")]
     wrap_positions: bool,
+    /// Replace the outputs of an earlier run in --out (without it such a directory is refused).
+    #[arg(long, conflicts_with = "resume")]
+    force: bool,
 }
 
 mod signals;
@@ -164,6 +167,8 @@ fn run() -> Result<()> {
     if !args.quiet {
         eprintln!("oobleck-shear: N = {n}, phi = {phi:.4}, strain {target} -> {}", out.display());
     }
+    // after every input check: a refused input leaves an earlier run's outputs alone
+    oobleck::run::prepare_out_dir(&out, args.force)?;
     signals::install()?;
     let summary = oobleck::run::run_shear(scene, packing, &prov, &out, |p| {
         if let Some(b) = &bar {

@@ -53,6 +53,9 @@ pub enum RunError {
     /// The scene cannot be used with this packing.
     #[error(transparent)]
     Scene(#[from] crate::scene::SceneError),
+    /// The output directory holds another run's outputs.
+    #[error("{}: the directory holds the outputs of another run ({}); choose another --out, or pass --force to replace them", dir.display(), found.join(", "))]
+    OutDirInUse { dir: PathBuf, found: Vec<String> },
     /// The output directory could not be created.
     #[error("cannot create the output directory {0}: {1}")]
     OutDir(PathBuf, std::io::Error),
@@ -231,6 +234,29 @@ struct Writers {
     series: TableWriter,
     interactions: Option<TableWriter>,
     frames: Option<FramesWriter>,
+}
+
+/// The files and directories a run writes into its output directory.
+pub const RUN_OUTPUTS: [&str; 8] = ["final.h5", "checkpoint.toml", "last_good.h5", "series.parquet", "series.parts", "frames.h5", "interactions.parquet", "interactions.parts"];
+
+/// Make `out` ready for a new run: refuse it when it holds another run's outputs
+/// ([`RUN_OUTPUTS`]; a `--resume` of a stale `checkpoint.toml`, or a `final.h5` of the
+/// earlier run beside the new one's series, would mix the two), or remove them when
+/// `replace` is set. Other files are left alone.
+pub fn prepare_out_dir(out: &Path, replace: bool) -> Result<(), RunError> {
+    let found: Vec<String> = RUN_OUTPUTS.iter().filter(|f| out.join(f).exists()).map(|f| f.to_string()).collect();
+    if found.is_empty() {
+        return Ok(());
+    }
+    if !replace {
+        return Err(RunError::OutDirInUse { dir: out.to_path_buf(), found });
+    }
+    for f in &found {
+        let p = out.join(f);
+        let removed = if p.is_dir() { std::fs::remove_dir_all(&p) } else { std::fs::remove_file(&p) };
+        removed.map_err(|e| RunError::OutDir(p.clone(), e))?;
+    }
+    Ok(())
 }
 
 /// Run `scene` from `packing`, writing into `out`. `progress` is called after every series row.
