@@ -13,7 +13,7 @@
 #   check.csv, check.status  the comparison's table and exit status,
 # and the markdown table docs/lfdem-check-SCENE.md (tag lfdem) or docs/lfdem-check-TAG-SCENE.md.
 # check-lfdem fails when a quantity of a scene differs from LF-DEM by more than 2 combined
-# standard errors (oobleck-viscosity --against-lfdem, exit status 2); the tables are kept.
+# standard errors (oobleck-viscosity --against-lfdem, exit status 3); the tables are kept.
 #
 # The default model's table: make check-lfdem LFDEM_TAG=default
 #   LFDEM_SET="--set contact.model=spring --set hydro.lubrication=full"
@@ -86,7 +86,7 @@ $(call lfdem_doc,$(1)) $(call lfdem_dir,$(1))/check.status &: $(call lfdem_dir,$
 	  --from $(call lfdem_from,$(1)) --to $(call lfdem_to,$(1)) --blocks $(LFDEM_BLOCKS) \
 	  --lfdem-cpu-per-strain $(LFDEM_CPU_$(1)) \
 	  --markdown $(call lfdem_doc,$(1)) --csv $(call lfdem_dir,$(1))/check.csv; \
-	  s=$$$$?; echo $$$$s > $(call lfdem_dir,$(1))/check.status; [ $$$$s -eq 0 ] || [ $$$$s -eq 2 ]
+	  s=$$$$?; echo $$$$s > $(call lfdem_dir,$(1))/check.status; [ $$$$s -eq 0 ] || [ $$$$s -eq 3 ]
 endef
 $(foreach s,$(LFDEM_SCENES),$(eval $(call lfdem_scene,$(s))))
 

@@ -33,11 +33,12 @@ const SINGLE_OUTPUT: &str = "viscosity.parquet";
 /// Output of `--collect`, in the current directory.
 const COLLECT_OUTPUT: &str = "flow_curve.parquet";
 
-/// Exit status of a failed analysis (and of a bad command line).
+/// Exit status of a failed analysis.
 const EXIT_ERROR: u8 = 1;
 
-/// Exit status of `--against-lfdem` when a quantity differs by more than 2 combined SE.
-const EXIT_OUTSIDE: u8 = 2;
+/// Exit status of `--against-lfdem` when a quantity differs by more than 2 combined SE
+/// (2 stays clap's status of a bad command line).
+const EXIT_OUTSIDE: u8 = 3;
 
 /// Steady-state rheology of oobleck-shear runs, with block-averaging errors.
 #[derive(Parser, Debug)]
@@ -45,7 +46,7 @@ const EXIT_OUTSIDE: u8 = 2;
     version,
     about,
     after_help = "Exit status: 0 success (with --against-lfdem: every quantity within 2 combined standard \
-errors of LF-DEM); 1 error (unreadable input, bad options, too short a series); 2 with \
+errors of LF-DEM); 1 error (unreadable input, too short a series); 2 bad command line; 3 with \
 --against-lfdem: at least one quantity differs by more than 2 combined standard errors."
 )]
 struct Args {
@@ -67,7 +68,7 @@ struct Args {
     csv: Option<PathBuf>,
     /// Compare the run with a time series (data_*.dat) of the C++ LF-DEM code over the strain
     /// window (--from, --to]: means +- standard errors of --blocks consecutive blocks on both
-    /// sides; exit status 2 when a quantity differs by more than 2 combined standard errors.
+    /// sides; exit status 3 when a quantity differs by more than 2 combined standard errors.
     #[arg(long, value_name = "DATA", requires_all = ["from", "to"], conflicts_with_all = ["collect", "skip_strain", "output", "fit_jamming"])]
     against_lfdem: Option<PathBuf>,
     /// With --against-lfdem: start of the strain window (excluded).
@@ -93,15 +94,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    let args = match Args::try_parse() {
-        Ok(a) => a,
-        Err(e) => {
-            // --help and --version print and succeed; a bad command line is an error (1,
-            // not clap's 2, which is the status of a failed comparison here)
-            let _ = e.print();
-            return if e.use_stderr() { ExitCode::from(EXIT_ERROR) } else { ExitCode::SUCCESS };
-        }
-    };
+    let args = Args::parse();
     let result = if args.against_lfdem.is_some() { against_lfdem(&args) } else { run(args).map(|()| true) };
     match result {
         Ok(true) => ExitCode::SUCCESS,

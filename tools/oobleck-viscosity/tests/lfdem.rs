@@ -137,7 +137,7 @@ fn a_run_equal_to_the_frictionless_reference_agrees_and_shows_the_readme_figures
 }
 
 #[test]
-fn a_run_shifted_by_three_combined_se_exits_2_and_names_the_quantity() {
+fn a_run_shifted_by_three_combined_se_exits_3_and_names_the_quantity() {
     let tmp = tempfile::tempdir().unwrap();
     let data = reference("data_phi052_mu1.dat");
     let run = tmp.path().join("run");
@@ -163,7 +163,7 @@ fn a_run_shifted_by_three_combined_se_exits_2_and_names_the_quantity() {
     let out = run_bin(&a.iter().map(|s| s.as_os_str()).collect::<Vec<_>>());
     let (stdout, stderr) = text(&out);
     println!("{stdout}");
-    assert_eq!(out.status.code(), Some(2), "{stdout}\n{stderr}");
+    assert_eq!(out.status.code(), Some(3), "{stdout}\n{stderr}");
     let l = line(&stdout, "eta_r (eta0)");
     assert!(l.contains("127.533 +- 3.175") && l.contains("| 3.00") && l.trim_end().ends_with("NO"), "{l}");
     assert!(line(&stdout, "contact part").trim_end().ends_with("yes"));
@@ -180,7 +180,7 @@ fn a_run_shifted_by_three_combined_se_exits_2_and_names_the_quantity() {
 }
 
 #[test]
-fn bad_inputs_and_command_lines_exit_1_and_help_documents_the_statuses() {
+fn bad_inputs_exit_1_bad_command_lines_2_and_help_documents_the_statuses() {
     let tmp = tempfile::tempdir().unwrap();
     let run = tmp.path().join("run");
     write_run(&run, &lfdem_rows(&reference("data_phi052_mu1.dat")), 0.0);
@@ -201,18 +201,18 @@ fn bad_inputs_and_command_lines_exit_1_and_help_documents_the_statuses() {
     assert_eq!(out.status.code(), Some(1));
     assert!(text(&out).1.contains("no_such_run") && text(&out).1.contains("not a run directory"), "{}", text(&out).1);
 
-    // --from without --against-lfdem, --against-lfdem without --to: usage errors, status 1
+    // --from without --against-lfdem, --against-lfdem without --to: usage errors, status 2
     for args in [
         vec![run.as_os_str(), "--from".as_ref(), "1".as_ref()],
         vec![run.as_os_str(), "--against-lfdem".as_ref(), data.as_os_str(), "--from".as_ref(), "1".as_ref()],
         vec![run.as_os_str(), "--against-lfdem".as_ref(), data.as_os_str(), "--from".as_ref(), "1".as_ref(), "--to".as_ref(), "2".as_ref(), "--collect".as_ref()],
     ] {
         let out = run_bin(&args);
-        assert_eq!(out.status.code(), Some(1), "{args:?}: {}", text(&out).1);
+        assert_eq!(out.status.code(), Some(2), "{args:?}: {}", text(&out).1);
     }
 
     let out = run_bin(&["--help".as_ref()]);
     assert_eq!(out.status.code(), Some(0));
     let help = text(&out).0;
-    assert!(help.contains("--against-lfdem") && help.contains("Exit status") && help.contains("2 with"), "{help}");
+    assert!(help.contains("--against-lfdem") && help.contains("Exit status") && help.contains("3 with"), "{help}");
 }
