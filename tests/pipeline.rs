@@ -130,6 +130,14 @@ fn killed_and_resumed_frictional_stress_controlled_run_equals_uninterrupted_run(
     );
 }
 
+/// The same in the C++ LF-DEM code's model with friction (`contact.model = "lfdem"`): its
+/// stress split by source solves for extra right-hand sides whose warm starts the checkpoint
+/// resets like the others, so the resumed run is bit-identical too.
+#[test]
+fn killed_and_resumed_lfdem_run_equals_uninterrupted_run() {
+    kill_and_resume(0.55, &["contact.model=lfdem", "hydro.lubrication=tangential", "hydro.einstein_stresslet=false", "contact.kn=20000", "friction.mu=1", "friction.kt=10000", "friction.tau_t=0"]);
+}
+
 /// The same with Brownian forces at Pe = 10 (rate control): the checkpoint carries the
 /// position of the random stream, so the resumed run draws the same forces.
 #[test]
@@ -218,6 +226,10 @@ fn kill_and_resume(phi: f64, extra: &[&str]) {
             let rate = a.f64("shear_rate").unwrap();
             assert!(rate.iter().any(|&r| r != rate[0]), "the shear rate should follow the stress");
         }
+    } else if extra.iter().any(|s| s.contains("model=lfdem")) {
+        // the lfdem case must exercise what it claims: frictional contacts, the dashpot part of the split
+        assert!(a.f64("z_frictional").unwrap().iter().any(|&z| z > 0.0), "no frictional contacts");
+        assert!(a.f64("eta_dashpot").unwrap().iter().any(|&x| x != 0.0), "no dashpot part");
     } else if !extra.is_empty() {
         // the frictional case must exercise what it claims: frictional contacts, adapted kn, a varying rate
         assert!(a.f64("z_frictional").unwrap().iter().any(|&z| z > 0.0), "no frictional contacts");
