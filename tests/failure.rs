@@ -105,7 +105,7 @@ fn malformed_fault_is_rejected() {
     let pack = dir.path().join("p.h5");
     make_packing(&pack, 60, 0.45, 3);
     let out = shear_command(&pack, &dir.path().join("run"), &["time.strain=0.01"]).env(oobleck::fault::ENV_VAR, "cholesky@ten").output().unwrap();
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(2), "bad input");
     let msg = String::from_utf8_lossy(&out.stderr);
     assert!(msg.contains(oobleck::fault::ENV_VAR) && msg.contains("factorisation") && msg.contains("nan"), "{msg}");
 }

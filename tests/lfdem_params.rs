@@ -28,21 +28,21 @@ fn frictional_reference_parameters_become_a_scene_file() {
 }
 
 #[test]
-fn untranslatable_parameters_exit_1_naming_them() {
+fn untranslatable_parameters_exit_2_naming_them() {
     let dir = tempfile::tempdir().unwrap();
     let params = dir.path().join("bad_params.txt");
     std::fs::write(&params, "kn = 2000h;\nfriction_model = 2;\n").unwrap();
     let scene_path = dir.path().join("scene.toml");
     let out = Command::new(binary("oobleck-shear")).arg("--from-lfdem-params").arg(&params).arg("--scene-out").arg(&scene_path).output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.starts_with("oobleck-shear: error: "), "{stderr}");
     assert!(stderr.contains("bad_params.txt") && stderr.contains("friction_model = 2 (line 2)"), "{stderr}");
     assert!(!scene_path.exists(), "no scene written");
     std::fs::write(&params, "kn = 2000h;\nlub_max_gapp = 0.5;\n").unwrap();
     let out = Command::new(binary("oobleck-shear")).arg("--from-lfdem-params").arg(&params).output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("lub_max_gapp") && stderr.contains("bad_params.txt:2"), "{stderr}");
 }
 

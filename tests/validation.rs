@@ -36,7 +36,7 @@ fn overlapping_packing_is_rejected_unless_allowed() {
     let run = dir.path().join("run");
     let out = shear_command(&pack, &run, &["time.strain=0.004", "output.series_interval=0.002"]).output().unwrap();
     let msg = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{msg}");
+    assert_eq!(out.status.code(), Some(2), "bad input exits with status 2: {msg}");
     assert!(msg.contains("overlap.h5: 1 pair(s)") && msg.contains("spheres 0 and 1 overlap by 0.1000") && msg.contains("--allow-overlap"), "{msg}");
     assert!(!run.exists(), "nothing written for a rejected packing");
     let out = shear_command(&pack, &run, &["time.strain=0.004", "output.series_interval=0.002"]).arg("--allow-overlap").output().unwrap();
@@ -53,7 +53,7 @@ fn sphere_outside_the_box_is_rejected_unless_wrapped() {
     let run = dir.path().join("run");
     let out = shear_command(&pack, &run, &["time.strain=0.004", "output.series_interval=0.002"]).output().unwrap();
     let msg = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{msg}");
+    assert_eq!(out.status.code(), Some(2), "{msg}");
     assert!(msg.contains("outside.h5") && msg.contains("sphere 2 at") && msg.contains("outside in x"), "{msg}");
     let out = shear_command(&pack, &run, &["time.strain=0.004", "output.series_interval=0.002"]).arg("--wrap-positions").output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));

@@ -15,7 +15,13 @@ use std::path::PathBuf;
 
 /// Simple shear of a dense suspension under rate or stress control (lubrication-flow DEM).
 #[derive(Parser, Debug)]
-#[command(version, about)]
+#[command(
+    version,
+    about,
+    after_help = "Exit status: 0 done; 1 numerical trouble (the last good state is in last_good.h5) or a failure \
+writing the outputs; 2 bad input (arguments, scene, packing, parameter file, checkpoint, an output directory \
+in use); 130 and 143 stopped by SIGINT and SIGTERM (resumable with --resume)."
+)]
 struct Args {
     /// Scene file (TOML); see --print-scene. Without it the default scene is used.
     #[arg(long)]
@@ -70,7 +76,26 @@ fn read_scene_text(path: Option<&std::path::Path>) -> Result<(String, String)> {
     })
 }
 
-/// Exit statuses: 0 done, 1 error, 130 stopped by SIGINT and 143 by SIGTERM (resumable).
+/// Exit status of numerical trouble (the last good state is on disk) or of a failure to
+/// write the outputs.
+const EXIT_FAILURE: i32 = 1;
+
+/// Exit status of bad input: arguments, scene, packing, parameter file, checkpoint, an
+/// output directory in use.
+const EXIT_BAD_INPUT: i32 = 2;
+
+/// The exit status of an error: [`EXIT_FAILURE`] for what went wrong while running,
+/// [`EXIT_BAD_INPUT`] for everything refused before (or instead of) running.
+fn exit_status(e: &anyhow::Error) -> i32 {
+    use oobleck::run::RunError;
+    match e.downcast_ref::<RunError>() {
+        Some(RunError::Numerical { .. } | RunError::Setup(_) | RunError::Io(_) | RunError::OutDir(..)) => EXIT_FAILURE,
+        _ => EXIT_BAD_INPUT,
+    }
+}
+
+/// Exit statuses: 0 done, 1 numerical trouble or a failure writing the outputs, 2 bad
+/// input, 130 stopped by SIGINT and 143 by SIGTERM (resumable).
 /// The environment variable `OOBLECK_INJECT_FAULT` (tests only, see `oobleck::fault`)
 /// makes the force balance of a chosen step fail.
 fn main() {
@@ -89,7 +114,7 @@ fn main() {
             Some(run_error) => eprintln!("oobleck-shear: error: {run_error}"),
             None => eprintln!("oobleck-shear: error: {e:#}"),
         }
-        std::process::exit(1);
+        std::process::exit(exit_status(&e));
     }
 }
 
