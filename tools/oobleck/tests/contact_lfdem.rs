@@ -9,6 +9,8 @@ use oobleck::particles::Particles;
 use oobleck::scene::Scene;
 use oobleck::Vec3;
 
+mod common;
+
 const KN: f64 = 2000.0;
 const TAU: f64 = 1e-3;
 const DELTA: f64 = 1e-3;
@@ -204,4 +206,91 @@ fn a_pressed_pair_relaxes_with_the_time_constant_of_its_spring_and_dashpot() {
         }
         assert!(checked >= 500);
     }
+}
+
+/// Reference: linearity of the force balance. The velocities are the sum of the responses
+/// `R^-1 b` to each source of the right-hand side, so the stress split by source
+/// (`ForceBalance::stresslets_by_source`) must (a) add up to the stress split by force, and
+/// (b) give each part as its force's virial plus the lubrication stresslet of its source's
+/// response, here computed with a dense LU solve of the assembled matrix against the
+/// springs' and the repulsion's forces and torques assembled in the test. A dense random
+/// packing with overlaps, friction (random stretches) and repulsion, at size ratio 1.4.
+#[test]
+fn the_stress_split_by_source_is_the_sum_of_the_responses() {
+    use oobleck::lubrication::StressletConvention;
+    use rand::{Rng, SeedableRng};
+    let (simbox, p) = common::random_spheres(55, 11.0, 1.4, -0.05, 4);
+    let mut scene = scene("tangential", 1.0);
+    scene.friction.kt = 500.0;
+    scene.repulsion.force = 3.0;
+    scene.repulsion.debye_length = 0.05;
+    scene.solver.reuse_max_iter = 0;
+    scene.solver.refactor_after = 0;
+    let model = BalanceModel::new(&scene, p.packing_fraction(&simbox));
+    let d = model.d;
+    let pairs: Vec<(u32, u32)> = oobleck::neighbour::brute_force_pairs(&simbox, &p.position, |i, j| p.radius[i] + p.radius[j] + 1.5).into_iter().map(|(i, j)| (i as u32, j as u32)).collect();
+    let mut b = ForceBalance::new(model, &p.radius, &p.species, pairs.clone()).unwrap();
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
+    let mut kept = Vec::new();
+    for &(i, j) in &pairs {
+        let r = simbox.separation(&p.position[i as usize], &p.position[j as usize]);
+        if r.norm() < p.radius[i as usize] + p.radius[j as usize] {
+            let n = r.normalize();
+            let v = Vec3::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5) * 0.01;
+            kept.push(((i, j), oobleck::contact::ContactHistory { stretch: v - n * n.dot(&v), ..Default::default() }));
+        }
+    }
+    b.restore_histories(&kept);
+    let v = b.solve(&simbox, &p.position, &p.radius, &p.species).unwrap();
+    let by_force = b.stresslets(&v, &p.radius);
+    let by_source = b.stresslets_by_source(&v, &p.radius).unwrap();
+    let scale = by_force.total().norm();
+    assert!((by_source.total() - by_force.total()).norm() <= 1e-8 * scale, "totals {} against {}", by_source.total(), by_force.total());
+    // (b): the responses to the springs and to the repulsion, by a dense solve
+    let n = p.len();
+    let mut b_contact = nalgebra::DVector::zeros(n * d);
+    let mut b_rep = nalgebra::DVector::zeros(n * d);
+    let put = |x: &mut nalgebra::DVector<f64>, i: usize, o: usize, f: &Vec3| {
+        for c in 0..3 {
+            x[i * d + o + c] += f[c];
+        }
+    };
+    let (mut contacts, mut repelled) = (0, 0);
+    for st in &b.states {
+        let (i, j) = (st.p as usize, st.q as usize);
+        if let Some(c) = &st.contact {
+            contacts += 1;
+            let f_q = c.static_force_on_q();
+            put(&mut b_contact, i, 0, &(-f_q));
+            put(&mut b_contact, j, 0, &f_q);
+            put(&mut b_contact, i, 3, &c.torque_on_p());
+            put(&mut b_contact, j, 3, &c.torque_on_q());
+        }
+        if st.repulsion != 0.0 {
+            repelled += 1;
+            let f_q = st.n() * st.repulsion;
+            put(&mut b_rep, i, 0, &(-f_q));
+            put(&mut b_rep, j, 0, &f_q);
+        }
+    }
+    assert!(contacts > 5 && repelled > 5, "{contacts} contacts, {repelled} repelled pairs");
+    let lu = b.dense_matrix().lu();
+    let gu = |x: &nalgebra::DVector<f64>| {
+        let u = lu.solve(x).unwrap();
+        let mut s = nalgebra::Matrix3::zeros();
+        for st in &b.states {
+            if let Some(lub) = &st.lub {
+                let (i, j) = (st.p as usize, st.q as usize);
+                let at = |k: usize, o: usize| Vec3::new(u[k * d + o], u[k * d + o + 1], u[k * d + o + 2]);
+                let (sp, sq) = lub.stresslets_with(&at(i, 0), &at(j, 0), &at(i, 3), &at(j, 3), &nalgebra::Matrix3::zeros(), StressletConvention::Lfdem);
+                s += sp + sq;
+            }
+        }
+        s
+    };
+    let contact = by_force.contact + by_force.dashpot + gu(&b_contact);
+    let repulsion = by_force.repulsion + gu(&b_rep);
+    assert!((by_source.contact - contact).norm() <= 1e-8 * scale, "contact part {} against {}", by_source.contact, contact);
+    assert!((by_source.repulsion - repulsion).norm() <= 1e-8 * scale, "repulsion part {} against {}", by_source.repulsion, repulsion);
+    assert!(by_source.dashpot.norm() > 0.0 && (by_source.contact - by_force.contact).norm() > 1e-3 * scale, "the split moves stress between the parts");
 }
