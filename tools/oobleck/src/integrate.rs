@@ -632,8 +632,7 @@ pub fn spring_step_limit(model: &BalanceModel, particles: &Particles, fraction: 
     let a_min = particles.radius.iter().cloned().fold(f64::INFINITY, f64::min);
     // the stiffest pair: the lfdem model's springs grow with the pair's mean radius
     let a_max = particles.radius.iter().cloned().fold(0.0, f64::max);
-    let probe = crate::contact::ContactGeometry::new(&Vec3::new(2.0 * a_max, 0.0, 0.0), a_max, a_max);
-    let scale = model.contact.stiffness_scale(&probe);
+    let scale = model.contact.stiffness_scale_of(a_max, a_max);
     let ob = model.one_body;
     let drag = ob.fu * crate::onebody::translational_drag(a_min);
     let mut dt = fraction * (f.gamma_t + 0.5 * drag) / (f.kt * scale);

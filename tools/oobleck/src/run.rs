@@ -408,15 +408,7 @@ fn drive(
         sim.record_start_states = at_frame && interactions.is_some();
         let report = match sim.step(boundary.max(sim.strain)) {
             Ok(r) => r,
-            Err(source) => {
-                series.flush()?;
-                if let Some(t) = interactions.as_mut() {
-                    t.flush()?;
-                }
-                let last_good = out.join("last_good.h5");
-                crate::io::write_packing_at_strain(&last_good, &sim.simbox, &sim.particles, species_table, sim.strain, source_index, provenance)?;
-                return Err(RunError::Numerical { source, strain: sim.strain, last_good });
-            }
+            Err(source) => return Err(stop_on_trouble(source, &sim, &mut series, interactions.as_mut(), species_table, source_index, provenance, out)),
         };
         // The snapshot describes the configuration at the start of the step.
         if at_frame {
@@ -508,11 +500,8 @@ fn drive(
     // a frame due at the final strain (the strain a multiple of the frame interval): the
     // final state, observed without a further step
     if fi > 0.0 && sim.strain >= next_frame - slack(next_frame) {
-        sim.record_start_states = interactions.is_some();
         if let Err(source) = sim.observe() {
-            let last_good = out.join("last_good.h5");
-            crate::io::write_packing_at_strain(&last_good, &sim.simbox, &sim.particles, species_table, sim.strain, source_index, provenance)?;
-            return Err(RunError::Numerical { source, strain: sim.strain, last_good });
+            return Err(stop_on_trouble(source, &sim, &mut series, interactions.as_mut(), species_table, source_index, provenance, out));
         }
         let at = FrameTime { step: sim.step, time: sim.time, strain: sim.strain, box_strain: sim.box_strain };
         write_frame(&sim, &at, frame_index, frames.as_mut(), interactions.as_mut())?;
@@ -571,6 +560,34 @@ fn adapt_stiffness(sim: &mut Simulation, scene: &Scene, avg: &IntervalAverage) {
     let kn = rule(kn, avg.max_overlap, scene.contact.overlap_target).min(crate::scene::STIFFNESS_MAX);
     let kt = if kt > 0.0 { rule(kt, avg.max_stretch, scene.contact.stretch_target).min(crate::scene::STIFFNESS_MAX) } else { kt };
     sim.set_stiffness(kn, kt);
+}
+
+/// Numerical trouble in a step or an observation: flush the tables so far and write the last
+/// good state (the current one) to `last_good.h5`; the error to return (an I/O error if
+/// that writing fails).
+#[allow(clippy::too_many_arguments)]
+fn stop_on_trouble(
+    source: StepError,
+    sim: &Simulation,
+    series: &mut TableWriter,
+    interactions: Option<&mut TableWriter>,
+    species_table: &[crate::io::SpeciesRow],
+    source_index: Option<&[u32]>,
+    provenance: &Provenance,
+    out: &Path,
+) -> RunError {
+    let last_good = out.join("last_good.h5");
+    let saved = (|| {
+        series.flush()?;
+        if let Some(t) = interactions {
+            t.flush()?;
+        }
+        crate::io::write_packing_at_strain(&last_good, &sim.simbox, &sim.particles, species_table, sim.strain, source_index, provenance)
+    })();
+    match saved {
+        Ok(()) => RunError::Numerical { source, strain: sim.strain, last_good },
+        Err(e) => RunError::Io(e),
+    }
 }
 
 /// When a frame is: step count, time, accumulated strain and box strain of its configuration.

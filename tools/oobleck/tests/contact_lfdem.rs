@@ -218,7 +218,6 @@ fn a_pressed_pair_relaxes_with_the_time_constant_of_its_spring_and_dashpot() {
 #[test]
 fn the_stress_split_by_source_is_the_sum_of_the_responses() {
     use oobleck::lubrication::StressletConvention;
-    use rand::{Rng, SeedableRng};
     let (simbox, p) = common::random_spheres(55, 11.0, 1.4, -0.05, 4);
     let mut scene = scene("tangential", 1.0);
     scene.friction.kt = 500.0;
@@ -230,17 +229,7 @@ fn the_stress_split_by_source_is_the_sum_of_the_responses() {
     let d = model.d;
     let pairs: Vec<(u32, u32)> = oobleck::neighbour::brute_force_pairs(&simbox, &p.position, |i, j| p.radius[i] + p.radius[j] + 1.5).into_iter().map(|(i, j)| (i as u32, j as u32)).collect();
     let mut b = ForceBalance::new(model, &p.radius, &p.species, pairs.clone()).unwrap();
-    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
-    let mut kept = Vec::new();
-    for &(i, j) in &pairs {
-        let r = simbox.separation(&p.position[i as usize], &p.position[j as usize]);
-        if r.norm() < p.radius[i as usize] + p.radius[j as usize] {
-            let n = r.normalize();
-            let v = Vec3::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5) * 0.01;
-            kept.push(((i, j), oobleck::contact::ContactHistory { stretch: v - n * n.dot(&v), ..Default::default() }));
-        }
-    }
-    b.restore_histories(&kept);
+    b.restore_histories(&common::stretched_contacts(&simbox, &p, &pairs, 5, 0.01, 0.0));
     let v = b.solve(&simbox, &p.position, &p.radius, &p.species).unwrap();
     let by_force = b.stresslets(&v, &p.radius);
     let by_source = b.stresslets_by_source(&v, &p.radius).unwrap();

@@ -352,7 +352,6 @@ fn assembled_matrix_is_the_response_of_the_pair_forces() {
 /// spring stretches (some beyond the Coulomb limit, so some slide).
 #[test]
 fn stress_power_equals_dissipation_plus_elastic_power() {
-    use rand::{Rng, SeedableRng};
     let e = oobleck::assembly::balance::shear_rate_of_strain();
     for (name, scene) in power_scenes() {
         if scene.contact.model == ContactModel::Lfdem {
@@ -363,21 +362,7 @@ fn stress_power_equals_dissipation_plus_elastic_power() {
         }
         let (simbox, p, pairs, mut b) = power_scene_balance(&scene);
         if scene.has_friction() {
-            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
-            let mut kept = Vec::new();
-            for &(i, j) in &pairs {
-                let r = simbox.separation(&p.position[i as usize], &p.position[j as usize]);
-                if r.norm() < p.radius[i as usize] + p.radius[j as usize] {
-                    let n = r.normalize();
-                    let mut rand_t = |s: f64| {
-                        let v = Vec3::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5) * s;
-                        v - n * n.dot(&v)
-                    };
-                    let h = oobleck::contact::ContactHistory { stretch: rand_t(0.1), roll: rand_t(0.1), state: Default::default() };
-                    kept.push(((i, j), h));
-                }
-            }
-            b.restore_histories(&kept);
+            b.restore_histories(&common::stretched_contacts(&simbox, &p, &pairs, 5, 0.1, 0.1));
         }
         let v: Velocities = b.solve(&simbox, &p.position, &p.radius, &p.species).unwrap();
         let d = b.model.d;

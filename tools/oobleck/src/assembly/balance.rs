@@ -1218,16 +1218,17 @@ impl ForceBalance {
     /// The lubrication stresslets `-G U - H Omega` of velocities `u` alone (no strain term).
     fn lubrication_stresslet(&self, u: &Velocities) -> Matrix3<f64> {
         let zero = Matrix3::zeros();
-        let convention = self.model.stresslet_convention;
-        let mut total = Matrix3::zeros();
-        for st in &self.states {
-            if let Some(lub) = &st.lub {
-                let (p, q) = (st.p as usize, st.q as usize);
-                let (sp, sq) = lub.stresslets_with(&u.du[p], &u.du[q], &u.dw(p), &u.dw(q), &zero, convention);
-                total += sp + sq;
-            }
-        }
-        total
+        self.states.iter().filter_map(|st| self.pair_stresslet(st, u, &zero)).sum()
+    }
+
+    /// The lubrication stresslets of a pair (both spheres) for velocities `v` and the imposed
+    /// rate of strain `e`, in the model's convention; None out of lubrication range.
+    #[inline]
+    fn pair_stresslet(&self, st: &PairState, v: &Velocities, e: &Matrix3<f64>) -> Option<Matrix3<f64>> {
+        let lub = st.lub.as_ref()?;
+        let (p, q) = (st.p as usize, st.q as usize);
+        let (sp, sq) = lub.stresslets_with(&v.du[p], &v.du[q], &v.dw(p), &v.dw(q), e, self.model.stresslet_convention);
+        Some(sp + sq)
     }
 
     /// Stresslet sums: the velocity-dependent parts (lubrication, Einstein, dashpots) at
@@ -1237,12 +1238,9 @@ impl ForceBalance {
         let mut s = StressletSums::default();
         let ein: f64 = radius.iter().map(|&a| onebody::einstein_stresslet(a)).sum();
         s.einstein = e * (ein * self.model.one_body.se);
-        let convention = self.model.stresslet_convention;
         for st in &self.states {
-            let (p, q) = (st.p as usize, st.q as usize);
-            if let Some(lub) = &st.lub {
-                let (sp, sq) = lub.stresslets_with(&v.du[p], &v.du[q], &v.dw(p), &v.dw(q), &e, convention);
-                s.hydro += sp + sq;
+            if let Some(sl) = self.pair_stresslet(st, v, &e) {
+                s.hydro += sl;
             }
             if let Some(c) = &st.contact {
                 if with_static {

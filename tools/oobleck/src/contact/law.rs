@@ -59,11 +59,6 @@ pub struct ContactLaw {
     pub tau: f64,
     /// The `lfdem` model's in-contact dashpot (None for the other models).
     pub lfdem: Option<LfdemDashpot>,
-    /// Regularisation gap `delta` of the lubrication (units of the mean radius), and whether
-    /// the `lfdem` dashpot has tangential terms: what [`ContactLaw::with_stiffness`] needs to
-    /// rebuild that dashpot.
-    lfdem_delta: f64,
-    lfdem_tangential: bool,
     /// Cohesive pull-off force (0: none).
     pub cohesion: f64,
     /// Friction, when the scene has any.
@@ -117,8 +112,6 @@ impl ContactLaw {
             kn: c.kn,
             tau: c.tau,
             lfdem: (c.model == ContactModel::Lfdem).then(|| LfdemDashpot::new(c.kn, c.tau, scene.hydro.delta, lfdem_tangential)),
-            lfdem_delta: scene.hydro.delta,
-            lfdem_tangential,
             cohesion: c.cohesion,
             friction: scene.has_friction().then(|| Friction {
                 kt: f.kt,
@@ -137,9 +130,7 @@ impl ContactLaw {
     pub fn with_stiffness(&self, kn: f64, kt: f64) -> ContactLaw {
         let mut law = *self;
         law.kn = kn;
-        if law.lfdem.is_some() {
-            law.lfdem = Some(LfdemDashpot::new(kn, law.tau, law.lfdem_delta, law.lfdem_tangential));
-        }
+        law.lfdem = law.lfdem.map(|d| d.with_kn(kn, law.tau));
         if let Some(f) = law.friction.as_mut() {
             f.kt = kt;
             f.gamma_t = DASHPOT_KN_TAU_FACTOR * kt * f.tau_t;
@@ -159,15 +150,21 @@ impl ContactLaw {
         g
     }
 
-    /// Factor of the spring stiffnesses for a pair: 1, or the pair's mean radius (units of a)
-    /// in the `lfdem` model.
+    /// Factor of the spring stiffnesses for a pair of radii `a_p`, `a_q` (units of a): 1, or
+    /// the pair's mean radius in the `lfdem` model.
     #[inline]
-    pub fn stiffness_scale(&self, g: &ContactGeometry) -> f64 {
+    pub fn stiffness_scale_of(&self, a_p: f64, a_q: f64) -> f64 {
         if self.model == ContactModel::Lfdem {
-            0.5 * (g.r + g.overlap)
+            0.5 * (a_p + a_q)
         } else {
             1.0
         }
+    }
+
+    /// [`ContactLaw::stiffness_scale_of`] for a pair with geometry `g` (`a_p + a_q = r + overlap`).
+    #[inline]
+    pub fn stiffness_scale(&self, g: &ContactGeometry) -> f64 {
+        self.stiffness_scale_of(0.5 * (g.r + g.overlap), 0.5 * (g.r + g.overlap))
     }
 
     /// The tangential stiffness (0 without friction).

@@ -55,6 +55,14 @@ impl LfdemDashpot {
         LfdemDashpot { normal_factor, log_factor }
     }
 
+    /// The same dashpot for another normal stiffness `kn` with relaxation time `tau`: the
+    /// normal factor `4 kn tau` follows `kn` (the `1/delta` of `tau <= 0` does not), the log
+    /// factor does not depend on it.
+    pub fn with_kn(&self, kn: f64, tau: f64) -> Self {
+        let normal_factor = if tau > 0.0 { NORMAL_FACTOR_PER_KN_TAU * kn * tau } else { self.normal_factor };
+        LfdemDashpot { normal_factor, ..*self }
+    }
+
     /// The dashpot's scalars for the coefficients of one view (dimensionless,
     /// a1-normalisation): X^A, Y^A, Y^B, Y^C with the factors above, the G, H, M fields zero.
     pub fn scalars(&self, c: &NearFieldCoefficients) -> PairScalars {

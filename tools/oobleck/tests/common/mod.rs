@@ -23,3 +23,34 @@ pub fn random_spheres(n: usize, l: f64, ratio: f64, min_gap: f64, seed: u64) -> 
     }
     (simbox, oobleck::particles::Particles { position: pos, radius: rad, species })
 }
+
+/// Contact histories for the touching pairs among `pairs`, with random tangential spring
+/// stretches of size up to `stretch / 2` per component and rolling stretches up to `roll / 2`
+/// (both in the tangent plane; units of a), drawn in that order per pair; deterministic in `seed`.
+#[allow(dead_code)]
+pub fn stretched_contacts(
+    simbox: &oobleck::geometry::SimBox,
+    p: &oobleck::particles::Particles,
+    pairs: &[(u32, u32)],
+    seed: u64,
+    stretch: f64,
+    roll: f64,
+) -> Vec<((u32, u32), oobleck::contact::ContactHistory)> {
+    use rand::{Rng, SeedableRng};
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+    let mut kept = Vec::new();
+    for &(i, j) in pairs {
+        let r = simbox.separation(&p.position[i as usize], &p.position[j as usize]);
+        if r.norm() < p.radius[i as usize] + p.radius[j as usize] {
+            let n = r.normalize();
+            let mut rand_t = |s: f64| {
+                let v = oobleck::Vec3::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5) * s;
+                v - n * n.dot(&v)
+            };
+            let stretch = rand_t(stretch);
+            let roll = rand_t(roll);
+            kept.push(((i, j), oobleck::contact::ContactHistory { stretch, roll, state: Default::default() }));
+        }
+    }
+    kept
+}
