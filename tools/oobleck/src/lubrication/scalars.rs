@@ -394,7 +394,7 @@ impl NearFieldCoefficients {
         match level {
             LubricationLevel::Squeeze => self.singular.combine(inv, &PairScalars::default(), 0.0),
             LubricationLevel::Full => self.singular.combine(inv, &self.log, inv.ln()),
-            LubricationLevel::Tangential => self.singular.combine(inv, &self.log_y, inv.ln()),
+            LubricationLevel::Tangential => self.with_factors(inv, inv.ln()),
         }
     }
 
