@@ -93,7 +93,7 @@ fn numerical_trouble_leaves_the_last_good_state() {
     let first = read_packing(&pack).unwrap();
     // the run renumbers the particles (docs/formats.md, "Numbering"): compare the spheres
     // as sets, each sorted by position
-    let spheres = |p: &oobleck::particles::Particles| {
+    let spheres = |p: &oobleck_geometry::particles::Particles| {
         let mut v: Vec<[f64; 4]> = p.position.iter().zip(&p.radius).map(|(r, a)| [r.x, r.y, r.z, *a]).collect();
         v.sort_by(|a, b| a.partial_cmp(b).unwrap());
         v

@@ -13,15 +13,15 @@ fn damaged(dir: &std::path::Path, what: &str) -> std::path::PathBuf {
     for i in 0..4 {
         for j in 0..4 {
             for k in 0..4 {
-                position.push(oobleck::Vec3::new(0.5 + 3.5 * i as f64, 0.5 + 3.5 * j as f64, 0.5 + 3.5 * k as f64));
+                position.push(oobleck_geometry::Vec3::new(0.5 + 3.5 * i as f64, 0.5 + 3.5 * j as f64, 0.5 + 3.5 * k as f64));
             }
         }
     }
     let n = position.len();
-    let mut particles = oobleck::particles::Particles { position, radius: vec![1.0; n], species: vec![0; n] };
-    let simbox = oobleck::geometry::SimBox::new_3d(14.0, 14.0, 14.0);
+    let mut particles = oobleck_geometry::particles::Particles { position, radius: vec![1.0; n], species: vec![0; n] };
+    let simbox = oobleck_geometry::SimBox::new_3d(14.0, 14.0, 14.0);
     match what {
-        "overlap" => particles.position[1] = particles.position[0] + oobleck::Vec3::new(1.9, 1.9, 0.0) / 2f64.sqrt(),
+        "overlap" => particles.position[1] = particles.position[0] + oobleck_geometry::Vec3::new(1.9, 1.9, 0.0) / 2f64.sqrt(),
         _ => particles.position[2].x += simbox.lx,
     }
     let path = dir.join(format!("{what}.h5"));

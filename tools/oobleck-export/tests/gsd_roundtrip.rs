@@ -7,10 +7,10 @@ use std::path::Path;
 use std::process::Command;
 
 use oobleck::analysis::gsd::GsdFile;
-use oobleck::geometry::SimBox;
+use oobleck_geometry::SimBox;
 use oobleck::io::{Column, FrameRef, FramesWriter, Provenance, TableWriter, Value};
-use oobleck::particles::Particles;
-use oobleck::Vec3;
+use oobleck_geometry::particles::Particles;
+use oobleck_geometry::Vec3;
 
 const BIN: &str = env!("CARGO_BIN_EXE_oobleck-export");
 
@@ -24,7 +24,7 @@ fn write_run(dir: &Path) -> (Vec<Vec<Vec3>>, Vec<SimBox>) {
         species: vec![0, 0, 1, 1],
     };
     let prov = Provenance::new("test", "0", "");
-    let mut fw = FramesWriter::create(&dir.join("frames.h5"), &particles, oobleck::geometry::Dim::Three, false, &prov).unwrap();
+    let mut fw = FramesWriter::create(&dir.join("frames.h5"), &particles, oobleck_geometry::Dim::Three, false, &prov).unwrap();
     let mut boxes = Vec::new();
     let mut positions = Vec::new();
     for (k, strain) in [0.0, 0.5].iter().enumerate() {

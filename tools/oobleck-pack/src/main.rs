@@ -6,10 +6,10 @@
 
 use anyhow::{Context, Result};
 use clap::Parser;
-use oobleck::geometry::{Dim, SimBox};
+use oobleck_geometry::{Dim, SimBox};
 use oobleck::io::{write_packing, Provenance, SpeciesRow};
 use oobleck::pack::{self, PackReport, PackSpec};
-use oobleck::particles::Particles;
+use oobleck_geometry::particles::Particles;
 use std::path::PathBuf;
 
 /// Make a packing of spheres (bidisperse 1:1.4 by default) at an exact volume fraction.

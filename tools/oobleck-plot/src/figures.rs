@@ -5,7 +5,7 @@ use std::path::Path;
 
 use anyhow::{bail, Context, Result};
 use oobleck::analysis::network::ContactFrames;
-use oobleck::geometry::Dim;
+use oobleck_geometry::Dim;
 use oobleck::io::{read_frames, read_table, Table};
 
 use crate::{LinePlot, PolarMap, Scatter, ScatterGroup, Slice};

@@ -5,10 +5,10 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use oobleck::geometry::{Dim, SimBox};
+use oobleck_geometry::{Dim, SimBox};
 use oobleck::io::{Column, FrameRef, FramesWriter, Provenance, TableWriter, Value};
-use oobleck::particles::Particles;
-use oobleck::Vec3;
+use oobleck_geometry::particles::Particles;
+use oobleck_geometry::Vec3;
 
 const BIN: &str = env!("CARGO_BIN_EXE_oobleck-plot");
 

@@ -9,10 +9,10 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use oobleck::geometry::SimBox;
+use oobleck_geometry::SimBox;
 use oobleck::io::{read_table, write_packing, Column, Provenance, TableWriter, Value};
-use oobleck::particles::Particles;
-use oobleck::Vec3;
+use oobleck_geometry::particles::Particles;
+use oobleck_geometry::Vec3;
 
 const BIN: &str = env!("CARGO_BIN_EXE_oobleck-viscosity");
 

@@ -10,10 +10,10 @@
 //! of its random stream, so the resumed run draws the same forces.
 
 use crate::contact::{ContactHistory, ContactState};
-use crate::geometry::{Dim, SimBox};
+use oobleck_geometry::{Dim, SimBox};
 use crate::io::{write_atomically, IoError, SpeciesRow};
-use crate::particles::Particles;
-use crate::Vec3;
+use oobleck_geometry::particles::Particles;
+use oobleck_geometry::Vec3;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 

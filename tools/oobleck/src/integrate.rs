@@ -9,7 +9,7 @@
 //! drawn from it after the step size is fixed, the same noise at the midpoint solve. The affine displacement `gamma_dot y dt` is integrated in the
 //! unwrapped frame and the position is then wrapped with the Lees-Edwards offset of
 //! the end of the step, which is exact for the image convention of
-//! [`crate::geometry::SimBox`].
+//! [`oobleck_geometry::SimBox`].
 //!
 //! The step is adaptive: `dt = disp_max / v_step`, with `v_step` from the non-affine
 //! speeds `|dU_i|` by [`step_speed`] (the fastest particle's below `1 / disp_fraction`
@@ -36,12 +36,12 @@
 
 use crate::assembly::{BalanceError, BalanceModel, Drive, ForceBalance, Velocities};
 use crate::brownian::BrownianNoise;
-use crate::geometry::SimBox;
-use crate::neighbour::CellList;
-use crate::particles::Particles;
+use oobleck_geometry::SimBox;
+use oobleck_geometry::neighbour::CellList;
+use oobleck_geometry::particles::Particles;
 use crate::scene::{Integrator, Scene};
 use crate::stress::StressletSums;
-use crate::Vec3;
+use oobleck_geometry::Vec3;
 use std::time::Instant;
 use thiserror::Error;
 

@@ -10,10 +10,8 @@
 //! units of the smallest particle radius `a`; in rate control forces are in units
 //! of `F0 = 6 pi eta0 a^2 gamma_dot`, times in `1/gamma_dot`.
 //!
+//! The box, the particles and the neighbour search are in `oobleck-geometry`.
 //! Modules mirror the physics:
-//! - [`geometry`]: the periodic, Lees-Edwards sheared simulation box;
-//! - [`neighbour`]: cell-list neighbour search under any Lees-Edwards offset;
-//! - [`particles`]: the particle set (positions, radii, species);
 //! - [`pack`]: initial packings (random insertion + overlap minimisation, LF-DEM import);
 //! - [`io`]: HDF5 (H5MD layout) and Parquet files with provenance;
 //! - [`lubrication`]: two-sphere near-field resistance functions and pair blocks;
@@ -37,7 +35,6 @@ pub mod analysis;
 pub mod contact;
 pub mod fault;
 pub mod repulsion;
-pub mod geometry;
 pub mod integrate;
 pub mod interrupt;
 pub mod onebody;
@@ -47,11 +44,6 @@ pub mod stress;
 pub mod io;
 pub mod lfdem_params;
 pub mod lubrication;
-pub mod neighbour;
 pub mod pack;
-pub mod particles;
 pub mod protocol;
 pub mod run;
-
-/// 3-vector of `f64` used for positions, velocities and forces.
-pub type Vec3 = nalgebra::Vector3<f64>;

@@ -10,7 +10,7 @@
 //! as part files). A fault armed by [`crate::fault::arm`] is handed to the simulation.
 //!
 //! A run from a packing first renumbers its particles in slabs across y (memory locality,
-//! [`crate::neighbour::slab_order`]); every output uses the run's numbering, and
+//! [`oobleck_geometry::neighbour::slab_order`]); every output uses the run's numbering, and
 //! `frames.h5` records each particle's index in the packing (`source_index`). A resumed run
 //! keeps the numbering of its checkpoint.
 
@@ -19,7 +19,7 @@ use crate::integrate::{Simulation, Snapshot, StepError};
 use crate::io::{Column, FrameRef, FramesWriter, IoError, PackingFile, Provenance, TableWriter, Value};
 use crate::scene::{Scene, UnitSystem};
 use crate::stress::{stress_from_stresslets, Rheology, StressletSums};
-use crate::Vec3;
+use oobleck_geometry::Vec3;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use thiserror::Error;
@@ -271,9 +271,9 @@ pub fn run_shear(
     scene.check_one_body_at(phi, "the scene")?;
     std::fs::create_dir_all(out).map_err(|e| RunError::OutDir(out.to_path_buf(), e))?;
     let start_strain = packing.strain;
-    // numbered in slabs across y for memory locality (crate::neighbour::locality); the
+    // numbered in slabs across y for memory locality (oobleck_geometry::neighbour::locality); the
     // frames record each particle's index in the packing
-    let source_index = crate::neighbour::slab_order(&packing.particles.position);
+    let source_index = oobleck_geometry::neighbour::slab_order(&packing.particles.position);
     let particles = packing.particles.renumbered(&source_index);
     let sim = Simulation::new(scene.clone(), packing.simbox, particles, start_strain).map_err(RunError::Setup)?;
     let has_rotation = sim.balance().model.d == 6;

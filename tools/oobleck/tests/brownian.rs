@@ -5,11 +5,11 @@ mod common;
 
 use oobleck::assembly::{BalanceModel, Drive, ForceBalance};
 use oobleck::brownian::BrownianNoise;
-use oobleck::geometry::SimBox;
+use oobleck_geometry::SimBox;
 use oobleck::integrate::Simulation;
-use oobleck::particles::Particles;
+use oobleck_geometry::particles::Particles;
 use oobleck::scene::{ContactModel, Integrator, Lubrication, Scene};
-use oobleck::Vec3;
+use oobleck_geometry::Vec3;
 
 /// A scene with Brownian forces at `pe` (kT = 1/pe), the midpoint scheme and a fixed step.
 fn brownian_scene(pe: f64, dt: f64) -> Scene {

@@ -5,7 +5,7 @@ use nalgebra::{Matrix3, Rotation3};
 use oobleck::contact::kinematics::PairMotion;
 use oobleck::contact::{ContactGeometry, ContactHistory, ContactLaw, ContactState};
 use oobleck::scene::Scene;
-use oobleck::Vec3;
+use oobleck_geometry::Vec3;
 
 const KN: f64 = 1e3;
 const KT: f64 = 400.0;

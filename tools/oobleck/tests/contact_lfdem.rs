@@ -3,11 +3,11 @@
 //! here independently of `oobleck::contact::lfdem`, and the relaxation of a pressed pair.
 
 use oobleck::assembly::{BalanceModel, ForceBalance};
-use oobleck::geometry::SimBox;
+use oobleck_geometry::SimBox;
 use oobleck::integrate::Simulation;
-use oobleck::particles::Particles;
+use oobleck_geometry::particles::Particles;
 use oobleck::scene::Scene;
-use oobleck::Vec3;
+use oobleck_geometry::Vec3;
 
 mod common;
 
@@ -227,7 +227,7 @@ fn the_stress_split_by_source_is_the_sum_of_the_responses() {
     scene.solver.refactor_after = 0;
     let model = BalanceModel::new(&scene, p.packing_fraction(&simbox));
     let d = model.d;
-    let pairs: Vec<(u32, u32)> = oobleck::neighbour::brute_force_pairs(&simbox, &p.position, |i, j| p.radius[i] + p.radius[j] + 1.5).into_iter().map(|(i, j)| (i as u32, j as u32)).collect();
+    let pairs: Vec<(u32, u32)> = oobleck_geometry::neighbour::brute_force_pairs(&simbox, &p.position, |i, j| p.radius[i] + p.radius[j] + 1.5).into_iter().map(|(i, j)| (i as u32, j as u32)).collect();
     let mut b = ForceBalance::new(model, &p.radius, &p.species, pairs.clone()).unwrap();
     b.restore_histories(&common::stretched_contacts(&simbox, &p, &pairs, 5, 0.01, 0.0));
     let v = b.solve(&simbox, &p.position, &p.radius, &p.species).unwrap();

@@ -5,7 +5,7 @@ use nalgebra::Matrix3;
 use oobleck::assembly::{BalanceModel, ForceBalance, Velocities};
 use oobleck::lubrication::{LubricationLevel, NearFieldCoefficients, PairResistance};
 use oobleck::scene::{ContactModel, Lubrication, Scene};
-use oobleck::Vec3;
+use oobleck_geometry::Vec3;
 
 mod common;
 use common::random_spheres;
@@ -104,8 +104,8 @@ fn dense_scene(level: Lubrication, contact: ContactModel) -> Scene {
     s
 }
 
-fn all_pairs_within(simbox: &oobleck::geometry::SimBox, p: &oobleck::particles::Particles, range: f64) -> Vec<(u32, u32)> {
-    oobleck::neighbour::brute_force_pairs(simbox, &p.position, |i, j| p.radius[i] + p.radius[j] + range)
+fn all_pairs_within(simbox: &oobleck_geometry::SimBox, p: &oobleck_geometry::particles::Particles, range: f64) -> Vec<(u32, u32)> {
+    oobleck_geometry::neighbour::brute_force_pairs(simbox, &p.position, |i, j| p.radius[i] + p.radius[j] + range)
         .into_iter()
         .map(|(i, j)| (i as u32, j as u32))
         .collect()
@@ -231,7 +231,7 @@ fn power_scenes() -> Vec<(&'static str, Scene)> {
 
 /// The dense configuration of the power-balance scenes (50 spheres, a small negative
 /// min_gap: some overlaps, so contact springs act), its pairs within 1.5 a and a balance.
-fn power_scene_balance(scene: &Scene) -> (oobleck::geometry::SimBox, oobleck::particles::Particles, Vec<(u32, u32)>, ForceBalance) {
+fn power_scene_balance(scene: &Scene) -> (oobleck_geometry::SimBox, oobleck_geometry::particles::Particles, Vec<(u32, u32)>, ForceBalance) {
     let (simbox, p) = random_spheres(50, 11.0, 1.4, -0.02, 3);
     let model = BalanceModel::new(scene, p.packing_fraction(&simbox));
     let pairs = all_pairs_within(&simbox, &p, 1.5);

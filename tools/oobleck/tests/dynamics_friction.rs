@@ -8,9 +8,9 @@ use oobleck::assembly::{BalanceModel, Drive, ForceBalance};
 use oobleck::contact::ContactState;
 use oobleck::integrate::Simulation;
 use oobleck::pack::{generate, PackSpec};
-use oobleck::particles::Particles;
+use oobleck_geometry::particles::Particles;
 use oobleck::scene::{ControlMode, Scene, UnitSystem};
-use oobleck::Vec3;
+use oobleck_geometry::Vec3;
 
 fn frictional_scene() -> Scene {
     let mut s = Scene::default();
@@ -59,7 +59,7 @@ fn dense_frictional_shear_obeys_coulomb_at_every_step() {
 /// by Ly/2 in y, so one sphere's image across the sheared boundary is its partner).
 fn pair_run(shift_y: f64) -> Vec<(Vec3, f64)> {
     let l = 12.0;
-    let mut simbox = oobleck::geometry::SimBox::new_3d(l, l, l);
+    let mut simbox = oobleck_geometry::SimBox::new_3d(l, l, l);
     simbox.set_strain(0.0);
     let n = Vec3::new(1.0, -1.0, 0.0).normalize();
     let xp = Vec3::new(6.0, 6.0 + shift_y, 6.0);
@@ -121,7 +121,7 @@ fn stress_control_is_rate_control_at_the_rate_that_carries_the_stress() {
     scene.solver.reuse_tol = 1e-13;
     scene.validate("test").unwrap();
     let model = BalanceModel::new(&scene, p.packing_fraction(&simbox));
-    let pairs: Vec<(u32, u32)> = oobleck::neighbour::brute_force_pairs(&simbox, &p.position, |i, j| p.radius[i] + p.radius[j] + 1.0)
+    let pairs: Vec<(u32, u32)> = oobleck_geometry::neighbour::brute_force_pairs(&simbox, &p.position, |i, j| p.radius[i] + p.radius[j] + 1.0)
         .into_iter()
         .map(|(i, j)| (i as u32, j as u32))
         .collect();

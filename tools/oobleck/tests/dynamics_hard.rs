@@ -5,9 +5,9 @@ mod common;
 use common::random_spheres;
 use oobleck::integrate::{Simulation, StepReport};
 use oobleck::pack::{generate, PackSpec};
-use oobleck::particles::Particles;
+use oobleck_geometry::particles::Particles;
 use oobleck::scene::{ControlMode, Regularisation, Scene, UnitSystem};
-use oobleck::Vec3;
+use oobleck_geometry::Vec3;
 
 fn max_overlap(sim: &Simulation) -> f64 {
     sim.balance()
@@ -157,7 +157,7 @@ fn closing_time(h0: f64, h: f64, f: f64, delta: f64) -> f64 {
 /// alone resists the push, whatever the shear rate.
 fn pushed_pair(h: f64) -> Simulation {
     let l = 12.0;
-    let simbox = oobleck::geometry::SimBox::new_3d(l, l, l);
+    let simbox = oobleck_geometry::SimBox::new_3d(l, l, l);
     let xp = Vec3::new(6.0, 6.0, 4.0);
     let xq = xp + Vec3::new(0.0, 0.0, 2.0 + h);
     let particles = Particles { position: vec![xp, xq], radius: vec![1.0, 1.0], species: vec![0, 0] };

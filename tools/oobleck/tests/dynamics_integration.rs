@@ -1,11 +1,11 @@
 //! Time-integration tests: convergence order of Euler, predictor-corrector and midpoint, and
 //! Lees-Edwards consistency of the trajectories.
 
-use oobleck::geometry::SimBox;
+use oobleck_geometry::SimBox;
 use oobleck::integrate::Simulation;
-use oobleck::particles::Particles;
+use oobleck_geometry::particles::Particles;
 use oobleck::scene::{Integrator, Scene};
-use oobleck::Vec3;
+use oobleck_geometry::Vec3;
 
 /// Three spheres sheared past each other, close enough that lubrication (full level,
 /// with rotations) couples them for the whole run; xi_max is large so no pair enters or

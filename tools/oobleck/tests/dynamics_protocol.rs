@@ -11,15 +11,15 @@ fn forward_and_back(disp_max: f64, strain: f64) -> (f64, f64, f64) {
     // a tight cluster of four spheres (gaps 0.1 to 0.3 a) alone in a large box: every pair
     // stays within the lubrication range throughout, so the velocities are smooth in time
     // (a pair crossing xi_max would make them jump and the error first order)
-    let simbox = oobleck::geometry::SimBox::new_3d(16.0, 16.0, 16.0);
-    let c = oobleck::Vec3::new(8.0, 8.0, 8.0);
+    let simbox = oobleck_geometry::SimBox::new_3d(16.0, 16.0, 16.0);
+    let c = oobleck_geometry::Vec3::new(8.0, 8.0, 8.0);
     let position = vec![
         c,
-        c + oobleck::Vec3::new(2.5, 0.0, 0.0),
-        c + oobleck::Vec3::new(1.1, 1.75, 0.3),
-        c + oobleck::Vec3::new(1.2, 0.7, 2.15),
+        c + oobleck_geometry::Vec3::new(2.5, 0.0, 0.0),
+        c + oobleck_geometry::Vec3::new(1.1, 1.75, 0.3),
+        c + oobleck_geometry::Vec3::new(1.2, 0.7, 2.15),
     ];
-    let p = oobleck::particles::Particles { position, radius: vec![1.0, 1.4, 0.9 + 0.1, 1.0], species: vec![0, 1, 0, 0] };
+    let p = oobleck_geometry::particles::Particles { position, radius: vec![1.0, 1.4, 0.9 + 0.1, 1.0], species: vec![0, 1, 0, 0] };
     let mut scene = Scene::default();
     scene.hydro.xi_max = 2.0;
     scene.contact.model = ContactModel::None;
@@ -32,7 +32,7 @@ fn forward_and_back(disp_max: f64, strain: f64) -> (f64, f64, f64) {
     while sim.strain < strain - 1e-12 {
         sim.step(strain).unwrap();
     }
-    let affine = |x: &oobleck::Vec3, box_strain: f64| oobleck::Vec3::new(x.x + box_strain * x.y, x.y, x.z);
+    let affine = |x: &oobleck_geometry::Vec3, box_strain: f64| oobleck_geometry::Vec3::new(x.x + box_strain * x.y, x.y, x.z);
     let excursion = start
         .iter()
         .zip(&sim.particles.position)

@@ -8,7 +8,7 @@ use oobleck::assembly::Velocities;
 use oobleck::integrate::{contact_step_speed, step_speed, Simulation};
 use oobleck::pack::{generate, PackSpec};
 use oobleck::scene::Scene;
-use oobleck::Vec3;
+use oobleck_geometry::Vec3;
 use rand::{Rng, SeedableRng};
 
 /// Velocities with speeds drawn from an exponential distribution (the shape of the

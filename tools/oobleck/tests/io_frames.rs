@@ -2,10 +2,10 @@
 
 use std::path::Path;
 
-use oobleck::geometry::{Dim, SimBox};
+use oobleck_geometry::{Dim, SimBox};
 use oobleck::io::{read_frames, FrameRef, FramesWriter, IoError, Provenance};
-use oobleck::particles::Particles;
-use oobleck::Vec3;
+use oobleck_geometry::particles::Particles;
+use oobleck_geometry::Vec3;
 
 const N: usize = 7;
 

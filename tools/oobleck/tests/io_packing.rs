@@ -3,10 +3,10 @@
 
 use std::path::{Path, PathBuf};
 
-use oobleck::geometry::SimBox;
+use oobleck_geometry::SimBox;
 use oobleck::io::{read_packing, write_packing, write_packing_at_strain, IoError, Provenance, SpeciesRow};
-use oobleck::particles::Particles;
-use oobleck::Vec3;
+use oobleck_geometry::particles::Particles;
+use oobleck_geometry::Vec3;
 
 fn provenance() -> Provenance {
     let mut p = Provenance::new("oobleck-pack", "0.1.0", "phi = 0.6\nseed = 7\n");
@@ -103,7 +103,7 @@ fn round_trip_2d_keeps_dimension_and_slab() {
     let path = dir.path().join("pack2d.h5");
     let (b, p) = write_sample(&path, true);
     let back = read_packing(&path).unwrap();
-    assert_eq!(back.simbox.dim, oobleck::geometry::Dim::Two);
+    assert_eq!(back.simbox.dim, oobleck_geometry::Dim::Two);
     assert_eq!(back.simbox, b);
     assert_eq!(back.particles, p);
     // H5MD attributes as a plain HDF5 reader sees them

@@ -6,12 +6,12 @@
 use std::path::Path;
 use std::process::Command;
 
-use oobleck::geometry::{Dim, SimBox};
+use oobleck_geometry::{Dim, SimBox};
 use oobleck::io::{
     parts_dir_for, write_packing_at_strain, Column, FrameRef, FramesWriter, Provenance, SpeciesRow, TableWriter, Value,
 };
-use oobleck::particles::Particles;
-use oobleck::Vec3;
+use oobleck_geometry::particles::Particles;
+use oobleck_geometry::Vec3;
 
 fn python_ok() -> bool {
     let ok = Command::new("python3")

@@ -72,7 +72,7 @@ fn stress_of_the_reference_configurations_at_strain_0_equals_the_cpp_codes() {
         let scene = scene(frictional);
         let model = BalanceModel::new(&scene, p.packing_fraction(&simbox));
         let range = |i: usize, j: usize| model.interaction_range(p.radius[i], p.radius[j]) + 0.1;
-        let pairs = oobleck::neighbour::brute_force_pairs(&simbox, &p.position, range).into_iter().map(|(i, j)| (i as u32, j as u32)).collect();
+        let pairs = oobleck_geometry::neighbour::brute_force_pairs(&simbox, &p.position, range).into_iter().map(|(i, j)| (i as u32, j as u32)).collect();
         let mut b = ForceBalance::new(model, &p.radius, &p.species, pairs).unwrap();
         let v = b.solve(&simbox, &p.position, &p.radius, &p.species).unwrap();
         let s = b.stresslets_by_source(&v, &p.radius).unwrap();

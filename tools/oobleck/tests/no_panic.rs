@@ -3,13 +3,13 @@
 //! followed by the packing checks a run applies. The cargo-fuzz targets in `fuzz/` run the
 //! same entry points for longer (`make fuzz`).
 
-use oobleck::geometry::SimBox;
+use oobleck_geometry::SimBox;
 use oobleck::io::{read_packing, write_packing, Provenance};
 use oobleck::pack::check::{check_packing, CheckOptions};
 use oobleck::pack::lfdem::parse_lfdem;
-use oobleck::particles::Particles;
+use oobleck_geometry::particles::Particles;
 use oobleck::scene::Scene;
-use oobleck::Vec3;
+use oobleck_geometry::Vec3;
 use proptest::prelude::*;
 use std::path::Path;
 

@@ -1,7 +1,7 @@
 //! Every bad packing input gives its own error variant naming the field and range,
 //! returned, never a panic.
 
-use oobleck::geometry::Dim;
+use oobleck_geometry::Dim;
 use oobleck::pack::{generate, parse_species, PackError, PackSpec, Species, PHI_MAX_2D, PHI_MAX_3D};
 
 fn err(spec: PackSpec) -> PackError {

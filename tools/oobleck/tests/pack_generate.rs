@@ -2,12 +2,12 @@
 //! exact fraction, species-count rule, determinism, the dense targets (0.64 in 3D,
 //! 0.84 in 2D), box shape, and the summary.
 
-use oobleck::geometry::{Dim, SimBox};
+use oobleck_geometry::{Dim, SimBox};
 use oobleck::pack::{
     generate, share_error, species_counts, summarise, PackReport, PackSpec, Species, CLOSE_GAP, GAP_TOLERANCE,
 };
-use oobleck::particles::Particles;
-use oobleck::Vec3;
+use oobleck_geometry::particles::Particles;
+use oobleck_geometry::Vec3;
 
 /// Relative tolerance on the achieved fraction.
 const PHI_TOL: f64 = 1e-12;

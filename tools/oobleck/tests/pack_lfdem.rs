@@ -2,10 +2,10 @@
 //! round trip with the writer, line numbers of malformed lines, and a proptest that
 //! arbitrary input never panics.
 
-use oobleck::geometry::Dim;
+use oobleck_geometry::Dim;
 use oobleck::pack::lfdem::{parse_lfdem, read_lfdem, to_lfdem_string, LfdemError};
 use oobleck::pack::{generate, PackSpec};
-use oobleck::Vec3;
+use oobleck_geometry::Vec3;
 use proptest::prelude::*;
 use std::io::Write;
 

@@ -6,7 +6,7 @@
 use oobleck::integrate::Simulation;
 use oobleck::pack::{generate, PackSpec};
 use oobleck::scene::{Scene, SolverMethod};
-use oobleck::Vec3;
+use oobleck_geometry::Vec3;
 
 fn run(method: SolverMethod, reuse_max_iter: usize, overlap: usize, steps: usize) -> (Vec<Vec3>, Vec<Vec3>, usize) {
     let (simbox, particles, _) = generate(&PackSpec { n: 300, phi: 0.52, seed: 3, ..PackSpec::default() }).unwrap();

@@ -20,7 +20,7 @@
 //!   own image only through the shifted image above is found, and one that would
 //!   close only in an unsheared box is not.
 
-use crate::Vec3;
+use oobleck_geometry::Vec3;
 
 /// Disjoint sets over `0..n`.
 #[derive(Clone, Debug)]
@@ -189,7 +189,7 @@ pub fn winding(nodes: &[usize], bonds: &[Bond], edges: [f64; 3], le_offset: f64)
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::SimBox;
+    use oobleck_geometry::SimBox;
 
     #[test]
     fn union_find_merges_and_counts() {

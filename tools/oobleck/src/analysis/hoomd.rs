@@ -21,8 +21,8 @@
 //! `log/bonds/*` arrays hold one NaN placeholder (GSD chunks cannot be empty, and the
 //! gsd reader takes a log array that a frame lacks from the first frame).
 
-use crate::geometry::{Dim, SimBox};
-use crate::Vec3;
+use oobleck_geometry::{Dim, SimBox};
+use oobleck_geometry::Vec3;
 
 use super::gsd::{GsdType, GsdWriter};
 use super::network::Contact;

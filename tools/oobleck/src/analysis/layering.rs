@@ -17,8 +17,8 @@
 
 use std::f64::consts::PI;
 
-use crate::geometry::{Dim, SimBox};
-use crate::Vec3;
+use oobleck_geometry::{Dim, SimBox};
+use oobleck_geometry::Vec3;
 
 /// Accumulated density profile and structure factors along y.
 #[derive(Clone, Debug)]

@@ -35,9 +35,9 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use crate::geometry::Dim;
+use oobleck_geometry::Dim;
 use crate::io::{ColumnData, Table};
-use crate::Vec3;
+use oobleck_geometry::Vec3;
 
 use super::graph::{clusters, non_rattlers, winding, Bond};
 use super::select::ToolError;
@@ -334,7 +334,7 @@ pub fn network_stats(n: usize, dim: Dim, edges: [f64; 3], le_offset: f64, contac
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::geometry::SimBox;
+    use oobleck_geometry::SimBox;
 
     fn contact(b: &SimBox, pos: &[Vec3], i: usize, j: usize, f: f64, state: u32) -> Contact {
         let d = b.separation(&pos[i], &pos[j]);

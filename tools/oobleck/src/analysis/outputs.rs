@@ -10,7 +10,7 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::geometry::Dim;
+use oobleck_geometry::Dim;
 use crate::io::{list_parts_of, read_frames, read_table, write_csv, Column, Frames, Provenance, TableWriter, Value};
 
 use super::gsd::GsdWriter;

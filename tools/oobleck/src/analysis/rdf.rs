@@ -28,9 +28,9 @@
 
 use std::f64::consts::PI;
 
-use crate::geometry::{Dim, SimBox};
-use crate::neighbour::CellList;
-use crate::Vec3;
+use oobleck_geometry::{Dim, SimBox};
+use oobleck_geometry::neighbour::CellList;
+use oobleck_geometry::Vec3;
 
 use super::select::ToolError;
 

@@ -28,9 +28,9 @@ use std::f64::consts::PI;
 
 use nalgebra::Complex;
 
-use crate::geometry::SimBox;
-use crate::neighbour::CellList;
-use crate::Vec3;
+use oobleck_geometry::SimBox;
+use oobleck_geometry::neighbour::CellList;
+use oobleck_geometry::Vec3;
 
 use super::select::ToolError;
 
@@ -229,7 +229,7 @@ pub fn bond_order(simbox: &SimBox, pos: &[Vec3], radius: &[f64], p: &OrderParams
 /// Lattices for the tests: `cells^3` cubic cells of edge `c`, in `[0, cells c)^3`.
 #[cfg(test)]
 pub(crate) mod lattices {
-    use crate::Vec3;
+    use oobleck_geometry::Vec3;
 
     fn lattice(cells: usize, c: f64, basis: &[[f64; 3]]) -> Vec<Vec3> {
         let mut out = Vec::new();

@@ -41,14 +41,14 @@ use super::pattern::BlockPattern;
 use super::solver::{CholeskySolver, SingleStorage, SolveError};
 use super::subdomain::SubdomainPreconditioner;
 use crate::contact::{kinematics, ContactForce, ContactHistory, ContactLaw};
-use crate::geometry::SimBox;
+use oobleck_geometry::SimBox;
 use crate::repulsion::Repulsion;
 use crate::lubrication::{LubricationLevel, NearFieldCoefficients, PairCouplings, PairResistance, StressletConvention};
 use crate::onebody::{self, OneBodyFactors};
 use crate::scene::{ContactModel, ControlMode, FactorPrecision, Lubrication, Regularisation, Scene, SolverMethod};
 use crate::fault::FaultKind;
 use crate::stress::StressletSums;
-use crate::Vec3;
+use oobleck_geometry::Vec3;
 use nalgebra::Matrix3;
 use thiserror::Error;
 

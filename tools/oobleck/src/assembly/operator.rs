@@ -27,7 +27,7 @@
 //! block of `R` (rows of `p`, columns of `q`); the `(q, p)` block is its transpose.
 
 use super::pattern::BlockPattern;
-use crate::Vec3;
+use oobleck_geometry::Vec3;
 
 /// The coupling block `(p, q)` of a pair in tensor form (module docs): the unit vector
 /// `n` and the scalars `xa`, `ya` (translation), `xc`, `yc` (rotation), `tr` (rows of

@@ -249,7 +249,7 @@ mod tests {
                 // a pair resistance A = x n n + y (I - n n) (x, y > 0) on the relative
                 // translations and another on the relative rotations: [[A, -A], [-A, A]]
                 // is positive semi-definite
-                let n = crate::Vec3::new(rnd(), rnd(), rnd()).normalize();
+                let n = oobleck_geometry::Vec3::new(rnd(), rnd(), rnd()).normalize();
                 let w = 10.0 + 100.0 * rnd().abs();
                 let (xa, ya, xc, yc) = (w * (1.0 + rnd()), w * (0.6 + rnd()), w * (1.0 + rnd()), w * (0.6 + rnd()));
                 let (p, q) = (p as usize, q as usize);

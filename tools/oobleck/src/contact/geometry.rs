@@ -6,7 +6,7 @@
 //! surface velocities of the two spheres at the contact point are equal), which is what
 //! makes the tangential history frame-invariant. Units of a.
 
-use crate::Vec3;
+use oobleck_geometry::Vec3;
 
 /// The geometry of one pair at one configuration.
 #[derive(Clone, Copy, Debug, PartialEq)]

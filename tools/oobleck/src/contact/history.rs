@@ -8,7 +8,7 @@
 //! sect. 2.3), so a rigid rotation of the pair turns the history rigidly, magnitude and
 //! direction, as a rotation of the frame must.
 
-use crate::Vec3;
+use oobleck_geometry::Vec3;
 
 /// Whether a contact is frictionless, sticking or sliding.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]

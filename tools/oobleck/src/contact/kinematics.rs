@@ -10,7 +10,7 @@
 //! Units of `a` per unit time.
 
 use super::geometry::ContactGeometry;
-use crate::Vec3;
+use oobleck_geometry::Vec3;
 use nalgebra::Matrix3;
 
 /// The non-affine velocities of the two spheres of a pair and the imposed rate of strain.

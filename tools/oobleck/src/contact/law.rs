@@ -23,7 +23,7 @@ use super::lfdem::LfdemDashpot;
 use super::normal::DASHPOT_KN_TAU_FACTOR;
 use crate::lubrication::PairResistance;
 use crate::scene::{ContactModel, Lubrication, Scene};
-use crate::Vec3;
+use oobleck_geometry::Vec3;
 
 /// Relative tolerance of the Coulomb test of a sliding contact, whose stretch was set to the
 /// limit (up to round-off) at the end of the last step.

@@ -29,7 +29,7 @@
 //! `6 pi eta a^2 gamma_dot`, with `a` the smallest radius.
 
 use crate::lubrication::{NearFieldCoefficients, PairResistance, PairScalars};
-use crate::Vec3;
+use oobleck_geometry::Vec3;
 
 /// Coefficient multiplying `kn tau` in the normal dashpot factor (`ContactDashpot.cpp`:
 /// "normal_coeff = 4*kn*rtime_normal"; with `g1(1) = 1/4` two equal spheres get `kn tau`).

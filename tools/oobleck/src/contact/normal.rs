@@ -5,7 +5,7 @@
 //! (Mari, Seto, Morris & Denn, J. Rheol. 58, 1693 (2014), eq. 8 without friction),
 //! with `kn` in units of `F0 / a` chosen so overlaps stay at a few percent of a.
 
-use crate::Vec3;
+use oobleck_geometry::Vec3;
 
 /// Coefficient multiplying `k tau` in a dashpot of relaxation time `tau` on a spring of
 /// stiffness `k` (the tangential dashpot `4 kt tau_t` of sticking contacts; the C++ LF-DEM

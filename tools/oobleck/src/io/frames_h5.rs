@@ -30,9 +30,9 @@ use super::h5md;
 use super::h5util::{put_dataset, put_str, set, H5Ctx};
 use super::provenance::Provenance;
 use super::{write_atomically, IoError};
-use crate::geometry::{Dim, SimBox};
-use crate::particles::Particles;
-use crate::Vec3;
+use oobleck_geometry::{Dim, SimBox};
+use oobleck_geometry::particles::Particles;
+use oobleck_geometry::Vec3;
 
 /// One time series of the file: an H5MD element with `step`, `time` and `value`.
 #[derive(Clone, Copy, Debug)]

@@ -9,8 +9,8 @@ use super::h5md;
 use super::h5util::H5Ctx;
 use super::provenance::Provenance;
 use super::IoError;
-use crate::geometry::{Dim, SimBox};
-use crate::Vec3;
+use oobleck_geometry::{Dim, SimBox};
+use oobleck_geometry::Vec3;
 
 /// The content of a frames file. `F` frames of `N` particles.
 #[derive(Clone, Debug, PartialEq)]

@@ -13,7 +13,7 @@ use hdf5::{File, Group};
 use super::h5util::{put, put_dataset, put_str, put_strs, put_vec, H5Ctx};
 use super::provenance::Provenance;
 use super::IoError;
-use crate::geometry::Dim;
+use oobleck_geometry::Dim;
 
 /// HDF5 path of the provenance attributes.
 pub const PROVENANCE: &str = "/parameters/provenance";

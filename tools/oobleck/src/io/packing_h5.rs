@@ -28,9 +28,9 @@ use super::h5md::{self, check_finite};
 use super::h5util::{put, put_dataset, H5Ctx};
 use super::provenance::Provenance;
 use super::{write_atomically, IoError};
-use crate::geometry::SimBox;
-use crate::particles::Particles;
-use crate::Vec3;
+use oobleck_geometry::SimBox;
+use oobleck_geometry::particles::Particles;
+use oobleck_geometry::Vec3;
 
 /// One species of a polydisperse packing.
 #[derive(Clone, Debug, PartialEq)]

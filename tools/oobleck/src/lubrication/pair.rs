@@ -25,7 +25,7 @@
 
 use super::scalars::PairScalars;
 use super::tensors::*;
-use crate::Vec3;
+use oobleck_geometry::Vec3;
 use nalgebra::Matrix3;
 
 /// Scale of A (normalised by 6 pi eta a1) in rate units: `a1`.

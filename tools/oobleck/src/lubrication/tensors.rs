@@ -15,7 +15,7 @@
 //! dimensional prefactors; the caller multiplies by the scalar function and by
 //! the dimensional scale (`6 pi eta a1`, `4 pi eta a1^2`, ...).
 
-use crate::Vec3;
+use oobleck_geometry::Vec3;
 use nalgebra::Matrix3;
 
 /// `n n^T`.

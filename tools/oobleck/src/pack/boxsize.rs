@@ -7,7 +7,7 @@
 
 use super::compress::VERLET_SKIN;
 use super::error::PackError;
-use crate::geometry::{Dim, SimBox};
+use oobleck_geometry::{Dim, SimBox};
 
 /// Shortest allowed periodic edge, in units of the pair-list reach of the largest pair
 /// `2 a_max + VERLET_SKIN`: at twice that reach every listed pair has a unique minimum

@@ -18,10 +18,10 @@
 //!
 //! Errors name the file, the number of offenders and the [`WORST_SHOWN`] worst ones.
 
-use crate::geometry::{Dim, SimBox};
-use crate::neighbour::CellList;
-use crate::particles::Particles;
-use crate::Vec3;
+use oobleck_geometry::{Dim, SimBox};
+use oobleck_geometry::neighbour::CellList;
+use oobleck_geometry::particles::Particles;
+use oobleck_geometry::Vec3;
 use std::fmt;
 use thiserror::Error;
 

@@ -22,9 +22,9 @@ use super::anneal::anneal;
 use super::contacts::{Contacts, OverlapStats};
 use super::error::PackError;
 use super::fire::{Fire, FIRE_PARAMS};
-use crate::geometry::{Dim, SimBox};
-use crate::neighbour::CellList;
-use crate::Vec3;
+use oobleck_geometry::{Dim, SimBox};
+use oobleck_geometry::neighbour::CellList;
+use oobleck_geometry::Vec3;
 use rand_chacha::ChaCha8Rng;
 
 /// Fraction at which the growth starts (3D volume fraction).

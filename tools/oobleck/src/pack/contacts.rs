@@ -10,9 +10,9 @@
 //! Positions are wrapped into the box only at a rebuild, so the stored image
 //! shifts stay valid in between and a separation costs three subtractions.
 
-use crate::geometry::SimBox;
-use crate::neighbour::CellList;
-use crate::Vec3;
+use oobleck_geometry::SimBox;
+use oobleck_geometry::neighbour::CellList;
+use oobleck_geometry::Vec3;
 
 /// Below this centre distance (units of a) two spheres are "on top of each other" and
 /// are pushed apart along x (the direction is then arbitrary but deterministic).

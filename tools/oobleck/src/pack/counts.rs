@@ -12,7 +12,7 @@
 //! the optimum lies next to it.
 
 use super::spec::Species;
-use crate::geometry::Dim;
+use oobleck_geometry::Dim;
 
 /// Half-width of the search window around the ideal counts for three or more species.
 pub const COUNT_WINDOW: i64 = 2;

@@ -1,7 +1,7 @@
 //! Errors of the packing generator: every variant names the offending input and
 //! the allowed range, so a command-line tool can print it as is.
 
-use crate::geometry::Dim;
+use oobleck_geometry::Dim;
 use thiserror::Error;
 
 /// Why a packing could not be generated.

@@ -4,7 +4,7 @@
 //! the power `P = F . v` stays positive and is cut (velocities zeroed) when it turns
 //! negative. Unit masses; times in units of `sqrt(m / k)`.
 
-use crate::Vec3;
+use oobleck_geometry::Vec3;
 
 /// FIRE parameters (names as in Bitzek et al. 2006).
 #[derive(Clone, Copy, Debug)]

@@ -12,9 +12,9 @@ use super::counts::species_counts;
 use super::error::PackError;
 use super::spec::PackSpec;
 use super::summary::{summarise, PackReport};
-use crate::geometry::{Dim, SimBox};
-use crate::particles::{solid_measure, Particles};
-use crate::Vec3;
+use oobleck_geometry::{Dim, SimBox};
+use oobleck_geometry::particles::{solid_measure, Particles};
+use oobleck_geometry::Vec3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 

@@ -20,9 +20,9 @@
 //! wrapped into the primary box. Every problem is reported with its 1-based line number;
 //! the parser never panics.
 
-use crate::geometry::{Dim, SimBox};
-use crate::particles::Particles;
-use crate::Vec3;
+use oobleck_geometry::{Dim, SimBox};
+use oobleck_geometry::particles::Particles;
+use oobleck_geometry::Vec3;
 use std::path::Path;
 use thiserror::Error;
 
@@ -288,7 +288,7 @@ pub fn to_lfdem_string(simbox: &SimBox, particles: &Particles) -> Option<String>
         return None;
     }
     let np2 = particles.len() - np1;
-    let part = |range: std::ops::Range<usize>| crate::particles::solid_measure(&particles.radius[range], simbox.dim);
+    let part = |range: std::ops::Range<usize>| oobleck_geometry::particles::solid_measure(&particles.radius[range], simbox.dim);
     let measure = simbox.measure();
     let (vf1, vf2) = (part(0..np1) / measure, part(np1..particles.len()) / measure);
     let ly = if simbox.dim == Dim::Three { simbox.lz } else { 0.0 };

@@ -44,7 +44,7 @@ pub use spec::{
 };
 pub use summary::{summarise, PackReport, CLOSE_GAP, GAP_SEARCH_RANGE, GAP_TOLERANCE};
 
-use crate::geometry::Dim;
+use oobleck_geometry::Dim;
 
 /// Largest volume fraction accepted in 3D (reached reliably for bidisperse 1:1.4, N >= 100).
 pub const PHI_MAX_3D: f64 = 0.65;

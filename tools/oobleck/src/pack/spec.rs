@@ -4,7 +4,7 @@
 //! PRL 111, 218301, 2013).
 
 use super::error::PackError;
-use crate::geometry::Dim;
+use oobleck_geometry::Dim;
 use serde::{Deserialize, Serialize};
 
 /// Radius ratio large:small of the default bidisperse system.

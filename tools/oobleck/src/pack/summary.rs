@@ -2,9 +2,9 @@
 //! solid shares, fraction, smallest surface gap `h_ij = |r_ij| - a_i - a_j` and
 //! the number of near-contacts, found with the cell list in O(N).
 
-use crate::geometry::SimBox;
-use crate::neighbour::CellList;
-use crate::particles::Particles;
+use oobleck_geometry::SimBox;
+use oobleck_geometry::neighbour::CellList;
+use oobleck_geometry::particles::Particles;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -51,7 +51,7 @@ pub fn summarise(simbox: &SimBox, particles: &Particles) -> PackReport {
     let mut parts = vec![0.0f64; n_species];
     for (&s, &a) in particles.species.iter().zip(&particles.radius) {
         counts[s as usize] += 1;
-        parts[s as usize] += crate::particles::solid_measure(&[a], simbox.dim);
+        parts[s as usize] += oobleck_geometry::particles::solid_measure(&[a], simbox.dim);
     }
     let total: f64 = parts.iter().sum();
     let achieved_shares = parts.iter().map(|p| if total > 0.0 { p / total } else { 0.0 }).collect();

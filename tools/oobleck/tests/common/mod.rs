@@ -2,11 +2,11 @@
 /// Random sequential addition of `n` spheres with radii alternating 1 and `ratio`
 /// in a cubic box of edge `l`, keeping every gap >= `min_gap`; deterministic in `seed`.
 #[allow(dead_code)]
-pub fn random_spheres(n: usize, l: f64, ratio: f64, min_gap: f64, seed: u64) -> (oobleck::geometry::SimBox, oobleck::particles::Particles) {
+pub fn random_spheres(n: usize, l: f64, ratio: f64, min_gap: f64, seed: u64) -> (oobleck_geometry::SimBox, oobleck_geometry::particles::Particles) {
     use rand::{Rng, SeedableRng};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-    let simbox = oobleck::geometry::SimBox::new_3d(l, l, l);
-    let mut pos: Vec<oobleck::Vec3> = Vec::new();
+    let simbox = oobleck_geometry::SimBox::new_3d(l, l, l);
+    let mut pos: Vec<oobleck_geometry::Vec3> = Vec::new();
     let mut rad = Vec::new();
     let mut species = Vec::new();
     let mut tries = 0;
@@ -14,14 +14,14 @@ pub fn random_spheres(n: usize, l: f64, ratio: f64, min_gap: f64, seed: u64) -> 
         tries += 1;
         assert!(tries < 10_000_000, "random_spheres: could not place {n} spheres");
         let a = if pos.len() % 2 == 0 { 1.0 } else { ratio };
-        let x = oobleck::Vec3::new(rng.random::<f64>() * l, rng.random::<f64>() * l, rng.random::<f64>() * l);
+        let x = oobleck_geometry::Vec3::new(rng.random::<f64>() * l, rng.random::<f64>() * l, rng.random::<f64>() * l);
         if pos.iter().zip(&rad).all(|(y, b)| simbox.separation(y, &x).norm() >= a + b + min_gap) {
             pos.push(x);
             rad.push(a);
             species.push(if a == 1.0 { 0 } else { 1 });
         }
     }
-    (simbox, oobleck::particles::Particles { position: pos, radius: rad, species })
+    (simbox, oobleck_geometry::particles::Particles { position: pos, radius: rad, species })
 }
 
 /// Contact histories for the touching pairs among `pairs`, with random tangential spring
@@ -29,8 +29,8 @@ pub fn random_spheres(n: usize, l: f64, ratio: f64, min_gap: f64, seed: u64) -> 
 /// (both in the tangent plane; units of a), drawn in that order per pair; deterministic in `seed`.
 #[allow(dead_code)]
 pub fn stretched_contacts(
-    simbox: &oobleck::geometry::SimBox,
-    p: &oobleck::particles::Particles,
+    simbox: &oobleck_geometry::SimBox,
+    p: &oobleck_geometry::particles::Particles,
     pairs: &[(u32, u32)],
     seed: u64,
     stretch: f64,
@@ -44,7 +44,7 @@ pub fn stretched_contacts(
         if r.norm() < p.radius[i as usize] + p.radius[j as usize] {
             let n = r.normalize();
             let mut rand_t = |s: f64| {
-                let v = oobleck::Vec3::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5) * s;
+                let v = oobleck_geometry::Vec3::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5) * s;
                 v - n * n.dot(&v)
             };
             let stretch = rand_t(stretch);

@@ -2,7 +2,7 @@
 //! as the cell list. Used to test the cell list; too slow for production.
 
 use super::within;
-use crate::geometry::SimBox;
+use crate::SimBox;
 use crate::Vec3;
 
 /// All pairs `(i, j)` with `i < j` whose minimum-image centre distance is below

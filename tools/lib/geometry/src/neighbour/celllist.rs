@@ -16,7 +16,7 @@
 use super::grid::CellGrid;
 use super::stencil::{neighbour_cells, UNSTAMPED};
 use super::within;
-use crate::geometry::SimBox;
+use crate::SimBox;
 use crate::Vec3;
 
 /// Upper bound on the cells in one stencil (3 rows x 5 columns x 3 layers), for pre-allocation.

@@ -6,7 +6,7 @@
 //! always in the same or an adjacent cell, whatever rounding did to the binning.
 //! In the 2D mode z is a single, non-periodic layer.
 
-use crate::geometry::{Dim, SimBox};
+use crate::{Dim, SimBox};
 use crate::Vec3;
 
 /// Relative margin by which a cell edge must exceed the requested minimum (dimensionless).

@@ -3,7 +3,7 @@
 //! Radii are in units of the smallest radius `a` of the packing, so the smallest
 //! species has radius 1 by construction in packings that oobleck writes.
 
-use crate::geometry::SimBox;
+use crate::SimBox;
 use crate::Vec3;
 
 /// Spheres in a periodic box.
@@ -52,10 +52,10 @@ impl Particles {
 }
 
 /// Volume (3D) or cross-section area (2D) of spheres with the given radii.
-pub fn solid_measure(radii: &[f64], dim: crate::geometry::Dim) -> f64 {
+pub fn solid_measure(radii: &[f64], dim: crate::Dim) -> f64 {
     use std::f64::consts::PI;
     match dim {
-        crate::geometry::Dim::Three => radii.iter().map(|a| 4.0 / 3.0 * PI * a * a * a).sum(),
-        crate::geometry::Dim::Two => radii.iter().map(|a| PI * a * a).sum(),
+        crate::Dim::Three => radii.iter().map(|a| 4.0 / 3.0 * PI * a * a * a).sum(),
+        crate::Dim::Two => radii.iter().map(|a| PI * a * a).sum(),
     }
 }

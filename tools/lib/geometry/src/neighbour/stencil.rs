@@ -35,7 +35,7 @@ pub(crate) fn neighbour_cells(
     let [nx, ny, nz] = grid.n;
     let [cx, cy, cz] = c;
     let offset_columns = le_offset / grid.h[0];
-    let three_d = grid.dim == crate::geometry::Dim::Three;
+    let three_d = grid.dim == crate::Dim::Three;
     for sy in -1i64..=1 {
         let row_unwrapped = cy as i64 + sy;
         let k = row_unwrapped.div_euclid(ny as i64);

@@ -3,9 +3,9 @@
 //! three cells wide and larger, 3D and 2D. The pair sets must be identical and
 //! no pair may be reported twice.
 
-use oobleck::geometry::SimBox;
-use oobleck::neighbour::{brute_force_pairs, CellList};
-use oobleck::Vec3;
+use oobleck_geometry::SimBox;
+use oobleck_geometry::neighbour::{brute_force_pairs, CellList};
+use oobleck_geometry::Vec3;
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
