@@ -38,13 +38,13 @@ fn tiny_accuracy_report_matches_the_runs_and_reruns_only_what_changed() {
     std::fs::write(&variants, list).unwrap();
     let out = dir.path().join("acc");
     make(&out, &variants, false);
-    let t = oobleck::io::read_table(&out.join("accuracy.parquet")).unwrap();
+    let t = oobleck_formats::read_table(&out.join("accuracy.parquet")).unwrap();
     assert_eq!(t.utf8("variant").unwrap(), &["reference", "default", "disp-4e-3"], "rows: the variants of the scene, in order");
     assert!(t.utf8("scene").unwrap().iter().all(|s| s == "frictionless-0.45"));
     assert_eq!(t.utf8("overrides").unwrap()[2], "time.disp_max=4e-3");
     assert_eq!(t.unit("eta_r_error"), Some("eta0"));
     let scene = out.join("frictionless-0.45");
-    let series = |v: &str| oobleck::io::read_table(&scene.join(v).join("series.parquet")).unwrap();
+    let series = |v: &str| oobleck_formats::read_table(&scene.join(v).join("series.parquet")).unwrap();
     let (r, v) = (series("reference"), series("disp-4e-3"));
     // the reference against itself
     assert_eq!(t.f64("eta_r_error").unwrap()[0], 0.0);

@@ -7,7 +7,7 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 use oobleck::analysis::gsd::GsdFile;
-use oobleck::io::{read_frames, read_table, sha256_file, Column, Provenance, TableWriter, Value, ColumnData};
+use oobleck_formats::{read_frames, read_table, sha256_file, Column, Provenance, TableWriter, Value, ColumnData};
 use oobleck_e2e::{binary, make_packing, shear_command};
 
 fn run(tool: &str, args: &[&str], dir: &Path) -> Output {

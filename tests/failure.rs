@@ -3,7 +3,7 @@
 //! diagnostic naming the step, the strain and the cause, exit non-zero, and leave the last
 //! good state and the outputs written so far readable, with nothing that looks complete.
 
-use oobleck::io::{read_packing, read_table};
+use oobleck_formats::{read_packing, read_table};
 use oobleck_e2e::{make_packing, shear_command};
 use std::path::Path;
 
@@ -38,7 +38,7 @@ fn failed_run(pack: &Path, run: &Path, fault: &str, cause: &str) -> f64 {
     assert!(strain > 3.0 * FRAMES && strain < 0.2, "failed inside the run, after a few frames: strain {strain}");
     assert!(good.particles.position.iter().all(|x| x.iter().all(|c| c.is_finite())), "the last good state is finite");
     // in the run's numbering, which it records like the frames do (docs/formats.md, "Numbering")
-    let frames = oobleck::io::read_frames(&run.join("frames.h5")).unwrap();
+    let frames = oobleck_formats::read_frames(&run.join("frames.h5")).unwrap();
     assert!(good.source_index.is_some());
     assert_eq!(good.source_index, frames.source_index, "last_good.h5 carries the run's source_index");
     // nothing half-written looks complete
@@ -54,7 +54,7 @@ fn failed_run(pack: &Path, run: &Path, fault: &str, cause: &str) -> f64 {
     }
     assert!(series.f64("eta_r").unwrap().iter().all(|e| e.is_finite() && *e > 1.0));
     // the frames so far: the ones at strains 0, FRAMES, ... up to the failure
-    let frames = oobleck::io::read_frames(&run.join("frames.h5")).unwrap();
+    let frames = oobleck_formats::read_frames(&run.join("frames.h5")).unwrap();
     assert_eq!(frames.len(), (strain / FRAMES).ceil() as usize, "frames before strain {strain}");
     strain
 }

@@ -3,7 +3,7 @@
 //! 128 + the signal number; `--resume` then completes the run.
 
 use oobleck::checkpoint::Checkpoint;
-use oobleck::io::{read_packing, read_table, Table};
+use oobleck_formats::{read_packing, read_table, Table};
 use oobleck_e2e::{binary, make_packing, shear_command};
 use std::path::Path;
 use std::process::{Child, Command};
@@ -61,7 +61,7 @@ fn interrupt_and_resume(pack: &Path, run: &Path, sets: &[&str], signal: &str, st
     let rows = cp.series_rows as usize;
     assert!((1..30).contains(&rows), "stopped at a series row before the end: {rows} of 30");
     let strain = f64::from_bits(cp.strain);
-    let frames = oobleck::io::read_frames(&run.join("frames.h5")).unwrap();
+    let frames = oobleck_formats::read_frames(&run.join("frames.h5")).unwrap();
     assert!(!frames.is_empty(), "frames written before the stop are readable");
     // resuming the same checkpoint twice gives the same bits
     let twin = run.with_extension("twin");
@@ -136,7 +136,7 @@ fn compare_with_uninterrupted(phi: f64, extra: &[&str], signals: &[(&str, i32)])
         }
         let (fa, fb) = (read_packing(&reference.join("final.h5")).unwrap(), read_packing(&run.join("final.h5")).unwrap());
         assert!((fa.strain - fb.strain).abs() <= 1e-9, "final strain {} vs {}", fa.strain, fb.strain);
-        let (ra, rb) = (oobleck::io::read_frames(&reference.join("frames.h5")).unwrap(), oobleck::io::read_frames(&run.join("frames.h5")).unwrap());
+        let (ra, rb) = (oobleck_formats::read_frames(&reference.join("frames.h5")).unwrap(), oobleck_formats::read_frames(&run.join("frames.h5")).unwrap());
         assert_eq!(ra.len(), rb.len(), "same frames");
         let exact = COLUMNS.iter().all(|c| bits(&a, c, 0..a.len()) == bits(&b, c, 0..b.len()));
         eprintln!("{signal}: stopped after row {rows}; whole series bit for bit equal: {exact}");

@@ -43,7 +43,7 @@ fn tiny_study_runs_end_to_end_and_reruns_only_what_changed() {
     let study = out.join("study-jamming");
     // the flow-curve tables: finite means with errors, and provenance hashes that match
     for branch in ["frictionless", "frictional"] {
-        let t = oobleck::io::read_table(&study.join(format!("flow_curve-{branch}-n40.parquet"))).unwrap();
+        let t = oobleck_formats::read_table(&study.join(format!("flow_curve-{branch}-n40.parquet"))).unwrap();
         assert_eq!(t.len(), 2, "{branch}: one row per phi");
         for col in ["eta_r", "eta_r_err", "z", "n1", "stress"] {
             for v in t.f64(col).unwrap() {
@@ -57,7 +57,7 @@ fn tiny_study_runs_end_to_end_and_reruns_only_what_changed() {
             let p = if Path::new(path).is_absolute() { PathBuf::from(path) } else { workspace_root().join(path) };
             assert_eq!(&sha256_hex(&p), hash, "{branch}: provenance hash of {path}");
         }
-        let fit = oobleck::io::read_table(&study.join(format!("jamming-{branch}-n40.parquet"))).unwrap();
+        let fit = oobleck_formats::read_table(&study.join(format!("jamming-{branch}-n40.parquet"))).unwrap();
         assert!(fit.f64("phi_j").unwrap()[0].is_finite());
     }
     assert!(std::fs::metadata(study.join("eta_phi-n40.png")).unwrap().len() > 1000);

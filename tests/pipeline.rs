@@ -1,7 +1,7 @@
 //! End to end: oobleck-pack makes a packing, oobleck-shear shears it, and the files
 //! they write agree with each other (provenance hashes, strains, frame counts).
 
-use oobleck::io::{read_packing, read_table, sha256_file};
+use oobleck_formats::{read_packing, read_table, sha256_file};
 use oobleck_e2e::{binary, make_packing, shear_command};
 use std::process::Command;
 
@@ -38,7 +38,7 @@ fn pack_then_shear_produces_consistent_files() {
     assert!(prov.inputs.iter().any(|(_, h)| *h == hash), "series.parquet records the packing's hash");
     let fin = read_packing(&run.join("final.h5")).unwrap();
     assert!((fin.strain - 0.05).abs() < 1e-12);
-    let frames = oobleck::io::read_frames(&run.join("frames.h5")).unwrap();
+    let frames = oobleck_formats::read_frames(&run.join("frames.h5")).unwrap();
     assert_eq!(frames.len(), 3, "frames at strain 0, 0.025 and 0.05 (the final strain, a multiple of the interval)");
     assert!((frames.strain[2] - 0.05).abs() < 1e-12, "{:?}", frames.strain);
     assert_eq!(frames.position[2], fin.particles.position, "the last frame is the final state");
@@ -243,7 +243,7 @@ fn kill_and_resume(phi: f64, extra: &[&str]) {
     // the numbering survives the checkpoints: the resumed run's final.h5 maps to the packing
     assert!(fa.source_index.is_some());
     assert_eq!(fa.source_index, fb.source_index, "source_index of final.h5 after kills and resumes");
-    let (ra, rb) = (oobleck::io::read_frames(&reference.join("frames.h5")).unwrap(), oobleck::io::read_frames(&killed.join("frames.h5")).unwrap());
+    let (ra, rb) = (oobleck_formats::read_frames(&reference.join("frames.h5")).unwrap(), oobleck_formats::read_frames(&killed.join("frames.h5")).unwrap());
     assert_eq!(ra.len(), rb.len());
     let (ia, ib) = (read_table(&reference.join("interactions.parquet")).unwrap(), read_table(&killed.join("interactions.parquet")).unwrap());
     assert_eq!(ia.len(), ib.len());

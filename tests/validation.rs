@@ -2,7 +2,7 @@
 //! spheres or spheres outside the box (unless relaxed by a flag), scenes with unknown keys
 //! (naming the nearest valid key).
 
-use oobleck::io::{write_packing, Provenance};
+use oobleck_formats::{write_packing, Provenance};
 use oobleck_e2e::{make_packing, shear_command};
 
 /// A 4 x 4 x 4 lattice of unit spheres 3.5 apart (phi = 0.10) with sphere 1 moved to 1.9
@@ -108,14 +108,14 @@ fn a_reused_out_directory_is_refused_unless_forced() {
     let out = dir.path().join("run");
     let first = shear_command(&pack, &out, &["time.strain=0.02", "output.series_interval=0.01", "output.frame_interval=0", "output.checkpoint_interval=0.01"]).output().unwrap();
     assert!(first.status.success(), "{}", String::from_utf8_lossy(&first.stderr));
-    let final_hash = oobleck::io::sha256_file(out.join("final.h5")).unwrap();
+    let final_hash = oobleck_formats::sha256_file(out.join("final.h5")).unwrap();
     let again = shear_command(&pack, &out, &["time.strain=0.01", "output.series_interval=0.01", "output.frame_interval=0"]).output().unwrap();
     let msg = String::from_utf8_lossy(&again.stderr);
     assert!(!again.status.success() && msg.contains("final.h5") && msg.contains("--force"), "{msg}");
-    assert_eq!(oobleck::io::sha256_file(out.join("final.h5")).unwrap(), final_hash, "the refused run touched nothing");
+    assert_eq!(oobleck_formats::sha256_file(out.join("final.h5")).unwrap(), final_hash, "the refused run touched nothing");
     let forced = shear_command(&pack, &out, &["time.strain=0.01", "output.series_interval=0.01", "output.frame_interval=0", "output.checkpoint_interval=0"]).arg("--force").output().unwrap();
     assert!(forced.status.success(), "{}", String::from_utf8_lossy(&forced.stderr));
     assert!(!out.join("checkpoint.toml").exists(), "the earlier run's checkpoint is gone");
-    let fin = oobleck::io::read_packing(&out.join("final.h5")).unwrap();
+    let fin = oobleck_formats::read_packing(&out.join("final.h5")).unwrap();
     assert!((fin.strain - 0.01).abs() < 1e-12, "final.h5 is the new run's");
 }

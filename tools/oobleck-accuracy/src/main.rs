@@ -17,7 +17,7 @@ use clap::Parser;
 use oobleck::analysis::accuracy::{accuracy_columns, accuracy_row, compare_series, COMPARED};
 use oobleck::analysis::summary::SERIES_FILE;
 use oobleck::analysis::variants::{read_variants, REFERENCE};
-use oobleck::io::{read_table, write_csv, Provenance, TableWriter};
+use oobleck_formats::{read_table, write_csv, Provenance, TableWriter};
 
 /// Default output table, in the current directory.
 const OUTPUT: &str = "accuracy.parquet";

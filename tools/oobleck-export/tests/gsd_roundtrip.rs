@@ -8,7 +8,7 @@ use std::process::Command;
 
 use oobleck::analysis::gsd::GsdFile;
 use oobleck_geometry::SimBox;
-use oobleck::io::{Column, FrameRef, FramesWriter, Provenance, TableWriter, Value};
+use oobleck_formats::{Column, FrameRef, FramesWriter, Provenance, TableWriter, Value};
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;
 
@@ -37,7 +37,7 @@ fn write_run(dir: &Path) -> (Vec<Vec<Vec3>>, Vec<SimBox>) {
         positions.push(pos);
     }
     fw.finish().unwrap();
-    let mut t = TableWriter::create(&dir.join("interactions.parquet"), oobleck::run::interaction_columns(oobleck::scene::UnitSystem::Rate), &prov).unwrap();
+    let mut t = TableWriter::create(&dir.join("interactions.parquet"), oobleck_formats::schema::interaction_columns(oobleck_formats::UnitSystem::Rate), &prov).unwrap();
     let row = |frame: i64, strain: f64, i: u32, j: u32, n: Vec3, gap: f64, fc: f64, state: u32| {
         vec![
             Value::I64(frame), Value::F64(strain), Value::U32(i), Value::U32(j), Value::F64(gap),

@@ -7,7 +7,7 @@
 use anyhow::{Context, Result};
 use clap::Parser;
 use oobleck_geometry::{Dim, SimBox};
-use oobleck::io::{write_packing, Provenance, SpeciesRow};
+use oobleck_formats::{write_packing, Provenance, SpeciesRow};
 use oobleck::pack::{self, PackReport, PackSpec};
 use oobleck_geometry::particles::Particles;
 use std::path::PathBuf;

@@ -6,7 +6,7 @@ use std::path::Path;
 use anyhow::{bail, Context, Result};
 use oobleck::analysis::network::ContactFrames;
 use oobleck_geometry::Dim;
-use oobleck::io::{read_frames, read_table, Table};
+use oobleck_formats::{read_frames, read_table, Table};
 
 use crate::{LinePlot, PolarMap, Scatter, ScatterGroup, Slice};
 
@@ -14,12 +14,12 @@ use crate::{LinePlot, PolarMap, Scatter, ScatterGroup, Slice};
 /// subcommand and its options), and the SHA-256 of each input that exists (a table's
 /// part files when it has no single file yet).
 pub fn provenance(version: &str, parameters: &str, inputs: &[std::path::PathBuf]) -> Result<Vec<(String, String)>> {
-    let mut p = oobleck::io::Provenance::new("oobleck-plot", version, parameters);
+    let mut p = oobleck_formats::Provenance::new("oobleck-plot", version, parameters);
     for f in inputs {
         let files = if f.is_file() {
             vec![f.clone()]
-        } else if f.is_dir() || oobleck::io::parts_dir_for(f).is_dir() {
-            oobleck::io::list_parts_of(f)?
+        } else if f.is_dir() || oobleck_formats::parts_dir_for(f).is_dir() {
+            oobleck_formats::list_parts_of(f)?
         } else {
             vec![]
         };
@@ -236,7 +236,7 @@ pub fn slice(run_dir: &Path, frame: Option<usize>, z0: Option<f64>, max_width: f
     }
     let ipath = run_dir.join("interactions.parquet");
     let mut lines = Vec::new();
-    if ipath.is_file() || oobleck::io::parts_dir_for(&ipath).is_dir() {
+    if ipath.is_file() || oobleck_formats::parts_dir_for(&ipath).is_dir() {
         let t = read_table(&ipath)?;
         let cf = ContactFrames::from_table(&t, &ipath, &frames.radius)?;
         if let Some((_, contacts)) = cf.frames.get(&(k as i64)) {

@@ -54,7 +54,7 @@ pub fn render(fig: &impl Figure, path: &Path, size: (u32, u32), meta: &[(String,
                 fig.draw(&root).map_err(|e| anyhow::anyhow!("{}: drawing failed: {e}", path.display()))?;
                 root.present().map_err(|e| anyhow::anyhow!("{}: {e:?}", path.display()))?;
             }
-            oobleck::io::write_atomically(path, |tmp| -> anyhow::Result<()> {
+            oobleck_formats::write_atomically(path, |tmp| -> anyhow::Result<()> {
                 let file = std::io::BufWriter::new(std::fs::File::create(tmp)?);
                 let mut enc = png::Encoder::new(file, size.0, size.1);
                 enc.set_color(png::ColorType::Rgb);
@@ -81,7 +81,7 @@ pub fn render(fig: &impl Figure, path: &Path, size: (u32, u32), meta: &[(String,
             }
             comment.push_str("-->\n");
             let text = comment + &text;
-            oobleck::io::write_atomically(path, |tmp| std::fs::write(tmp, &text).map_err(anyhow::Error::from))
+            oobleck_formats::write_atomically(path, |tmp| std::fs::write(tmp, &text).map_err(anyhow::Error::from))
         }
         _ => anyhow::bail!("{}: unknown image type: the output must end in .png or .svg", path.display()),
     }

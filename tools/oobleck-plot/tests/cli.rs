@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use oobleck_geometry::{Dim, SimBox};
-use oobleck::io::{Column, FrameRef, FramesWriter, Provenance, TableWriter, Value};
+use oobleck_formats::{Column, FrameRef, FramesWriter, Provenance, TableWriter, Value};
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;
 
@@ -82,7 +82,7 @@ fn every_figure_is_written_with_the_asked_size() {
         assert_eq!(png_size(&png), size, "{what}");
         assert!(std::fs::metadata(&png).unwrap().len() > 2000, "{what}: a picture, not an empty image");
         let bytes = std::fs::read(&png).unwrap();
-        let hash = oobleck::io::sha256_file(input).unwrap();
+        let hash = oobleck_formats::sha256_file(input).unwrap();
         assert!(bytes.windows(b"oobleck.tool".len()).any(|w| w == b"oobleck.tool"), "{what}: provenance in tEXt");
         assert!(bytes.windows(64).any(|w| w == hash.as_bytes()), "{what}: the input's hash in the PNG");
         let svg = dir.path().join(format!("{what}.svg"));
@@ -104,7 +104,7 @@ fn slice_of_a_frame_with_contact_forces() {
     let pos = vec![Vec3::new(3.0, 3.0, 0.0), Vec3::new(4.9, 3.0, 0.0), Vec3::new(4.9, 5.3, 0.0)];
     fw.append(&FrameRef { step: 0, time: 0.0, strain: 0.0, simbox: &b, positions: &pos, velocities: &[Vec3::zeros(); 3], angular_velocities: None }).unwrap();
     fw.finish().unwrap();
-    let mut t = TableWriter::create(&dir.path().join("interactions.parquet"), oobleck::run::interaction_columns(oobleck::scene::UnitSystem::Rate), &prov).unwrap();
+    let mut t = TableWriter::create(&dir.path().join("interactions.parquet"), oobleck_formats::schema::interaction_columns(oobleck_formats::UnitSystem::Rate), &prov).unwrap();
     for (i, j, n, gap, f) in [(0u32, 1u32, Vec3::x(), -0.05, 3.0), (1, 2, Vec3::y(), -2.0 * 0.1 / 2.4, 1.0)] {
         t.push_row(&[Value::I64(0), Value::F64(0.0), Value::U32(i), Value::U32(j), Value::F64(gap), Value::F64(n.x), Value::F64(n.y), Value::F64(n.z), Value::F64(0.0), Value::F64(0.0), Value::F64(0.0), Value::F64(0.0), Value::F64(f), Value::F64(0.0), Value::F64(0.0), Value::U32(1)]).unwrap();
     }

@@ -8,7 +8,7 @@
 use anyhow::{bail, Context, Result};
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
-use oobleck::io::{read_packing, Provenance};
+use oobleck_formats::{read_packing, Provenance};
 use oobleck::scene::{Scene, DEFAULT_SCENE_TOML};
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -244,7 +244,7 @@ fn translate_lfdem(params: &std::path::Path, out: Option<&std::path::Path>) -> R
     let scene = oobleck::lfdem_params::translate(&text, &params.display().to_string())?;
     match out {
         Some(path) => {
-            oobleck::io::write_atomically(path, |tmp| std::fs::write(tmp, &scene).map_err(|source| oobleck::io::IoError::Io { file: tmp.to_path_buf(), source }))?;
+            oobleck_formats::write_atomically(path, |tmp| std::fs::write(tmp, &scene).map_err(|source| oobleck_formats::IoError::Io { file: tmp.to_path_buf(), source }))?;
         }
         None => print!("{scene}"),
     }

@@ -25,7 +25,7 @@ use anyhow::{bail, Context, Result};
 use clap::Parser;
 use oobleck::analysis::lfdem_series::{compare_run, CompareOptions, LfdemSeries, DEFAULT_BLOCKS};
 use oobleck::analysis::{fit_jamming, flow_curve::analysis_parameters, summarize_run, write_summaries, RunSummary, TransientRule, ViscosityPoint};
-use oobleck::io::{read_table, write_csv, Column, Provenance, TableWriter, Value};
+use oobleck_formats::{read_table, write_csv, Column, Provenance, TableWriter, Value};
 
 /// Output of a single-run analysis, inside the run directory.
 const SINGLE_OUTPUT: &str = "viscosity.parquet";
@@ -132,7 +132,7 @@ fn against_lfdem(args: &Args) -> Result<bool> {
 
 /// Write a text file atomically (under a temporary name, then renamed).
 fn write_text(path: &Path, text: &str) -> Result<()> {
-    oobleck::io::write_atomically(path, |tmp| std::fs::write(tmp, text).with_context(|| format!("cannot write {}", path.display())))
+    oobleck_formats::write_atomically(path, |tmp| std::fs::write(tmp, text).with_context(|| format!("cannot write {}", path.display())))
 }
 
 fn run(args: Args) -> Result<()> {

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
 use oobleck_geometry::SimBox;
-use oobleck::io::{read_table, write_packing, Column, Provenance, TableWriter, Value};
+use oobleck_formats::{read_table, write_packing, Column, Provenance, TableWriter, Value};
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;
 
@@ -50,7 +50,7 @@ impl Gauss {
 
 /// The series columns as `oobleck-shear` writes them.
 fn series_columns() -> Vec<Column> {
-    oobleck::run::series_columns(oobleck::scene::UnitSystem::Rate)
+    oobleck_formats::schema::series_columns(oobleck_formats::UnitSystem::Rate)
 }
 
 /// A synthetic run: its directory and the eta_r column written.

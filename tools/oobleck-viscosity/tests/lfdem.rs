@@ -11,7 +11,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use oobleck::io::{Column, Provenance, TableWriter, Value};
+use oobleck_formats::{Column, Provenance, TableWriter, Value};
 
 const BIN: &str = env!("CARGO_BIN_EXE_oobleck-viscosity");
 
@@ -36,7 +36,7 @@ fn lfdem_rows(file: &Path) -> Vec<Vec<f64>> {
 /// `shift` added to eta_r.
 fn write_run(dir: &Path, rows: &[Vec<f64>], shift: f64) {
     std::fs::create_dir_all(dir).unwrap();
-    let columns = oobleck::run::series_columns(oobleck::scene::UnitSystem::Rate);
+    let columns = oobleck_formats::schema::series_columns(oobleck_formats::UnitSystem::Rate);
     let prov = Provenance::new("oobleck-shear", "0.1.0", "[contact]\nmodel = \"lfdem\"\n");
     let mut w = TableWriter::create(&dir.join("series.parquet"), columns.clone(), &prov).unwrap();
     for (i, r) in rows.iter().enumerate() {

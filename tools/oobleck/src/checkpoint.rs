@@ -11,7 +11,7 @@
 
 use crate::contact::{ContactHistory, ContactState};
 use oobleck_geometry::{Dim, SimBox};
-use crate::io::{write_atomically, IoError, SpeciesRow};
+use oobleck_formats::{write_atomically, IoError, SpeciesRow};
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;
 use serde::{Deserialize, Serialize};

@@ -61,7 +61,8 @@
 //! parameter and why: unknown keys, known keys with no oobleck counterpart (listed by name),
 //! unit suffixes other than `h` where the value matters, values outside oobleck's ranges.
 
-use crate::scene::{ContactModel, ControlMode, Integrator, Lubrication, OneBody, Regularisation, Scene, SceneError, UnitSystem, DEFAULT_SCENE_TOML};
+use crate::scene::{ContactModel, ControlMode, Integrator, Lubrication, OneBody, Regularisation, Scene, SceneError, DEFAULT_SCENE_TOML};
+use oobleck_formats::UnitSystem;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
 use thiserror::Error;

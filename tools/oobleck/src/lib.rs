@@ -10,10 +10,10 @@
 //! units of the smallest particle radius `a`; in rate control forces are in units
 //! of `F0 = 6 pi eta0 a^2 gamma_dot`, times in `1/gamma_dot`.
 //!
-//! The box, the particles and the neighbour search are in `oobleck-geometry`.
+//! The box, the particles and the neighbour search are in `oobleck-geometry`; the files
+//! (H5MD packings and frames, Parquet tables, provenance, schemas, units) in `oobleck-formats`.
 //! Modules mirror the physics:
 //! - [`pack`]: initial packings (random insertion + overlap minimisation, LF-DEM import);
-//! - [`io`]: HDF5 (H5MD layout) and Parquet files with provenance;
 //! - [`lubrication`]: two-sphere near-field resistance functions and pair blocks;
 //! - [`onebody`]: isolated-sphere drag and the Einstein stresslet;
 //! - [`contact`]: contact springs and dashpots, cohesion, sliding and rolling friction;
@@ -41,7 +41,6 @@ pub mod onebody;
 pub mod scene;
 pub mod scene_suggest;
 pub mod stress;
-pub mod io;
 pub mod lfdem_params;
 pub mod lubrication;
 pub mod pack;

@@ -56,7 +56,7 @@ mod tests {
     #[test]
     fn steps_and_reversal() {
         let mut scene = Scene::default();
-        scene.control.units = crate::scene::UnitSystem::Repulsion;
+        scene.control.units = oobleck_formats::UnitSystem::Repulsion;
         scene.repulsion.force = 1.0;
         scene.control.mode = ControlMode::Stress;
         scene.control.stress = 2.0;

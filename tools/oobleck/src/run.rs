@@ -16,8 +16,9 @@
 
 use crate::checkpoint::{bits, from_bits, Checkpoint};
 use crate::integrate::{Simulation, Snapshot, StepError};
-use crate::io::{Column, FrameRef, FramesWriter, IoError, PackingFile, Provenance, TableWriter, Value};
-use crate::scene::{Scene, UnitSystem};
+use oobleck_formats::{FrameRef, FramesWriter, IoError, PackingFile, Provenance, TableWriter, Value};
+use crate::scene::Scene;
+use oobleck_formats::schema::{interaction_columns, series_columns, RUN_OUTPUTS};
 use crate::stress::{stress_from_stresslets, Rheology, StressletSums};
 use oobleck_geometry::Vec3;
 use std::path::{Path, PathBuf};
@@ -116,72 +117,6 @@ pub fn cpu_seconds() -> f64 {
     t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
 }
 
-/// Origins of the particle stress, in the order of the `eta_*` and `*_<part>` columns.
-pub const STRESS_PARTS: [&str; 6] = ["hydro", "einstein", "contact", "dashpot", "repulsion", "brownian"];
-
-/// The columns of `series.parquet` (names and units in the unit system `u`), shared with
-/// readers and tests.
-pub fn series_columns(u: UnitSystem) -> Vec<Column> {
-    let s = u.stress_unit();
-    let mut c = vec![
-        Column::f64("strain", "1"),
-        Column::f64("time", u.time_unit()),
-        Column::f64("shear_rate", u.rate_unit()),
-        Column::f64("stress", s),
-        Column::f64("dt_min", u.time_unit()),
-        Column::f64("dt_mean", u.time_unit()),
-        Column::f64("eta_r", "eta0"),
-    ];
-    for part in STRESS_PARTS {
-        c.push(Column::f64(format!("eta_{part}"), "eta0"));
-    }
-    for q in ["n1", "n2", "pressure"] {
-        c.push(Column::f64(q, s));
-        for part in STRESS_PARTS.iter().filter(|p| **p != "einstein") {
-            c.push(Column::f64(format!("{q}_{part}"), s));
-        }
-    }
-    c.extend([
-        Column::f64("z", "contacts per particle"),
-        Column::f64("z_frictional", "frictional contacts per particle"),
-        Column::f64("z_sliding", "sliding contacts per particle"),
-        Column::f64("max_stretch", "a"),
-        Column::f64("kn", &format!("{}/a", u.force_unit())),
-        Column::f64("kt", &format!("{}/a", u.force_unit())),
-        Column::f64("min_gap", "mean radius of the pair"),
-        Column::f64("max_overlap", "smaller radius of the pair"),
-        Column::f64("interactions", "pairs"),
-        Column::i64("steps", "1"),
-        Column::i64("rebuilds", "1"),
-        Column::f64("wall_s", "s"),
-        Column::f64("cpu_s", "s"),
-    ]);
-    c
-}
-
-/// The columns of `interactions.parquet` (names and units in the unit system `u`).
-pub fn interaction_columns(u: UnitSystem) -> Vec<Column> {
-    let f = u.force_unit();
-    vec![
-        Column::i64("frame", "1"),
-        Column::f64("strain", "1"),
-        Column::u32("i", "1"),
-        Column::u32("j", "1"),
-        Column::f64("gap", "mean radius of the pair"),
-        Column::f64("nx", "1"),
-        Column::f64("ny", "1"),
-        Column::f64("nz", "1"),
-        Column::f64("f_lub_x", f),
-        Column::f64("f_lub_y", f),
-        Column::f64("f_lub_z", f),
-        Column::f64("f_lub_normal", f),
-        Column::f64("f_contact_normal", f),
-        Column::f64("f_contact_tangential", f),
-        Column::f64("f_repulsion", f),
-        Column::u32("contact_state", "0 none, 1 frictionless, 2 sticking, 3 sliding"),
-    ]
-}
-
 /// Accumulates dt-weighted averages over one output interval.
 #[derive(Default)]
 struct IntervalAverage {
@@ -236,8 +171,6 @@ struct Writers {
     frames: Option<FramesWriter>,
 }
 
-/// The files and directories a run writes into its output directory.
-pub const RUN_OUTPUTS: [&str; 8] = ["final.h5", "checkpoint.toml", "last_good.h5", "series.parquet", "series.parts", "frames.h5", "interactions.parquet", "interactions.parts"];
 
 /// Make `out` ready for a new run: refuse it when it holds another run's outputs
 /// ([`RUN_OUTPUTS`]; a `--resume` of a stale `checkpoint.toml`, or a `final.h5` of the
@@ -367,7 +300,7 @@ fn drive(
     mut sim: Simulation,
     st: LoopState,
     writers: Writers,
-    species_table: &[crate::io::SpeciesRow],
+    species_table: &[oobleck_formats::SpeciesRow],
     source_index: Option<&[u32]>,
     provenance: &Provenance,
     out: &Path,
@@ -513,7 +446,7 @@ fn drive(
     if let Some(f) = frames {
         f.finish()?;
     }
-    crate::io::write_packing_at_strain(&out.join("final.h5"), &sim.simbox, &sim.particles, species_table, sim.strain, source_index, provenance)?;
+    oobleck_formats::write_packing_at_strain(&out.join("final.h5"), &sim.simbox, &sim.particles, species_table, sim.strain, source_index, provenance)?;
     output_seconds += t_out.elapsed().as_secs_f64();
     let mean_eta = 1.0 + Rheology::of(&e_scale(&total.scaled(1.0 / total_w).total())).sigma_xy / (total_rate / total_w);
     let (matrix_nnz, factor_nnz) = sim.balance().matrix_stats();
@@ -571,7 +504,7 @@ fn stop_on_trouble(
     sim: &Simulation,
     series: &mut TableWriter,
     interactions: Option<&mut TableWriter>,
-    species_table: &[crate::io::SpeciesRow],
+    species_table: &[oobleck_formats::SpeciesRow],
     source_index: Option<&[u32]>,
     provenance: &Provenance,
     out: &Path,
@@ -582,7 +515,7 @@ fn stop_on_trouble(
         if let Some(t) = interactions {
             t.flush()?;
         }
-        crate::io::write_packing_at_strain(&last_good, &sim.simbox, &sim.particles, species_table, sim.strain, source_index, provenance)
+        oobleck_formats::write_packing_at_strain(&last_good, &sim.simbox, &sim.particles, species_table, sim.strain, source_index, provenance)
     })();
     match saved {
         Ok(()) => RunError::Numerical { source, strain: sim.strain, last_good },
@@ -665,7 +598,7 @@ fn write_interactions(t: &mut TableWriter, sim: &Simulation, frame: i64, strain:
 fn make_checkpoint(
     sim: &Simulation,
     scene: &Scene,
-    species_table: &[crate::io::SpeciesRow],
+    species_table: &[oobleck_formats::SpeciesRow],
     source_index: Option<&[u32]>,
     provenance: &Provenance,
     loop_strains: [f64; 5],

@@ -9,7 +9,8 @@ use oobleck::contact::ContactState;
 use oobleck::integrate::Simulation;
 use oobleck::pack::{generate, PackSpec};
 use oobleck_geometry::particles::Particles;
-use oobleck::scene::{ControlMode, Scene, UnitSystem};
+use oobleck::scene::{ControlMode, Scene};
+use oobleck_formats::UnitSystem;
 use oobleck_geometry::Vec3;
 
 fn frictional_scene() -> Scene {

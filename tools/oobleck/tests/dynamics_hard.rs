@@ -6,7 +6,8 @@ use common::random_spheres;
 use oobleck::integrate::{Simulation, StepReport};
 use oobleck::pack::{generate, PackSpec};
 use oobleck_geometry::particles::Particles;
-use oobleck::scene::{ControlMode, Regularisation, Scene, UnitSystem};
+use oobleck::scene::{ControlMode, Regularisation, Scene};
+use oobleck_formats::UnitSystem;
 use oobleck_geometry::Vec3;
 
 fn max_overlap(sim: &Simulation) -> f64 {

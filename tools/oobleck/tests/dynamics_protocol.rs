@@ -2,7 +2,7 @@
 
 use oobleck::assembly::Drive;
 use oobleck::integrate::Simulation;
-use oobleck::io::{read_packing, read_table, Provenance};
+use oobleck_formats::{read_packing, read_table, Provenance};
 use oobleck::scene::{ContactModel, Scene};
 
 /// Shear forward by `strain`, then back: the largest distance of a particle from its start,
@@ -70,7 +70,7 @@ fn reversed_shear_retraces_the_trajectory() {
 #[test]
 fn stepped_stress_sequence_imposes_each_value_over_its_strain() {
     let mut scene = Scene::default();
-    scene.control.units = oobleck::scene::UnitSystem::Repulsion;
+    scene.control.units = oobleck_formats::UnitSystem::Repulsion;
     scene.control.mode = oobleck::scene::ControlMode::Stress;
     scene.repulsion.force = 1.0;
     scene.control.stress = 1.0;
@@ -83,7 +83,7 @@ fn stepped_stress_sequence_imposes_each_value_over_its_strain() {
     let dir = tempfile::tempdir().unwrap();
     let pack = dir.path().join("p.h5");
     let prov = Provenance::new("test", "0", scene.to_toml());
-    oobleck::io::write_packing(&pack, &simbox, &particles, &[], &prov).unwrap();
+    oobleck_formats::write_packing(&pack, &simbox, &particles, &[], &prov).unwrap();
     let out = dir.path().join("run");
     oobleck::run::run_shear(scene, read_packing(&pack).unwrap(), &prov, &out, |_| {}).unwrap();
     let t = read_table(&out.join("series.parquet")).unwrap();

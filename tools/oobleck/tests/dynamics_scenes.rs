@@ -4,7 +4,7 @@
 //! row is finite, overlaps stay small, and the conservation of particles and volume
 //! fraction holds through the Lees-Edwards wrapping.
 
-use oobleck::io::{read_packing, read_table, Provenance};
+use oobleck_formats::{read_packing, read_table, Provenance};
 use oobleck::pack::{generate, PackSpec};
 use oobleck::scene::Scene;
 
@@ -17,7 +17,7 @@ fn run_scene(phi: f64) {
     let dir = tempfile::tempdir().unwrap();
     let pack = dir.path().join("p.h5");
     let prov = Provenance::new("test", "0", scene.to_toml());
-    oobleck::io::write_packing(&pack, &simbox, &particles, &[], &prov).unwrap();
+    oobleck_formats::write_packing(&pack, &simbox, &particles, &[], &prov).unwrap();
     let packing = read_packing(&pack).unwrap();
     let out = dir.path().join("run");
     let summary = oobleck::run::run_shear(scene, packing, &prov, &out, |_| {}).unwrap();

@@ -4,7 +4,7 @@
 //! same entry points for longer (`make fuzz`).
 
 use oobleck_geometry::SimBox;
-use oobleck::io::{read_packing, write_packing, Provenance};
+use oobleck_formats::{read_packing, write_packing, Provenance};
 use oobleck::pack::check::{check_packing, CheckOptions};
 use oobleck::pack::lfdem::parse_lfdem;
 use oobleck_geometry::particles::Particles;

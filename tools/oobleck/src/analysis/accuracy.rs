@@ -25,7 +25,7 @@ use std::path::PathBuf;
 
 use super::blocking::{block_average, BlockingError};
 use super::transient::{first_kept_row, TransientRule};
-use crate::io::{Column, IoError, Table, Value};
+use oobleck_formats::{Column, IoError, Table, Value};
 
 /// Two runs are on the same strain grid when their row strains agree to this (absolute,
 /// dimensionless strain; rows are written at multiples of the series interval, round-off apart).
@@ -253,7 +253,7 @@ pub fn accuracy_row(scene: &str, variant: &str, overrides: &[String], comparison
 mod tests {
     use super::*;
     use crate::analysis::blocking::tests::ar1;
-    use crate::io::ColumnData;
+    use oobleck_formats::ColumnData;
 
     #[test]
     fn paired_estimate_of_hand_computed_rows() {

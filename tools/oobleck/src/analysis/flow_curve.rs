@@ -20,7 +20,7 @@ use std::path::Path;
 use super::summary::{RunSummary, QUANTITIES};
 use super::transient::TransientRule;
 use super::AnalysisError;
-use crate::io::{Column, Provenance, TableWriter, Value};
+use oobleck_formats::{Column, Provenance, TableWriter, Value};
 
 /// Shown in `varying` for a key that a run does not have.
 pub const ABSENT: &str = "<absent>";

@@ -20,14 +20,14 @@
 //!
 //! Types: 1 u8, 2 u16, 3 u32, 4 u64, 5 i8, 6 i16, 7 i32, 8 i64, 9 f32, 10 f64.
 //! [`GsdWriter`] collects the frames in memory and writes the file at once
-//! (atomically, [`crate::io::write_atomically`]), with one spare zeroed index entry;
+//! (atomically, [`oobleck_formats::write_atomically`]), with one spare zeroed index entry;
 //! [`GsdFile::read`] is an independent reader used by the tests and by anyone
 //! checking a file.
 
 use std::collections::HashMap;
 use std::path::Path;
 
-use crate::io::{write_atomically, IoError};
+use oobleck_formats::{write_atomically, IoError};
 
 /// Magic number at the start of a GSD file.
 pub const MAGIC: u64 = 0x65DF_65DF_65DF_65DF;

@@ -16,7 +16,7 @@
 //!
 //! # The mapping ([`QUANTITIES`])
 //! oobleck's viscosity parts exclude the solvent: `eta_r = 1 + sum of eta_*` (see
-//! [`crate::run::series_columns`]), so LF-DEM's hydrodynamic part (7) is compared with
+//! [`oobleck_formats::schema::series_columns`]), so LF-DEM's hydrodynamic part (7) is compared with
 //! `1 + eta_hydro + eta_einstein`, its contact part (5) with `eta_contact + eta_repulsion`
 //! (LF-DEM has no repulsion in these runs), its dashpot part (6) with `eta_dashpot`.
 //! Normal-stress differences and pressures are divided by the shear rate on both sides
@@ -67,7 +67,7 @@ use std::path::{Path, PathBuf};
 use super::blocking::mean_of;
 use super::summary::SERIES_FILE;
 use super::transient::STRAIN_TOL;
-use crate::io::{read_table, IoError, Table};
+use oobleck_formats::{read_table, IoError, Table};
 
 /// Blocks of the standard error unless told otherwise (the LF-DEM reference README's choice).
 pub const DEFAULT_BLOCKS: usize = 5;
@@ -724,7 +724,7 @@ impl LfdemComparison {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::io::{Column, ColumnData};
+    use oobleck_formats::{Column, ColumnData};
 
     /// The reference data copied into the repository (data/reference/lfdem/).
     fn reference(name: &str) -> PathBuf {

@@ -49,7 +49,7 @@ pub use jamming::{fit_jamming, JammingFit, JammingFitError, ViscosityPoint};
 pub use summary::{summarize_run, QuantitySummary, RunSummary, QUANTITIES};
 pub use transient::{first_kept_row, TransientError, TransientRule};
 
-use crate::io::IoError;
+use oobleck_formats::IoError;
 
 /// Why a run cannot be analysed. Every variant names the file or directory at fault.
 #[derive(Debug, thiserror::Error)]

@@ -36,7 +36,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use oobleck_geometry::Dim;
-use crate::io::{ColumnData, Table};
+use oobleck_formats::{ColumnData, Table};
 use oobleck_geometry::Vec3;
 
 use super::graph::{clusters, non_rattlers, winding, Bond};
@@ -83,9 +83,9 @@ pub struct ContactFrames {
     pub has_state: bool,
 }
 
-fn column<'a, T>(t: &'a Table, path: &Path, name: &str, get: impl Fn(&'a Table, &str) -> Result<&'a [T], crate::io::IoError>) -> Result<&'a [T], ToolError> {
+fn column<'a, T>(t: &'a Table, path: &Path, name: &str, get: impl Fn(&'a Table, &str) -> Result<&'a [T], oobleck_formats::IoError>) -> Result<&'a [T], ToolError> {
     get(t, name).map_err(|e| match e {
-        crate::io::IoError::Missing { .. } => ToolError::Column { file: path.into(), column: name.into(), reason: "is missing (an interactions.parquet of oobleck-shear is expected)".into() },
+        oobleck_formats::IoError::Missing { .. } => ToolError::Column { file: path.into(), column: name.into(), reason: "is missing (an interactions.parquet of oobleck-shear is expected)".into() },
         other => ToolError::Column { file: path.into(), column: name.into(), reason: other.to_string() },
     })
 }
@@ -453,7 +453,7 @@ mod tests {
     }
 
     fn table(with_state: Option<Vec<u32>>, drop: &str) -> Table {
-        use crate::io::Column;
+        use oobleck_formats::Column;
         let rows = 3;
         let mut columns = vec![
             (Column::i64("frame", "1"), ColumnData::I64(vec![0, 0, 1])),

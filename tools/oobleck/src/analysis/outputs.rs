@@ -11,7 +11,7 @@
 use std::path::{Path, PathBuf};
 
 use oobleck_geometry::Dim;
-use crate::io::{list_parts_of, read_frames, read_table, write_csv, Column, Frames, Provenance, TableWriter, Value};
+use oobleck_formats::{list_parts_of, read_frames, read_table, write_csv, Column, Frames, Provenance, TableWriter, Value};
 
 use super::gsd::GsdWriter;
 use super::hoomd::{add_frame, ExportFrame};
@@ -89,12 +89,12 @@ impl ToolInput {
     }
     fn check_dirs(&self) -> Result<(), ToolError> {
         if !self.run_dir.is_dir() {
-            return Err(ToolError::Io(crate::io::IoError::Io {
+            return Err(ToolError::Io(oobleck_formats::IoError::Io {
                 file: self.run_dir.clone(),
                 source: std::io::Error::new(std::io::ErrorKind::NotFound, "not a run directory (does not exist or is not a directory)"),
             }));
         }
-        std::fs::create_dir_all(&self.out_dir).map_err(|e| ToolError::Io(crate::io::IoError::Io { file: self.out_dir.clone(), source: e }))
+        std::fs::create_dir_all(&self.out_dir).map_err(|e| ToolError::Io(oobleck_formats::IoError::Io { file: self.out_dir.clone(), source: e }))
     }
     fn load_frames(&self) -> Result<(PathBuf, Frames, Vec<usize>), ToolError> {
         self.check_dirs()?;
@@ -111,7 +111,7 @@ impl ToolInput {
         for f in inputs {
             let files = if f.is_file() { vec![f.clone()] } else { list_parts_of(f)? };
             for file in files {
-                p.add_input(&file).map_err(|e| ToolError::Io(crate::io::IoError::Io { file: file.clone(), source: e }))?;
+                p.add_input(&file).map_err(|e| ToolError::Io(oobleck_formats::IoError::Io { file: file.clone(), source: e }))?;
             }
         }
         Ok(p)
@@ -166,7 +166,7 @@ pub fn run_rdf(input: &ToolInput, mut params: RdfParams, cap_max: bool, version:
             if r.is_nan() {
                 *r = *a;
             } else if (*r - a).abs() > 1e-9 * a {
-                return Err(ToolError::Io(crate::io::IoError::Invalid {
+                return Err(ToolError::Io(oobleck_formats::IoError::Invalid {
                     file: path.clone(),
                     object: "/particles/all/radius".into(),
                     reason: format!("species {s} has radii {r} and {a}: --variable gap needs one radius per species"),
@@ -531,7 +531,7 @@ pub fn run_export(input: &ToolInput, output: &Path, version: &str) -> Result<Rep
     let (fpath, frames, kept) = input.load_frames()?;
     let mut report = Report::default();
     let ipath = input.interactions_path();
-    let has_interactions = ipath.is_file() || crate::io::parts_dir_for(&ipath).is_dir();
+    let has_interactions = ipath.is_file() || oobleck_formats::parts_dir_for(&ipath).is_dir();
     let (per, inputs) = if has_interactions {
         let (ip, per, _) = contacts_by_frame(input, &frames, &kept)?;
         (per, vec![fpath, ip])
@@ -552,7 +552,7 @@ pub fn run_export(input: &ToolInput, output: &Path, version: &str) -> Result<Rep
     // the provenance, which GSD has no place for, goes beside the file
     let side = output.with_extension("gsd.provenance.toml");
     let text: String = prov.to_key_values().iter().map(|(k, v)| format!("{} = {}\n", toml::Value::String(k.clone()), toml::Value::String(v.clone()))).collect();
-    crate::io::write_atomically(&side, |tmp| std::fs::write(tmp, &text).map_err(|e| crate::io::IoError::Io { file: tmp.to_path_buf(), source: e }))?;
+    oobleck_formats::write_atomically(&side, |tmp| std::fs::write(tmp, &text).map_err(|e| oobleck_formats::IoError::Io { file: tmp.to_path_buf(), source: e }))?;
     report.written.push(output.to_path_buf());
     report.written.push(side);
     report.lines.push(format!("{} frames, {} particles, {bonds} contact bonds in total", kept.len(), frames.radius.len()));

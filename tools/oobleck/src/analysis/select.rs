@@ -7,7 +7,7 @@
 
 use std::path::PathBuf;
 
-use crate::io::IoError;
+use oobleck_formats::IoError;
 
 /// Strain tolerance of the frame selection.
 pub const STRAIN_SLACK: f64 = 1e-9;

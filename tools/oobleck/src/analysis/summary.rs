@@ -16,7 +16,7 @@ use super::autocorr::{integrated_autocorrelation, AutocorrEstimate};
 use super::blocking::{block_average, mean_of, BlockEstimate};
 use super::transient::{first_kept_row, TransientRule};
 use super::AnalysisError;
-use crate::io::{read_packing, read_table};
+use oobleck_formats::{read_packing, read_table};
 
 /// Name of the series table in a run directory.
 pub const SERIES_FILE: &str = "series.parquet";

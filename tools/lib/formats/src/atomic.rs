@@ -10,7 +10,7 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use super::IoError;
+use crate::IoError;
 
 /// The temporary name used while writing `path`: `.<name>.<pid>.tmp` in the same directory.
 pub fn temp_path_for(path: &Path) -> PathBuf {

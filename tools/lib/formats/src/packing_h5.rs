@@ -17,17 +17,17 @@
 //! ```
 //!
 //! Axes: x flow, y gradient, z vorticity. Everything is written to a temporary
-//! file and renamed (see [`super::atomic`]); reading validates every shape and
+//! file and renamed (see [`crate::atomic`]); reading validates every shape and
 //! value and names the dataset at fault.
 
 use std::path::Path;
 
 use hdf5::File;
 
-use super::h5md::{self, check_finite};
-use super::h5util::{put, put_dataset, H5Ctx};
-use super::provenance::Provenance;
-use super::{write_atomically, IoError};
+use crate::h5md::{self, check_finite};
+use crate::h5util::{put, put_dataset, H5Ctx};
+use crate::provenance::Provenance;
+use crate::{write_atomically, IoError};
 use oobleck_geometry::SimBox;
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;

@@ -7,7 +7,7 @@ use std::path::Path;
 use std::process::Command;
 
 use oobleck_geometry::{Dim, SimBox};
-use oobleck::io::{
+use oobleck_formats::{
     parts_dir_for, write_packing_at_strain, Column, FrameRef, FramesWriter, Provenance, SpeciesRow, TableWriter, Value,
 };
 use oobleck_geometry::particles::Particles;

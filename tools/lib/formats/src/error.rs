@@ -6,7 +6,7 @@
 
 use std::path::PathBuf;
 
-use super::provenance::ProvenanceError;
+use crate::provenance::ProvenanceError;
 
 /// A failure to read or write an oobleck file.
 #[derive(Debug, thiserror::Error)]
@@ -117,7 +117,7 @@ impl IoError {
     }
 
     /// Shorthand for an [`IoError::Io`].
-    pub(crate) fn io(file: &std::path::Path, source: std::io::Error) -> Self {
+    pub fn io(file: &std::path::Path, source: std::io::Error) -> Self {
         IoError::Io {
             file: file.to_path_buf(),
             source,
@@ -125,7 +125,7 @@ impl IoError {
     }
 
     /// Shorthand for an [`IoError::Invalid`].
-    pub(crate) fn invalid(file: &std::path::Path, object: &str, reason: impl Into<String>) -> Self {
+    pub fn invalid(file: &std::path::Path, object: &str, reason: impl Into<String>) -> Self {
         IoError::Invalid {
             file: file.to_path_buf(),
             object: object.to_string(),

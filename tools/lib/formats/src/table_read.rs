@@ -8,8 +8,8 @@ use arrow_array::{Array, BooleanArray, Float64Array, Int64Array, RecordBatch, St
 use arrow_schema::SchemaRef;
 use parquet::arrow::arrow_reader::ParquetRecordBatchReaderBuilder;
 
-use super::table::{check_same_schema, Column, ColumnData, ColumnType, Table, UNIT_KEY};
-use super::IoError;
+use crate::table::{check_same_schema, Column, ColumnData, ColumnType, Table, UNIT_KEY};
+use crate::IoError;
 
 /// The parts directory of a table file: `out/series.parquet` -> `out/series.parts`.
 pub fn parts_dir_for(path: &Path) -> PathBuf {

@@ -11,7 +11,7 @@
 //! rename). At any moment the data up to the last flush can be read, e.g. with
 //! `pyarrow.parquet.read_table("series.parts")`. [`TableWriter::finish`] joins the
 //! parts, in order, into `<stem>.parquet` (atomically) and then removes the parts
-//! directory. Readers ([`super::read_table`]) take the single file when it exists
+//! directory. Readers ([`crate::read_table`]) take the single file when it exists
 //! and the parts directory otherwise.
 
 use std::collections::HashMap;
@@ -26,9 +26,9 @@ use parquet::basic::Compression;
 use parquet::file::metadata::KeyValue;
 use parquet::file::properties::WriterProperties;
 
-use super::provenance::Provenance;
-use super::table_read::{list_parts, part_rows, parts_dir_for, read_parquet_batches};
-use super::{write_atomically, IoError};
+use crate::provenance::Provenance;
+use crate::table_read::{list_parts, part_rows, parts_dir_for, read_parquet_batches};
+use crate::{write_atomically, IoError};
 
 /// The unit system of all oobleck outputs, stored as `oobleck.unit_system`.
 pub const UNIT_SYSTEM: &str = "lengths in a (smallest particle radius); times in 1/gamma_dot; \

@@ -2,13 +2,13 @@
 
 use std::path::Path;
 
-use super::frames_h5::{
+use crate::frames_h5::{
     check_series_shapes, series_specs, ANGULAR_VELOCITY, EDGES, LE_OFFSET, POSITION, STRAIN, VELOCITY,
 };
-use super::h5md;
-use super::h5util::H5Ctx;
-use super::provenance::Provenance;
-use super::IoError;
+use crate::h5md;
+use crate::h5util::H5Ctx;
+use crate::provenance::Provenance;
+use crate::IoError;
 use oobleck_geometry::{Dim, SimBox};
 use oobleck_geometry::Vec3;
 

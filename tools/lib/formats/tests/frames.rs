@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use oobleck_geometry::{Dim, SimBox};
-use oobleck::io::{read_frames, FrameRef, FramesWriter, IoError, Provenance};
+use oobleck_formats::{read_frames, FrameRef, FramesWriter, IoError, Provenance};
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;
 
@@ -49,7 +49,7 @@ fn append(w: &mut FramesWriter, k: usize, rot: bool) {
     .unwrap();
 }
 
-fn check_frame(f: &oobleck::io::Frames, k: usize, rot: bool) {
+fn check_frame(f: &oobleck_formats::Frames, k: usize, rot: bool) {
     assert_eq!(f.step[k], 100 * k as u64);
     assert_eq!(f.time[k].to_bits(), (0.01 * k as f64).to_bits());
     assert_eq!(f.strain[k].to_bits(), (0.01 * k as f64).to_bits());
@@ -227,7 +227,7 @@ fn wrong_files_are_errors() {
     assert!(FramesWriter::open_append(&text).is_err());
     // a packing is not a frames file
     let pack = dir.path().join("pack.h5");
-    oobleck::io::write_packing(&pack, &SimBox::new_3d(5.0, 5.0, 5.0), &particles(), &[], &prov()).unwrap();
+    oobleck_formats::write_packing(&pack, &SimBox::new_3d(5.0, 5.0, 5.0), &particles(), &[], &prov()).unwrap();
     let err = read_frames(&pack).unwrap_err();
     assert_eq!(err.object(), Some("/parameters@oobleck_format"));
     // a value dataset of the wrong shape

@@ -1,6 +1,6 @@
 //! Provenance: key-value round trip, input hashing, timestamp form, malformed key-values.
 
-use oobleck::io::{sha256_file, Provenance, ProvenanceError};
+use oobleck_formats::{sha256_file, Provenance, ProvenanceError};
 
 fn sample() -> Provenance {
     Provenance {

@@ -75,7 +75,7 @@ impl Provenance {
             parameters: parameters.into(),
             seed: None,
             inputs: Vec::new(),
-            created: super::utc::now_iso8601(),
+            created: crate::utc::now_iso8601(),
         }
     }
 

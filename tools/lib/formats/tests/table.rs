@@ -3,7 +3,7 @@
 
 use std::path::Path;
 
-use oobleck::io::{parts_dir_for, read_table, write_csv, Column, ColumnData, IoError, Provenance, TableWriter, Value};
+use oobleck_formats::{parts_dir_for, read_table, write_csv, Column, ColumnData, IoError, Provenance, TableWriter, Value};
 
 fn prov() -> Provenance {
     let mut p = Provenance::new("oobleck-shear", "0.1.0", "[run]\nstrain = 10\n");
@@ -35,7 +35,7 @@ fn row(i: usize) -> Vec<Value> {
     ]
 }
 
-fn check_rows(t: &oobleck::io::Table, n: usize) {
+fn check_rows(t: &oobleck_formats::Table, n: usize) {
     assert_eq!(t.len(), n);
     for i in 0..n {
         assert_eq!(t.i64("step").unwrap()[i], i as i64 * 10 - 5);

@@ -1,4 +1,7 @@
-//! File formats: HDF5 packings and frames (H5MD layout), Parquet tables, provenance.
+//! # oobleck-formats
+//!
+//! The files of the pipeline: HDF5 packings and frames (H5MD layout), Parquet tables,
+//! provenance, and the schema of every table, defined once for writers and readers.
 //!
 //! Every file oobleck writes carries its [`Provenance`] (tool, version, command
 //! line, full parameters, seed, SHA-256 of the inputs, creation time), and every
@@ -12,7 +15,9 @@
 //! - [`packing_h5`]: packing files (`pack.h5`, `final.h5`);
 //! - [`frames_h5`]: snapshot time series appended frame by frame (`frames.h5`);
 //! - [`table`]: crash-safe column tables in Parquet (`series.parquet`,
-//!   `interactions.parquet`), read back with [`read_table`], exported with [`write_csv`].
+//!   `interactions.parquet`), read back with [`read_table`], exported with [`write_csv`];
+//! - [`schema`]: the columns of the run tables and the names of a run's files;
+//! - [`units`]: the unit systems and the names of their units.
 
 pub mod atomic;
 mod error;
@@ -22,9 +27,11 @@ mod h5md;
 mod h5util;
 pub mod packing_h5;
 pub mod provenance;
+pub mod schema;
 pub mod table;
 mod table_csv;
 mod table_read;
+pub mod units;
 mod utc;
 
 pub use atomic::write_atomically;
@@ -36,3 +43,4 @@ pub use provenance::{sha256_file, Provenance, ProvenanceError};
 pub use table::{Column, ColumnData, ColumnType, Table, TableWriter, Value, UNIT_SYSTEM};
 pub use table_csv::write_csv;
 pub use table_read::{list_parts_of, parts_dir_for, read_table};
+pub use units::UnitSystem;

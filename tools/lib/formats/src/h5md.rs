@@ -10,9 +10,9 @@
 
 use hdf5::{File, Group};
 
-use super::h5util::{put, put_dataset, put_str, put_strs, put_vec, H5Ctx};
-use super::provenance::Provenance;
-use super::IoError;
+use crate::h5util::{put, put_dataset, put_str, put_strs, put_vec, H5Ctx};
+use crate::provenance::Provenance;
+use crate::IoError;
 use oobleck_geometry::Dim;
 
 /// HDF5 path of the provenance attributes.
@@ -25,7 +25,7 @@ pub const BOX: &str = "/particles/all/box";
 /// end states of `oobleck-shear`; docs/formats.md, "Numbering").
 pub const SOURCE_INDEX: &str = "/particles/all/source_index";
 /// Description of the unit system, stored as `/parameters@unit_system`.
-pub const UNIT_SYSTEM: &str = super::table::UNIT_SYSTEM;
+pub const UNIT_SYSTEM: &str = crate::table::UNIT_SYSTEM;
 
 /// Write `/h5md` (version 1.1, author, creator) into a new file.
 pub fn write_header(file: &File, creator_version: &str) -> hdf5::Result<()> {
@@ -124,7 +124,7 @@ pub fn read_dim(ctx: &H5Ctx, file: &File, params: &Group) -> Result<Dim, IoError
 /// Read the provenance from `/parameters/provenance`.
 pub fn read_provenance(ctx: &H5Ctx, file: &File) -> Result<Provenance, IoError> {
     let g = ctx.group(file, PROVENANCE)?;
-    let kv = ctx.string_attrs_with_prefix(&g, PROVENANCE, super::provenance::PREFIX)?;
+    let kv = ctx.string_attrs_with_prefix(&g, PROVENANCE, crate::provenance::PREFIX)?;
     Provenance::from_key_values(kv).map_err(|source| IoError::Provenance {
         file: ctx.path.clone(),
         source,

@@ -8,8 +8,8 @@
 use std::io::{BufWriter, Write};
 use std::path::Path;
 
-use super::table::{ColumnData, Table};
-use super::{write_atomically, IoError};
+use crate::table::{ColumnData, Table};
+use crate::{write_atomically, IoError};
 
 /// Write `table` to `path` as CSV, atomically.
 pub fn write_csv(table: &Table, path: &Path) -> Result<(), IoError> {

@@ -4,7 +4,7 @@
 use std::path::{Path, PathBuf};
 
 use oobleck_geometry::SimBox;
-use oobleck::io::{read_packing, write_packing, write_packing_at_strain, IoError, Provenance, SpeciesRow};
+use oobleck_formats::{read_packing, write_packing, write_packing_at_strain, IoError, Provenance, SpeciesRow};
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;
 

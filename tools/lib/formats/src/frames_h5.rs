@@ -26,10 +26,10 @@ use std::path::Path;
 
 use hdf5::{Dataset, Extent, File, Group, SimpleExtents};
 
-use super::h5md;
-use super::h5util::{put_dataset, put_str, set, H5Ctx};
-use super::provenance::Provenance;
-use super::{write_atomically, IoError};
+use crate::h5md;
+use crate::h5util::{put_dataset, put_str, set, H5Ctx};
+use crate::provenance::Provenance;
+use crate::{write_atomically, IoError};
 use oobleck_geometry::{Dim, SimBox};
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;

@@ -7,7 +7,7 @@ use std::str::FromStr;
 use hdf5::types::{VarLenAscii, VarLenUnicode};
 use hdf5::{Dataset, File, Group, H5Type, Location};
 
-use super::IoError;
+use crate::IoError;
 
 /// Context of one HDF5 file: its path, for error messages.
 #[derive(Clone, Debug)]

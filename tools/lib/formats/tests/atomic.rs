@@ -4,8 +4,8 @@ use std::fs;
 use std::io::Write;
 use std::path::Path;
 
-use oobleck::io::atomic::temp_path_for;
-use oobleck::io::{write_atomically, IoError};
+use oobleck_formats::atomic::temp_path_for;
+use oobleck_formats::{write_atomically, IoError};
 
 fn entries(dir: &Path) -> Vec<String> {
     let mut v: Vec<String> = fs::read_dir(dir)
