@@ -6,7 +6,7 @@
 use std::path::Path;
 use std::process::{Command, Output};
 
-use oobleck::analysis::gsd::GsdFile;
+use oobleck_analysis::gsd::GsdFile;
 use oobleck_formats::{read_frames, read_table, sha256_file, Column, Provenance, TableWriter, Value, ColumnData};
 use oobleck_e2e::{binary, make_packing, shear_command};
 

@@ -3,10 +3,10 @@
 //! `oobleck-accuracy --variants VARIANTS.txt --scene NAME=DIR... [-o accuracy.parquet] [--csv F] [--skip-strain S]`
 //! reads, for every scene `NAME`, the run `DIR/reference` and the runs `DIR/<variant>` of
 //! every variant of the list that applies to the scene (the list format is in
-//! `oobleck::analysis::variants`), all started from the same state over the same strain
+//! `oobleck_analysis::variants`), all started from the same state over the same strain
 //! window, and writes one row per (scene, variant) with the CPU seconds and steps per
 //! unit strain and, for eta_r, N1 and Z, the variant mean, its paired error against the
-//! reference and the statistical error of the reference mean (`oobleck::analysis::accuracy`).
+//! reference and the statistical error of the reference mean (`oobleck_analysis::accuracy`).
 //! The reference itself is a row too (paired error 0, its own cost).
 
 use std::path::PathBuf;
@@ -14,9 +14,9 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use clap::Parser;
-use oobleck::analysis::accuracy::{accuracy_columns, accuracy_row, compare_series, COMPARED};
-use oobleck::analysis::summary::SERIES_FILE;
-use oobleck::analysis::variants::{read_variants, REFERENCE};
+use oobleck_analysis::accuracy::{accuracy_columns, accuracy_row, compare_series, COMPARED};
+use oobleck_analysis::summary::SERIES_FILE;
+use oobleck_analysis::variants::{read_variants, REFERENCE};
 use oobleck_formats::{read_table, write_csv, Provenance, TableWriter};
 
 /// Default output table, in the current directory.

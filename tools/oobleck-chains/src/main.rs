@@ -1,14 +1,15 @@
 //! `oobleck-chains`: contact-network statistics of a shear run per frame: Z with and
 //! without rattlers, frictional and sliding fractions, P(f/<f>), the fabric tensor
 //! and force chains (clusters of strong contacts: sizes, lengths, orientations,
-//! spanning of the gradient direction). Methods in `oobleck::analysis::network` and
+//! spanning of the gradient direction). Methods in `oobleck_analysis::network` and
 //! `graph`; columns in `docs/formats.md` ("Analysis outputs").
 
 use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::Parser;
-use oobleck::analysis::outputs::{run_chains, ChainOptions, FrameArgs};
+use oobleck_analysis::outputs::{run_chains, ChainOptions};
+use oobleck_cli::FrameArgs;
 
 /// Contact networks and force chains of oobleck-shear frames.
 #[derive(Parser, Debug)]

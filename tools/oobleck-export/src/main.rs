@@ -1,15 +1,15 @@
 //! `oobleck-export`: frames and contacts of a shear run to a GSD file (HOOMD schema)
 //! for OVITO: the box with its Lees-Edwards tilt, diameters, species types, contacts
 //! as bonds with their forces as per-bond `log/bonds/*` arrays. Layout in
-//! `oobleck::analysis::hoomd` and `docs/formats.md` ("Analysis outputs").
+//! `oobleck_analysis::hoomd` and `docs/formats.md` ("Analysis outputs").
 
 use std::path::PathBuf;
 use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::Parser;
-use oobleck::analysis::outputs::{run_export, ToolInput};
-use oobleck::analysis::select::FrameSelection;
+use oobleck_analysis::outputs::{run_export, ToolInput};
+use oobleck_analysis::select::FrameSelection;
 
 /// Export oobleck-shear frames and contacts to GSD.
 #[derive(Parser, Debug)]

@@ -1,12 +1,12 @@
 //! `oobleck-export` on a synthetic run directory: the GSD file is read back by the
-//! independent Rust reader (`oobleck::analysis::gsd::GsdFile`) and by the `gsd`
+//! independent Rust reader (`oobleck_analysis::gsd::GsdFile`) and by the `gsd`
 //! Python package (the reference implementation of the format; installed with pip
 //! when missing, the check is skipped with a note when that is impossible).
 
 use std::path::Path;
 use std::process::Command;
 
-use oobleck::analysis::gsd::GsdFile;
+use oobleck_analysis::gsd::GsdFile;
 use oobleck_geometry::SimBox;
 use oobleck_formats::{Column, FrameRef, FramesWriter, Provenance, TableWriter, Value};
 use oobleck_geometry::particles::Particles;

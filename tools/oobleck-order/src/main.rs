@@ -1,15 +1,16 @@
 //! `oobleck-order`: crystalline order and layering of a shear run: global and local
 //! Steinhardt Q6, the fraction of crystal-like particles (ten Wolde-Frenkel bonds),
 //! the density profile along the gradient and its layering peak, per frame and
-//! averaged. Methods in `oobleck::analysis::steinhardt` and `layering`; columns in
+//! averaged. Methods in `oobleck_analysis::steinhardt` and `layering`; columns in
 //! `docs/formats.md` ("Analysis outputs").
 
 use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::Parser;
-use oobleck::analysis::outputs::{run_order, OrderOptions, FrameArgs};
-use oobleck::analysis::steinhardt::{OrderParams, DEFAULT_BOND_THRESHOLD, DEFAULT_CUTOFF_FACTOR};
+use oobleck_analysis::outputs::{run_order, OrderOptions};
+use oobleck_cli::FrameArgs;
+use oobleck_analysis::steinhardt::{OrderParams, DEFAULT_BOND_THRESHOLD, DEFAULT_CUTOFF_FACTOR};
 
 /// Steinhardt order and layering of oobleck-shear frames.
 #[derive(Parser, Debug)]

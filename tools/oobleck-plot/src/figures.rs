@@ -4,7 +4,7 @@
 use std::path::Path;
 
 use anyhow::{bail, Context, Result};
-use oobleck::analysis::network::ContactFrames;
+use oobleck_analysis::network::ContactFrames;
 use oobleck_geometry::Dim;
 use oobleck_formats::{read_frames, read_table, Table};
 
@@ -111,7 +111,7 @@ pub fn accuracy(path: &Path, q: &str) -> Result<Scatter> {
                 groups.len() - 1
             }
         };
-        if variant[i] == oobleck::analysis::variants::REFERENCE {
+        if variant[i] == oobleck_analysis::variants::REFERENCE {
             groups[k].threshold = Some(re[i] / reference.abs());
             continue;
         }

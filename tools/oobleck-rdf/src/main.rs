@@ -1,15 +1,16 @@
 //! `oobleck-rdf`: radial distribution function g(r) of a shear run, total and per
 //! species pair, against the centre distance or the scaled gap, the angular
 //! g(r, theta) in the flow-gradient plane and the contact-angle distribution,
-//! averaged over frames. Methods in `oobleck::analysis::rdf`; columns in
+//! averaged over frames. Methods in `oobleck_analysis::rdf`; columns in
 //! `docs/formats.md` ("Analysis outputs").
 
 use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::{Parser, ValueEnum};
-use oobleck::analysis::outputs::{run_rdf, FrameArgs};
-use oobleck::analysis::rdf::{RdfParams, RdfVariable};
+use oobleck_analysis::outputs::{run_rdf};
+use oobleck_cli::FrameArgs;
+use oobleck_analysis::rdf::{RdfParams, RdfVariable};
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum Variable {

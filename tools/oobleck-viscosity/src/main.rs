@@ -9,11 +9,11 @@
 //! `oobleck-viscosity --collect RUN_DIR... [-o flow_curve.parquet]` writes one row
 //! per run and a `varying` column with the scene parameters that differ between
 //! the runs; `--fit-jamming FIT.parquet` adds the fit of eta_r = A (phi_J - phi)^-2 over
-//! the runs (`oobleck::analysis::jamming`). The methods and rules are in `oobleck::analysis`.
+//! the runs (`oobleck_analysis::jamming`). The methods and rules are in `oobleck_analysis`.
 //!
 //! `oobleck-viscosity RUN_DIR --against-lfdem DATA.dat --from 1 --to 3 [--blocks 5]
 //! [--markdown FILE] [--csv FILE]` compares the run with a time series of the C++ LF-DEM
-//! code over the strain window (from, to] (`oobleck::analysis::lfdem_series`): it prints
+//! code over the strain window (from, to] (`oobleck_analysis::lfdem_series`): it prints
 //! a table of each side's mean +- block standard error, the difference and its ratio to
 //! the combined standard error, and exits with [`EXIT_OUTSIDE`] when a quantity differs by
 //! more than two combined standard errors.
@@ -23,8 +23,8 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use clap::Parser;
-use oobleck::analysis::lfdem_series::{compare_run, CompareOptions, LfdemSeries, DEFAULT_BLOCKS};
-use oobleck::analysis::{fit_jamming, flow_curve::analysis_parameters, summarize_run, write_summaries, RunSummary, TransientRule, ViscosityPoint};
+use oobleck_analysis::lfdem_series::{compare_run, CompareOptions, LfdemSeries, DEFAULT_BLOCKS};
+use oobleck_analysis::{fit_jamming, flow_curve::analysis_parameters, summarize_run, write_summaries, RunSummary, TransientRule, ViscosityPoint};
 use oobleck_formats::{read_table, write_csv, Column, Provenance, TableWriter, Value};
 
 /// Output of a single-run analysis, inside the run directory.

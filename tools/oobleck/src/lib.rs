@@ -31,7 +31,6 @@
 pub mod assembly;
 pub mod brownian;
 pub mod checkpoint;
-pub mod analysis;
 pub mod contact;
 pub mod fault;
 pub mod repulsion;

@@ -17,9 +17,9 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
-use super::summary::{RunSummary, QUANTITIES};
-use super::transient::TransientRule;
-use super::AnalysisError;
+use crate::summary::{RunSummary, QUANTITIES};
+use crate::transient::TransientRule;
+use crate::AnalysisError;
 use oobleck_formats::{Column, Provenance, TableWriter, Value};
 
 /// Shown in `varying` for a key that a run does not have.

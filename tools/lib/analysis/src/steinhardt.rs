@@ -32,7 +32,7 @@ use oobleck_geometry::SimBox;
 use oobleck_geometry::neighbour::CellList;
 use oobleck_geometry::Vec3;
 
-use super::select::ToolError;
+use crate::select::ToolError;
 
 /// Default neighbour cutoff as a multiple of the radius sum.
 pub const DEFAULT_CUTOFF_FACTOR: f64 = 1.2;

@@ -9,7 +9,7 @@
 //! column over the kept rows `i = 1..n` of the window and `d_i = v_i - r_i`,
 //!
 //! - paired error `e = mean(d) = mean(v) - mean(r)`,
-//! - its statistical error: the block-averaging standard error of `d` ([`super::blocking`];
+//! - its statistical error: the block-averaging standard error of `d` ([`crate::blocking`];
 //!   small while the trajectories are correlated, it grows towards `sqrt(2)` times the
 //!   error of one mean once they have decorrelated),
 //! - the statistical error of the reference mean itself: the block-averaging error of `r`
@@ -19,12 +19,12 @@
 //! run, and `steps` the steps since its start, both at the end of each row, so the
 //! CPU seconds per unit strain are `cpu_s(last row) / window` and the steps per unit strain
 //! `steps(last row) / window`, with the window the strain from the start of the run (the
-//! start of the first row's interval, see [`super::transient`]) to the last row.
+//! start of the first row's interval, see [`crate::transient`]) to the last row.
 
 use std::path::PathBuf;
 
-use super::blocking::{block_average, BlockingError};
-use super::transient::{first_kept_row, TransientRule};
+use crate::blocking::{block_average, BlockingError};
+use crate::transient::{first_kept_row, TransientRule};
 use oobleck_formats::{Column, IoError, Table, Value};
 
 /// Two runs are on the same strain grid when their row strains agree to this (absolute,
@@ -55,7 +55,7 @@ pub enum AccuracyError {
     /// The start of the window cannot be dropped, or a column cannot be averaged (the
     /// errors of the other analyses, naming the file and the column).
     #[error(transparent)]
-    Analysis(#[from] super::AnalysisError),
+    Analysis(#[from] crate::AnalysisError),
     /// The cost columns are unusable.
     #[error("{}: {reason}", file.display())]
     Cost {
@@ -84,7 +84,7 @@ pub struct PairedEstimate {
 }
 
 /// Paired comparison of the rows `variant` against `reference` (equal lengths, at least
-/// [`super::blocking::MIN_SAMPLES`]); see the module documentation.
+/// [`crate::blocking::MIN_SAMPLES`]); see the module documentation.
 pub fn paired_estimate(reference: &[f64], variant: &[f64]) -> Result<PairedEstimate, BlockingError> {
     assert_eq!(reference.len(), variant.len(), "paired rows of unequal length");
     let r = block_average(reference)?;
@@ -174,7 +174,7 @@ pub fn compare_series(reference: &Table, variant: &Table, quantities: &[&str], s
         }
     }
     let first = first_kept_row(rs, TransientRule::SkipStrain(skip_strain))
-        .map_err(|cause| super::AnalysisError::Transient { file: reference.source.clone(), cause })?;
+        .map_err(|cause| crate::AnalysisError::Transient { file: reference.source.clone(), cause })?;
     let cost = window_cost(vs, variant.f64("cpu_s")?, variant.i64("steps")?).ok_or_else(|| AccuracyError::Cost {
         file: variant.source.clone(),
         reason: "no row, or the strain window is not positive".into(),
@@ -183,7 +183,7 @@ pub fn compare_series(reference: &Table, variant: &Table, quantities: &[&str], s
     for &name in quantities {
         let r = &reference.f64(name)?[first..];
         let v = &variant.f64(name)?[first..];
-        let estimate = paired_estimate(r, v).map_err(|cause| super::AnalysisError::Column {
+        let estimate = paired_estimate(r, v).map_err(|cause| crate::AnalysisError::Column {
             file: variant.source.clone(),
             column: name.to_string(),
             cause,
@@ -252,7 +252,7 @@ pub fn accuracy_row(scene: &str, variant: &str, overrides: &[String], comparison
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::blocking::tests::ar1;
+    use crate::blocking::tests::ar1;
     use oobleck_formats::ColumnData;
 
     #[test]

@@ -42,7 +42,7 @@
 //! deviation of the block means over `sqrt(B)`. With the README's windows (200 and 100
 //! rows) the blocks are equal, and this reproduces its tables to the printed digits;
 //! the population variance (divisor `B^2`) gives errors smaller by `sqrt(4/5)` and does
-//! not. (The Flyvbjerg-Petersen plateau of [`super::blocking`] needs power-of-two block
+//! not. (The Flyvbjerg-Petersen plateau of [`crate::blocking`] needs power-of-two block
 //! lengths and at least 4 blocks; with one or two units of strain a fixed, small number
 //! of blocks is the usual estimate, uncertain by a factor 1.5-2 as the README says.)
 //!
@@ -64,9 +64,9 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::blocking::mean_of;
-use super::summary::SERIES_FILE;
-use super::transient::STRAIN_TOL;
+use crate::blocking::mean_of;
+use crate::summary::SERIES_FILE;
+use crate::transient::STRAIN_TOL;
 use oobleck_formats::{read_table, IoError, Table};
 
 /// Blocks of the standard error unless told otherwise (the LF-DEM reference README's choice).
@@ -728,7 +728,7 @@ mod tests {
 
     /// The reference data copied into the repository (data/reference/lfdem/).
     fn reference(name: &str) -> PathBuf {
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../data/reference/lfdem").join(name)
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../data/reference/lfdem").join(name)
     }
 
     /// Round to the digits the README prints.

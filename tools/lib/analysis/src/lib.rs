@@ -1,3 +1,5 @@
+//! # oobleck-analysis
+//!
 //! Analysis of shear-run outputs: steady-state means and their statistical errors.
 //!
 //! A run directory written by `oobleck-shear` holds `series.parquet` (one row per

@@ -1,6 +1,6 @@
 //! Integrated autocorrelation time with Sokal's automatic window.
 //!
-//! A cross-check of the blocking error ([`super::blocking`]). With the
+//! A cross-check of the blocking error ([`crate::blocking`]). With the
 //! normalised autocorrelation `rho(t) = C(t) / C(0)` of the series
 //! (`C(t) = 1/n sum_{i} (x_i - m)(x_{i+t} - m)`, the biased estimator), the
 //! windowed integrated time is `tau(M) = 1/2 + sum_{t=1..M} rho(t)`, and the
@@ -11,7 +11,7 @@
 //! uncertainty of `tau` is `sqrt(2 (2M + 1) / n)` (Sokal eq. 3.19).
 //! `tau` is in units of the sampling interval (`1/2` for uncorrelated samples).
 
-use super::blocking::{mean_of, BlockingError, MIN_SAMPLES};
+use crate::blocking::{mean_of, BlockingError, MIN_SAMPLES};
 
 /// Window factor `c` of Sokal's rule; Sokal recommends 4 to 10 (6 is the common default
 /// for roughly exponential decay).
@@ -69,7 +69,7 @@ pub fn integrated_autocorrelation(x: &[f64]) -> Result<AutocorrEstimate, Blockin
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::analysis::blocking::{block_average, tests::ar1};
+    use crate::blocking::{block_average, tests::ar1};
 
     #[test]
     fn ar1_tau_matches_analytic() {

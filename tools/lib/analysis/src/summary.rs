@@ -1,10 +1,10 @@
 //! Steady-state summary of one shear run directory.
 //!
 //! Reads `<run>/series.parquet` and `<run>/final.h5`, drops the start-up
-//! transient ([`super::transient`]) and reports, for every rheological column of
+//! transient ([`crate::transient`]) and reports, for every rheological column of
 //! [`QUANTITIES`], the mean over the kept rows with its block-averaging standard
-//! error ([`super::blocking`]) and Sokal's integrated autocorrelation time
-//! ([`super::autocorr`]) as a cross-check. Also: the volume fraction phi of the
+//! error ([`crate::blocking`]) and Sokal's integrated autocorrelation time
+//! ([`crate::autocorr`]) as a cross-check. Also: the volume fraction phi of the
 //! final packing, the number of particles, the mean shear rate and the strain
 //! range averaged over. Stresses are in units of `eta0 gamma_dot`, viscosities in
 //! `eta0`, as in the series.
@@ -12,10 +12,10 @@
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use super::autocorr::{integrated_autocorrelation, AutocorrEstimate};
-use super::blocking::{block_average, mean_of, BlockEstimate};
-use super::transient::{first_kept_row, TransientRule};
-use super::AnalysisError;
+use crate::autocorr::{integrated_autocorrelation, AutocorrEstimate};
+use crate::blocking::{block_average, mean_of, BlockEstimate};
+use crate::transient::{first_kept_row, TransientRule};
+use crate::AnalysisError;
 use oobleck_formats::{read_packing, read_table};
 
 /// Name of the series table in a run directory.

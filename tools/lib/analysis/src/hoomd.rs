@@ -1,5 +1,5 @@
 //! Frames and contacts in the HOOMD schema of GSD (what OVITO reads natively), on top
-//! of the file layer of [`super::gsd`].
+//! of the file layer of [`crate::gsd`].
 //!
 //! Per frame (gsd `hoomd` schema 1.4 chunk names):
 //!
@@ -24,8 +24,8 @@
 use oobleck_geometry::{Dim, SimBox};
 use oobleck_geometry::Vec3;
 
-use super::gsd::{GsdType, GsdWriter};
-use super::network::Contact;
+use crate::gsd::{GsdType, GsdWriter};
+use crate::network::Contact;
 
 /// Bond type names, by `contact_state - 1` (state 0 is no contact; others go to `other`).
 pub const BOND_TYPES: [&str; 4] = ["frictionless", "sticking", "sliding", "other"];

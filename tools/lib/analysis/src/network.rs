@@ -13,7 +13,7 @@
 //! - `Z = 2 N_c / N`; rattlers are removed iteratively (fewer than d + 1 contacts, 4 in
 //!   3D and 3 in 2D, for frictionless networks; fewer than [`FRICTIONAL_MIN_CONTACTS`] = 2
 //!   when the frame has frictional contacts, since friction lets two contacts hold a
-//!   sphere; see [`super::graph::non_rattlers`]) and `Z_nr = 2 N_c' / N'` over the rest.
+//!   sphere; see [`crate::graph::non_rattlers`]) and `Z_nr = 2 N_c' / N'` over the rest.
 //! - Normal force `f = f_contact_normal` (F0; positive pushes the spheres apart);
 //!   `<f>` its mean over the frame's contacts; `P(f / <f>)` is histogrammed by the tool.
 //! - Fabric tensor `R = <n n>` over contacts (Oda, Soils Found. 12, 17 (1972)); its
@@ -23,12 +23,12 @@
 //!   from x towards y (about 135 deg along the compressional axis of simple shear).
 //! - Force chains: contacts with `f > threshold <f>` (default threshold 1: above the
 //!   mean, Radjai et al., Phys. Rev. Lett. 80, 61 (1998)) link particles into clusters
-//!   ([`super::graph::clusters`]). For each cluster, unwrapped by its bond vectors
+//!   ([`crate::graph::clusters`]). For each cluster, unwrapped by its bond vectors
 //!   `r n` (the minimum-image separation of the simulation, Lees-Edwards shift
 //!   included): its size (particles), its length (the largest distance between two
 //!   members, units of a), its orientation (principal axis of the x-y gyration
 //!   tensor, degrees in [0, 180)), and whether it wraps the periodic y direction
-//!   ([`super::graph::winding`]): a strong cluster that is connected to its own image
+//!   ([`crate::graph::winding`]): a strong cluster that is connected to its own image
 //!   one box height above (through the Lees-Edwards shifted image) **spans the
 //!   gradient direction**.
 
@@ -39,8 +39,8 @@ use oobleck_geometry::Dim;
 use oobleck_formats::{ColumnData, Table};
 use oobleck_geometry::Vec3;
 
-use super::graph::{clusters, non_rattlers, winding, Bond};
-use super::select::ToolError;
+use crate::graph::{clusters, non_rattlers, winding, Bond};
+use crate::select::ToolError;
 
 /// Contact state: no contact.
 pub const STATE_NONE: u32 = 0;

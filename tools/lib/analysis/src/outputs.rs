@@ -13,13 +13,13 @@ use std::path::{Path, PathBuf};
 use oobleck_geometry::Dim;
 use oobleck_formats::{list_parts_of, read_frames, read_table, write_csv, Column, Frames, Provenance, TableWriter, Value};
 
-use super::gsd::GsdWriter;
-use super::hoomd::{add_frame, ExportFrame};
-use super::layering::LayerProfile;
-use super::network::{network_stats, Contact, ContactFrames, NetworkStats};
-use super::rdf::{g_and_error, RdfAccumulator, RdfParams, RdfVariable};
-use super::select::{FrameSelection, ToolError};
-use super::steinhardt::{bond_order, OrderParams};
+use crate::gsd::GsdWriter;
+use crate::hoomd::{add_frame, ExportFrame};
+use crate::layering::LayerProfile;
+use crate::network::{network_stats, Contact, ContactFrames, NetworkStats};
+use crate::rdf::{g_and_error, RdfAccumulator, RdfParams, RdfVariable};
+use crate::select::{FrameSelection, ToolError};
+use crate::steinhardt::{bond_order, OrderParams};
 
 /// Frames file of a run directory.
 pub const FRAMES: &str = "frames.h5";
@@ -37,38 +37,6 @@ pub struct ToolInput {
     pub selection: FrameSelection,
     /// Also write CSV copies.
     pub csv: bool,
-}
-
-/// The command-line options shared by `oobleck-rdf`, `oobleck-order` and `oobleck-chains`
-/// (flattened into each tool's arguments).
-#[derive(Clone, Debug, clap::Args)]
-pub struct FrameArgs {
-    /// Run directory of oobleck-shear (reads its frames.h5 and interactions.parquet).
-    pub run_dir: PathBuf,
-    /// Directory for the output tables [default: RUN_DIR].
-    #[arg(long, value_name = "DIR")]
-    pub out_dir: Option<PathBuf>,
-    /// Drop the frames below this strain (start-up transient).
-    #[arg(long, value_name = "S", default_value_t = 0.0)]
-    pub skip_strain: f64,
-    /// Use every K-th of the remaining frames.
-    #[arg(long, value_name = "K", default_value_t = 1)]
-    pub every: usize,
-    /// Also write each table as CSV beside it (same name, .csv).
-    #[arg(long)]
-    pub csv: bool,
-}
-
-impl FrameArgs {
-    /// The tool input these options describe (checks the frame selection).
-    pub fn input(self) -> Result<ToolInput, ToolError> {
-        Ok(ToolInput {
-            out_dir: self.out_dir.unwrap_or_else(|| self.run_dir.clone()),
-            run_dir: self.run_dir,
-            selection: FrameSelection::new(self.skip_strain, self.every)?,
-            csv: self.csv,
-        })
-    }
 }
 
 /// What a tool did: lines to print and files written.
@@ -526,7 +494,7 @@ pub fn run_chains(input: &ToolInput, opts: ChainOptions, version: &str) -> Resul
 }
 
 /// `oobleck-export`: frames and contacts to a GSD file (HOOMD schema, see
-/// [`super::hoomd`]). Without an interactions table, the frames have no bonds.
+/// [`crate::hoomd`]). Without an interactions table, the frames have no bonds.
 pub fn run_export(input: &ToolInput, output: &Path, version: &str) -> Result<Report, ToolError> {
     let (fpath, frames, kept) = input.load_frames()?;
     let mut report = Report::default();

@@ -32,7 +32,7 @@ use oobleck_geometry::{Dim, SimBox};
 use oobleck_geometry::neighbour::CellList;
 use oobleck_geometry::Vec3;
 
-use super::select::ToolError;
+use crate::select::ToolError;
 
 /// The variable g is binned against.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -353,7 +353,7 @@ mod tests {
     fn fcc_shells_at_the_known_distances() {
         let c = 2.0 * 2f64.sqrt(); // touching spheres of radius 1
         let cells = 4;
-        let pos = crate::analysis::steinhardt::lattices::fcc(cells, c);
+        let pos = crate::steinhardt::lattices::fcc(cells, c);
         let n = pos.len();
         let l = cells as f64 * c;
         let b = SimBox::new_3d(l, l, l);
