@@ -1,6 +1,6 @@
 //! `oobleck-pack`: initial packings of spheres in a periodic box.
 //!
-//! A thin binary over [`oobleck::pack`]: generates a packing at an exact volume
+//! A thin binary over [`oobleck_packing`]: generates a packing at an exact volume
 //! fraction (or imports one written by the C++ LF-DEM code), writes it in the
 //! H5MD-style packing format and prints its summary.
 
@@ -8,7 +8,7 @@ use anyhow::{Context, Result};
 use clap::Parser;
 use oobleck_geometry::{Dim, SimBox};
 use oobleck_formats::{write_packing, Provenance, SpeciesRow};
-use oobleck::pack::{self, PackReport, PackSpec};
+use oobleck_packing::{PackReport, PackSpec};
 use oobleck_geometry::particles::Particles;
 use std::path::PathBuf;
 
@@ -62,10 +62,10 @@ fn parse_aspect(s: &str) -> Result<[f64; 3]> {
 fn run() -> Result<()> {
     let args = Args::parse();
     let (simbox, particles, report, table, prov) = if let Some(path) = &args.from_lfdem {
-        let cfg = pack::lfdem::read_lfdem(path).with_context(|| format!("LF-DEM file {}", path.display()))?;
+        let cfg = oobleck_packing::lfdem::read_lfdem(path).with_context(|| format!("LF-DEM file {}", path.display()))?;
         let scale = cfg.scale;
         let (simbox, particles) = (cfg.simbox, cfg.particles);
-        let report = pack::summarise(&simbox, &particles);
+        let report = oobleck_packing::summarise(&simbox, &particles);
         let mut prov = Provenance::new("oobleck-pack", env!("CARGO_PKG_VERSION"), format!("from_lfdem = {:?}\nlength_scale = {scale} # file lengths times this give units of the smallest radius\n", path.display().to_string()));
         prov.add_input(path).with_context(|| format!("cannot hash {}", path.display()))?;
         let table = species_table(&report, &particles, None);
@@ -74,12 +74,12 @@ fn run() -> Result<()> {
         let spec = PackSpec {
             n: args.n,
             phi: args.phi,
-            species: pack::parse_species(&args.species)?,
+            species: oobleck_packing::parse_species(&args.species)?,
             aspect: parse_aspect(&args.aspect)?,
             dim: if args.two_d { Dim::Two } else { Dim::Three },
             seed: args.seed,
         };
-        let (simbox, particles, report) = pack::generate(&spec)?;
+        let (simbox, particles, report) = oobleck_packing::generate(&spec)?;
         let params = spec_toml(&spec);
         let prov = Provenance::new("oobleck-pack", env!("CARGO_PKG_VERSION"), params).with_seed(args.seed);
         let table = species_table(&report, &particles, Some(&spec));

@@ -159,8 +159,8 @@ fn run() -> Result<()> {
     let (text, name) = read_scene_text(args.scene.as_deref())?;
     let scene = Scene::from_toml(&text, &args.set, &name)?;
     let mut packing = read_packing(&packing_path)?;
-    let checks = oobleck::pack::check::CheckOptions { allow_overlap: args.allow_overlap, wrap: args.wrap_positions, ..Default::default() };
-    let allowed = oobleck::pack::check::check_packing(&packing_path.display().to_string(), &packing.simbox, &mut packing.particles, &checks)?;
+    let checks = oobleck_packing::check::CheckOptions { allow_overlap: args.allow_overlap, wrap: args.wrap_positions, ..Default::default() };
+    let allowed = oobleck_packing::check::check_packing(&packing_path.display().to_string(), &packing.simbox, &mut packing.particles, &checks)?;
     if let Some(worst) = allowed.first() {
         eprintln!(
             "oobleck-shear: warning: {}: {} pair(s) overlap by more than {} of the smaller radius (allowed by --allow-overlap); worst: {worst}",

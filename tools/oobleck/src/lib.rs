@@ -13,7 +13,6 @@
 //! The box, the particles and the neighbour search are in `oobleck-geometry`; the files
 //! (H5MD packings and frames, Parquet tables, provenance, schemas, units) in `oobleck-formats`.
 //! Modules mirror the physics:
-//! - [`pack`]: initial packings (random insertion + overlap minimisation, LF-DEM import);
 //! - [`lubrication`]: two-sphere near-field resistance functions and pair blocks;
 //! - [`onebody`]: isolated-sphere drag and the Einstein stresslet;
 //! - [`contact`]: contact springs and dashpots, cohesion, sliding and rolling friction;
@@ -42,6 +41,5 @@ pub mod scene_suggest;
 pub mod stress;
 pub mod lfdem_params;
 pub mod lubrication;
-pub mod pack;
 pub mod protocol;
 pub mod run;

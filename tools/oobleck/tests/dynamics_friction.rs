@@ -7,7 +7,7 @@ use common::random_spheres;
 use oobleck::assembly::{BalanceModel, Drive, ForceBalance};
 use oobleck::contact::ContactState;
 use oobleck::integrate::Simulation;
-use oobleck::pack::{generate, PackSpec};
+use oobleck_packing::{generate, PackSpec};
 use oobleck_geometry::particles::Particles;
 use oobleck::scene::{ControlMode, Scene};
 use oobleck_formats::UnitSystem;

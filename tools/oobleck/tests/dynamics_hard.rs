@@ -4,7 +4,7 @@
 mod common;
 use common::random_spheres;
 use oobleck::integrate::{Simulation, StepReport};
-use oobleck::pack::{generate, PackSpec};
+use oobleck_packing::{generate, PackSpec};
 use oobleck_geometry::particles::Particles;
 use oobleck::scene::{ControlMode, Regularisation, Scene};
 use oobleck_formats::UnitSystem;

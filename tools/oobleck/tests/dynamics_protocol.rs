@@ -79,7 +79,7 @@ fn stepped_stress_sequence_imposes_each_value_over_its_strain() {
     scene.output.series_interval = 0.005;
     scene.output.frame_interval = 0.0;
     scene.validate("test").unwrap();
-    let (simbox, particles, _) = oobleck::pack::generate(&oobleck::pack::PackSpec { n: 60, phi: 0.45, seed: 2, ..Default::default() }).unwrap();
+    let (simbox, particles, _) = oobleck_packing::generate(&oobleck_packing::PackSpec { n: 60, phi: 0.45, seed: 2, ..Default::default() }).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let pack = dir.path().join("p.h5");
     let prov = Provenance::new("test", "0", scene.to_toml());

@@ -5,7 +5,7 @@
 //! fraction holds through the Lees-Edwards wrapping.
 
 use oobleck_formats::{read_packing, read_table, Provenance};
-use oobleck::pack::{generate, PackSpec};
+use oobleck_packing::{generate, PackSpec};
 use oobleck::scene::Scene;
 
 fn run_scene(phi: f64) {

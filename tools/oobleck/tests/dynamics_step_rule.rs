@@ -6,7 +6,7 @@
 
 use oobleck::assembly::Velocities;
 use oobleck::integrate::{contact_step_speed, step_speed, Simulation};
-use oobleck::pack::{generate, PackSpec};
+use oobleck_packing::{generate, PackSpec};
 use oobleck::scene::Scene;
 use oobleck_geometry::Vec3;
 use rand::{Rng, SeedableRng};

@@ -1,6 +1,6 @@
 //! The `lfdem` model against the C++ LF-DEM code's own output (ryseto/LF_DEM at 00fa7cc0,
 //! `data/reference/lfdem/`, README there): its configurations, imported with
-//! `oobleck::pack::lfdem`, sheared in its scene, must give the stresses its time series
+//! `oobleck_packing::lfdem`, sheared in its scene, must give the stresses its time series
 //! records. At strain 0 the configuration is the same in both codes, so the stress is
 //! compared to the printed digits; over the first strain 0.2 the trajectories have not yet
 //! diverged (the dynamics is chaotic only on longer strains), so the interval means follow
@@ -8,7 +8,7 @@
 
 use oobleck::assembly::{BalanceModel, ForceBalance};
 use oobleck::integrate::Simulation;
-use oobleck::pack::lfdem::read_lfdem;
+use oobleck_packing::lfdem::read_lfdem;
 use oobleck::scene::Scene;
 use oobleck::stress::{stress_from_stresslets, Rheology, StressletSums};
 use std::path::PathBuf;

@@ -5,8 +5,8 @@
 
 use oobleck_geometry::SimBox;
 use oobleck_formats::{read_packing, write_packing, Provenance};
-use oobleck::pack::check::{check_packing, CheckOptions};
-use oobleck::pack::lfdem::parse_lfdem;
+use oobleck_packing::check::{check_packing, CheckOptions};
+use oobleck_packing::lfdem::parse_lfdem;
 use oobleck_geometry::particles::Particles;
 use oobleck::scene::Scene;
 use oobleck_geometry::Vec3;

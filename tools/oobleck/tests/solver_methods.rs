@@ -4,7 +4,7 @@
 //! factorisation at every solve, `solver.reuse_max_iter = 0`).
 
 use oobleck::integrate::Simulation;
-use oobleck::pack::{generate, PackSpec};
+use oobleck_packing::{generate, PackSpec};
 use oobleck::scene::{Scene, SolverMethod};
 use oobleck_geometry::Vec3;
 

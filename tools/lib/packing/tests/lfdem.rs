@@ -3,8 +3,8 @@
 //! arbitrary input never panics.
 
 use oobleck_geometry::Dim;
-use oobleck::pack::lfdem::{parse_lfdem, read_lfdem, to_lfdem_string, LfdemError};
-use oobleck::pack::{generate, PackSpec};
+use oobleck_packing::lfdem::{parse_lfdem, read_lfdem, to_lfdem_string, LfdemError};
+use oobleck_packing::{generate, PackSpec};
 use oobleck_geometry::Vec3;
 use proptest::prelude::*;
 use std::io::Write;

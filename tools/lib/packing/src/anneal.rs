@@ -7,7 +7,7 @@
 //! jams at a higher fraction (Chaudhuri, Berthier & Sastry, PRL 104, 165701, 2010).
 //! Unit masses and stiffness; temperature in units of `k a^2`, time of `sqrt(m/k)`.
 
-use super::contacts::Contacts;
+use crate::contacts::Contacts;
 use oobleck_geometry::{Dim, SimBox};
 use oobleck_geometry::Vec3;
 use rand::Rng;

@@ -3,7 +3,7 @@
 //! radius ratio 1.4, equal solid volume shares; Seto, Mari, Morris & Denn,
 //! PRL 111, 218301, 2013).
 
-use super::error::PackError;
+use crate::error::PackError;
 use oobleck_geometry::Dim;
 use serde::{Deserialize, Serialize};
 
@@ -15,7 +15,7 @@ pub const DEFAULT_N: usize = 500;
 pub const DEFAULT_PHI: f64 = 0.6;
 /// Tolerance on the sum of the volume shares (must be 1 within this).
 pub const SHARE_SUM_TOLERANCE: f64 = 1e-9;
-/// Largest number of species (bounds the species-count search, see [`super::species_counts`]).
+/// Largest number of species (bounds the species-count search, see [`crate::species_counts`]).
 pub const MAX_SPECIES: usize = 8;
 /// Fewest spheres in a packing.
 pub const MIN_PARTICLES: usize = 2;
@@ -72,7 +72,7 @@ impl PackSpec {
         if !(MIN_PARTICLES..=MAX_PARTICLES).contains(&self.n) {
             return Err(PackError::ParticleCount { n: self.n, min: MIN_PARTICLES, max: MAX_PARTICLES });
         }
-        let max = super::phi_limit(self.dim);
+        let max = crate::phi_limit(self.dim);
         if !(self.phi > 0.0 && self.phi <= max) {
             return Err(PackError::PhiOutOfRange { phi: self.phi, max, dim: self.dim });
         }

@@ -2,7 +2,7 @@
 //! returned, never a panic.
 
 use oobleck_geometry::Dim;
-use oobleck::pack::{generate, parse_species, PackError, PackSpec, Species, PHI_MAX_2D, PHI_MAX_3D};
+use oobleck_packing::{generate, parse_species, PackError, PackSpec, Species, PHI_MAX_2D, PHI_MAX_3D};
 
 fn err(spec: PackSpec) -> PackError {
     match generate(&spec) {

@@ -13,7 +13,7 @@
 //! vorticity, so `ours = (x, z_lfdem, y_lfdem)` for positions and box edges, and the
 //! Lees-Edwards offset (the shift `disp` of the image above in the gradient direction)
 //! becomes `le_offset = disp mod lx`. In 2D the oobleck slab thickness `lz` is set to
-//! twice the largest radius (the convention of [`super::generate()`]).
+//! twice the largest radius (the convention of [`crate::generate()`]).
 //!
 //! Units: all lengths are divided by the smallest radius in the file, so the smallest
 //! sphere has radius 1 (the factor is returned as [`LfdemConfig::scale`]). Spheres are

@@ -5,8 +5,8 @@
 //! sum of the sphere cross-sections `pi a^2`) with `lx : ly` the requested aspect,
 //! and `lz = 2 a_max` is the slab thickness, used only to turn forces into stresses.
 
-use super::compress::VERLET_SKIN;
-use super::error::PackError;
+use crate::compress::VERLET_SKIN;
+use crate::error::PackError;
 use oobleck_geometry::{Dim, SimBox};
 
 /// Shortest allowed periodic edge, in units of the pair-list reach of the largest pair

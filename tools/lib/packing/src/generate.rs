@@ -6,24 +6,24 @@
 //! Everything is driven by one ChaCha8 stream seeded from `spec.seed`, and all
 //! arithmetic is sequential, so the same spec gives the same bits.
 
-use super::boxsize::box_for;
-use super::compress::compress;
-use super::counts::species_counts;
-use super::error::PackError;
-use super::spec::PackSpec;
-use super::summary::{summarise, PackReport};
+use crate::boxsize::box_for;
+use crate::compress::compress;
+use crate::counts::species_counts;
+use crate::error::PackError;
+use crate::spec::PackSpec;
+use crate::summary::{summarise, PackReport};
 use oobleck_geometry::{Dim, SimBox};
 use oobleck_geometry::particles::{solid_measure, Particles};
 use oobleck_geometry::Vec3;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// Generate a packing: `N` spheres at exactly `phi`, every surface gap `>= -`[`super::GAP_TOLERANCE`]
+/// Generate a packing: `N` spheres at exactly `phi`, every surface gap `>= -`[`crate::GAP_TOLERANCE`]
 /// (in practice `>= 0`). Returns the box, the spheres and their summary.
 ///
-/// Species counts follow [`super::species_counts`] (minimum largest share error). The
+/// Species counts follow [`crate::species_counts`] (minimum largest share error). The
 /// box measure is the solid measure divided by `phi` with edges in the ratio
-/// `spec.aspect` (see [`super::boxsize`]): in 2D `phi` is the area fraction
+/// `spec.aspect` (see [`crate::boxsize`]): in 2D `phi` is the area fraction
 /// `sum pi a^2 / (lx ly)` and `lz = 2 a_max` is the slab thickness. Errors name the
 /// offending field ([`PackError`]); a target the protocol cannot reach gives
 /// [`PackError::NotConverged`].

@@ -2,7 +2,7 @@
 //! tolerance (found with the cell list, under the Lees-Edwards offset), spheres too large.
 
 use oobleck_geometry::SimBox;
-use oobleck::pack::check::{check_packing, overlaps, CheckOptions, PackingDefect, OVERLAP_TOLERANCE, WORST_SHOWN};
+use oobleck_packing::check::{check_packing, overlaps, CheckOptions, PackingDefect, OVERLAP_TOLERANCE, WORST_SHOWN};
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;
 use proptest::prelude::*;
@@ -25,7 +25,7 @@ fn lattice() -> (SimBox, Particles) {
     (SimBox::new_3d(9.9, 9.9, 9.9), particles(&pos, &vec![1.0; n]))
 }
 
-fn check(b: &SimBox, p: &mut Particles, o: CheckOptions) -> Result<Vec<oobleck::pack::check::Overlap>, PackingDefect> {
+fn check(b: &SimBox, p: &mut Particles, o: CheckOptions) -> Result<Vec<oobleck_packing::check::Overlap>, PackingDefect> {
     check_packing("p.h5", b, p, &o)
 }
 

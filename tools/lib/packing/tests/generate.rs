@@ -3,7 +3,7 @@
 //! 0.84 in 2D), box shape, and the summary.
 
 use oobleck_geometry::{Dim, SimBox};
-use oobleck::pack::{
+use oobleck_packing::{
     generate, share_error, species_counts, summarise, PackReport, PackSpec, Species, CLOSE_GAP, GAP_TOLERANCE,
 };
 use oobleck_geometry::particles::Particles;
@@ -182,7 +182,7 @@ fn aspect_ratio_and_low_fraction() {
 
 #[test]
 fn polydisperse_table() {
-    let species = oobleck::pack::parse_species("2:0.25, 3:0.25, 5:0.5").unwrap();
+    let species = oobleck_packing::parse_species("2:0.25, 3:0.25, 5:0.5").unwrap();
     let spec = PackSpec { n: 300, phi: 0.6, species, seed: 5, ..Default::default() };
     let (_, p, r) = check_packing(&spec, true);
     assert_eq!(r.counts.len(), 3);

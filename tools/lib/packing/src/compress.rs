@@ -14,14 +14,14 @@
 //!
 //! Close to jamming an athermal quench stalls (O'Hern et al., PRE 68, 011306, 2003).
 //! Each failed quench is followed by a round of thermal annealing at the target
-//! fraction ([`super::anneal`]) and a new quench: configurations quenched from a
+//! fraction ([`crate::anneal`]) and a new quench: configurations quenched from a
 //! better-equilibrated parent jam at a higher fraction (Chaudhuri, Berthier &
 //! Sastry, PRL 104, 165701, 2010).
 
-use super::anneal::anneal;
-use super::contacts::{Contacts, OverlapStats};
-use super::error::PackError;
-use super::fire::{Fire, FIRE_PARAMS};
+use crate::anneal::anneal;
+use crate::contacts::{Contacts, OverlapStats};
+use crate::error::PackError;
+use crate::fire::{Fire, FIRE_PARAMS};
 use oobleck_geometry::{Dim, SimBox};
 use oobleck_geometry::neighbour::CellList;
 use oobleck_geometry::Vec3;

@@ -39,7 +39,7 @@ pub enum PackError {
     SpeciesSyntax { item: usize, text: String, reason: String },
     /// The overlap minimisation stopped before every gap was non-negative;
     /// `max_overlap` is in units of a, measured on the radii the minimisation used
-    /// (inflated by [`super::FINAL_INFLATION`] in the final stage).
+    /// (inflated by [`crate::FINAL_INFLATION`] in the final stage).
     #[error("overlap minimisation failed at phi = {phi} after {iterations} iterations (largest overlap {max_overlap:.3e} a): the target is probably above the jamming fraction of this protocol for these species")]
     NotConverged { phi: f64, iterations: usize, max_overlap: f64 },
 }

@@ -11,7 +11,7 @@
 //! (the last count takes the remainder); the ideal composition has zero error, so
 //! the optimum lies next to it.
 
-use super::spec::Species;
+use crate::spec::Species;
 use oobleck_geometry::Dim;
 
 /// Half-width of the search window around the ideal counts for three or more species.

@@ -1,3 +1,5 @@
+//! # oobleck-packing
+//!
 //! Initial packings of spheres in a periodic box.
 //!
 //! - [`generate()`]: `N` spheres of a species table at exactly the target volume
