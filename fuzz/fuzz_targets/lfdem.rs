@@ -2,8 +2,8 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use oobleck::pack::check::{check_packing, CheckOptions};
-use oobleck::pack::lfdem::parse_lfdem;
+use oobleck_packing::check::{check_packing, CheckOptions};
+use oobleck_packing::lfdem::parse_lfdem;
 
 fuzz_target!(|data: &[u8]| {
     let text = String::from_utf8_lossy(data);

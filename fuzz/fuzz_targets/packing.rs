@@ -1,12 +1,12 @@
 //! Packing reader (HDF5) on arbitrary bytes, then the packing checks. Seed the corpus with
 //! valid files (`make fuzz` puts one from oobleck-pack in fuzz/corpus/packing/). A crash
-//! inside libhdf5 itself on a corrupt file (it has some, see tools/oobleck/tests/io_packing.rs)
+//! inside libhdf5 itself on a corrupt file (it has some, see tools/lib/formats/tests/packing.rs)
 //! is reported by libFuzzer like any other; look at the stack before blaming oobleck.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use oobleck::io::read_packing;
-use oobleck::pack::check::{check_packing, CheckOptions};
+use oobleck_formats::read_packing;
+use oobleck_packing::check::{check_packing, CheckOptions};
 use std::path::PathBuf;
 use std::sync::OnceLock;
 
