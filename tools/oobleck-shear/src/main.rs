@@ -9,7 +9,7 @@ use anyhow::{bail, Context, Result};
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
 use oobleck_formats::{read_packing, Provenance};
-use oobleck::scene::{Scene, DEFAULT_SCENE_TOML};
+use oobleck::scene::{settings::default_scene_toml, Scene};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
@@ -122,7 +122,7 @@ fn run() -> Result<()> {
     let args = Args::parse();
     if args.print_scene {
         if args.scene.is_none() && args.set.is_empty() {
-            print!("{DEFAULT_SCENE_TOML}");
+            print!("{}", default_scene_toml());
         } else {
             let (text, name) = read_scene_text(args.scene.as_deref())?;
             let scene = Scene::from_toml(&text, &args.set, &name)?;

@@ -61,7 +61,7 @@
 //! parameter and why: unknown keys, known keys with no oobleck counterpart (listed by name),
 //! unit suffixes other than `h` where the value matters, values outside oobleck's ranges.
 
-use crate::scene::{ContactModel, ControlMode, Integrator, Lubrication, OneBody, Regularisation, Scene, SceneError, DEFAULT_SCENE_TOML};
+use crate::scene::{ContactModel, ControlMode, Integrator, Lubrication, OneBody, Regularisation, Scene, SceneError};
 use oobleck_formats::UnitSystem;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
@@ -1105,15 +1105,15 @@ fn without_effect(t: &mut Translator) {
     }
 }
 
-/// The order of sections and keys in [`DEFAULT_SCENE_TOML`], for a readable output.
+/// The order of sections and keys of the settings table ([`crate::scene::settings::SETTINGS`]),
+/// for a readable output.
 fn default_order() -> Vec<(String, Vec<String>)> {
     let mut order: Vec<(String, Vec<String>)> = Vec::new();
-    for line in DEFAULT_SCENE_TOML.lines() {
-        let line = line.trim();
-        if let Some(section) = line.strip_prefix('[').and_then(|l| l.strip_suffix(']')) {
-            order.push((section.to_string(), Vec::new()));
-        } else if let (Some((key, _)), false, Some(last)) = (line.split_once('='), line.starts_with('#'), order.last_mut()) {
-            last.1.push(key.trim().to_string());
+    for s in crate::scene::settings::SETTINGS {
+        let (section, key) = s.key.split_once('.').expect("settings are section.key");
+        match order.last_mut() {
+            Some((last, keys)) if last == section => keys.push(key.to_string()),
+            _ => order.push((section.to_string(), vec![key.to_string()])),
         }
     }
     order

@@ -3,9 +3,10 @@
 //! A scene is a TOML file deserialised with serde; unknown keys are rejected and
 //! every number is range-checked in [`Scene::validate`]. `--set section.key=value`
 //! overrides are applied to the TOML tree before deserialisation, so a sweep needs
-//! no copies of a scene. [`DEFAULT_SCENE_TOML`] is the documented default scene
-//! (printed by `oobleck-shear --print-scene`); a test checks it equals
-//! `Scene::default()`.
+//! no copies of a scene. Every setting's meaning, unit and range is stated once, in
+//! [`settings::SETTINGS`], from which the documented default scene (`oobleck-shear
+//! --print-scene`), the range checks and `docs/scene.md` are generated; the defaults are
+//! those of `Scene::default()`.
 //!
 //! Units (rate control): lengths in the smallest radius `a`, time in `1/gamma_dot`,
 //! forces in `F0 = 6 pi eta0 a^2 gamma_dot`, stiffnesses in `F0 / a`. The other unit
@@ -15,6 +16,8 @@
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
+
+pub mod settings;
 use oobleck_formats::UnitSystem;
 
 /// Largest spring stiffness a scene or the adaptation may set, force per a.
@@ -122,15 +125,15 @@ pub struct HydroScene {
     pub lubrication: Lubrication,
     /// Gap regularisation.
     pub regularisation: Regularisation,
-    /// Regularisation gap `delta`, in units of the pair's mean radius. Range (0, 0.1].
+    /// Regularisation gap `delta`, in units of the pair's mean radius.
     pub delta: f64,
-    /// Lubrication acts while the gap (in units of the pair's mean radius) is below this. Range (0, 2].
+    /// Lubrication acts while the gap (in units of the pair's mean radius) is below this.
     pub xi_max: f64,
     /// One-body resistance model.
     pub one_body: OneBody,
-    /// Constant factor `s` for `one_body = "constant"`. Range (0, 1].
+    /// Constant factor `s` for `one_body = "constant"`.
     pub one_body_factor: f64,
-    /// `phi_max` for `one_body = "phi-max"`. Range (phi, 1).
+    /// `phi_max` for `one_body = "phi-max"`.
     pub phi_max: f64,
     /// Include the one-body (Einstein) stresslet (20/3) pi eta a^3 E in the stress.
     pub einstein_stresslet: bool,
@@ -157,20 +160,20 @@ impl Default for HydroScene {
 pub struct ContactScene {
     /// Contact model.
     pub model: ContactModel,
-    /// Normal spring stiffness, units of force / a. Range (0, 1e9].
+    /// Normal spring stiffness, units of force / a.
     pub kn: f64,
     /// Contact relaxation time of the `lfdem` model: its normal dashpot factor is `4 kn tau`;
-    /// 0 = the lubrication's `1/delta` instead. Units of time. Range [0, 1].
+    /// 0 = the lubrication's `1/delta` instead. Units of time.
     pub tau: f64,
     /// Cohesive (pull-off) force `F_a`: a contact persists while `kn delta + F_a >= 0`,
-    /// units of force; 0 = none. Range [0, 1e6].
+    /// units of force; 0 = none.
     pub cohesion: f64,
     /// Strain from the start of the run during which kn and kt are adapted at every
-    /// series row to keep the largest overlap and tangential stretch near their targets; 0 = fixed. Range [0, 1e6].
+    /// series row to keep the largest overlap and tangential stretch near their targets; 0 = fixed.
     pub adapt_strain: f64,
-    /// Target of the largest overlap while adapting, units of a. Range (0, 0.2].
+    /// Target of the largest overlap while adapting, units of a.
     pub overlap_target: f64,
-    /// Target of the largest tangential stretch while adapting, units of a. Range (0, 0.2].
+    /// Target of the largest tangential stretch while adapting, units of a.
     pub stretch_target: f64,
 }
 
@@ -184,20 +187,20 @@ impl Default for ContactScene {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct FrictionScene {
-    /// Static friction coefficient: a contact sticks while `|F_t| <= mu (F_n + F_a)`; 0 = frictionless. Range [0, 10].
+    /// Static friction coefficient: a contact sticks while `|F_t| <= mu (F_n + F_a)`; 0 = frictionless.
     pub mu: f64,
-    /// Dynamic friction as a fraction of `mu`: a sliding contact carries `mu_dynamic_ratio mu (F_n + F_a)`. Range (0, 1].
+    /// Dynamic friction as a fraction of `mu`: a sliding contact carries `mu_dynamic_ratio mu (F_n + F_a)`.
     pub mu_dynamic_ratio: f64,
-    /// Tangential spring stiffness, units of force / a. Range (0, 1e9].
+    /// Tangential spring stiffness, units of force / a.
     pub kt: f64,
-    /// Relaxation time of the tangential dashpot `4 kt tau_t` acting on sticking contacts, units of time; 0 = none. Range [0, 1].
+    /// Relaxation time of the tangential dashpot `4 kt tau_t` acting on sticking contacts, units of time; 0 = none.
     pub tau_t: f64,
-    /// Rolling friction coefficient: the rolling spring force is limited to `mu_r (F_n + F_a)`; 0 = none. Range [0, 10].
+    /// Rolling friction coefficient: the rolling spring force is limited to `mu_r (F_n + F_a)`; 0 = none.
     pub mu_r: f64,
-    /// Rolling spring stiffness, units of force / a. Range (0, 1e9].
+    /// Rolling spring stiffness, units of force / a.
     pub kr: f64,
     /// Critical load `F_CL`: friction acts only while the normal spring force exceeds it
-    /// (Seto, Mari, Morris & Denn, PRL 111, 218301 (2013)), units of force; 0 = always. Range [0, 1e6].
+    /// (Seto, Mari, Morris & Denn, PRL 111, 218301 (2013)), units of force; 0 = always.
     pub critical_load: f64,
 }
 
@@ -211,9 +214,9 @@ impl Default for FrictionScene {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct RepulsionScene {
-    /// `F_R0`, the repulsion at contact between two spheres of radius a, units of force; 0 = none. Range [0, 1e6].
+    /// `F_R0`, the repulsion at contact between two spheres of radius a, units of force; 0 = none.
     pub force: f64,
-    /// Debye length `lambda_D`, units of a. Range (0, 1].
+    /// Debye length `lambda_D`, units of a.
     pub debye_length: f64,
 }
 
@@ -241,11 +244,11 @@ pub struct ControlScene {
     pub mode: ControlMode,
     /// Unit system.
     pub units: UnitSystem,
-    /// Imposed shear rate (rate control), units of the unit system's rate; must be 1 in rate units. Range (0, 1e6].
+    /// Imposed shear rate (rate control), units of the unit system's rate; must be 1 in rate units.
     pub shear_rate: f64,
-    /// Imposed shear stress sigma_xy (stress control), units of the unit system's stress. Range (0, 1e6].
+    /// Imposed shear stress sigma_xy (stress control), units of the unit system's stress.
     pub stress: f64,
-    /// Strain (from the start of the run) at which the direction of shear reverses; 0 = never. Range [0, 1e6].
+    /// Strain (from the start of the run) at which the direction of shear reverses; 0 = never.
     pub reverse_at: f64,
     /// A stepped sequence: from each step's strain (from the start of the run) on, the
     /// imposed rate or stress is the step's value.
@@ -256,9 +259,9 @@ pub struct ControlScene {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct ControlStep {
-    /// Strain from the start of the run at which the step begins. Range (0, time.strain), increasing.
+    /// Strain from the start of the run at which the step begins.
     pub from: f64,
-    /// Imposed shear rate (rate control) or stress (stress control) from then on. Range (0, 1e6].
+    /// Imposed shear rate (rate control) or stress (stress control) from then on.
     pub value: f64,
 }
 
@@ -275,30 +278,30 @@ pub struct TimeScene {
     /// Integrator.
     pub integrator: Integrator,
     /// Largest non-affine displacement per step, units of a, of all but a fraction
-    /// `disp_fraction` of the particles. Range (0, 0.1].
+    /// `disp_fraction` of the particles.
     pub disp_max: f64,
     /// Fraction of the particles allowed to move farther than `disp_max` in a step,
     /// rounded down to a number of particles: below `1 / disp_fraction` particles the step
     /// is set by the fastest one; 0 = always by the fastest one (see
     /// `integrate::step_speed`). With friction as many frictional contacts may slide
-    /// farther than `disp_max` (`integrate::contact_step_speed`). Range [0, 0.01].
+    /// farther than `disp_max` (`integrate::contact_step_speed`).
     pub disp_fraction: f64,
-    /// No particle moves farther than `disp_cap * disp_max` in a step. Range [1, 100].
+    /// No particle moves farther than `disp_cap * disp_max` in a step.
     pub disp_cap: f64,
-    /// Smallest allowed step, units of 1/gamma_dot; a smaller step needed ends the run. Range (0, dt_max].
+    /// Smallest allowed step, units of 1/gamma_dot; a smaller step needed ends the run.
     pub dt_min: f64,
-    /// Largest allowed step, as a strain `gamma_dot dt` (the step in 1/gamma_dot in rate units). Range (0, 1].
+    /// Largest allowed step, as a strain `gamma_dot dt` (the step in 1/gamma_dot in rate units).
     pub dt_max: f64,
-    /// Fixed step (0 = adaptive), units of 1/gamma_dot; for convergence studies. Range [0, 1].
+    /// Fixed step (0 = adaptive), units of 1/gamma_dot; for convergence studies.
     pub dt_fixed: f64,
-    /// Total strain to run. Range (0, 1e6].
+    /// Total strain to run.
     pub strain: f64,
     /// Largest step as a fraction of the relaxation time of a friction spring against the
     /// smallest resistance that damps it (see `integrate::spring_step_limit`); 0 = no such
-    /// limit (the displacement limit alone). Range [0, 10].
+    /// limit (the displacement limit alone).
     pub spring_step_fraction: f64,
     /// Time after which the run ends even if `strain` is not reached (a jammed
-    /// stress-controlled run), units of time; 0 = no limit. Range [0, 1e9].
+    /// stress-controlled run), units of time; 0 = no limit.
     pub time_max: f64,
 }
 
@@ -324,7 +327,7 @@ impl Default for TimeScene {
 #[serde(deny_unknown_fields, default)]
 pub struct NeighbourScene {
     /// Skin beyond the interaction range kept in the pair list (and in the sparsity
-    /// pattern of the resistance matrix), units of a. Range (0, 5].
+    /// pattern of the resistance matrix), units of a.
     pub skin: f64,
 }
 
@@ -369,22 +372,22 @@ pub struct SolverScene {
     /// Fill-reducing ordering of the sparse Cholesky factorisation.
     pub ordering: crate::assembly::ordering::FillOrdering,
     /// Reuse the last Cholesky factor as a conjugate-gradient preconditioner while CG
-    /// converges within this many iterations; 0 factorises at every solve. Range [0, 100].
+    /// converges within this many iterations; 0 factorises at every solve.
     pub reuse_max_iter: usize,
-    /// Relative residual |b - R x| / |b| accepted from a reused-factor CG solve. Range (0, 1e-3].
+    /// Relative residual |b - R x| / |b| accepted from a reused-factor CG solve.
     pub reuse_tol: f64,
     /// A reused-factor solve needing more CG iterations than this triggers a fresh
-    /// factorisation at the next solve. Range [0, reuse_max_iter].
+    /// factorisation at the next solve.
     pub refactor_after: usize,
-    /// Precision of the factor when factor reuse is on ("double" | "single").
+    /// Precision of the factor when factor reuse is on (the choices: `solver.factor_precision` in [`settings::SETTINGS`]).
     pub factor_precision: FactorPrecision,
-    /// "auto" | "direct" | "subdomains".
+    /// How the system is solved (`solver.method` in [`settings::SETTINGS`]).
     pub method: SolverMethod,
-    /// Particles per subdomain of the `subdomains` method. Range [50, 1e6].
+    /// Particles per subdomain of the `subdomains` method.
     pub subdomain_size: usize,
-    /// CG iterations allowed to a `subdomains` solve with fresh factors. Range [1, 10000].
+    /// CG iterations allowed to a `subdomains` solve with fresh factors.
     pub subdomain_max_iter: usize,
-    /// Layers of coupled particles added to each subdomain (overlapping subdomains). Range [0, 4].
+    /// Layers of coupled particles added to each subdomain (overlapping subdomains).
     pub subdomain_overlap: usize,
 }
 
@@ -400,13 +403,13 @@ impl Default for SolverScene {
 pub struct BrownianScene {
     /// Peclet number `Pe = 6 pi eta0 a^3 gamma_dot / kT` in rate units (kT = 1/Pe in units of
     /// `F0 a`); 0 = no Brownian force. In `control.units = "brownian"` it stays 0 (the
-    /// Peclet number is then the shear rate). Range [0, 1e9].
+    /// Peclet number is then the shear rate).
     pub pe: f64,
     /// Seed of the ChaCha8 random stream of the Brownian forces.
     pub seed: u64,
     /// Largest root-mean-square Brownian displacement per step of a free sphere of the
     /// smallest radius, `sqrt(2 D0 dt)` with `D0 = kT / (6 pi eta0 a_min)`, units of a:
-    /// bounds the step. Range (0, 0.2].
+    /// bounds the step.
     pub step_disp: f64,
 }
 
@@ -420,13 +423,13 @@ impl Default for BrownianScene {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct OutputScene {
-    /// Strain between rows of `series.parquet` (stress averaged over the interval); a last row ends the run. Range (0, 1e6].
+    /// Strain between rows of `series.parquet` (stress averaged over the interval); a last row ends the run.
     pub series_interval: f64,
-    /// Strain between snapshots in `frames.h5` and `interactions.parquet`, the first at the start (0 = none). Range [0, 1e6].
+    /// Strain between snapshots in `frames.h5` and `interactions.parquet`, the first at the start (0 = none).
     pub frame_interval: f64,
     /// Write `interactions.parquet` with the per-pair forces at each frame.
     pub interactions: bool,
-    /// Strain between checkpoints (`checkpoint.toml`, for `--resume`), taken at series rows (0 = none). Range [0, 1e6].
+    /// Strain between checkpoints (`checkpoint.toml`, for `--resume`), taken at series rows (0 = none).
     pub checkpoint_interval: f64,
 }
 
@@ -462,188 +465,6 @@ pub struct Scene {
     pub output: OutputScene,
 }
 
-/// The complete default scene with a comment on every field (meaning, units, default, range).
-pub const DEFAULT_SCENE_TOML: &str = r#"# oobleck-shear scene. Lengths in the smallest radius a. Forces in the unit of
-# [control] units: "rate" F0 = 6 pi eta0 a^2 gamma_dot (time 1/gamma_dot), "repulsion"
-# F_R0 or "critical-load" F_CL (time 6 pi eta0 a^2/F, stress F/(6 pi a^2)), "brownian"
-# kT/a (time 6 pi eta0 a^3/kT, stress kT/(6 pi a^3)). "force" and "time" below mean
-# those units; stiffnesses are in force/a.
-
-[control]
-# "rate" (imposed shear rate) | "stress" (imposed shear stress; needs a force unit). Default "rate".
-mode = "rate"
-# "rate" | "repulsion" (repulsion.force = 1) | "critical-load" (friction.critical_load = 1)
-# | "brownian" (kT = 1: Brownian forces on, the shear rate is the Peclet number). Default "rate".
-units = "rate"
-# imposed shear rate under rate control, units force/(6 pi eta0 a^2); 1 in rate units. Default 1, range (0, 1e6].
-shear_rate = 1.0
-# imposed shear stress sigma_xy under stress control, units force/(6 pi a^2). Default 1, range (0, 1e6].
-stress = 1.0
-# strain (from the start of the run) at which the shear direction reverses; 0 = never. Default 0.
-reverse_at = 0.0
-# stepped sequence: [[control.steps]] tables with `from` (strain from the start, increasing, below
-# time.strain) and `value` (the rate or stress from then on). Default none.
-steps = []
-
-[hydro]
-# pair lubrication: "none" | "squeeze" (1/xi terms of X^A, X^G, X^M; no rotations)
-# | "full" (adds the log(1/xi) terms of X^A, X^G, X^M and Y^A, Y^B, Y^C, Y^G, Y^H, Y^M)
-# | "tangential" (the 1/xi terms of X and the log terms of Y only: the C++ LF-DEM code's
-# lubrication_model = tangential). Default "full".
-lubrication = "full"
-# gap regularisation: "shift" (evaluate at xi + delta, at delta in overlap)
-# | "cutoff" (evaluate at max(xi, delta)). Default "shift".
-regularisation = "shift"
-# regularisation gap, units of the pair's mean radius. Default 1e-3, range (0, 0.1].
-delta = 1e-3
-# lubrication acts while the gap xi (units of the pair's mean radius) < xi_max. Default 0.5, range (0, 2].
-xi_max = 0.5
-# one-body resistance: "stokes" | "constant" (times one_body_factor) | "phi-max"
-# (times (phi_max - phi)/phi_max) | "kumar-full" | "kumar-squeeze" (Kumar 2010 fits). Default "stokes".
-one_body = "stokes"
-# factor s for one_body = "constant". Default 1, range (0, 1].
-one_body_factor = 1.0
-# phi_max for one_body = "phi-max". Default 0.64, range (phi, 1).
-phi_max = 0.64
-# include the Einstein stresslet (20/3) pi eta a^3 E in the stress. Default true.
-einstein_stresslet = true
-
-[contact]
-# "none" | "spring" (normal spring, lubrication continues through contact)
-# | "lfdem" (the C++ LF-DEM code's contacts: lubrication off in contact, a dashpot with the pair's
-# A, B, C blocks at zero gap in its place, springs per unit mean radius; docs/model.md). Default "spring".
-model = "spring"
-# normal stiffness, units of force/a. Default 1e4, range (0, 1e9].
-kn = 1e4
-# contact relaxation time of "lfdem" (normal dashpot factor 4 kn tau; 0 = the lubrication's 1/delta),
-# units of time. Default 1e-3, range [0, 1].
-tau = 1e-3
-# cohesive pull-off force F_a: a contact persists while kn delta + F_a >= 0 (the spring may
-# pull), and friction is limited by mu (F_n + F_a); units of force, 0 = none. Default 0, range [0, 1e6].
-cohesion = 0.0
-# strain from the start during which kn and kt are adapted at every series row to keep the largest
-# overlap and tangential stretch near the targets below (stiffer by max/target, at most 2, when above;
-# softer by 2 when below a quarter of the target);
-# the values used are in series.parquet (kn, kt). 0 = fixed stiffness. Default 0, range [0, 1e6].
-adapt_strain = 0.0
-# target largest overlap, units of a. Default 0.05, range (0, 0.2].
-overlap_target = 0.05
-# target largest tangential stretch, units of a. Default 0.05, range (0, 0.2].
-stretch_target = 0.05
-
-[friction]
-# static friction coefficient: |F_t| <= mu (F_n + F_a); 0 = frictionless (no rotational unknowns
-# unless lubrication is "full"). Default 0, range [0, 10].
-mu = 0.0
-# dynamic friction as a fraction of mu (sliding contacts carry mu_dynamic_ratio mu (F_n + F_a)). Default 1, range (0, 1].
-mu_dynamic_ratio = 1.0
-# tangential spring stiffness, units of force/a. Default 5e3, range (0, 1e9].
-kt = 5e3
-# tangential dashpot 4 kt tau_t on sticking contacts, units of time; 0 = none. Default 1e-3, range [0, 1].
-tau_t = 1e-3
-# rolling friction coefficient: |F_r| <= mu_r (F_n + F_a); 0 = none. Default 0, range [0, 10].
-mu_r = 0.0
-# rolling spring stiffness, units of force/a. Default 5e3, range (0, 1e9].
-kr = 5e3
-# critical load F_CL: friction acts only while the normal spring force exceeds it (Seto et al.,
-# PRL 2013); units of force, 0 = always frictional. Default 0, range [0, 1e6].
-critical_load = 0.0
-
-[repulsion]
-# double-layer repulsion F_R = force (2 a_p a_q/(a_p + a_q)) exp(-h/debye_length), h the surface gap
-# (held at 0 under overlap); units of force, 0 = none. Default 0, range [0, 1e6].
-force = 0.0
-# Debye length, units of a. Default 0.02, range (0, 1].
-debye_length = 0.02
-
-[time]
-# "euler" | "predictor-corrector" (Heun, second order) | "midpoint" (explicit midpoint, second
-# order; required with Brownian forces). Default "predictor-corrector".
-integrator = "predictor-corrector"
-# largest non-affine displacement per step of all but a fraction disp_fraction of the particles,
-# units of a. Default 1e-3, range (0, 0.1].
-disp_max = 1e-3
-# fraction of the particles that may move farther than disp_max in a step, rounded down to a
-# number of particles (below 1/disp_fraction particles the fastest one sets the step; 0 = always
-# the fastest one); with friction as many frictional contacts may slide farther than disp_max.
-# Default 1e-3, range [0, 0.01].
-disp_fraction = 1e-3
-# no particle moves farther than disp_cap * disp_max in a step. Default 4, range [1, 100].
-disp_cap = 4.0
-# smallest step; needing a smaller one ends the run with a diagnostic, units of time. Default 1e-9.
-dt_min = 1e-9
-# largest step, as a strain gamma_dot dt (in rate units: the step in 1/gamma_dot). Default 1e-2, range (0, 1].
-dt_max = 1e-2
-# fixed step instead of adaptive (0 = adaptive), units of time. Default 0, range [0, 1].
-dt_fixed = 0.0
-# total strain. Default 5, range (0, 1e6].
-strain = 5.0
-# largest step as a fraction of the relaxation time of a friction spring against its smallest damping
-# ((gamma_t + R/2)/kt sliding, (R_rot/2)/(a_pq^2 kr) rolling, R the one-body drag); 0 = no such limit.
-# Default 0.5, range [0, 10].
-spring_step_fraction = 0.5
-# end the run at this time even if the strain is not reached (jammed stress control), units of time;
-# 0 = no limit. Default 0, range [0, 1e9].
-time_max = 0.0
-
-[neighbour]
-# skin beyond the interaction range kept in the pair list and in the sparsity pattern, units of a.
-# Default 0.25, range (0, 5].
-skin = 0.25
-
-[solver]
-# fill-reducing ordering of the sparse Cholesky factorisation: "metis" (nested dissection)
-# | "amd" (approximate minimum degree). Default "metis".
-ordering = "metis"
-# reuse the last Cholesky factor as a CG preconditioner while CG converges within this many
-# iterations (0 = factorise at every solve). Default 20, range [0, 100].
-reuse_max_iter = 20
-# relative residual |b - R x| / |b| at which CG stops (reused-factor and subdomain
-# solves). Default 3e-4 (its error against tighter tolerances and a converged reference is
-# measured in BENCHMARKS.md, "Accuracy against cost" and "The CG tolerance at large N"),
-# range (0, 1e-3].
-reuse_tol = 3e-4
-# a reused-factor solve needing more CG iterations than this makes the next solve refactorise.
-# Default 5, range [0, reuse_max_iter].
-refactor_after = 5
-# precision of the factor when reuse_max_iter > 0: "double" | "single" (an f32 factor as
-# CG preconditioner; CG still converges to reuse_tol in f64) | "bfloat16" (factorised in
-# f32, stored in bfloat16 for the triangular solves: half the memory traffic of "single",
-# the same CG iterations) | "auto" (bfloat16 for subdomain factors, single for a direct
-# factor). Default "auto".
-factor_precision = "auto"
-# "direct" (a Cholesky factor of the whole matrix) | "subdomains" (CG preconditioned by
-# Cholesky factors of METIS subdomains: memory and work per particle independent of N) |
-# "auto" (direct up to 2000 particles, subdomains above). Default "auto".
-method = "auto"
-# particles per subdomain of the subdomains method. Default 250, range [50, 1e6].
-subdomain_size = 250
-# CG iterations allowed to a subdomains solve with fresh factors. Default 500, range [1, 10000].
-subdomain_max_iter = 500
-# layers of coupled particles added to each subdomain (overlap: fewer CG iterations, more
-# fill; measured in BENCHMARKS.md). Default 0, range [0, 4].
-subdomain_overlap = 0
-
-[brownian]
-# Peclet number 6 pi eta0 a^3 gamma_dot/kT in rate units (kT = 1/pe); 0 = no Brownian force.
-# Keep 0 with control.units = "brownian" (there the shear rate is Pe). Default 0, range [0, 1e9].
-pe = 0.0
-# seed of the random stream of the Brownian forces (recorded in the provenance). Default 1.
-seed = 1
-# largest rms Brownian displacement per step of a free sphere of the smallest radius,
-# sqrt(2 D0 dt), units of a: bounds the step. Default 0.02, range (0, 0.2].
-step_disp = 0.02
-
-[output]
-# strain between rows of series.parquet (stresses averaged over each interval). Default 0.01.
-series_interval = 0.01
-# strain between frames of frames.h5 and interactions.parquet (0 = none). Default 0.5.
-frame_interval = 0.5
-# write interactions.parquet. Default true.
-interactions = true
-# strain between checkpoints (checkpoint.toml, used by --resume), at series rows (0 = none). Default 1.
-checkpoint_interval = 1.0
-"#;
 
 /// A scene that cannot be used, naming the field and the allowed range.
 #[derive(Debug, Error)]
@@ -715,33 +536,12 @@ impl Scene {
                 Err(SceneError::Range { file: f.clone(), field, value, range })
             }
         };
-        let h = &self.hydro;
-        check("hydro.delta", h.delta, h.delta > 0.0 && h.delta <= 0.1, "(0, 0.1]")?;
-        check("hydro.xi_max", h.xi_max, h.xi_max > 0.0 && h.xi_max <= 2.0, "(0, 2]")?;
-        check("hydro.one_body_factor", h.one_body_factor, h.one_body_factor > 0.0 && h.one_body_factor <= 1.0, "(0, 1]")?;
-        check("hydro.phi_max", h.phi_max, h.phi_max > 0.0 && h.phi_max < 1.0, "(0, 1)")?;
-        let c = &self.contact;
-        check("contact.kn", c.kn, c.kn > 0.0 && c.kn <= 1e9, "(0, 1e9]")?;
-        check("contact.tau", c.tau, (0.0..=1.0).contains(&c.tau), "[0, 1]")?;
-        check("contact.cohesion", c.cohesion, c.cohesion >= 0.0 && c.cohesion <= 1e6, "[0, 1e6]")?;
-        check("contact.adapt_strain", c.adapt_strain, (0.0..=1e6).contains(&c.adapt_strain), "[0, 1e6]")?;
-        check("contact.overlap_target", c.overlap_target, c.overlap_target > 0.0 && c.overlap_target <= 0.2, "(0, 0.2]")?;
-        check("contact.stretch_target", c.stretch_target, c.stretch_target > 0.0 && c.stretch_target <= 0.2, "(0, 0.2]")?;
-        let fr = &self.friction;
-        check("friction.mu", fr.mu, (0.0..=10.0).contains(&fr.mu), "[0, 10]")?;
-        check("friction.mu_dynamic_ratio", fr.mu_dynamic_ratio, fr.mu_dynamic_ratio > 0.0 && fr.mu_dynamic_ratio <= 1.0, "(0, 1]")?;
-        check("friction.kt", fr.kt, fr.kt > 0.0 && fr.kt <= 1e9, "(0, 1e9]")?;
-        check("friction.tau_t", fr.tau_t, (0.0..=1.0).contains(&fr.tau_t), "[0, 1]")?;
-        check("friction.mu_r", fr.mu_r, (0.0..=10.0).contains(&fr.mu_r), "[0, 10]")?;
-        check("friction.kr", fr.kr, fr.kr > 0.0 && fr.kr <= 1e9, "(0, 1e9]")?;
-        check("friction.critical_load", fr.critical_load, (0.0..=1e6).contains(&fr.critical_load), "[0, 1e6]")?;
-        let rp = &self.repulsion;
-        check("repulsion.force", rp.force, (0.0..=1e6).contains(&rp.force), "[0, 1e6]")?;
-        check("repulsion.debye_length", rp.debye_length, rp.debye_length > 0.0 && rp.debye_length <= 1.0, "(0, 1]")?;
+        let tree = toml::Table::try_from(self).expect("a scene serialises to a table");
+        for s in settings::SETTINGS {
+            let (Some(range), Some(value)) = (s.range, settings::number_at(&tree, s.key)) else { continue };
+            check(s.key, value, settings::in_range(value, range, &tree).unwrap_or(false), range)?;
+        }
         let ct = &self.control;
-        check("control.shear_rate", ct.shear_rate, ct.shear_rate > 0.0 && ct.shear_rate <= 1e6, "(0, 1e6]")?;
-        check("control.stress", ct.stress, ct.stress > 0.0 && ct.stress <= 1e6, "(0, 1e6]")?;
-        check("control.reverse_at", ct.reverse_at, (0.0..=1e6).contains(&ct.reverse_at), "[0, 1e6]")?;
         let mut last = 0.0;
         for st in &ct.steps {
             check("control.steps.from", st.from, st.from > last && st.from < self.time.strain, "(previous step's from, time.strain), increasing")?;
@@ -749,31 +549,6 @@ impl Scene {
             last = st.from;
         }
         self.check_consistency(file)?;
-        let t = &self.time;
-        check("time.disp_max", t.disp_max, t.disp_max > 0.0 && t.disp_max <= 0.1, "(0, 0.1]")?;
-        check("time.disp_fraction", t.disp_fraction, (0.0..=0.01).contains(&t.disp_fraction), "[0, 0.01]")?;
-        check("time.disp_cap", t.disp_cap, (1.0..=100.0).contains(&t.disp_cap), "[1, 100]")?;
-        check("time.dt_max", t.dt_max, t.dt_max > 0.0 && t.dt_max <= 1.0, "(0, 1]")?;
-        check("time.dt_min", t.dt_min, t.dt_min > 0.0 && t.dt_min <= t.dt_max, "(0, time.dt_max]")?;
-        check("time.dt_fixed", t.dt_fixed, t.dt_fixed >= 0.0 && t.dt_fixed <= 1.0, "[0, 1]")?;
-        check("time.strain", t.strain, t.strain > 0.0 && t.strain <= 1e6, "(0, 1e6]")?;
-        check("time.spring_step_fraction", t.spring_step_fraction, (0.0..=10.0).contains(&t.spring_step_fraction), "[0, 10]")?;
-        check("time.time_max", t.time_max, (0.0..=1e9).contains(&t.time_max), "[0, 1e9]")?;
-        let b = &self.brownian;
-        check("brownian.pe", b.pe, (0.0..=1e9).contains(&b.pe), "[0, 1e9]")?;
-        check("brownian.step_disp", b.step_disp, b.step_disp > 0.0 && b.step_disp <= 0.2, "(0, 0.2]")?;
-        check("neighbour.skin", self.neighbour.skin, self.neighbour.skin > 0.0 && self.neighbour.skin <= 5.0, "(0, 5]")?;
-        let sv = &self.solver;
-        check("solver.reuse_max_iter", sv.reuse_max_iter as f64, sv.reuse_max_iter <= 100, "[0, 100]")?;
-        check("solver.refactor_after", sv.refactor_after as f64, sv.refactor_after <= sv.reuse_max_iter, "[0, solver.reuse_max_iter]")?;
-        check("solver.subdomain_size", sv.subdomain_size as f64, (50..=1_000_000).contains(&sv.subdomain_size), "[50, 1e6]")?;
-        check("solver.subdomain_max_iter", sv.subdomain_max_iter as f64, (1..=10_000).contains(&sv.subdomain_max_iter), "[1, 10000]")?;
-        check("solver.subdomain_overlap", sv.subdomain_overlap as f64, sv.subdomain_overlap <= 4, "[0, 4]")?;
-        check("solver.reuse_tol", sv.reuse_tol, sv.reuse_tol > 0.0 && sv.reuse_tol <= 1e-3, "(0, 1e-3]")?;
-        let o = &self.output;
-        check("output.series_interval", o.series_interval, o.series_interval > 0.0 && o.series_interval <= 1e6, "(0, 1e6]")?;
-        check("output.checkpoint_interval", o.checkpoint_interval, o.checkpoint_interval >= 0.0 && o.checkpoint_interval <= 1e6, "[0, 1e6]")?;
-        check("output.frame_interval", o.frame_interval, o.frame_interval >= 0.0 && o.frame_interval <= 1e6, "[0, 1e6]")?;
         Ok(())
     }
 }
@@ -967,12 +742,6 @@ fn apply_override(tree: &mut toml::Table, ov: &str) -> Result<(), SceneError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    #[test]
-    fn documented_default_equals_code_default() {
-        let s = Scene::from_toml(DEFAULT_SCENE_TOML, &[], "default").unwrap();
-        assert_eq!(s, Scene::default());
-    }
 
     #[test]
     fn overrides_and_errors() {
