@@ -28,23 +28,75 @@ deps:
 	fi
 
 build: deps
+	@mkdir -p $(DEBUG) && touch $(DEBUG)/.build-start
 	$(CARGO) build --workspace --bins
+	@$(call mark_built,$(DEBUG))
 
 build-release: deps
+	@mkdir -p $(RELEASE) && touch $(RELEASE)/.build-start
 	$(CARGO) build --release --workspace --bins
+	@$(call mark_built,$(RELEASE))
 
-# The binaries as file targets, out of date when a library or binary source changes, so
-# the runs that depend on them rerun after a change of the code (and `make -n` on an
-# up-to-date study prints no simulation). cargo decides what to recompile; the binaries
-# are touched so that make sees them newer than the sources.
-BINARIES := oobleck-pack oobleck-shear oobleck-viscosity oobleck-plot oobleck-rdf oobleck-order oobleck-chains oobleck-export oobleck-accuracy
-SOURCES  := $(shell find tools -path '*/src/*' -name '*.rs') Cargo.toml Cargo.lock $(wildcard tools/*/Cargo.toml)
-$(addprefix $(DEBUG)/,$(BINARIES)) &: $(SOURCES) | deps
-	$(CARGO) build --workspace --bins
-	@touch $(addprefix $(DEBUG)/,$(BINARIES))
-$(addprefix $(RELEASE)/,$(BINARIES)) &: $(SOURCES) | deps
-	$(CARGO) build --release --workspace --bins
-	@touch $(addprefix $(RELEASE)/,$(BINARIES))
+# The binaries, one rule each, and their content stamps. A rule that runs tool X depends on
+# X's stamp DIR/X.sha256 (DIR: target/debug or target/release), not on the binary: the stamp
+# holds the binary's sha256, checked at every make and rewritten only when it differs, so its
+# time is when the binary's content last changed. A rebuild to the same bytes (a touched
+# source, a touched binary) reruns nothing; a new binary reruns the rules that run X, only.
+#
+# DIR/X.built marks the last `cargo build` of X through make (its time is that build's
+# start). It depends on the files cargo's dep-info file DIR/X.d lists for the binary (the
+# sources of X and of the library crates it uses, whatever the workspace's members are), on
+# the Cargo.toml of each package holding one of them, on the workspace's Cargo.toml and
+# Cargo.lock and on .cargo/config.toml. The mark, not the binary, is the target: after a
+# manifest edit that changes nothing for X cargo leaves the binary as it is, which would
+# then stay out of date. A binary without a dep-info file, or whose dep-info file names a
+# file that is gone (moved to another crate), is rebuilt. `cargo build --workspace --bin X`,
+# not `-p`: features are unified over the workspace as in `make build`, so both build the
+# same binary (with `-p` they differ, and would rerun everything each time one follows the other).
+BINARIES  := oobleck-pack oobleck-shear oobleck-viscosity oobleck-plot oobleck-rdf oobleck-order oobleck-chains oobleck-export oobleck-accuracy
+MANIFESTS := $(patsubst ./%,%,$(shell find . \( -path ./target -o -path ./.git -o -path ./data -o -path ./fuzz \) -prune -o -name Cargo.toml -print))
+
+# $(call tool_sources,BINARY): the files BINARY.d lists, relative to the workspace (none under target/)
+tool_sources = $(sort $(filter-out %: target/%,$(subst $(CURDIR)/,,$(if $(wildcard $(1).d),$(file <$(1).d)))))
+# $(call tool_manifests,SOURCES): the manifests a binary built from SOURCES depends on
+tool_manifests = Cargo.toml Cargo.lock $(wildcard .cargo/config.toml) $(foreach m,$(filter-out Cargo.toml,$(MANIFESTS)),$(if $(filter $(dir $(m))%,$(1)),$(m)))
+# $(call update_stamp,BINARY,STAMP): write BINARY's sha256 to STAMP if STAMP holds another.
+# STAMP.key keeps the binary's device, inode, size, mtime and ctime at the last hash, so an
+# unchanged binary is not hashed again. A make function, so that `make -n` prints nothing.
+update_stamp = $(shell [ ! -f $(1) ] || { k=$$(stat -L -c '%d:%i:%s:%.9Y:%.9Z' $(1)); \
+  if [ ! -f $(2) ] || [ "$$(cat $(2).key 2>/dev/null)" != "$$k" ]; then \
+    h=$$(sha256sum < $(1) | cut -d' ' -f1) && [ -n "$$h" ] && \
+    { [ "$$(cat $(2) 2>/dev/null)" = "$$h" ] || echo "$$h" > $(2); } && echo "$$k" > $(2).key; \
+  fi; })
+# $(call mark_built,DIR): after a successful cargo build of every binary of DIR
+mark_built = for b in $(BINARIES); do touch -r $(1)/.build-start $(1)/$$b.built; done; rm -f $(1)/.build-start
+
+# $(call tool_vars,DIR/X) reads the dep-info file when make reads this file, and
+# $(call tool_rules,DIR,CARGO_FLAGS,X) defines the rules of the mark, binary and stamp.
+# The stamp's recipe is a make function: make runs it under `make -n` too (the `+`) and
+# looks at the stamp's time again, so `make -n` after a rebuild to the same bytes lists
+# nothing that depends on the stamp. When the binary is out of date (a file newer than its
+# mark, seen when make reads this file), the `+` is left out and `make -n` assumes that the
+# stamp changes: it lists the build and the rules that run X.
+define tool_vars
+TOOL_SOURCES_$(1) := $(call tool_sources,$(1))
+TOOL_DEPS_$(1)    := $$(TOOL_SOURCES_$(1)) $$(call tool_manifests,$$(TOOL_SOURCES_$(1)))
+TOOL_GONE_$(1)    := $$(if $$(TOOL_SOURCES_$(1)),$$(filter-out $$(wildcard $$(TOOL_DEPS_$(1))),$$(TOOL_DEPS_$(1))),no-dep-info)
+TOOL_STALE_$(1)   := $$(or $$(TOOL_GONE_$(1)),$$(if $$(wildcard $(1).built),,no-mark),$$(if $$(wildcard $(1)),,no-binary),$$(shell find $$(TOOL_DEPS_$(1)) -newer $(1).built -print -quit 2>/dev/null))
+endef
+define tool_rules
+$(1)/$(3).built: $(filter-out $(TOOL_GONE_$(1)/$(3)),$(TOOL_DEPS_$(1)/$(3))) $(if $(TOOL_GONE_$(1)/$(3)),FORCE) | deps
+	@mkdir -p $(1) && touch $$@.start
+	$$(CARGO) build $(strip $(2) --workspace) --bin $(3)
+	@mv -f $$@.start $$@
+$(1)/$(3): $(1)/$(3).built ;
+$(1)/$(3).sha256: $(1)/$(3).built FORCE
+	$(if $(TOOL_STALE_$(1)/$(3)),,+)@$$(call update_stamp,$(1)/$(3),$$@)
+endef
+$(foreach t,$(BINARIES),$(eval $(call tool_vars,$(DEBUG)/$(t)))$(eval $(call tool_rules,$(DEBUG),,$(t))))
+$(foreach t,$(BINARIES),$(eval $(call tool_vars,$(RELEASE)/$(t)))$(eval $(call tool_rules,$(RELEASE),--release,$(t))))
+.PHONY: FORCE
+FORCE:
 
 test: build
 	$(CARGO) test --workspace
@@ -63,9 +115,9 @@ DEMO_RUNS := $(foreach phi,$(DEMO_PHI),$(DEMO)/run-$(phi))
 $(foreach phi,$(DEMO_PHI),$(eval $(call packing_rule_with,$(DEBUG),$(DEMO)/pack-$(phi).h5,200,$(phi),1)))
 $(foreach phi,$(DEMO_PHI),$(eval $(call shear_run_with,$(DEBUG),$(DEMO)/run-$(phi),data/scenes/demo.toml,$(DEMO)/pack-$(phi).h5,)))
 
-$(DEMO)/flow_curve.parquet: $(addsuffix /final.h5,$(DEMO_RUNS)) $(DEBUG)/oobleck-viscosity
+$(DEMO)/flow_curve.parquet: $(addsuffix /final.h5,$(DEMO_RUNS)) $(DEBUG)/oobleck-viscosity.sha256
 	$(DEBUG)/oobleck-viscosity --collect $(DEMO_RUNS) --skip-strain 0.2 -o $@ --csv $(DEMO)/flow_curve.csv | tail -n 2
-$(DEMO)/flow_curve.png: $(DEMO)/flow_curve.parquet $(DEBUG)/oobleck-plot
+$(DEMO)/flow_curve.png: $(DEMO)/flow_curve.parquet $(DEBUG)/oobleck-plot.sha256
 	$(DEBUG)/oobleck-plot flow-curve $< --x phi --linear-x --y eta_r -o $@
 
 demo: $(DEMO)/flow_curve.png

@@ -64,10 +64,10 @@ endef
 ACC_RUNS :=
 $(foreach s,$(ACC_SCENES),$(eval $(call acc_scene,$(s))))
 
-$(ACC_OUT)/accuracy.parquet: $(addsuffix /final.h5,$(ACC_RUNS)) $(ACC_VARIANTS) $(STUDY_BIN)/oobleck-accuracy
+$(ACC_OUT)/accuracy.parquet: $(addsuffix /final.h5,$(ACC_RUNS)) $(ACC_VARIANTS) $(STUDY_BIN)/oobleck-accuracy.sha256
 	$(STUDY_BIN)/oobleck-accuracy --variants $(ACC_VARIANTS) $(foreach s,$(ACC_SCENES),--scene $(s)=$(ACC_OUT)/$(s)) \
 	  --skip-strain $(ACC_SKIP) -o $@ --csv $(ACC_OUT)/accuracy.csv > $(ACC_OUT)/accuracy.log && cat $(ACC_OUT)/accuracy.log
-$(ACC_OUT)/accuracy.png: $(ACC_OUT)/accuracy.parquet $(STUDY_BIN)/oobleck-plot
+$(ACC_OUT)/accuracy.png: $(ACC_OUT)/accuracy.parquet $(STUDY_BIN)/oobleck-plot.sha256
 	$(STUDY_BIN)/oobleck-plot accuracy $< --y eta_r -o $@
 
 .PHONY: accuracy-report

@@ -37,14 +37,14 @@ $(foreach pe,$(PECLETS),$(eval $(call shear_run,$(BROWNIAN_OUT)/frictional/n$(N)
 
 # $(1) branch
 define brownian_curve
-$(BROWNIAN_OUT)/flow_curve-$(1)-n$(N).parquet: $(addsuffix /final.h5,$(call brownian_runs,$(1))) $(STUDY_BIN)/oobleck-viscosity
+$(BROWNIAN_OUT)/flow_curve-$(1)-n$(N).parquet: $(addsuffix /final.h5,$(call brownian_runs,$(1))) $(STUDY_BIN)/oobleck-viscosity.sha256
 	$(STUDY_BIN)/oobleck-viscosity --collect $(call brownian_runs,$(1)) --skip-strain $(BROWNIAN_SKIP) -o $$@ --csv $$(basename $$@).csv > /dev/null
 	@echo "wrote $$@"
 endef
 $(eval $(call brownian_curve,frictionless))
 $(eval $(call brownian_curve,frictional))
 
-$(BROWNIAN_OUT)/eta_pe-n$(N).png: $(BROWNIAN_OUT)/flow_curve-frictionless-n$(N).parquet $(BROWNIAN_OUT)/flow_curve-frictional-n$(N).parquet $(STUDY_BIN)/oobleck-plot
+$(BROWNIAN_OUT)/eta_pe-n$(N).png: $(BROWNIAN_OUT)/flow_curve-frictionless-n$(N).parquet $(BROWNIAN_OUT)/flow_curve-frictional-n$(N).parquet $(STUDY_BIN)/oobleck-plot.sha256
 	$(STUDY_BIN)/oobleck-plot flow-curve $(BROWNIAN_OUT)/flow_curve-frictionless-n$(N).parquet $(BROWNIAN_OUT)/flow_curve-frictional-n$(N).parquet --x shear_rate --y eta_r -o $@
 
 .PHONY: study-brownian

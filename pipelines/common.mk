@@ -1,10 +1,18 @@
 # Shared rules of the study fragments.
 #
 # Studies run the release binaries (STUDY_BIN; the end-to-end test uses the dev ones).
+# A rule that runs tool X depends on its content stamp $(STUDY_BIN)/X.sha256 (Makefile),
+# not on the binary: a rebuild to the same bytes reruns nothing.
 STUDY_BIN ?= $(RELEASE)
+
+# A STUDY_BIN other than target/debug or target/release holds binaries make does not
+# build; their stamps follow their content all the same.
+ifeq ($(filter $(DEBUG) $(RELEASE),$(patsubst %/,%,$(STUDY_BIN))),)
+$(foreach t,$(BINARIES),$(eval $(STUDY_BIN)/$(t).sha256: $(STUDY_BIN)/$(t) FORCE ; +@$$(call update_stamp,$(STUDY_BIN)/$(t),$$@)))
+endif
 #
 # $(call shear_run,RUN_DIR,SCENE,PACKING,EXTRA_ARGS) defines the rule for RUN_DIR/final.h5:
-# it reruns when the scene, the packing or the oobleck-shear binary changes, resumes a run
+# it reruns when the scene, the packing or the oobleck-shear binary's content changes, resumes a run
 # that was killed (RUN_DIR/checkpoint.toml without final.h5), and prefixes the command with
 # $(LAUNCH) (e.g. LAUNCH="srun -N1 -n1 -c1" on SLURM). oobleck-shear is single-threaded,
 # so `make -j N` runs N simulations without oversubscribing N cores.
@@ -14,7 +22,7 @@ endef
 
 # The same with the binaries of directory BIN: $(call shear_run_with,BIN,RUN_DIR,SCENE,PACKING,EXTRA_ARGS).
 define shear_run_with
-$(2)/final.h5: $(3) $(4) $(1)/oobleck-shear
+$(2)/final.h5: $(3) $(4) $(1)/oobleck-shear.sha256
 	@mkdir -p $(2)
 	@if [ -f $(2)/checkpoint.toml ] && [ ! -f $(2)/final.h5 ] && grep -q . $(2)/checkpoint.toml; then \
 	  echo "resuming $(2)"; $(LAUNCH) $(1)/oobleck-shear --resume $(2) --quiet; \
@@ -31,7 +39,7 @@ endef
 
 # $(call packing_rule_with,BIN,FILE,N,PHI,SEED)
 define packing_rule_with
-$(2): $(1)/oobleck-pack
+$(2): $(1)/oobleck-pack.sha256
 	@mkdir -p $(dir $(2))
 	$(1)/oobleck-pack --n $(3) --phi $(4) --seed $(5) -o $(2) > /dev/null
 endef

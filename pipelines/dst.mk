@@ -27,13 +27,13 @@ dst_runs = $(foreach s,$(STRESSES),$(DST_OUT)/n$(N)-phi$(1)/sigma$(s))
 $(foreach phi,$(PHI),$(foreach s,$(STRESSES),$(eval $(call shear_run,$(DST_OUT)/n$(N)-phi$(phi)/sigma$(s),$(DST_SCENE),$(DST_OUT)/packs/n$(N)-phi$(phi).h5,--set control.stress=$(s) --set contact.kn=$(call dst_kn,$(s)) --set friction.kt=$(shell awk 'BEGIN { print $(call dst_kn,$(s)) / 2 }') --set time.strain=$(DST_STRAIN)))))
 
 define dst_curve
-$(DST_OUT)/flow_curve-n$(N)-phi$(1).parquet: $(addsuffix /final.h5,$(call dst_runs,$(1))) $(STUDY_BIN)/oobleck-viscosity
+$(DST_OUT)/flow_curve-n$(N)-phi$(1).parquet: $(addsuffix /final.h5,$(call dst_runs,$(1))) $(STUDY_BIN)/oobleck-viscosity.sha256
 	$(STUDY_BIN)/oobleck-viscosity --collect $(call dst_runs,$(1)) --skip-strain $(DST_SKIP) -o $$@ --csv $$(basename $$@).csv > /dev/null
 	@echo "wrote $$@"
 endef
 $(foreach phi,$(PHI),$(eval $(call dst_curve,$(phi))))
 
-$(DST_OUT)/eta_sigma-n$(N).png: $(foreach phi,$(PHI),$(DST_OUT)/flow_curve-n$(N)-phi$(phi).parquet) $(STUDY_BIN)/oobleck-plot
+$(DST_OUT)/eta_sigma-n$(N).png: $(foreach phi,$(PHI),$(DST_OUT)/flow_curve-n$(N)-phi$(phi).parquet) $(STUDY_BIN)/oobleck-plot.sha256
 	$(STUDY_BIN)/oobleck-plot flow-curve $(foreach phi,$(PHI),$(DST_OUT)/flow_curve-n$(N)-phi$(phi).parquet) --x stress --y eta_r -o $@
 
 .PHONY: study-dst

@@ -15,7 +15,7 @@ FUZZ_JOBS    ?= 1
 
 .PHONY: fuzz fuzz-seeds
 
-fuzz-seeds: build
+fuzz-seeds: $(DEBUG)/oobleck-pack.sha256
 	@mkdir -p fuzz/corpus/scene fuzz/corpus/lfdem fuzz/corpus/packing
 	@cp data/scenes/*.toml fuzz/corpus/scene/ 2>/dev/null || true
 	@printf '# np1 np2 vf lx ly lz vf1 vf2 disp\n# 2 1 0.1 10 8 6 0.05 0.05 3\n1 2 3 1\n4 5 1 1\n7 7 5 1.4\n' > fuzz/corpus/lfdem/seed.dat

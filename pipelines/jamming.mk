@@ -30,7 +30,7 @@ $(foreach phi,$(PHI_FRICTIONAL),$(eval $(call shear_run,$(JAM_OUT)/frictional/n$
 
 # $(1) branch, $(2) run dirs
 define jamming_branch
-$(JAM_OUT)/jamming-$(1)-n$(N).parquet: $(addsuffix /final.h5,$(2)) $(STUDY_BIN)/oobleck-viscosity
+$(JAM_OUT)/jamming-$(1)-n$(N).parquet: $(addsuffix /final.h5,$(2)) $(STUDY_BIN)/oobleck-viscosity.sha256
 	$(STUDY_BIN)/oobleck-viscosity --collect $(2) --skip-strain $(JAM_SKIP) \
 	  -o $(JAM_OUT)/flow_curve-$(1)-n$(N).parquet --csv $(JAM_OUT)/flow_curve-$(1)-n$(N).csv \
 	  --fit-jamming $$@ > $(JAM_OUT)/viscosity-$(1)-n$(N).log && tail -n 3 $(JAM_OUT)/viscosity-$(1)-n$(N).log
@@ -38,7 +38,7 @@ endef
 $(eval $(call jamming_branch,frictionless,$(JAM_FRICTIONLESS_RUNS)))
 $(eval $(call jamming_branch,frictional,$(JAM_FRICTIONAL_RUNS)))
 
-$(JAM_OUT)/eta_phi-n$(N).png: $(JAM_OUT)/jamming-frictionless-n$(N).parquet $(JAM_OUT)/jamming-frictional-n$(N).parquet $(STUDY_BIN)/oobleck-plot
+$(JAM_OUT)/eta_phi-n$(N).png: $(JAM_OUT)/jamming-frictionless-n$(N).parquet $(JAM_OUT)/jamming-frictional-n$(N).parquet $(STUDY_BIN)/oobleck-plot.sha256
 	$(STUDY_BIN)/oobleck-plot flow-curve $(JAM_OUT)/flow_curve-frictionless-n$(N).parquet $(JAM_OUT)/flow_curve-frictional-n$(N).parquet --x phi --linear-x --y eta_r -o $@
 
 .PHONY: study-jamming

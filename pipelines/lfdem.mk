@@ -62,11 +62,11 @@ lfdem_args = --set time.strain=$(call lfdem_to,$(1)) $(LFDEM_SET)
 
 # $(1) scene: pack, scene, run and comparison.
 define lfdem_scene
-$(call lfdem_dir,$(1))/pack.h5: $(LFDEM_REF)/$(LFDEM_CONF_$(1)) $(STUDY_BIN)/oobleck-pack
+$(call lfdem_dir,$(1))/pack.h5: $(LFDEM_REF)/$(LFDEM_CONF_$(1)) $(STUDY_BIN)/oobleck-pack.sha256
 	@mkdir -p $$(dir $$@)
 	$(STUDY_BIN)/oobleck-pack --from-lfdem $$< -o $$@ > /dev/null
 
-$(call lfdem_dir,$(1))/scene.toml: $(LFDEM_REF)/$(LFDEM_PARAMS_$(1)) $(STUDY_BIN)/oobleck-shear
+$(call lfdem_dir,$(1))/scene.toml: $(LFDEM_REF)/$(LFDEM_PARAMS_$(1)) $(STUDY_BIN)/oobleck-shear.sha256
 	@mkdir -p $$(dir $$@)
 	$(STUDY_BIN)/oobleck-shear --from-lfdem-params $$< --scene-out $$@
 
@@ -80,7 +80,7 @@ $(call lfdem_dir,$(1))/run.args:
 $(if $(wildcard $(call lfdem_dir,$(1))/run.args),$(shell [ "`cat $(call lfdem_dir,$(1))/run.args`" = '$(strip $(call lfdem_args,$(1)))' ] || echo '$(strip $(call lfdem_args,$(1)))' > $(call lfdem_dir,$(1))/run.args))
 
 # the comparison: the table is written whatever the verdict, the status kept for check-lfdem
-$(call lfdem_doc,$(1)) $(call lfdem_dir,$(1))/check.status &: $(call lfdem_dir,$(1))/run/final.h5 $(LFDEM_REF)/$(LFDEM_DATA_$(1)) $(STUDY_BIN)/oobleck-viscosity
+$(call lfdem_doc,$(1)) $(call lfdem_dir,$(1))/check.status &: $(call lfdem_dir,$(1))/run/final.h5 $(LFDEM_REF)/$(LFDEM_DATA_$(1)) $(STUDY_BIN)/oobleck-viscosity.sha256
 	@mkdir -p $(LFDEM_DOCS)
 	@$(STUDY_BIN)/oobleck-viscosity $(call lfdem_dir,$(1))/run --against-lfdem $(LFDEM_REF)/$(LFDEM_DATA_$(1)) \
 	  --from $(call lfdem_from,$(1)) --to $(call lfdem_to,$(1)) --blocks $(LFDEM_BLOCKS) \

@@ -20,13 +20,13 @@ order_species_mono := 1:1
 order_species_bi   := 1:0.5,1.4:0.5
 
 define ordering_mix
-$(ORDER_OUT)/packs/n$(N)-phi$(ORDER_PHI)-$(1).h5: $(STUDY_BIN)/oobleck-pack
+$(ORDER_OUT)/packs/n$(N)-phi$(ORDER_PHI)-$(1).h5: $(STUDY_BIN)/oobleck-pack.sha256
 	@mkdir -p $$(dir $$@)
 	$(STUDY_BIN)/oobleck-pack --n $(N) --phi $(ORDER_PHI) --seed $(ORDER_SEED) --species $(order_species_$(1)) -o $$@ > /dev/null
 $(call shear_run,$(ORDER_OUT)/n$(N)-phi$(ORDER_PHI)-$(1),$(ORDER_SCENE),$(ORDER_OUT)/packs/n$(N)-phi$(ORDER_PHI)-$(1).h5,--set time.strain=$(ORDER_STRAIN))
-$(ORDER_OUT)/n$(N)-phi$(ORDER_PHI)-$(1)/order.parquet: $(ORDER_OUT)/n$(N)-phi$(ORDER_PHI)-$(1)/final.h5 $(STUDY_BIN)/oobleck-order
+$(ORDER_OUT)/n$(N)-phi$(ORDER_PHI)-$(1)/order.parquet: $(ORDER_OUT)/n$(N)-phi$(ORDER_PHI)-$(1)/final.h5 $(STUDY_BIN)/oobleck-order.sha256
 	$(STUDY_BIN)/oobleck-order $(ORDER_OUT)/n$(N)-phi$(ORDER_PHI)-$(1) --skip-strain $(ORDER_SKIP) --csv > /dev/null
-$(ORDER_OUT)/q6-n$(N)-$(1).png: $(ORDER_OUT)/n$(N)-phi$(ORDER_PHI)-$(1)/order.parquet $(STUDY_BIN)/oobleck-plot
+$(ORDER_OUT)/q6-n$(N)-$(1).png: $(ORDER_OUT)/n$(N)-phi$(ORDER_PHI)-$(1)/order.parquet $(STUDY_BIN)/oobleck-plot.sha256
 	$(STUDY_BIN)/oobleck-plot series $$< --x strain --y q6_global -o $$@
 endef
 $(foreach m,$(ORDER_MIXES),$(eval $(call ordering_mix,$(m))))

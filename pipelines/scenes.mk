@@ -2,7 +2,7 @@
 # then their steady-state summaries (oobleck-viscosity). Long: about 2-3 CPU minutes each.
 SCENES_OUT := $(OUT)/scenes
 
-check-scenes: build-release
+check-scenes: $(RELEASE)/oobleck-pack.sha256 $(RELEASE)/oobleck-shear.sha256 $(RELEASE)/oobleck-viscosity.sha256
 	@mkdir -p $(SCENES_OUT)
 	@for phi in 0.50 0.55; do \
 	  $(RELEASE)/oobleck-pack --n 500 --phi $$phi --seed 1 -o $(SCENES_OUT)/pack-$$phi.h5 && \
