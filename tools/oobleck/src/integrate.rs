@@ -183,11 +183,11 @@ impl Simulation {
         let balance = ForceBalance::new(model, &particles.radius, &particles.species, pairs)
             .map_err(|source| StepError::Balance { step: 0, strain, source })?;
         let n = particles.len();
-        let dt_spring = spring_step_limit(&balance.model, &particles, scene.time.spring_step_fraction);
+        let dt_spring = spring_step_limit(balance.model(), &particles, scene.time.spring_step_fraction);
         let brownian = scene.thermal_energy().map(|kt| BrownianNoise::new(kt, scene.brownian.seed));
         let a_min = particles.radius.iter().cloned().fold(f64::INFINITY, f64::min);
         let dt_brownian = brownian.as_ref().map_or(f64::INFINITY, |b| {
-            b.step_for_displacement(scene.brownian.step_disp, balance.model.one_body.fu * crate::onebody::translational_drag(a_min))
+            b.step_for_displacement(scene.brownian.step_disp, balance.model().one_body.fu * crate::onebody::translational_drag(a_min))
         });
         Ok(Simulation {
             scene,
@@ -234,7 +234,8 @@ impl Simulation {
         let simbox = self.simbox.clone();
         let positions = self.particles.position.clone();
         self.velocities = self.solve_at(&simbox, &positions)?;
-        self.start_states.clone_from(&self.balance.states);
+        self.start_states.clear();
+        self.start_states.extend_from_slice(self.balance.states());
         self.last_positions = positions;
         Ok(())
     }
@@ -255,7 +256,7 @@ impl Simulation {
     pub fn reset_solver(&mut self) -> Result<(), StepError> {
         let kept = self.balance.contact_histories();
         let pairs = self.relist();
-        self.balance = ForceBalance::new(self.balance.model.clone(), &self.particles.radius, &self.particles.species, pairs)
+        self.balance = ForceBalance::new(self.balance.model().clone(), &self.particles.radius, &self.particles.species, pairs)
             .map_err(|source| StepError::Balance { step: self.step, strain: self.strain, source })?;
         self.balance.restore_histories(&kept);
         Ok(())
@@ -283,26 +284,26 @@ impl Simulation {
     /// particle, force units; empty for none): see [`BalanceModel::external_force`].
     pub fn set_external_forces(&mut self, forces: Vec<Vec3>) {
         assert!(forces.is_empty() || forces.len() == self.particles.len(), "one external force per particle");
-        self.balance.model.external_force = forces;
+        self.balance.set_external_force(forces);
     }
 
     /// Impose another rate or stress from the next step on (see [`crate::protocol`]).
     pub fn set_drive(&mut self, drive: Drive) {
-        self.balance.model.drive = drive;
+        self.balance.set_drive(drive);
     }
 
     /// Current spring stiffnesses `(kn, kt)` (kt = 0 without friction), force per a.
     pub fn stiffness(&self) -> (f64, f64) {
-        let law = &self.balance.model.contact;
+        let law = self.balance.model().contact;
         (law.kn, law.kt())
     }
 
     /// Change the spring stiffnesses (adaptation, or restoring a checkpoint); the dashpots
     /// keep their relaxation times and the step limit of the springs follows.
     pub fn set_stiffness(&mut self, kn: f64, kt: f64) {
-        let law = self.balance.model.contact.with_stiffness(kn, kt);
-        self.balance.model.contact = law;
-        self.dt_spring = spring_step_limit(&self.balance.model, &self.particles, self.scene.time.spring_step_fraction);
+        let law = self.balance.model().contact.with_stiffness(kn, kt);
+        self.balance.set_contact_law(law);
+        self.dt_spring = spring_step_limit(self.balance.model(), &self.particles, self.scene.time.spring_step_fraction);
     }
 
     /// Set the contact histories (from a checkpoint), keyed by pair.
@@ -314,7 +315,7 @@ impl Simulation {
     /// drift bookkeeping of the rebuild criterion.
     fn relist(&mut self) -> Vec<(u32, u32)> {
         self.cells.rebuild(&self.simbox, &self.particles.position);
-        let pairs = list_pairs(&self.cells, &self.simbox, &self.particles, &self.balance.model, self.skin);
+        let pairs = list_pairs(&self.cells, &self.simbox, &self.particles, self.balance.model(), self.skin);
         self.drift.iter_mut().for_each(|d| *d = Vec3::zeros());
         self.strain_at_rebuild = self.strain;
         self.rebuilds += 1;
@@ -346,13 +347,13 @@ impl Simulation {
     /// Observables of the configuration whose pairs the balance evaluated last.
     fn snapshot(&mut self, v: &Velocities) -> Result<Snapshot, StepError> {
         let t0 = Instant::now();
-        let stresslets = if self.balance.model.split_by_source {
+        let stresslets = if self.balance.model().split_by_source {
             self.balance.stresslets_by_source(v, &self.particles.radius).map_err(|e| self.balance_error(e))?
         } else {
             self.balance.stresslets(v, &self.particles.radius)
         };
         let mut s = Snapshot { stresslets, min_gap: self.balance.min_gap(), gamma_dot: v.gamma_dot, ..Default::default() };
-        for st in &self.balance.states {
+        for st in self.balance.states() {
             if let Some(c) = &st.contact {
                 s.contacts += 1;
                 if c.state.is_frictional() {
@@ -374,7 +375,7 @@ impl Simulation {
     }
 
     fn check_overlap(&self) -> Result<(), StepError> {
-        for st in &self.balance.states {
+        for st in self.balance.states() {
             let a_min = self.particles.radius[st.p as usize].min(self.particles.radius[st.q as usize]);
             if st.overlap > MAX_OVERLAP * a_min {
                 return Err(StepError::RunawayOverlap { step: self.step, strain: self.strain, overlap: st.overlap / a_min, p: st.p, q: st.q });
@@ -402,7 +403,7 @@ impl Simulation {
             let dt_spring = if frictional > 0 { self.dt_spring } else { f64::INFINITY };
             dt.min(dt_max).min(dt_spring).min(self.dt_brownian)
         };
-        if !matches!(self.balance.model.drive, Drive::Stress(_)) && v0.gamma_dot != 0.0 {
+        if !matches!(self.balance.model().drive, Drive::Stress(_)) && v0.gamma_dot != 0.0 {
             // land exactly on the next output strain
             let remaining = strain_limit - self.strain;
             if dt * v0.gamma_dot.abs() >= remaining {
@@ -440,10 +441,11 @@ impl Simulation {
         self.check_overlap()?;
         let snapshot = self.snapshot(&v0)?;
         if self.record_start_states {
-            self.start_states.clone_from(&self.balance.states);
+            self.start_states.clear();
+            self.start_states.extend_from_slice(self.balance.states());
         }
         let dt = self.choose_dt(&v0, snapshot.frictional, strain_limit)?;
-        let stress_control = matches!(self.balance.model.drive, Drive::Stress(_));
+        let stress_control = matches!(self.balance.model().drive, Drive::Stress(_));
         let radius = self.particles.radius.clone();
         let (start_strain, start_box_strain) = (self.strain, self.box_strain);
         let strain0 = self.box_strain;
@@ -491,7 +493,7 @@ impl Simulation {
             *d += u * dt;
         }
         // accumulated strain runs forward in the imposed direction
-        self.strain += self.balance.model.drive.direction() * v.gamma_dot * dt;
+        self.strain += self.balance.model().drive.direction() * v.gamma_dot * dt;
         self.box_strain += v.gamma_dot * dt;
         self.simbox = end_box;
         self.time += dt;
@@ -520,7 +522,8 @@ impl Simulation {
         self.check_overlap()?;
         let mut snapshot = self.snapshot(&det0)?;
         if self.record_start_states {
-            self.start_states.clone_from(&self.balance.states);
+            self.start_states.clear();
+            self.start_states.extend_from_slice(self.balance.states());
         }
         // the step depends on the configuration only, not on the noise
         let dt = self.choose_dt(&det0, snapshot.frictional, strain_limit)?;
@@ -531,7 +534,7 @@ impl Simulation {
         let s0 = self.balance.response_stresslet(&vb0, &radius);
         let det0b = self.balance.drive_velocities(&parts0, s0[(0, 1)] * stress_c).map_err(|e| self.balance_error(e))?;
         let v0 = Velocities::combine(1.0, &det0b, 1.0, &vb0);
-        let stress_control = matches!(self.balance.model.drive, Drive::Stress(_));
+        let stress_control = matches!(self.balance.model().drive, Drive::Stress(_));
         let (start_strain, start_box_strain) = (self.strain, self.box_strain);
         let v = match self.scene.time.integrator {
             // no drift correction: only for demonstrating its absence (the scene refuses it)

@@ -276,7 +276,7 @@ pub fn run_shear(
     let source_index = oobleck_geometry::neighbour::slab_order(&packing.particles.position);
     let particles = packing.particles.renumbered(&source_index);
     let sim = Simulation::new(scene.clone(), packing.simbox, particles, start_strain).map_err(RunError::Setup)?;
-    let has_rotation = sim.balance().model.d == 6;
+    let has_rotation = sim.balance().model().d == 6;
     let o = &scene.output;
     let writers = Writers {
         series: TableWriter::create(&out.join("series.parquet"), series_columns(scene.control.units), provenance)?,
@@ -527,7 +527,7 @@ fn drive(
         mean_eta_r: mean_eta,
         matrix_nnz,
         factor_nnz,
-        solves: sim.balance().stats,
+        solves: sim.balance().stats(),
         output_seconds,
     })
 }
@@ -608,7 +608,7 @@ fn write_frame(sim: &Simulation, at: &FrameTime, frame_index: i64, frames: Optio
         let w: Vec<Vec3> = v.dw.iter().map(|dw| dw + crate::assembly::balance::shear_vorticity() * v.gamma_dot).collect();
         let mut b = sim.simbox.clone();
         b.set_strain(at.box_strain);
-        let has_rotation = sim.balance().model.d == 6;
+        let has_rotation = sim.balance().model().d == 6;
         fw.append(&FrameRef {
             step: at.step,
             time: at.time,

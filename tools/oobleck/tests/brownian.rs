@@ -41,7 +41,7 @@ fn a_free_sphere_diffuses_with_the_stokes_einstein_coefficients() {
     let (mut sum_t, mut sum_r, mut count) = (0.0, 0.0, 0usize);
     for _ in 0..steps {
         sim.step(f64::INFINITY).unwrap();
-        assert!(sim.balance().states.is_empty(), "the spheres must stay out of each other's range");
+        assert!(sim.balance().states().is_empty(), "the spheres must stay out of each other's range");
         let v = &sim.step_velocities;
         for i in 0..2 {
             sum_t += (v.du[i] * dt).norm_squared();
@@ -87,7 +87,7 @@ fn the_noise_covariance_is_2kt_r_over_dt() {
     let model = BalanceModel::new(&scene, particles.packing_fraction(&simbox));
     let mut balance = ForceBalance::new(model, &particles.radius, &particles.species, pairs).unwrap();
     balance.assemble_at(&simbox, &particles.position, &particles.radius, &particles.species);
-    assert!(balance.states.iter().filter(|s| s.lub.is_some()).count() >= 6, "the cluster must be coupled by lubrication");
+    assert!(balance.states().iter().filter(|s| s.lub.is_some()).count() >= 6, "the cluster must be coupled by lubrication");
     balance.factorize_exact().unwrap();
     let (kt, dt) = (0.7, 0.05);
     let target = balance.dense_matrix() * (2.0 * kt / dt);

@@ -102,7 +102,7 @@ fn in_contact_blocks_equal_the_cpp_codes_formulas() {
             let d = model.d;
             let mut b = ForceBalance::new(model, &p.radius, &p.species, vec![(0, 1)]).unwrap();
             b.assemble_at(&simbox, &p.position, &p.radius, &p.species);
-            assert!(b.states[0].lub.is_none() && b.states[0].contact.as_ref().is_some_and(|c| c.dashpot.is_some()));
+            assert!(b.states()[0].lub.is_none() && b.states()[0].contact.as_ref().is_some_and(|c| c.dashpot.is_some()));
             let mut r = b.dense_matrix();
             for (i, a) in [a0, a1].iter().enumerate() {
                 for c in 0..3 {
@@ -245,7 +245,7 @@ fn the_stress_split_by_source_is_the_sum_of_the_responses() {
         }
     };
     let (mut contacts, mut repelled) = (0, 0);
-    for st in &b.states {
+    for st in b.states() {
         let (i, j) = (st.p as usize, st.q as usize);
         if let Some(c) = &st.contact {
             contacts += 1;
@@ -267,7 +267,7 @@ fn the_stress_split_by_source_is_the_sum_of_the_responses() {
     let gu = |x: &nalgebra::DVector<f64>| {
         let u = lu.solve(x).unwrap();
         let mut s = nalgebra::Matrix3::zeros();
-        for st in &b.states {
+        for st in b.states() {
             if let Some(lub) = &st.lub {
                 let (i, j) = (st.p as usize, st.q as usize);
                 let at = |k: usize, o: usize| Vec3::new(u[k * d + o], u[k * d + o + 1], u[k * d + o + 2]);

@@ -133,7 +133,7 @@ fn resistance_matrix_is_symmetric_positive_definite() {
             let min = eig.min();
             // the one-body drag alone bounds the spectrum from below by min(a, 4/3 a^3) = 1
             assert!(min > 0.999, "seed {seed} {level:?}: smallest eigenvalue {min}");
-            let lubricated = b.states.iter().filter(|s| s.lub.is_some()).count();
+            let lubricated = b.states().iter().filter(|s| s.lub.is_some()).count();
             assert!(lubricated > 20, "the configuration should be dense: {lubricated} lubricated pairs");
         }
     }
@@ -164,10 +164,10 @@ fn states_are_the_acting_listed_pairs() {
             acting.push(k as u32);
         }
     }
-    let states: Vec<u32> = b.states.iter().map(|s| s.k).collect();
+    let states: Vec<u32> = b.states().iter().map(|s| s.k).collect();
     assert!(acting.len() < pairs.len() && acting.len() > 20, "{} acting of {} listed", acting.len(), pairs.len());
     assert_eq!(states, acting);
-    for s in &b.states {
+    for s in b.states() {
         assert_eq!((s.p, s.q), pairs[s.k as usize]);
     }
     assert!((b.min_gap() - min_gap).abs() < 1e-12, "{} vs {min_gap}", b.min_gap());
@@ -258,7 +258,7 @@ fn assembled_matrix_is_the_response_of_the_pair_forces() {
             b.restore_histories(&kept);
         }
         b.assemble_at(&simbox, &p.position, &p.radius, &p.species);
-        let d = b.model.d;
+        let d = b.model().d;
         let n = p.len();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
         let mut rand3 = || Vec3::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5);
@@ -275,7 +275,7 @@ fn assembled_matrix_is_the_response_of_the_pair_forces() {
         let rx = b.dense_matrix() * &x;
         // minus the forces: drag, lubrication, dashpots
         let mut f = nalgebra::DVector::zeros(n * d);
-        let ob = b.model.one_body;
+        let ob = b.model().one_body;
         for i in 0..n {
             for c in 0..3 {
                 f[i * d + c] += ob.fu * oobleck::onebody::translational_drag(p.radius[i]) * v.du[i][c];
@@ -292,7 +292,7 @@ fn assembled_matrix_is_the_response_of_the_pair_forces() {
             }
         };
         let (mut lubricated, mut dashpots, mut tangential) = (0, 0, 0);
-        for st in &b.states {
+        for st in b.states() {
             let (i, j) = (st.p as usize, st.q as usize);
             if st.lub.is_some() {
                 lubricated += 1;
@@ -365,8 +365,8 @@ fn stress_power_equals_dissipation_plus_elastic_power() {
             b.restore_histories(&common::stretched_contacts(&simbox, &p, &pairs, 5, 0.1, 0.1));
         }
         let v: Velocities = b.solve(&simbox, &p.position, &p.radius, &p.species).unwrap();
-        let d = b.model.d;
-        let contacts: Vec<_> = b.states.iter().filter_map(|s| s.contact.as_deref().map(|c| (s, *c))).collect();
+        let d = b.model().d;
+        let contacts: Vec<_> = b.states().iter().filter_map(|s| s.contact.as_deref().map(|c| (s, *c))).collect();
         assert!(!contacts.is_empty());
         if scene.has_friction() {
             let states: Vec<_> = contacts.iter().map(|(_, c)| c.state).collect();
@@ -391,7 +391,7 @@ fn stress_power_equals_dissipation_plus_elastic_power() {
                 b_e[i * d + o + c] += f[c];
             }
         };
-        for st in &b.states {
+        for st in b.states() {
             let (i, j) = (st.p as usize, st.q as usize);
             if let Some(lub) = &st.lub {
                 let sf = lub.strain_forces(&e);
@@ -417,12 +417,12 @@ fn stress_power_equals_dissipation_plus_elastic_power() {
                 }
             }
         }
-        let ein: f64 = p.radius.iter().map(|&a| oobleck::onebody::einstein_stresslet(a)).sum::<f64>() * b.model.one_body.se;
+        let ein: f64 = p.radius.iter().map(|&a| oobleck::onebody::einstein_stresslet(a)).sum::<f64>() * b.model().one_body.se;
         ere += ein * e.dot(&e);
         let dissipation = x.dot(&(&r * &x)) - 2.0 * x.dot(&b_e) + ere;
         // power against the static forces
         let mut elastic = 0.0;
-        for st in &b.states {
+        for st in b.states() {
             let (i, j) = (st.p as usize, st.q as usize);
             let rel = v.du[j] - v.du[i] + e * st.r_vec;
             elastic -= (st.n() * st.repulsion).dot(&rel);
@@ -495,7 +495,7 @@ fn reused_factor_cg_matches_direct_solves() {
                 assert!((u - v).norm() < 1e-6 * scale, "{precision:?}: {u} vs {v}");
             }
         }
-        assert!(b.balance().stats.reused > 10, "{:?}", b.balance().stats);
-        assert!(b.balance().stats.factorisations < a.balance().stats.factorisations);
+        assert!(b.balance().stats().reused > 10, "{:?}", b.balance().stats());
+        assert!(b.balance().stats().factorisations < a.balance().stats().factorisations);
     }
 }

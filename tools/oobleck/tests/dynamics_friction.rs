@@ -34,7 +34,7 @@ fn dense_frictional_shear_obeys_coulomb_at_every_step() {
     while sim.strain < 0.3 - 1e-12 {
         let report = sim.step(0.3).unwrap();
         assert!(report.snapshot.max_overlap < 0.1);
-        for st in &sim.balance().states {
+        for st in sim.balance().states() {
             let Some(c) = &st.contact else { continue };
             let f_n = kn * st.overlap;
             let f_t = c.tangential.norm();
@@ -80,7 +80,7 @@ fn pair_run(shift_y: f64) -> Vec<(Vec3, f64)> {
         sim.step(1.0).unwrap();
         let h = sim.balance().contact_histories();
         let stretch = h.first().map(|(_, h)| h.stretch).unwrap_or_else(Vec3::zeros);
-        let overlap = sim.balance().states.first().map(|s| s.overlap).unwrap_or(0.0);
+        let overlap = sim.balance().states().first().map(|s| s.overlap).unwrap_or(0.0);
         out.push((stretch, overlap));
     }
     out

@@ -11,7 +11,7 @@ use oobleck_geometry::Vec3;
 
 fn max_overlap(sim: &Simulation) -> f64 {
     sim.balance()
-        .states
+        .states()
         .iter()
         .map(|s| s.overlap / sim.particles.radius[s.p as usize].min(sim.particles.radius[s.q as usize]))
         .fold(0.0, f64::max)

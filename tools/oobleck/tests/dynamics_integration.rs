@@ -28,7 +28,7 @@ fn run(integrator: Integrator, dt: f64, strain: f64) -> Vec<Vec3> {
     while sim.strain < strain - 1e-12 {
         sim.step(strain).unwrap();
     }
-    for st in &sim.balance().states {
+    for st in sim.balance().states() {
         assert!(st.lub.is_some(), "every pair stays within the lubrication range");
     }
     sim.particles.position

@@ -90,7 +90,7 @@ fn stress_of_the_reference_configurations_at_strain_0_equals_the_cpp_codes() {
         close("N1", all.n1, row[9]);
         close("N2", all.n2, row[10]);
         close("pressure", all.pressure, row[11]);
-        let interactions = b.states.iter().filter(|st| st.lub.is_some() || st.in_contact()).count();
+        let interactions = b.states().iter().filter(|st| st.lub.is_some() || st.in_contact()).count();
         assert_eq!(interactions as f64, row[19], "{conf}: interactions");
         assert!((b.min_gap() - row[14]).abs() <= 5e-6 * row[14], "{conf}: min gap {} against {}", b.min_gap(), row[14]);
     }

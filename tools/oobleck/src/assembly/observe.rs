@@ -1,0 +1,166 @@
+//! Observations of an evaluated configuration at given velocities: the stresslet sums by
+//! the force that carries them ([`StressletSums`]: the lubrication stresslets of
+//! [`crate::lubrication::PairResistance`] in the model's [`crate::lubrication::StressletConvention`],
+//! the Einstein stresslet of [`crate::onebody`], the virials `-r F` of the contact springs,
+//! dashpots and repulsion; Batchelor 1970, planning notes eq. 11), their split by the
+//! source of the velocities as the C++ LF-DEM code reports it
+//! ([`Observation::by_source`]), and per-pair output: lubrication, dashpot and contact
+//! forces, and the sliding and rolling speeds of the frictional contacts that bound the step.
+
+use super::balance::BalanceError;
+use super::model::{shear_rate_of_strain, shear_vorticity, BalanceModel};
+use super::pairs::PairState;
+use super::rhs::Source;
+use super::velocities::Velocities;
+use crate::contact::kinematics;
+use crate::onebody;
+use crate::stress::StressletSums;
+use oobleck_geometry::Vec3;
+use nalgebra::Matrix3;
+
+/// The pair states of the last evaluation seen through the model.
+pub(super) struct Observation<'a> {
+    model: &'a BalanceModel,
+    states: &'a [PairState],
+    e_inf: Matrix3<f64>,
+}
+
+impl<'a> Observation<'a> {
+    pub(super) fn new(model: &'a BalanceModel, states: &'a [PairState]) -> Self {
+        Observation { model, states, e_inf: shear_rate_of_strain() }
+    }
+
+    /// Stresslet sums split by source (see [`super::ForceBalance::stresslets_by_source`]);
+    /// `response(source)` solves for the velocities that respond to the right-hand side of
+    /// `source` at zero shear rate (None when that side is zero).
+    pub(super) fn by_source(&self, v: &Velocities, radius: &[f64], mut response: impl FnMut(Source) -> Result<Option<Velocities>, BalanceError>) -> Result<StressletSums, BalanceError> {
+        let mut s = self.stresslet_sums(v, radius, true);
+        // the dashpots' virial belongs to the contact part in that code
+        s.contact += s.dashpot;
+        s.dashpot = Matrix3::zeros();
+        for source in Source::ALL {
+            // the dashpots' affine load is per unit rate
+            let scale = if source == Source::Dashpot { v.gamma_dot } else { 1.0 };
+            let Some(mut u) = response(source)? else { continue };
+            u.du.iter_mut().for_each(|x| *x *= scale);
+            u.dw.iter_mut().for_each(|x| *x *= scale);
+            let gu = self.lubrication_stresslet(&u);
+            s.hydro -= gu;
+            match source {
+                Source::Contact => s.contact += gu,
+                Source::Dashpot => s.dashpot += gu,
+                Source::Repulsion => s.repulsion += gu,
+            }
+        }
+        Ok(s)
+    }
+
+    /// The lubrication stresslets `-G U - H Omega` of velocities `u` alone (no strain term).
+    fn lubrication_stresslet(&self, u: &Velocities) -> Matrix3<f64> {
+        let zero = Matrix3::zeros();
+        self.states.iter().filter_map(|st| self.pair_stresslet(st, u, &zero)).sum()
+    }
+
+    /// The lubrication stresslets of a pair (both spheres) for velocities `v` and the imposed
+    /// rate of strain `e`, in the model's convention; None out of lubrication range.
+    #[inline]
+    fn pair_stresslet(&self, st: &PairState, v: &Velocities, e: &Matrix3<f64>) -> Option<Matrix3<f64>> {
+        let lub = st.lub.as_ref()?;
+        let (p, q) = (st.p as usize, st.q as usize);
+        let (sp, sq) = lub.stresslets_with(&v.du[p], &v.du[q], &v.dw(p), &v.dw(q), e, self.model.stresslet_convention);
+        Some(sp + sq)
+    }
+
+    /// Stresslet sums: the velocity-dependent parts (lubrication, Einstein, dashpots) at
+    /// `v`, plus the static forces' virials (contact springs, repulsion) when `with_static`.
+    pub(super) fn stresslet_sums(&self, v: &Velocities, radius: &[f64], with_static: bool) -> StressletSums {
+        let e = self.e_inf * v.gamma_dot;
+        let mut s = StressletSums::default();
+        let ein: f64 = radius.iter().map(|&a| onebody::einstein_stresslet(a)).sum();
+        s.einstein = e * (ein * self.model.one_body.se);
+        for st in self.states {
+            if let Some(sl) = self.pair_stresslet(st, v, &e) {
+                s.hydro += sl;
+            }
+            if let Some(c) = &st.contact {
+                if with_static {
+                    s.contact -= virial(&st.r_vec, &c.static_force_on_q());
+                }
+                if c.gamma_t > 0.0 || c.dashpot.is_some() {
+                    s.dashpot -= virial(&st.r_vec, &self.dashpot_force_on_q(st, v));
+                }
+            }
+            if with_static && st.repulsion != 0.0 {
+                s.repulsion -= virial(&st.r_vec, &(st.n() * st.repulsion));
+            }
+        }
+        s
+    }
+
+    /// Force on q of the dashpots of a pair in contact (normal and tangential), force units.
+    pub(super) fn dashpot_force_on_q(&self, st: &PairState, v: &Velocities) -> Vec3 {
+        let Some(c) = &st.contact else { return Vec3::zeros() };
+        let (p, q) = (st.p as usize, st.q as usize);
+        let e = self.e_inf * v.gamma_dot;
+        let mut f = Vec3::zeros();
+        if let Some(dp) = &c.dashpot {
+            // the lfdem dashpot on the total velocities: U_p - U_q = dU_p - dU_q - (E r + Omega_inf x r)
+            let w_inf = shear_vorticity() * v.gamma_dot;
+            let rel = v.du[p] - v.du[q] - (e * st.r_vec + w_inf.cross(&st.r_vec));
+            f -= crate::contact::lfdem::force_on_p(dp, &rel, &(v.dw(p) + w_inf), &(v.dw(q) + w_inf));
+        }
+        if c.gamma_t > 0.0 {
+            let m = kinematics::PairMotion { du_p: v.du[p], du_q: v.du[q], dw_p: v.dw(p), dw_q: v.dw(q), e: &e };
+            f -= kinematics::sliding_velocity(&c.geometry, &m) * c.gamma_t;
+        }
+        f
+    }
+
+    /// Total contact force on q (springs, friction, dashpots), force units; zero out of contact.
+    pub(super) fn contact_force_on_q(&self, st: &PairState, v: &Velocities) -> Vec3 {
+        match &st.contact {
+            Some(c) => c.static_force_on_q() + self.dashpot_force_on_q(st, v),
+            None => Vec3::zeros(),
+        }
+    }
+
+    /// Lubrication force and torque on p and q for velocities `v` (zero when out of range).
+    pub(super) fn lubrication_forces(&self, st: &PairState, v: &Velocities) -> crate::lubrication::StrainForces {
+        let (p, q) = (st.p as usize, st.q as usize);
+        match &st.lub {
+            Some(lub) => lub.forces(&v.du[p], &v.du[q], &v.dw(p), &v.dw(q), &(self.e_inf * v.gamma_dot)),
+            None => Default::default(),
+        }
+    }
+
+    /// The speed of each frictional contact at velocities `v`, its sliding speed or, with
+    /// rolling friction, its rolling speed if larger (empty without friction), units of a
+    /// per unit time: they bound the step like the particle speeds do
+    /// ([`crate::integrate::contact_step_speed`]).
+    pub(super) fn contact_speeds(&self, v: &Velocities) -> Vec<f64> {
+        let Some(f) = &self.model.contact.friction else { return Vec::new() };
+        let e = self.e_inf * v.gamma_dot;
+        let mut speeds = Vec::new();
+        for st in self.states {
+            let Some(c) = &st.contact else { continue };
+            if !c.state.is_frictional() {
+                continue;
+            }
+            let (p, q) = (st.p as usize, st.q as usize);
+            let m = kinematics::PairMotion { du_p: v.du[p], du_q: v.du[q], dw_p: v.dw(p), dw_q: v.dw(q), e: &e };
+            let mut speed = kinematics::sliding_velocity(&c.geometry, &m).norm();
+            if f.mu_rolling > 0.0 {
+                speed = speed.max(kinematics::rolling_velocity(&c.geometry, &m).norm());
+            }
+            speeds.push(speed);
+        }
+        speeds
+    }
+}
+
+/// Symmetrised `r F^T`.
+#[inline]
+fn virial(r: &Vec3, f: &Vec3) -> Matrix3<f64> {
+    (r * f.transpose() + f * r.transpose()) * 0.5
+}
+

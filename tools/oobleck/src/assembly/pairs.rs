@@ -1,0 +1,256 @@
+//! Pair evaluation: for every pair of the neighbour list, the geometry at the current
+//! configuration and what acts between the two spheres, the near-field lubrication blocks
+//! of [`crate::lubrication::PairResistance`] (Jeffrey & Onishi 1984, Jeffrey 1992, at the
+//! regularised gap of [`BalanceModel::effective_gap`]), the contact springs, dashpots and
+//! friction of [`crate::contact`], and the double-layer repulsion of [`crate::repulsion`]
+//! ([`PairState`]). The list also carries the contact histories (tangential and rolling
+//! spring stretches, module docs of [`crate::contact::law`]) aligned with it, and advances
+//! them over a step.
+
+use super::model::{shear_rate_of_strain, shear_vorticity, BalanceModel};
+use super::velocities::Velocities;
+use crate::contact::{kinematics, ContactForce, ContactHistory};
+use crate::lubrication::{LubricationLevel, NearFieldCoefficients, PairResistance};
+use crate::scene::Lubrication;
+use oobleck_geometry::{SimBox, Vec3};
+
+/// One pair of the neighbour list that acts at the current configuration: lubricated,
+/// in contact, repelled, or overlapping. Listed pairs that do none of these (about half
+/// of the list with the default skin) get no state: they add nothing to `R`, the
+/// right-hand sides or the stress.
+///
+/// The contact is boxed: few listed pairs touch, and an inline contact would make every
+/// state 150 bytes larger (the states are the largest per-pair array of the solver).
+#[derive(Clone, Debug)]
+pub struct PairState {
+    /// Particle indices, `p < q`.
+    pub p: u32,
+    pub q: u32,
+    /// Index of the pair in the pair list ([`super::ForceBalance::pairs`]).
+    pub k: u32,
+    /// Minimum-image separation `x_q - x_p`, units of a.
+    pub r_vec: Vec3,
+    /// Centre distance, units of a.
+    pub r: f64,
+    /// Gap in units of the mean radius: `xi = 2 r / (a_p + a_q) - 2`.
+    pub xi: f64,
+    /// Overlap `a_p + a_q - r` (positive in contact), units of a.
+    pub overlap: f64,
+    /// Lubrication of the pair, when within range and switched on.
+    pub lub: Option<PairResistance>,
+    /// The contact, when the spheres touch.
+    pub contact: Option<Box<ContactForce>>,
+    /// Repulsive force on q along n (0 when off), force units.
+    pub repulsion: f64,
+}
+
+impl PairState {
+    /// Unit vector from p to q.
+    #[inline]
+    pub fn n(&self) -> Vec3 {
+        self.r_vec / self.r
+    }
+
+    /// True while the spheres are in contact (overlapping, or held by cohesion).
+    #[inline]
+    pub fn in_contact(&self) -> bool {
+        self.contact.is_some()
+    }
+
+    /// True when the pair adds a resistance block to `R` (lubrication or contact dashpots).
+    #[inline]
+    pub fn couples(&self) -> bool {
+        self.lub.is_some() || self.contact.as_ref().is_some_and(|c| c.gamma_t > 0.0 || c.dashpot.is_some())
+    }
+}
+
+/// Cached near-field coefficients per species pair.
+struct CoefficientCache {
+    n_species: usize,
+    table: Vec<NearFieldCoefficients>,
+    /// Radii are uniform within each species, so the cache is valid.
+    valid: bool,
+}
+
+impl CoefficientCache {
+    fn new(radius: &[f64], species: &[u32]) -> Self {
+        let n_species = species.iter().map(|&s| s as usize + 1).max().unwrap_or(0);
+        let mut r_of = vec![f64::NAN; n_species];
+        let mut valid = true;
+        for (a, &s) in radius.iter().zip(species) {
+            let slot = &mut r_of[s as usize];
+            if slot.is_nan() {
+                *slot = *a;
+            } else if *slot != *a {
+                valid = false;
+            }
+        }
+        let mut table = Vec::new();
+        if valid {
+            for sp in 0..n_species {
+                for sq in 0..n_species {
+                    let lambda = if r_of[sp].is_nan() || r_of[sq].is_nan() { 1.0 } else { r_of[sq] / r_of[sp] };
+                    table.push(NearFieldCoefficients::new(lambda));
+                }
+            }
+        }
+        CoefficientCache { n_species, table, valid }
+    }
+
+    /// The coefficients of the pair seen from p (borrowed from the table: they are 288
+    /// bytes, and this runs for every lubricated pair at every solve).
+    #[inline]
+    fn get(&self, sp: u32, sq: u32, a_p: f64, a_q: f64) -> std::borrow::Cow<'_, NearFieldCoefficients> {
+        if self.valid {
+            std::borrow::Cow::Borrowed(&self.table[sp as usize * self.n_species + sq as usize])
+        } else {
+            std::borrow::Cow::Owned(NearFieldCoefficients::new(a_q / a_p))
+        }
+    }
+}
+
+/// The neighbour list's pairs, their states at the last evaluation, and the contact
+/// histories aligned with them.
+pub(super) struct PairList {
+    pairs: Vec<(u32, u32)>,
+    /// The acting pairs evaluated last, in pair-list order.
+    states: Vec<PairState>,
+    /// Smallest gap `xi` over all listed pairs at the last evaluation (infinite without pairs).
+    min_gap: f64,
+    /// Contact histories aligned with the pair list (empty unless the law keeps histories).
+    history: Vec<Option<ContactHistory>>,
+    coefficients: CoefficientCache,
+}
+
+impl PairList {
+    /// A list for particles with the given radii and species.
+    pub(super) fn new(model: &BalanceModel, radius: &[f64], species: &[u32], pairs: Vec<(u32, u32)>) -> Self {
+        let history = if model.contact.tracks_history() { vec![None; pairs.len()] } else { Vec::new() };
+        PairList { pairs, states: Vec::new(), min_gap: f64::INFINITY, history, coefficients: CoefficientCache::new(radius, species) }
+    }
+
+    /// Replace the pairs, carrying the contact histories over to the new list.
+    pub(super) fn set_pairs(&mut self, model: &BalanceModel, pairs: Vec<(u32, u32)>) {
+        let kept = self.contact_histories();
+        self.pairs = pairs;
+        self.restore_histories(model, &kept);
+    }
+
+    /// The contacts with a history, as `((p, q), history)` in pair-list order.
+    pub(super) fn contact_histories(&self) -> Vec<((u32, u32), ContactHistory)> {
+        self.pairs.iter().zip(&self.history).filter_map(|(k, h)| h.map(|h| (*k, h))).collect()
+    }
+
+    /// Give the pairs of the current list the histories of `kept` (pairs not listed start
+    /// without contact); a no-op when the law keeps no histories.
+    pub(super) fn restore_histories(&mut self, model: &BalanceModel, kept: &[((u32, u32), ContactHistory)]) {
+        if !model.contact.tracks_history() {
+            return;
+        }
+        let map: std::collections::HashMap<(u32, u32), ContactHistory> = kept.iter().copied().collect();
+        self.history = self.pairs.iter().map(|k| map.get(k).copied()).collect();
+    }
+
+    pub(super) fn pairs(&self) -> &[(u32, u32)] {
+        &self.pairs
+    }
+
+    pub(super) fn states(&self) -> &[PairState] {
+        &self.states
+    }
+
+    pub(super) fn histories(&self) -> &[Option<ContactHistory>] {
+        &self.history
+    }
+
+    pub(super) fn set_histories(&mut self, history: Vec<Option<ContactHistory>>) {
+        assert!(history.is_empty() || history.len() == self.pairs.len(), "histories must align with the pair list");
+        self.history = history;
+    }
+
+    pub(super) fn min_gap(&self) -> f64 {
+        self.min_gap
+    }
+
+    /// Evaluate every pair at `positions`: the acting pairs' states (lubrication, contact,
+    /// repulsion) and the smallest gap.
+    pub(super) fn evaluate(&mut self, model: &BalanceModel, simbox: &SimBox, positions: &[Vec3], radius: &[f64], species: &[u32]) {
+        let m = model;
+        let level = match m.lubrication {
+            Lubrication::Full => Some(LubricationLevel::Full),
+            Lubrication::Tangential => Some(LubricationLevel::Tangential),
+            Lubrication::Squeeze => Some(LubricationLevel::Squeeze),
+            Lubrication::None => None,
+        };
+        // the lfdem model: lubrication only at positive gaps out of contact, a dashpot in contact
+        let dashpot = m.contact.lfdem;
+        let tracks = m.contact.tracks_history();
+        self.states.clear();
+        self.min_gap = f64::INFINITY;
+        for (k, &(p, q)) in self.pairs.iter().enumerate() {
+            let (pu, qu) = (p as usize, q as usize);
+            let r_vec = simbox.separation(&positions[pu], &positions[qu]);
+            let (a_p, a_q) = (radius[pu], radius[qu]);
+            let geometry = m.contact.geometry(&r_vec, a_p, a_q);
+            let (r, n, overlap) = (geometry.r, geometry.n, geometry.overlap);
+            let xi = 2.0 * r / (a_p + a_q) - 2.0;
+            self.min_gap = self.min_gap.min(xi);
+            let history = if tracks { self.history[k].as_ref() } else { None };
+            let mut contact = m.contact.in_contact(&geometry, history.is_some()).then(|| Box::new(m.contact.evaluate(&geometry, history)));
+            let lub_level = level.filter(|_| xi < m.xi_max && !(dashpot.is_some() && (contact.is_some() || xi <= 0.0)));
+            if let (Some(d), Some(c)) = (&dashpot, contact.as_mut()) {
+                let cp = self.coefficients.get(species[pu], species[qu], a_p, a_q);
+                let cq = self.coefficients.get(species[qu], species[pu], a_q, a_p);
+                c.dashpot = Some(d.resistance(a_p, a_q, n, &cp, &cq));
+            }
+            let repulsion = m.repulsion.map_or(0.0, |rep| rep.force_on_q(a_p, a_q, -overlap));
+            if lub_level.is_none() && contact.is_none() && repulsion == 0.0 && overlap <= 0.0 {
+                continue;
+            }
+            self.states.push(PairState { p, q, k: k as u32, r_vec, r, xi, overlap, lub: None, contact, repulsion });
+            if let Some(level) = lub_level {
+                // built in place: the resistance is most of the state's 430 bytes
+                let xe = m.effective_gap(xi);
+                let cp = self.coefficients.get(species[pu], species[qu], a_p, a_q);
+                let cq = self.coefficients.get(species[qu], species[pu], a_q, a_p);
+                let st = self.states.last_mut().expect("just pushed");
+                st.lub = Some(PairResistance::new(a_p, a_q, n, cp.evaluate(xe, level), cq.evaluate(xe, level)));
+            }
+        }
+        // the next evaluation will act on about as many pairs (no growth by doubling)
+        if self.states.capacity() > self.states.len() + self.states.len() / 4 {
+            self.states.shrink_to(self.states.len() + self.states.len() / 8);
+        }
+    }
+
+    /// The contact histories at the end of a step from `(box0, x0)` to `(box1, x1)` taken
+    /// with velocities `v` over `dt` (module docs of [`crate::contact::law`]); new contacts
+    /// start with unstretched springs, opened ones are dropped. Empty when no histories are kept.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn advance_histories(&self, model: &BalanceModel, box0: &SimBox, x0: &[Vec3], box1: &SimBox, x1: &[Vec3], radius: &[f64], v: &Velocities, dt: f64) -> Vec<Option<ContactHistory>> {
+        if !model.contact.tracks_history() {
+            return Vec::new();
+        }
+        let law = &model.contact;
+        let e = shear_rate_of_strain() * v.gamma_dot;
+        let w_inf = shear_vorticity() * v.gamma_dot;
+        self.pairs
+            .iter()
+            .zip(&self.history)
+            .map(|(&(p, q), h)| {
+                let (pu, qu) = (p as usize, q as usize);
+                let (a_p, a_q) = (radius[pu], radius[qu]);
+                let g1 = law.geometry(&box1.separation(&x1[pu], &x1[qu]), a_p, a_q);
+                match h {
+                    None => law.in_contact(&g1, false).then(ContactHistory::default),
+                    Some(h) => {
+                        let g0 = law.geometry(&box0.separation(&x0[pu], &x0[qu]), a_p, a_q);
+                        let m = kinematics::PairMotion { du_p: v.du[pu], du_q: v.du[qu], dw_p: v.dw(pu), dw_q: v.dw(qu), e: &e };
+                        let spin = (v.dw(pu) + v.dw(qu)) * 0.5 + w_inf;
+                        law.advance(h, &g0, &g1, &m, &spin, dt)
+                    }
+                }
+            })
+            .collect()
+    }
+}

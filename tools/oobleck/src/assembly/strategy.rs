@@ -1,0 +1,356 @@
+//! The solve strategy of the force balance: which factorisation preconditions the solves
+//! and when it is refreshed. The direct path keeps a sparse Cholesky factor of the whole of
+//! `R` ([`CholeskySolver`], faer), the subdomain path Cholesky factors of overlapping
+//! subdomain blocks ([`SubdomainPreconditioner`]); [`crate::scene::SolverMethod::Auto`]
+//! chooses by size ([`AUTO_DIRECT_MAX_PARTICLES`]). A factor is reused as the
+//! preconditioner of conjugate gradients (warm-started from [`super::warm_start`]) until
+//! CG needs more than `solver.refactor_after` iterations; single-precision factors are
+//! refined to full accuracy by CG (BENCHMARKS.md, "Direct factor against subdomains" and
+//! "Memory traffic at large N"). An exact double-precision factor of the current matrix
+//! makes the solves direct and lets a Brownian force be drawn through it ([`crate::brownian`]).
+//! The work counters and phase timings are kept here ([`SolveStats`]).
+
+use super::balance::BalanceError;
+use super::model::{BalanceModel, AUTO_DIRECT_MAX_PARTICLES};
+use super::operator::BlockOperator;
+use super::pattern::BlockPattern;
+use super::solver::{CholeskySolver, SingleStorage, SolveError};
+use super::subdomain::SubdomainPreconditioner;
+use super::warm_start::{Slot, WarmStarts};
+use crate::scene::SolverMethod;
+
+/// The preconditioner of the current pair list.
+enum Preconditioner {
+    /// A Cholesky factor of the whole matrix.
+    Direct(DirectFactor),
+    /// Cholesky factors of the subdomain blocks.
+    Subdomains(SubdomainPreconditioner),
+}
+
+/// The direct path: the compressed-column pattern of the whole matrix (every listed pair),
+/// its values and its Cholesky factor. The subdomain path keeps none of these: its
+/// subdomains have their own patterns.
+struct DirectFactor {
+    pattern: BlockPattern,
+    /// `R` in compressed columns over `pattern`, filled from the operator only when a
+    /// factorisation is due.
+    values: Vec<f64>,
+    /// `values` holds the current operator.
+    values_current: bool,
+    solver: CholeskySolver,
+}
+
+impl DirectFactor {
+    /// Fill the compressed columns from the assembled blocks, if not done since the assembly.
+    fn update_values(&mut self, op: &BlockOperator) {
+        if !self.values_current {
+            self.values.resize(self.pattern.nnz(), 0.0);
+            op.scatter(&self.pattern, &mut self.values);
+            self.values_current = true;
+        }
+    }
+
+    /// Factorise the assembled operator in double precision.
+    fn factorize(&mut self, op: &BlockOperator) -> Result<(), SolveError> {
+        self.update_values(op);
+        self.solver.factorize(&self.pattern, &self.values)
+    }
+
+    /// Factorise the assembled operator in single precision (a CG preconditioner), kept
+    /// as `storage`.
+    fn factorize_single(&mut self, op: &BlockOperator, storage: SingleStorage) -> Result<(), SolveError> {
+        self.update_values(op);
+        self.solver.factorize_single(&self.pattern, &self.values, storage)
+    }
+}
+
+impl Preconditioner {
+    /// Order and analyse the pair list for the method of `model` (resolving `auto` by size).
+    fn analyse(model: &BalanceModel, n: usize, pairs: &[(u32, u32)]) -> Result<Self, SolveError> {
+        let subdomains = match model.method {
+            SolverMethod::Direct => false,
+            SolverMethod::Subdomains => true,
+            SolverMethod::Auto => n > AUTO_DIRECT_MAX_PARTICLES,
+        };
+        Ok(if subdomains {
+            Preconditioner::Subdomains(SubdomainPreconditioner::new(n, model.d, pairs, model.subdomain_size, model.subdomain_overlap, model.ordering))
+        } else {
+            let pattern = BlockPattern::new(n, model.d, pairs);
+            let solver = CholeskySolver::analyse(&pattern, model.ordering)?;
+            Preconditioner::Direct(DirectFactor { pattern, values: Vec::new(), values_current: false, solver })
+        })
+    }
+
+    fn is_direct(&self) -> bool {
+        matches!(self, Preconditioner::Direct(_))
+    }
+
+    /// The direct factor (only called on the direct path).
+    fn direct_ref(&self) -> &DirectFactor {
+        match self {
+            Preconditioner::Direct(s) => s,
+            Preconditioner::Subdomains(_) => unreachable!("direct factor requested with the subdomain preconditioner"),
+        }
+    }
+
+    /// The direct factor, mutable (only called on the direct path).
+    fn direct(&mut self) -> &mut DirectFactor {
+        match self {
+            Preconditioner::Direct(s) => s,
+            Preconditioner::Subdomains(_) => unreachable!("direct solve requested with the subdomain preconditioner"),
+        }
+    }
+
+    /// The operator changed: compressed values filled from the old one are stale.
+    fn operator_changed(&mut self) {
+        if let Preconditioner::Direct(f) = self {
+            f.values_current = false;
+        }
+    }
+
+    fn factor_nnz(&self) -> usize {
+        match self {
+            Preconditioner::Direct(s) => s.solver.factor_nnz(),
+            Preconditioner::Subdomains(s) => s.factor_nnz(),
+        }
+    }
+}
+
+/// Work counters of the linear solves, and wall seconds per phase.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct SolveStats {
+    /// Numeric Cholesky factorisations.
+    pub factorisations: u64,
+    /// Solves done by CG with a reused factor.
+    pub reused: u64,
+    /// Total CG iterations of those solves.
+    pub cg_iterations: u64,
+    /// Seconds evaluating pairs and assembling `R` and the right-hand side.
+    pub assembly_seconds: f64,
+    /// Seconds in numeric factorisations.
+    pub factor_seconds: f64,
+    /// Seconds in triangular solves and CG iterations.
+    pub solve_seconds: f64,
+}
+
+/// The preconditioner of the current pair list, the state of its factor, the warm starts
+/// and the counters of the solves.
+pub(super) struct SolveStrategy {
+    /// The preconditioner (direct factor or subdomain factors) of the current pair list.
+    preconditioner: Preconditioner,
+    /// Subdomain solves since the last factorisation (counted up to 2) and the most CG
+    /// iterations among them.
+    fresh_iterations: Option<(usize, usize)>,
+    /// A factor of the current pattern exists (possibly of an earlier matrix).
+    factor_valid: bool,
+    /// The factor is the double-precision factor of the matrix assembled last: solves are direct.
+    exact_current: bool,
+    /// The last solutions (warm starts of reused-factor CG).
+    warm: WarmStarts,
+    /// The right-hand side being solved.
+    rhs: Vec<f64>,
+    /// Counters: numeric factorisations, CG solves with a reused factor, CG iterations.
+    stats: SolveStats,
+}
+
+impl SolveStrategy {
+    /// Order and analyse the pair list of `n` particles for the method of `model`.
+    pub(super) fn new(model: &BalanceModel, n: usize, pairs: &[(u32, u32)]) -> Result<Self, SolveError> {
+        Ok(SolveStrategy {
+            preconditioner: Preconditioner::analyse(model, n, pairs)?,
+            fresh_iterations: None,
+            factor_valid: false,
+            exact_current: false,
+            warm: WarmStarts::default(),
+            rhs: vec![0.0; n * model.d],
+            stats: SolveStats::default(),
+        })
+    }
+
+    /// A new pair list: a new pattern, ordering and symbolic factorisation; no factor yet.
+    pub(super) fn reanalyse(&mut self, model: &BalanceModel, n: usize, pairs: &[(u32, u32)]) -> Result<(), SolveError> {
+        self.preconditioner = Preconditioner::analyse(model, n, pairs)?;
+        self.factor_valid = false;
+        self.exact_current = false;
+        Ok(())
+    }
+
+    /// The operator was assembled anew: values filled from the old one are stale, and the
+    /// factor is no longer exact.
+    pub(super) fn operator_changed(&mut self) {
+        self.preconditioner.operator_changed();
+        self.exact_current = false;
+    }
+
+    /// Drop the factor kept for reuse (the next solve factorises afresh).
+    pub(super) fn drop_factor(&mut self) {
+        self.factor_valid = false;
+    }
+
+    /// Stored entries of the factor(s).
+    pub(super) fn factor_nnz(&self) -> usize {
+        self.preconditioner.factor_nnz()
+    }
+
+    pub(super) fn stats(&self) -> SolveStats {
+        self.stats
+    }
+
+    /// Count `seconds` of pair evaluation and assembly.
+    pub(super) fn add_assembly_seconds(&mut self, seconds: f64) {
+        self.stats.assembly_seconds += seconds;
+    }
+
+    /// The right-hand side of the last solve.
+    pub(super) fn rhs(&self) -> &[f64] {
+        &self.rhs
+    }
+
+    /// See [`WarmStarts::announce_step`].
+    pub(super) fn announce_step(&mut self, dt: f64) {
+        self.warm.announce_step(dt);
+    }
+
+    /// See [`WarmStarts::step_done`].
+    pub(super) fn step_done(&mut self) {
+        self.warm.step_done();
+    }
+
+    /// Factorise `op` in double precision; the solves are then direct until the next
+    /// assembly. Needs the direct method.
+    pub(super) fn factorize_exact(&mut self, op: &BlockOperator) -> Result<(), BalanceError> {
+        if !self.preconditioner.is_direct() {
+            return Err(BalanceError::Solve(SolveError::Analysis("Brownian forces need the direct factor: set solver.method = \"direct\"".into())));
+        }
+        let t = std::time::Instant::now();
+        self.preconditioner.direct().factorize(op)?;
+        self.stats.factor_seconds += t.elapsed().as_secs_f64();
+        self.stats.factorisations += 1;
+        self.factor_valid = true;
+        self.exact_current = true;
+        Ok(())
+    }
+
+    /// `P^T L psi` through the exact factor of the assembled matrix.
+    /// Panics unless [`SolveStrategy::factorize_exact`] followed the last assembly.
+    pub(super) fn factor_times(&self, psi: &[f64]) -> Vec<f64> {
+        assert!(self.exact_current, "a Brownian force needs the exact factor of the assembled matrix");
+        self.preconditioner.direct_ref().solver.factor_times(psi)
+    }
+
+    /// Solve `op x = b`, warm-starting from slot `slot` of the last solutions: CG
+    /// preconditioned by the previous factor when allowed and convergent, else a fresh
+    /// numeric factorisation and a direct solve.
+    pub(super) fn solve(&mut self, op: &BlockOperator, model: &BalanceModel, slot: Slot, b: &[f64]) -> Result<Vec<f64>, BalanceError> {
+        self.rhs.clear();
+        self.rhs.extend_from_slice(b);
+        let x = if self.exact_current {
+            let mut x = self.rhs.clone();
+            let t = std::time::Instant::now();
+            self.preconditioner.direct().solver.solve_in_place(&mut x);
+            self.stats.solve_seconds += t.elapsed().as_secs_f64();
+            x
+        } else {
+            self.solve_from_guess(op, model, slot)?
+        };
+        self.warm.record(slot, &x);
+        Ok(x)
+    }
+
+    fn solve_from_guess(&mut self, op: &BlockOperator, model: &BalanceModel, slot: Slot) -> Result<Vec<f64>, BalanceError> {
+        let guess = self.warm.guess(slot, self.rhs.len());
+        if !self.preconditioner.is_direct() {
+            return self.subdomain_solve(op, model, guess);
+        }
+        if model.reuse_max_iter > 0 && self.factor_valid {
+            if let Some(mut x) = guess.clone() {
+                if let Some(it) = self.counted_pcg(op, model, &mut x, model.reuse_max_iter) {
+                    self.stats.reused += 1;
+                    if it > model.refactor_after {
+                        self.factor_valid = false;
+                    }
+                    return Ok(x);
+                }
+            }
+        }
+        if let (true, Some(storage)) = (model.reuse_max_iter > 0, model.single_storage(false)) {
+            // a fresh single-precision factor, refined to full accuracy by CG
+            let t = std::time::Instant::now();
+            let factored = self.preconditioner.direct().factorize_single(op, storage).is_ok();
+            self.stats.factor_seconds += t.elapsed().as_secs_f64();
+            if factored {
+                self.factor_valid = true;
+                self.stats.factorisations += 1;
+                let mut x = guess.unwrap_or_else(|| vec![0.0; self.rhs.len()]);
+                if self.counted_pcg(op, model, &mut x, model.reuse_max_iter).is_some() {
+                    return Ok(x);
+                }
+            }
+        }
+        let t = std::time::Instant::now();
+        self.preconditioner.direct().factorize(op)?;
+        self.stats.factor_seconds += t.elapsed().as_secs_f64();
+        self.factor_valid = true;
+        self.stats.factorisations += 1;
+        let mut x = self.rhs.clone();
+        let t = std::time::Instant::now();
+        self.preconditioner.direct().solver.solve_in_place(&mut x);
+        self.stats.solve_seconds += t.elapsed().as_secs_f64();
+        Ok(x)
+    }
+
+    /// CG preconditioned by the subdomain factors, refactorised when a solve needs more
+    /// than `refactor_after` iterations beyond those of the first two solves after the last
+    /// factorisation (the subdomain preconditioner leaves the cut couplings to CG, so its
+    /// iteration count does not fall to one as the direct factor's does).
+    fn subdomain_solve(&mut self, op: &BlockOperator, model: &BalanceModel, guess: Option<Vec<f64>>) -> Result<Vec<f64>, BalanceError> {
+        let max_iter = model.subdomain_max_iter;
+        let mut fresh_attempt = false;
+        loop {
+            if !self.factor_valid {
+                let t = std::time::Instant::now();
+                let single = model.single_storage(true);
+                if let Preconditioner::Subdomains(s) = &mut self.preconditioner {
+                    s.factorize(op, single)?;
+                }
+                self.stats.factor_seconds += t.elapsed().as_secs_f64();
+                self.stats.factorisations += 1;
+                self.factor_valid = true;
+                self.fresh_iterations = None;
+                fresh_attempt = true;
+            }
+            let mut x = guess.clone().unwrap_or_else(|| vec![0.0; self.rhs.len()]);
+            match self.counted_pcg(op, model, &mut x, max_iter) {
+                Some(it) => {
+                    self.stats.reused += u64::from(!fresh_attempt);
+                    // the base: the most iterations of the first two solves after the
+                    // factorisation (a predictor's and a corrector's, whose warm starts differ)
+                    let (count, base) = self.fresh_iterations.unwrap_or((0, 0));
+                    if count < 2 {
+                        self.fresh_iterations = Some((count + 1, base.max(it)));
+                    } else if it > base + model.refactor_after {
+                        self.factor_valid = false;
+                    }
+                    return Ok(x);
+                }
+                None if fresh_attempt => return Err(BalanceError::NotConverged { iterations: max_iter, tol: model.reuse_tol }),
+                None => self.factor_valid = false,
+            }
+        }
+    }
+
+    /// CG preconditioned by the current factor(s), from `x`; counts its time and iterations.
+    fn counted_pcg(&mut self, op: &BlockOperator, model: &BalanceModel, x: &mut [f64], max_iter: usize) -> Option<usize> {
+        let t = std::time::Instant::now();
+        let tol = model.reuse_tol;
+        let done = match &mut self.preconditioner {
+            Preconditioner::Direct(f) => f.solver.solve_pcg(op, &self.rhs, x, tol, max_iter),
+            Preconditioner::Subdomains(s) => super::cg::pcg(op, |z| s.apply_inverse(z), &self.rhs, x, tol, max_iter),
+        };
+        self.stats.solve_seconds += t.elapsed().as_secs_f64();
+        if let Some(it) = done {
+            self.stats.cg_iterations += it as u64;
+        }
+        done
+    }
+}
