@@ -13,7 +13,7 @@
 //!
 //! A fault fires once, in the first force-balance solve of step number `step` (the steps
 //! already taken when it starts; the failing step's diagnostic names it).
-//! Library users set [`crate::integrate::Simulation::fault`]. Binaries read the
+//! Library users call [`crate::integrate::Simulation::set_fault`]. Binaries read the
 //! environment variable [`ENV_VAR`] once at start ([`from_env`]) and [`arm`] the fault for
 //! the process; the run loop of [`crate::run`] hands it to its simulation.
 //! `oobleck-shear` does this: `OOBLECK_INJECT_FAULT=factorisation@120` or `nan@120`.

@@ -36,6 +36,7 @@
 
 use crate::assembly::{BalanceError, BalanceModel, Drive, ForceBalance, Velocities};
 use crate::brownian::BrownianNoise;
+use crate::checkpoint::{from_bits, Checkpoint};
 use oobleck_geometry::SimBox;
 use oobleck_geometry::neighbour::CellList;
 use oobleck_geometry::particles::Particles;
@@ -64,6 +65,17 @@ pub enum StepError {
     /// The box is too small for the interaction range (minimum image would be ambiguous).
     #[error("the box (smallest periodic edge {edge:.3} a) is too small for the neighbour range {range:.3} a: it must be below half the edge")]
     BoxTooSmall { edge: f64, range: f64 },
+}
+
+/// Why a simulation could not be continued from a checkpoint.
+#[derive(Debug, Error)]
+pub enum ResumeError {
+    /// The simulation could not be set up (box too small, analysis failed).
+    #[error(transparent)]
+    Setup(#[from] StepError),
+    /// The checkpoint does not fit the scene, or holds an invalid entry.
+    #[error("{0}")]
+    Checkpoint(String),
 }
 
 /// Wall-clock seconds spent in each phase.
@@ -112,31 +124,32 @@ pub struct StepReport {
     pub snapshot: Snapshot,
 }
 
-/// A rate-controlled simple-shear simulation.
+/// A simple-shear simulation under rate or stress control. Its state changes only through
+/// its steps and the setters below, which keep the balance, the box and the step limits consistent.
 pub struct Simulation {
     /// The scene.
-    pub scene: Scene,
+    scene: Scene,
     /// The box; its Lees-Edwards offset follows the strain.
-    pub simbox: SimBox,
+    simbox: SimBox,
     /// The particles (positions always in the primary box).
-    pub particles: Particles,
+    particles: Particles,
     /// Accumulated strain (grows through a shear reversal), the clock of outputs.
-    pub strain: f64,
+    strain: f64,
     /// Signed box strain `int gamma_dot dt`: the Lees-Edwards offset follows it.
-    pub box_strain: f64,
+    box_strain: f64,
     /// Time, units of 1/gamma_dot.
-    pub time: f64,
+    time: f64,
     /// Length of the last step (time; 0 before the first).
     last_dt: f64,
     /// Steps taken.
-    pub step: u64,
+    step: u64,
     /// Non-affine velocities of the last accepted configuration (with Brownian forces the
     /// deterministic ones, without the response to the noise: see [`Simulation::step_velocities`]).
-    pub velocities: Velocities,
+    velocities: Velocities,
     /// Number of neighbour-list rebuilds.
-    pub rebuilds: u64,
+    rebuilds: u64,
     /// Time spent per phase.
-    pub times: PhaseTimes,
+    times: PhaseTimes,
     balance: ForceBalance,
     cells: CellList,
     skin: f64,
@@ -147,26 +160,26 @@ pub struct Simulation {
     strain_at_rebuild: f64,
     last_positions: Vec<Vec3>,
     /// When set, the next step keeps a copy of the pair states of its starting configuration.
-    pub record_start_states: bool,
+    record_start_states: bool,
     start_states: Vec<crate::assembly::PairState>,
     /// A deliberate fault fired in the step it names ([`crate::fault`]; tests of the failure path).
-    pub fault: Option<crate::fault::Fault>,
+    fault: Option<crate::fault::Fault>,
     /// The thermal energy and random stream, when Brownian forces are on.
     brownian: Option<BrownianNoise>,
     /// Largest step the bound on the free Brownian displacement allows (infinite without).
     dt_brownian: f64,
     /// The velocities that moved the particles in the last step (with Brownian forces they
     /// include the noise; [`Simulation::velocities`] holds the deterministic ones of the start).
-    pub step_velocities: Velocities,
+    step_velocities: Velocities,
     /// With Brownian forces: the response to the step's Brownian force at the start
     /// configuration (the Euler velocity of the noise; empty without).
-    pub start_noise_velocities: Velocities,
+    start_noise_velocities: Velocities,
 }
 
 impl Simulation {
-    /// Set up a simulation of `particles` in `simbox` at accumulated `strain` (the box
-    /// strain starts equal to it; see [`Simulation::set_box_strain`]).
-    pub fn new(scene: Scene, mut simbox: SimBox, particles: Particles, strain: f64) -> Result<Self, StepError> {
+    /// Set up a simulation of the packing `particles` in `simbox` at accumulated `strain`
+    /// (the box strain starts equal to it): time, steps and contact histories start at zero.
+    pub fn from_packing(scene: Scene, mut simbox: SimBox, particles: Particles, strain: f64) -> Result<Self, StepError> {
         simbox.set_strain(strain);
         let phi = particles.packing_fraction(&simbox);
         let model = BalanceModel::new(&scene, phi);
@@ -219,6 +232,126 @@ impl Simulation {
         })
     }
 
+    /// Continue the run whose state `checkpoint` holds, under `scene` (the checkpoint's own,
+    /// parsed): its particles, box and box strain, clock (strain, time, steps, rebuilds),
+    /// spring stiffnesses, contact histories and Brownian random stream. The solver state
+    /// starts afresh, as it does at every checkpoint of the run that wrote it
+    /// ([`Simulation::reset_solver`]), so the continued run is bit-for-bit that run.
+    pub fn from_checkpoint(scene: Scene, checkpoint: &Checkpoint) -> Result<Self, ResumeError> {
+        let c = checkpoint;
+        let mut sim = Simulation::from_packing(scene, c.simbox(), c.particles(), from_bits(c.strain))?;
+        sim.time = from_bits(c.time);
+        sim.step = c.step;
+        sim.rebuilds = c.rebuilds;
+        if let Some(b) = c.box_strain {
+            sim.set_box_strain(from_bits(b));
+        }
+        if let Some([kn, kt]) = c.stiffness {
+            sim.set_stiffness(from_bits(kn), from_bits(kt));
+        }
+        sim.balance.restore_histories(&crate::checkpoint::decode_contacts(&c.contacts).map_err(ResumeError::Checkpoint)?);
+        match (&c.brownian_stream, sim.brownian.as_mut()) {
+            (Some(pos), Some(b)) => b.set_stream_position(pos.parse().map_err(|e| ResumeError::Checkpoint(format!("brownian_stream = {pos:?}: {e}")))?),
+            (None, None) => {}
+            (Some(_), None) => return Err(ResumeError::Checkpoint("the checkpoint holds a Brownian random stream but the scene has no Brownian forces".into())),
+            (None, Some(_)) => return Err(ResumeError::Checkpoint("the scene has Brownian forces but the checkpoint holds no position of their random stream".into())),
+        }
+        Ok(sim)
+    }
+
+    /// The scene.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The box; its Lees-Edwards offset follows the box strain.
+    pub fn simbox(&self) -> &SimBox {
+        &self.simbox
+    }
+
+    /// The particles (positions always in the primary box).
+    pub fn particles(&self) -> &Particles {
+        &self.particles
+    }
+
+    /// Move the particles to `positions` (one per particle, in the primary box), e.g. to
+    /// repeat a step from the same configuration; the neighbour list is rebuilt for them.
+    pub fn set_positions(&mut self, positions: &[Vec3]) -> Result<(), StepError> {
+        assert_eq!(positions.len(), self.particles.len(), "one position per particle");
+        self.particles.position.clear();
+        self.particles.position.extend_from_slice(positions);
+        let t0 = Instant::now();
+        let pairs = self.relist();
+        self.balance.set_pairs(pairs).map_err(|source| StepError::Balance { step: self.step, strain: self.strain, source })?;
+        self.times.neighbour += t0.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    /// Accumulated strain (grows through a shear reversal), the clock of outputs.
+    pub fn strain(&self) -> f64 {
+        self.strain
+    }
+
+    /// Signed box strain `int gamma_dot dt`: the Lees-Edwards offset follows it.
+    pub fn box_strain(&self) -> f64 {
+        self.box_strain
+    }
+
+    /// Time, units of 1/gamma_dot.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+
+    /// Number of neighbour-list rebuilds.
+    pub fn rebuilds(&self) -> u64 {
+        self.rebuilds
+    }
+
+    /// Time spent per phase.
+    pub fn times(&self) -> PhaseTimes {
+        self.times
+    }
+
+    /// Non-affine velocities of the last accepted configuration (with Brownian forces the
+    /// deterministic ones, without the response to the noise: see [`Simulation::step_velocities`]).
+    pub fn velocities(&self) -> &Velocities {
+        &self.velocities
+    }
+
+    /// The velocities that moved the particles in the last step (with Brownian forces they
+    /// include the noise; [`Simulation::velocities`] holds the deterministic ones of the start).
+    pub fn step_velocities(&self) -> &Velocities {
+        &self.step_velocities
+    }
+
+    /// With Brownian forces: the response to the last step's Brownian force at its start
+    /// configuration (the Euler velocity of the noise; empty without).
+    pub fn start_noise_velocities(&self) -> &Velocities {
+        &self.start_noise_velocities
+    }
+
+    /// When set, the next steps keep a copy of the pair states of their starting
+    /// configuration ([`Simulation::start_states`]).
+    pub fn set_record_start_states(&mut self, record: bool) {
+        self.record_start_states = record;
+    }
+
+    /// The deliberate fault armed ([`crate::fault`]).
+    pub fn fault(&self) -> Option<crate::fault::Fault> {
+        self.fault
+    }
+
+    /// Arm a deliberate fault, fired in the step it names ([`crate::fault`]; tests of the
+    /// failure path), or disarm with None.
+    pub fn set_fault(&mut self, fault: Option<crate::fault::Fault>) {
+        self.fault = fault;
+    }
+
     /// Positions at the start of the last step taken (the configuration that
     /// [`Simulation::velocities`] and the first solve's pair states describe).
     pub fn last_positions(&self) -> &[Vec3] {
@@ -240,7 +373,7 @@ impl Simulation {
         Ok(())
     }
 
-    /// Pair states at the start of the last step, kept when [`Simulation::record_start_states`] was set.
+    /// Pair states at the start of the last step, kept when [`Simulation::set_record_start_states`] was set.
     pub fn start_states(&self) -> &[crate::assembly::PairState] {
         &self.start_states
     }

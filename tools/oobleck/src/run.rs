@@ -15,7 +15,7 @@
 //! keeps the numbering of its checkpoint.
 
 use crate::checkpoint::{bits, from_bits, Checkpoint};
-use crate::integrate::{Simulation, Snapshot, StepError};
+use crate::integrate::{ResumeError, Simulation, Snapshot, StepError};
 use crate::io::{Column, FrameRef, FramesWriter, IoError, PackingFile, Provenance, TableWriter, Value};
 use crate::scene::{Scene, UnitSystem};
 use crate::stress::{stress_from_stresslets, Rheology, StressletSums};
@@ -275,7 +275,7 @@ pub fn run_shear(
     // frames record each particle's index in the packing
     let source_index = oobleck_geometry::neighbour::slab_order(&packing.particles.position);
     let particles = packing.particles.renumbered(&source_index);
-    let sim = Simulation::new(scene.clone(), packing.simbox, particles, start_strain).map_err(RunError::Setup)?;
+    let sim = Simulation::from_packing(scene.clone(), packing.simbox, particles, start_strain).map_err(RunError::Setup)?;
     let has_rotation = sim.balance().model().d == 6;
     let o = &scene.output;
     let writers = Writers {
@@ -286,7 +286,7 @@ pub fn run_shear(
             None
         },
         frames: if o.frame_interval > 0.0 {
-            let mut frames = FramesWriter::create(&out.join("frames.h5"), &sim.particles, sim.simbox.dim, has_rotation, provenance)?;
+            let mut frames = FramesWriter::create(&out.join("frames.h5"), sim.particles(), sim.simbox().dim, has_rotation, provenance)?;
             frames.set_source_index(&source_index)?;
             Some(frames)
         } else {
@@ -316,24 +316,10 @@ pub fn resume_shear(out: &Path, provenance: &Provenance, progress: impl FnMut(Pr
     prov.parameters = c.scene.clone();
     prov.inputs = c.inputs.clone();
     prov.seed = scene.thermal_energy().map(|_| scene.brownian.seed);
-    let strain = from_bits(c.strain);
-    let mut sim = Simulation::new(scene.clone(), c.simbox(), c.particles(), strain).map_err(RunError::Setup)?;
-    sim.time = from_bits(c.time);
-    sim.step = c.step;
-    sim.rebuilds = c.rebuilds;
-    if let Some(b) = c.box_strain {
-        sim.set_box_strain(from_bits(b));
-    }
-    if let Some([kn, kt]) = c.stiffness {
-        sim.set_stiffness(from_bits(kn), from_bits(kt));
-    }
-    sim.restore_contacts(&crate::checkpoint::decode_contacts(&c.contacts).map_err(RunError::Checkpoint)?);
-    match (&c.brownian_stream, sim.noise().is_some()) {
-        (Some(pos), true) => sim.set_noise_position(pos.parse().map_err(|e| RunError::Checkpoint(format!("brownian_stream = {pos:?}: {e}")))?),
-        (None, false) => {}
-        (Some(_), false) => return Err(RunError::Checkpoint("the checkpoint holds a Brownian random stream but the scene has no Brownian forces".into())),
-        (None, true) => return Err(RunError::Checkpoint("the scene has Brownian forces but the checkpoint holds no position of their random stream".into())),
-    }
+    let sim = Simulation::from_checkpoint(scene.clone(), &c).map_err(|e| match e {
+        ResumeError::Setup(e) => RunError::Setup(e),
+        ResumeError::Checkpoint(e) => RunError::Checkpoint(e),
+    })?;
     let o = &scene.output;
     let writers = Writers {
         series: TableWriter::resume(&out.join("series.parquet"), series_columns(scene.control.units), &prov, c.series_rows as usize)?,
@@ -375,14 +361,14 @@ fn drive(
 ) -> Result<RunSummary, RunError> {
     let wall0 = Instant::now();
     let cpu0 = cpu_seconds();
-    if sim.fault.is_none() {
-        sim.fault = crate::fault::armed();
+    if sim.fault().is_none() {
+        sim.set_fault(crate::fault::armed());
     }
-    let scene = sim.scene.clone();
+    let scene = sim.scene().clone();
     let Writers { mut series, mut interactions, mut frames } = writers;
     let LoopState { start_strain, target, mut next_series, mut next_frame, mut next_checkpoint, mut frame_index } = st;
-    let n = sim.particles.len();
-    let volume = sim.simbox.stress_volume();
+    let n = sim.particles().len();
+    let volume = sim.simbox().stress_volume();
     let si = scene.output.series_interval;
     let fi = scene.output.frame_interval;
     let ci = scene.output.checkpoint_interval;
@@ -395,25 +381,25 @@ fn drive(
     let e_scale = |s: &nalgebra::Matrix3<f64>| stress_from_stresslets(s, volume);
     loop {
         // A frame is due at the start of this step; the step then runs to the next boundary.
-        let at_frame = fi > 0.0 && sim.strain >= next_frame - slack(next_frame);
+        let at_frame = fi > 0.0 && sim.strain() >= next_frame - slack(next_frame);
         if at_frame {
             next_frame += fi;
         }
         // under stress control with Brownian forces a step's shear rate can be negative (the
         // strain of a finite system fluctuates), so the strain may dip below the start
-        let since = (sim.strain - start_strain).max(0.0);
+        let since = (sim.strain() - start_strain).max(0.0);
         sim.set_drive(schedule.drive_at(since + slack(since)));
         let change = start_strain + schedule.next_change(since + slack(since));
         let boundary = next_series.min(if fi > 0.0 { next_frame } else { f64::INFINITY }).min(target).min(change);
-        sim.record_start_states = at_frame && interactions.is_some();
-        let report = match sim.step(boundary.max(sim.strain)) {
+        sim.set_record_start_states(at_frame && interactions.is_some());
+        let report = match sim.step(boundary.max(sim.strain())) {
             Ok(r) => r,
             Err(source) => return Err(stop_on_trouble(source, &sim, &mut series, interactions.as_mut(), species_table, source_index, provenance, out)),
         };
         // The snapshot describes the configuration at the start of the step.
         if at_frame {
             let t_out = Instant::now();
-            let at = FrameTime { step: sim.step - 1, time: sim.time - report.dt, strain: report.start_strain, box_strain: report.start_box_strain };
+            let at = FrameTime { step: sim.steps() - 1, time: sim.time() - report.dt, strain: report.start_strain, box_strain: report.start_box_strain };
             write_frame(&sim, &at, frame_index, frames.as_mut(), interactions.as_mut())?;
             frame_index += 1;
             output_seconds += t_out.elapsed().as_secs_f64();
@@ -422,9 +408,9 @@ fn drive(
         total.add_scaled(&report.snapshot.stresslets, report.dt);
         total_rate += report.snapshot.gamma_dot * report.dt;
         total_w += report.dt;
-        let done = sim.strain >= target - slack(target) || (scene.time.time_max > 0.0 && sim.time >= scene.time.time_max);
-        let at_change = sim.strain >= change - slack(change);
-        if sim.strain >= next_series - slack(next_series) || done || at_change {
+        let done = sim.strain() >= target - slack(target) || (scene.time.time_max > 0.0 && sim.time() >= scene.time.time_max);
+        let at_change = sim.strain() >= change - slack(change);
+        if sim.strain() >= next_series - slack(next_series) || done || at_change {
             let w = avg.weight;
             let mean = avg.stresslets.scaled(1.0 / w);
             let gamma_dot = avg.gamma_dot / w;
@@ -432,8 +418,8 @@ fn drive(
             let all = Rheology::of(&e_scale(&mean.total()));
             let eta_r = 1.0 + all.sigma_xy / gamma_dot;
             let mut row: Vec<Value> = vec![
-                sim.strain.into(),
-                sim.time.into(),
+                sim.strain().into(),
+                sim.time().into(),
                 gamma_dot.into(),
                 (gamma_dot + all.sigma_xy).into(),
                 avg.dt_min.into(),
@@ -459,8 +445,8 @@ fn drive(
                 Value::F64(avg.min_gap),
                 Value::F64(avg.max_overlap),
                 Value::F64(avg.interactions / w),
-                Value::I64(sim.step as i64),
-                Value::I64(sim.rebuilds as i64),
+                Value::I64(sim.steps() as i64),
+                Value::I64(sim.rebuilds() as i64),
                 Value::F64(wall0.elapsed().as_secs_f64()),
                 Value::F64(cpu_seconds() - cpu0),
             ]);
@@ -468,18 +454,18 @@ fn drive(
             series.push_row(&row)?;
             series.flush()?;
             output_seconds += t_out.elapsed().as_secs_f64();
-            progress(Progress { strain: sim.strain - start_strain, target: scene.time.strain, steps: sim.step, eta_r });
-            if sim.strain - start_strain < scene.contact.adapt_strain {
+            progress(Progress { strain: sim.strain() - start_strain, target: scene.time.strain, steps: sim.steps(), eta_r });
+            if sim.strain() - start_strain < scene.contact.adapt_strain {
                 adapt_stiffness(&mut sim, &scene, &avg);
             }
             avg = IntervalAverage::new();
-            while next_series <= sim.strain + slack(sim.strain) {
+            while next_series <= sim.strain() + slack(sim.strain()) {
                 next_series += si;
             }
             let interrupt = if done { None } else { crate::interrupt::requested() };
-            let scheduled = !done && sim.strain >= next_checkpoint - slack(next_checkpoint);
+            let scheduled = !done && sim.strain() >= next_checkpoint - slack(next_checkpoint);
             if scheduled || interrupt.is_some() {
-                while scheduled && next_checkpoint <= sim.strain + slack(sim.strain) {
+                while scheduled && next_checkpoint <= sim.strain() + slack(sim.strain()) {
                     next_checkpoint += ci;
                 }
                 let t_out = Instant::now();
@@ -488,7 +474,7 @@ fn drive(
                 cp.write(out)?;
                 output_seconds += t_out.elapsed().as_secs_f64();
                 if let Some(signal) = interrupt {
-                    return Err(RunError::Interrupted { signal, strain: sim.strain, checkpoint: out.join(crate::checkpoint::CHECKPOINT_FILE) });
+                    return Err(RunError::Interrupted { signal, strain: sim.strain(), checkpoint: out.join(crate::checkpoint::CHECKPOINT_FILE) });
                 }
             }
         }
@@ -499,11 +485,11 @@ fn drive(
     let t_out = Instant::now();
     // a frame due at the final strain (the strain a multiple of the frame interval): the
     // final state, observed without a further step
-    if fi > 0.0 && sim.strain >= next_frame - slack(next_frame) {
+    if fi > 0.0 && sim.strain() >= next_frame - slack(next_frame) {
         if let Err(source) = sim.observe() {
             return Err(stop_on_trouble(source, &sim, &mut series, interactions.as_mut(), species_table, source_index, provenance, out));
         }
-        let at = FrameTime { step: sim.step, time: sim.time, strain: sim.strain, box_strain: sim.box_strain };
+        let at = FrameTime { step: sim.steps(), time: sim.time(), strain: sim.strain(), box_strain: sim.box_strain() };
         write_frame(&sim, &at, frame_index, frames.as_mut(), interactions.as_mut())?;
     }
     series.finish()?;
@@ -513,17 +499,17 @@ fn drive(
     if let Some(f) = frames {
         f.finish()?;
     }
-    crate::io::write_packing_at_strain(&out.join("final.h5"), &sim.simbox, &sim.particles, species_table, sim.strain, source_index, provenance)?;
+    crate::io::write_packing_at_strain(&out.join("final.h5"), sim.simbox(), sim.particles(), species_table, sim.strain(), source_index, provenance)?;
     output_seconds += t_out.elapsed().as_secs_f64();
     let mean_eta = 1.0 + Rheology::of(&e_scale(&total.scaled(1.0 / total_w).total())).sigma_xy / (total_rate / total_w);
     let (matrix_nnz, factor_nnz) = sim.balance().matrix_stats();
     Ok(RunSummary {
-        steps: sim.step,
-        strain: sim.strain,
+        steps: sim.steps(),
+        strain: sim.strain(),
         wall_seconds: wall0.elapsed().as_secs_f64(),
         cpu_seconds: cpu_seconds() - cpu0,
-        rebuilds: sim.rebuilds,
-        times: sim.times,
+        rebuilds: sim.rebuilds(),
+        times: sim.times(),
         mean_eta_r: mean_eta,
         matrix_nnz,
         factor_nnz,
@@ -582,10 +568,10 @@ fn stop_on_trouble(
         if let Some(t) = interactions {
             t.flush()?;
         }
-        crate::io::write_packing_at_strain(&last_good, &sim.simbox, &sim.particles, species_table, sim.strain, source_index, provenance)
+        crate::io::write_packing_at_strain(&last_good, sim.simbox(), sim.particles(), species_table, sim.strain(), source_index, provenance)
     })();
     match saved {
-        Ok(()) => RunError::Numerical { source, strain: sim.strain, last_good },
+        Ok(()) => RunError::Numerical { source, strain: sim.strain(), last_good },
         Err(e) => RunError::Io(e),
     }
 }
@@ -603,10 +589,10 @@ struct FrameTime {
 fn write_frame(sim: &Simulation, at: &FrameTime, frame_index: i64, frames: Option<&mut FramesWriter>, interactions: Option<&mut TableWriter>) -> Result<(), IoError> {
     if let Some(fw) = frames {
         let pos = sim.last_positions();
-        let v = &sim.velocities;
+        let v = sim.velocities();
         let u: Vec<Vec3> = v.du.iter().zip(pos).map(|(du, x)| du + Vec3::new(v.gamma_dot * x.y, 0.0, 0.0)).collect();
         let w: Vec<Vec3> = v.dw.iter().map(|dw| dw + crate::assembly::balance::shear_vorticity() * v.gamma_dot).collect();
-        let mut b = sim.simbox.clone();
+        let mut b = sim.simbox().clone();
         b.set_strain(at.box_strain);
         let has_rotation = sim.balance().model().d == 6;
         fw.append(&FrameRef {
@@ -628,7 +614,7 @@ fn write_frame(sim: &Simulation, at: &FrameTime, frame_index: i64, frames: Optio
 
 fn write_interactions(t: &mut TableWriter, sim: &Simulation, frame: i64, strain: f64) -> Result<(), IoError> {
     let b = sim.balance();
-    let v = &sim.velocities;
+    let v = sim.velocities();
     for st in sim.start_states() {
         if st.lub.is_none() && !st.in_contact() && st.repulsion == 0.0 {
             continue;
@@ -673,17 +659,17 @@ fn make_checkpoint(
     series: &TableWriter,
     interactions: Option<&TableWriter>,
 ) -> Checkpoint {
-    let (positions, radii, edges, two_d) = Checkpoint::encode_particles(&sim.particles, &sim.simbox);
+    let (positions, radii, edges, two_d) = Checkpoint::encode_particles(sim.particles(), sim.simbox());
     let [start, target, next_series, next_frame, next_checkpoint] = loop_strains.map(bits);
     Checkpoint {
         format_version: 1,
         scene: scene.to_toml(),
         start_strain: start,
         target_strain: target,
-        strain: bits(sim.strain),
-        time: bits(sim.time),
-        step: sim.step,
-        rebuilds: sim.rebuilds,
+        strain: bits(sim.strain()),
+        time: bits(sim.time()),
+        step: sim.steps(),
+        rebuilds: sim.rebuilds(),
         next_series,
         next_frame,
         next_checkpoint,
@@ -694,12 +680,12 @@ fn make_checkpoint(
         two_d,
         positions,
         radii,
-        species: sim.particles.species.clone(),
+        species: sim.particles().species.clone(),
         species_table: species_table.iter().map(|r| (bits(r.radius), bits(r.share_asked), bits(r.share_achieved), r.count as u64)).collect(),
         inputs: provenance.inputs.clone(),
         contacts: crate::checkpoint::encode_contacts(&sim.balance().contact_histories()),
         stiffness: Some([bits(sim.stiffness().0), bits(sim.stiffness().1)]),
-        box_strain: Some(bits(sim.box_strain)),
+        box_strain: Some(bits(sim.box_strain())),
         brownian_stream: sim.noise().map(|b| b.stream_position().to_string()),
         source_index: source_index.map(<[u32]>::to_vec),
     }

@@ -35,14 +35,14 @@ fn a_free_sphere_diffuses_with_the_stokes_einstein_coefficients() {
     assert_eq!(scene.hydro.lubrication, Lubrication::Full);
     let simbox = SimBox::new_3d(24.0, 24.0, 24.0);
     let particles = Particles { position: vec![Vec3::new(6.0, 6.0, 6.0), Vec3::new(18.0, 18.0, 18.0)], radius: vec![1.0, 1.0], species: vec![0, 0] };
-    let mut sim = Simulation::new(scene, simbox, particles, 0.0).unwrap();
+    let mut sim = Simulation::from_packing(scene, simbox, particles, 0.0).unwrap();
     sim.set_drive(Drive::Rate(0.0));
     let steps = 3000;
     let (mut sum_t, mut sum_r, mut count) = (0.0, 0.0, 0usize);
     for _ in 0..steps {
         sim.step(f64::INFINITY).unwrap();
         assert!(sim.balance().states().is_empty(), "the spheres must stay out of each other's range");
-        let v = &sim.step_velocities;
+        let v = sim.step_velocities();
         for i in 0..2 {
             sum_t += (v.du[i] * dt).norm_squared();
             sum_r += (v.dw[i] * dt).norm_squared();
@@ -161,13 +161,13 @@ fn drift_by_differences(scene: &Scene, simbox: &SimBox, particles: &Particles, k
 /// step to the velocity that moved the particles, for each of the 12 unknowns, from
 /// `samples` steps each starting from the same configuration.
 fn sampled_drift(mut sim: Simulation, samples: usize) -> (Vec<f64>, Vec<f64>) {
-    let start = sim.particles.position.clone();
+    let start = sim.particles().position.clone();
     let mut sum = [0.0; 12];
     let mut sum_sq = [0.0; 12];
     for _ in 0..samples {
-        sim.particles.position.clone_from(&start);
+        sim.set_positions(&start).unwrap();
         sim.step(f64::INFINITY).unwrap();
-        let (u, u0) = (&sim.step_velocities, &sim.start_noise_velocities);
+        let (u, u0) = (sim.step_velocities(), sim.start_noise_velocities());
         for p in 0..2 {
             for c in 0..3 {
                 let x = [u.du[p][c] - u0.du[p][c], u.dw[p][c] - u0.dw[p][c]];
@@ -201,7 +201,7 @@ fn the_midpoint_step_has_the_drift_that_keeps_equilibrium() {
     let expected = drift_by_differences(&scene, &simbox, &particles, kt);
     let n = (particles.position[1] - particles.position[0]).normalize();
     let sep = |v: &[f64]| (Vec3::new(v[6], v[7], v[8]) - Vec3::new(v[0], v[1], v[2])).dot(&n);
-    let mut sim = Simulation::new(scene.clone(), simbox.clone(), particles.clone(), 0.0).unwrap();
+    let mut sim = Simulation::from_packing(scene.clone(), simbox.clone(), particles.clone(), 0.0).unwrap();
     sim.set_drive(Drive::Rate(0.0));
     let (mean, se) = sampled_drift(sim, 40000);
     for i in 0..12 {
@@ -215,7 +215,7 @@ fn the_midpoint_step_has_the_drift_that_keeps_equilibrium() {
     // plain Euler (which the scene validation refuses with Brownian forces) has no drift
     let mut euler = scene;
     euler.time.integrator = Integrator::Euler;
-    let mut sim = Simulation::new(euler, simbox, particles, 0.0).unwrap();
+    let mut sim = Simulation::from_packing(euler, simbox, particles, 0.0).unwrap();
     sim.set_drive(Drive::Rate(0.0));
     let (mean_euler, _) = sampled_drift(sim, 50);
     assert!(mean_euler.iter().all(|m| *m == 0.0), "Euler takes the start velocity: no drift");
@@ -229,9 +229,9 @@ fn sheared_viscosity(pe: Option<f64>, seed: u64, simbox: &SimBox, particles: &Pa
     let mut scene = brownian_scene(pe.unwrap_or(0.0), 0.0);
     scene.brownian.seed = seed;
     scene.contact.kn = 2e4;
-    let mut sim = Simulation::new(scene, simbox.clone(), particles.clone(), 0.0).unwrap();
+    let mut sim = Simulation::from_packing(scene, simbox.clone(), particles.clone(), 0.0).unwrap();
     let (mut w, mut s_xy, mut s_b) = (0.0, 0.0, 0.0);
-    while sim.strain < strain - 1e-12 {
+    while sim.strain() < strain - 1e-12 {
         let r = sim.step(strain).unwrap();
         w += r.dt;
         s_xy += r.dt * r.snapshot.stresslets.total()[(0, 1)];

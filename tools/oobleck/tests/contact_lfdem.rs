@@ -194,14 +194,14 @@ fn a_pressed_pair_relaxes_with_the_time_constant_of_its_spring_and_dashpot() {
         let t_relax = (1.0 + x * m) / (k * m);
         let mut scene = scene("tangential", 0.0);
         scene.time.dt_fixed = t_relax / 200.0;
-        let mut sim = Simulation::new(scene, simbox, p, 0.0).unwrap();
+        let mut sim = Simulation::from_packing(scene, simbox, p, 0.0).unwrap();
         let end = 3.0 * t_relax;
         let mut checked = 0;
-        while sim.time < end {
+        while sim.time() < end {
             sim.step(f64::INFINITY).unwrap();
-            let overlap = a0 + a1 - sim.simbox.separation(&sim.particles.position[0], &sim.particles.position[1]).norm();
-            let expected = delta0 * (-sim.time / t_relax).exp();
-            assert!((overlap - expected).abs() <= 5e-3 * expected, "a = ({a0}, {a1}), t = {}: overlap {overlap} against {expected}", sim.time);
+            let overlap = a0 + a1 - sim.simbox().separation(&sim.particles().position[0], &sim.particles().position[1]).norm();
+            let expected = delta0 * (-sim.time() / t_relax).exp();
+            assert!((overlap - expected).abs() <= 5e-3 * expected, "a = ({a0}, {a1}), t = {}: overlap {overlap} against {expected}", sim.time());
             checked += 1;
         }
         assert!(checked >= 500);

@@ -485,13 +485,13 @@ fn reused_factor_cg_matches_direct_solves() {
         reuse.solver.refactor_after = 8;
         reuse.solver.reuse_tol = 1e-10;
         reuse.solver.factor_precision = precision;
-        let mut a = Simulation::new(direct.clone(), simbox.clone(), p.clone(), 0.0).unwrap();
-        let mut b = Simulation::new(reuse, simbox.clone(), p.clone(), 0.0).unwrap();
+        let mut a = Simulation::from_packing(direct.clone(), simbox.clone(), p.clone(), 0.0).unwrap();
+        let mut b = Simulation::from_packing(reuse, simbox.clone(), p.clone(), 0.0).unwrap();
         for _ in 0..30 {
             a.step(1.0).unwrap();
             b.step(1.0).unwrap();
-            let scale = a.velocities.max_speed();
-            for (u, v) in a.velocities.du.iter().zip(&b.velocities.du) {
+            let scale = a.velocities().max_speed();
+            for (u, v) in a.velocities().du.iter().zip(&b.velocities().du) {
                 assert!((u - v).norm() < 1e-6 * scale, "{precision:?}: {u} vs {v}");
             }
         }

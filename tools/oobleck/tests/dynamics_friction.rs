@@ -29,9 +29,9 @@ fn dense_frictional_shear_obeys_coulomb_at_every_step() {
     let scene = frictional_scene();
     let (mu_s, mu_d) = (scene.friction.mu, scene.friction.mu * scene.friction.mu_dynamic_ratio);
     let kn = scene.contact.kn;
-    let mut sim = Simulation::new(scene, simbox, particles, 0.0).unwrap();
+    let mut sim = Simulation::from_packing(scene, simbox, particles, 0.0).unwrap();
     let (mut sticking, mut sliding) = (0usize, 0usize);
-    while sim.strain < 0.3 - 1e-12 {
+    while sim.strain() < 0.3 - 1e-12 {
         let report = sim.step(0.3).unwrap();
         assert!(report.snapshot.max_overlap < 0.1);
         for st in sim.balance().states() {
@@ -74,9 +74,9 @@ fn pair_run(shift_y: f64) -> Vec<(Vec3, f64)> {
     scene.friction.kt = 50.0;
     // the two runs are compared to 1e-8: solve to round-off, not to the default tolerance
     scene.solver.reuse_tol = 1e-12;
-    let mut sim = Simulation::new(scene, simbox, particles, 0.0).unwrap();
+    let mut sim = Simulation::from_packing(scene, simbox, particles, 0.0).unwrap();
     let mut out = Vec::new();
-    while sim.strain < 1.0 - 1e-12 {
+    while sim.strain() < 1.0 - 1e-12 {
         sim.step(1.0).unwrap();
         let h = sim.balance().contact_histories();
         let stretch = h.first().map(|(_, h)| h.stretch).unwrap_or_else(Vec3::zeros);

@@ -13,7 +13,7 @@ fn max_overlap(sim: &Simulation) -> f64 {
     sim.balance()
         .states()
         .iter()
-        .map(|s| s.overlap / sim.particles.radius[s.p as usize].min(sim.particles.radius[s.q as usize]))
+        .map(|s| s.overlap / sim.particles().radius[s.p as usize].min(sim.particles().radius[s.q as usize]))
         .fold(0.0, f64::max)
 }
 
@@ -35,15 +35,15 @@ impl Watch {
 
     fn check(&mut self, sim: &Simulation, r: &StepReport) {
         let k = self.steps;
-        assert!(sim.particles.position.iter().all(|x| x.iter().all(|c| c.is_finite())), "step {k}: non-finite position");
-        let v = &sim.velocities;
+        assert!(sim.particles().position.iter().all(|x| x.iter().all(|c| c.is_finite())), "step {k}: non-finite position");
+        let v = sim.velocities();
         assert!(v.du.iter().chain(&v.dw).all(|u| u.iter().all(|c| c.is_finite())) && v.gamma_dot.is_finite(), "step {k}: non-finite velocity");
         assert!(r.snapshot.stresslets.total().iter().all(|s| s.is_finite()), "step {k}: non-finite stress");
         // overlaps at the start of the step and at the last solve of the step
         let overlap = r.snapshot.max_overlap.max(max_overlap(sim));
         self.worst_overlap = self.worst_overlap.max(overlap);
         assert!(overlap < self.overlap_bound, "step {k}: overlap {overlap} above the bound {}", self.overlap_bound);
-        assert!(r.dt >= sim.scene.time.dt_min && r.dt.is_finite(), "step {k}: dt {} below dt_min", r.dt);
+        assert!(r.dt >= sim.scene().time.dt_min && r.dt.is_finite(), "step {k}: dt {} below dt_min", r.dt);
         self.dt_lo = self.dt_lo.min(r.dt);
         self.dt_hi = self.dt_hi.max(r.dt);
         self.steps += 1;
@@ -58,14 +58,14 @@ impl Watch {
 #[test]
 fn phi_064_rate_control_stays_bounded() {
     let (simbox, particles, _) = generate(&PackSpec { n: 200, phi: 0.64, seed: 5, ..PackSpec::default() }).unwrap();
-    let mut sim = Simulation::new(Scene::default(), simbox, particles, 0.0).unwrap();
+    let mut sim = Simulation::from_packing(Scene::default(), simbox, particles, 0.0).unwrap();
     let mut watch = Watch::new(0.05);
-    while sim.strain < 0.02 - 1e-12 {
+    while sim.strain() < 0.02 - 1e-12 {
         let r = sim.step(0.02).unwrap();
         watch.check(&sim, &r);
     }
     eprintln!("phi 0.64: {} steps, dt {:.2e} to {:.2e}, largest overlap {:.4}", watch.steps, watch.dt_lo, watch.dt_hi, watch.worst_overlap);
-    assert!(watch.dt_lo < sim.scene.time.dt_max * 0.1, "dt adapts: {}", watch.dt_lo);
+    assert!(watch.dt_lo < sim.scene().time.dt_max * 0.1, "dt adapts: {}", watch.dt_lo);
 }
 
 /// Stiff springs (kn = 1e6 F0/a): overlaps stay below 1e-3 a (force balance: the contact
@@ -77,17 +77,17 @@ fn stiff_springs_keep_overlaps_tiny() {
     let (simbox, particles, _) = generate(&PackSpec { n: 150, phi: 0.55, seed: 2, ..PackSpec::default() }).unwrap();
     let mut scene = Scene::default();
     scene.contact.kn = 1e6;
-    let mut sim = Simulation::new(scene, simbox, particles, 0.0).unwrap();
+    let mut sim = Simulation::from_packing(scene, simbox, particles, 0.0).unwrap();
     let mut watch = Watch::new(1e-3);
-    while sim.strain < 0.02 - 1e-12 {
+    while sim.strain() < 0.02 - 1e-12 {
         let r = sim.step(0.02).unwrap();
         // the last step is shortened to land on the strain: leave it out of the range
-        if sim.strain < 0.02 - 1e-12 {
+        if sim.strain() < 0.02 - 1e-12 {
             watch.check(&sim, &r);
         }
     }
     eprintln!("kn 1e6: {} steps, dt {:.2e} to {:.2e}, largest overlap {:.2e}", watch.steps, watch.dt_lo, watch.dt_hi, watch.worst_overlap);
-    assert!(watch.dt_hi < 0.1 * sim.scene.time.dt_max && watch.dt_hi > 1.1 * watch.dt_lo, "dt adapts: {} to {}", watch.dt_lo, watch.dt_hi);
+    assert!(watch.dt_hi < 0.1 * sim.scene().time.dt_max && watch.dt_hi > 1.1 * watch.dt_lo, "dt adapts: {} to {}", watch.dt_lo, watch.dt_hi);
 }
 
 /// A start with overlaps up to 15 % of a: the springs push the spheres apart without
@@ -99,14 +99,14 @@ fn stiff_springs_keep_overlaps_tiny() {
 #[test]
 fn overlapping_start_relaxes() {
     let (simbox, particles) = random_spheres(80, 12.0, 1.4, -0.15, 4);
-    let mut sim = Simulation::new(Scene::default(), simbox, particles, 0.0).unwrap();
+    let mut sim = Simulation::from_packing(Scene::default(), simbox, particles, 0.0).unwrap();
     let r = sim.step(0.01).unwrap();
     let initial = r.snapshot.max_overlap;
     assert!(initial > 0.05 && initial <= 0.15 + 1e-12, "initial overlap {initial}");
     let mut watch = Watch::new(initial + 1e-12);
     watch.check(&sim, &r);
     let dt_start = r.dt;
-    while sim.strain < 0.1 - 1e-12 {
+    while sim.strain() < 0.1 - 1e-12 {
         let r = sim.step(0.1).unwrap();
         watch.check(&sim, &r);
     }
@@ -167,7 +167,7 @@ fn pushed_pair(h: f64) -> Simulation {
     // the solved speed is compared with the law to 1e-8: solve to round-off
     scene.solver.reuse_tol = 1e-12;
     scene.validate("test").unwrap();
-    let mut sim = Simulation::new(scene, simbox, particles, 0.0).unwrap();
+    let mut sim = Simulation::from_packing(scene, simbox, particles, 0.0).unwrap();
     sim.set_external_forces(vec![Vec3::new(0.0, 0.0, PUSH), Vec3::new(0.0, 0.0, -PUSH)]);
     sim
 }
@@ -177,7 +177,7 @@ fn pushed_pair(h: f64) -> Simulation {
 fn gap_and_speed(sim: &Simulation) -> (f64, f64) {
     let x = sim.last_positions();
     let h = (x[1] - x[0]).norm() - 2.0;
-    let v = &sim.velocities;
+    let v = sim.velocities();
     (h, (v.du[1] - v.du[0]).z)
 }
 
@@ -262,7 +262,7 @@ fn pushed_pair_closes_by_the_lubrication_law_and_stays_apart() {
         assert!(speed.is_finite() && r.snapshot.max_overlap == 0.0);
         let law = -2.0 * PUSH / squeeze_resistance(h + SQUEEZE_DELTA);
         worst_speed = worst_speed.max((speed - law).abs() / law.abs());
-        let t = sim.time - r.dt; // the time of the configuration at gap h
+        let t = sim.time() - r.dt; // the time of the configuration at gap h
         worst_time = worst_time.max((t - closing_time(h_start, h, PUSH, SQUEEZE_DELTA)).abs());
         if steps == 0 {
             dt_first = r.dt;
@@ -275,14 +275,14 @@ fn pushed_pair_closes_by_the_lubrication_law_and_stays_apart() {
         }
         assert!(steps < 10_000, "the gap should reach {h_end:e}: it is {h:e}");
     }
-    let end_gap = (sim.particles.position[1] - sim.particles.position[0]).norm() - 2.0;
+    let end_gap = (sim.particles().position[1] - sim.particles().position[0]).norm() - 2.0;
     assert!(end_gap > 0.0, "gap after the last step {end_gap:e}");
     eprintln!("{steps} steps to gap {last_gap:e}; dt {dt_first:.3e} -> {dt_last:.3e}; speed error {worst_speed:.2e}; time error {worst_time:.2e} (closing time {:.4})", closing_time(h_start, last_gap, PUSH, SQUEEZE_DELTA));
     assert!(worst_speed < 1e-8, "approach speed vs the lubrication law: {worst_speed:e}");
-    let z = 4.0 * PUSH * sim.scene.time.dt_max;
+    let z = 4.0 * PUSH * sim.scene().time.dt_max;
     let time_tol = steps as f64 * z.powi(3) / 24.0;
     assert!(worst_time < time_tol, "time vs the closed-form closing time: {worst_time:e} (bound {time_tol:e})");
-    let dt_cap = sim.scene.time.dt_max;
+    let dt_cap = sim.scene().time.dt_max;
     assert!(dt_first < 0.5 * dt_cap && (dt_last - dt_cap).abs() < 1e-12, "dt adapts: {dt_first} -> {dt_last}");
 }
 
@@ -310,12 +310,12 @@ fn stress_controlled_run(mu: f64, t_end: f64, watch: &mut Watch) -> (Vec<(f64, f
     scene.contact.kn = 2000.0 * JAM_STRESS;
     scene.friction.kt = 1000.0 * JAM_STRESS;
     scene.validate("test").unwrap();
-    let mut sim = Simulation::new(scene, simbox, particles, 0.0).unwrap();
+    let mut sim = Simulation::from_packing(scene, simbox, particles, 0.0).unwrap();
     let mut rates = Vec::new();
-    while sim.time < t_end {
+    while sim.time() < t_end {
         let r = sim.step(f64::INFINITY).unwrap();
         watch.check(&sim, &r);
-        rates.push((sim.time - r.dt, r.snapshot.gamma_dot));
+        rates.push((sim.time() - r.dt, r.snapshot.gamma_dot));
     }
     (rates, sim)
 }
@@ -357,7 +357,7 @@ fn frictional_phi_060_jams_under_stress_control() {
     let (late, late0) = (late_rate(&rates, t_end), late_rate(&rates0, t_end));
     eprintln!(
         "phi 0.60, sigma {JAM_STRESS}: start rate {start:.4e}; late rate mu=1 {late:.4e} (strain {:.4}, {} steps, dt {:.2e} to {:.2e}, overlap {:.4}), mu=0 {late0:.4e} ({} steps, overlap {:.4})",
-        sim.strain, frictional.steps, frictional.dt_lo, frictional.dt_hi, frictional.worst_overlap, frictionless.steps, frictionless.worst_overlap
+        sim.strain(), frictional.steps, frictional.dt_lo, frictional.dt_hi, frictional.worst_overlap, frictionless.steps, frictionless.worst_overlap
     );
     assert!(late < start / 10.0, "mu = 1 jams: late rate {late:e} vs start {start:e}");
     assert!(late < late0 / 5.0, "mu = 1 {late:e} vs mu = 0 {late0:e}");

@@ -24,14 +24,14 @@ fn run(integrator: Integrator, dt: f64, strain: f64) -> Vec<Vec3> {
         radius: vec![1.0, 1.4, 1.0],
         species: vec![0, 1, 0],
     };
-    let mut sim = Simulation::new(scene, simbox, particles, 0.0).unwrap();
-    while sim.strain < strain - 1e-12 {
+    let mut sim = Simulation::from_packing(scene, simbox, particles, 0.0).unwrap();
+    while sim.strain() < strain - 1e-12 {
         sim.step(strain).unwrap();
     }
     for st in sim.balance().states() {
         assert!(st.lub.is_some(), "every pair stays within the lubrication range");
     }
-    sim.particles.position
+    sim.particles().position.clone()
 }
 
 fn error(a: &[Vec3], b: &[Vec3]) -> f64 {

@@ -27,24 +27,24 @@ fn forward_and_back(disp_max: f64, strain: f64) -> (f64, f64, f64) {
     // solves to round-off: the test resolves reversibility at 1e-10 a
     scene.solver.reuse_tol = 1e-13;
     let start = p.position.clone();
-    let mut sim = Simulation::new(scene, simbox, p, 0.0).unwrap();
+    let mut sim = Simulation::from_packing(scene, simbox, p, 0.0).unwrap();
     sim.set_drive(Drive::Rate(1.0));
-    while sim.strain < strain - 1e-12 {
+    while sim.strain() < strain - 1e-12 {
         sim.step(strain).unwrap();
     }
     let affine = |x: &oobleck_geometry::Vec3, box_strain: f64| oobleck_geometry::Vec3::new(x.x + box_strain * x.y, x.y, x.z);
     let excursion = start
         .iter()
-        .zip(&sim.particles.position)
-        .map(|(x0, x)| sim.simbox.separation(&affine(x0, sim.box_strain), x).norm())
+        .zip(&sim.particles().position)
+        .map(|(x0, x)| sim.simbox().separation(&affine(x0, sim.box_strain()), x).norm())
         .fold(0.0, f64::max);
     sim.set_drive(Drive::Rate(-1.0));
-    while sim.strain < 2.0 * strain - 1e-12 {
+    while sim.strain() < 2.0 * strain - 1e-12 {
         sim.step(2.0 * strain).unwrap();
     }
-    assert!((sim.strain - 2.0 * strain).abs() < 1e-12, "accumulated strain {}", sim.strain);
-    let back = start.iter().zip(&sim.particles.position).map(|(x0, x)| sim.simbox.separation(x0, x).norm()).fold(0.0, f64::max);
-    (back, excursion, sim.box_strain)
+    assert!((sim.strain() - 2.0 * strain).abs() < 1e-12, "accumulated strain {}", sim.strain());
+    let back = start.iter().zip(&sim.particles().position).map(|(x0, x)| sim.simbox().separation(x0, x).norm()).fold(0.0, f64::max);
+    (back, excursion, sim.box_strain())
 }
 
 /// Reference: kinematic reversibility of Stokes flow (Pine, Gollub, Brady & Leshansky,

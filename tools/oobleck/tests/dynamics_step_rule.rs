@@ -86,17 +86,17 @@ fn sheared_packing_steps_follow_the_rule() {
         let mut scene = Scene::default();
         scene.time.disp_fraction = fraction;
         let (disp_max, cap) = (scene.time.disp_max, scene.time.disp_cap);
-        let mut sim = Simulation::new(scene, simbox.clone(), particles.clone(), 0.0).unwrap();
+        let mut sim = Simulation::from_packing(scene, simbox.clone(), particles.clone(), 0.0).unwrap();
         let mut steps_beyond = 0;
         for step in 0..30 {
             let r = sim.step(1.0).unwrap();
-            // sim.velocities are the step's start velocities, from which dt was chosen
-            let disp: Vec<f64> = sim.velocities.du.iter().map(|u| u.norm() * r.dt).collect();
+            // sim.velocities() are the step's start velocities, from which dt was chosen
+            let disp: Vec<f64> = sim.velocities().du.iter().map(|u| u.norm() * r.dt).collect();
             let beyond = disp.iter().filter(|&&d| d > disp_max * (1.0 + 1e-12)).count();
             let largest = disp.iter().copied().fold(0.0, f64::max);
             assert!(beyond <= allowed, "fraction {fraction}, step {step}: {beyond} particles beyond disp_max, {allowed} allowed");
             assert!(largest <= cap * disp_max * (1.0 + 1e-12), "fraction {fraction}, step {step}: largest displacement {largest}");
-            if r.dt * sim.velocities.gamma_dot < sim.scene.time.dt_max * (1.0 - 1e-12) {
+            if r.dt * sim.velocities().gamma_dot < sim.scene().time.dt_max * (1.0 - 1e-12) {
                 // not at the dt_max bound: the step is the largest the rule allows
                 let mut sorted = disp.clone();
                 sorted.sort_by(|a, b| b.total_cmp(a));

@@ -115,12 +115,12 @@ fn early_shear_follows_the_cpp_codes_trajectory() {
     scene.solver.refactor_after = 5;
     let rows = data_rows("data_phi055_frictionless.dat");
     let row_at = |s: f64| rows.iter().find(|r| (r[1] - s).abs() < 1e-6).unwrap_or_else(|| panic!("no row at strain {s}"));
-    let mut sim = Simulation::new(scene, simbox, p, 0.0).unwrap();
+    let mut sim = Simulation::from_packing(scene, simbox, p, 0.0).unwrap();
     let mut k = 1;
     while (k as f64) * INTERVAL <= END + 1e-9 {
         let end = k as f64 * INTERVAL;
         let (mut sums, mut contacts, mut w) = (StressletSums::default(), 0.0, 0.0);
-        while sim.strain < end - 1e-12 {
+        while sim.strain() < end - 1e-12 {
             let r = sim.step(end).unwrap();
             sums.add_scaled(&r.snapshot.stresslets, r.dt);
             contacts += r.snapshot.contacts as f64 * r.dt;

@@ -16,16 +16,16 @@ fn run(method: SolverMethod, reuse_max_iter: usize, overlap: usize, steps: usize
     scene.solver.subdomain_overlap = overlap;
     scene.solver.reuse_max_iter = reuse_max_iter;
     scene.solver.reuse_tol = 1e-12;
-    let mut sim = Simulation::new(scene, simbox, particles, 0.0).unwrap();
+    let mut sim = Simulation::from_packing(scene, simbox, particles, 0.0).unwrap();
     let mut first = Vec::new();
     for s in 0..steps {
         sim.step(1.0).unwrap();
         if s == 0 {
-            first = sim.velocities.du.clone();
+            first = sim.velocities().du.clone();
         }
     }
     let (_, factor) = sim.balance().matrix_stats();
-    (first, sim.particles.position.clone(), factor)
+    (first, sim.particles().position.clone(), factor)
 }
 
 fn max_diff(a: &[Vec3], b: &[Vec3]) -> f64 {
