@@ -34,7 +34,7 @@
 //! (the largest change of any pair separation: non-affine motion of both spheres
 //! plus the affine shear of a separation of at most `r_list_max`).
 
-use crate::assembly::{BalanceError, BalanceModel, Drive, ForceBalance, Velocities};
+use crate::assembly::{BalanceError, BalanceModel, DeterministicParts, Drive, ForceBalance, Velocities};
 use crate::brownian::BrownianNoise;
 use crate::checkpoint::{from_bits, Checkpoint};
 use oobleck_geometry::SimBox;
@@ -122,6 +122,24 @@ pub struct StepReport {
     pub start_box_strain: f64,
     /// Observables at the start of the step.
     pub snapshot: Snapshot,
+}
+
+/// The configuration at the start of a step and what was solved and chosen there
+/// ([`Simulation::start_step`]).
+struct StepStart {
+    simbox: SimBox,
+    positions: Vec<Vec3>,
+    /// Contact histories at the start (restored after a predictor or midpoint solve).
+    start_history: Vec<Option<crate::contact::ContactHistory>>,
+    /// Deterministic velocities at the drive.
+    v0: Velocities,
+    /// With Brownian forces: the deterministic parts, to be combined with the noise's response.
+    parts0: Option<DeterministicParts>,
+    snapshot: Snapshot,
+    dt: f64,
+    /// Accumulated and signed box strain at the start.
+    start_strain: f64,
+    start_box_strain: f64,
 }
 
 /// A simple-shear simulation under rate or stress control. Its state changes only through
@@ -559,28 +577,13 @@ impl Simulation {
 
     /// Take one step, not going beyond `strain_limit` (rate control). On error the state is unchanged.
     pub fn step(&mut self, strain_limit: f64) -> Result<StepReport, StepError> {
+        let start = self.start_step(strain_limit)?;
         if self.brownian.is_some() {
-            return self.step_brownian(strain_limit);
+            return self.step_brownian(start);
         }
-        self.maybe_rebuild()?;
-        self.arm_fault();
-        let simbox = self.simbox.clone();
-        let positions = self.particles.position.clone();
-        let start_history = self.balance.histories().to_vec();
-        if self.scene.time.integrator == Integrator::Euler && self.last_dt > 0.0 {
-            self.balance.extrapolate_next(self.last_dt);
-        }
-        let v0 = self.solve_at(&simbox, &positions)?;
-        self.check_overlap()?;
-        let snapshot = self.snapshot(&v0)?;
-        if self.record_start_states {
-            self.start_states.clear();
-            self.start_states.extend_from_slice(self.balance.states());
-        }
-        let dt = self.choose_dt(&v0, snapshot.frictional, strain_limit)?;
+        let StepStart { simbox, positions, start_history, v0, snapshot, dt, start_strain, start_box_strain, .. } = start;
         let stress_control = matches!(self.balance.model().drive, Drive::Stress(_));
         let radius = self.particles.radius.clone();
-        let (start_strain, start_box_strain) = (self.strain, self.box_strain);
         let strain0 = self.box_strain;
         let box_at = |gamma_dot: f64, t: f64| {
             let mut b = simbox.clone();
@@ -635,31 +638,50 @@ impl Simulation {
         self.last_positions = positions;
     }
 
-    /// One step of the Brownian midpoint scheme ([`crate::brownian`]). On error the state
-    /// is unchanged (the random stream has advanced).
-    fn step_brownian(&mut self, strain_limit: f64) -> Result<StepReport, StepError> {
+    /// The start of a step, shared by both schemes: rebuild the neighbour list if due, arm
+    /// a fault, solve the deterministic velocities at the current configuration (with
+    /// Brownian forces through an exact factorisation, from which the noise is drawn later),
+    /// check the overlaps, observe, and choose the step (from the configuration only, not
+    /// from any noise).
+    fn start_step(&mut self, strain_limit: f64) -> Result<StepStart, StepError> {
         self.maybe_rebuild()?;
         self.arm_fault();
         let simbox = self.simbox.clone();
         let positions = self.particles.position.clone();
         let start_history = self.balance.histories().to_vec();
-        let radius = self.particles.radius.clone();
-        let species = self.particles.species.clone();
-        let stress_c = 6.0 * std::f64::consts::PI / simbox.stress_volume();
-        let t0 = Instant::now();
-        self.balance.assemble_at(&simbox, &positions, &radius, &species);
-        self.balance.factorize_exact().map_err(|e| self.balance_error(e))?;
-        let parts0 = self.balance.solve_deterministic(&simbox, &radius).map_err(|e| self.balance_error(e))?;
-        let det0 = self.balance.drive_velocities(&parts0, 0.0).map_err(|e| self.balance_error(e))?;
-        self.times.solve += t0.elapsed().as_secs_f64();
+        let (v0, parts0) = if self.brownian.is_some() {
+            let t0 = Instant::now();
+            let (radius, species) = (&self.particles.radius, &self.particles.species);
+            self.balance.assemble_at(&simbox, &positions, radius, species);
+            self.balance.factorize_exact().map_err(|e| self.balance_error(e))?;
+            let parts0 = self.balance.solve_deterministic(&simbox, &self.particles.radius).map_err(|e| self.balance_error(e))?;
+            let det0 = self.balance.drive_velocities(&parts0, 0.0).map_err(|e| self.balance_error(e))?;
+            self.times.solve += t0.elapsed().as_secs_f64();
+            (det0, Some(parts0))
+        } else {
+            if self.scene.time.integrator == Integrator::Euler && self.last_dt > 0.0 {
+                self.balance.extrapolate_next(self.last_dt);
+            }
+            (self.solve_at(&simbox, &positions)?, None)
+        };
         self.check_overlap()?;
-        let mut snapshot = self.snapshot(&det0)?;
+        let snapshot = self.snapshot(&v0)?;
         if self.record_start_states {
             self.start_states.clear();
             self.start_states.extend_from_slice(self.balance.states());
         }
-        // the step depends on the configuration only, not on the noise
-        let dt = self.choose_dt(&det0, snapshot.frictional, strain_limit)?;
+        let dt = self.choose_dt(&v0, snapshot.frictional, strain_limit)?;
+        Ok(StepStart { simbox, positions, start_history, v0, parts0, snapshot, dt, start_strain: self.strain, start_box_strain: self.box_strain })
+    }
+
+    /// The rest of a step of the Brownian midpoint scheme ([`crate::brownian`]) from its
+    /// start. On error the state is unchanged (the random stream has advanced).
+    fn step_brownian(&mut self, start: StepStart) -> Result<StepReport, StepError> {
+        let StepStart { simbox, positions, start_history, v0: det0, parts0, mut snapshot, dt, start_strain, start_box_strain } = start;
+        let parts0 = parts0.expect("a Brownian step starts with the deterministic parts");
+        let radius = self.particles.radius.clone();
+        let species = self.particles.species.clone();
+        let stress_c = 6.0 * std::f64::consts::PI / simbox.stress_volume();
         let t0 = Instant::now();
         let noise = self.brownian.as_mut().expect("a Brownian step has noise");
         let f_b = self.balance.brownian_force(noise, dt);
@@ -668,7 +690,6 @@ impl Simulation {
         let det0b = self.balance.drive_velocities(&parts0, s0[(0, 1)] * stress_c).map_err(|e| self.balance_error(e))?;
         let v0 = Velocities::combine(1.0, &det0b, 1.0, &vb0);
         let stress_control = matches!(self.balance.model().drive, Drive::Stress(_));
-        let (start_strain, start_box_strain) = (self.strain, self.box_strain);
         let v = match self.scene.time.integrator {
             // no drift correction: only for demonstrating its absence (the scene refuses it)
             Integrator::Euler => v0.clone(),
