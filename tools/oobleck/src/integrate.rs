@@ -34,8 +34,9 @@
 //! (the largest change of any pair separation: non-affine motion of both spheres
 //! plus the affine shear of a separation of at most `r_list_max`).
 
-use crate::assembly::{BalanceError, BalanceModel, Drive, ForceBalance, Velocities};
+use crate::assembly::{BalanceError, BalanceModel, DeterministicParts, Drive, ForceBalance, Velocities};
 use crate::brownian::BrownianNoise;
+use crate::checkpoint::{from_bits, Checkpoint};
 use oobleck_geometry::SimBox;
 use oobleck_geometry::neighbour::CellList;
 use oobleck_geometry::particles::Particles;
@@ -64,6 +65,17 @@ pub enum StepError {
     /// The box is too small for the interaction range (minimum image would be ambiguous).
     #[error("the box (smallest periodic edge {edge:.3} a) is too small for the neighbour range {range:.3} a: it must be below half the edge")]
     BoxTooSmall { edge: f64, range: f64 },
+}
+
+/// Why a simulation could not be continued from a checkpoint.
+#[derive(Debug, Error)]
+pub enum ResumeError {
+    /// The simulation could not be set up (box too small, analysis failed).
+    #[error(transparent)]
+    Setup(#[from] StepError),
+    /// The checkpoint does not fit the scene, or holds an invalid entry.
+    #[error("{0}")]
+    Checkpoint(String),
 }
 
 /// Wall-clock seconds spent in each phase.
@@ -112,31 +124,50 @@ pub struct StepReport {
     pub snapshot: Snapshot,
 }
 
-/// A rate-controlled simple-shear simulation.
+/// The configuration at the start of a step and what was solved and chosen there
+/// ([`Simulation::start_step`]).
+struct StepStart {
+    simbox: SimBox,
+    positions: Vec<Vec3>,
+    /// Contact histories at the start (restored after a predictor or midpoint solve).
+    start_history: Vec<Option<crate::contact::ContactHistory>>,
+    /// Deterministic velocities at the drive.
+    v0: Velocities,
+    /// With Brownian forces: the deterministic parts, to be combined with the noise's response.
+    parts0: Option<DeterministicParts>,
+    snapshot: Snapshot,
+    dt: f64,
+    /// Accumulated and signed box strain at the start.
+    start_strain: f64,
+    start_box_strain: f64,
+}
+
+/// A simple-shear simulation under rate or stress control. Its state changes only through
+/// its steps and the setters below, which keep the balance, the box and the step limits consistent.
 pub struct Simulation {
     /// The scene.
-    pub scene: Scene,
+    scene: Scene,
     /// The box; its Lees-Edwards offset follows the strain.
-    pub simbox: SimBox,
+    simbox: SimBox,
     /// The particles (positions always in the primary box).
-    pub particles: Particles,
+    particles: Particles,
     /// Accumulated strain (grows through a shear reversal), the clock of outputs.
-    pub strain: f64,
+    strain: f64,
     /// Signed box strain `int gamma_dot dt`: the Lees-Edwards offset follows it.
-    pub box_strain: f64,
+    box_strain: f64,
     /// Time, units of 1/gamma_dot.
-    pub time: f64,
+    time: f64,
     /// Length of the last step (time; 0 before the first).
     last_dt: f64,
     /// Steps taken.
-    pub step: u64,
+    step: u64,
     /// Non-affine velocities of the last accepted configuration (with Brownian forces the
     /// deterministic ones, without the response to the noise: see [`Simulation::step_velocities`]).
-    pub velocities: Velocities,
+    velocities: Velocities,
     /// Number of neighbour-list rebuilds.
-    pub rebuilds: u64,
+    rebuilds: u64,
     /// Time spent per phase.
-    pub times: PhaseTimes,
+    times: PhaseTimes,
     balance: ForceBalance,
     cells: CellList,
     skin: f64,
@@ -147,26 +178,26 @@ pub struct Simulation {
     strain_at_rebuild: f64,
     last_positions: Vec<Vec3>,
     /// When set, the next step keeps a copy of the pair states of its starting configuration.
-    pub record_start_states: bool,
+    record_start_states: bool,
     start_states: Vec<crate::assembly::PairState>,
     /// A deliberate fault fired in the step it names ([`crate::fault`]; tests of the failure path).
-    pub fault: Option<crate::fault::Fault>,
+    fault: Option<crate::fault::Fault>,
     /// The thermal energy and random stream, when Brownian forces are on.
     brownian: Option<BrownianNoise>,
     /// Largest step the bound on the free Brownian displacement allows (infinite without).
     dt_brownian: f64,
     /// The velocities that moved the particles in the last step (with Brownian forces they
     /// include the noise; [`Simulation::velocities`] holds the deterministic ones of the start).
-    pub step_velocities: Velocities,
+    step_velocities: Velocities,
     /// With Brownian forces: the response to the step's Brownian force at the start
     /// configuration (the Euler velocity of the noise; empty without).
-    pub start_noise_velocities: Velocities,
+    start_noise_velocities: Velocities,
 }
 
 impl Simulation {
-    /// Set up a simulation of `particles` in `simbox` at accumulated `strain` (the box
-    /// strain starts equal to it; see [`Simulation::set_box_strain`]).
-    pub fn new(scene: Scene, mut simbox: SimBox, particles: Particles, strain: f64) -> Result<Self, StepError> {
+    /// Set up a simulation of the packing `particles` in `simbox` at accumulated `strain`
+    /// (the box strain starts equal to it): time, steps and contact histories start at zero.
+    pub fn from_packing(scene: Scene, mut simbox: SimBox, particles: Particles, strain: f64) -> Result<Self, StepError> {
         simbox.set_strain(strain);
         let phi = particles.packing_fraction(&simbox);
         let model = BalanceModel::new(&scene, phi);
@@ -183,11 +214,11 @@ impl Simulation {
         let balance = ForceBalance::new(model, &particles.radius, &particles.species, pairs)
             .map_err(|source| StepError::Balance { step: 0, strain, source })?;
         let n = particles.len();
-        let dt_spring = spring_step_limit(&balance.model, &particles, scene.time.spring_step_fraction);
+        let dt_spring = spring_step_limit(balance.model(), &particles, scene.time.spring_step_fraction);
         let brownian = scene.thermal_energy().map(|kt| BrownianNoise::new(kt, scene.brownian.seed));
         let a_min = particles.radius.iter().cloned().fold(f64::INFINITY, f64::min);
         let dt_brownian = brownian.as_ref().map_or(f64::INFINITY, |b| {
-            b.step_for_displacement(scene.brownian.step_disp, balance.model.one_body.fu * crate::onebody::translational_drag(a_min))
+            b.step_for_displacement(scene.brownian.step_disp, balance.model().one_body.fu * crate::onebody::translational_drag(a_min))
         });
         Ok(Simulation {
             scene,
@@ -219,6 +250,126 @@ impl Simulation {
         })
     }
 
+    /// Continue the run whose state `checkpoint` holds, under `scene` (the checkpoint's own,
+    /// parsed): its particles, box and box strain, clock (strain, time, steps, rebuilds),
+    /// spring stiffnesses, contact histories and Brownian random stream. The solver state
+    /// starts afresh, as it does at every checkpoint of the run that wrote it
+    /// ([`Simulation::reset_solver`]), so the continued run is bit-for-bit that run.
+    pub fn from_checkpoint(scene: Scene, checkpoint: &Checkpoint) -> Result<Self, ResumeError> {
+        let c = checkpoint;
+        let mut sim = Simulation::from_packing(scene, c.simbox(), c.particles(), from_bits(c.strain))?;
+        sim.time = from_bits(c.time);
+        sim.step = c.step;
+        sim.rebuilds = c.rebuilds;
+        if let Some(b) = c.box_strain {
+            sim.set_box_strain(from_bits(b));
+        }
+        if let Some([kn, kt]) = c.stiffness {
+            sim.set_stiffness(from_bits(kn), from_bits(kt));
+        }
+        sim.balance.restore_histories(&crate::checkpoint::decode_contacts(&c.contacts).map_err(ResumeError::Checkpoint)?);
+        match (&c.brownian_stream, sim.brownian.as_mut()) {
+            (Some(pos), Some(b)) => b.set_stream_position(pos.parse().map_err(|e| ResumeError::Checkpoint(format!("brownian_stream = {pos:?}: {e}")))?),
+            (None, None) => {}
+            (Some(_), None) => return Err(ResumeError::Checkpoint("the checkpoint holds a Brownian random stream but the scene has no Brownian forces".into())),
+            (None, Some(_)) => return Err(ResumeError::Checkpoint("the scene has Brownian forces but the checkpoint holds no position of their random stream".into())),
+        }
+        Ok(sim)
+    }
+
+    /// The scene.
+    pub fn scene(&self) -> &Scene {
+        &self.scene
+    }
+
+    /// The box; its Lees-Edwards offset follows the box strain.
+    pub fn simbox(&self) -> &SimBox {
+        &self.simbox
+    }
+
+    /// The particles (positions always in the primary box).
+    pub fn particles(&self) -> &Particles {
+        &self.particles
+    }
+
+    /// Move the particles to `positions` (one per particle, in the primary box), e.g. to
+    /// repeat a step from the same configuration; the neighbour list is rebuilt for them.
+    pub fn set_positions(&mut self, positions: &[Vec3]) -> Result<(), StepError> {
+        assert_eq!(positions.len(), self.particles.len(), "one position per particle");
+        self.particles.position.clear();
+        self.particles.position.extend_from_slice(positions);
+        let t0 = Instant::now();
+        let pairs = self.relist();
+        self.balance.set_pairs(pairs).map_err(|source| StepError::Balance { step: self.step, strain: self.strain, source })?;
+        self.times.neighbour += t0.elapsed().as_secs_f64();
+        Ok(())
+    }
+
+    /// Accumulated strain (grows through a shear reversal), the clock of outputs.
+    pub fn strain(&self) -> f64 {
+        self.strain
+    }
+
+    /// Signed box strain `int gamma_dot dt`: the Lees-Edwards offset follows it.
+    pub fn box_strain(&self) -> f64 {
+        self.box_strain
+    }
+
+    /// Time, units of 1/gamma_dot.
+    pub fn time(&self) -> f64 {
+        self.time
+    }
+
+    /// Steps taken.
+    pub fn steps(&self) -> u64 {
+        self.step
+    }
+
+    /// Number of neighbour-list rebuilds.
+    pub fn rebuilds(&self) -> u64 {
+        self.rebuilds
+    }
+
+    /// Time spent per phase.
+    pub fn times(&self) -> PhaseTimes {
+        self.times
+    }
+
+    /// Non-affine velocities of the last accepted configuration (with Brownian forces the
+    /// deterministic ones, without the response to the noise: see [`Simulation::step_velocities`]).
+    pub fn velocities(&self) -> &Velocities {
+        &self.velocities
+    }
+
+    /// The velocities that moved the particles in the last step (with Brownian forces they
+    /// include the noise; [`Simulation::velocities`] holds the deterministic ones of the start).
+    pub fn step_velocities(&self) -> &Velocities {
+        &self.step_velocities
+    }
+
+    /// With Brownian forces: the response to the last step's Brownian force at its start
+    /// configuration (the Euler velocity of the noise; empty without).
+    pub fn start_noise_velocities(&self) -> &Velocities {
+        &self.start_noise_velocities
+    }
+
+    /// When set, the next steps keep a copy of the pair states of their starting
+    /// configuration ([`Simulation::start_states`]).
+    pub fn set_record_start_states(&mut self, record: bool) {
+        self.record_start_states = record;
+    }
+
+    /// The deliberate fault armed ([`crate::fault`]).
+    pub fn fault(&self) -> Option<crate::fault::Fault> {
+        self.fault
+    }
+
+    /// Arm a deliberate fault, fired in the step it names ([`crate::fault`]; tests of the
+    /// failure path), or disarm with None.
+    pub fn set_fault(&mut self, fault: Option<crate::fault::Fault>) {
+        self.fault = fault;
+    }
+
     /// Positions at the start of the last step taken (the configuration that
     /// [`Simulation::velocities`] and the first solve's pair states describe).
     pub fn last_positions(&self) -> &[Vec3] {
@@ -234,12 +385,13 @@ impl Simulation {
         let simbox = self.simbox.clone();
         let positions = self.particles.position.clone();
         self.velocities = self.solve_at(&simbox, &positions)?;
-        self.start_states.clone_from(&self.balance.states);
+        self.start_states.clear();
+        self.start_states.extend_from_slice(self.balance.states());
         self.last_positions = positions;
         Ok(())
     }
 
-    /// Pair states at the start of the last step, kept when [`Simulation::record_start_states`] was set.
+    /// Pair states at the start of the last step, kept when [`Simulation::set_record_start_states`] was set.
     pub fn start_states(&self) -> &[crate::assembly::PairState] {
         &self.start_states
     }
@@ -255,7 +407,7 @@ impl Simulation {
     pub fn reset_solver(&mut self) -> Result<(), StepError> {
         let kept = self.balance.contact_histories();
         let pairs = self.relist();
-        self.balance = ForceBalance::new(self.balance.model.clone(), &self.particles.radius, &self.particles.species, pairs)
+        self.balance = ForceBalance::new(self.balance.model().clone(), &self.particles.radius, &self.particles.species, pairs)
             .map_err(|source| StepError::Balance { step: self.step, strain: self.strain, source })?;
         self.balance.restore_histories(&kept);
         Ok(())
@@ -283,26 +435,26 @@ impl Simulation {
     /// particle, force units; empty for none): see [`BalanceModel::external_force`].
     pub fn set_external_forces(&mut self, forces: Vec<Vec3>) {
         assert!(forces.is_empty() || forces.len() == self.particles.len(), "one external force per particle");
-        self.balance.model.external_force = forces;
+        self.balance.set_external_force(forces);
     }
 
     /// Impose another rate or stress from the next step on (see [`crate::protocol`]).
     pub fn set_drive(&mut self, drive: Drive) {
-        self.balance.model.drive = drive;
+        self.balance.set_drive(drive);
     }
 
     /// Current spring stiffnesses `(kn, kt)` (kt = 0 without friction), force per a.
     pub fn stiffness(&self) -> (f64, f64) {
-        let law = &self.balance.model.contact;
+        let law = self.balance.model().contact;
         (law.kn, law.kt())
     }
 
     /// Change the spring stiffnesses (adaptation, or restoring a checkpoint); the dashpots
     /// keep their relaxation times and the step limit of the springs follows.
     pub fn set_stiffness(&mut self, kn: f64, kt: f64) {
-        let law = self.balance.model.contact.with_stiffness(kn, kt);
-        self.balance.model.contact = law;
-        self.dt_spring = spring_step_limit(&self.balance.model, &self.particles, self.scene.time.spring_step_fraction);
+        let law = self.balance.model().contact.with_stiffness(kn, kt);
+        self.balance.set_contact_law(law);
+        self.dt_spring = spring_step_limit(self.balance.model(), &self.particles, self.scene.time.spring_step_fraction);
     }
 
     /// Set the contact histories (from a checkpoint), keyed by pair.
@@ -314,7 +466,7 @@ impl Simulation {
     /// drift bookkeeping of the rebuild criterion.
     fn relist(&mut self) -> Vec<(u32, u32)> {
         self.cells.rebuild(&self.simbox, &self.particles.position);
-        let pairs = list_pairs(&self.cells, &self.simbox, &self.particles, &self.balance.model, self.skin);
+        let pairs = list_pairs(&self.cells, &self.simbox, &self.particles, self.balance.model(), self.skin);
         self.drift.iter_mut().for_each(|d| *d = Vec3::zeros());
         self.strain_at_rebuild = self.strain;
         self.rebuilds += 1;
@@ -346,13 +498,13 @@ impl Simulation {
     /// Observables of the configuration whose pairs the balance evaluated last.
     fn snapshot(&mut self, v: &Velocities) -> Result<Snapshot, StepError> {
         let t0 = Instant::now();
-        let stresslets = if self.balance.model.split_by_source {
+        let stresslets = if self.balance.model().split_by_source {
             self.balance.stresslets_by_source(v, &self.particles.radius).map_err(|e| self.balance_error(e))?
         } else {
             self.balance.stresslets(v, &self.particles.radius)
         };
         let mut s = Snapshot { stresslets, min_gap: self.balance.min_gap(), gamma_dot: v.gamma_dot, ..Default::default() };
-        for st in &self.balance.states {
+        for st in self.balance.states() {
             if let Some(c) = &st.contact {
                 s.contacts += 1;
                 if c.state.is_frictional() {
@@ -374,7 +526,7 @@ impl Simulation {
     }
 
     fn check_overlap(&self) -> Result<(), StepError> {
-        for st in &self.balance.states {
+        for st in self.balance.states() {
             let a_min = self.particles.radius[st.p as usize].min(self.particles.radius[st.q as usize]);
             if st.overlap > MAX_OVERLAP * a_min {
                 return Err(StepError::RunawayOverlap { step: self.step, strain: self.strain, overlap: st.overlap / a_min, p: st.p, q: st.q });
@@ -402,7 +554,7 @@ impl Simulation {
             let dt_spring = if frictional > 0 { self.dt_spring } else { f64::INFINITY };
             dt.min(dt_max).min(dt_spring).min(self.dt_brownian)
         };
-        if !matches!(self.balance.model.drive, Drive::Stress(_)) && v0.gamma_dot != 0.0 {
+        if !matches!(self.balance.model().drive, Drive::Stress(_)) && v0.gamma_dot != 0.0 {
             // land exactly on the next output strain
             let remaining = strain_limit - self.strain;
             if dt * v0.gamma_dot.abs() >= remaining {
@@ -425,27 +577,13 @@ impl Simulation {
 
     /// Take one step, not going beyond `strain_limit` (rate control). On error the state is unchanged.
     pub fn step(&mut self, strain_limit: f64) -> Result<StepReport, StepError> {
+        let start = self.start_step(strain_limit)?;
         if self.brownian.is_some() {
-            return self.step_brownian(strain_limit);
+            return self.step_brownian(start);
         }
-        self.maybe_rebuild()?;
-        self.arm_fault();
-        let simbox = self.simbox.clone();
-        let positions = self.particles.position.clone();
-        let start_history = self.balance.histories().to_vec();
-        if self.scene.time.integrator == Integrator::Euler && self.last_dt > 0.0 {
-            self.balance.extrapolate_next(self.last_dt);
-        }
-        let v0 = self.solve_at(&simbox, &positions)?;
-        self.check_overlap()?;
-        let snapshot = self.snapshot(&v0)?;
-        if self.record_start_states {
-            self.start_states.clone_from(&self.balance.states);
-        }
-        let dt = self.choose_dt(&v0, snapshot.frictional, strain_limit)?;
-        let stress_control = matches!(self.balance.model.drive, Drive::Stress(_));
+        let StepStart { simbox, positions, start_history, v0, snapshot, dt, start_strain, start_box_strain, .. } = start;
+        let stress_control = matches!(self.balance.model().drive, Drive::Stress(_));
         let radius = self.particles.radius.clone();
-        let (start_strain, start_box_strain) = (self.strain, self.box_strain);
         let strain0 = self.box_strain;
         let box_at = |gamma_dot: f64, t: f64| {
             let mut b = simbox.clone();
@@ -491,7 +629,7 @@ impl Simulation {
             *d += u * dt;
         }
         // accumulated strain runs forward in the imposed direction
-        self.strain += self.balance.model.drive.direction() * v.gamma_dot * dt;
+        self.strain += self.balance.model().drive.direction() * v.gamma_dot * dt;
         self.box_strain += v.gamma_dot * dt;
         self.simbox = end_box;
         self.time += dt;
@@ -500,30 +638,50 @@ impl Simulation {
         self.last_positions = positions;
     }
 
-    /// One step of the Brownian midpoint scheme ([`crate::brownian`]). On error the state
-    /// is unchanged (the random stream has advanced).
-    fn step_brownian(&mut self, strain_limit: f64) -> Result<StepReport, StepError> {
+    /// The start of a step, shared by both schemes: rebuild the neighbour list if due, arm
+    /// a fault, solve the deterministic velocities at the current configuration (with
+    /// Brownian forces through an exact factorisation, from which the noise is drawn later),
+    /// check the overlaps, observe, and choose the step (from the configuration only, not
+    /// from any noise).
+    fn start_step(&mut self, strain_limit: f64) -> Result<StepStart, StepError> {
         self.maybe_rebuild()?;
         self.arm_fault();
         let simbox = self.simbox.clone();
         let positions = self.particles.position.clone();
         let start_history = self.balance.histories().to_vec();
+        let (v0, parts0) = if self.brownian.is_some() {
+            let t0 = Instant::now();
+            let (radius, species) = (&self.particles.radius, &self.particles.species);
+            self.balance.assemble_at(&simbox, &positions, radius, species);
+            self.balance.factorize_exact().map_err(|e| self.balance_error(e))?;
+            let parts0 = self.balance.solve_deterministic(&simbox, &self.particles.radius).map_err(|e| self.balance_error(e))?;
+            let det0 = self.balance.drive_velocities(&parts0, 0.0).map_err(|e| self.balance_error(e))?;
+            self.times.solve += t0.elapsed().as_secs_f64();
+            (det0, Some(parts0))
+        } else {
+            if self.scene.time.integrator == Integrator::Euler && self.last_dt > 0.0 {
+                self.balance.extrapolate_next(self.last_dt);
+            }
+            (self.solve_at(&simbox, &positions)?, None)
+        };
+        self.check_overlap()?;
+        let snapshot = self.snapshot(&v0)?;
+        if self.record_start_states {
+            self.start_states.clear();
+            self.start_states.extend_from_slice(self.balance.states());
+        }
+        let dt = self.choose_dt(&v0, snapshot.frictional, strain_limit)?;
+        Ok(StepStart { simbox, positions, start_history, v0, parts0, snapshot, dt, start_strain: self.strain, start_box_strain: self.box_strain })
+    }
+
+    /// The rest of a step of the Brownian midpoint scheme ([`crate::brownian`]) from its
+    /// start. On error the state is unchanged (the random stream has advanced).
+    fn step_brownian(&mut self, start: StepStart) -> Result<StepReport, StepError> {
+        let StepStart { simbox, positions, start_history, v0: det0, parts0, mut snapshot, dt, start_strain, start_box_strain } = start;
+        let parts0 = parts0.expect("a Brownian step starts with the deterministic parts");
         let radius = self.particles.radius.clone();
         let species = self.particles.species.clone();
         let stress_c = 6.0 * std::f64::consts::PI / simbox.stress_volume();
-        let t0 = Instant::now();
-        self.balance.assemble_at(&simbox, &positions, &radius, &species);
-        self.balance.factorize_exact().map_err(|e| self.balance_error(e))?;
-        let parts0 = self.balance.solve_deterministic(&simbox, &radius).map_err(|e| self.balance_error(e))?;
-        let det0 = self.balance.drive_velocities(&parts0, 0.0).map_err(|e| self.balance_error(e))?;
-        self.times.solve += t0.elapsed().as_secs_f64();
-        self.check_overlap()?;
-        let mut snapshot = self.snapshot(&det0)?;
-        if self.record_start_states {
-            self.start_states.clone_from(&self.balance.states);
-        }
-        // the step depends on the configuration only, not on the noise
-        let dt = self.choose_dt(&det0, snapshot.frictional, strain_limit)?;
         let t0 = Instant::now();
         let noise = self.brownian.as_mut().expect("a Brownian step has noise");
         let f_b = self.balance.brownian_force(noise, dt);
@@ -531,8 +689,7 @@ impl Simulation {
         let s0 = self.balance.response_stresslet(&vb0, &radius);
         let det0b = self.balance.drive_velocities(&parts0, s0[(0, 1)] * stress_c).map_err(|e| self.balance_error(e))?;
         let v0 = Velocities::combine(1.0, &det0b, 1.0, &vb0);
-        let stress_control = matches!(self.balance.model.drive, Drive::Stress(_));
-        let (start_strain, start_box_strain) = (self.strain, self.box_strain);
+        let stress_control = matches!(self.balance.model().drive, Drive::Stress(_));
         let v = match self.scene.time.integrator {
             // no drift correction: only for demonstrating its absence (the scene refuses it)
             Integrator::Euler => v0.clone(),

@@ -90,7 +90,7 @@ fn stress_of_the_reference_configurations_at_strain_0_equals_the_cpp_codes() {
         close("N1", all.n1, row[9]);
         close("N2", all.n2, row[10]);
         close("pressure", all.pressure, row[11]);
-        let interactions = b.states.iter().filter(|st| st.lub.is_some() || st.in_contact()).count();
+        let interactions = b.states().iter().filter(|st| st.lub.is_some() || st.in_contact()).count();
         assert_eq!(interactions as f64, row[19], "{conf}: interactions");
         assert!((b.min_gap() - row[14]).abs() <= 5e-6 * row[14], "{conf}: min gap {} against {}", b.min_gap(), row[14]);
     }
@@ -115,12 +115,12 @@ fn early_shear_follows_the_cpp_codes_trajectory() {
     scene.solver.refactor_after = 5;
     let rows = data_rows("data_phi055_frictionless.dat");
     let row_at = |s: f64| rows.iter().find(|r| (r[1] - s).abs() < 1e-6).unwrap_or_else(|| panic!("no row at strain {s}"));
-    let mut sim = Simulation::new(scene, simbox, p, 0.0).unwrap();
+    let mut sim = Simulation::from_packing(scene, simbox, p, 0.0).unwrap();
     let mut k = 1;
     while (k as f64) * INTERVAL <= END + 1e-9 {
         let end = k as f64 * INTERVAL;
         let (mut sums, mut contacts, mut w) = (StressletSums::default(), 0.0, 0.0);
-        while sim.strain < end - 1e-12 {
+        while sim.strain() < end - 1e-12 {
             let r = sim.step(end).unwrap();
             sums.add_scaled(&r.snapshot.stresslets, r.dt);
             contacts += r.snapshot.contacts as f64 * r.dt;
