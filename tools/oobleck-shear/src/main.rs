@@ -135,9 +135,9 @@ fn run() -> Result<()> {
         return translate_lfdem(params, args.scene_out.as_deref());
     }
     // a deliberate fault for tests of the failure path (oobleck::fault)
-    if let Some(fault) = oobleck::fault::from_env()? {
+    let fault = oobleck::fault::from_env()?;
+    if let Some(fault) = fault {
         eprintln!("oobleck-shear: warning: {} is set: a {:?} fault will be injected at step {}", oobleck::fault::ENV_VAR, fault.kind, fault.step);
-        oobleck::fault::arm(fault);
     }
     if let Some(dir) = &args.resume {
         if dir.join("final.h5").exists() {
@@ -146,7 +146,7 @@ fn run() -> Result<()> {
         }
         let prov = Provenance::new("oobleck-shear", env!("CARGO_PKG_VERSION"), String::new());
         signals::install()?;
-        let s = oobleck::run::resume_shear(dir, &prov, |_| {})?;
+        let s = oobleck::run::resume_shear(dir, &prov, fault, |_| {})?;
         if !args.quiet {
             println!("done (resumed): strain {:.4}, {} steps, wall {:.2} s, cpu {:.2} s", s.strain, s.steps, s.wall_seconds, s.cpu_seconds);
         }
@@ -195,7 +195,7 @@ fn run() -> Result<()> {
     // after every input check: a refused input leaves an earlier run's outputs alone
     oobleck::run::prepare_out_dir(&out, args.force)?;
     signals::install()?;
-    let summary = oobleck::run::run_shear(scene, packing, &prov, &out, |p| {
+    let summary = oobleck::run::run_shear(scene, packing, &prov, &out, fault, |p| {
         if let Some(b) = &bar {
             b.set_position((1000.0 * p.strain / p.target) as u64);
             let rate = p.strain / started.elapsed().as_secs_f64().max(1e-9);

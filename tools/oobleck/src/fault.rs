@@ -13,13 +13,13 @@
 //!
 //! A fault fires once, in the first force-balance solve of step number `step` (the steps
 //! already taken when it starts; the failing step's diagnostic names it).
-//! Library users call [`crate::integrate::Simulation::set_fault`]. Binaries read the
-//! environment variable [`ENV_VAR`] once at start ([`from_env`]) and [`arm`] the fault for
-//! the process; the run loop of [`crate::run`] hands it to its simulation.
+//! Library users call [`crate::integrate::Simulation::set_fault`], or pass the fault to the
+//! run loop ([`crate::run::run_shear`], [`crate::run::resume_shear`]), which hands it to its
+//! simulation; nothing is process-global. Binaries read the environment variable
+//! [`ENV_VAR`] once at start ([`from_env`]).
 //! `oobleck-shear` does this: `OOBLECK_INJECT_FAULT=factorisation@120` or `nan@120`.
 //! For tests of the failure path only; no scene field sets it.
 
-use std::sync::OnceLock;
 use thiserror::Error;
 
 /// The environment variable a binary reads its fault from: `<kind>@<step>`, kind
@@ -74,16 +74,4 @@ pub fn from_env() -> Result<Option<Fault>, FaultParseError> {
         Err(std::env::VarError::NotPresent) => Ok(None),
         Err(std::env::VarError::NotUnicode(v)) => Err(FaultParseError { var: ENV_VAR, value: v.to_string_lossy().into_owned() }),
     }
-}
-
-static ARMED: OnceLock<Fault> = OnceLock::new();
-
-/// Arm `fault` for the runs of this process (the first call wins).
-pub fn arm(fault: Fault) {
-    let _ = ARMED.set(fault);
-}
-
-/// The fault armed for this process, if any.
-pub fn armed() -> Option<Fault> {
-    ARMED.get().copied()
 }

@@ -7,7 +7,7 @@
 //! range) and `final.h5` (the end state in the packing format). On numerical trouble
 //! the run stops, the tables written so far are closed, and the last good state is
 //! written to `last_good.h5` before the error is returned (no `final.h5`; the tables stay
-//! as part files). A fault armed by [`crate::fault::arm`] is handed to the simulation.
+//! as part files). A fault passed to the run (tests of the failure path, [`crate::fault`]) is handed to the simulation.
 //!
 //! A run from a packing first renumbers its particles in slabs across y (memory locality,
 //! [`oobleck_geometry::neighbour::slab_order`]); every output uses the run's numbering, and
@@ -15,6 +15,7 @@
 //! keeps the numbering of its checkpoint.
 
 use crate::checkpoint::{bits, from_bits, Checkpoint};
+use crate::fault::Fault;
 use crate::integrate::{ResumeError, Simulation, Snapshot, StepError};
 use oobleck_formats::{FrameRef, FramesWriter, IoError, PackingFile, Provenance, TableWriter, Value};
 use crate::scene::Scene;
@@ -192,12 +193,14 @@ pub fn prepare_out_dir(out: &Path, replace: bool) -> Result<(), RunError> {
     Ok(())
 }
 
-/// Run `scene` from `packing`, writing into `out`. `progress` is called after every series row.
+/// Run `scene` from `packing`, writing into `out`. `progress` is called after every series
+/// row; `fault` is injected into the run (tests of the failure path; `None` in production).
 pub fn run_shear(
     scene: Scene,
     packing: PackingFile,
     provenance: &Provenance,
     out: &Path,
+    fault: Option<Fault>,
     progress: impl FnMut(Progress),
 ) -> Result<RunSummary, RunError> {
     let phi = packing.particles.packing_fraction(&packing.simbox);
@@ -208,7 +211,8 @@ pub fn run_shear(
     // frames record each particle's index in the packing
     let source_index = oobleck_geometry::neighbour::slab_order(&packing.particles.position);
     let particles = packing.particles.renumbered(&source_index);
-    let sim = Simulation::from_packing(scene.clone(), packing.simbox, particles, start_strain).map_err(RunError::Setup)?;
+    let mut sim = Simulation::from_packing(scene.clone(), packing.simbox, particles, start_strain).map_err(RunError::Setup)?;
+    sim.set_fault(fault);
     let has_rotation = sim.balance().model().d == 6;
     let o = &scene.output;
     let writers = Writers {
@@ -240,8 +244,8 @@ pub fn run_shear(
 /// Continue the run in `out` from its `checkpoint.toml`, appending to its outputs (rows and
 /// frames written after the checkpoint are dropped first). The continued run is
 /// bit-for-bit the one that was interrupted. `provenance` describes the resuming command;
-/// its parameters and inputs are replaced by the run's own.
-pub fn resume_shear(out: &Path, provenance: &Provenance, progress: impl FnMut(Progress)) -> Result<RunSummary, RunError> {
+/// its parameters and inputs are replaced by the run's own. `fault` as for [`run_shear`].
+pub fn resume_shear(out: &Path, provenance: &Provenance, fault: Option<Fault>, progress: impl FnMut(Progress)) -> Result<RunSummary, RunError> {
     let c = Checkpoint::read(out)?;
     let file = out.join(crate::checkpoint::CHECKPOINT_FILE).display().to_string();
     let scene = Scene::from_toml(&c.scene, &[], &file).map_err(|e| RunError::Checkpoint(e.to_string()))?;
@@ -249,10 +253,11 @@ pub fn resume_shear(out: &Path, provenance: &Provenance, progress: impl FnMut(Pr
     prov.parameters = c.scene.clone();
     prov.inputs = c.inputs.clone();
     prov.seed = scene.thermal_energy().map(|_| scene.brownian.seed);
-    let sim = Simulation::from_checkpoint(scene.clone(), &c).map_err(|e| match e {
+    let mut sim = Simulation::from_checkpoint(scene.clone(), &c).map_err(|e| match e {
         ResumeError::Setup(e) => RunError::Setup(e),
         ResumeError::Checkpoint(e) => RunError::Checkpoint(e),
     })?;
+    sim.set_fault(fault);
     let o = &scene.output;
     let writers = Writers {
         series: TableWriter::resume(&out.join("series.parquet"), series_columns(scene.control.units), &prov, c.series_rows as usize)?,
@@ -294,9 +299,6 @@ fn drive(
 ) -> Result<RunSummary, RunError> {
     let wall0 = Instant::now();
     let cpu0 = cpu_seconds();
-    if sim.fault().is_none() {
-        sim.set_fault(crate::fault::armed());
-    }
     let scene = sim.scene().clone();
     let Writers { mut series, mut interactions, mut frames } = writers;
     let LoopState { start_strain, target, mut next_series, mut next_frame, mut next_checkpoint, mut frame_index } = st;

@@ -20,7 +20,7 @@ fn run_scene(phi: f64) {
     oobleck_formats::write_packing(&pack, &simbox, &particles, &[], &prov).unwrap();
     let packing = read_packing(&pack).unwrap();
     let out = dir.path().join("run");
-    let summary = oobleck::run::run_shear(scene, packing, &prov, &out, |_| {}).unwrap();
+    let summary = oobleck::run::run_shear(scene, packing, &prov, &out, None, |_| {}).unwrap();
     assert!((summary.strain - 0.02).abs() < 1e-12);
     let t = read_table(&out.join("series.parquet")).unwrap();
     assert_eq!(t.len(), 4);
