@@ -2,7 +2,7 @@
 //! checkpoint, leaves its outputs resumable, names the checkpoint and exits with
 //! 128 + the signal number; `--resume` then completes the run.
 
-use oobleck::checkpoint::Checkpoint;
+use oobleck_run::checkpoint::Checkpoint;
 use oobleck_formats::{read_packing, read_table, Table};
 use oobleck_e2e::{binary, make_packing, shear_command};
 use std::path::Path;

@@ -2,7 +2,7 @@
 //! contacts, friction, repulsion, Brownian forces).
 //!
 //! A thin binary: parses arguments, reads the scene and the packing, calls
-//! [`oobleck::run::run_shear`] and reports; `--from-lfdem-params` translates a parameter
+//! [`oobleck_run::run_shear`] and reports; `--from-lfdem-params` translates a parameter
 //! file of the C++ LF-DEM code into a scene instead ([`oobleck::lfdem_params`]).
 
 use anyhow::{bail, Context, Result};
@@ -87,7 +87,7 @@ const EXIT_BAD_INPUT: i32 = 2;
 /// The exit status of an error: [`EXIT_FAILURE`] for what went wrong while running,
 /// [`EXIT_BAD_INPUT`] for everything refused before (or instead of) running.
 fn exit_status(e: &anyhow::Error) -> i32 {
-    use oobleck::run::RunError;
+    use oobleck_run::RunError;
     match e.downcast_ref::<RunError>() {
         Some(RunError::Numerical { .. } | RunError::Setup(_) | RunError::Io(_) | RunError::OutDir(..)) => EXIT_FAILURE,
         _ => EXIT_BAD_INPUT,
@@ -100,17 +100,17 @@ fn exit_status(e: &anyhow::Error) -> i32 {
 /// makes the force balance of a chosen step fail.
 fn main() {
     if let Err(e) = run() {
-        if let Some(oobleck::run::RunError::Interrupted { signal, strain, checkpoint }) = e.downcast_ref() {
+        if let Some(oobleck_run::RunError::Interrupted { signal, strain, checkpoint }) = e.downcast_ref() {
             let dir = checkpoint.parent().map(|d| d.display().to_string()).unwrap_or_default();
             eprintln!(
                 "oobleck-shear: stopped by {} at strain {strain:.6} after the series row; checkpoint {}; continue with: oobleck-shear --resume {dir}",
-                oobleck::interrupt::signal_name(*signal),
+                oobleck_run::interrupt::signal_name(*signal),
                 checkpoint.display()
             );
-            std::process::exit(oobleck::interrupt::exit_status(*signal));
+            std::process::exit(oobleck_run::interrupt::exit_status(*signal));
         }
         // a run error's message already carries its causes: print it without the chain
-        match e.downcast_ref::<oobleck::run::RunError>() {
+        match e.downcast_ref::<oobleck_run::RunError>() {
             Some(run_error) => eprintln!("oobleck-shear: error: {run_error}"),
             None => eprintln!("oobleck-shear: error: {e:#}"),
         }
@@ -146,7 +146,7 @@ fn run() -> Result<()> {
         }
         let prov = Provenance::new("oobleck-shear", env!("CARGO_PKG_VERSION"), String::new());
         signals::install()?;
-        let s = oobleck::run::resume_shear(dir, &prov, fault, |_| {})?;
+        let s = oobleck_run::resume_shear(dir, &prov, fault, |_| {})?;
         if !args.quiet {
             println!("done (resumed): strain {:.4}, {} steps, wall {:.2} s, cpu {:.2} s", s.strain, s.steps, s.wall_seconds, s.cpu_seconds);
         }
@@ -193,9 +193,9 @@ fn run() -> Result<()> {
         eprintln!("oobleck-shear: N = {n}, phi = {phi:.4}, strain {target} -> {}", out.display());
     }
     // after every input check: a refused input leaves an earlier run's outputs alone
-    oobleck::run::prepare_out_dir(&out, args.force)?;
+    oobleck_run::prepare_out_dir(&out, args.force)?;
     signals::install()?;
-    let summary = oobleck::run::run_shear(scene, packing, &prov, &out, fault, |p| {
+    let summary = oobleck_run::run_shear(scene, packing, &prov, &out, fault, |p| {
         if let Some(b) = &bar {
             b.set_position((1000.0 * p.strain / p.target) as u64);
             let rate = p.strain / started.elapsed().as_secs_f64().max(1e-9);

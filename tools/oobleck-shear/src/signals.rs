@@ -1,5 +1,5 @@
 //! SIGINT and SIGTERM. The first one asks the run to stop at its next series row with a
-//! checkpoint (see `oobleck::interrupt`); a second one of either ends the process at once
+//! checkpoint (see `oobleck_run::interrupt`); a second one of either ends the process at once
 //! with the status of the second signal, as a kill would (the outputs stay resumable from
 //! the last checkpoint, as after SIGKILL).
 //!
@@ -12,7 +12,7 @@
 //! signal reaches no handler, whatever the dispositions are.
 
 use anyhow::{bail, Context, Result};
-use oobleck::interrupt::{exit_status, request_flag, signal_name};
+use oobleck_run::interrupt::{exit_status, request_flag, signal_name};
 use std::sync::atomic::Ordering;
 
 /// Block SIGINT and SIGTERM and start the thread that takes them. Call it before any

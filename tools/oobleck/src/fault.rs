@@ -14,7 +14,7 @@
 //! A fault fires once, in the first force-balance solve of step number `step` (the steps
 //! already taken when it starts; the failing step's diagnostic names it).
 //! Library users call [`crate::integrate::Simulation::set_fault`], or pass the fault to the
-//! run loop ([`crate::run::run_shear`], [`crate::run::resume_shear`]), which hands it to its
+//! run loop (`oobleck_run::run_shear`, `oobleck_run::resume_shear`), which hands it to its
 //! simulation; nothing is process-global. Binaries read the environment variable
 //! [`ENV_VAR`] once at start ([`from_env`]).
 //! `oobleck-shear` does this: `OOBLECK_INJECT_FAULT=factorisation@120` or `nan@120`.

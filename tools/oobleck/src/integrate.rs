@@ -36,7 +36,7 @@
 
 use crate::assembly::{BalanceError, BalanceModel, DeterministicParts, Drive, ForceBalance, Velocities};
 use crate::brownian::BrownianNoise;
-use crate::checkpoint::{from_bits, Checkpoint};
+use crate::contact::ContactHistory;
 use oobleck_geometry::SimBox;
 use oobleck_geometry::neighbour::CellList;
 use oobleck_geometry::particles::Particles;
@@ -65,6 +65,27 @@ pub enum StepError {
     /// The box is too small for the interaction range (minimum image would be ambiguous).
     #[error("the box (smallest periodic edge {edge:.3} a) is too small for the neighbour range {range:.3} a: it must be below half the edge")]
     BoxTooSmall { edge: f64, range: f64 },
+}
+
+/// The state of a run beyond its box and particles, as saved to continue it exactly
+/// ([`Simulation::resume`]).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ResumeState {
+    /// Accumulated strain.
+    pub strain: f64,
+    /// Time, units of the scene's time.
+    pub time: f64,
+    /// Steps taken and neighbour-list rebuilds.
+    pub step: u64,
+    pub rebuilds: u64,
+    /// Signed box strain (the Lees-Edwards offset follows it); `None`: the accumulated strain.
+    pub box_strain: Option<f64>,
+    /// Spring stiffnesses (kn, kt) in use; `None`: the scene's.
+    pub stiffness: Option<(f64, f64)>,
+    /// Contact histories by pair.
+    pub contacts: Vec<((u32, u32), ContactHistory)>,
+    /// Position of the Brownian random stream (ChaCha8 word position).
+    pub brownian_stream: Option<u128>,
 }
 
 /// Why a simulation could not be continued from a checkpoint.
@@ -250,26 +271,25 @@ impl Simulation {
         })
     }
 
-    /// Continue the run whose state `checkpoint` holds, under `scene` (the checkpoint's own,
-    /// parsed): its particles, box and box strain, clock (strain, time, steps, rebuilds),
-    /// spring stiffnesses, contact histories and Brownian random stream. The solver state
-    /// starts afresh, as it does at every checkpoint of the run that wrote it
+    /// Continue a run from its saved state, under `scene` (the run's own): its box and
+    /// particles, box strain, clock (strain, time, steps, rebuilds), spring stiffnesses,
+    /// contact histories and Brownian random stream ([`ResumeState`]). The solver state
+    /// starts afresh, as it does at every checkpoint of the run that saved it
     /// ([`Simulation::reset_solver`]), so the continued run is bit-for-bit that run.
-    pub fn from_checkpoint(scene: Scene, checkpoint: &Checkpoint) -> Result<Self, ResumeError> {
-        let c = checkpoint;
-        let mut sim = Simulation::from_packing(scene, c.simbox(), c.particles(), from_bits(c.strain))?;
-        sim.time = from_bits(c.time);
-        sim.step = c.step;
-        sim.rebuilds = c.rebuilds;
-        if let Some(b) = c.box_strain {
-            sim.set_box_strain(from_bits(b));
+    pub fn resume(scene: Scene, simbox: SimBox, particles: Particles, state: ResumeState) -> Result<Self, ResumeError> {
+        let mut sim = Simulation::from_packing(scene, simbox, particles, state.strain)?;
+        sim.time = state.time;
+        sim.step = state.step;
+        sim.rebuilds = state.rebuilds;
+        if let Some(b) = state.box_strain {
+            sim.set_box_strain(b);
         }
-        if let Some([kn, kt]) = c.stiffness {
-            sim.set_stiffness(from_bits(kn), from_bits(kt));
+        if let Some((kn, kt)) = state.stiffness {
+            sim.set_stiffness(kn, kt);
         }
-        sim.balance.restore_histories(&crate::checkpoint::decode_contacts(&c.contacts).map_err(ResumeError::Checkpoint)?);
-        match (&c.brownian_stream, sim.brownian.as_mut()) {
-            (Some(pos), Some(b)) => b.set_stream_position(pos.parse().map_err(|e| ResumeError::Checkpoint(format!("brownian_stream = {pos:?}: {e}")))?),
+        sim.balance.restore_histories(&state.contacts);
+        match (state.brownian_stream, sim.brownian.as_mut()) {
+            (Some(pos), Some(b)) => b.set_stream_position(pos),
             (None, None) => {}
             (Some(_), None) => return Err(ResumeError::Checkpoint("the checkpoint holds a Brownian random stream but the scene has no Brownian forces".into())),
             (None, Some(_)) => return Err(ResumeError::Checkpoint("the scene has Brownian forces but the checkpoint holds no position of their random stream".into())),

@@ -11,7 +11,8 @@
 //! of `F0 = 6 pi eta0 a^2 gamma_dot`, times in `1/gamma_dot`.
 //!
 //! The box, the particles and the neighbour search are in `oobleck-geometry`; the files
-//! (H5MD packings and frames, Parquet tables, provenance, schemas, units) in `oobleck-formats`.
+//! (H5MD packings and frames, Parquet tables, provenance, schemas, units) in `oobleck-formats`;
+//! the run loop, checkpoints and stop requests in `oobleck-run`.
 //! Modules mirror the physics:
 //! - [`lubrication`]: two-sphere near-field resistance functions and pair blocks;
 //! - [`onebody`]: isolated-sphere drag and the Einstein stresslet;
@@ -24,17 +25,14 @@
 //! - [`protocol`]: what a run imposes over its course (steps, reversal);
 //! - [`scene`]: the run configuration ([`scene_suggest`]: nearest names for unknown keys);
 //! - [`lfdem_params`]: parameter files of the C++ LF-DEM code translated into scenes;
-//! - [`interrupt`]: stop requests (SIGINT, SIGTERM) polled by the run loop;
 //! - [`fault`]: deliberate numerical faults, for tests of the failure path.
 
 pub mod assembly;
 pub mod brownian;
-pub mod checkpoint;
 pub mod contact;
 pub mod fault;
 pub mod repulsion;
 pub mod integrate;
-pub mod interrupt;
 pub mod onebody;
 pub mod scene;
 pub mod scene_suggest;
@@ -42,4 +40,3 @@ pub mod stress;
 pub mod lfdem_params;
 pub mod lubrication;
 pub mod protocol;
-pub mod run;

@@ -1,7 +1,7 @@
 //! Start-up transient of a shear run: which rows of `series.parquet` to average.
 //!
 //! Each row of the series holds averages over one output interval of strain that
-//! *ends* at the row's `strain` (see `oobleck::run`), so the first row's interval
+//! *ends* at the row's `strain` (see `oobleck_run`), so the first row's interval
 //! starts at `strain[0] - d` with `d = strain[1] - strain[0]`, the start of the run.
 //! Skipping a strain `S` keeps the rows whose whole interval lies after
 //! `start + S`, i.e. the rows with `strain[i] - strain[0] >= S` (up to a relative

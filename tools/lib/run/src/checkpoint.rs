@@ -9,11 +9,12 @@
 //! bit-for-bit identical to one never interrupted. A Brownian run also stores the position
 //! of its random stream, so the resumed run draws the same forces.
 
-use crate::contact::{ContactHistory, ContactState};
+use oobleck::contact::{ContactHistory, ContactState};
 use oobleck_geometry::{Dim, SimBox};
 use oobleck_formats::{write_atomically, IoError, SpeciesRow};
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;
+use oobleck::integrate::ResumeState;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -121,6 +122,24 @@ impl Checkpoint {
     pub fn particles(&self) -> Particles {
         let position = self.positions.chunks(3).map(|c| Vec3::new(from_bits(c[0]), from_bits(c[1]), from_bits(c[2]))).collect();
         Particles { position, radius: self.radii.iter().map(|&b| from_bits(b)).collect(), species: self.species.clone() }
+    }
+
+    /// The run's state beyond box and particles, for [`oobleck::integrate::Simulation::resume`].
+    pub fn resume_state(&self) -> Result<ResumeState, String> {
+        let brownian_stream = match &self.brownian_stream {
+            Some(pos) => Some(pos.parse::<u128>().map_err(|e| format!("brownian_stream = {pos:?}: {e}"))?),
+            None => None,
+        };
+        Ok(ResumeState {
+            strain: from_bits(self.strain),
+            time: from_bits(self.time),
+            step: self.step,
+            rebuilds: self.rebuilds,
+            box_strain: self.box_strain.map(from_bits),
+            stiffness: self.stiffness.map(|[kn, kt]| (from_bits(kn), from_bits(kt))),
+            contacts: decode_contacts(&self.contacts)?,
+            brownian_stream,
+        })
     }
 
     /// The packing's species table.

@@ -9,7 +9,7 @@ use oobleck_packing::{generate, PackSpec};
 use oobleck::scene::Scene;
 
 fn run_scene(phi: f64) {
-    let path = format!("{}/../../data/scenes/frictionless-phi{phi:.2}.toml", env!("CARGO_MANIFEST_DIR"));
+    let path = format!("{}/../../../data/scenes/frictionless-phi{phi:.2}.toml", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).unwrap();
     let scene = Scene::from_toml(&text, &["time.strain=0.02".into(), "output.series_interval=0.005".into(), "output.frame_interval=0.01".into()], &path).unwrap();
     let spec = PackSpec { n: 500, phi, seed: 1, ..PackSpec::default() };
@@ -20,7 +20,7 @@ fn run_scene(phi: f64) {
     oobleck_formats::write_packing(&pack, &simbox, &particles, &[], &prov).unwrap();
     let packing = read_packing(&pack).unwrap();
     let out = dir.path().join("run");
-    let summary = oobleck::run::run_shear(scene, packing, &prov, &out, None, |_| {}).unwrap();
+    let summary = oobleck_run::run_shear(scene, packing, &prov, &out, None, |_| {}).unwrap();
     assert!((summary.strain - 0.02).abs() < 1e-12);
     let t = read_table(&out.join("series.parquet")).unwrap();
     assert_eq!(t.len(), 4);

@@ -3,11 +3,11 @@
 //!
 //! The library installs no signal handler. A binary stores the signal number in
 //! [`request_flag`] when a signal arrives (`oobleck-shear` takes them with `sigwait` in a
-//! thread of its own, see its `signals.rs`); the step loop of [`crate::run`] polls
+//! thread of its own, see its `signals.rs`); the step loop of [`crate::shear`] polls
 //! [`requested`] after every series row. On a request the run finishes the series interval it is in, writes that row,
 //! writes a checkpoint exactly as a periodic one, leaves its outputs open for `--resume`
 //! (no `final.h5`, tables as part files, `frames.h5` with `@complete = 0`) and returns
-//! [`crate::run::RunError::Interrupted`].
+//! [`crate::RunError::Interrupted`].
 //!
 //! Why at the next series row and not at once: the series is a table of averages over
 //! fixed strain intervals; a checkpoint in the middle of one would need the partial

@@ -7,7 +7,7 @@
 //! range) and `final.h5` (the end state in the packing format). On numerical trouble
 //! the run stops, the tables written so far are closed, and the last good state is
 //! written to `last_good.h5` before the error is returned (no `final.h5`; the tables stay
-//! as part files). A fault passed to the run (tests of the failure path, [`crate::fault`]) is handed to the simulation.
+//! as part files). A fault passed to the run (tests of the failure path, [`oobleck::fault`]) is handed to the simulation.
 //!
 //! A run from a packing first renumbers its particles in slabs across y (memory locality,
 //! [`oobleck_geometry::neighbour::slab_order`]); every output uses the run's numbering, and
@@ -15,12 +15,12 @@
 //! keeps the numbering of its checkpoint.
 
 use crate::checkpoint::{bits, from_bits, Checkpoint};
-use crate::fault::Fault;
-use crate::integrate::{ResumeError, Simulation, Snapshot, StepError};
+use oobleck::fault::Fault;
+use oobleck::integrate::{ResumeError, Simulation, Snapshot, StepError};
 use oobleck_formats::{FrameRef, FramesWriter, IoError, PackingFile, Provenance, TableWriter, Value};
-use crate::scene::Scene;
+use oobleck::scene::Scene;
 use oobleck_formats::schema::{interaction_columns, series_columns, RUN_OUTPUTS};
-use crate::stress::{stress_from_stresslets, Rheology, StressletSums};
+use oobleck::stress::{stress_from_stresslets, Rheology, StressletSums};
 use oobleck_geometry::Vec3;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -54,7 +54,7 @@ pub enum RunError {
     Checkpoint(String),
     /// The scene cannot be used with this packing.
     #[error(transparent)]
-    Scene(#[from] crate::scene::SceneError),
+    Scene(#[from] oobleck::scene::SceneError),
     /// The output directory holds another run's outputs.
     #[error("{}: the directory holds the outputs of another run ({}); choose another --out, or pass --force to replace them", dir.display(), found.join(", "))]
     OutDirInUse { dir: PathBuf, found: Vec<String> },
@@ -93,14 +93,14 @@ pub struct RunSummary {
     /// Neighbour-list rebuilds.
     pub rebuilds: u64,
     /// Time split: neighbour search + analysis, assembly + factorisation + solve, stress.
-    pub times: crate::integrate::PhaseTimes,
+    pub times: oobleck::integrate::PhaseTimes,
     /// Mean relative viscosity over the whole run (dt weighted).
     pub mean_eta_r: f64,
     /// Stored entries of R and of its Cholesky factor at the end.
     pub matrix_nnz: usize,
     pub factor_nnz: usize,
     /// Linear-solve work counters and the assembly / factorisation / solve time split.
-    pub solves: crate::assembly::SolveStats,
+    pub solves: oobleck::assembly::SolveStats,
     /// Wall seconds writing outputs (frames, tables, final state).
     pub output_seconds: f64,
 }
@@ -253,7 +253,8 @@ pub fn resume_shear(out: &Path, provenance: &Provenance, fault: Option<Fault>, p
     prov.parameters = c.scene.clone();
     prov.inputs = c.inputs.clone();
     prov.seed = scene.thermal_energy().map(|_| scene.brownian.seed);
-    let mut sim = Simulation::from_checkpoint(scene.clone(), &c).map_err(|e| match e {
+    let state = c.resume_state().map_err(RunError::Checkpoint)?;
+    let mut sim = Simulation::resume(scene.clone(), c.simbox(), c.particles(), state).map_err(|e| match e {
         ResumeError::Setup(e) => RunError::Setup(e),
         ResumeError::Checkpoint(e) => RunError::Checkpoint(e),
     })?;
@@ -307,7 +308,7 @@ fn drive(
     let si = scene.output.series_interval;
     let fi = scene.output.frame_interval;
     let ci = scene.output.checkpoint_interval;
-    let schedule = crate::protocol::Schedule::new(&scene);
+    let schedule = oobleck::protocol::Schedule::new(&scene);
     let mut avg = IntervalAverage::new();
     let mut total = StressletSums::default();
     let mut total_w = 0.0;
@@ -478,8 +479,8 @@ fn adapt_stiffness(sim: &mut Simulation, scene: &Scene, avg: &IntervalAverage) {
         }
     };
     let (kn, kt) = sim.stiffness();
-    let kn = rule(kn, avg.max_overlap, scene.contact.overlap_target).min(crate::scene::STIFFNESS_MAX);
-    let kt = if kt > 0.0 { rule(kt, avg.max_stretch, scene.contact.stretch_target).min(crate::scene::STIFFNESS_MAX) } else { kt };
+    let kn = rule(kn, avg.max_overlap, scene.contact.overlap_target).min(oobleck::scene::STIFFNESS_MAX);
+    let kt = if kt > 0.0 { rule(kt, avg.max_stretch, scene.contact.stretch_target).min(oobleck::scene::STIFFNESS_MAX) } else { kt };
     sim.set_stiffness(kn, kt);
 }
 
@@ -526,7 +527,7 @@ fn write_frame(sim: &Simulation, at: &FrameTime, frame_index: i64, frames: Optio
         let pos = sim.last_positions();
         let v = sim.velocities();
         let u: Vec<Vec3> = v.du.iter().zip(pos).map(|(du, x)| du + Vec3::new(v.gamma_dot * x.y, 0.0, 0.0)).collect();
-        let w: Vec<Vec3> = v.dw.iter().map(|dw| dw + crate::assembly::balance::shear_vorticity() * v.gamma_dot).collect();
+        let w: Vec<Vec3> = v.dw.iter().map(|dw| dw + oobleck::assembly::balance::shear_vorticity() * v.gamma_dot).collect();
         let mut b = sim.simbox().clone();
         b.set_strain(at.box_strain);
         let has_rotation = sim.balance().model().d == 6;

@@ -85,7 +85,7 @@ fn stepped_stress_sequence_imposes_each_value_over_its_strain() {
     let prov = Provenance::new("test", "0", scene.to_toml());
     oobleck_formats::write_packing(&pack, &simbox, &particles, &[], &prov).unwrap();
     let out = dir.path().join("run");
-    oobleck::run::run_shear(scene, read_packing(&pack).unwrap(), &prov, &out, None, |_| {}).unwrap();
+    oobleck_run::run_shear(scene, read_packing(&pack).unwrap(), &prov, &out, None, |_| {}).unwrap();
     let t = read_table(&out.join("series.parquet")).unwrap();
     let (strain, stress, rate) = (t.f64("strain").unwrap(), t.f64("stress").unwrap(), t.f64("shear_rate").unwrap());
     let mut before = Vec::new();
