@@ -7,8 +7,8 @@
 //! incrementality: an up-to-date report does nothing, and changing one variant's overrides
 //! reruns that variant only.
 
-use std::path::Path;
 use oobleck_e2e::run_make;
+use std::path::Path;
 
 const WARM: f64 = 0.03;
 const WINDOW: f64 = 0.05;

@@ -7,8 +7,8 @@ use std::path::Path;
 use std::process::{Command, Output};
 
 use oobleck_analysis::gsd::GsdFile;
-use oobleck_formats::{read_frames, read_table, sha256_file, Column, Provenance, TableWriter, Value, ColumnData};
 use oobleck_e2e::{binary, make_packing, shear_command};
+use oobleck_formats::{read_frames, read_table, sha256_file, Column, ColumnData, Provenance, TableWriter, Value};
 
 fn run(tool: &str, args: &[&str], dir: &Path) -> Output {
     Command::new(binary(tool)).arg(dir).args(args).output().unwrap()
@@ -23,7 +23,8 @@ fn shear(dir: &Path) -> std::path::PathBuf {
     let pack = dir.join("p.h5");
     make_packing(&pack, 60, 0.5, 4);
     let out = dir.join("run");
-    let o = shear_command(&pack, &out, &["time.strain=0.04", "output.series_interval=0.01", "output.frame_interval=0.01"]).output().unwrap();
+    let o =
+        shear_command(&pack, &out, &["time.strain=0.04", "output.series_interval=0.01", "output.frame_interval=0.01"]).output().unwrap();
     ok(&o);
     out
 }
@@ -90,7 +91,8 @@ fn shear_run_through_every_analysis_tool() {
     let total_contacts: i64 = c.i64("contacts").unwrap().iter().sum();
     let fd = read_table(&r.join("force_distribution.parquet")).unwrap();
     let binned: i64 = fd.i64("count").unwrap().iter().sum();
-    let outside: i64 = ["oobleck.force.below_zero", "oobleck.force.above_max"].iter().map(|k| fd.meta(k).unwrap().parse::<i64>().unwrap()).sum();
+    let outside: i64 =
+        ["oobleck.force.below_zero", "oobleck.force.above_max"].iter().map(|k| fd.meta(k).unwrap().parse::<i64>().unwrap()).sum();
     assert_eq!(binned + outside, total_contacts, "every contact force is counted once");
     let prov = c.provenance().unwrap();
     assert_eq!(prov.inputs.len(), 2, "frames.h5 and interactions.parquet");
@@ -113,10 +115,23 @@ fn shear_run_through_every_analysis_tool() {
     assert!((integral - n as f64 / b.measure()).abs() < 1e-9 * integral);
 
     // plots of every analysis output
-    let plots: [(&str, &str); 5] = [("series", "series.parquet"), ("rdf", "rdf.parquet"), ("rdf-map", "rdf_angular.parquet"), ("force", "force_distribution.parquet"), ("clusters", "cluster_sizes.parquet")];
+    let plots: [(&str, &str); 5] = [
+        ("series", "series.parquet"),
+        ("rdf", "rdf.parquet"),
+        ("rdf-map", "rdf_angular.parquet"),
+        ("force", "force_distribution.parquet"),
+        ("clusters", "cluster_sizes.parquet"),
+    ];
     for (what, file) in plots {
         let png = r.join(format!("{what}.png"));
-        let o = Command::new(binary("oobleck-plot")).arg(what).arg(r.join(file)).arg("-o").arg(&png).args(["--width", "500", "--height", "400"]).output().unwrap();
+        let o = Command::new(binary("oobleck-plot"))
+            .arg(what)
+            .arg(r.join(file))
+            .arg("-o")
+            .arg(&png)
+            .args(["--width", "500", "--height", "400"])
+            .output()
+            .unwrap();
         if what == "clusters" && read_table(&r.join(file)).unwrap().is_empty() {
             continue;
         }
@@ -171,13 +186,16 @@ fn analysis_tools_refuse_bad_input_cleanly() {
     let cols: Vec<Column> = keep.iter().map(|&i| t.columns[i].clone()).collect();
     let mut w = TableWriter::create(&bad.join("interactions.parquet"), cols, &Provenance::new("test", "0", "")).unwrap();
     for row in 0..t.len() {
-        let v: Vec<Value> = keep.iter().map(|&i| match &t.data[i] {
-            ColumnData::F64(x) => Value::F64(x[row]),
-            ColumnData::I64(x) => Value::I64(x[row]),
-            ColumnData::U32(x) => Value::U32(x[row]),
-            ColumnData::Bool(x) => Value::Bool(x[row]),
-            ColumnData::Utf8(x) => Value::Utf8(x[row].clone()),
-        }).collect();
+        let v: Vec<Value> = keep
+            .iter()
+            .map(|&i| match &t.data[i] {
+                ColumnData::F64(x) => Value::F64(x[row]),
+                ColumnData::I64(x) => Value::I64(x[row]),
+                ColumnData::U32(x) => Value::U32(x[row]),
+                ColumnData::Bool(x) => Value::Bool(x[row]),
+                ColumnData::Utf8(x) => Value::Utf8(x[row].clone()),
+            })
+            .collect();
         w.push_row(&v).unwrap();
     }
     w.finish().unwrap();

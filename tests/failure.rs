@@ -3,8 +3,8 @@
 //! diagnostic naming the step, the strain and the cause, exit non-zero, and leave the last
 //! good state and the outputs written so far readable, with nothing that looks complete.
 
-use oobleck_formats::{read_packing, read_table};
 use oobleck_e2e::{make_packing, shear_command};
+use oobleck_formats::{read_packing, read_table};
 use std::path::Path;
 
 /// Series and frame intervals of the runs (strain).
@@ -71,7 +71,8 @@ fn same_as_fault_free(pack: &Path, run: &Path, strain: f64) {
     let fin = read_packing(&clean.join("final.h5")).unwrap();
     let good = read_packing(&run.join("last_good.h5")).unwrap();
     assert_eq!(fin.strain, good.strain);
-    let worst = fin.particles.position.iter().zip(&good.particles.position).map(|(a, b)| fin.simbox.separation(a, b).norm()).fold(0.0, f64::max);
+    let worst =
+        fin.particles.position.iter().zip(&good.particles.position).map(|(a, b)| fin.simbox.separation(a, b).norm()).fold(0.0, f64::max);
     assert!(worst < 1e-10, "last good state vs fault-free state at the same strain: largest distance {worst:e} a");
 }
 
@@ -104,7 +105,8 @@ fn malformed_fault_is_rejected() {
     let dir = tempfile::tempdir().unwrap();
     let pack = dir.path().join("p.h5");
     make_packing(&pack, 60, 0.45, 3);
-    let out = shear_command(&pack, &dir.path().join("run"), &["time.strain=0.01"]).env(oobleck::fault::ENV_VAR, "cholesky@ten").output().unwrap();
+    let out =
+        shear_command(&pack, &dir.path().join("run"), &["time.strain=0.01"]).env(oobleck::fault::ENV_VAR, "cholesky@ten").output().unwrap();
     assert_eq!(out.status.code(), Some(2), "bad input");
     let msg = String::from_utf8_lossy(&out.stderr);
     assert!(msg.contains(oobleck::fault::ENV_VAR) && msg.contains("factorisation") && msg.contains("nan"), "{msg}");

@@ -2,9 +2,9 @@
 //! checkpoint, leaves its outputs resumable, names the checkpoint and exits with
 //! 128 + the signal number; `--resume` then completes the run.
 
-use oobleck_run::checkpoint::Checkpoint;
-use oobleck_formats::{read_packing, read_table, Table};
 use oobleck_e2e::{binary, make_packing, shear_command};
+use oobleck_formats::{read_packing, read_table, Table};
+use oobleck_run::checkpoint::Checkpoint;
 use std::path::Path;
 use std::process::{Child, Command};
 use std::time::{Duration, Instant};
@@ -13,10 +13,33 @@ use std::time::{Duration, Instant};
 /// the schedule restarts CG from a cold start, so at the default tolerance (1e-4) the rows
 /// after it differ from the uninterrupted run at about that level; solved tightly, a real
 /// resume error would stand out above the 1e-6 this test allows.
-const SETS: [&str; 5] = ["time.strain=0.06", "output.series_interval=0.002", "output.frame_interval=0.01", "output.checkpoint_interval=0.02", "solver.reuse_tol=1e-10"];
+const SETS: [&str; 5] = [
+    "time.strain=0.06",
+    "output.series_interval=0.002",
+    "output.frame_interval=0.01",
+    "output.checkpoint_interval=0.02",
+    "solver.reuse_tol=1e-10",
+];
 
 /// Columns compared between runs (all but the clocks wall_s and cpu_s).
-const COLUMNS: [&str; 16] = ["strain", "time", "shear_rate", "stress", "eta_r", "eta_hydro", "eta_contact", "n1", "n2", "pressure", "z", "min_gap", "max_overlap", "dt_min", "dt_mean", "interactions"];
+const COLUMNS: [&str; 16] = [
+    "strain",
+    "time",
+    "shear_rate",
+    "stress",
+    "eta_r",
+    "eta_hydro",
+    "eta_contact",
+    "n1",
+    "n2",
+    "pressure",
+    "z",
+    "min_gap",
+    "max_overlap",
+    "dt_min",
+    "dt_mean",
+    "interactions",
+];
 
 /// Wait until the run has written its first series row, so that it is stepping.
 fn wait_for_first_row(child: &mut Child, run: &Path) {
@@ -99,7 +122,17 @@ fn sigterm_and_sigint_checkpoint_and_resume() {
 /// kill test of tests/pipeline.rs.
 #[test]
 fn sigterm_frictional_stress_controlled_run() {
-    let extra = ["friction.mu=1", "friction.critical_load=1", "control.units=critical-load", "control.mode=stress", "control.stress=50", "contact.kn=20000", "friction.kt=10000", "contact.adapt_strain=0.03", "contact.overlap_target=0.01"];
+    let extra = [
+        "friction.mu=1",
+        "friction.critical_load=1",
+        "control.units=critical-load",
+        "control.mode=stress",
+        "control.stress=50",
+        "contact.kn=20000",
+        "friction.kt=10000",
+        "contact.adapt_strain=0.03",
+        "contact.overlap_target=0.01",
+    ];
     compare_with_uninterrupted(0.56, &extra, &[("TERM", 143)]);
 }
 
@@ -136,7 +169,10 @@ fn compare_with_uninterrupted(phi: f64, extra: &[&str], signals: &[(&str, i32)])
         }
         let (fa, fb) = (read_packing(&reference.join("final.h5")).unwrap(), read_packing(&run.join("final.h5")).unwrap());
         assert!((fa.strain - fb.strain).abs() <= 1e-9, "final strain {} vs {}", fa.strain, fb.strain);
-        let (ra, rb) = (oobleck_formats::read_frames(&reference.join("frames.h5")).unwrap(), oobleck_formats::read_frames(&run.join("frames.h5")).unwrap());
+        let (ra, rb) = (
+            oobleck_formats::read_frames(&reference.join("frames.h5")).unwrap(),
+            oobleck_formats::read_frames(&run.join("frames.h5")).unwrap(),
+        );
         assert_eq!(ra.len(), rb.len(), "same frames");
         let exact = COLUMNS.iter().all(|c| bits(&a, c, 0..a.len()) == bits(&b, c, 0..b.len()));
         eprintln!("{signal}: stopped after row {rows}; whole series bit for bit equal: {exact}");
@@ -155,7 +191,14 @@ fn second_signal_exits_at_once() {
     // and round-off solves make each row take about 1.7 s with the test build of
     // 811e0d1, against the 150 ms the two signals take; with disp_max 2.5e-4 a row had
     // become 0.5 s, too close under a loaded machine)
-    let sets = ["time.strain=0.6", "output.series_interval=0.2", "output.frame_interval=0", "output.checkpoint_interval=0", "time.disp_max=1e-4", "solver.reuse_tol=1e-12"];
+    let sets = [
+        "time.strain=0.6",
+        "output.series_interval=0.2",
+        "output.frame_interval=0",
+        "output.checkpoint_interval=0",
+        "time.disp_max=1e-4",
+        "solver.reuse_tol=1e-12",
+    ];
     let mut child = shear_command(&pack, &run, &sets).stderr(std::process::Stdio::piped()).spawn().unwrap();
     wait_for_first_row(&mut child, &run);
     // past the end of the first row's write (directory fsync), well before the second row

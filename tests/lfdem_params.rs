@@ -12,7 +12,8 @@ fn frictional_reference_parameters_become_a_scene_file() {
     let dir = tempfile::tempdir().unwrap();
     let params = workspace_root().join("data/reference/lfdem/params_frictional.txt");
     let scene_path = dir.path().join("scene.toml");
-    let out = Command::new(binary("oobleck-shear")).arg("--from-lfdem-params").arg(&params).arg("--scene-out").arg(&scene_path).output().unwrap();
+    let out =
+        Command::new(binary("oobleck-shear")).arg("--from-lfdem-params").arg(&params).arg("--scene-out").arg(&scene_path).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     assert!(out.stdout.is_empty(), "with --scene-out nothing goes to stdout");
     let text = std::fs::read_to_string(&scene_path).unwrap();
@@ -23,7 +24,8 @@ fn frictional_reference_parameters_become_a_scene_file() {
     assert_eq!(scene.contact.model, ContactModel::Lfdem);
     assert_eq!(scene.hydro.lubrication, Lubrication::Tangential);
     assert_eq!(scene.time.strain, 2.0);
-    let names: Vec<String> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let names: Vec<String> =
+        std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     assert_eq!(names, ["scene.toml"], "no temporary file left beside it");
 }
 
@@ -33,7 +35,8 @@ fn untranslatable_parameters_exit_2_naming_them() {
     let params = dir.path().join("bad_params.txt");
     std::fs::write(&params, "kn = 2000h;\nfriction_model = 2;\n").unwrap();
     let scene_path = dir.path().join("scene.toml");
-    let out = Command::new(binary("oobleck-shear")).arg("--from-lfdem-params").arg(&params).arg("--scene-out").arg(&scene_path).output().unwrap();
+    let out =
+        Command::new(binary("oobleck-shear")).arg("--from-lfdem-params").arg(&params).arg("--scene-out").arg(&scene_path).output().unwrap();
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.starts_with("oobleck-shear: error: "), "{stderr}");

@@ -7,8 +7,8 @@
 //! plans its rebuild and the plot only (no oobleck-shear command), and a plotting binary
 //! whose content changed reruns the plot and nothing else.
 
-use std::path::{Path, PathBuf};
 use oobleck_e2e::{run_make, workspace_root};
+use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
 fn make(out: &Path, scenes: &Path, dry_run: bool) -> String {
@@ -192,4 +192,3 @@ fn tiny_study_runs_end_to_end_and_reruns_only_what_changed() {
         assert_eq!(std::fs::read_to_string(&stamp).unwrap(), restore.hash, "the stamp holds the binary's hash again");
     }
 }
-

@@ -1,8 +1,8 @@
 //! End to end: oobleck-pack makes a packing, oobleck-shear shears it, and the files
 //! they write agree with each other (provenance hashes, strains, frame counts).
 
-use oobleck_formats::{read_packing, read_table, sha256_file};
 use oobleck_e2e::{binary, make_packing, shear_command};
+use oobleck_formats::{read_packing, read_table, sha256_file};
 use std::process::Command;
 
 #[test]
@@ -18,7 +18,8 @@ fn pack_then_shear_produces_consistent_files() {
     assert_eq!(p.provenance.seed, Some(3));
 
     let run = dir.path().join("run");
-    let out = shear_command(&pack, &run, &["time.strain=0.05", "output.series_interval=0.01", "output.frame_interval=0.025"]).output().unwrap();
+    let out =
+        shear_command(&pack, &run, &["time.strain=0.05", "output.series_interval=0.01", "output.frame_interval=0.025"]).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let series = read_table(&run.join("series.parquet")).unwrap();
     let strain = series.f64("strain").unwrap();
@@ -71,7 +72,14 @@ fn bad_input_fails_cleanly() {
 
     let ok = Command::new(binary("oobleck-pack")).args(["--n", "60", "--phi", "0.4", "-o"]).arg(&pack).output().unwrap();
     assert!(ok.status.success());
-    let out = Command::new(binary("oobleck-shear")).arg("--packing").arg(&pack).arg("--out").arg(dir.path().join("r")).args(["--set", "hydro.delta=-1"]).output().unwrap();
+    let out = Command::new(binary("oobleck-shear"))
+        .arg("--packing")
+        .arg(&pack)
+        .arg("--out")
+        .arg(dir.path().join("r"))
+        .args(["--set", "hydro.delta=-1"])
+        .output()
+        .unwrap();
     assert!(!out.status.success());
     let msg = String::from_utf8_lossy(&out.stderr);
     assert!(msg.contains("hydro.delta") && msg.contains("(0, 0.1]"), "{msg}");
@@ -135,7 +143,18 @@ fn killed_and_resumed_frictional_stress_controlled_run_equals_uninterrupted_run(
 /// resets like the others, so the resumed run is bit-identical too.
 #[test]
 fn killed_and_resumed_lfdem_run_equals_uninterrupted_run() {
-    kill_and_resume(0.55, &["contact.model=lfdem", "hydro.lubrication=tangential", "hydro.einstein_stresslet=false", "contact.kn=20000", "friction.mu=1", "friction.kt=10000", "friction.tau_t=0"]);
+    kill_and_resume(
+        0.55,
+        &[
+            "contact.model=lfdem",
+            "hydro.lubrication=tangential",
+            "hydro.einstein_stresslet=false",
+            "contact.kn=20000",
+            "friction.mu=1",
+            "friction.kt=10000",
+            "friction.tau_t=0",
+        ],
+    );
 }
 
 /// The same with Brownian forces at Pe = 10 (rate control): the checkpoint carries the
@@ -149,7 +168,10 @@ fn killed_and_resumed_brownian_run_equals_uninterrupted_run() {
 /// stiffnesses in kT/a, so ten times their rate-unit values at Pe of order 10).
 #[test]
 fn killed_and_resumed_brownian_stress_controlled_run_equals_uninterrupted_run() {
-    kill_and_resume(0.45, &["control.units=brownian", "control.mode=stress", "control.stress=30", "contact.kn=1e5", "time.integrator=midpoint"]);
+    kill_and_resume(
+        0.45,
+        &["control.units=brownian", "control.mode=stress", "control.stress=30", "contact.kn=1e5", "time.integrator=midpoint"],
+    );
 }
 
 fn kill_and_resume(phi: f64, extra: &[&str]) {
@@ -157,7 +179,8 @@ fn kill_and_resume(phi: f64, extra: &[&str]) {
     let pack = dir.path().join("p.h5");
     make_packing(&pack, 60, phi, 9);
     let args = |out: &std::path::Path| {
-        let mut sets = vec!["time.strain=0.06", "output.series_interval=0.002", "output.frame_interval=0.01", "output.checkpoint_interval=0.006"];
+        let mut sets =
+            vec!["time.strain=0.06", "output.series_interval=0.002", "output.frame_interval=0.01", "output.checkpoint_interval=0.006"];
         sets.extend_from_slice(extra);
         shear_command(&pack, out, &sets)
     };
@@ -210,7 +233,27 @@ fn kill_and_resume(phi: f64, extra: &[&str]) {
     let a = read_table(&reference.join("series.parquet")).unwrap();
     let b = read_table(&killed.join("series.parquet")).unwrap();
     assert_eq!(a.len(), b.len(), "same rows, none duplicated or missing");
-    for col in ["strain", "time", "shear_rate", "eta_r", "eta_hydro", "eta_contact", "eta_brownian", "n1", "n2", "pressure", "z", "z_frictional", "max_stretch", "kn", "kt", "min_gap", "max_overlap", "dt_min", "dt_mean"] {
+    for col in [
+        "strain",
+        "time",
+        "shear_rate",
+        "eta_r",
+        "eta_hydro",
+        "eta_contact",
+        "eta_brownian",
+        "n1",
+        "n2",
+        "pressure",
+        "z",
+        "z_frictional",
+        "max_stretch",
+        "kn",
+        "kt",
+        "min_gap",
+        "max_overlap",
+        "dt_min",
+        "dt_mean",
+    ] {
         let (x, y) = (a.f64(col).unwrap(), b.f64(col).unwrap());
         for (k, (p, q)) in x.iter().zip(y).enumerate() {
             assert_eq!(p.to_bits(), q.to_bits(), "{col} row {k}: {p} vs {q}");
@@ -243,9 +286,13 @@ fn kill_and_resume(phi: f64, extra: &[&str]) {
     // the numbering survives the checkpoints: the resumed run's final.h5 maps to the packing
     assert!(fa.source_index.is_some());
     assert_eq!(fa.source_index, fb.source_index, "source_index of final.h5 after kills and resumes");
-    let (ra, rb) = (oobleck_formats::read_frames(&reference.join("frames.h5")).unwrap(), oobleck_formats::read_frames(&killed.join("frames.h5")).unwrap());
+    let (ra, rb) = (
+        oobleck_formats::read_frames(&reference.join("frames.h5")).unwrap(),
+        oobleck_formats::read_frames(&killed.join("frames.h5")).unwrap(),
+    );
     assert_eq!(ra.len(), rb.len());
-    let (ia, ib) = (read_table(&reference.join("interactions.parquet")).unwrap(), read_table(&killed.join("interactions.parquet")).unwrap());
+    let (ia, ib) =
+        (read_table(&reference.join("interactions.parquet")).unwrap(), read_table(&killed.join("interactions.parquet")).unwrap());
     assert_eq!(ia.len(), ib.len());
     assert_eq!(ia.f64("f_lub_x").unwrap(), ib.f64("f_lub_x").unwrap());
 }

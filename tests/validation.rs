@@ -2,8 +2,8 @@
 //! spheres or spheres outside the box (unless relaxed by a flag), scenes with unknown keys
 //! (naming the nearest valid key).
 
-use oobleck_formats::{write_packing, Provenance};
 use oobleck_e2e::{make_packing, shear_command};
+use oobleck_formats::{write_packing, Provenance};
 
 /// A 4 x 4 x 4 lattice of unit spheres 3.5 apart (phi = 0.10) with sphere 1 moved to 1.9
 /// from sphere 0 (overlap 0.1 of the radius, no other pair closer than 2.5), or with
@@ -37,7 +37,10 @@ fn overlapping_packing_is_rejected_unless_allowed() {
     let out = shear_command(&pack, &run, &["time.strain=0.004", "output.series_interval=0.002"]).output().unwrap();
     let msg = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(2), "bad input exits with status 2: {msg}");
-    assert!(msg.contains("overlap.h5: 1 pair(s)") && msg.contains("spheres 0 and 1 overlap by 0.1000") && msg.contains("--allow-overlap"), "{msg}");
+    assert!(
+        msg.contains("overlap.h5: 1 pair(s)") && msg.contains("spheres 0 and 1 overlap by 0.1000") && msg.contains("--allow-overlap"),
+        "{msg}"
+    );
     assert!(!run.exists(), "nothing written for a rejected packing");
     let out = shear_command(&pack, &run, &["time.strain=0.004", "output.series_interval=0.002"]).arg("--allow-overlap").output().unwrap();
     let msg = String::from_utf8_lossy(&out.stderr);
@@ -84,16 +87,26 @@ fn print_scene_prints_the_resolved_scene() {
     let dir = tempfile::tempdir().unwrap();
     let scene = dir.path().join("s.toml");
     std::fs::write(&scene, "[time]\nstrain = 0.7\n\n[contact]\nkn = 3000\n").unwrap();
-    let out = std::process::Command::new(oobleck_e2e::binary("oobleck-shear")).arg("--print-scene").arg("--scene").arg(&scene).args(["--set", "hydro.xi_max=0.3"]).output().unwrap();
+    let out = std::process::Command::new(oobleck_e2e::binary("oobleck-shear"))
+        .arg("--print-scene")
+        .arg("--scene")
+        .arg(&scene)
+        .args(["--set", "hydro.xi_max=0.3"])
+        .output()
+        .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = String::from_utf8(out.stdout).unwrap();
     let printed = oobleck::scene::Scene::from_toml(&text, &[], "printed").unwrap();
     assert_eq!(printed.time.strain, 0.7);
     assert_eq!(printed.contact.kn, 3000.0);
     assert_eq!(printed.hydro.xi_max, 0.3);
-    let expected = oobleck::scene::Scene::from_toml("[time]\nstrain = 0.7\n\n[contact]\nkn = 3000\n", &["hydro.xi_max=0.3".into()], "x").unwrap();
+    let expected =
+        oobleck::scene::Scene::from_toml("[time]\nstrain = 0.7\n\n[contact]\nkn = 3000\n", &["hydro.xi_max=0.3".into()], "x").unwrap();
     assert_eq!(printed, expected);
-    let out = std::process::Command::new(oobleck_e2e::binary("oobleck-shear")).args(["--print-scene", "--set", "hydro.delta=-1"]).output().unwrap();
+    let out = std::process::Command::new(oobleck_e2e::binary("oobleck-shear"))
+        .args(["--print-scene", "--set", "hydro.delta=-1"])
+        .output()
+        .unwrap();
     assert!(!out.status.success() && String::from_utf8_lossy(&out.stderr).contains("hydro.delta"));
 }
 
@@ -106,14 +119,28 @@ fn a_reused_out_directory_is_refused_unless_forced() {
     let pack = dir.path().join("p.h5");
     make_packing(&pack, 40, 0.3, 2);
     let out = dir.path().join("run");
-    let first = shear_command(&pack, &out, &["time.strain=0.02", "output.series_interval=0.01", "output.frame_interval=0", "output.checkpoint_interval=0.01"]).output().unwrap();
+    let first = shear_command(
+        &pack,
+        &out,
+        &["time.strain=0.02", "output.series_interval=0.01", "output.frame_interval=0", "output.checkpoint_interval=0.01"],
+    )
+    .output()
+    .unwrap();
     assert!(first.status.success(), "{}", String::from_utf8_lossy(&first.stderr));
     let final_hash = oobleck_formats::sha256_file(out.join("final.h5")).unwrap();
-    let again = shear_command(&pack, &out, &["time.strain=0.01", "output.series_interval=0.01", "output.frame_interval=0"]).output().unwrap();
+    let again =
+        shear_command(&pack, &out, &["time.strain=0.01", "output.series_interval=0.01", "output.frame_interval=0"]).output().unwrap();
     let msg = String::from_utf8_lossy(&again.stderr);
     assert!(!again.status.success() && msg.contains("final.h5") && msg.contains("--force"), "{msg}");
     assert_eq!(oobleck_formats::sha256_file(out.join("final.h5")).unwrap(), final_hash, "the refused run touched nothing");
-    let forced = shear_command(&pack, &out, &["time.strain=0.01", "output.series_interval=0.01", "output.frame_interval=0", "output.checkpoint_interval=0"]).arg("--force").output().unwrap();
+    let forced = shear_command(
+        &pack,
+        &out,
+        &["time.strain=0.01", "output.series_interval=0.01", "output.frame_interval=0", "output.checkpoint_interval=0"],
+    )
+    .arg("--force")
+    .output()
+    .unwrap();
     assert!(forced.status.success(), "{}", String::from_utf8_lossy(&forced.stderr));
     assert!(!out.join("checkpoint.toml").exists(), "the earlier run's checkpoint is gone");
     let fin = oobleck_formats::read_packing(&out.join("final.h5")).unwrap();

@@ -40,7 +40,11 @@ fn main() -> ExitCode {
 
 fn run(a: Args) -> Result<()> {
     let input = a.frames.input()?;
-    let report = run_chains(&input, ChainOptions { threshold: a.threshold, force_bins: a.force_bins, force_max: a.force_max }, env!("CARGO_PKG_VERSION"))?;
+    let report = run_chains(
+        &input,
+        ChainOptions { threshold: a.threshold, force_bins: a.force_bins, force_max: a.force_max },
+        env!("CARGO_PKG_VERSION"),
+    )?;
     for l in report.lines {
         println!("{l}");
     }

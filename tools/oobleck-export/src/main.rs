@@ -40,7 +40,8 @@ fn main() -> ExitCode {
 
 fn run(a: Args) -> Result<()> {
     let output = a.output.unwrap_or_else(|| a.run_dir.join("frames.gsd"));
-    let input = ToolInput { out_dir: a.run_dir.clone(), run_dir: a.run_dir, selection: FrameSelection::new(a.skip_strain, a.every)?, csv: false };
+    let input =
+        ToolInput { out_dir: a.run_dir.clone(), run_dir: a.run_dir, selection: FrameSelection::new(a.skip_strain, a.every)?, csv: false };
     let report = run_export(&input, &output, env!("CARGO_PKG_VERSION"))?;
     for l in report.lines {
         println!("{l}");

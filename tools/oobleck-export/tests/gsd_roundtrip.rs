@@ -7,9 +7,9 @@ use std::path::Path;
 use std::process::Command;
 
 use oobleck_analysis::gsd::GsdFile;
-use oobleck_geometry::SimBox;
 use oobleck_formats::{Column, FrameRef, FramesWriter, Provenance, TableWriter, Value};
 use oobleck_geometry::particles::Particles;
+use oobleck_geometry::SimBox;
 use oobleck_geometry::Vec3;
 
 const BIN: &str = env!("CARGO_BIN_EXE_oobleck-export");
@@ -18,11 +18,7 @@ const BIN: &str = env!("CARGO_BIN_EXE_oobleck-export");
 /// contact, frame 1 has contacts 0-1 (sticking, f = 2.5) and 2-3 across the y
 /// boundary (sliding, f = 0.5), plus a lubrication-only row.
 fn write_run(dir: &Path) -> (Vec<Vec<Vec3>>, Vec<SimBox>) {
-    let particles = Particles {
-        position: vec![Vec3::zeros(); 4],
-        radius: vec![1.0, 1.0, 1.4, 1.4],
-        species: vec![0, 0, 1, 1],
-    };
+    let particles = Particles { position: vec![Vec3::zeros(); 4], radius: vec![1.0, 1.0, 1.4, 1.4], species: vec![0, 0, 1, 1] };
     let prov = Provenance::new("test", "0", "");
     let mut fw = FramesWriter::create(&dir.join("frames.h5"), &particles, oobleck_geometry::Dim::Three, false, &prov).unwrap();
     let mut boxes = Vec::new();
@@ -30,20 +26,51 @@ fn write_run(dir: &Path) -> (Vec<Vec<Vec3>>, Vec<SimBox>) {
     for (k, strain) in [0.0, 0.5].iter().enumerate() {
         let mut b = SimBox::new_3d(12.0, 10.0, 8.0);
         b.set_strain(*strain);
-        let pos = vec![Vec3::new(1.0, 2.0, 3.0), Vec3::new(2.9, 2.0, 3.0), Vec3::new(6.0, 9.5, 4.0), Vec3::new(6.0 - 5.0 + 0.2, 0.6, 4.0 + 0.1 * k as f64)];
+        let pos = vec![
+            Vec3::new(1.0, 2.0, 3.0),
+            Vec3::new(2.9, 2.0, 3.0),
+            Vec3::new(6.0, 9.5, 4.0),
+            Vec3::new(6.0 - 5.0 + 0.2, 0.6, 4.0 + 0.1 * k as f64),
+        ];
         let vel = vec![Vec3::new(0.1, 0.0, 0.0); 4];
-        fw.append(&FrameRef { step: 10 * k as u64, time: *strain, strain: *strain, simbox: &b, positions: &pos, velocities: &vel, angular_velocities: None }).unwrap();
+        fw.append(&FrameRef {
+            step: 10 * k as u64,
+            time: *strain,
+            strain: *strain,
+            simbox: &b,
+            positions: &pos,
+            velocities: &vel,
+            angular_velocities: None,
+        })
+        .unwrap();
         boxes.push(b);
         positions.push(pos);
     }
     fw.finish().unwrap();
-    let mut t = TableWriter::create(&dir.join("interactions.parquet"), oobleck_formats::schema::interaction_columns(oobleck_formats::UnitSystem::Rate), &prov).unwrap();
+    let mut t = TableWriter::create(
+        &dir.join("interactions.parquet"),
+        oobleck_formats::schema::interaction_columns(oobleck_formats::UnitSystem::Rate),
+        &prov,
+    )
+    .unwrap();
     let row = |frame: i64, strain: f64, i: u32, j: u32, n: Vec3, gap: f64, fc: f64, state: u32| {
         vec![
-            Value::I64(frame), Value::F64(strain), Value::U32(i), Value::U32(j), Value::F64(gap),
-            Value::F64(n.x), Value::F64(n.y), Value::F64(n.z),
-            Value::F64(0.0), Value::F64(0.0), Value::F64(0.0), Value::F64(0.0),
-            Value::F64(fc), Value::F64(0.25 * fc), Value::F64(0.0), Value::U32(state),
+            Value::I64(frame),
+            Value::F64(strain),
+            Value::U32(i),
+            Value::U32(j),
+            Value::F64(gap),
+            Value::F64(n.x),
+            Value::F64(n.y),
+            Value::F64(n.z),
+            Value::F64(0.0),
+            Value::F64(0.0),
+            Value::F64(0.0),
+            Value::F64(0.0),
+            Value::F64(fc),
+            Value::F64(0.25 * fc),
+            Value::F64(0.0),
+            Value::U32(state),
         ]
     };
     t.push_row(&row(0, 0.0, 0, 1, Vec3::x(), -0.05, 0.0, 0)).unwrap();

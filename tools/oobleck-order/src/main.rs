@@ -9,8 +9,8 @@ use std::process::ExitCode;
 use anyhow::Result;
 use clap::Parser;
 use oobleck_analysis::outputs::{run_order, OrderOptions};
-use oobleck_cli::FrameArgs;
 use oobleck_analysis::steinhardt::{OrderParams, DEFAULT_BOND_THRESHOLD, DEFAULT_CUTOFF_FACTOR};
+use oobleck_cli::FrameArgs;
 
 /// Steinhardt order and layering of oobleck-shear frames.
 #[derive(Parser, Debug)]
@@ -46,10 +46,16 @@ fn main() -> ExitCode {
 }
 
 fn run(a: Args) -> Result<()> {
-    let custom = a.l != 6 || a.cutoff_factor != DEFAULT_CUTOFF_FACTOR || a.bond_threshold != DEFAULT_BOND_THRESHOLD || a.min_bonds.is_some();
+    let custom =
+        a.l != 6 || a.cutoff_factor != DEFAULT_CUTOFF_FACTOR || a.bond_threshold != DEFAULT_BOND_THRESHOLD || a.min_bonds.is_some();
     let bond = custom.then(|| {
         let d = OrderParams::defaults(false);
-        OrderParams { l: a.l, cutoff_factor: a.cutoff_factor, bond_threshold: a.bond_threshold, min_bonds: a.min_bonds.unwrap_or(d.min_bonds) }
+        OrderParams {
+            l: a.l,
+            cutoff_factor: a.cutoff_factor,
+            bond_threshold: a.bond_threshold,
+            min_bonds: a.min_bonds.unwrap_or(d.min_bonds),
+        }
     });
     let input = a.frames.input()?;
     let report = run_order(&input, OrderOptions { bond, profile_bins: a.profile_bins }, env!("CARGO_PKG_VERSION"))?;

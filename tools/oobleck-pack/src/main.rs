@@ -6,10 +6,10 @@
 
 use anyhow::{Context, Result};
 use clap::Parser;
-use oobleck_geometry::{Dim, SimBox};
 use oobleck_formats::{write_packing, Provenance, SpeciesRow};
-use oobleck_packing::{PackReport, PackSpec};
 use oobleck_geometry::particles::Particles;
+use oobleck_geometry::{Dim, SimBox};
+use oobleck_packing::{PackReport, PackSpec};
 use std::path::PathBuf;
 
 /// Make a packing of spheres (bidisperse 1:1.4 by default) at an exact volume fraction.
@@ -66,7 +66,14 @@ fn run() -> Result<()> {
         let scale = cfg.scale;
         let (simbox, particles) = (cfg.simbox, cfg.particles);
         let report = oobleck_packing::summarise(&simbox, &particles);
-        let mut prov = Provenance::new("oobleck-pack", env!("CARGO_PKG_VERSION"), format!("from_lfdem = {:?}\nlength_scale = {scale} # file lengths times this give units of the smallest radius\n", path.display().to_string()));
+        let mut prov = Provenance::new(
+            "oobleck-pack",
+            env!("CARGO_PKG_VERSION"),
+            format!(
+                "from_lfdem = {:?}\nlength_scale = {scale} # file lengths times this give units of the smallest radius\n",
+                path.display().to_string()
+            ),
+        );
         prov.add_input(path).with_context(|| format!("cannot hash {}", path.display()))?;
         let table = species_table(&report, &particles, None);
         (simbox, particles, report, table, prov)
@@ -112,8 +119,19 @@ fn species_table(report: &PackReport, particles: &Particles, spec: Option<&PackS
 
 fn print_summary(simbox: &SimBox, r: &PackReport, table: &[SpeciesRow], out: &std::path::Path) {
     println!("packing: {}", out.display());
-    println!("  N = {} ({} )", r.counts.iter().sum::<usize>(), table.iter().map(|t| format!("{} of radius {:.4} [share {:.4}, asked {:.4}]", t.count, t.radius, t.share_achieved, t.share_asked)).collect::<Vec<_>>().join(", "));
+    println!(
+        "  N = {} ({} )",
+        r.counts.iter().sum::<usize>(),
+        table
+            .iter()
+            .map(|t| format!("{} of radius {:.4} [share {:.4}, asked {:.4}]", t.count, t.radius, t.share_achieved, t.share_asked))
+            .collect::<Vec<_>>()
+            .join(", ")
+    );
     println!("  phi = {:.12} ({})", r.phi, simbox.dim.describe());
     println!("  box = {:.6} x {:.6} x {:.6} a (units of the smallest radius)", simbox.lx, simbox.ly, simbox.lz);
-    println!("  min gap = {:.3e} a (overlap tolerance {:.1e} a); pairs with gap < 0.01 a: {}; overlapping pairs: {}", r.min_gap, r.gap_tolerance, r.n_close_pairs, r.n_overlapping_pairs);
+    println!(
+        "  min gap = {:.3e} a (overlap tolerance {:.1e} a); pairs with gap < 0.01 a: {}; overlapping pairs: {}",
+        r.min_gap, r.gap_tolerance, r.n_close_pairs, r.n_overlapping_pairs
+    );
 }

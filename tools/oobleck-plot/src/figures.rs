@@ -5,8 +5,8 @@ use std::path::Path;
 
 use anyhow::{bail, Context, Result};
 use oobleck_analysis::network::ContactFrames;
-use oobleck_geometry::Dim;
 use oobleck_formats::{read_frames, read_table, Table};
+use oobleck_geometry::Dim;
 
 use crate::{LinePlot, PolarMap, Scatter, ScatterGroup, Slice};
 
@@ -95,7 +95,8 @@ pub fn flow_curve(paths: &[std::path::PathBuf], x: &str, y: &str, log_x: bool) -
 pub fn accuracy(path: &Path, q: &str) -> Result<Scatter> {
     let t = table(path)?;
     let scene = t.utf8("scene").with_context(|| format!("{}: no scene column (an oobleck-accuracy table is expected)", path.display()))?;
-    let variant = t.utf8("variant").with_context(|| format!("{}: no variant column (an oobleck-accuracy table is expected)", path.display()))?;
+    let variant =
+        t.utf8("variant").with_context(|| format!("{}: no variant column (an oobleck-accuracy table is expected)", path.display()))?;
     let cost = col(&t, path, "cpu_s_per_strain")?;
     let mean = col(&t, path, q)?;
     let e = col(&t, path, &format!("{q}_error"))?;
@@ -182,7 +183,9 @@ pub fn force_distribution(path: &Path) -> Result<LinePlot> {
 /// Cluster-size distribution from `cluster_sizes.parquet`, log-log.
 pub fn cluster_sizes(path: &Path) -> Result<LinePlot> {
     let t = table(path)?;
-    let s = t.i64("size").map_err(|_| anyhow::anyhow!("{}: no i64 column size (an oobleck-chains cluster_sizes table is expected)", path.display()))?;
+    let s = t
+        .i64("size")
+        .map_err(|_| anyhow::anyhow!("{}: no i64 column size (an oobleck-chains cluster_sizes table is expected)", path.display()))?;
     let f = col(&t, path, "fraction")?;
     Ok(LinePlot {
         title: "strong-contact cluster sizes".into(),

@@ -88,7 +88,14 @@ pub fn render(fig: &impl Figure, path: &Path, size: (u32, u32), meta: &[(String,
 }
 
 /// Colours of successive lines.
-const PALETTE: [RGBColor; 6] = [RGBColor(31, 119, 180), RGBColor(214, 39, 40), RGBColor(44, 160, 44), RGBColor(148, 103, 189), RGBColor(255, 127, 14), RGBColor(23, 190, 207)];
+const PALETTE: [RGBColor; 6] = [
+    RGBColor(31, 119, 180),
+    RGBColor(214, 39, 40),
+    RGBColor(44, 160, 44),
+    RGBColor(148, 103, 189),
+    RGBColor(255, 127, 14),
+    RGBColor(23, 190, 207),
+];
 
 /// A line (or points) plot of one or more series, optionally with vertical error
 /// bars and logarithmic axes.
@@ -194,7 +201,13 @@ impl LinePlot {
             }
         }
         if self.series.len() > 1 {
-            chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).label_font(("sans-serif", 14)).draw().map_err(err)?;
+            chart
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.8))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 14))
+                .draw()
+                .map_err(err)?;
         }
         Ok(())
     }
@@ -250,7 +263,8 @@ impl Scatter {
                 .groups
                 .iter()
                 .map(|g| {
-                    let mut pts: Vec<(f64, f64)> = g.points.iter().filter(|p| Self::usable(p)).flat_map(|p| [(p.0, p.1), (p.0, p.1 + p.2.abs())]).collect();
+                    let mut pts: Vec<(f64, f64)> =
+                        g.points.iter().filter(|p| Self::usable(p)).flat_map(|p| [(p.0, p.1), (p.0, p.1 + p.2.abs())]).collect();
                     if let (Some(t), Some(x)) = (g.threshold, pts.first().map(|p| p.0)) {
                         pts.push((x, t));
                     }
@@ -287,13 +301,21 @@ impl Figure for Scatter {
                 PathElement::new(vec![(p.0, lo), (p.0, p.1 + p.2.abs())], colour.stroke_width(1))
             });
             chart.draw_series(bars).map_err(err)?;
-            let labels = good.iter().map(|p| EmptyElement::at((p.0, p.1)) + Text::new(p.3.clone(), (6, -6), ("sans-serif", 12).into_font().color(&colour)));
+            let labels = good
+                .iter()
+                .map(|p| EmptyElement::at((p.0, p.1)) + Text::new(p.3.clone(), (6, -6), ("sans-serif", 12).into_font().color(&colour)));
             chart.draw_series(labels).map_err(err)?;
             if let Some(t) = g.threshold.filter(|t| t.is_finite() && *t > 0.0) {
                 chart.draw_series(LineSeries::new([(x0, t), (x1, t)], colour.mix(0.6).stroke_width(1))).map_err(err)?;
             }
         }
-        chart.configure_series_labels().background_style(WHITE.mix(0.8)).border_style(BLACK).label_font(("sans-serif", 14)).draw().map_err(err)?;
+        chart
+            .configure_series_labels()
+            .background_style(WHITE.mix(0.8))
+            .border_style(BLACK)
+            .label_font(("sans-serif", 14))
+            .draw()
+            .map_err(err)?;
         Ok(())
     }
 }
@@ -353,7 +375,14 @@ impl Figure for PolarMap {
             .y_label_area_size(60)
             .build_cartesian_2d(-r..r, -r..r)
             .map_err(err)?;
-        chart.configure_mesh().disable_mesh().x_desc("x (flow) / a").y_desc("y (gradient) / a").label_style(("sans-serif", 14)).draw().map_err(err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("x (flow) / a")
+            .y_desc("y (gradient) / a")
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(err)?;
         let mut polys = Vec::new();
         for c in &self.cells {
             let colour = colour_map(c[4] / self.g_max);
@@ -418,25 +447,39 @@ impl Figure for Slice {
             .y_label_area_size(60)
             .build_cartesian_2d(0.0..self.lx, 0.0..self.ly)
             .map_err(err)?;
-        chart.configure_mesh().disable_mesh().x_desc("x (flow) / a").y_desc("y (gradient) / a").label_style(("sans-serif", 14)).draw().map_err(err)?;
+        chart
+            .configure_mesh()
+            .disable_mesh()
+            .x_desc("x (flow) / a")
+            .y_desc("y (gradient) / a")
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(err)?;
         let fills = [RGBColor(200, 200, 230), RGBColor(230, 200, 170), RGBColor(190, 225, 190), RGBColor(225, 190, 225)];
         let circles = self.circles.iter().map(|&(x, y, r, s)| {
-            let pts: Vec<(f64, f64)> = (0..32).map(|k| {
-                let t = 2.0 * std::f64::consts::PI * k as f64 / 32.0;
-                (x + r * t.cos(), y + r * t.sin())
-            }).collect();
+            let pts: Vec<(f64, f64)> = (0..32)
+                .map(|k| {
+                    let t = 2.0 * std::f64::consts::PI * k as f64 / 32.0;
+                    (x + r * t.cos(), y + r * t.sin())
+                })
+                .collect();
             Polygon::new(pts, fills[s as usize % fills.len()].filled())
         });
         chart.draw_series(circles).map_err(err)?;
         let outlines = self.circles.iter().map(|&(x, y, r, _)| {
-            let pts: Vec<(f64, f64)> = (0..=32).map(|k| {
-                let t = 2.0 * std::f64::consts::PI * k as f64 / 32.0;
-                (x + r * t.cos(), y + r * t.sin())
-            }).collect();
+            let pts: Vec<(f64, f64)> = (0..=32)
+                .map(|k| {
+                    let t = 2.0 * std::f64::consts::PI * k as f64 / 32.0;
+                    (x + r * t.cos(), y + r * t.sin())
+                })
+                .collect();
             PathElement::new(pts, RGBColor(90, 90, 90).stroke_width(1))
         });
         chart.draw_series(outlines).map_err(err)?;
-        let lines = self.lines.iter().map(|&(x1, y1, x2, y2, f)| PathElement::new(vec![(x1, y1), (x2, y2)], RGBColor(180, 20, 20).stroke_width(self.width_of(f))));
+        let lines = self
+            .lines
+            .iter()
+            .map(|&(x1, y1, x2, y2, f)| PathElement::new(vec![(x1, y1), (x2, y2)], RGBColor(180, 20, 20).stroke_width(self.width_of(f))));
         chart.draw_series(lines).map_err(err)?;
         Ok(())
     }
@@ -448,7 +491,14 @@ mod tests {
 
     #[test]
     fn line_width_follows_the_force_and_colours_span_the_map() {
-        let s = Slice { title: String::new(), lx: 1.0, ly: 1.0, circles: vec![], lines: vec![(0.0, 0.0, 1.0, 1.0, 4.0), (0.0, 0.0, 1.0, 1.0, 1.0)], max_width: 6.0 };
+        let s = Slice {
+            title: String::new(),
+            lx: 1.0,
+            ly: 1.0,
+            circles: vec![],
+            lines: vec![(0.0, 0.0, 1.0, 1.0, 4.0), (0.0, 0.0, 1.0, 1.0, 1.0)],
+            max_width: 6.0,
+        };
         assert_eq!(s.width_of(4.0), 7);
         assert_eq!(s.width_of(2.0), 4);
         assert_eq!(s.width_of(-1.0), 1);
@@ -460,7 +510,12 @@ mod tests {
 
     #[test]
     fn log_ranges_skip_non_positive_points() {
-        let p = LinePlot { series: vec![("a".into(), vec![(0.0, 1.0), (1.0, 10.0), (10.0, 100.0)])], log_x: true, log_y: true, ..Default::default() };
+        let p = LinePlot {
+            series: vec![("a".into(), vec![(0.0, 1.0), (1.0, 10.0), (10.0, 100.0)])],
+            log_x: true,
+            log_y: true,
+            ..Default::default()
+        };
         let ((x0, x1), (y0, y1)) = p.ranges();
         assert!(x0 > 0.0 && x0 < 1.0 && x1 > 10.0, "x range {x0}..{x1}");
         assert!(y0 > 0.0 && y0 < 10.0 && y1 > 100.0);

@@ -121,13 +121,27 @@ fn run(a: Args) -> Result<()> {
     let params = format!("{:?}", a.what);
     let version = env!("CARGO_PKG_VERSION");
     match &a.what {
-        What::Series { table, y, x, log_y } => render(&figures::series(table, x, y, *log_y)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
-        What::FlowCurve { tables, y, x, linear_x } => render(&figures::flow_curve(tables, x, y, !*linear_x)?, &a.output, size, &figures::provenance(version, &params, tables)?)?,
-        What::Accuracy { table, y } => render(&figures::accuracy(table, y)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
-        What::Rdf { table, pair } => render(&figures::rdf(table, pair)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
-        What::RdfMap { table, g_max } => render(&figures::rdf_map(table, *g_max)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
-        What::Force { table } => render(&figures::force_distribution(table)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
-        What::Clusters { table } => render(&figures::cluster_sizes(table)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?,
+        What::Series { table, y, x, log_y } => {
+            render(&figures::series(table, x, y, *log_y)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?
+        }
+        What::FlowCurve { tables, y, x, linear_x } => {
+            render(&figures::flow_curve(tables, x, y, !*linear_x)?, &a.output, size, &figures::provenance(version, &params, tables)?)?
+        }
+        What::Accuracy { table, y } => {
+            render(&figures::accuracy(table, y)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?
+        }
+        What::Rdf { table, pair } => {
+            render(&figures::rdf(table, pair)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?
+        }
+        What::RdfMap { table, g_max } => {
+            render(&figures::rdf_map(table, *g_max)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?
+        }
+        What::Force { table } => {
+            render(&figures::force_distribution(table)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?
+        }
+        What::Clusters { table } => {
+            render(&figures::cluster_sizes(table)?, &a.output, size, &figures::provenance(version, &params, &[table.clone()])?)?
+        }
         What::Slice { run_dir, frame, z, max_width } => {
             let fig = figures::slice(run_dir, *frame, *z, *max_width)?;
             let inputs = [run_dir.join("frames.h5"), run_dir.join("interactions.parquet")];

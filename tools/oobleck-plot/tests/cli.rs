@@ -5,10 +5,10 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use oobleck_geometry::{Dim, SimBox};
 use oobleck_formats::{Column, FrameRef, FramesWriter, Provenance, TableWriter, Value};
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;
+use oobleck_geometry::{Dim, SimBox};
 
 const BIN: &str = env!("CARGO_BIN_EXE_oobleck-plot");
 
@@ -44,9 +44,22 @@ fn ok(o: &Output) {
 
 fn tables(dir: &Path) -> Vec<(&'static str, PathBuf)> {
     let series = dir.join("series.parquet");
-    table(&series, vec![Column::f64("strain", "1"), Column::f64("eta_r", "eta0")], (0..20).map(|k| vec![Value::F64(0.1 * k as f64), Value::F64(10.0 + (k as f64).sin())]).collect(), &[]);
+    table(
+        &series,
+        vec![Column::f64("strain", "1"), Column::f64("eta_r", "eta0")],
+        (0..20).map(|k| vec![Value::F64(0.1 * k as f64), Value::F64(10.0 + (k as f64).sin())]).collect(),
+        &[],
+    );
     let flow = dir.join("flow.parquet");
-    table(&flow, vec![Column::f64("phi", "1"), Column::f64("eta_r", "eta0"), Column::f64("eta_r_err", "eta0")], [(0.4, 5.0, 0.3), (0.5, 12.0, 1.0), (0.55, 30.0, 4.0)].iter().map(|&(a, b, c)| vec![Value::F64(a), Value::F64(b), Value::F64(c)]).collect(), &[]);
+    table(
+        &flow,
+        vec![Column::f64("phi", "1"), Column::f64("eta_r", "eta0"), Column::f64("eta_r_err", "eta0")],
+        [(0.4, 5.0, 0.3), (0.5, 12.0, 1.0), (0.55, 30.0, 4.0)]
+            .iter()
+            .map(|&(a, b, c)| vec![Value::F64(a), Value::F64(b), Value::F64(c)])
+            .collect(),
+        &[],
+    );
     let rdf = dir.join("rdf.parquet");
     let mut rows = Vec::new();
     for pair in ["all", "0-0"] {
@@ -61,14 +74,30 @@ fn tables(dir: &Path) -> Vec<(&'static str, PathBuf)> {
     for kr in 0..10 {
         for kt in 0..12 {
             let th = std::f64::consts::PI / 12.0;
-            rows.push(vec![Value::F64(0.5 * kr as f64), Value::F64(0.5 * (kr + 1) as f64), Value::F64(kt as f64 * th), Value::F64((kt + 1) as f64 * th), Value::F64(1.0 + (kt as f64 * th).sin())]);
+            rows.push(vec![
+                Value::F64(0.5 * kr as f64),
+                Value::F64(0.5 * (kr + 1) as f64),
+                Value::F64(kt as f64 * th),
+                Value::F64((kt + 1) as f64 * th),
+                Value::F64(1.0 + (kt as f64 * th).sin()),
+            ]);
         }
     }
     table(&map, ["r_lo", "r_hi", "theta_lo", "theta_hi", "g"].iter().map(|n| Column::f64(*n, "")).collect(), rows, &[]);
     let force = dir.join("force_distribution.parquet");
-    table(&force, vec![Column::f64("x", "1"), Column::f64("p", "1")], (0..30).map(|k| vec![Value::F64(0.1 * k as f64 + 0.05), Value::F64((-(0.1 * k as f64)).exp())]).collect(), &[]);
+    table(
+        &force,
+        vec![Column::f64("x", "1"), Column::f64("p", "1")],
+        (0..30).map(|k| vec![Value::F64(0.1 * k as f64 + 0.05), Value::F64((-(0.1 * k as f64)).exp())]).collect(),
+        &[],
+    );
     let clusters = dir.join("cluster_sizes.parquet");
-    table(&clusters, vec![Column::i64("size", "particles"), Column::f64("fraction", "1")], (2..12).map(|s| vec![Value::I64(s), Value::F64(1.0 / (s * s) as f64)]).collect(), &[]);
+    table(
+        &clusters,
+        vec![Column::i64("size", "particles"), Column::f64("fraction", "1")],
+        (2..12).map(|s| vec![Value::I64(s), Value::F64(1.0 / (s * s) as f64)]).collect(),
+        &[],
+    );
     vec![("series", series), ("flow-curve", flow), ("rdf", rdf), ("rdf-map", map), ("force", force), ("clusters", clusters)]
 }
 
@@ -88,7 +117,10 @@ fn every_figure_is_written_with_the_asked_size() {
         let svg = dir.path().join(format!("{what}.svg"));
         ok(&plot(&[what], input, &svg, size));
         let text = std::fs::read_to_string(&svg).unwrap();
-        assert!(text.contains("<svg") && text.contains(&format!("width=\"{}\"", size.0)) && text.contains(&format!("height=\"{}\"", size.1)), "{what}");
+        assert!(
+            text.contains("<svg") && text.contains(&format!("width=\"{}\"", size.0)) && text.contains(&format!("height=\"{}\"", size.1)),
+            "{what}"
+        );
         assert!(text.contains("<polyline") || text.contains("<polygon") || text.contains("<path"), "{what}: something drawn");
         assert!(text.contains("oobleck.input.0.sha256"), "{what}: provenance in the SVG comment");
     }
@@ -102,11 +134,43 @@ fn slice_of_a_frame_with_contact_forces() {
     let mut fw = FramesWriter::create(&dir.path().join("frames.h5"), &particles, Dim::Two, false, &prov).unwrap();
     let b = SimBox::new_2d(10.0, 10.0, 2.0);
     let pos = vec![Vec3::new(3.0, 3.0, 0.0), Vec3::new(4.9, 3.0, 0.0), Vec3::new(4.9, 5.3, 0.0)];
-    fw.append(&FrameRef { step: 0, time: 0.0, strain: 0.0, simbox: &b, positions: &pos, velocities: &[Vec3::zeros(); 3], angular_velocities: None }).unwrap();
+    fw.append(&FrameRef {
+        step: 0,
+        time: 0.0,
+        strain: 0.0,
+        simbox: &b,
+        positions: &pos,
+        velocities: &[Vec3::zeros(); 3],
+        angular_velocities: None,
+    })
+    .unwrap();
     fw.finish().unwrap();
-    let mut t = TableWriter::create(&dir.path().join("interactions.parquet"), oobleck_formats::schema::interaction_columns(oobleck_formats::UnitSystem::Rate), &prov).unwrap();
+    let mut t = TableWriter::create(
+        &dir.path().join("interactions.parquet"),
+        oobleck_formats::schema::interaction_columns(oobleck_formats::UnitSystem::Rate),
+        &prov,
+    )
+    .unwrap();
     for (i, j, n, gap, f) in [(0u32, 1u32, Vec3::x(), -0.05, 3.0), (1, 2, Vec3::y(), -2.0 * 0.1 / 2.4, 1.0)] {
-        t.push_row(&[Value::I64(0), Value::F64(0.0), Value::U32(i), Value::U32(j), Value::F64(gap), Value::F64(n.x), Value::F64(n.y), Value::F64(n.z), Value::F64(0.0), Value::F64(0.0), Value::F64(0.0), Value::F64(0.0), Value::F64(f), Value::F64(0.0), Value::F64(0.0), Value::U32(1)]).unwrap();
+        t.push_row(&[
+            Value::I64(0),
+            Value::F64(0.0),
+            Value::U32(i),
+            Value::U32(j),
+            Value::F64(gap),
+            Value::F64(n.x),
+            Value::F64(n.y),
+            Value::F64(n.z),
+            Value::F64(0.0),
+            Value::F64(0.0),
+            Value::F64(0.0),
+            Value::F64(0.0),
+            Value::F64(f),
+            Value::F64(0.0),
+            Value::F64(0.0),
+            Value::U32(1),
+        ])
+        .unwrap();
     }
     t.finish().unwrap();
     let png = dir.path().join("slice.png");

@@ -8,9 +8,9 @@ use std::process::ExitCode;
 
 use anyhow::Result;
 use clap::{Parser, ValueEnum};
-use oobleck_analysis::outputs::{run_rdf};
-use oobleck_cli::FrameArgs;
+use oobleck_analysis::outputs::run_rdf;
 use oobleck_analysis::rdf::{RdfParams, RdfVariable};
+use oobleck_cli::FrameArgs;
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum Variable {
@@ -66,7 +66,14 @@ fn run(a: Args) -> Result<()> {
         RdfVariable::ScaledGap => (-0.2, 2.0),
     };
     let cap_max = a.max.is_none();
-    let params = RdfParams { variable, min: a.min.unwrap_or(dmin), max: a.max.unwrap_or(dmax), bins: a.bins, angular_r_bins: a.angular_r_bins, theta_bins: a.theta_bins };
+    let params = RdfParams {
+        variable,
+        min: a.min.unwrap_or(dmin),
+        max: a.max.unwrap_or(dmax),
+        bins: a.bins,
+        angular_r_bins: a.angular_r_bins,
+        theta_bins: a.theta_bins,
+    };
     let input = a.frames.input()?;
     let report = run_rdf(&input, params, cap_max, env!("CARGO_PKG_VERSION"))?;
     for l in report.lines {

@@ -8,8 +8,8 @@
 use anyhow::{bail, Context, Result};
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
-use oobleck_formats::{read_packing, Provenance};
 use oobleck::scene::{settings::default_scene_toml, Scene};
+use oobleck_formats::{read_packing, Provenance};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
@@ -126,7 +126,11 @@ fn run() -> Result<()> {
         } else {
             let (text, name) = read_scene_text(args.scene.as_deref())?;
             let scene = Scene::from_toml(&text, &args.set, &name)?;
-            println!("# the scene resolved from {name}{}; every field with its value ({} for the meaning of each)", if args.set.is_empty() { String::new() } else { format!(" with --set {}", args.set.join(" --set ")) }, "oobleck-shear --print-scene");
+            println!(
+                "# the scene resolved from {name}{}; every field with its value ({} for the meaning of each)",
+                if args.set.is_empty() { String::new() } else { format!(" with --set {}", args.set.join(" --set ")) },
+                "oobleck-shear --print-scene"
+            );
             print!("{}", scene.to_toml());
         }
         return Ok(());
@@ -137,7 +141,12 @@ fn run() -> Result<()> {
     // a deliberate fault for tests of the failure path (oobleck::fault)
     let fault = oobleck::fault::from_env()?;
     if let Some(fault) = fault {
-        eprintln!("oobleck-shear: warning: {} is set: a {:?} fault will be injected at step {}", oobleck::fault::ENV_VAR, fault.kind, fault.step);
+        eprintln!(
+            "oobleck-shear: warning: {} is set: a {:?} fault will be injected at step {}",
+            oobleck::fault::ENV_VAR,
+            fault.kind,
+            fault.step
+        );
     }
     if let Some(dir) = &args.resume {
         if dir.join("final.h5").exists() {
@@ -159,8 +168,10 @@ fn run() -> Result<()> {
     let (text, name) = read_scene_text(args.scene.as_deref())?;
     let scene = Scene::from_toml(&text, &args.set, &name)?;
     let mut packing = read_packing(&packing_path)?;
-    let checks = oobleck_packing::check::CheckOptions { allow_overlap: args.allow_overlap, wrap: args.wrap_positions, ..Default::default() };
-    let allowed = oobleck_packing::check::check_packing(&packing_path.display().to_string(), &packing.simbox, &mut packing.particles, &checks)?;
+    let checks =
+        oobleck_packing::check::CheckOptions { allow_overlap: args.allow_overlap, wrap: args.wrap_positions, ..Default::default() };
+    let allowed =
+        oobleck_packing::check::check_packing(&packing_path.display().to_string(), &packing.simbox, &mut packing.particles, &checks)?;
     if let Some(worst) = allowed.first() {
         eprintln!(
             "oobleck-shear: warning: {}: {} pair(s) overlap by more than {} of the smaller radius (allowed by --allow-overlap); worst: {worst}",
@@ -244,7 +255,9 @@ fn translate_lfdem(params: &std::path::Path, out: Option<&std::path::Path>) -> R
     let scene = oobleck::lfdem_params::translate(&text, &params.display().to_string())?;
     match out {
         Some(path) => {
-            oobleck_formats::write_atomically(path, |tmp| std::fs::write(tmp, &scene).map_err(|source| oobleck_formats::IoError::Io { file: tmp.to_path_buf(), source }))?;
+            oobleck_formats::write_atomically(path, |tmp| {
+                std::fs::write(tmp, &scene).map_err(|source| oobleck_formats::IoError::Io { file: tmp.to_path_buf(), source })
+            })?;
         }
         None => print!("{scene}"),
     }

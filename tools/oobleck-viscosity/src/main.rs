@@ -24,7 +24,9 @@ use std::process::ExitCode;
 use anyhow::{bail, Context, Result};
 use clap::Parser;
 use oobleck_analysis::lfdem_series::{compare_run, CompareOptions, LfdemSeries, DEFAULT_BLOCKS};
-use oobleck_analysis::{fit_jamming, flow_curve::analysis_parameters, summarize_run, write_summaries, RunSummary, TransientRule, ViscosityPoint};
+use oobleck_analysis::{
+    fit_jamming, flow_curve::analysis_parameters, summarize_run, write_summaries, RunSummary, TransientRule, ViscosityPoint,
+};
 use oobleck_formats::{read_table, write_csv, Column, Provenance, TableWriter, Value};
 
 /// Output of a single-run analysis, inside the run directory.
@@ -117,7 +119,8 @@ fn against_lfdem(args: &Args) -> Result<bool> {
     let lfdem = LfdemSeries::read(data)?;
     let opts = CompareOptions { blocks: args.blocks, lfdem_cpu_per_strain: args.lfdem_cpu_per_strain, ..CompareOptions::new(from, to) };
     let run_dir = &args.runs[0];
-    let comparison = compare_run(run_dir, &lfdem, &opts).with_context(|| format!("cannot compare run {} with {}", run_dir.display(), data.display()))?;
+    let comparison =
+        compare_run(run_dir, &lfdem, &opts).with_context(|| format!("cannot compare run {} with {}", run_dir.display(), data.display()))?;
     println!("{}", comparison.report());
     if let Some(md) = &args.markdown {
         write_text(md, &comparison.to_markdown())?;
@@ -137,10 +140,7 @@ fn write_text(path: &Path, text: &str) -> Result<()> {
 
 fn run(args: Args) -> Result<()> {
     if !args.collect && args.runs.len() != 1 {
-        bail!(
-            "{} run directories given: give exactly one, or use --collect",
-            args.runs.len()
-        );
+        bail!("{} run directories given: give exactly one, or use --collect", args.runs.len());
     }
     let rule = TransientRule::from_option(args.skip_strain);
     let summaries = args
@@ -156,16 +156,10 @@ fn run(args: Args) -> Result<()> {
         (None, true) => PathBuf::from(COLLECT_OUTPUT),
         (None, false) => args.runs[0].join(SINGLE_OUTPUT),
     };
-    let mut provenance = Provenance::new(
-        "oobleck-viscosity",
-        env!("CARGO_PKG_VERSION"),
-        analysis_parameters(rule, &summaries),
-    );
+    let mut provenance = Provenance::new("oobleck-viscosity", env!("CARGO_PKG_VERSION"), analysis_parameters(rule, &summaries));
     for s in &summaries {
         for f in [&s.series_file, &s.final_file] {
-            provenance
-                .add_input(f)
-                .with_context(|| format!("cannot hash input {}", f.display()))?;
+            provenance.add_input(f).with_context(|| format!("cannot hash input {}", f.display()))?;
         }
     }
     write_summaries(&output, &summaries, &provenance)?;

@@ -9,9 +9,9 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use oobleck_geometry::SimBox;
 use oobleck_formats::{read_table, write_packing, Column, Provenance, TableWriter, Value};
 use oobleck_geometry::particles::Particles;
+use oobleck_geometry::SimBox;
 use oobleck_geometry::Vec3;
 
 const BIN: &str = env!("CARGO_BIN_EXE_oobleck-viscosity");
@@ -64,10 +64,7 @@ struct Run {
 /// a column, `scene` is the parameters text of the provenance.
 fn write_run(dir: &Path, seed: u64, scene: &str, drop: Option<&str>) -> Run {
     std::fs::create_dir_all(dir).unwrap();
-    let columns: Vec<Column> = series_columns()
-        .into_iter()
-        .filter(|c| Some(c.name.as_str()) != drop)
-        .collect();
+    let columns: Vec<Column> = series_columns().into_iter().filter(|c| Some(c.name.as_str()) != drop).collect();
     let prov = Provenance::new("oobleck-shear", "0.1.0", scene);
     let mut w = TableWriter::create(&dir.join("series.parquet"), columns.clone(), &prov).unwrap();
     let mut g = Gauss(seed);
@@ -96,16 +93,10 @@ fn write_run(dir: &Path, seed: u64, scene: &str, drop: Option<&str>) -> Run {
     }
     w.finish().unwrap();
     let simbox = SimBox::new_3d(EDGE, EDGE, EDGE);
-    let particles = Particles {
-        position: vec![Vec3::new(2.0, 2.0, 2.0), Vec3::new(6.0, 6.0, 6.0)],
-        radius: vec![1.0, 1.0],
-        species: vec![0, 0],
-    };
+    let particles =
+        Particles { position: vec![Vec3::new(2.0, 2.0, 2.0), Vec3::new(6.0, 6.0, 6.0)], radius: vec![1.0, 1.0], species: vec![0, 0] };
     write_packing(&dir.join("final.h5"), &simbox, &particles, &[], &prov).unwrap();
-    Run {
-        dir: dir.to_path_buf(),
-        eta_r,
-    }
+    Run { dir: dir.to_path_buf(), eta_r }
 }
 
 fn run_bin(args: &[&std::ffi::OsStr]) -> Output {
@@ -145,10 +136,7 @@ fn blocking_reference(x: &[f64]) -> (f64, usize) {
 
 /// The (mean, error) printed on the line of `name`.
 fn printed(stdout: &str, name: &str) -> (f64, f64) {
-    let line = stdout
-        .lines()
-        .find(|l| l.split_whitespace().next() == Some(name))
-        .expect("quantity line");
+    let line = stdout.lines().find(|l| l.split_whitespace().next() == Some(name)).expect("quantity line");
     let f: Vec<&str> = line.split_whitespace().collect();
     assert_eq!(f[2], "+-", "{line}");
     (f[1].parse().unwrap(), f[3].parse().unwrap())
@@ -162,32 +150,19 @@ fn single_run_mean_and_error_match_independent_values() {
     let out = run_bin(&[run.dir.as_os_str(), "--csv".as_ref(), csv.as_os_str()]);
     let stdout = String::from_utf8_lossy(&out.stdout);
     println!("{stdout}");
-    assert!(
-        out.status.success(),
-        "{stdout}\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
+    assert!(out.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&out.stderr));
 
     let (mean, naive) = mean_and_naive_error(&run.eta_r[DEFAULT_FIRST..]);
     // with the overshoot rows included (strain-1 rule only) the mean would be off by ~4
     let (pm, pe) = printed(&stdout, "eta_r");
     assert!((pm - mean).abs() < 1e-5 * mean.abs(), "printed mean {pm} vs {mean}");
     let (reference, n_blocks) = blocking_reference(&run.eta_r[DEFAULT_FIRST..]);
-    assert!(
-        (pe / reference - 1.0).abs() < 1e-3,
-        "printed error {pe} vs blocking reference {reference}"
-    );
+    assert!((pe / reference - 1.0).abs() < 1e-3, "printed error {pe} vs blocking reference {reference}");
     // white noise: the plateau estimates s/sqrt(n), within 3 of its own relative
     // uncertainty 1/sqrt(2 (n_blocks - 1)) (Flyvbjerg & Petersen eq. 28)
     let tolerance = 3.0 / (2.0 * (n_blocks - 1) as f64).sqrt();
-    assert!(
-        (pe / naive - 1.0).abs() < tolerance,
-        "printed error {pe} vs s/sqrt(n) {naive} (tolerance {tolerance})"
-    );
-    assert!(
-        stdout.contains(&format!("{} of {ROWS} rows", ROWS - DEFAULT_FIRST)),
-        "{stdout}"
-    );
+    assert!((pe / naive - 1.0).abs() < tolerance, "printed error {pe} vs s/sqrt(n) {naive} (tolerance {tolerance})");
+    assert!(stdout.contains(&format!("{} of {ROWS} rows", ROWS - DEFAULT_FIRST)), "{stdout}");
     assert!(stdout.contains("eta0"));
 
     let t = read_table(&run.dir.join("viscosity.parquet")).unwrap();
@@ -215,13 +190,7 @@ fn skip_strain_overrides_the_default_rule() {
     let run = write_run(&tmp.path().join("run"), 7, "a = 1\n", None);
     let out_file = tmp.path().join("v.parquet");
     // skip strain 5 = 100 rows
-    let out = run_bin(&[
-        run.dir.as_os_str(),
-        "--skip-strain".as_ref(),
-        "5".as_ref(),
-        "-o".as_ref(),
-        out_file.as_os_str(),
-    ]);
+    let out = run_bin(&[run.dir.as_os_str(), "--skip-strain".as_ref(), "5".as_ref(), "-o".as_ref(), out_file.as_os_str()]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let (mean, _) = mean_and_naive_error(&run.eta_r[100..]);
     let t = read_table(&out_file).unwrap();
@@ -232,33 +201,14 @@ fn skip_strain_overrides_the_default_rule() {
 #[test]
 fn collect_writes_one_row_per_run_and_the_varying_parameters() {
     let tmp = tempfile::tempdir().unwrap();
-    let a = write_run(
-        &tmp.path().join("a"),
-        1,
-        "seed = 3\n[flow]\nshear_rate = 1.0\n[contact]\nkn = 1e4\n",
-        None,
-    );
-    let b = write_run(
-        &tmp.path().join("b"),
-        2,
-        "seed = 3\n[contact]\nkn = 1e4\n[flow]\nshear_rate = 0.1\n",
-        None,
-    );
+    let a = write_run(&tmp.path().join("a"), 1, "seed = 3\n[flow]\nshear_rate = 1.0\n[contact]\nkn = 1e4\n", None);
+    let b = write_run(&tmp.path().join("b"), 2, "seed = 3\n[contact]\nkn = 1e4\n[flow]\nshear_rate = 0.1\n", None);
     let out_file = tmp.path().join("flow.parquet");
-    let out = run_bin(&[
-        "--collect".as_ref(),
-        a.dir.as_os_str(),
-        b.dir.as_os_str(),
-        "-o".as_ref(),
-        out_file.as_os_str(),
-    ]);
+    let out = run_bin(&["--collect".as_ref(), a.dir.as_os_str(), b.dir.as_os_str(), "-o".as_ref(), out_file.as_os_str()]);
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let t = read_table(&out_file).unwrap();
     assert_eq!(t.len(), 2);
-    assert_eq!(
-        t.utf8("varying").unwrap(),
-        &["flow.shear_rate=1.0".to_string(), "flow.shear_rate=0.1".to_string()]
-    );
+    assert_eq!(t.utf8("varying").unwrap(), &["flow.shear_rate=1.0".to_string(), "flow.shear_rate=0.1".to_string()]);
     for (i, r) in [&a, &b].iter().enumerate() {
         let (mean, _) = mean_and_naive_error(&r.eta_r[DEFAULT_FIRST..]);
         assert!((t.f64("eta_r").unwrap()[i] - mean).abs() < 1e-12 * mean.abs());
@@ -268,11 +218,7 @@ fn collect_writes_one_row_per_run_and_the_varying_parameters() {
 }
 
 fn failure(out: &Output) -> String {
-    assert!(
-        !out.status.success(),
-        "expected failure, got {}",
-        String::from_utf8_lossy(&out.stdout)
-    );
+    assert!(!out.status.success(), "expected failure, got {}", String::from_utf8_lossy(&out.stdout));
     String::from_utf8_lossy(&out.stderr).into_owned()
 }
 
@@ -281,10 +227,7 @@ fn missing_directory_is_a_clear_error() {
     let tmp = tempfile::tempdir().unwrap();
     let missing = tmp.path().join("no_such_run");
     let err = failure(&run_bin(&[missing.as_os_str()]));
-    assert!(
-        err.contains("no_such_run") && err.contains("not a run directory"),
-        "{err}"
-    );
+    assert!(err.contains("no_such_run") && err.contains("not a run directory"), "{err}");
 }
 
 #[test]
@@ -292,10 +235,7 @@ fn missing_column_names_the_file_and_column() {
     let tmp = tempfile::tempdir().unwrap();
     let run = write_run(&tmp.path().join("run"), 3, "a = 1\n", Some("n2_dashpot"));
     let err = failure(&run_bin(&[run.dir.as_os_str()]));
-    assert!(
-        err.contains("series.parquet") && err.contains("column n2_dashpot"),
-        "{err}"
-    );
+    assert!(err.contains("series.parquet") && err.contains("column n2_dashpot"), "{err}");
     assert!(!run.dir.join("viscosity.parquet").exists());
 }
 
@@ -313,11 +253,7 @@ fn too_short_series_and_several_runs_without_collect_fail() {
     let tmp = tempfile::tempdir().unwrap();
     let run = write_run(&tmp.path().join("run"), 5, "a = 1\n", None);
     // strain 19.8 leaves 4 rows, fewer than the minimum
-    let err = failure(&run_bin(&[
-        run.dir.as_os_str(),
-        "--skip-strain".as_ref(),
-        "19.8".as_ref(),
-    ]));
+    let err = failure(&run_bin(&[run.dir.as_os_str(), "--skip-strain".as_ref(), "19.8".as_ref()]));
     assert!(err.contains("series.parquet") && err.contains("rows remain"), "{err}");
     let err = failure(&run_bin(&[run.dir.as_os_str(), run.dir.as_os_str()]));
     assert!(err.contains("--collect"), "{err}");

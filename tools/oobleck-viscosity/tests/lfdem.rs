@@ -185,19 +185,43 @@ fn bad_inputs_exit_1_bad_command_lines_2_and_help_documents_the_statuses() {
     let run = tmp.path().join("run");
     write_run(&run, &lfdem_rows(&reference("data_phi052_mu1.dat")), 0.0);
     let missing = tmp.path().join("no_such.dat");
-    let out = run_bin(&[run.as_os_str(), "--against-lfdem".as_ref(), missing.as_os_str(), "--from".as_ref(), "1".as_ref(), "--to".as_ref(), "2".as_ref()]);
+    let out = run_bin(&[
+        run.as_os_str(),
+        "--against-lfdem".as_ref(),
+        missing.as_os_str(),
+        "--from".as_ref(),
+        "1".as_ref(),
+        "--to".as_ref(),
+        "2".as_ref(),
+    ]);
     assert_eq!(out.status.code(), Some(1));
     assert!(text(&out).1.contains("no_such.dat"), "{}", text(&out).1);
 
     let bad = tmp.path().join("bad.dat");
     std::fs::write(&bad, "#1: time\n#2: cumulated shear strain\n0 0\n0.01 x\n").unwrap();
-    let out = run_bin(&[run.as_os_str(), "--against-lfdem".as_ref(), bad.as_os_str(), "--from".as_ref(), "0".as_ref(), "--to".as_ref(), "0.01".as_ref()]);
+    let out = run_bin(&[
+        run.as_os_str(),
+        "--against-lfdem".as_ref(),
+        bad.as_os_str(),
+        "--from".as_ref(),
+        "0".as_ref(),
+        "--to".as_ref(),
+        "0.01".as_ref(),
+    ]);
     assert_eq!(out.status.code(), Some(1));
     assert!(text(&out).1.contains("bad.dat:4"), "{}", text(&out).1);
 
     let no_run = tmp.path().join("no_such_run");
     let data = reference("data_phi052_mu1.dat");
-    let out = run_bin(&[no_run.as_os_str(), "--against-lfdem".as_ref(), data.as_os_str(), "--from".as_ref(), "1".as_ref(), "--to".as_ref(), "2".as_ref()]);
+    let out = run_bin(&[
+        no_run.as_os_str(),
+        "--against-lfdem".as_ref(),
+        data.as_os_str(),
+        "--from".as_ref(),
+        "1".as_ref(),
+        "--to".as_ref(),
+        "2".as_ref(),
+    ]);
     assert_eq!(out.status.code(), Some(1));
     assert!(text(&out).1.contains("no_such_run") && text(&out).1.contains("not a run directory"), "{}", text(&out).1);
 
@@ -205,7 +229,16 @@ fn bad_inputs_exit_1_bad_command_lines_2_and_help_documents_the_statuses() {
     for args in [
         vec![run.as_os_str(), "--from".as_ref(), "1".as_ref()],
         vec![run.as_os_str(), "--against-lfdem".as_ref(), data.as_os_str(), "--from".as_ref(), "1".as_ref()],
-        vec![run.as_os_str(), "--against-lfdem".as_ref(), data.as_os_str(), "--from".as_ref(), "1".as_ref(), "--to".as_ref(), "2".as_ref(), "--collect".as_ref()],
+        vec![
+            run.as_os_str(),
+            "--against-lfdem".as_ref(),
+            data.as_os_str(),
+            "--from".as_ref(),
+            "1".as_ref(),
+            "--to".as_ref(),
+            "2".as_ref(),
+            "--collect".as_ref(),
+        ],
     ] {
         let out = run_bin(&args);
         assert_eq!(out.status.code(), Some(2), "{args:?}: {}", text(&out).1);

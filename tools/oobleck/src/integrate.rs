@@ -37,11 +37,11 @@
 use crate::assembly::{BalanceError, BalanceModel, DeterministicParts, Drive, ForceBalance, Velocities};
 use crate::brownian::BrownianNoise;
 use crate::contact::ContactHistory;
-use oobleck_geometry::SimBox;
-use oobleck_geometry::neighbour::CellList;
-use oobleck_geometry::particles::Particles;
 use crate::scene::{Integrator, Scene};
 use crate::stress::StressletSums;
+use oobleck_geometry::neighbour::CellList;
+use oobleck_geometry::particles::Particles;
+use oobleck_geometry::SimBox;
 use oobleck_geometry::Vec3;
 use std::time::Instant;
 use thiserror::Error;
@@ -63,7 +63,9 @@ pub enum StepError {
     #[error("step {step}, strain {strain:.6}: runaway overlap {overlap:.4} (fraction of the smaller radius) between particles {p} and {q}; stiffen contact.kn or lower time.disp_max")]
     RunawayOverlap { step: u64, strain: f64, overlap: f64, p: u32, q: u32 },
     /// The box is too small for the interaction range (minimum image would be ambiguous).
-    #[error("the box (smallest periodic edge {edge:.3} a) is too small for the neighbour range {range:.3} a: it must be below half the edge")]
+    #[error(
+        "the box (smallest periodic edge {edge:.3} a) is too small for the neighbour range {range:.3} a: it must be below half the edge"
+    )]
     BoxTooSmall { edge: f64, range: f64 },
 }
 
@@ -232,8 +234,11 @@ impl Simulation {
         let mut cells = CellList::new(&simbox, list_range_max);
         cells.rebuild(&simbox, &particles.position);
         let pairs = list_pairs(&cells, &simbox, &particles, &model, skin);
-        let balance = ForceBalance::new(model, &particles.radius, &particles.species, pairs)
-            .map_err(|source| StepError::Balance { step: 0, strain, source })?;
+        let balance = ForceBalance::new(model, &particles.radius, &particles.species, pairs).map_err(|source| StepError::Balance {
+            step: 0,
+            strain,
+            source,
+        })?;
         let n = particles.len();
         let dt_spring = spring_step_limit(balance.model(), &particles, scene.time.spring_step_fraction);
         let brownian = scene.thermal_energy().map(|kt| BrownianNoise::new(kt, scene.brownian.seed));
@@ -291,8 +296,16 @@ impl Simulation {
         match (state.brownian_stream, sim.brownian.as_mut()) {
             (Some(pos), Some(b)) => b.set_stream_position(pos),
             (None, None) => {}
-            (Some(_), None) => return Err(ResumeError::Checkpoint("the checkpoint holds a Brownian random stream but the scene has no Brownian forces".into())),
-            (None, Some(_)) => return Err(ResumeError::Checkpoint("the scene has Brownian forces but the checkpoint holds no position of their random stream".into())),
+            (Some(_), None) => {
+                return Err(ResumeError::Checkpoint(
+                    "the checkpoint holds a Brownian random stream but the scene has no Brownian forces".into(),
+                ))
+            }
+            (None, Some(_)) => {
+                return Err(ResumeError::Checkpoint(
+                    "the scene has Brownian forces but the checkpoint holds no position of their random stream".into(),
+                ))
+            }
         }
         Ok(sim)
     }
@@ -549,7 +562,13 @@ impl Simulation {
         for st in self.balance.states() {
             let a_min = self.particles.radius[st.p as usize].min(self.particles.radius[st.q as usize]);
             if st.overlap > MAX_OVERLAP * a_min {
-                return Err(StepError::RunawayOverlap { step: self.step, strain: self.strain, overlap: st.overlap / a_min, p: st.p, q: st.q });
+                return Err(StepError::RunawayOverlap {
+                    step: self.step,
+                    strain: self.strain,
+                    overlap: st.overlap / a_min,
+                    p: st.p,
+                    q: st.q,
+                });
             }
         }
         Ok(())
@@ -691,7 +710,17 @@ impl Simulation {
             self.start_states.extend_from_slice(self.balance.states());
         }
         let dt = self.choose_dt(&v0, snapshot.frictional, strain_limit)?;
-        Ok(StepStart { simbox, positions, start_history, v0, parts0, snapshot, dt, start_strain: self.strain, start_box_strain: self.box_strain })
+        Ok(StepStart {
+            simbox,
+            positions,
+            start_history,
+            v0,
+            parts0,
+            snapshot,
+            dt,
+            start_strain: self.strain,
+            start_box_strain: self.box_strain,
+        })
     }
 
     /// The rest of a step of the Brownian midpoint scheme ([`crate::brownian`]) from its

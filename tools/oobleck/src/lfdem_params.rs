@@ -496,7 +496,10 @@ fn statements(text: &str, file: &str) -> Result<Vec<Statement>, LfdemParamsError
         i += 1;
     }
     if !current.trim().is_empty() {
-        return Err(syntax(start, format!("the last statement `{}` has no `;`: the C++ code ignores it; end it with `;` or remove it", current.trim())));
+        return Err(syntax(
+            start,
+            format!("the last statement `{}` has no `;`: the C++ code ignores it; end it with `;` or remove it", current.trim()),
+        ));
     }
     Ok(out)
 }
@@ -520,7 +523,10 @@ fn read_value(key: &str, kind: Kind, text: &str) -> Result<Value, String> {
         Kind::Text => Ok(Value::Text(if QUOTE_STRIPPED.contains(&key) { text.replace('"', "") } else { text.to_string() })),
         Kind::Force | Kind::Time => {
             let Some(at) = text.find(|c| SUFFIX_LETTERS.contains(c)) else {
-                return Err(format!("a {} needs a unit suffix, e.g. `{text}h` for hydrodynamic units (the C++ code stops without one)", if kind == Kind::Force { "force" } else { "time" }));
+                return Err(format!(
+                    "a {} needs a unit suffix, e.g. `{text}h` for hydrodynamic units (the C++ code stops without one)",
+                    if kind == Kind::Force { "force" } else { "time" }
+                ));
             };
             let (numeral, suffix) = text.split_at(at);
             let unit = Unit::from_suffix(suffix).ok_or_else(|| {
@@ -539,16 +545,34 @@ pub fn parse(text: &str, file: &str) -> Result<LfdemParams, LfdemParamsError> {
     for st in statements(text, file)? {
         let compact: String = st.text.chars().filter(|c| !c.is_whitespace()).collect();
         let Some((key, value)) = compact.split_once('=') else {
-            return Err(LfdemParamsError::Syntax { file: file.into(), line: st.line, message: format!("`{compact}` is not `key = value`") });
+            return Err(LfdemParamsError::Syntax {
+                file: file.into(),
+                line: st.line,
+                message: format!("`{compact}` is not `key = value`"),
+            });
         };
         let Some((name, kind, _)) = key_info(key) else {
-            let hint = crate::scene_suggest::nearest(key, KEYS.iter().map(|(k, _, _)| *k)).map(|n| format!("; did you mean `{n}`?")).unwrap_or_default();
+            let hint = crate::scene_suggest::nearest(key, KEYS.iter().map(|(k, _, _)| *k))
+                .map(|n| format!("; did you mean `{n}`?"))
+                .unwrap_or_default();
             return Err(LfdemParamsError::UnknownKey { file: file.into(), line: st.line, key: key.into(), hint });
         };
         if value.is_empty() && kind != Kind::Text {
-            return Err(LfdemParamsError::BadValue { file: file.into(), line: st.line, key: name.into(), value: String::new(), why: "no value (the C++ code would read it as 0)".into() });
+            return Err(LfdemParamsError::BadValue {
+                file: file.into(),
+                line: st.line,
+                key: name.into(),
+                value: String::new(),
+                why: "no value (the C++ code would read it as 0)".into(),
+            });
         }
-        let parsed = read_value(name, kind, value).map_err(|why| LfdemParamsError::BadValue { file: file.into(), line: st.line, key: name.into(), value: value.into(), why })?;
+        let parsed = read_value(name, kind, value).map_err(|why| LfdemParamsError::BadValue {
+            file: file.into(),
+            line: st.line,
+            key: name.into(),
+            value: value.into(),
+            why,
+        })?;
         if let Some(Entry { origin: Origin::File { line: first }, .. }) = entries.get(name) {
             return Err(LfdemParamsError::Duplicate { file: file.into(), key: name.into(), first: *first, second: st.line });
         }
@@ -585,7 +609,15 @@ struct Translator<'a> {
 
 impl<'a> Translator<'a> {
     fn new(params: &'a LfdemParams) -> Self {
-        Translator { params, scene: Scene::default(), notes: BTreeMap::new(), sources: BTreeMap::new(), no_effect: Vec::new(), refusals: Vec::new(), handled: BTreeSet::new() }
+        Translator {
+            params,
+            scene: Scene::default(),
+            notes: BTreeMap::new(),
+            sources: BTreeMap::new(),
+            no_effect: Vec::new(),
+            refusals: Vec::new(),
+            handled: BTreeSet::new(),
+        }
     }
 
     /// The parameter `key` (None: not set and without default), marked as looked at.
@@ -672,7 +704,8 @@ impl<'a> Translator<'a> {
     /// A scene field set from LF-DEM parameter `key`: the comment names it and its value.
     fn from(&mut self, field: &'static str, key: &'static str, how: impl AsRef<str>) {
         let how = how.as_ref();
-        let line = if how.is_empty() { format!("<- LF-DEM {}", self.describe(key)) } else { format!("<- LF-DEM {}: {how}", self.describe(key)) };
+        let line =
+            if how.is_empty() { format!("<- LF-DEM {}", self.describe(key)) } else { format!("<- LF-DEM {}: {how}", self.describe(key)) };
         self.note(field, line);
         self.sources.entry(field).or_insert(key);
     }
@@ -761,7 +794,12 @@ fn build(params: &LfdemParams, file: &str) -> Result<(Scene, String), LfdemParam
     without_effect(&mut t);
     for (key, entry) in &params.entries {
         if !t.handled.contains(key) {
-            t.refusals.push(Refusal { key: key.to_string(), value: entry.text.clone(), origin: entry.origin, why: "known to the C++ code but not translated".into() });
+            t.refusals.push(Refusal {
+                key: key.to_string(),
+                value: entry.text.clone(),
+                origin: entry.origin,
+                why: "known to the C++ code but not translated".into(),
+            });
         }
     }
     if !t.refusals.is_empty() {
@@ -859,7 +897,11 @@ fn contacts(t: &mut Translator, stiff: &[Result<f64, String>; 3]) {
     if tau_t > 0.0 {
         t.refuse("contact_relaxation_time_tan", "positive: a separate tangential dashpot; the C++ code itself refuses it with lubrication (ContactDashpot.cpp), and oobleck's \"lfdem\" model has none");
     } else {
-        t.from("contact.model", "contact_relaxation_time_tan", "not positive: the tangential in-contact resistance is the lubrication's log(1/delta), as in oobleck's \"lfdem\" model");
+        t.from(
+            "contact.model",
+            "contact_relaxation_time_tan",
+            "not positive: the tangential in-contact resistance is the lubrication's log(1/delta), as in oobleck's \"lfdem\" model",
+        );
     }
 }
 
@@ -957,7 +999,10 @@ fn time_stepping(t: &mut Translator) {
             t.scene.time.integrator = Integrator::PredictorCorrector;
             t.from("time.integrator", "integration_method", "predictor-corrector");
         }
-        _ => t.refuse("integration_method", "the C++ code knows 0 (Euler) and 1 (predictor-corrector) only (System.cpp, System::setupParametersIntegrator)"),
+        _ => t.refuse(
+            "integration_method",
+            "the C++ code knows 0 (Euler) and 1 (predictor-corrector) only (System.cpp, System::setupParametersIntegrator)",
+        ),
     }
     let disp_max = t.number("disp_max");
     t.scene.time.disp_max = disp_max;
@@ -965,7 +1010,10 @@ fn time_stepping(t: &mut Translator) {
     t.scene.time.disp_fraction = 0.0;
     t.note("time.disp_fraction", "<- LF-DEM: the fastest particle (or sliding contact) sets the step (System.cpp, System::adaptTimeStep)");
     t.scene.time.spring_step_fraction = 0.0;
-    t.note("time.spring_step_fraction", "<- LF-DEM: that code's step rule has no friction-spring limit (System.cpp, System::adaptTimeStep)");
+    t.note(
+        "time.spring_step_fraction",
+        "<- LF-DEM: that code's step rule has no friction-spring limit (System.cpp, System::adaptTimeStep)",
+    );
     let dt_max = t.number("dt_max");
     t.scene.time.dt_max = if dt_max > 0.0 { disp_max.min(dt_max) } else { disp_max };
     t.from("time.dt_max", "disp_max", "that code caps a step's strain at disp_max (System.cpp, System::adaptTimeStep)");
@@ -976,10 +1024,16 @@ fn time_stepping(t: &mut Translator) {
     }
     let dt_min = t.number("dt_min");
     if dt_min > 0.0 {
-        t.refuse("dt_min", "positive: the C++ code raises a shorter step to dt_min (System::adaptTimeStep), oobleck's time.dt_min ends the run instead");
+        t.refuse(
+            "dt_min",
+            "positive: the C++ code raises a shorter step to dt_min (System::adaptTimeStep), oobleck's time.dt_min ends the run instead",
+        );
     } else {
         t.ignore("dt_min", "not positive: no lower bound on the step");
-        t.note("time.dt_min", format!("oobleck's own: a smaller step needed ends the run (LF-DEM {}: no lower bound)", t.describe("dt_min")));
+        t.note(
+            "time.dt_min",
+            format!("oobleck's own: a smaller step needed ends the run (LF-DEM {}: no lower bound)", t.describe("dt_min")),
+        );
     }
     if t.boolean("fixed_dt") {
         t.scene.time.dt_fixed = t.number("dt");
@@ -990,7 +1044,10 @@ fn time_stepping(t: &mut Translator) {
         t.from("time.dt_fixed", "fixed_dt", "adaptive step");
         t.ignore("dt", "the adaptive rule's first step only (fixed_dt = false)");
     }
-    if let Some(end) = t.hydro_time("time_end", "the C++ run then ends at a time, not at a strain (SimulationInit.cpp, Simulation::resolveTimeOrStrainParameters)") {
+    if let Some(end) = t.hydro_time(
+        "time_end",
+        "the C++ run then ends at a time, not at a strain (SimulationInit.cpp, Simulation::resolveTimeOrStrainParameters)",
+    ) {
         if end > 0.0 {
             t.scene.time.strain = end;
             t.from("time.strain", "time_end", "a strain (h: time in 1/gamma_dot at rate 1)");
@@ -1006,7 +1063,11 @@ fn outputs(t: &mut Translator) {
     if let Some(v) = t.hydro_time("time_interval_output_data", why) {
         if v > 0.0 {
             t.scene.output.series_interval = v;
-            t.from("output.series_interval", "time_interval_output_data", "strain between rows; oobleck's rows are means over each interval, that code's data rows instantaneous values");
+            t.from(
+                "output.series_interval",
+                "time_interval_output_data",
+                "strain between rows; oobleck's rows are means over each interval, that code's data rows instantaneous values",
+            );
         } else {
             t.refuse("time_interval_output_data", "not positive: oobleck needs a positive strain between rows");
         }
@@ -1038,13 +1099,19 @@ fn refused_physics(t: &mut Translator) {
         t.refuse("repulsion", "the C++ code's repulsive force (RepulsiveForce.cpp: amplitude times a0 a1/(a0 + a1), cut at repulsive_max_length, also the force unit `r`) has not been mapped onto oobleck's [repulsion]");
     }
     if t.take("cohesion").is_some() {
-        t.refuse("cohesion", "cohesive contacts: oobleck's contact.model = \"lfdem\" refuses contact.cohesion (not checked against the C++ code)");
+        t.refuse(
+            "cohesion",
+            "cohesive contacts: oobleck's contact.model = \"lfdem\" refuses contact.cohesion (not checked against the C++ code)",
+        );
     }
     if t.take("brownian").is_some() {
         t.refuse("brownian", "Brownian forces: oobleck's contact.model = \"lfdem\" refuses them (that code's Brownian stress has not been checked against oobleck's)");
     }
     if t.boolean("auto_determine_knkt") {
-        t.refuse("auto_determine_knkt", "the C++ code's stiffness adaptation (System::adjustContactModelParameters) is not oobleck's contact.adapt_strain rule");
+        t.refuse(
+            "auto_determine_knkt",
+            "the C++ code's stiffness adaptation (System::adjustContactModelParameters) is not oobleck's contact.adapt_strain rule",
+        );
     } else {
         t.scene.contact.adapt_strain = 0.0;
         t.from("contact.adapt_strain", "auto_determine_knkt", "fixed stiffnesses");
@@ -1092,11 +1159,32 @@ fn without_effect(t: &mut Translator) {
     const GROUPS: &[(&[&str], &str)] = &[
         (&["out_data_particle"], "oobleck always writes frames.h5 at output.frame_interval"),
         (&["origin_zero_flow"], "coordinates of that code's output files; oobleck's files have their own conventions (docs/formats.md)"),
-        (&["out_data_vel_components", "out_binary_conf", "out_bond_order_parameter6", "out_particle_stress"], "an output file of that code only"),
-        (&["repulsive_length", "repulsive_max_length", "vdW_coeffient", "vdW_singularity_cutoff"], "acts with `repulsion` only (not given)"),
+        (
+            &["out_data_vel_components", "out_binary_conf", "out_bond_order_parameter6", "out_particle_stress"],
+            "an output file of that code only",
+        ),
+        (
+            &["repulsive_length", "repulsive_max_length", "vdW_coeffient", "vdW_singularity_cutoff"],
+            "acts with `repulsion` only (not given)",
+        ),
         (&["Pe_switch", "brownian_relaxation_time"], "acts in Brownian runs only"),
         (&["rest_threshold"], "acts under stress control only"),
-        (&["overlap_target", "disp_tan_target", "memory_strain_avg", "memory_strain_k", "start_adjust", "min_kn_auto_det", "max_kn_auto_det", "min_kt_auto_det", "max_kt_auto_det", "min_dt_auto_det", "max_dt_auto_det"], "acts with auto_determine_knkt = true only"),
+        (
+            &[
+                "overlap_target",
+                "disp_tan_target",
+                "memory_strain_avg",
+                "memory_strain_k",
+                "start_adjust",
+                "min_kn_auto_det",
+                "max_kn_auto_det",
+                "min_kt_auto_det",
+                "max_kt_auto_det",
+                "min_dt_auto_det",
+                "max_dt_auto_det",
+            ],
+            "acts with auto_determine_knkt = true only",
+        ),
     ];
     for (keys, why) in GROUPS {
         for key in keys.iter().copied() {
@@ -1181,12 +1269,21 @@ fn header(t: &Translator, file: &str) -> String {
 fn check(t: &Translator, text: &str, file: &str) -> Result<Scene, LfdemParamsError> {
     match Scene::from_toml(text, &[], &format!("the scene translated from {file}")) {
         Ok(scene) => Ok(scene),
-        Err(SceneError::Range { field, value, range, .. }) if t.sources.contains_key(field) => {
-            Err(LfdemParamsError::OutOfRange { file: file.into(), param: t.describe(t.sources[field]), field: field.into(), mapped: value, range: range.into() })
-        }
+        Err(SceneError::Range { field, value, range, .. }) if t.sources.contains_key(field) => Err(LfdemParamsError::OutOfRange {
+            file: file.into(),
+            param: t.describe(t.sources[field]),
+            field: field.into(),
+            mapped: value,
+            range: range.into(),
+        }),
         Err(source) => {
             let message = source.to_string();
-            let from: Vec<String> = t.sources.iter().filter(|(field, _)| message.contains(**field)).map(|(field, key)| format!("{field} <- {}", t.describe(key))).collect();
+            let from: Vec<String> = t
+                .sources
+                .iter()
+                .filter(|(field, _)| message.contains(**field))
+                .map(|(field, key)| format!("{field} <- {}", t.describe(key)))
+                .collect();
             let from = if from.is_empty() { String::new() } else { format!(" (from LF-DEM: {})", from.join("; ")) };
             Err(LfdemParamsError::Scene { file: file.into(), source, from })
         }
@@ -1342,7 +1439,12 @@ mod tests {
     #[test]
     fn positive_tangential_relaxation_time_is_refused() {
         let e = error_of("contact_relaxation_time_tan = 1e-3h;");
-        assert!(e.contains("bad.txt") && e.contains("contact_relaxation_time_tan = 1e-3h (line 1)") && e.contains("refuses it with lubrication"), "{e}");
+        assert!(
+            e.contains("bad.txt")
+                && e.contains("contact_relaxation_time_tan = 1e-3h (line 1)")
+                && e.contains("refuses it with lubrication"),
+            "{e}"
+        );
     }
 
     #[test]
@@ -1354,7 +1456,10 @@ mod tests {
     #[test]
     fn repulsion_unit_suffix_is_refused() {
         let e = error_of("kn = 100r;");
-        assert!(e.contains("bad.txt") && e.contains("kn = 100r (line 1)") && e.contains("repulsive force") && e.contains("only `h`"), "{e}");
+        assert!(
+            e.contains("bad.txt") && e.contains("kn = 100r (line 1)") && e.contains("repulsive force") && e.contains("only `h`"),
+            "{e}"
+        );
         let e = error_of("time_end = 5b;");
         assert!(e.contains("time_end = 5b") && e.contains("Brownian units"), "{e}");
         let e = error_of("kn = 100x;");
@@ -1430,7 +1535,37 @@ mod tests {
     #[test]
     fn arbitrary_text_is_refused_without_panic() {
         use rand::{Rng, SeedableRng};
-        const TOKENS: &[&str] = &["kn", "kt", "kr", "friction_model", "mu_rolling", "time_end", "lubrication_model", "sd_coeff", "=", ";", " ", "\n", "/*", "*/", "//", "1", "-1", "0.5", "1e-3", "h", "kn", "r", "cl", "true", "none", "tangential", "\"", "é", "=="];
+        const TOKENS: &[&str] = &[
+            "kn",
+            "kt",
+            "kr",
+            "friction_model",
+            "mu_rolling",
+            "time_end",
+            "lubrication_model",
+            "sd_coeff",
+            "=",
+            ";",
+            " ",
+            "\n",
+            "/*",
+            "*/",
+            "//",
+            "1",
+            "-1",
+            "0.5",
+            "1e-3",
+            "h",
+            "kn",
+            "r",
+            "cl",
+            "true",
+            "none",
+            "tangential",
+            "\"",
+            "é",
+            "==",
+        ];
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
         for _ in 0..3000 {
             let n = rng.random_range(0..24);

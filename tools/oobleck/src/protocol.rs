@@ -60,7 +60,8 @@ mod tests {
         scene.repulsion.force = 1.0;
         scene.control.mode = ControlMode::Stress;
         scene.control.stress = 2.0;
-        scene.control.steps = vec![crate::scene::ControlStep { from: 1.0, value: 5.0 }, crate::scene::ControlStep { from: 3.0, value: 7.0 }];
+        scene.control.steps =
+            vec![crate::scene::ControlStep { from: 1.0, value: 5.0 }, crate::scene::ControlStep { from: 3.0, value: 7.0 }];
         scene.control.reverse_at = 2.0;
         scene.validate("t").unwrap();
         let s = Schedule::new(&scene);

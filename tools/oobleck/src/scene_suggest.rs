@@ -82,9 +82,7 @@ pub fn nearest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) ->
 /// The sections of a scene and the keys of each, alphabetical.
 pub fn valid_names() -> Vec<(String, Vec<String>)> {
     let tree = toml::Table::try_from(Scene::default()).expect("the default scene serialises to a table");
-    tree.iter()
-        .map(|(section, v)| (section.clone(), v.as_table().map(|t| t.keys().cloned().collect()).unwrap_or_default()))
-        .collect()
+    tree.iter().map(|(section, v)| (section.clone(), v.as_table().map(|t| t.keys().cloned().collect()).unwrap_or_default())).collect()
 }
 
 /// What is wrong with one key path, as the end of a message (`None`: the path is valid as
@@ -98,7 +96,11 @@ fn explain(names: &[(String, Vec<String>)], section: &str, key: Option<&str>, do
         if let Some(s) = nearest(section, sections.iter().copied()) {
             m.push_str(&format!("; did you mean \"{s}\"?"));
         } else if let Some(s) = home.first() {
-            m.push_str(&if dotted { format!("; \"{section}\" is a key of [{s}]: did you mean \"{s}.{section}\"?") } else { format!("; \"{section}\" is a key of [{s}]: put it under [{s}]") });
+            m.push_str(&if dotted {
+                format!("; \"{section}\" is a key of [{s}]: did you mean \"{s}.{section}\"?")
+            } else {
+                format!("; \"{section}\" is a key of [{s}]: put it under [{s}]")
+            });
         } else {
             m.push_str(&format!("; the sections are {}", sections.join(", ")));
         }
@@ -153,7 +155,9 @@ pub fn check_keys(tree: &toml::Table, text: &str, overrides: &[String], file: &s
         // an unknown section is reported at its name, an unknown key at the key
         let problem = match (explain(&names, section, None, false), value.as_table()) {
             (Some(m), _) => Some((vec![section.as_str()], m)),
-            (None, Some(t)) => t.keys().find_map(|k| explain(&names, section, Some(k), false).map(|m| (vec![section.as_str(), k.as_str()], m))),
+            (None, Some(t)) => {
+                t.keys().find_map(|k| explain(&names, section, Some(k), false).map(|m| (vec![section.as_str(), k.as_str()], m)))
+            }
             (None, None) => None,
         };
         if let Some((path, message)) = problem {

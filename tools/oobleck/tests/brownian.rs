@@ -5,10 +5,10 @@ mod common;
 
 use oobleck::assembly::{BalanceModel, Drive, ForceBalance};
 use oobleck::brownian::BrownianNoise;
-use oobleck_geometry::SimBox;
 use oobleck::integrate::Simulation;
-use oobleck_geometry::particles::Particles;
 use oobleck::scene::{ContactModel, Integrator, Lubrication, Scene};
+use oobleck_geometry::particles::Particles;
+use oobleck_geometry::SimBox;
 use oobleck_geometry::Vec3;
 
 /// A scene with Brownian forces at `pe` (kT = 1/pe), the midpoint scheme and a fixed step.
@@ -34,7 +34,8 @@ fn a_free_sphere_diffuses_with_the_stokes_einstein_coefficients() {
     let scene = brownian_scene(1.0 / kt, dt);
     assert_eq!(scene.hydro.lubrication, Lubrication::Full);
     let simbox = SimBox::new_3d(24.0, 24.0, 24.0);
-    let particles = Particles { position: vec![Vec3::new(6.0, 6.0, 6.0), Vec3::new(18.0, 18.0, 18.0)], radius: vec![1.0, 1.0], species: vec![0, 0] };
+    let particles =
+        Particles { position: vec![Vec3::new(6.0, 6.0, 6.0), Vec3::new(18.0, 18.0, 18.0)], radius: vec![1.0, 1.0], species: vec![0, 0] };
     let mut sim = Simulation::from_packing(scene, simbox, particles, 0.0).unwrap();
     sim.set_drive(Drive::Rate(0.0));
     let steps = 3000;
@@ -210,7 +211,11 @@ fn the_midpoint_step_has_the_drift_that_keeps_equilibrium() {
         assert!((mean[i] - expected[i]).abs() < tol, "unknown {i}: drift {} +- {}, expected {}", mean[i], se[i], expected[i]);
     }
     let se_sep = (0..3).map(|c| se[c].powi(2) + se[6 + c].powi(2)).sum::<f64>().sqrt();
-    eprintln!("relative drift along n: sampled {:+.5}, expected {:+.5} (pushing apart), standard error about {se_sep:.5}", sep(&mean), sep(&expected));
+    eprintln!(
+        "relative drift along n: sampled {:+.5}, expected {:+.5} (pushing apart), standard error about {se_sep:.5}",
+        sep(&mean),
+        sep(&expected)
+    );
     assert!(sep(&expected) > 10.0 * se_sep, "the test must resolve the drift: {} vs standard error {se_sep}", sep(&expected));
     // plain Euler (which the scene validation refuses with Brownian forces) has no drift
     let mut euler = scene;

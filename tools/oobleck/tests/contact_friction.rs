@@ -215,8 +215,14 @@ fn tangential_history_turns_rigidly_with_the_pair() {
     let mut xp = Vec3::new(0.1, 0.2, -0.3);
     let n0 = Vec3::new(0.4, 0.9, 0.2).normalize();
     let mut xq = xp + n0 * (a_p + a_q - 0.01);
-    let xi0 = { let t = Vec3::new(1.0, -0.3, 0.5); (t - n0 * n0.dot(&t)) * 1e-3 };
-    let psi0 = { let t = Vec3::new(-0.2, 0.7, 0.1); (t - n0 * n0.dot(&t)) * 1e-3 };
+    let xi0 = {
+        let t = Vec3::new(1.0, -0.3, 0.5);
+        (t - n0 * n0.dot(&t)) * 1e-3
+    };
+    let psi0 = {
+        let t = Vec3::new(-0.2, 0.7, 0.1);
+        (t - n0 * n0.dot(&t)) * 1e-3
+    };
     let mut h = ContactHistory { stretch: xi0, roll: psi0, state: ContactState::Sticking };
     let step_rot = Rotation3::new(omega * dt);
     for _ in 0..steps {

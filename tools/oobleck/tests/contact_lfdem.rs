@@ -3,10 +3,10 @@
 //! here independently of `oobleck::contact::lfdem`, and the relaxation of a pressed pair.
 
 use oobleck::assembly::{BalanceModel, ForceBalance};
-use oobleck_geometry::SimBox;
 use oobleck::integrate::Simulation;
-use oobleck_geometry::particles::Particles;
 use oobleck::scene::Scene;
+use oobleck_geometry::particles::Particles;
+use oobleck_geometry::SimBox;
 use oobleck_geometry::Vec3;
 
 mod common;
@@ -124,7 +124,11 @@ fn in_contact_blocks_equal_the_cpp_codes_formulas() {
             let f = -(&r * &x);
             let k = dashpot(a0, a1, tangential);
             let (w0, w1) = if d == 6 { (w0, w1) } else { (Vec3::zeros(), Vec3::zeros()) };
-            let expected = -(n * (k.xa[0] * n.dot(&v0) + k.xa[1] * n.dot(&v1))) - t(&v0) * k.ya[0] - t(&v1) * k.ya[1] - n.cross(&w0) * k.yb0 - n.cross(&w1) * k.yb2;
+            let expected = -(n * (k.xa[0] * n.dot(&v0) + k.xa[1] * n.dot(&v1)))
+                - t(&v0) * k.ya[0]
+                - t(&v1) * k.ya[1]
+                - n.cross(&w0) * k.yb0
+                - n.cross(&w1) * k.yb2;
             let got = Vec3::new(f[0], f[1], f[2]);
             let scale = expected.norm();
             assert!((got - expected).norm() <= 1e-12 * scale, "a = ({a0}, {a1}) {lub}: force {got} against {expected}");
@@ -201,7 +205,11 @@ fn a_pressed_pair_relaxes_with_the_time_constant_of_its_spring_and_dashpot() {
             sim.step(f64::INFINITY).unwrap();
             let overlap = a0 + a1 - sim.simbox().separation(&sim.particles().position[0], &sim.particles().position[1]).norm();
             let expected = delta0 * (-sim.time() / t_relax).exp();
-            assert!((overlap - expected).abs() <= 5e-3 * expected, "a = ({a0}, {a1}), t = {}: overlap {overlap} against {expected}", sim.time());
+            assert!(
+                (overlap - expected).abs() <= 5e-3 * expected,
+                "a = ({a0}, {a1}), t = {}: overlap {overlap} against {expected}",
+                sim.time()
+            );
             checked += 1;
         }
         assert!(checked >= 500);
@@ -227,7 +235,11 @@ fn the_stress_split_by_source_is_the_sum_of_the_responses() {
     scene.solver.refactor_after = 0;
     let model = BalanceModel::new(&scene, p.packing_fraction(&simbox));
     let d = model.d;
-    let pairs: Vec<(u32, u32)> = oobleck_geometry::neighbour::brute_force_pairs(&simbox, &p.position, |i, j| p.radius[i] + p.radius[j] + 1.5).into_iter().map(|(i, j)| (i as u32, j as u32)).collect();
+    let pairs: Vec<(u32, u32)> =
+        oobleck_geometry::neighbour::brute_force_pairs(&simbox, &p.position, |i, j| p.radius[i] + p.radius[j] + 1.5)
+            .into_iter()
+            .map(|(i, j)| (i as u32, j as u32))
+            .collect();
     let mut b = ForceBalance::new(model, &p.radius, &p.species, pairs.clone()).unwrap();
     b.restore_histories(&common::stretched_contacts(&simbox, &p, &pairs, 5, 0.01, 0.0));
     let v = b.solve(&simbox, &p.position, &p.radius, &p.species).unwrap();
@@ -271,7 +283,14 @@ fn the_stress_split_by_source_is_the_sum_of_the_responses() {
             if let Some(lub) = &st.lub {
                 let (i, j) = (st.p as usize, st.q as usize);
                 let at = |k: usize, o: usize| Vec3::new(u[k * d + o], u[k * d + o + 1], u[k * d + o + 2]);
-                let (sp, sq) = lub.stresslets_with(&at(i, 0), &at(j, 0), &at(i, 3), &at(j, 3), &nalgebra::Matrix3::zeros(), StressletConvention::Lfdem);
+                let (sp, sq) = lub.stresslets_with(
+                    &at(i, 0),
+                    &at(j, 0),
+                    &at(i, 3),
+                    &at(j, 3),
+                    &nalgebra::Matrix3::zeros(),
+                    StressletConvention::Lfdem,
+                );
                 s += sp + sq;
             }
         }
@@ -281,5 +300,8 @@ fn the_stress_split_by_source_is_the_sum_of_the_responses() {
     let repulsion = by_force.repulsion + gu(&b_rep);
     assert!((by_source.contact - contact).norm() <= 1e-8 * scale, "contact part {} against {}", by_source.contact, contact);
     assert!((by_source.repulsion - repulsion).norm() <= 1e-8 * scale, "repulsion part {} against {}", by_source.repulsion, repulsion);
-    assert!(by_source.dashpot.norm() > 0.0 && (by_source.contact - by_force.contact).norm() > 1e-3 * scale, "the split moves stress between the parts");
+    assert!(
+        by_source.dashpot.norm() > 0.0 && (by_source.contact - by_force.contact).norm() > 1e-3 * scale,
+        "the split moves stress between the parts"
+    );
 }

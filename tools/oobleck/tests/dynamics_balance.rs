@@ -69,7 +69,11 @@ fn rigid_body_motion_gives_no_pair_force() {
             let f = lub.forces(&up, &uq, &w, &w, &e0);
             let scale = lub.forces(&z, &(uq - up), &z, &z, &e0).f_p.norm();
             for g in [f.f_p, f.f_q, f.t_p, f.t_q] {
-                assert!(g.norm() <= xi * (1.0 + (1.0 / xi).ln()) * scale + 1e-12, "rotation {a_p} {a_q} {xi}: {} vs scale {scale}", g.norm());
+                assert!(
+                    g.norm() <= xi * (1.0 + (1.0 / xi).ln()) * scale + 1e-12,
+                    "rotation {a_p} {a_q} {xi}: {} vs scale {scale}",
+                    g.norm()
+                );
             }
         }
     }
@@ -186,7 +190,8 @@ fn three_and_six_unknowns_agree_without_rotational_coupling() {
     let mut m6 = m3.clone();
     m6.d = 6;
     let pairs = all_pairs_within(&simbox, &p, 1.5);
-    let v3 = ForceBalance::new(m3, &p.radius, &p.species, pairs.clone()).unwrap().solve(&simbox, &p.position, &p.radius, &p.species).unwrap();
+    let v3 =
+        ForceBalance::new(m3, &p.radius, &p.species, pairs.clone()).unwrap().solve(&simbox, &p.position, &p.radius, &p.species).unwrap();
     let v6 = ForceBalance::new(m6, &p.radius, &p.species, pairs).unwrap().solve(&simbox, &p.position, &p.radius, &p.species).unwrap();
     let scale = v3.max_speed();
     assert!(scale > 0.1);
@@ -253,7 +258,9 @@ fn assembled_matrix_is_the_response_of_the_pair_forces() {
         let (simbox, p, pairs, mut b) = power_scene_balance(&scene);
         if scene.has_friction() {
             // unstretched springs: the contacts stick, so their tangential dashpots act
-            let touching = pairs.iter().filter(|&&(i, j)| simbox.separation(&p.position[i as usize], &p.position[j as usize]).norm() < p.radius[i as usize] + p.radius[j as usize]);
+            let touching = pairs.iter().filter(|&&(i, j)| {
+                simbox.separation(&p.position[i as usize], &p.position[j as usize]).norm() < p.radius[i as usize] + p.radius[j as usize]
+            });
             let kept: Vec<_> = touching.map(|&k| (k, oobleck::contact::ContactHistory::default())).collect();
             b.restore_histories(&kept);
         }
@@ -262,7 +269,11 @@ fn assembled_matrix_is_the_response_of_the_pair_forces() {
         let n = p.len();
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(17);
         let mut rand3 = || Vec3::new(rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5, rng.random::<f64>() - 0.5);
-        let v = Velocities { du: (0..n).map(|_| rand3()).collect(), dw: if d == 6 { (0..n).map(|_| rand3()).collect() } else { Vec::new() }, gamma_dot: 0.0 };
+        let v = Velocities {
+            du: (0..n).map(|_| rand3()).collect(),
+            dw: if d == 6 { (0..n).map(|_| rand3()).collect() } else { Vec::new() },
+            gamma_dot: 0.0,
+        };
         let mut x = nalgebra::DVector::zeros(n * d);
         for i in 0..n {
             for c in 0..3 {
@@ -370,7 +381,10 @@ fn stress_power_equals_dissipation_plus_elastic_power() {
         assert!(!contacts.is_empty());
         if scene.has_friction() {
             let states: Vec<_> = contacts.iter().map(|(_, c)| c.state).collect();
-            assert!(states.contains(&oobleck::contact::ContactState::Sticking) && states.contains(&oobleck::contact::ContactState::Sliding), "{name}: {states:?}");
+            assert!(
+                states.contains(&oobleck::contact::ContactState::Sticking) && states.contains(&oobleck::contact::ContactState::Sliding),
+                "{name}: {states:?}"
+            );
         }
         let mut x = nalgebra::DVector::zeros(p.len() * d);
         for i in 0..p.len() {
@@ -437,7 +451,12 @@ fn stress_power_equals_dissipation_plus_elastic_power() {
         let power = s.total().dot(&e);
         let scale = power.abs().max(dissipation.abs());
         assert!(dissipation > 0.0);
-        assert!((power - (dissipation + elastic)).abs() < 1e-9 * scale, "{name} {:?} {:?}: power {power}, dissipation {dissipation}, elastic {elastic}", scene.hydro.lubrication, scene.contact.model);
+        assert!(
+            (power - (dissipation + elastic)).abs() < 1e-9 * scale,
+            "{name} {:?} {:?}: power {power}, dissipation {dissipation}, elastic {elastic}",
+            scene.hydro.lubrication,
+            scene.contact.model
+        );
     }
 }
 
@@ -462,7 +481,11 @@ fn spheres_moving_with_the_flow_at_contact_feel_no_squeeze() {
                 let squeeze_part = lub.forces(&dup, &duq, &z, &z, &nalgebra::Matrix3::zeros()).f_p.dot(&n).abs();
                 assert!(squeeze_part * xi > 1e-3, "the test must probe a singular term");
                 let bound = 2.0 * (1.0 + (1.0 / xi).ln()) * (a_p + a_q).powi(2);
-                assert!(f.f_p.dot(&n).abs() < bound, "{a_p} {a_q} {xi} {level:?}: normal force {} vs separate parts {squeeze_part}", f.f_p.dot(&n));
+                assert!(
+                    f.f_p.dot(&n).abs() < bound,
+                    "{a_p} {a_q} {xi} {level:?}: normal force {} vs separate parts {squeeze_part}",
+                    f.f_p.dot(&n)
+                );
             }
         }
     }

@@ -7,11 +7,11 @@ use common::random_spheres;
 use oobleck::assembly::{BalanceModel, Drive, ForceBalance};
 use oobleck::contact::ContactState;
 use oobleck::integrate::Simulation;
-use oobleck_packing::{generate, PackSpec};
-use oobleck_geometry::particles::Particles;
 use oobleck::scene::{ControlMode, Scene};
 use oobleck_formats::UnitSystem;
+use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;
+use oobleck_packing::{generate, PackSpec};
 
 fn frictional_scene() -> Scene {
     let mut s = Scene::default();
@@ -122,10 +122,11 @@ fn stress_control_is_rate_control_at_the_rate_that_carries_the_stress() {
     scene.solver.reuse_tol = 1e-13;
     scene.validate("test").unwrap();
     let model = BalanceModel::new(&scene, p.packing_fraction(&simbox));
-    let pairs: Vec<(u32, u32)> = oobleck_geometry::neighbour::brute_force_pairs(&simbox, &p.position, |i, j| p.radius[i] + p.radius[j] + 1.0)
-        .into_iter()
-        .map(|(i, j)| (i as u32, j as u32))
-        .collect();
+    let pairs: Vec<(u32, u32)> =
+        oobleck_geometry::neighbour::brute_force_pairs(&simbox, &p.position, |i, j| p.radius[i] + p.radius[j] + 1.0)
+            .into_iter()
+            .map(|(i, j)| (i as u32, j as u32))
+            .collect();
     let mut b = ForceBalance::new(model.clone(), &p.radius, &p.species, pairs.clone()).unwrap();
     let v = b.solve(&simbox, &p.position, &p.radius, &p.species).unwrap();
     assert!(v.gamma_dot > 0.0 && v.gamma_dot.is_finite());

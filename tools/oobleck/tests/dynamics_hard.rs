@@ -4,11 +4,11 @@
 mod common;
 use common::random_spheres;
 use oobleck::integrate::{Simulation, StepReport};
-use oobleck_packing::{generate, PackSpec};
-use oobleck_geometry::particles::Particles;
 use oobleck::scene::{ControlMode, Regularisation, Scene};
 use oobleck_formats::UnitSystem;
+use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;
+use oobleck_packing::{generate, PackSpec};
 
 fn max_overlap(sim: &Simulation) -> f64 {
     sim.balance()
@@ -38,7 +38,10 @@ impl Watch {
         let k = self.steps;
         assert!(sim.particles().position.iter().all(|x| x.iter().all(|c| c.is_finite())), "step {k}: non-finite position");
         let v = sim.velocities();
-        assert!(v.du.iter().chain(&v.dw).all(|u| u.iter().all(|c| c.is_finite())) && v.gamma_dot.is_finite(), "step {k}: non-finite velocity");
+        assert!(
+            v.du.iter().chain(&v.dw).all(|u| u.iter().all(|c| c.is_finite())) && v.gamma_dot.is_finite(),
+            "step {k}: non-finite velocity"
+        );
         assert!(r.snapshot.stresslets.total().iter().all(|s| s.is_finite()), "step {k}: non-finite stress");
         // overlaps at the start of the step and at the last solve of the step
         let overlap = r.snapshot.max_overlap.max(max_overlap(sim));
@@ -88,7 +91,12 @@ fn stiff_springs_keep_overlaps_tiny() {
         }
     }
     eprintln!("kn 1e6: {} steps, dt {:.2e} to {:.2e}, largest overlap {:.2e}", watch.steps, watch.dt_lo, watch.dt_hi, watch.worst_overlap);
-    assert!(watch.dt_hi < 0.1 * sim.scene().time.dt_max && watch.dt_hi > 1.1 * watch.dt_lo, "dt adapts: {} to {}", watch.dt_lo, watch.dt_hi);
+    assert!(
+        watch.dt_hi < 0.1 * sim.scene().time.dt_max && watch.dt_hi > 1.1 * watch.dt_lo,
+        "dt adapts: {} to {}",
+        watch.dt_lo,
+        watch.dt_hi
+    );
 }
 
 /// A start with overlaps up to 15 % of a: the springs push the spheres apart without
@@ -114,7 +122,10 @@ fn overlapping_start_relaxes() {
     let r = sim.step(0.2).unwrap();
     watch.check(&sim, &r);
     let last = max_overlap(&sim);
-    eprintln!("15 % start: {} steps, dt {dt_start:.2e} first, {:.2e} to {:.2e}, overlap {initial:.3} -> {last:.3}", watch.steps, watch.dt_lo, watch.dt_hi);
+    eprintln!(
+        "15 % start: {} steps, dt {dt_start:.2e} first, {:.2e} to {:.2e}, overlap {initial:.3} -> {last:.3}",
+        watch.steps, watch.dt_lo, watch.dt_hi
+    );
     assert!(last < 0.5 * initial, "overlap {initial} -> {last}");
     assert!(watch.dt_hi > 3.0 * dt_start, "dt adapts: first {dt_start}, largest {}", watch.dt_hi);
 }
@@ -194,11 +205,21 @@ fn exact_squeeze_resistance() -> Vec<(f64, f64)> {
         let v: Vec<f64> = line.split_whitespace().map(|t| t.parse().unwrap()).collect();
         let (xi, lambda, gamma, xa) = (v[0] - 2.0, v[1], v[2], v[3]);
         if lambda == 1.0 && xi <= 0.01 + 1e-12 {
-            if gamma == 0.0 { x11.push((xi, xa)) } else { x12.push((xi, xa)) }
+            if gamma == 0.0 {
+                x11.push((xi, xa))
+            } else {
+                x12.push((xi, xa))
+            }
         }
     }
     assert_eq!(x11.len(), x12.len());
-    x11.iter().zip(&x12).map(|(a, b)| { assert!((a.0 - b.0).abs() < 1e-12); (a.0, a.1 - b.1) }).collect()
+    x11.iter()
+        .zip(&x12)
+        .map(|(a, b)| {
+            assert!((a.0 - b.0).abs() < 1e-12);
+            (a.0, a.1 - b.1)
+        })
+        .collect()
 }
 
 /// Reference: the squeeze flow between two equal spheres. The solved approach speed at the

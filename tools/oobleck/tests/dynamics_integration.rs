@@ -1,10 +1,10 @@
 //! Time-integration tests: convergence order of Euler, predictor-corrector and midpoint, and
 //! Lees-Edwards consistency of the trajectories.
 
-use oobleck_geometry::SimBox;
 use oobleck::integrate::Simulation;
-use oobleck_geometry::particles::Particles;
 use oobleck::scene::{Integrator, Scene};
+use oobleck_geometry::particles::Particles;
+use oobleck_geometry::SimBox;
 use oobleck_geometry::Vec3;
 
 /// Three spheres sheared past each other, close enough that lubrication (full level,
@@ -54,6 +54,9 @@ fn euler_is_first_order_and_predictor_corrector_second_order() {
         let p2 = (e2 / e4).log2();
         eprintln!("{integrator:?}: orders {p1:.3} {p2:.3}, errors {e1:.3e} {e2:.3e} {e4:.3e}");
         assert!(e1 > 1e-8, "the test needs a measurable error: {e1}");
-        assert!((p1 - order).abs() < 0.25 && (p2 - order).abs() < 0.25, "{integrator:?}: observed orders {p1:.3}, {p2:.3} (errors {e1:.3e} {e2:.3e} {e4:.3e})");
+        assert!(
+            (p1 - order).abs() < 0.25 && (p2 - order).abs() < 0.25,
+            "{integrator:?}: observed orders {p1:.3}, {p2:.3} (errors {e1:.3e} {e2:.3e} {e4:.3e})"
+        );
     }
 }

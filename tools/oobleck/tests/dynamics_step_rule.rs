@@ -6,9 +6,9 @@
 
 use oobleck::assembly::Velocities;
 use oobleck::integrate::{contact_step_speed, step_speed, Simulation};
-use oobleck_packing::{generate, PackSpec};
 use oobleck::scene::Scene;
 use oobleck_geometry::Vec3;
+use oobleck_packing::{generate, PackSpec};
 use rand::{Rng, SeedableRng};
 
 /// Velocities with speeds drawn from an exponential distribution (the shape of the
@@ -66,7 +66,13 @@ fn contact_step_speed_allows_as_many_contacts_as_particles() {
         sorted.sort_by(|a, b| b.total_cmp(a));
         let k = (f * n_particles as f64).floor() as usize;
         let s = contact_step_speed(&mut speeds, n_particles, f, 4.0);
-        let expected = if k == 0 { sorted[0] } else if k >= n_contacts { sorted[0] / 4.0 } else { sorted[k].max(sorted[0] / 4.0) };
+        let expected = if k == 0 {
+            sorted[0]
+        } else if k >= n_contacts {
+            sorted[0] / 4.0
+        } else {
+            sorted[k].max(sorted[0] / 4.0)
+        };
         assert_eq!(s, expected, "{n_particles} particles, {n_contacts} contacts");
         assert!(sorted.iter().filter(|&&u| u > s).count() <= k);
     }
@@ -100,7 +106,8 @@ fn sheared_packing_steps_follow_the_rule() {
                 // not at the dt_max bound: the step is the largest the rule allows
                 let mut sorted = disp.clone();
                 sorted.sort_by(|a, b| b.total_cmp(a));
-                let at_limit = (sorted[allowed] - disp_max).abs() < 1e-12 * disp_max || (sorted[0] - cap * disp_max).abs() < 1e-12 * disp_max;
+                let at_limit =
+                    (sorted[allowed] - disp_max).abs() < 1e-12 * disp_max || (sorted[0] - cap * disp_max).abs() < 1e-12 * disp_max;
                 assert!(at_limit, "fraction {fraction}, step {step}: displacements {:?} leave room", &sorted[..allowed + 1]);
             }
             steps_beyond += usize::from(beyond > 0);

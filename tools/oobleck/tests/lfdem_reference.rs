@@ -8,9 +8,9 @@
 
 use oobleck::assembly::{BalanceModel, ForceBalance};
 use oobleck::integrate::Simulation;
-use oobleck_packing::lfdem::read_lfdem;
 use oobleck::scene::Scene;
 use oobleck::stress::{stress_from_stresslets, Rheology, StressletSums};
+use oobleck_packing::lfdem::read_lfdem;
 use std::path::PathBuf;
 
 fn reference(name: &str) -> PathBuf {
@@ -72,7 +72,10 @@ fn stress_of_the_reference_configurations_at_strain_0_equals_the_cpp_codes() {
         let scene = scene(frictional);
         let model = BalanceModel::new(&scene, p.packing_fraction(&simbox));
         let range = |i: usize, j: usize| model.interaction_range(p.radius[i], p.radius[j]) + 0.1;
-        let pairs = oobleck_geometry::neighbour::brute_force_pairs(&simbox, &p.position, range).into_iter().map(|(i, j)| (i as u32, j as u32)).collect();
+        let pairs = oobleck_geometry::neighbour::brute_force_pairs(&simbox, &p.position, range)
+            .into_iter()
+            .map(|(i, j)| (i as u32, j as u32))
+            .collect();
         let mut b = ForceBalance::new(model, &p.radius, &p.species, pairs).unwrap();
         let v = b.solve(&simbox, &p.position, &p.radius, &p.species).unwrap();
         let s = b.stresslets_by_source(&v, &p.radius).unwrap();
@@ -133,7 +136,15 @@ fn early_shear_follows_the_cpp_codes_trajectory() {
         let theirs = |col: usize| 0.5 * (a[col - 1] + b[col - 1]);
         let eta = theirs(4);
         let ours = [1.0 + all.sigma_xy, contact.sigma_xy, dashpot.sigma_xy, 1.0 + hydro.sigma_xy, all.n1, all.n2, all.pressure];
-        for (what, value, col) in [("viscosity", ours[0], 4), ("contact part", ours[1], 5), ("dashpot part", ours[2], 6), ("hydro part", ours[3], 7), ("N1", ours[4], 10), ("N2", ours[5], 11), ("pressure", ours[6], 12)] {
+        for (what, value, col) in [
+            ("viscosity", ours[0], 4),
+            ("contact part", ours[1], 5),
+            ("dashpot part", ours[2], 6),
+            ("hydro part", ours[3], 7),
+            ("N1", ours[4], 10),
+            ("N2", ours[5], 11),
+            ("pressure", ours[6], 12),
+        ] {
             assert!((value - theirs(col)).abs() <= 0.03 * eta, "strain {end}: {what} {value} against the C++ code's {}", theirs(col));
         }
         let z = 2.0 * contacts / w / n;

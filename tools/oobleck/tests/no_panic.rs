@@ -3,13 +3,13 @@
 //! followed by the packing checks a run applies. The cargo-fuzz targets in `fuzz/` run the
 //! same entry points for longer (`make fuzz`).
 
-use oobleck_geometry::SimBox;
+use oobleck::scene::Scene;
 use oobleck_formats::{read_packing, write_packing, Provenance};
+use oobleck_geometry::particles::Particles;
+use oobleck_geometry::SimBox;
+use oobleck_geometry::Vec3;
 use oobleck_packing::check::{check_packing, CheckOptions};
 use oobleck_packing::lfdem::parse_lfdem;
-use oobleck_geometry::particles::Particles;
-use oobleck::scene::Scene;
-use oobleck_geometry::Vec3;
 use proptest::prelude::*;
 use std::path::Path;
 
@@ -17,7 +17,22 @@ use std::path::Path;
 /// the wrong type, extreme) from which scene texts are assembled.
 const SECTIONS: [&str; 8] = ["hydro", "contact", "time", "output", "friction", "hydor", "", "control.units"];
 const KEYS: [&str; 10] = ["xi_max", "xi_mx", "delta", "kn", "strain", "mode", "units", "lubrication", "é", "a.b"];
-const VALUES: [&str; 14] = ["0.3", "-1", "1e309", "nan", "inf", "\"full\"", "\"ful\"", "true", "[1, 2]", "{ x = 1 }", "1979-05-27", "0", "\"stress\"", "9223372036854775807"];
+const VALUES: [&str; 14] = [
+    "0.3",
+    "-1",
+    "1e309",
+    "nan",
+    "inf",
+    "\"full\"",
+    "\"ful\"",
+    "true",
+    "[1, 2]",
+    "{ x = 1 }",
+    "1979-05-27",
+    "0",
+    "\"stress\"",
+    "9223372036854775807",
+];
 
 fn scene_text() -> impl Strategy<Value = String> {
     prop::collection::vec((0..SECTIONS.len(), prop::collection::vec((0..KEYS.len(), 0..VALUES.len()), 0..4)), 0..4).prop_map(|sections| {

@@ -28,16 +28,10 @@
 //! far above the tolerance unless `delta` is tiny (see `squeeze_only_fails_the_convergence_test`).
 
 use nalgebra::{DMatrix, DVector};
-use oobleck::lubrication::{
-    LubricationLevel, NearFieldCoefficients, PairScalars, RADIUS_POWER_A, RADIUS_POWER_BG,
-    RADIUS_POWER_CHM,
-};
+use oobleck::lubrication::{LubricationLevel, NearFieldCoefficients, PairScalars, RADIUS_POWER_A, RADIUS_POWER_BG, RADIUS_POWER_CHM};
 
 /// Path of the reference table (repository copy, so that CI on a fresh clone has it).
-const REFERENCE: &str = concat!(
-    env!("CARGO_MANIFEST_DIR"),
-    "/../../data/reference/two_sphere_resistance_scalars.txt"
-);
+const REFERENCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/reference/two_sphere_resistance_scalars.txt");
 
 /// Size ratios tabulated in the reference file.
 const LAMBDAS: [f64; 5] = [0.01, 0.1, 1.0, 10.0, 100.0];
@@ -82,29 +76,18 @@ const YM: usize = 9;
 const ZM: usize = 10;
 
 fn load_table() -> Vec<Row> {
-    let text = std::fs::read_to_string(REFERENCE)
-        .unwrap_or_else(|e| panic!("cannot read reference table {REFERENCE}: {e}"));
+    let text = std::fs::read_to_string(REFERENCE).unwrap_or_else(|e| panic!("cannot read reference table {REFERENCE}: {e}"));
     let mut rows = Vec::new();
     for line in text.lines().skip(2) {
-        let nums: Vec<f64> = line
-            .split_whitespace()
-            .map(|t| {
-                t.parse::<f64>()
-                    .unwrap_or_else(|e| panic!("bad number {t:?}: {e}"))
-            })
-            .collect();
+        let nums: Vec<f64> =
+            line.split_whitespace().map(|t| t.parse::<f64>().unwrap_or_else(|e| panic!("bad number {t:?}: {e}"))).collect();
         if nums.is_empty() {
             continue;
         }
         assert_eq!(nums.len(), 14, "row with {} columns: {line}", nums.len());
         let mut v = [0.0; 11];
         v.copy_from_slice(&nums[3..]);
-        rows.push(Row {
-            s: nums[0],
-            lambda: nums[1],
-            gamma: nums[2] as u8,
-            v,
-        });
+        rows.push(Row { s: nums[0], lambda: nums[1], gamma: nums[2] as u8, v });
     }
     // 5 lambdas x 38 gaps x (11, 12).
     assert_eq!(rows.len(), 380, "unexpected number of rows in {REFERENCE}");
@@ -119,11 +102,7 @@ fn same(a: f64, b: f64) -> bool {
 fn exact(table: &[Row], lambda: f64, gamma: u8, col: usize, xi: f64) -> f64 {
     table
         .iter()
-        .find(|r| {
-            same(r.lambda, lambda)
-                && r.gamma == gamma
-                && (r.s - 2.0 - xi).abs() < 1e-9 * xi.max(1e-3)
-        })
+        .find(|r| same(r.lambda, lambda) && r.gamma == gamma && (r.s - 2.0 - xi).abs() < 1e-9 * xi.max(1e-3))
         .unwrap_or_else(|| panic!("no row lambda={lambda} gamma={gamma} xi={xi}"))
         .v[col]
 }
@@ -207,90 +186,25 @@ fn g3_xm11(l: f64) -> f64 {
     (5.0 + 272.0 * l - 831.0 * l * l + 1322.0 * l.powi(3) - 415.0 * l.powi(4)) / (350.0 * p3(l))
 }
 fn g3_xm12(l: f64) -> f64 {
-    (-65.0 * l + 832.0 * l * l - 1041.0 * l.powi(3) + 832.0 * l.powi(4) - 65.0 * l.powi(5))
-        / (350.0 * p3(l))
+    (-65.0 * l + 832.0 * l * l - 1041.0 * l.powi(3) + 832.0 * l.powi(4) - 65.0 * l.powi(5)) / (350.0 * p3(l))
 }
 fn g3_ym11(l: f64) -> f64 {
     (24.0 - 201.0 * l + 882.0 * l * l - 1182.0 * l.powi(3) + 591.0 * l.powi(4)) / (625.0 * p3(l))
 }
 fn g3_ym12(l: f64) -> f64 {
-    3.0 * l * (221.0 - 728.0 * l + 1902.0 * l * l - 728.0 * l.powi(3) + 221.0 * l.powi(4))
-        / (2500.0 * p3(l))
+    3.0 * l * (221.0 - 728.0 * l + 1902.0 * l * l - 728.0 * l.powi(3) + 221.0 * l.powi(4)) / (2500.0 * p3(l))
 }
 
 const FUNCS: [Func; 9] = [
-    Func {
-        name: "XA",
-        col: XA,
-        f11: |p| p.xa11,
-        f12: |p| p.xa12,
-        g3_11: g3_xa,
-        g3_12: g3_xa,
-    },
-    Func {
-        name: "YA",
-        col: YA,
-        f11: |p| p.ya11,
-        f12: |p| p.ya12,
-        g3_11: g3_ya,
-        g3_12: g3_ya,
-    },
-    Func {
-        name: "YB",
-        col: YB,
-        f11: |p| p.yb11,
-        f12: |p| p.yb12,
-        g3_11: g3_yb,
-        g3_12: g3_yb,
-    },
-    Func {
-        name: "YC",
-        col: YC,
-        f11: |p| p.yc11,
-        f12: |p| p.yc12,
-        g3_11: g3_yc11,
-        g3_12: g3_yc12,
-    },
-    Func {
-        name: "XG",
-        col: XG,
-        f11: |p| p.xg11,
-        f12: |p| p.xg12,
-        g3_11: g3_xg,
-        g3_12: g3_xg,
-    },
-    Func {
-        name: "YG",
-        col: YG,
-        f11: |p| p.yg11,
-        f12: |p| p.yg12,
-        g3_11: g3_yg,
-        g3_12: g3_yg,
-    },
-    Func {
-        name: "YH",
-        col: YH,
-        f11: |p| p.yh11,
-        f12: |p| p.yh12,
-        g3_11: g3_yh11,
-        g3_12: g3_yh12,
-    },
-    Func {
-        name: "XM",
-        col: XM,
-        f11: |p| p.xm11,
-        f12: |p| p.xm12,
-        g3_11: g3_xm11,
-        g3_12: g3_xm12,
-    },
-    Func {
-        name: "YM",
-        col: YM,
-        f11: |p| p.ym11,
-        f12: |p| p.ym12,
-        g3_11: g3_ym11,
-        g3_12: g3_ym12,
-    },
+    Func { name: "XA", col: XA, f11: |p| p.xa11, f12: |p| p.xa12, g3_11: g3_xa, g3_12: g3_xa },
+    Func { name: "YA", col: YA, f11: |p| p.ya11, f12: |p| p.ya12, g3_11: g3_ya, g3_12: g3_ya },
+    Func { name: "YB", col: YB, f11: |p| p.yb11, f12: |p| p.yb12, g3_11: g3_yb, g3_12: g3_yb },
+    Func { name: "YC", col: YC, f11: |p| p.yc11, f12: |p| p.yc12, g3_11: g3_yc11, g3_12: g3_yc12 },
+    Func { name: "XG", col: XG, f11: |p| p.xg11, f12: |p| p.xg12, g3_11: g3_xg, g3_12: g3_xg },
+    Func { name: "YG", col: YG, f11: |p| p.yg11, f12: |p| p.yg12, g3_11: g3_yg, g3_12: g3_yg },
+    Func { name: "YH", col: YH, f11: |p| p.yh11, f12: |p| p.yh12, g3_11: g3_yh11, g3_12: g3_yh12 },
+    Func { name: "XM", col: XM, f11: |p| p.xm11, f12: |p| p.xm12, g3_11: g3_xm11, g3_12: g3_xm12 },
+    Func { name: "YM", col: YM, f11: |p| p.ym11, f12: |p| p.ym12, g3_11: g3_ym11, g3_12: g3_ym12 },
 ];
 
 fn func(name: &str) -> Func {
@@ -315,58 +229,34 @@ struct Term {
 }
 
 fn term(coef: f64, lambda_eval: f64, gamma: u8, name: &str) -> Term {
-    Term {
-        coef,
-        lambda_eval,
-        gamma,
-        f: func(name),
-    }
+    Term { coef, lambda_eval, gamma, f: func(name) }
 }
 
 /// `sum coef * exact` from the table.
 fn combo_exact(table: &[Row], terms: &[Term], xi: f64) -> f64 {
-    terms
-        .iter()
-        .map(|t| t.coef * exact(table, t.lambda_eval, t.gamma, t.f.col, xi))
-        .sum()
+    terms.iter().map(|t| t.coef * exact(table, t.lambda_eval, t.gamma, t.f.col, xi)).sum()
 }
 
 /// `sum |coef * exact|` (scale of the rounding error).
 fn combo_exact_abs(table: &[Row], terms: &[Term], xi: f64) -> f64 {
-    terms
-        .iter()
-        .map(|t| (t.coef * exact(table, t.lambda_eval, t.gamma, t.f.col, xi)).abs())
-        .sum()
+    terms.iter().map(|t| (t.coef * exact(table, t.lambda_eval, t.gamma, t.f.col, xi)).abs()).sum()
 }
 
 /// `sum coef * ours(level)`.
 fn combo_ours(terms: &[Term], xi: f64, level: LubricationLevel) -> f64 {
-    terms
-        .iter()
-        .map(|t| {
-            t.coef
-                * t.f.field(
-                    &NearFieldCoefficients::new(t.lambda_eval).evaluate(xi, level),
-                    t.gamma,
-                )
-        })
-        .sum()
+    terms.iter().map(|t| t.coef * t.f.field(&NearFieldCoefficients::new(t.lambda_eval).evaluate(xi, level), t.gamma)).sum()
 }
 
 /// `sum |coef g3|`: bound on the `xi ln(1/xi)` coefficient of the combination.
 fn combo_g3(terms: &[Term]) -> f64 {
-    terms
-        .iter()
-        .map(|t| (t.coef * t.f.g3(t.lambda_eval, t.gamma)).abs())
-        .sum()
+    terms.iter().map(|t| (t.coef * t.f.g3(t.lambda_eval, t.gamma)).abs()).sum()
 }
 
 /// The convergence check: `d(xi) = exact - ours(level)` for the combination (or `d = exact` if
 /// `level` is `None`: for relations whose exact combination must itself be O(1)); returns, for the
 /// two successive gap pairs of `XI_CONVERGENCE`, (measured |d(a) - d(b)|, tolerance).
 fn drifts(table: &[Row], terms: &[Term], level: Option<LubricationLevel>) -> [(f64, f64); 2] {
-    let d =
-        |xi: f64| combo_exact(table, terms, xi) - level.map_or(0.0, |lv| combo_ours(terms, xi, lv));
+    let d = |xi: f64| combo_exact(table, terms, xi) - level.map_or(0.0, |lv| combo_ours(terms, xi, lv));
     let g3 = combo_g3(terms);
     let pair = |a: f64, b: f64| {
         let measured = (d(a) - d(b)).abs();
@@ -381,11 +271,7 @@ fn drifts(table: &[Row], terms: &[Term], level: Option<LubricationLevel>) -> [(f
 
 fn assert_converges(table: &[Row], label: &str, terms: &[Term], level: Option<LubricationLevel>) {
     for (k, (measured, tol)) in drifts(table, terms, level).into_iter().enumerate() {
-        assert!(
-            measured <= tol,
-            "{label}: |d(xi_{k}) - d(xi_{})| = {measured:.3e} exceeds tolerance {tol:.3e}",
-            k + 1
-        );
+        assert!(measured <= tol, "{label}: |d(xi_{k}) - d(xi_{})| = {measured:.3e} exceeds tolerance {tol:.3e}", k + 1);
     }
 }
 
@@ -404,17 +290,8 @@ fn difference_to_exact_converges_as_gap_closes() {
     for &lambda in &LAMBDAS {
         for f in FUNCS {
             for gamma in [0u8, 1] {
-                let terms = [Term {
-                    coef: 1.0,
-                    lambda_eval: lambda,
-                    gamma,
-                    f,
-                }];
-                let label = format!(
-                    "{}{} lambda={lambda}",
-                    f.name,
-                    if gamma == 0 { "11" } else { "12" }
-                );
+                let terms = [Term { coef: 1.0, lambda_eval: lambda, gamma, f }];
+                let label = format!("{}{} lambda={lambda}", f.name, if gamma == 0 { "11" } else { "12" });
                 assert_converges(&table, &label, &terms, Some(LubricationLevel::Full));
                 for (m, t) in drifts(&table, &terms, Some(LubricationLevel::Full)) {
                     worst = worst.max(m / t);
@@ -433,12 +310,7 @@ fn squeeze_only_fails_the_convergence_test() {
     for &lambda in &LAMBDAS {
         for f in FUNCS {
             for gamma in [0u8, 1] {
-                let terms = [Term {
-                    coef: 1.0,
-                    lambda_eval: lambda,
-                    gamma,
-                    f,
-                }];
+                let terms = [Term { coef: 1.0, lambda_eval: lambda, gamma, f }];
                 let [(m0, t0), (m1, t1)] = drifts(&table, &terms, Some(LubricationLevel::Squeeze));
                 assert!(
                     m0 > t0 && m1 > t1,
@@ -457,12 +329,8 @@ fn squeeze_only_fails_the_convergence_test() {
 /// Fit `a/xi + b ln(1/xi) + c + e xi ln(1/xi)` to the near-field rows (xi <= 0.02) of one
 /// function, relative weighting (the table's rounding is relative). Returns (a, b).
 fn fit_near_field(table: &[Row], lambda: f64, gamma: u8, col: usize) -> (f64, f64) {
-    let rows: Vec<&Row> = table
-        .iter()
-        .filter(|r| {
-            same(r.lambda, lambda) && r.gamma == gamma && r.s - 2.0 <= XI_NEAR_FIELD_MAX + 1e-12
-        })
-        .collect();
+    let rows: Vec<&Row> =
+        table.iter().filter(|r| same(r.lambda, lambda) && r.gamma == gamma && r.s - 2.0 <= XI_NEAR_FIELD_MAX + 1e-12).collect();
     assert_eq!(rows.len(), 11, "near-field rows for lambda={lambda}");
     let basis = |xi: f64| [1.0 / xi, (1.0 / xi).ln(), 1.0, xlnx(xi)];
     let n = rows.len();
@@ -494,9 +362,7 @@ const FIT_TOLERANCE: f64 = 1e-8;
 fn fit_tolerance(table: &[Row], lambda: f64, gamma: u8, col: usize) -> f64 {
     let vmax = table
         .iter()
-        .filter(|r| {
-            same(r.lambda, lambda) && r.gamma == gamma && r.s - 2.0 <= XI_NEAR_FIELD_MAX + 1e-12
-        })
+        .filter(|r| same(r.lambda, lambda) && r.gamma == gamma && r.s - 2.0 <= XI_NEAR_FIELD_MAX + 1e-12)
         .map(|r| r.v[col].abs())
         .fold(0.0, f64::max);
     FIT_TOLERANCE * (vmax + 1.0)
@@ -519,16 +385,8 @@ fn fitted_log_coefficients_match_formulas() {
                 let (a_fit, b_fit) = fit_near_field(&table, lambda, gamma, f.col);
                 let (a, b) = (f.field(&sing, gamma), f.field(&log, gamma));
                 let tol = fit_tolerance(&table, lambda, gamma, f.col);
-                assert!(
-                    (b_fit - b).abs() <= tol,
-                    "{} g={gamma} lambda={lambda}: log fit {b_fit} vs {b} (tol {tol:.1e})",
-                    f.name
-                );
-                assert!(
-                    (a_fit - a).abs() <= tol,
-                    "{} g={gamma} lambda={lambda}: 1/xi fit {a_fit} vs {a} (tol {tol:.1e})",
-                    f.name
-                );
+                assert!((b_fit - b).abs() <= tol, "{} g={gamma} lambda={lambda}: log fit {b_fit} vs {b} (tol {tol:.1e})", f.name);
+                assert!((a_fit - a).abs() <= tol, "{} g={gamma} lambda={lambda}: 1/xi fit {a_fit} vs {a} (tol {tol:.1e})", f.name);
                 cells.push(format!("{b:+.9} | {b_fit:+.9}"));
             }
             println!("| {lambda} | {} | {} | {} |", f.name, cells[0], cells[1]);
@@ -565,25 +423,15 @@ fn leading_squeeze_coefficient_of_xa11() {
         let c = NearFieldCoefficients::new(lambda);
         let xi = 1e-3;
         let sq = c.evaluate(xi, LubricationLevel::Squeeze);
-        assert!(
-            (sq.xa11 * xi - g1).abs() <= 1e-14 * g1,
-            "lambda={lambda}: {} vs {g1}",
-            sq.xa11 * xi
-        );
+        assert!((sq.xa11 * xi - g1).abs() <= 1e-14 * g1, "lambda={lambda}: {} vs {g1}", sq.xa11 * xi);
         assert!((sq.xa12 * xi + g1).abs() <= 1e-14 * g1);
         // Squeeze keeps only X^A, X^G, X^M.
-        for v in [
-            sq.ya11, sq.ya12, sq.yb11, sq.yb12, sq.yc11, sq.yc12, sq.yg11, sq.yg12, sq.yh11,
-            sq.yh12, sq.ym11, sq.ym12,
-        ] {
+        for v in [sq.ya11, sq.ya12, sq.yb11, sq.yb12, sq.yc11, sq.yc12, sq.yg11, sq.yg12, sq.yh11, sq.yh12, sq.ym11, sq.ym12] {
             assert_eq!(v, 0.0);
         }
         if LAMBDAS.iter().any(|&l| same(l, lambda)) {
             let (a_fit, _) = fit_near_field(&table, lambda, 0, XA);
-            assert!(
-                (a_fit - g1).abs() <= 1e-7 * g1,
-                "lambda={lambda}: fitted g1 {a_fit} vs {g1}"
-            );
+            assert!((a_fit - g1).abs() <= 1e-7 * g1, "lambda={lambda}: fitted g1 {a_fit} vs {g1}");
         }
     }
     // lambda = 1: g1 = 1/4 (equal spheres).
@@ -613,23 +461,14 @@ fn equal_sphere_log_coefficients() {
     ];
     for (name, get, expected, col) in cases {
         let from_eval = (get(&full) - get(&sq)) / ln;
-        assert!(
-            (from_eval - expected).abs() < 1e-13,
-            "{name}: {from_eval} vs {expected}"
-        );
+        assert!((from_eval - expected).abs() < 1e-13, "{name}: {from_eval} vs {expected}");
         assert!((get(&c.log_coefficients()) - expected).abs() < 1e-15);
         let (_, b_fit) = fit_near_field(&table, 1.0, 0, col);
-        assert!(
-            (b_fit - expected).abs() < 1e-6,
-            "{name}: fitted {b_fit} vs {expected}"
-        );
+        assert!((b_fit - expected).abs() < 1e-6, "{name}: fitted {b_fit} vs {expected}");
     }
     assert!((c.singular_coefficients().xg11 - 3.0 / 8.0).abs() < 1e-15);
     let (a_fit, _) = fit_near_field(&table, 1.0, 0, XG);
-    assert!(
-        (a_fit - 3.0 / 8.0).abs() < 1e-7,
-        "XG11 fitted leading coefficient {a_fit}"
-    );
+    assert!((a_fit - 3.0 / 8.0).abs() < 1e-7, "XG11 fitted leading coefficient {a_fit}");
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -663,11 +502,7 @@ fn reciprocity_of_symmetric_blocks_in_a1_units() {
                 let xi = r.s - 2.0;
                 let lhs = r.v[col];
                 let rhs = lam.powi(n) * exact(&table, inv, 1, col, xi);
-                let tol_rel = if xi <= XI_NEAR_FIELD_MAX + 1e-12 {
-                    2e-8
-                } else {
-                    2e-5
-                };
+                let tol_rel = if xi <= XI_NEAR_FIELD_MAX + 1e-12 { 2e-8 } else { 2e-5 };
                 assert!(
                     (lhs - rhs).abs() <= tol_rel * lhs.abs().max(rhs.abs()) + 1e-15,
                     "col {col} lambda={lam} s'={}: {lhs} vs {rhs}",
@@ -680,26 +515,13 @@ fn reciprocity_of_symmetric_blocks_in_a1_units() {
     assert_eq!(checked, 2 * 7 * 38);
     // Ours satisfy the same relation exactly, for any lambda (singular and log coefficients).
     for &lam in &[0.01, 0.1, 0.37, 1.0, 2.9, 10.0, 100.0] {
-        let (a, b) = (
-            NearFieldCoefficients::new(lam),
-            NearFieldCoefficients::new(1.0 / lam),
-        );
-        for (pa, pb) in [
-            (a.singular_coefficients(), b.singular_coefficients()),
-            (a.log_coefficients(), b.log_coefficients()),
-        ] {
-            for (x, y, n) in [
-                (pa.xa12, pb.xa12, 1),
-                (pa.ya12, pb.ya12, 1),
-                (pa.yc12, pb.yc12, 3),
-                (pa.xm12, pb.xm12, 3),
-                (pa.ym12, pb.ym12, 3),
-            ] {
+        let (a, b) = (NearFieldCoefficients::new(lam), NearFieldCoefficients::new(1.0 / lam));
+        for (pa, pb) in [(a.singular_coefficients(), b.singular_coefficients()), (a.log_coefficients(), b.log_coefficients())] {
+            for (x, y, n) in
+                [(pa.xa12, pb.xa12, 1), (pa.ya12, pb.ya12, 1), (pa.yc12, pb.yc12, 3), (pa.xm12, pb.xm12, 3), (pa.ym12, pb.ym12, 3)]
+            {
                 let y = lam.powi(n) * y;
-                assert!(
-                    (x - y).abs() <= 1e-13 * x.abs().max(y.abs()) + 1e-300,
-                    "lambda={lam}: {x} vs {y}"
-                );
+                assert!((x - y).abs() <= 1e-13 * x.abs().max(y.abs()) + 1e-300, "lambda={lam}: {x} vs {y}");
             }
         }
     }
@@ -713,47 +535,26 @@ fn exchange_relations(lam: f64) -> Vec<(String, Vec<Term>)> {
     let p1 = 1.0 + lam;
     vec![
         // Equal and opposite squeeze forces: X^A_22 = X^A_11 (and Y^A), X^A_22 = lambda X^A_11(1/lambda).
-        (
-            format!("XA22 - XA11, lambda={lam}"),
-            vec![term(lam, inv, 0, "XA"), term(-1.0, lam, 0, "XA")],
-        ),
-        (
-            format!("YA22 - YA11, lambda={lam}"),
-            vec![term(lam, inv, 0, "YA"), term(-1.0, lam, 0, "YA")],
-        ),
+        (format!("XA22 - XA11, lambda={lam}"), vec![term(lam, inv, 0, "XA"), term(-1.0, lam, 0, "XA")]),
+        (format!("YA22 - YA11, lambda={lam}"), vec![term(lam, inv, 0, "YA"), term(-1.0, lam, 0, "YA")]),
         // Force on 2 from a rigid translation: X^A_22 + X^A_21 with X^A_21 = X^A_12 (reciprocity).
-        (
-            format!("XA22 + XA21, lambda={lam}"),
-            vec![term(lam, inv, 0, "XA"), term(1.0, lam, 1, "XA")],
-        ),
+        (format!("XA22 + XA21, lambda={lam}"), vec![term(lam, inv, 0, "XA"), term(1.0, lam, 1, "XA")]),
         // Tangential force on 1 for a rigid rotation of the pair: 3 (1+l) Y^A_11 + 2 (Y^B_11 + Y^B_21),
         // Y^B_21(l) = -l^2 Y^B_12(1/l): checks the parity sign and l^2 of the B exchange rule.
         (
             format!("3(1+l)YA11 + 2(YB11 + YB21), lambda={lam}"),
-            vec![
-                term(3.0 * p1, lam, 0, "YA"),
-                term(2.0, lam, 0, "YB"),
-                term(-2.0 * lam * lam, inv, 1, "YB"),
-            ],
+            vec![term(3.0 * p1, lam, 0, "YA"), term(2.0, lam, 0, "YB"), term(-2.0 * lam * lam, inv, 1, "YB")],
         ),
         // Force on 1 when both spheres move with the fluid at the contact point, normal part:
         // 3 (1+l) X^A_11 - 2 (X^G_11 + X^G_21), X^G_21(l) = -l^2 X^G_12(1/l) (G~_12 = G_21^T).
         (
             format!("3(1+l)XA11 - 2(XG11 + XG21), lambda={lam}"),
-            vec![
-                term(3.0 * p1, lam, 0, "XA"),
-                term(-2.0, lam, 0, "XG"),
-                term(2.0 * lam * lam, inv, 1, "XG"),
-            ],
+            vec![term(3.0 * p1, lam, 0, "XA"), term(-2.0, lam, 0, "XG"), term(2.0 * lam * lam, inv, 1, "XG")],
         ),
         // ... tangential part: 3 (1+l) Y^A_11 - 4 (Y^G_11 + Y^G_21), Y^G_21(l) = -l^2 Y^G_12(1/l).
         (
             format!("3(1+l)YA11 - 4(YG11 + YG21), lambda={lam}"),
-            vec![
-                term(3.0 * p1, lam, 0, "YA"),
-                term(-4.0, lam, 0, "YG"),
-                term(4.0 * lam * lam, inv, 1, "YG"),
-            ],
+            vec![term(3.0 * p1, lam, 0, "YA"), term(-4.0, lam, 0, "YG"), term(4.0 * lam * lam, inv, 1, "YG")],
         ),
     ]
 }
@@ -764,44 +565,25 @@ fn self_relations(lam: f64) -> Vec<(String, Vec<Term>)> {
     let mut v = Vec::new();
     // Rigid translation of the pair: no singular force, torque or stresslet on 1.
     for name in ["XA", "YA", "YB", "XG", "YG"] {
-        v.push((
-            format!("{name}11 + {name}12, lambda={lam}"),
-            vec![term(1.0, lam, 0, name), term(1.0, lam, 1, name)],
-        ));
+        v.push((format!("{name}11 + {name}12, lambda={lam}"), vec![term(1.0, lam, 0, name), term(1.0, lam, 1, name)]));
     }
     // Rigid rotation of the pair about the contact point: torque and stresslet on 1.
     v.push((
         format!("YC11 + YC12 + (1+l)/2 YB11, lambda={lam}"),
-        vec![
-            term(1.0, lam, 0, "YC"),
-            term(1.0, lam, 1, "YC"),
-            term(0.5 * p1, lam, 0, "YB"),
-        ],
+        vec![term(1.0, lam, 0, "YC"), term(1.0, lam, 1, "YC"), term(0.5 * p1, lam, 0, "YB")],
     ));
     v.push((
         format!("YH11 + YH12 - (1+l)/2 YG11, lambda={lam}"),
-        vec![
-            term(1.0, lam, 0, "YH"),
-            term(1.0, lam, 1, "YH"),
-            term(-0.5 * p1, lam, 0, "YG"),
-        ],
+        vec![term(1.0, lam, 0, "YH"), term(1.0, lam, 1, "YH"), term(-0.5 * p1, lam, 0, "YG")],
     ));
     // Both spheres moving with the fluid velocity at the contact point, in a strain: stresslet on 1.
     v.push((
         format!("XM11 + XM12 - (2/5)(1+l) XG11, lambda={lam}"),
-        vec![
-            term(1.0, lam, 0, "XM"),
-            term(1.0, lam, 1, "XM"),
-            term(-0.4 * p1, lam, 0, "XG"),
-        ],
+        vec![term(1.0, lam, 0, "XM"), term(1.0, lam, 1, "XM"), term(-0.4 * p1, lam, 0, "XG")],
     ));
     v.push((
         format!("YM11 + YM12 - (3/5)(1+l) YG11, lambda={lam}"),
-        vec![
-            term(1.0, lam, 0, "YM"),
-            term(1.0, lam, 1, "YM"),
-            term(-0.6 * p1, lam, 0, "YG"),
-        ],
+        vec![term(1.0, lam, 0, "YM"), term(1.0, lam, 1, "YM"), term(-0.6 * p1, lam, 0, "YG")],
     ));
     v
 }
@@ -813,19 +595,9 @@ fn assert_ours_cancel(label: &str, terms: &[Term]) {
             let sum = combo_ours(terms, xi, level);
             let scale: f64 = terms
                 .iter()
-                .map(|t| {
-                    (t.coef
-                        * t.f.field(
-                            &NearFieldCoefficients::new(t.lambda_eval).evaluate(xi, level),
-                            t.gamma,
-                        ))
-                    .abs()
-                })
+                .map(|t| (t.coef * t.f.field(&NearFieldCoefficients::new(t.lambda_eval).evaluate(xi, level), t.gamma)).abs())
                 .sum();
-            assert!(
-                sum.abs() <= 1e-13 * scale + 1e-300,
-                "{label} ({level:?}, xi={xi}): ours sum to {sum:e} (scale {scale:e})"
-            );
+            assert!(sum.abs() <= 1e-13 * scale + 1e-300, "{label} ({level:?}, xi={xi}): ours sum to {sum:e} (scale {scale:e})");
         }
     }
 }
@@ -857,43 +629,14 @@ fn exchange_rule_for_21_and_22_is_consistent_with_table() {
         let inv = 1.0 / lam;
         let p1 = 1.0 + lam;
         let wrong: [(&str, Vec<Term>); 4] = [
-            (
-                "B parity",
-                vec![
-                    term(3.0 * p1, lam, 0, "YA"),
-                    term(2.0, lam, 0, "YB"),
-                    term(2.0 * lam * lam, inv, 1, "YB"),
-                ],
-            ),
-            (
-                "B no l^2",
-                vec![
-                    term(3.0 * p1, lam, 0, "YA"),
-                    term(2.0, lam, 0, "YB"),
-                    term(-2.0, inv, 1, "YB"),
-                ],
-            ),
-            (
-                "G parity",
-                vec![
-                    term(3.0 * p1, lam, 0, "XA"),
-                    term(-2.0, lam, 0, "XG"),
-                    term(-2.0 * lam * lam, inv, 1, "XG"),
-                ],
-            ),
-            (
-                "A no l",
-                vec![term(1.0, inv, 0, "XA"), term(-1.0, lam, 0, "XA")],
-            ),
+            ("B parity", vec![term(3.0 * p1, lam, 0, "YA"), term(2.0, lam, 0, "YB"), term(2.0 * lam * lam, inv, 1, "YB")]),
+            ("B no l^2", vec![term(3.0 * p1, lam, 0, "YA"), term(2.0, lam, 0, "YB"), term(-2.0, inv, 1, "YB")]),
+            ("G parity", vec![term(3.0 * p1, lam, 0, "XA"), term(-2.0, lam, 0, "XG"), term(-2.0 * lam * lam, inv, 1, "XG")]),
+            ("A no l", vec![term(1.0, inv, 0, "XA"), term(-1.0, lam, 0, "XA")]),
         ];
         for (what, terms) in wrong {
             let [(m0, t0), (m1, t1)] = drifts(&table, &terms, None);
-            assert!(
-                m0 > t0 && m1 > t1,
-                "{what} error not detected at lambda={lam} ({:.1}, {:.1})",
-                m0 / t0,
-                m1 / t1
-            );
+            assert!(m0 > t0 && m1 > t1, "{what} error not detected at lambda={lam} ({:.1}, {:.1})", m0 / t0, m1 / t1);
         }
     }
 }
@@ -920,10 +663,7 @@ fn relations_between_11_and_12_functions() {
         assert!((s.xm12 - lam * s.xm11).abs() <= 1e-14 * s.xm12.abs());
         assert!((l.yc12 - 0.25 * lam * l.yc11).abs() <= 1e-14 * l.yc12.abs());
         // Y functions have no 1/xi term.
-        for v in [
-            s.ya11, s.ya12, s.yb11, s.yb12, s.yc11, s.yc12, s.yg11, s.yg12, s.yh11, s.yh12, s.ym11,
-            s.ym12,
-        ] {
+        for v in [s.ya11, s.ya12, s.yb11, s.yb12, s.yc11, s.yc12, s.yg11, s.yg12, s.yh11, s.yh12, s.ym11, s.ym12] {
             assert_eq!(v, 0.0);
         }
     }
@@ -943,10 +683,7 @@ fn xc_and_zm_are_not_singular() {
                 // |g3| of X^C is lambda^2/(4(1+lambda)), of Z^M 3(lambda^2+lambda^4)/(10(1+lambda)^3)
                 // (a1-normalisation): bound by (1+lambda)^2 for all tabulated lambda.
                 let bound = (1.0 + lam).powi(2) * xlnx(1e-3) + 1e-8 * a.abs().max(b.abs());
-                assert!(
-                    (a - b).abs() <= bound,
-                    "col {col} gamma {gamma} lambda={lam}: {a} -> {b}"
-                );
+                assert!((a - b).abs() <= bound, "col {col} gamma {gamma} lambda={lam}: {a} -> {b}");
             }
         }
     }
@@ -967,10 +704,7 @@ fn lambda_accessor_and_full_contains_squeeze() {
         let c = NearFieldCoefficients::new(lam);
         assert_eq!(c.lambda(), lam);
         let xi = 1e-2;
-        let (f, s) = (
-            c.evaluate(xi, LubricationLevel::Full),
-            c.evaluate(xi, LubricationLevel::Squeeze),
-        );
+        let (f, s) = (c.evaluate(xi, LubricationLevel::Full), c.evaluate(xi, LubricationLevel::Squeeze));
         let ln = (1.0 / xi).ln();
         let l = c.log_coefficients();
         assert!((f.xa11 - s.xa11 - l.xa11 * ln).abs() < 1e-12 * f.xa11.abs());

@@ -4,9 +4,9 @@
 //! factorisation at every solve, `solver.reuse_max_iter = 0`).
 
 use oobleck::integrate::Simulation;
-use oobleck_packing::{generate, PackSpec};
 use oobleck::scene::{Scene, SolverMethod};
 use oobleck_geometry::Vec3;
+use oobleck_packing::{generate, PackSpec};
 
 fn run(method: SolverMethod, reuse_max_iter: usize, overlap: usize, steps: usize) -> (Vec<Vec3>, Vec<Vec3>, usize) {
     let (simbox, particles, _) = generate(&PackSpec { n: 300, phi: 0.52, seed: 3, ..PackSpec::default() }).unwrap();

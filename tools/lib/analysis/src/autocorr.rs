@@ -84,12 +84,7 @@ mod tests {
         assert!(est.tau_err < 0.1 * est.tau_int);
         // cross-check against blocking: the two standard errors agree within 20 %
         let b = block_average(&x).unwrap();
-        assert!(
-            (est.stderr / b.stderr - 1.0).abs() < 0.2,
-            "{} vs {}",
-            est.stderr,
-            b.stderr
-        );
+        assert!((est.stderr / b.stderr - 1.0).abs() < 0.2, "{} vs {}", est.stderr, b.stderr);
     }
 
     #[test]

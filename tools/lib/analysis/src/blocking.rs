@@ -111,19 +111,12 @@ pub fn block_average(x: &[f64]) -> Result<BlockEstimate, BlockingError> {
     let mut block_len = 1usize;
     while blocks.len() >= MIN_SAMPLES {
         let (stderr, stderr_err) = level_stats(&blocks);
-        levels.push(BlockLevel {
-            block_len,
-            n_blocks: blocks.len(),
-            stderr,
-            stderr_err,
-        });
+        levels.push(BlockLevel { block_len, n_blocks: blocks.len(), stderr, stderr_err });
         blocks = blocks.chunks_exact(2).map(|p| 0.5 * (p[0] + p[1])).collect();
         block_len *= 2;
     }
     let sigma0 = levels[0].stderr;
-    let eligible: Vec<usize> = (0..levels.len())
-        .filter(|&k| levels[k].n_blocks >= MIN_BLOCKS)
-        .collect();
+    let eligible: Vec<usize> = (0..levels.len()).filter(|&k| levels[k].n_blocks >= MIN_BLOCKS).collect();
     let criterion = |l: &BlockLevel| {
         let ratio = if sigma0 > 0.0 { l.stderr / sigma0 } else { 1.0 };
         (l.block_len as f64).powi(3) > 2.0 * n as f64 * ratio.powi(4)
@@ -138,11 +131,7 @@ pub fn block_average(x: &[f64]) -> Result<BlockEstimate, BlockingError> {
     let chosen = levels[plateau];
     // unbiased sample variance s^2 = n sigma_0^2
     let s2 = n as f64 * sigma0 * sigma0;
-    let n_effective = if chosen.stderr > 0.0 {
-        s2 / (chosen.stderr * chosen.stderr)
-    } else {
-        n as f64
-    };
+    let n_effective = if chosen.stderr > 0.0 { s2 / (chosen.stderr * chosen.stderr) } else { n as f64 };
     Ok(BlockEstimate {
         mean,
         stderr: chosen.stderr,
@@ -191,12 +180,7 @@ pub(crate) mod tests {
         let s = (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / (n - 1) as f64).sqrt();
         let expected = s / (n as f64).sqrt();
         assert!(est.converged);
-        assert!(
-            (est.stderr / expected - 1.0).abs() < 0.10,
-            "stderr {} vs s/sqrt(n) {}",
-            est.stderr,
-            expected
-        );
+        assert!((est.stderr / expected - 1.0).abs() < 0.10, "stderr {} vs s/sqrt(n) {}", est.stderr, expected);
         assert!((est.tau_int - 0.5).abs() < 0.15, "tau_int {}", est.tau_int);
         assert!((est.mean - m).abs() < 1e-12);
     }
@@ -213,19 +197,11 @@ pub(crate) mod tests {
             let est = block_average(&ar1(n, rho, sigma_e, seed)).unwrap();
             assert!(est.converged, "seed {seed}");
             let ratio = est.stderr / expected;
-            assert!(
-                (ratio - 1.0).abs() < 0.20,
-                "seed {seed}: stderr {} vs analytic {expected}",
-                est.stderr
-            );
+            assert!((ratio - 1.0).abs() < 0.20, "seed {seed}: stderr {} vs analytic {expected}", est.stderr);
             // naive s/sqrt(n) would be wrong by sqrt((1+rho)/(1-rho)) ~ 4.4
             assert!(est.stderr > 3.0 * est.levels[0].stderr);
             let tau = 0.5 * (1.0 + rho) / (1.0 - rho);
-            assert!(
-                (est.tau_int / tau - 1.0).abs() < 0.45,
-                "tau_int {} vs {tau}",
-                est.tau_int
-            );
+            assert!((est.tau_int / tau - 1.0).abs() < 0.45, "tau_int {} vs {tau}", est.tau_int);
         }
     }
 

@@ -39,13 +39,11 @@ pub fn summary_columns() -> Vec<Column> {
         Column::f64("strain_to", "1"),
         Column::i64("rows_used", "1"),
     ];
-    c.extend(QUANTITIES.iter().flat_map(|q| {
-        [
-            Column::f64(*q, ""),
-            Column::f64(format!("{q}_err"), ""),
-            Column::f64(format!("{q}_tau"), "strain"),
-        ]
-    }));
+    c.extend(
+        QUANTITIES
+            .iter()
+            .flat_map(|q| [Column::f64(*q, ""), Column::f64(format!("{q}_err"), ""), Column::f64(format!("{q}_tau"), "strain")]),
+    );
     c.push(Column::utf8("varying"));
     c
 }
@@ -57,10 +55,7 @@ fn columns_for(s: &RunSummary) -> Vec<Column> {
         c.unit = s.shear_rate_unit.clone();
     }
     for q in &s.quantities {
-        for c in columns
-            .iter_mut()
-            .filter(|c| c.name == q.name || c.name == format!("{}_err", q.name))
-        {
+        for c in columns.iter_mut().filter(|c| c.name == q.name || c.name == format!("{}_err", q.name)) {
             c.unit = q.unit.clone();
         }
     }
@@ -70,11 +65,7 @@ fn columns_for(s: &RunSummary) -> Vec<Column> {
 /// Flatten a TOML table into dotted keys and displayed values.
 fn flatten(prefix: &str, table: &toml::Table, out: &mut BTreeMap<String, String>) {
     for (k, v) in table {
-        let key = if prefix.is_empty() {
-            k.clone()
-        } else {
-            format!("{prefix}.{k}")
-        };
+        let key = if prefix.is_empty() { k.clone() } else { format!("{prefix}.{k}") };
         match v {
             toml::Value::Table(t) => flatten(&key, t, out),
             other => {
@@ -92,10 +83,7 @@ pub fn varying_parameters(runs: &[RunSummary]) -> Result<Vec<String>, AnalysisEr
         let table: toml::Table = r
             .parameters
             .parse()
-            .map_err(|e: toml::de::Error| AnalysisError::Parameters {
-                file: r.series_file.clone(),
-                reason: e.to_string(),
-            })?;
+            .map_err(|e: toml::de::Error| AnalysisError::Parameters { file: r.series_file.clone(), reason: e.to_string() })?;
         let mut map = BTreeMap::new();
         flatten("", &table, &mut map);
         flat.push(map);
@@ -127,10 +115,7 @@ pub fn analysis_parameters(rule: TransientRule, runs: &[RunSummary]) -> String {
     if let TransientRule::SkipStrain(s) = rule {
         t.insert("skip_strain".into(), toml::Value::Float(s));
     }
-    let dirs = runs
-        .iter()
-        .map(|r| toml::Value::String(r.run_dir.display().to_string()))
-        .collect();
+    let dirs = runs.iter().map(|r| toml::Value::String(r.run_dir.display().to_string())).collect();
     t.insert("runs".into(), toml::Value::Array(dirs));
     toml::to_string(&t).expect("a table of strings and floats serialises")
 }

@@ -292,10 +292,14 @@ impl GsdFile {
         if u64_at(0) != MAGIC {
             return Err(bad("header", "not a GSD file (wrong magic number)".into()));
         }
-        let (index_location, allocated, namelist_location, segments) = (u64_at(8) as usize, u64_at(16) as usize, u64_at(24) as usize, u64_at(32) as usize);
+        let (index_location, allocated, namelist_location, segments) =
+            (u64_at(8) as usize, u64_at(16) as usize, u64_at(24) as usize, u64_at(32) as usize);
         let (schema_version, gsd_version) = (u32_at(40), u32_at(44));
         if gsd_version >> 16 != 2 {
-            return Err(bad("header", format!("file-layer version {}.{} (this reader knows 2.x)", gsd_version >> 16, gsd_version & 0xffff)));
+            return Err(bad(
+                "header",
+                format!("file-layer version {}.{} (this reader knows 2.x)", gsd_version >> 16, gsd_version & 0xffff),
+            ));
         }
         let index_end = index_location.saturating_add(allocated.saturating_mul(ENTRY_SIZE));
         let names_end = namelist_location.saturating_add(segments.saturating_mul(NAME_SEGMENT));
@@ -320,11 +324,15 @@ impl GsdFile {
             }
             let (frame, n, m) = (u64_at(o), u64_at(o + 8), u32_at(o + 24));
             let id = u16::from_le_bytes([bytes[o + 28], bytes[o + 29]]);
-            let ty = GsdType::from_code(bytes[o + 30]).ok_or_else(|| bad("index", format!("entry {k} has unknown type {}", bytes[o + 30])))?;
+            let ty =
+                GsdType::from_code(bytes[o + 30]).ok_or_else(|| bad("index", format!("entry {k} has unknown type {}", bytes[o + 30])))?;
             if bytes[o + 31] != 0 {
                 return Err(bad("index", format!("entry {k} has flags {}", bytes[o + 31])));
             }
-            let name = names.get(id as usize).cloned().ok_or_else(|| bad("index", format!("entry {k} has name id {id}, the namelist holds {}", names.len())))?;
+            let name = names
+                .get(id as usize)
+                .cloned()
+                .ok_or_else(|| bad("index", format!("entry {k} has name id {id}, the namelist holds {}", names.len())))?;
             if k > 0 && (frame, id) <= last {
                 return Err(bad("index", format!("entry {k} is not sorted by frame, then name id")));
             }
@@ -335,7 +343,15 @@ impl GsdFile {
             }
             entries.push(GsdEntry { frame, n, m, ty, name, location });
         }
-        Ok(GsdFile { gsd_version, schema_version, application: text(&bytes[48..112]), schema: text(&bytes[112..176]), names, entries, bytes })
+        Ok(GsdFile {
+            gsd_version,
+            schema_version,
+            application: text(&bytes[48..112]),
+            schema: text(&bytes[112..176]),
+            names,
+            entries,
+            bytes,
+        })
     }
 
     /// Number of frames (last entry's frame + 1).
@@ -413,7 +429,11 @@ mod tests {
         assert_eq!(r.strings(0, "types").unwrap(), vec!["A", "BB"]);
         assert!(r.chunk(0, "dropped").is_none());
         let index_location = u64::from_le_bytes(bytes[8..16].try_into().unwrap()) as usize;
-        assert_eq!(bytes[index_location + 9 * ENTRY_SIZE..index_location + 10 * ENTRY_SIZE], [0u8; 32], "spare zeroed entry ends the index");
+        assert_eq!(
+            bytes[index_location + 9 * ENTRY_SIZE..index_location + 10 * ENTRY_SIZE],
+            [0u8; 32],
+            "spare zeroed entry ends the index"
+        );
         std::fs::write(&path, &bytes[..100]).unwrap();
         assert!(GsdFile::read(&path).unwrap_err().to_string().contains("header"));
     }

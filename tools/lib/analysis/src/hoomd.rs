@@ -21,8 +21,8 @@
 //! `log/bonds/*` arrays hold one NaN placeholder (GSD chunks cannot be empty, and the
 //! gsd reader takes a log array that a frame lacks from the first frame).
 
-use oobleck_geometry::{Dim, SimBox};
 use oobleck_geometry::Vec3;
+use oobleck_geometry::{Dim, SimBox};
 
 use crate::gsd::{GsdType, GsdWriter};
 use crate::network::Contact;
@@ -81,7 +81,14 @@ pub fn add_frame(w: &mut GsdWriter, f: &ExportFrame, species_count: usize) {
     let types: Vec<String> = (0..species_count.max(1)).map(|k| format!("s{k}")).collect();
     w.strings("particles/types", &types);
     w.u32s("particles/typeid", 1, f.species);
-    let pos: Vec<f32> = f.positions.iter().flat_map(|r| { let p = hoomd_position(b, r); [p.x as f32, p.y as f32, p.z as f32] }).collect();
+    let pos: Vec<f32> = f
+        .positions
+        .iter()
+        .flat_map(|r| {
+            let p = hoomd_position(b, r);
+            [p.x as f32, p.y as f32, p.z as f32]
+        })
+        .collect();
     w.f32s("particles/position", 3, &pos);
     if let Some(v) = f.velocities {
         let vel: Vec<f32> = v.iter().flat_map(|u| [u.x as f32, u.y as f32, u.z as f32]).collect();
@@ -94,12 +101,16 @@ pub fn add_frame(w: &mut GsdWriter, f: &ExportFrame, species_count: usize) {
     if nb > 0 {
         let names: Vec<String> = BOND_TYPES.iter().map(|s| s.to_string()).collect();
         w.strings("bonds/types", &names);
-        let typeid: Vec<u32> = f.contacts.iter().map(|c| match c.state {
-            None | Some(1) => 0,
-            Some(2) => 1,
-            Some(3) => 2,
-            Some(_) => 3,
-        }).collect();
+        let typeid: Vec<u32> = f
+            .contacts
+            .iter()
+            .map(|c| match c.state {
+                None | Some(1) => 0,
+                Some(2) => 1,
+                Some(3) => 2,
+                Some(_) => 3,
+            })
+            .collect();
         w.u32s("bonds/typeid", 1, &typeid);
         let group: Vec<u32> = f.contacts.iter().flat_map(|c| [c.i as u32, c.j as u32]).collect();
         w.u32s("bonds/group", 2, &group);

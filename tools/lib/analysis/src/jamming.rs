@@ -102,7 +102,10 @@ mod tests {
     /// Points exactly on the law give back phi_J and A to round-off.
     #[test]
     fn exact_divergence_is_recovered() {
-        let pts: Vec<_> = [0.50, 0.54, 0.57, 0.60].iter().map(|&phi| ViscosityPoint { phi, eta_r: law(phi, 0.655, 0.42), eta_err: 0.01 * law(phi, 0.655, 0.42) }).collect();
+        let pts: Vec<_> = [0.50, 0.54, 0.57, 0.60]
+            .iter()
+            .map(|&phi| ViscosityPoint { phi, eta_r: law(phi, 0.655, 0.42), eta_err: 0.01 * law(phi, 0.655, 0.42) })
+            .collect();
         let f = fit_jamming(&pts).unwrap();
         assert!((f.phi_j - 0.655).abs() < 1e-12 && (f.amplitude - 0.42).abs() < 1e-10, "{f:?}");
         assert!(f.chi2_per_dof < 1e-20);

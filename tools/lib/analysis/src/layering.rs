@@ -17,8 +17,8 @@
 
 use std::f64::consts::PI;
 
-use oobleck_geometry::{Dim, SimBox};
 use oobleck_geometry::Vec3;
+use oobleck_geometry::{Dim, SimBox};
 
 /// Accumulated density profile and structure factors along y.
 #[derive(Clone, Debug)]
@@ -125,7 +125,8 @@ mod tests {
         let b = SimBox::new_3d(10.0, 12.0, 10.0);
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
         let mut layered = LayerProfile::new(24, b.ly, 2.0);
-        let pos: Vec<Vec3> = (0..300).map(|i| Vec3::new(rng.random::<f64>() * 10.0, 1.0 + 2.0 * (i % 6) as f64, rng.random::<f64>() * 10.0)).collect();
+        let pos: Vec<Vec3> =
+            (0..300).map(|i| Vec3::new(rng.random::<f64>() * 10.0, 1.0 + 2.0 * (i % 6) as f64, rng.random::<f64>() * 10.0)).collect();
         layered.add_frame(&b, &pos);
         let (peak, spacing) = layered.peak();
         assert!((peak - 300.0).abs() < 1e-6, "S = {peak}");
@@ -138,7 +139,8 @@ mod tests {
 
         let mut gas = LayerProfile::new(24, b.ly, 2.0);
         for _ in 0..50 {
-            let pos: Vec<Vec3> = (0..300).map(|_| Vec3::new(rng.random::<f64>() * 10.0, rng.random::<f64>() * 12.0, rng.random::<f64>() * 10.0)).collect();
+            let pos: Vec<Vec3> =
+                (0..300).map(|_| Vec3::new(rng.random::<f64>() * 10.0, rng.random::<f64>() * 12.0, rng.random::<f64>() * 10.0)).collect();
             gas.add_frame(&b, &pos);
         }
         for (m, s) in gas.s_mean().iter().enumerate() {

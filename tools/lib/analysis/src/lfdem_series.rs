@@ -225,10 +225,7 @@ impl LfdemSeries {
             let values = line
                 .split_whitespace()
                 .enumerate()
-                .map(|(k, w)| {
-                    w.parse::<f64>()
-                        .map_err(|_| bad(line_no, format!("value {} ({w:?}) is not a number", k + 1)))
-                })
+                .map(|(k, w)| w.parse::<f64>().map_err(|_| bad(line_no, format!("value {} ({w:?}) is not a number", k + 1))))
                 .collect::<Result<Vec<f64>, LfdemError>>()?;
             if columns.is_empty() {
                 columns = vec![Vec::new(); values.len()];
@@ -261,10 +258,11 @@ impl LfdemSeries {
 
     /// The values of 1-based column `k`.
     pub fn column(&self, k: usize) -> Result<&[f64], LfdemError> {
-        k.checked_sub(1)
-            .and_then(|i| self.columns.get(i))
-            .map(Vec::as_slice)
-            .ok_or_else(|| LfdemError::NoColumn { file: self.file.clone(), column: k, width: self.columns.len() })
+        k.checked_sub(1).and_then(|i| self.columns.get(i)).map(Vec::as_slice).ok_or_else(|| LfdemError::NoColumn {
+            file: self.file.clone(),
+            column: k,
+            width: self.columns.len(),
+        })
     }
 
     /// The header's name of 1-based column `k` (empty when unnamed).
@@ -358,15 +356,96 @@ pub struct LfdemQuantity {
 
 /// The compared quantities, in report order (mapping in the module documentation).
 pub const QUANTITIES: &[LfdemQuantity] = &[
-    LfdemQuantity { name: "eta_r", label: "eta_r", unit: "eta0", lfdem_column: COL_VISCOSITY, lfdem_per_rate: false, oobleck_columns: &["eta_r"], oobleck_offset: 0.0, oobleck_per_rate: false },
-    LfdemQuantity { name: "eta_contact", label: "contact part", unit: "eta0", lfdem_column: COL_VISCOSITY_CONTACT, lfdem_per_rate: false, oobleck_columns: &["eta_contact", "eta_repulsion"], oobleck_offset: 0.0, oobleck_per_rate: false },
-    LfdemQuantity { name: "eta_dashpot", label: "dashpot part", unit: "eta0", lfdem_column: COL_VISCOSITY_DASHPOT, lfdem_per_rate: false, oobleck_columns: &["eta_dashpot"], oobleck_offset: 0.0, oobleck_per_rate: false },
-    LfdemQuantity { name: "eta_hydro", label: "hydro part incl. solvent", unit: "eta0", lfdem_column: COL_VISCOSITY_HYDRO, lfdem_per_rate: false, oobleck_columns: &["eta_hydro", "eta_einstein"], oobleck_offset: SOLVENT_VISCOSITY, oobleck_per_rate: false },
-    LfdemQuantity { name: "n1", label: "N1/gamma_dot", unit: "eta0", lfdem_column: COL_N1, lfdem_per_rate: false, oobleck_columns: &["n1"], oobleck_offset: 0.0, oobleck_per_rate: true },
-    LfdemQuantity { name: "n2", label: "N2/gamma_dot", unit: "eta0", lfdem_column: COL_N2, lfdem_per_rate: false, oobleck_columns: &["n2"], oobleck_offset: 0.0, oobleck_per_rate: true },
-    LfdemQuantity { name: "pressure", label: "pressure/gamma_dot", unit: "eta0", lfdem_column: COL_PRESSURE, lfdem_per_rate: true, oobleck_columns: &["pressure"], oobleck_offset: 0.0, oobleck_per_rate: true },
-    LfdemQuantity { name: "pressure_contact", label: "contact pressure/gamma_dot", unit: "eta0", lfdem_column: COL_PRESSURE_CONTACT, lfdem_per_rate: true, oobleck_columns: &["pressure_contact"], oobleck_offset: 0.0, oobleck_per_rate: true },
-    LfdemQuantity { name: "z", label: "Z", unit: "contacts per particle", lfdem_column: COL_Z, lfdem_per_rate: false, oobleck_columns: &["z"], oobleck_offset: 0.0, oobleck_per_rate: false },
+    LfdemQuantity {
+        name: "eta_r",
+        label: "eta_r",
+        unit: "eta0",
+        lfdem_column: COL_VISCOSITY,
+        lfdem_per_rate: false,
+        oobleck_columns: &["eta_r"],
+        oobleck_offset: 0.0,
+        oobleck_per_rate: false,
+    },
+    LfdemQuantity {
+        name: "eta_contact",
+        label: "contact part",
+        unit: "eta0",
+        lfdem_column: COL_VISCOSITY_CONTACT,
+        lfdem_per_rate: false,
+        oobleck_columns: &["eta_contact", "eta_repulsion"],
+        oobleck_offset: 0.0,
+        oobleck_per_rate: false,
+    },
+    LfdemQuantity {
+        name: "eta_dashpot",
+        label: "dashpot part",
+        unit: "eta0",
+        lfdem_column: COL_VISCOSITY_DASHPOT,
+        lfdem_per_rate: false,
+        oobleck_columns: &["eta_dashpot"],
+        oobleck_offset: 0.0,
+        oobleck_per_rate: false,
+    },
+    LfdemQuantity {
+        name: "eta_hydro",
+        label: "hydro part incl. solvent",
+        unit: "eta0",
+        lfdem_column: COL_VISCOSITY_HYDRO,
+        lfdem_per_rate: false,
+        oobleck_columns: &["eta_hydro", "eta_einstein"],
+        oobleck_offset: SOLVENT_VISCOSITY,
+        oobleck_per_rate: false,
+    },
+    LfdemQuantity {
+        name: "n1",
+        label: "N1/gamma_dot",
+        unit: "eta0",
+        lfdem_column: COL_N1,
+        lfdem_per_rate: false,
+        oobleck_columns: &["n1"],
+        oobleck_offset: 0.0,
+        oobleck_per_rate: true,
+    },
+    LfdemQuantity {
+        name: "n2",
+        label: "N2/gamma_dot",
+        unit: "eta0",
+        lfdem_column: COL_N2,
+        lfdem_per_rate: false,
+        oobleck_columns: &["n2"],
+        oobleck_offset: 0.0,
+        oobleck_per_rate: true,
+    },
+    LfdemQuantity {
+        name: "pressure",
+        label: "pressure/gamma_dot",
+        unit: "eta0",
+        lfdem_column: COL_PRESSURE,
+        lfdem_per_rate: true,
+        oobleck_columns: &["pressure"],
+        oobleck_offset: 0.0,
+        oobleck_per_rate: true,
+    },
+    LfdemQuantity {
+        name: "pressure_contact",
+        label: "contact pressure/gamma_dot",
+        unit: "eta0",
+        lfdem_column: COL_PRESSURE_CONTACT,
+        lfdem_per_rate: true,
+        oobleck_columns: &["pressure_contact"],
+        oobleck_offset: 0.0,
+        oobleck_per_rate: true,
+    },
+    LfdemQuantity {
+        name: "z",
+        label: "Z",
+        unit: "contacts per particle",
+        lfdem_column: COL_Z,
+        lfdem_per_rate: false,
+        oobleck_columns: &["z"],
+        oobleck_offset: 0.0,
+        oobleck_per_rate: false,
+    },
 ];
 
 /// How to compare.
@@ -434,7 +513,15 @@ impl QuantityComparison {
         let difference = oobleck.mean - lfdem.mean;
         let combined_se = oobleck.stderr.hypot(lfdem.stderr);
         let ratio = if difference == 0.0 { 0.0 } else { difference / combined_se };
-        QuantityComparison { quantity, oobleck, lfdem, difference, combined_se, ratio, within: difference.abs() <= AGREEMENT_SE * combined_se }
+        QuantityComparison {
+            quantity,
+            oobleck,
+            lfdem,
+            difference,
+            combined_se,
+            ratio,
+            within: difference.abs() <= AGREEMENT_SE * combined_se,
+        }
     }
 }
 
@@ -513,7 +600,11 @@ pub fn compare_series(table: &Table, lfdem: &LfdemSeries, opts: &CompareOptions)
             .iter()
             .map(|&i| {
                 let sum = q.oobleck_offset + cols.iter().map(|c| c[i]).sum::<f64>();
-                if q.oobleck_per_rate { sum / orate[i] } else { sum }
+                if q.oobleck_per_rate {
+                    sum / orate[i]
+                } else {
+                    sum
+                }
             })
             .collect();
         let lcol = lfdem.column(q.lfdem_column)?;
@@ -548,7 +639,11 @@ fn window_increments(counter: &[f64], rows: &[usize]) -> f64 {
     rows.iter()
         .map(|&i| {
             let previous = if i == 0 { 0.0 } else { counter[i - 1] };
-            if counter[i] >= previous { counter[i] - previous } else { counter[i] }
+            if counter[i] >= previous {
+                counter[i] - previous
+            } else {
+                counter[i]
+            }
         })
         .sum()
 }
@@ -702,19 +797,33 @@ impl LfdemComparison {
         for r in self.rows("±") {
             let _ = writeln!(s, "| {} |", r.join(" | "));
         }
-        let _ = writeln!(s, "\nCost over the window: oobleck {}; LF-DEM {}.\n", cost_words(&self.oobleck_cost), cost_words(&self.lfdem_cost));
+        let _ =
+            writeln!(s, "\nCost over the window: oobleck {}; LF-DEM {}.\n", cost_words(&self.oobleck_cost), cost_words(&self.lfdem_cost));
         let _ = writeln!(s, "Result: {}.", self.verdict());
         s
     }
 
     /// CSV: one row per quantity, with a header line.
     pub fn to_csv(&self) -> String {
-        let mut s = String::from("quantity,unit,oobleck_mean,oobleck_se,oobleck_rows,lfdem_mean,lfdem_se,lfdem_rows,difference,combined_se,ratio,within\n");
+        let mut s = String::from(
+            "quantity,unit,oobleck_mean,oobleck_se,oobleck_rows,lfdem_mean,lfdem_se,lfdem_rows,difference,combined_se,ratio,within\n",
+        );
         for q in &self.quantities {
             let _ = writeln!(
                 s,
                 "{},{},{},{},{},{},{},{},{},{},{},{}",
-                q.quantity.name, q.quantity.unit, q.oobleck.mean, q.oobleck.stderr, q.oobleck.rows, q.lfdem.mean, q.lfdem.stderr, q.lfdem.rows, q.difference, q.combined_se, q.ratio, q.within
+                q.quantity.name,
+                q.quantity.unit,
+                q.oobleck.mean,
+                q.oobleck.stderr,
+                q.oobleck.rows,
+                q.lfdem.mean,
+                q.lfdem.stderr,
+                q.lfdem.rows,
+                q.difference,
+                q.combined_se,
+                q.ratio,
+                q.within
             );
         }
         s
@@ -878,7 +987,8 @@ mod tests {
             cols[COL_STRAIN - 1][i] = strain;
             cols[COL_SHEAR_RATE - 1][i] = 1.0;
             cols[COL_DT - 1][i] = 1.0 / 1024.0;
-            cols[COL_VISCOSITY - 1][i] = cols[COL_VISCOSITY_CONTACT - 1][i] + cols[COL_VISCOSITY_DASHPOT - 1][i] + cols[COL_VISCOSITY_HYDRO - 1][i];
+            cols[COL_VISCOSITY - 1][i] =
+                cols[COL_VISCOSITY_CONTACT - 1][i] + cols[COL_VISCOSITY_DASHPOT - 1][i] + cols[COL_VISCOSITY_HYDRO - 1][i];
         }
         let lfdem = LfdemSeries { file: "synthetic.dat".into(), version: None, names: vec![String::new(); width], columns: cols.clone() };
         let get = |c: usize| cols[c - 1].clone();

@@ -35,8 +35,8 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use oobleck_geometry::Dim;
 use oobleck_formats::{ColumnData, Table};
+use oobleck_geometry::Dim;
 use oobleck_geometry::Vec3;
 
 use crate::graph::{clusters, non_rattlers, winding, Bond};
@@ -83,9 +83,18 @@ pub struct ContactFrames {
     pub has_state: bool,
 }
 
-fn column<'a, T>(t: &'a Table, path: &Path, name: &str, get: impl Fn(&'a Table, &str) -> Result<&'a [T], oobleck_formats::IoError>) -> Result<&'a [T], ToolError> {
+fn column<'a, T>(
+    t: &'a Table,
+    path: &Path,
+    name: &str,
+    get: impl Fn(&'a Table, &str) -> Result<&'a [T], oobleck_formats::IoError>,
+) -> Result<&'a [T], ToolError> {
     get(t, name).map_err(|e| match e {
-        oobleck_formats::IoError::Missing { .. } => ToolError::Column { file: path.into(), column: name.into(), reason: "is missing (an interactions.parquet of oobleck-shear is expected)".into() },
+        oobleck_formats::IoError::Missing { .. } => ToolError::Column {
+            file: path.into(),
+            column: name.into(),
+            reason: "is missing (an interactions.parquet of oobleck-shear is expected)".into(),
+        },
         other => ToolError::Column { file: path.into(), column: name.into(), reason: other.to_string() },
     })
 }
@@ -106,13 +115,23 @@ impl ContactFrames {
         let fnorm = column(table, path, "f_contact_normal", Table::f64)?;
         let ft = match table.data_of("f_contact_tangential") {
             Ok(ColumnData::F64(v)) => Some(v.as_slice()),
-            Ok(_) => return Err(ToolError::Column { file: path.into(), column: "f_contact_tangential".into(), reason: "is not of type f64".into() }),
+            Ok(_) => {
+                return Err(ToolError::Column {
+                    file: path.into(),
+                    column: "f_contact_tangential".into(),
+                    reason: "is not of type f64".into(),
+                })
+            }
             Err(_) => None,
         };
         let state_i64: Option<Vec<u32>> = match table.data_of("contact_state") {
             Ok(ColumnData::I64(v)) => {
                 if let Some(k) = v.iter().position(|s| *s < 0 || *s > u32::MAX as i64) {
-                    return Err(ToolError::Column { file: path.into(), column: "contact_state".into(), reason: format!("row {k} has state {}, not in [0, 2^32)", v[k]) });
+                    return Err(ToolError::Column {
+                        file: path.into(),
+                        column: "contact_state".into(),
+                        reason: format!("row {k} has state {}, not in [0, 2^32)", v[k]),
+                    });
                 }
                 Some(v.iter().map(|s| *s as u32).collect())
             }
@@ -121,7 +140,13 @@ impl ContactFrames {
         let state: Option<&[u32]> = match table.data_of("contact_state") {
             Ok(ColumnData::U32(v)) => Some(v.as_slice()),
             Ok(ColumnData::I64(_)) => state_i64.as_deref(),
-            Ok(_) => return Err(ToolError::Column { file: path.into(), column: "contact_state".into(), reason: "is not an integer column".into() }),
+            Ok(_) => {
+                return Err(ToolError::Column {
+                    file: path.into(),
+                    column: "contact_state".into(),
+                    reason: "is not an integer column".into(),
+                })
+            }
             Err(_) => None,
         };
         let mut frames: BTreeMap<i64, (f64, Vec<Contact>)> = BTreeMap::new();
@@ -137,11 +162,19 @@ impl ContactFrames {
             }
             let (i, j) = (ci[k] as usize, cj[k] as usize);
             if i >= n || j >= n || i == j {
-                return Err(ToolError::Column { file: path.into(), column: "i, j".into(), reason: format!("row {k} has the pair ({i}, {j}); the frames hold {n} particles") });
+                return Err(ToolError::Column {
+                    file: path.into(),
+                    column: "i, j".into(),
+                    reason: format!("row {k} has the pair ({i}, {j}); the frames hold {n} particles"),
+                });
             }
             let normal = Vec3::new(nx[k], ny[k], nz[k]);
             if !(normal.norm() - 1.0).abs().lt(&1e-6) || !fnorm[k].is_finite() || !gap[k].is_finite() {
-                return Err(ToolError::Column { file: path.into(), column: "nx, ny, nz, gap, f_contact_normal".into(), reason: format!("row {k}: not a unit normal or not finite") });
+                return Err(ToolError::Column {
+                    file: path.into(),
+                    column: "nx, ny, nz, gap, f_contact_normal".into(),
+                    reason: format!("row {k}: not a unit normal or not finite"),
+                });
             }
             let s = radius[i] + radius[j];
             entry.1.push(Contact {
@@ -237,7 +270,15 @@ fn principal_angle(xx: f64, yy: f64, xy: f64) -> f64 {
 }
 
 /// Network statistics of one frame of `n` particles (see the module documentation).
-pub fn network_stats(n: usize, dim: Dim, edges: [f64; 3], le_offset: f64, contacts: &[Contact], strong_threshold: f64, has_state: bool) -> NetworkStats {
+pub fn network_stats(
+    n: usize,
+    dim: Dim,
+    edges: [f64; 3],
+    le_offset: f64,
+    contacts: &[Contact],
+    strong_threshold: f64,
+    has_state: bool,
+) -> NetworkStats {
     let nc = contacts.len();
     let pairs: Vec<(usize, usize)> = contacts.iter().map(|c| (c.i, c.j)).collect();
     let frictional = contacts.iter().any(|c| c.state.is_some_and(|s| s == STATE_STICKING || s == STATE_SLIDING));
@@ -470,7 +511,12 @@ mod tests {
             columns.push((Column::u32("contact_state", ""), ColumnData::U32(s)));
         }
         columns.retain(|(c, _)| c.name != drop);
-        Table { source: "inter.parquet".into(), columns: columns.iter().map(|c| c.0.clone()).collect(), data: columns.into_iter().map(|c| c.1).collect(), metadata: vec![] }
+        Table {
+            source: "inter.parquet".into(),
+            columns: columns.iter().map(|c| c.0.clone()).collect(),
+            data: columns.into_iter().map(|c| c.1).collect(),
+            metadata: vec![],
+        }
     }
 
     /// Unknown states count as contacts (and are reported); without a state column

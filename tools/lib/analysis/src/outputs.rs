@@ -10,8 +10,8 @@
 
 use std::path::{Path, PathBuf};
 
-use oobleck_geometry::Dim;
 use oobleck_formats::{list_parts_of, read_frames, read_table, write_csv, Column, Frames, Provenance, TableWriter, Value};
+use oobleck_geometry::Dim;
 
 use crate::gsd::GsdWriter;
 use crate::hoomd::{add_frame, ExportFrame};
@@ -62,7 +62,8 @@ impl ToolInput {
                 source: std::io::Error::new(std::io::ErrorKind::NotFound, "not a run directory (does not exist or is not a directory)"),
             }));
         }
-        std::fs::create_dir_all(&self.out_dir).map_err(|e| ToolError::Io(oobleck_formats::IoError::Io { file: self.out_dir.clone(), source: e }))
+        std::fs::create_dir_all(&self.out_dir)
+            .map_err(|e| ToolError::Io(oobleck_formats::IoError::Io { file: self.out_dir.clone(), source: e }))
     }
     fn load_frames(&self) -> Result<(PathBuf, Frames, Vec<usize>), ToolError> {
         self.check_dirs()?;
@@ -85,7 +86,15 @@ impl ToolInput {
         Ok(p)
     }
     /// Write one table (and its CSV copy when asked).
-    fn write(&self, name: &str, columns: Vec<Column>, rows: &[Vec<Value>], prov: &Provenance, meta: &[(&str, String)], report: &mut Report) -> Result<(), ToolError> {
+    fn write(
+        &self,
+        name: &str,
+        columns: Vec<Column>,
+        rows: &[Vec<Value>],
+        prov: &Provenance,
+        meta: &[(&str, String)],
+        report: &mut Report,
+    ) -> Result<(), ToolError> {
         let path = self.out_dir.join(format!("{name}.parquet"));
         let mut w = TableWriter::create(&path, columns, prov)?;
         for (k, v) in meta {
@@ -176,7 +185,16 @@ pub fn run_rdf(input: &ToolInput, mut params: RdfParams, cap_max: bool, version:
         for k in 0..params.bins {
             let lo = params.min + k as f64 * w;
             let (g, e) = g_and_error(counts[k], ideal[k]);
-            rows.push(vec![Value::Utf8(label.clone()), Value::F64(lo), Value::F64(lo + w), Value::F64(lo + 0.5 * w), Value::I64(counts[k] as i64), Value::F64(ideal[k]), Value::F64(g), Value::F64(e)]);
+            rows.push(vec![
+                Value::Utf8(label.clone()),
+                Value::F64(lo),
+                Value::F64(lo + w),
+                Value::F64(lo + 0.5 * w),
+                Value::I64(counts[k] as i64),
+                Value::F64(ideal[k]),
+                Value::F64(g),
+                Value::F64(e),
+            ]);
         }
     };
     push("all".into(), &acc.total_counts(), &acc.total_ideal());
@@ -203,27 +221,58 @@ pub fn run_rdf(input: &ToolInput, mut params: RdfParams, cap_max: bool, version:
         for kt in 0..params.theta_bins {
             let ideal = acc.angular_ideal[kr] / params.theta_bins as f64;
             let (g, _) = g_and_error(acc.angular[kr][kt], ideal);
-            rows.push(vec![Value::F64(r_edges[kr]), Value::F64(r_edges[kr + 1]), Value::F64(kt as f64 * dth), Value::F64((kt + 1) as f64 * dth), Value::I64(acc.angular[kr][kt] as i64), Value::F64(ideal), Value::F64(g)]);
+            rows.push(vec![
+                Value::F64(r_edges[kr]),
+                Value::F64(r_edges[kr + 1]),
+                Value::F64(kt as f64 * dth),
+                Value::F64((kt + 1) as f64 * dth),
+                Value::I64(acc.angular[kr][kt] as i64),
+                Value::F64(ideal),
+                Value::F64(g),
+            ]);
         }
     }
     input.write("rdf_angular", columns, &rows, &prov, &meta[..1], &mut report)?;
 
     let total: u64 = acc.contact_angles.iter().sum();
-    let columns = vec![Column::f64("theta_lo", "rad"), Column::f64("theta_hi", "rad"), Column::f64("theta", "rad"), Column::i64("count", "contacts"), Column::f64("density", "1/rad")];
+    let columns = vec![
+        Column::f64("theta_lo", "rad"),
+        Column::f64("theta_hi", "rad"),
+        Column::f64("theta", "rad"),
+        Column::i64("count", "contacts"),
+        Column::f64("density", "1/rad"),
+    ];
     let rows: Vec<Vec<Value>> = acc
         .contact_angles
         .iter()
         .enumerate()
         .map(|(k, c)| {
             let d = if total > 0 { *c as f64 / (total as f64 * dth) } else { f64::NAN };
-            vec![Value::F64(k as f64 * dth), Value::F64((k + 1) as f64 * dth), Value::F64((k as f64 + 0.5) * dth), Value::I64(*c as i64), Value::F64(d)]
+            vec![
+                Value::F64(k as f64 * dth),
+                Value::F64((k + 1) as f64 * dth),
+                Value::F64((k as f64 + 0.5) * dth),
+                Value::I64(*c as i64),
+                Value::F64(d),
+            ]
         })
         .collect();
     input.write("contact_angles", columns, &rows, &prov, &meta[..1], &mut report)?;
     let c = acc.total_counts();
     let id = acc.total_ideal();
-    let (kmax, gmax) = c.iter().zip(&id).enumerate().map(|(k, (c, i))| (k, g_and_error(*c, *i).0)).filter(|(_, g)| g.is_finite()).fold((0, f64::NEG_INFINITY), |b, x| if x.1 > b.1 { x } else { b });
-    report.lines.push(format!("{} frames; species pairs {}; first peak g = {gmax:.3} at {stem} = {:.3} {unit}; {total} contacts (negative gap)", kept.len(), acc.pairs().len(), params.min + (kmax as f64 + 0.5) * w));
+    let (kmax, gmax) = c
+        .iter()
+        .zip(&id)
+        .enumerate()
+        .map(|(k, (c, i))| (k, g_and_error(*c, *i).0))
+        .filter(|(_, g)| g.is_finite())
+        .fold((0, f64::NEG_INFINITY), |b, x| if x.1 > b.1 { x } else { b });
+    report.lines.push(format!(
+        "{} frames; species pairs {}; first peak g = {gmax:.3} at {stem} = {:.3} {unit}; {total} contacts (negative gap)",
+        kept.len(),
+        acc.pairs().len(),
+        params.min + (kmax as f64 + 0.5) * w
+    ));
     Ok(report)
 }
 
@@ -262,7 +311,16 @@ pub fn run_order(input: &ToolInput, opts: OrderOptions, version: &str) -> Result
         sums[0] += o.q_global;
         sums[1] += o.q_local_mean();
         sums[2] += o.crystal_fraction();
-        rows.push(vec![Value::I64(k as i64), Value::F64(frames.strain[k]), Value::F64(o.q_global), Value::F64(o.q_local_mean()), Value::F64(o.crystal_fraction()), Value::F64(o.mean_neighbours()), Value::F64(peak), Value::F64(spacing)]);
+        rows.push(vec![
+            Value::I64(k as i64),
+            Value::F64(frames.strain[k]),
+            Value::F64(o.q_global),
+            Value::F64(o.q_local_mean()),
+            Value::F64(o.crystal_fraction()),
+            Value::F64(o.mean_neighbours()),
+            Value::F64(peak),
+            Value::F64(spacing),
+        ]);
     }
     let mut t = toml::Table::new();
     t.insert("l".into(), toml::Value::Integer(l as i64));
@@ -291,9 +349,23 @@ pub fn run_order(input: &ToolInput, opts: OrderOptions, version: &str) -> Result
         .density()
         .iter()
         .enumerate()
-        .map(|(k, d)| vec![Value::F64(k as f64 * dy), Value::F64((k + 1) as f64 * dy), Value::F64((k as f64 + 0.5) * dy), Value::F64(*d), Value::F64(d / mean)])
+        .map(|(k, d)| {
+            vec![
+                Value::F64(k as f64 * dy),
+                Value::F64((k + 1) as f64 * dy),
+                Value::F64((k as f64 + 0.5) * dy),
+                Value::F64(*d),
+                Value::F64(d / mean),
+            ]
+        })
         .collect();
-    let columns = vec![Column::f64("y_lo", "a"), Column::f64("y_hi", "a"), Column::f64("y", "a"), Column::f64("density", dens_unit), Column::f64("density_rel", "1")];
+    let columns = vec![
+        Column::f64("y_lo", "a"),
+        Column::f64("y_hi", "a"),
+        Column::f64("y", "a"),
+        Column::f64("density", dens_unit),
+        Column::f64("density_rel", "1"),
+    ];
     input.write("density_profile", columns, &rows, &prov, &meta, &mut report)?;
     let rows: Vec<Vec<Value>> = profile
         .s_mean()
@@ -301,7 +373,12 @@ pub fn run_order(input: &ToolInput, opts: OrderOptions, version: &str) -> Result
         .enumerate()
         .map(|(m, s)| {
             let m = m as i64 + 1;
-            vec![Value::I64(m), Value::F64(2.0 * std::f64::consts::PI * m as f64 / profile.ly), Value::F64(profile.ly / m as f64), Value::F64(*s)]
+            vec![
+                Value::I64(m),
+                Value::F64(2.0 * std::f64::consts::PI * m as f64 / profile.ly),
+                Value::F64(profile.ly / m as f64),
+                Value::F64(*s),
+            ]
         })
         .collect();
     let columns = vec![Column::i64("m", "1"), Column::f64("k", "1/a"), Column::f64("spacing", "a"), Column::f64("s_y", "1")];
@@ -334,7 +411,11 @@ fn contacts_by_frame(input: &ToolInput, frames: &Frames, kept: &[usize]) -> Resu
     let ipath = input.interactions_path();
     let table = read_table(&ipath)?;
     let cf = ContactFrames::from_table(&table, &ipath, &frames.radius)?;
-    if let Some((&k, (s, _))) = cf.frames.iter().find(|(k, (s, _))| **k < 0 || **k as usize >= frames.len() || (frames.strain[**k as usize] - *s).abs() > 1e-9 * (1.0 + s.abs())) {
+    if let Some((&k, (s, _))) = cf
+        .frames
+        .iter()
+        .find(|(k, (s, _))| **k < 0 || **k as usize >= frames.len() || (frames.strain[**k as usize] - *s).abs() > 1e-9 * (1.0 + s.abs()))
+    {
         return Err(ToolError::Column {
             file: ipath,
             column: "frame".into(),
@@ -450,7 +531,11 @@ pub fn run_chains(input: &ToolInput, opts: ChainOptions, version: &str) -> Resul
         Column::f64("chain_alignment", "1"),
         Column::bool("spans_gradient"),
     ];
-    let state_note = if has_state { "contact_state".to_string() } else { "no contact_state column: contacts are rows with f_contact_normal != 0".to_string() };
+    let state_note = if has_state {
+        "contact_state".to_string()
+    } else {
+        "no contact_state column: contacts are rows with f_contact_normal != 0".to_string()
+    };
     let meta = [("frames_used", kept.len().to_string()), ("chains.contacts_from", state_note.clone())];
     input.write("chains", columns, &rows, &prov, &meta, &mut report)?;
     let binned: u64 = hist.iter().sum();
@@ -459,14 +544,34 @@ pub fn run_chains(input: &ToolInput, opts: ChainOptions, version: &str) -> Resul
         .enumerate()
         .map(|(k, c)| {
             let p = if nforces > 0 { *c as f64 / (nforces as f64 * dx) } else { f64::NAN };
-            vec![Value::F64(k as f64 * dx), Value::F64((k + 1) as f64 * dx), Value::F64((k as f64 + 0.5) * dx), Value::I64(*c as i64), Value::F64(p)]
+            vec![
+                Value::F64(k as f64 * dx),
+                Value::F64((k + 1) as f64 * dx),
+                Value::F64((k as f64 + 0.5) * dx),
+                Value::I64(*c as i64),
+                Value::F64(p),
+            ]
         })
         .collect();
-    let columns = vec![Column::f64("x_lo", "1"), Column::f64("x_hi", "1"), Column::f64("x", "1"), Column::i64("count", "contacts"), Column::f64("p", "1")];
-    let fmeta = [("frames_used", kept.len().to_string()), ("force.below_zero", below.to_string()), ("force.above_max", above.to_string()), ("force.contacts", nforces.to_string())];
+    let columns = vec![
+        Column::f64("x_lo", "1"),
+        Column::f64("x_hi", "1"),
+        Column::f64("x", "1"),
+        Column::i64("count", "contacts"),
+        Column::f64("p", "1"),
+    ];
+    let fmeta = [
+        ("frames_used", kept.len().to_string()),
+        ("force.below_zero", below.to_string()),
+        ("force.above_max", above.to_string()),
+        ("force.contacts", nforces.to_string()),
+    ];
     input.write("force_distribution", columns, &rows, &prov, &fmeta, &mut report)?;
     let clusters_total: u64 = sizes.values().sum();
-    let rows: Vec<Vec<Value>> = sizes.iter().map(|(s, c)| vec![Value::I64(*s as i64), Value::I64(*c as i64), Value::F64(*c as f64 / clusters_total as f64)]).collect();
+    let rows: Vec<Vec<Value>> = sizes
+        .iter()
+        .map(|(s, c)| vec![Value::I64(*s as i64), Value::I64(*c as i64), Value::F64(*c as f64 / clusters_total as f64)])
+        .collect();
     let columns = vec![Column::i64("size", "particles"), Column::i64("count", "clusters"), Column::f64("fraction", "1")];
     input.write("cluster_sizes", columns, &rows, &prov, &meta[..1], &mut report)?;
     // means over the frames where the quantity is defined (a frame without contacts has no fabric)
@@ -513,14 +618,33 @@ pub fn run_export(input: &ToolInput, output: &Path, version: &str) -> Result<Rep
     let mut bonds = 0;
     for (&k, contacts) in kept.iter().zip(&per) {
         let b = frames.simbox(k);
-        add_frame(&mut w, &ExportFrame { step: frames.step[k], strain: frames.strain[k], simbox: &b, positions: &frames.position[k], velocities: Some(&frames.velocity[k]), radius: &frames.radius, species: &frames.species, contacts }, ns);
+        add_frame(
+            &mut w,
+            &ExportFrame {
+                step: frames.step[k],
+                strain: frames.strain[k],
+                simbox: &b,
+                positions: &frames.position[k],
+                velocities: Some(&frames.velocity[k]),
+                radius: &frames.radius,
+                species: &frames.species,
+                contacts,
+            },
+            ns,
+        );
         bonds += contacts.len();
     }
     w.write(output)?;
     // the provenance, which GSD has no place for, goes beside the file
     let side = output.with_extension("gsd.provenance.toml");
-    let text: String = prov.to_key_values().iter().map(|(k, v)| format!("{} = {}\n", toml::Value::String(k.clone()), toml::Value::String(v.clone()))).collect();
-    oobleck_formats::write_atomically(&side, |tmp| std::fs::write(tmp, &text).map_err(|e| oobleck_formats::IoError::Io { file: tmp.to_path_buf(), source: e }))?;
+    let text: String = prov
+        .to_key_values()
+        .iter()
+        .map(|(k, v)| format!("{} = {}\n", toml::Value::String(k.clone()), toml::Value::String(v.clone())))
+        .collect();
+    oobleck_formats::write_atomically(&side, |tmp| {
+        std::fs::write(tmp, &text).map_err(|e| oobleck_formats::IoError::Io { file: tmp.to_path_buf(), source: e })
+    })?;
     report.written.push(output.to_path_buf());
     report.written.push(side);
     report.lines.push(format!("{} frames, {} particles, {bonds} contact bonds in total", kept.len(), frames.radius.len()));

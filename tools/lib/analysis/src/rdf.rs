@@ -28,9 +28,9 @@
 
 use std::f64::consts::PI;
 
-use oobleck_geometry::{Dim, SimBox};
 use oobleck_geometry::neighbour::CellList;
 use oobleck_geometry::Vec3;
+use oobleck_geometry::{Dim, SimBox};
 
 use crate::select::ToolError;
 
@@ -106,7 +106,10 @@ impl RdfParams {
             return Err(ToolError::option(
                 "--max",
                 self.max,
-                &format!("in ({}, {limit}] (the largest centre distance must stay within half the smallest periodic box edge, {half} a)", self.min),
+                &format!(
+                    "in ({}, {limit}] (the largest centre distance must stay within half the smallest periodic box edge, {half} a)",
+                    self.min
+                ),
             ));
         }
         Ok(())
@@ -241,11 +244,7 @@ impl RdfAccumulator {
         }
         let mut total_pairs = 0.0;
         for (a, b) in self.pairs() {
-            let pairs = if a == b {
-                (n_of[a] * n_of[a].saturating_sub(1)) as f64 / 2.0
-            } else {
-                (n_of[a] * n_of[b]) as f64
-            };
+            let pairs = if a == b { (n_of[a] * n_of[a].saturating_sub(1)) as f64 / 2.0 } else { (n_of[a] * n_of[b]) as f64 };
             total_pairs += pairs;
             let s = radius_of[a] + radius_of[b];
             let ip = self.pair_index(a, b);
@@ -313,9 +312,8 @@ mod tests {
         let species: Vec<u32> = (0..n).map(|i| (i % 2) as u32).collect();
         let mut acc = RdfAccumulator::new(params(RdfVariable::Distance, 0.0, 4.5, 30), 2);
         for _ in 0..10 {
-            let pos: Vec<Vec3> = (0..n)
-                .map(|_| Vec3::new(rng.random::<f64>() * b.lx, rng.random::<f64>() * b.ly, rng.random::<f64>() * b.lz))
-                .collect();
+            let pos: Vec<Vec3> =
+                (0..n).map(|_| Vec3::new(rng.random::<f64>() * b.lx, rng.random::<f64>() * b.ly, rng.random::<f64>() * b.lz)).collect();
             acc.add_frame(&b, &pos, &radius, &species);
         }
         let (c, id) = (acc.total_counts(), acc.total_ideal());
@@ -361,7 +359,8 @@ mod tests {
         acc.add_frame(&b, &pos, &vec![1.0; n], &vec![0; n]);
         let w = acc.width();
         let counts = acc.total_counts();
-        let occupied: Vec<(f64, u64)> = counts.iter().enumerate().filter(|(_, c)| **c > 0).map(|(k, c)| ((k as f64 + 0.5) * w, *c)).collect();
+        let occupied: Vec<(f64, u64)> =
+            counts.iter().enumerate().filter(|(_, c)| **c > 0).map(|(k, c)| ((k as f64 + 0.5) * w, *c)).collect();
         let expected = [(c / 2f64.sqrt(), 12u64), (c, 6), (c * 1.5f64.sqrt(), 24), (c * 2f64.sqrt(), 12)];
         for (k, (r, z)) in expected.iter().enumerate() {
             assert!((occupied[k].0 - r).abs() <= w, "shell {k} at {} expected {r}", occupied[k].0);
@@ -377,9 +376,9 @@ mod tests {
         let b = SimBox::new_2d(20.0, 20.0, 2.0);
         let pos = vec![
             Vec3::new(2.0, 2.0, 0.0),
-            Vec3::new(3.85, 2.0, 0.0),       // 0-0 pair, r = 1.85, gap = -0.15
+            Vec3::new(3.85, 2.0, 0.0), // 0-0 pair, r = 1.85, gap = -0.15
             Vec3::new(10.0, 10.0, 0.0),
-            Vec3::new(10.0, 12.28, 0.0),     // 1-1 pair, s = 2.8, r = 2.28? gap = (2.28-2.8)/1.4
+            Vec3::new(10.0, 12.28, 0.0), // 1-1 pair, s = 2.8, r = 2.28? gap = (2.28-2.8)/1.4
             Vec3::new(15.0, 5.0, 0.0),
             Vec3::new(15.0 + 2.45 * 0.5f64.sqrt(), 5.0 + 2.45 * 0.5f64.sqrt(), 0.0), // 0-1 pair at 45 deg, r = 2.45 > s
         ];

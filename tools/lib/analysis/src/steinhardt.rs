@@ -28,8 +28,8 @@ use std::f64::consts::PI;
 
 use nalgebra::Complex;
 
-use oobleck_geometry::SimBox;
 use oobleck_geometry::neighbour::CellList;
+use oobleck_geometry::SimBox;
 use oobleck_geometry::Vec3;
 
 use crate::select::ToolError;
@@ -76,11 +76,7 @@ pub fn ylm(l: usize, d: &Vec3) -> Vec<Complex<f64>> {
     let r = d.norm();
     let x = if r > 0.0 { (d.z / r).clamp(-1.0, 1.0) } else { 1.0 };
     let phi = d.y.atan2(d.x);
-    legendre_normalised(l, x)
-        .into_iter()
-        .enumerate()
-        .map(|(m, p)| Complex::from_polar(p, m as f64 * phi))
-        .collect()
+    legendre_normalised(l, x).into_iter().enumerate().map(|(m, p)| Complex::from_polar(p, m as f64 * phi)).collect()
 }
 
 /// `sum_{m=-l}^{l} a_m conj(b_m)` (real part) from the m >= 0 components.
@@ -178,16 +174,21 @@ pub fn bond_order(simbox: &SimBox, pos: &[Vec3], radius: &[f64], p: &OrderParams
     let mut nb = vec![0usize; n];
     let mut pairs = Vec::new();
     let parity = if l & 1 == 0 { 1.0 } else { -1.0 };
-    cells.for_each_pair(simbox, pos, |i, j| p.cutoff_factor * (radius[i] + radius[j]), |i, j, d, _| {
-        let y = ylm(l, &d);
-        for m in 0..=l {
-            sums[i][m] += y[m];
-            sums[j][m] += y[m] * parity; // Y_lm(-r) = (-1)^l Y_lm(r)
-        }
-        nb[i] += 1;
-        nb[j] += 1;
-        pairs.push((i, j));
-    });
+    cells.for_each_pair(
+        simbox,
+        pos,
+        |i, j| p.cutoff_factor * (radius[i] + radius[j]),
+        |i, j, d, _| {
+            let y = ylm(l, &d);
+            for m in 0..=l {
+                sums[i][m] += y[m];
+                sums[j][m] += y[m] * parity; // Y_lm(-r) = (-1)^l Y_lm(r)
+            }
+            nb[i] += 1;
+            nb[j] += 1;
+            pairs.push((i, j));
+        },
+    );
     let norm = 4.0 * PI / (2 * l + 1) as f64;
     let mut total = vec![Complex::new(0.0, 0.0); l + 1];
     for s in &sums {
@@ -324,7 +325,8 @@ mod tests {
     fn ideal_gas_is_not_crystalline() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
         let edge = 16.0;
-        let pos: Vec<Vec3> = (0..600).map(|_| Vec3::new(rng.random::<f64>() * edge, rng.random::<f64>() * edge, rng.random::<f64>() * edge)).collect();
+        let pos: Vec<Vec3> =
+            (0..600).map(|_| Vec3::new(rng.random::<f64>() * edge, rng.random::<f64>() * edge, rng.random::<f64>() * edge)).collect();
         let o = analyse(&pos, edge);
         assert!(o.mean_neighbours() > 4.0, "{}", o.mean_neighbours());
         assert!(o.crystal_fraction() < 0.02, "crystal fraction {}", o.crystal_fraction());

@@ -141,17 +141,9 @@ impl RunSummary {
             self.strain_interval,
             self.rule.describe()
         );
-        let _ = writeln!(
-            s,
-            "{:<18} {:>14}   {:<12} {:>10} {:>10}  unit",
-            "quantity", "mean", "+- stderr", "tau_strain", "tau_sokal"
-        );
+        let _ = writeln!(s, "{:<18} {:>14}   {:<12} {:>10} {:>10}  unit", "quantity", "mean", "+- stderr", "tau_strain", "tau_sokal");
         for q in &self.quantities {
-            let flag = if q.blocking.converged {
-                ""
-            } else {
-                " (not converged: error is a lower bound)"
-            };
+            let flag = if q.blocking.converged { "" } else { " (not converged: error is a lower bound)" };
             let _ = writeln!(
                 s,
                 "{:<18} {:>14.6e} +- {:<12.3e} {:>10.4} {:>10.4}  {}{}",
@@ -179,20 +171,13 @@ pub fn summarize_run(run_dir: &Path, rule: TransientRule) -> Result<RunSummary, 
     let parameters = table.provenance()?.parameters;
     let strain = table.f64("strain")?;
     let shear_rate = table.f64("shear_rate")?;
-    let first = first_kept_row(strain, rule).map_err(|cause| AnalysisError::Transient {
-        file: series_file.clone(),
-        cause,
-    })?;
+    let first = first_kept_row(strain, rule).map_err(|cause| AnalysisError::Transient { file: series_file.clone(), cause })?;
     let n = strain.len();
     let strain_interval = if n >= 2 { strain[1] - strain[0] } else { strain[0] };
     let mut quantities = Vec::with_capacity(QUANTITIES.len());
     for &name in QUANTITIES {
         let x = &table.f64(name)?[first..];
-        let column_err = |cause| AnalysisError::Column {
-            file: series_file.clone(),
-            column: name.to_string(),
-            cause,
-        };
+        let column_err = |cause| AnalysisError::Column { file: series_file.clone(), column: name.to_string(), cause };
         let blocking = block_average(x).map_err(column_err)?;
         let autocorr = integrated_autocorrelation(x).map_err(column_err)?;
         quantities.push(QuantitySummary {

@@ -47,10 +47,7 @@ impl TransientRule {
     /// Words describing the rule, for reports and provenance.
     pub fn describe(&self) -> String {
         match self {
-            TransientRule::Default => format!(
-                "skip max(strain {DEFAULT_SKIP_STRAIN}, {:.0} % of the rows)",
-                100.0 * DEFAULT_SKIP_FRACTION
-            ),
+            TransientRule::Default => format!("skip max(strain {DEFAULT_SKIP_STRAIN}, {:.0} % of the rows)", 100.0 * DEFAULT_SKIP_FRACTION),
             TransientRule::SkipStrain(s) => format!("skip strain {s}"),
         }
     }
@@ -103,11 +100,7 @@ pub fn first_kept_row(strain: &[f64], rule: TransientRule) -> Result<usize, Tran
     };
     let kept = n.saturating_sub(first);
     if kept < MIN_KEPT_ROWS {
-        return Err(TransientError::TooFewRows {
-            kept,
-            total: n,
-            rule: rule.describe(),
-        });
+        return Err(TransientError::TooFewRows { kept, total: n, rule: rule.describe() });
     }
     Ok(first)
 }
@@ -127,10 +120,7 @@ mod tests {
         assert_eq!(first_kept_row(&strains(0.0, 0.1, 100), TransientRule::Default), Ok(20));
         // 0.01 spacing, 200 rows (strain 2): strain 1 drops 100 rows (row 100 has strain 1.01,
         // its interval [1.0, 1.01] lies after strain 1), 20 % drops 40.
-        assert_eq!(
-            first_kept_row(&strains(0.0, 0.01, 200), TransientRule::Default),
-            Ok(100)
-        );
+        assert_eq!(first_kept_row(&strains(0.0, 0.01, 200), TransientRule::Default), Ok(100));
     }
 
     #[test]
@@ -145,17 +135,8 @@ mod tests {
     #[test]
     fn too_few_rows_and_bad_input_are_errors() {
         let s = strains(0.0, 0.1, 12);
-        assert!(matches!(
-            first_kept_row(&s, TransientRule::Default),
-            Err(TransientError::TooFewRows { kept: 2, total: 12, .. })
-        ));
-        assert_eq!(
-            first_kept_row(&s, TransientRule::SkipStrain(-1.0)),
-            Err(TransientError::BadSkip(-1.0))
-        );
-        assert_eq!(
-            first_kept_row(&[0.1, 0.3, 0.2], TransientRule::SkipStrain(0.0)),
-            Err(TransientError::BadStrain(2))
-        );
+        assert!(matches!(first_kept_row(&s, TransientRule::Default), Err(TransientError::TooFewRows { kept: 2, total: 12, .. })));
+        assert_eq!(first_kept_row(&s, TransientRule::SkipStrain(-1.0)), Err(TransientError::BadSkip(-1.0)));
+        assert_eq!(first_kept_row(&[0.1, 0.3, 0.2], TransientRule::SkipStrain(0.0)), Err(TransientError::BadStrain(2)));
     }
 }

@@ -99,7 +99,11 @@ pub fn parse_variants(text: &str, file: &Path) -> Result<Vec<Variant>, VariantsE
 
 /// Read and parse a variant list.
 pub fn read_variants(file: &Path) -> Result<Vec<Variant>, VariantsError> {
-    let text = std::fs::read_to_string(file).map_err(|e| VariantsError { file: file.to_path_buf(), line: 0, reason: format!("cannot read: {e}") })?;
+    let text = std::fs::read_to_string(file).map_err(|e| VariantsError {
+        file: file.to_path_buf(),
+        line: 0,
+        reason: format!("cannot read: {e}"),
+    })?;
     parse_variants(&text, file)
 }
 

@@ -14,10 +14,7 @@ use crate::IoError;
 
 /// The temporary name used while writing `path`: `.<name>.<pid>.tmp` in the same directory.
 pub fn temp_path_for(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
     let tmp = format!(".{name}.{}.tmp", std::process::id());
     match path.parent() {
         Some(dir) => dir.join(tmp),
@@ -54,10 +51,7 @@ where
         // Left over by a killed process of the same pid: stale.
         fs::remove_file(&tmp).map_err(|e| IoError::io(&tmp, e))?;
     }
-    let mut guard = TempGuard {
-        path: tmp.clone(),
-        armed: true,
-    };
+    let mut guard = TempGuard { path: tmp.clone(), armed: true };
     let value = write(&tmp)?;
     let file = fs::File::open(&tmp).map_err(|e| IoError::io(&tmp, e))?;
     file.sync_all().map_err(|e| IoError::io(&tmp, e))?;

@@ -118,18 +118,11 @@ impl IoError {
 
     /// Shorthand for an [`IoError::Io`].
     pub fn io(file: &std::path::Path, source: std::io::Error) -> Self {
-        IoError::Io {
-            file: file.to_path_buf(),
-            source,
-        }
+        IoError::Io { file: file.to_path_buf(), source }
     }
 
     /// Shorthand for an [`IoError::Invalid`].
     pub fn invalid(file: &std::path::Path, object: &str, reason: impl Into<String>) -> Self {
-        IoError::Invalid {
-            file: file.to_path_buf(),
-            object: object.to_string(),
-            reason: reason.into(),
-        }
+        IoError::Invalid { file: file.to_path_buf(), object: object.to_string(), reason: reason.into() }
     }
 }

@@ -30,9 +30,9 @@ use crate::h5md;
 use crate::h5util::{put_dataset, put_str, set, H5Ctx};
 use crate::provenance::Provenance;
 use crate::{write_atomically, IoError};
-use oobleck_geometry::{Dim, SimBox};
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;
+use oobleck_geometry::{Dim, SimBox};
 
 /// One time series of the file: an H5MD element with `step`, `time` and `value`.
 #[derive(Clone, Copy, Debug)]
@@ -68,34 +68,14 @@ pub(crate) const LE_OFFSET: &str = "/observables/le_offset";
 
 /// The series of a file, in a fixed order.
 pub(crate) fn series_specs(has_rotation: bool) -> Vec<SeriesSpec> {
-    let pp = |path, unit| SeriesSpec {
-        path,
-        per_particle: true,
-        width: 3,
-        unit,
-    };
+    let pp = |path, unit| SeriesSpec { path, per_particle: true, width: 3, unit };
     let mut v = vec![pp(POSITION, "a"), pp(VELOCITY, "a gamma_dot")];
     if has_rotation {
         v.push(pp(ANGULAR_VELOCITY, "gamma_dot"));
     }
-    v.push(SeriesSpec {
-        path: EDGES,
-        per_particle: false,
-        width: 3,
-        unit: "a",
-    });
-    v.push(SeriesSpec {
-        path: STRAIN,
-        per_particle: false,
-        width: 1,
-        unit: "1",
-    });
-    v.push(SeriesSpec {
-        path: LE_OFFSET,
-        per_particle: false,
-        width: 1,
-        unit: "a",
-    });
+    v.push(SeriesSpec { path: EDGES, per_particle: false, width: 3, unit: "a" });
+    v.push(SeriesSpec { path: STRAIN, per_particle: false, width: 1, unit: "1" });
+    v.push(SeriesSpec { path: LE_OFFSET, per_particle: false, width: 1, unit: "a" });
     v
 }
 
@@ -142,13 +122,7 @@ impl FramesWriter {
     /// Create (or replace) `path` for the particles' radii and species (positions are
     /// not stored until the first [`append`](Self::append)). The empty skeleton is
     /// written atomically, so the file under `path` is always a valid frames file.
-    pub fn create(
-        path: &Path,
-        particles: &Particles,
-        dim: Dim,
-        has_rotation: bool,
-        provenance: &Provenance,
-    ) -> Result<Self, IoError> {
+    pub fn create(path: &Path, particles: &Particles, dim: Dim, has_rotation: bool, provenance: &Provenance) -> Result<Self, IoError> {
         let ctx = H5Ctx::new(path);
         let n = particles.radius.len();
         if n == 0 {
@@ -196,16 +170,7 @@ impl FramesWriter {
             series.push(open_series(&ctx, &file, spec, n)?);
         }
         let frames = series.iter().map(series_len).min().unwrap_or(0);
-        let w = FramesWriter {
-            ctx,
-            file,
-            params,
-            n,
-            dim,
-            has_rotation,
-            frames,
-            series,
-        };
+        let w = FramesWriter { ctx, file, params, n, dim, has_rotation, frames, series };
         w.resize_all(frames)?;
         set::<i32>(&w.params, "complete", 0).map_err(w.ctx.h5("/parameters@complete"))?;
         w.flush()?;
@@ -245,10 +210,7 @@ impl FramesWriter {
     /// Keep only the first `frames` frames (e.g. those up to the checkpoint a run resumes from).
     pub fn truncate_to(&mut self, frames: usize) -> Result<(), IoError> {
         if frames > self.frames {
-            return Err(self.ctx.invalid(
-                POSITION,
-                format!("cannot truncate to {frames} frames: the file has only {}", self.frames),
-            ));
+            return Err(self.ctx.invalid(POSITION, format!("cannot truncate to {frames} frames: the file has only {}", self.frames)));
         }
         self.resize_all(frames)?;
         self.frames = frames;
@@ -271,20 +233,13 @@ impl FramesWriter {
         {
             match v {
                 Some(v) if v.len() != self.n => {
-                    return Err(ctx.shape_err(
-                        &format!("{name}/value"),
-                        &format!("({}, 3) per frame", self.n),
-                        &[v.len(), 3],
-                    ))
+                    return Err(ctx.shape_err(&format!("{name}/value"), &format!("({}, 3) per frame", self.n), &[v.len(), 3]))
                 }
                 Some(_) if name == ANGULAR_VELOCITY && !self.has_rotation => {
                     return Err(ctx.invalid(ANGULAR_VELOCITY, "the file was created without rotations"))
                 }
                 None if self.has_rotation => {
-                    return Err(ctx.invalid(
-                        ANGULAR_VELOCITY,
-                        "the file has rotations: angular velocities are required",
-                    ))
+                    return Err(ctx.invalid(ANGULAR_VELOCITY, "the file has rotations: angular velocities are required"))
                 }
                 _ => {}
             }
@@ -292,8 +247,8 @@ impl FramesWriter {
         if frame.simbox.dim != self.dim {
             return Err(ctx.invalid("/parameters@dim", "the frame's box dimension differs from the file's"));
         }
-        let step = i64::try_from(frame.step)
-            .map_err(|_| ctx.invalid(&format!("{POSITION}/step"), format!("step {} exceeds i64", frame.step)))?;
+        let step =
+            i64::try_from(frame.step).map_err(|_| ctx.invalid(&format!("{POSITION}/step"), format!("step {} exceeds i64", frame.step)))?;
         let b = frame.simbox;
         let k = self.frames;
         self.resize_all(k + 1)?;
@@ -310,9 +265,7 @@ impl FramesWriter {
             match (vectors, s.spec.path) {
                 (Some(v), _) => {
                     let rows: Vec<[f64; 3]> = v.iter().map(|r| [r.x, r.y, r.z]).collect();
-                    s.value
-                        .write_slice::<&[[f64; 3]], f64, _, _>(&rows[..], (k, .., ..))
-                        .map_err(&err)?;
+                    s.value.write_slice::<&[[f64; 3]], f64, _, _>(&rows[..], (k, .., ..)).map_err(&err)?;
                 }
                 (None, EDGES) => s.value.write_slice(&[b.lx, b.ly, b.lz][..], (k, ..)).map_err(&err)?,
                 (None, STRAIN) => s.value.write_slice(&[frame.strain][..], k..k + 1).map_err(&err)?,
@@ -327,13 +280,7 @@ impl FramesWriter {
     pub fn finish(self) -> Result<(), IoError> {
         set::<i32>(&self.params, "complete", 1).map_err(self.ctx.h5("/parameters@complete"))?;
         self.flush()?;
-        let FramesWriter {
-            ctx,
-            file,
-            params,
-            series,
-            ..
-        } = self;
+        let FramesWriter { ctx, file, params, series, .. } = self;
         drop(series);
         drop(params);
         file.close().map_err(ctx.h5("/"))
@@ -358,38 +305,22 @@ impl FramesWriter {
 }
 
 fn series_len(s: &Series) -> usize {
-    [&s.step, &s.time, &s.value]
-        .iter()
-        .map(|d| d.shape().first().copied().unwrap_or(0))
-        .min()
-        .unwrap_or(0)
+    [&s.step, &s.time, &s.value].iter().map(|d| d.shape().first().copied().unwrap_or(0)).min().unwrap_or(0)
 }
 
 /// Create the empty, resizable `step`, `time` and `value` datasets of a series.
 fn create_series(file: &File, spec: &SeriesSpec, n: usize) -> hdf5::Result<()> {
     let g = create_groups(file, spec.path)?;
-    let step = g
-        .new_dataset::<i64>()
-        .chunk(vec![1024])
-        .shape(SimpleExtents::resizable([0]))
-        .create("step")?;
+    let step = g.new_dataset::<i64>().chunk(vec![1024]).shape(SimpleExtents::resizable([0])).create("step")?;
     drop(step);
-    let time = g
-        .new_dataset::<f64>()
-        .chunk(vec![1024])
-        .shape(SimpleExtents::resizable([0]))
-        .create("time")?;
+    let time = g.new_dataset::<f64>().chunk(vec![1024]).shape(SimpleExtents::resizable([0])).create("time")?;
     put_str(&time, "unit", "1/gamma_dot")?;
     let inner = spec.inner_shape(n);
     let mut extents = vec![Extent::resizable(0)];
     extents.extend(inner.iter().map(|&d| Extent::fixed(d)));
     let mut chunk = vec![if inner.is_empty() { 1024 } else { 1 }];
     chunk.extend(&inner);
-    let value = g
-        .new_dataset::<f64>()
-        .chunk(chunk)
-        .shape(SimpleExtents::from_vec(extents))
-        .create("value")?;
+    let value = g.new_dataset::<f64>().chunk(chunk).shape(SimpleExtents::from_vec(extents)).create("value")?;
     put_str(&value, "unit", spec.unit)?;
     Ok(())
 }
@@ -398,11 +329,7 @@ fn create_series(file: &File, spec: &SeriesSpec, n: usize) -> hdf5::Result<()> {
 fn create_groups(file: &File, path: &str) -> hdf5::Result<Group> {
     let mut g = file.group("/")?;
     for part in path.split('/').filter(|p| !p.is_empty()) {
-        g = if g.link_exists(part) {
-            g.group(part)?
-        } else {
-            g.create_group(part)?
-        };
+        g = if g.link_exists(part) { g.group(part)? } else { g.create_group(part)? };
     }
     Ok(g)
 }
@@ -413,12 +340,7 @@ fn open_series(ctx: &H5Ctx, file: &File, spec: SeriesSpec, n: usize) -> Result<S
     let time = ctx.dataset(file, &format!("{}/time", spec.path))?;
     let value = ctx.dataset(file, &format!("{}/value", spec.path))?;
     check_series_shapes(ctx, &spec, n, &step, &time, &value)?;
-    Ok(Series {
-        spec,
-        step,
-        time,
-        value,
-    })
+    Ok(Series { spec, step, time, value })
 }
 
 /// Shapes: `step`, `time` 1D; `value` = (F, inner...) with the expected inner shape.

@@ -2,15 +2,13 @@
 
 use std::path::Path;
 
-use crate::frames_h5::{
-    check_series_shapes, series_specs, ANGULAR_VELOCITY, EDGES, LE_OFFSET, POSITION, STRAIN, VELOCITY,
-};
+use crate::frames_h5::{check_series_shapes, series_specs, ANGULAR_VELOCITY, EDGES, LE_OFFSET, POSITION, STRAIN, VELOCITY};
 use crate::h5md;
 use crate::h5util::H5Ctx;
 use crate::provenance::Provenance;
 use crate::IoError;
-use oobleck_geometry::{Dim, SimBox};
 use oobleck_geometry::Vec3;
+use oobleck_geometry::{Dim, SimBox};
 
 /// The content of a frames file. `F` frames of `N` particles.
 #[derive(Clone, Debug, PartialEq)]
@@ -60,13 +58,7 @@ impl Frames {
     /// The box of frame `k` (edges and Lees-Edwards offset).
     pub fn simbox(&self, k: usize) -> SimBox {
         let [lx, ly, lz] = self.edges[k];
-        SimBox {
-            lx,
-            ly,
-            lz,
-            dim: self.dim,
-            le_offset: self.le_offset[k],
-        }
+        SimBox { lx, ly, lz, dim: self.dim, le_offset: self.le_offset[k] }
     }
 }
 
@@ -99,20 +91,13 @@ pub fn read_frames(path: &Path) -> Result<Frames, IoError> {
         check_series_shapes(&ctx, &spec, n, &step, &time, &value)?;
         opened.push((spec, step, time, value));
     }
-    let frames = opened
-        .iter()
-        .flat_map(|(_, s, t, v)| [s.shape()[0], t.shape()[0], v.shape()[0]])
-        .min()
-        .unwrap_or(0);
+    let frames = opened.iter().flat_map(|(_, s, t, v)| [s.shape()[0], t.shape()[0], v.shape()[0]]).min().unwrap_or(0);
 
     let (_, s0, t0, _) = &opened[0];
     let step: Vec<i64> = ctx.read_rows(s0, &format!("{POSITION}/step"), frames)?;
     let time: Vec<f64> = ctx.read_rows(t0, &format!("{POSITION}/time"), frames)?;
     if let Some(i) = step.iter().position(|&s| s < 0) {
-        return Err(ctx.invalid(
-            &format!("{POSITION}/step"),
-            format!("frame {i} has negative step {}", step[i]),
-        ));
+        return Err(ctx.invalid(&format!("{POSITION}/step"), format!("frame {i} has negative step {}", step[i])));
     }
     let mut out = Frames {
         dim,
@@ -134,9 +119,7 @@ pub fn read_frames(path: &Path) -> Result<Frames, IoError> {
         let object = format!("{}/value", spec.path);
         let data: Vec<f64> = ctx.read_rows(value, &object, frames)?;
         let vectors = || -> Vec<Vec<Vec3>> {
-            data.chunks_exact(3 * n.max(1))
-                .map(|f| f.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect())
-                .collect()
+            data.chunks_exact(3 * n.max(1)).map(|f| f.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect()).collect()
         };
         match spec.path {
             POSITION => out.position = vectors(),

@@ -32,9 +32,7 @@ pub fn write_header(file: &File, creator_version: &str) -> hdf5::Result<()> {
     let h5md = file.create_group("h5md")?;
     put_vec::<i32>(&h5md, "version", &[1, 1])?;
     let author = h5md.create_group("author")?;
-    let user = std::env::var("USER")
-        .or_else(|_| std::env::var("LOGNAME"))
-        .unwrap_or_else(|_| "unknown".into());
+    let user = std::env::var("USER").or_else(|_| std::env::var("LOGNAME")).unwrap_or_else(|_| "unknown".into());
     put_str(&author, "name", &user)?;
     let creator = h5md.create_group("creator")?;
     put_str(&creator, "name", "oobleck")?;
@@ -84,10 +82,7 @@ pub fn check_header(ctx: &H5Ctx, file: &File, format: &str) -> Result<Group, IoE
     let params = ctx.group(file, PARAMETERS)?;
     let found = ctx.attr_string(&params, PARAMETERS, "oobleck_format")?;
     if found != format {
-        return Err(ctx.invalid(
-            "/parameters@oobleck_format",
-            format!("this is an oobleck {found:?} file, expected {format:?}"),
-        ));
+        return Err(ctx.invalid("/parameters@oobleck_format", format!("this is an oobleck {found:?} file, expected {format:?}")));
     }
     let fv = ctx.attr::<i64>(&params, PARAMETERS, "format_version")?;
     if fv != 1 {
@@ -112,10 +107,7 @@ pub fn read_dim(ctx: &H5Ctx, file: &File, params: &Group) -> Result<Dim, IoError
     if found != boundary(dim) {
         return Err(ctx.invalid(
             "/particles/all/box@boundary",
-            format!(
-                "{found:?} does not match /parameters@dim = {}",
-                if dim == Dim::Three { 3 } else { 2 }
-            ),
+            format!("{found:?} does not match /parameters@dim = {}", if dim == Dim::Three { 3 } else { 2 }),
         ));
     }
     Ok(dim)
@@ -125,10 +117,7 @@ pub fn read_dim(ctx: &H5Ctx, file: &File, params: &Group) -> Result<Dim, IoError
 pub fn read_provenance(ctx: &H5Ctx, file: &File) -> Result<Provenance, IoError> {
     let g = ctx.group(file, PROVENANCE)?;
     let kv = ctx.string_attrs_with_prefix(&g, PROVENANCE, crate::provenance::PREFIX)?;
-    Provenance::from_key_values(kv).map_err(|source| IoError::Provenance {
-        file: ctx.path.clone(),
-        source,
-    })
+    Provenance::from_key_values(kv).map_err(|source| IoError::Provenance { file: ctx.path.clone(), source })
 }
 
 /// Check that every value is finite, naming `object` and the first bad index otherwise.

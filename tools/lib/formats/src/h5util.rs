@@ -18,26 +18,17 @@ pub(crate) struct H5Ctx {
 
 impl H5Ctx {
     pub fn new(path: &Path) -> Self {
-        H5Ctx {
-            path: path.to_path_buf(),
-        }
+        H5Ctx { path: path.to_path_buf() }
     }
 
     /// Wrap an HDF5 error about `object`.
     pub fn h5(&self, object: &str) -> impl Fn(hdf5::Error) -> IoError + '_ {
         let object = object.to_string();
-        move |source| IoError::Hdf5 {
-            file: self.path.clone(),
-            object: object.clone(),
-            source,
-        }
+        move |source| IoError::Hdf5 { file: self.path.clone(), object: object.clone(), source }
     }
 
     pub fn missing(&self, object: &str) -> IoError {
-        IoError::Missing {
-            file: self.path.clone(),
-            object: object.to_string(),
-        }
+        IoError::Missing { file: self.path.clone(), object: object.to_string() }
     }
 
     pub fn invalid(&self, object: &str, reason: impl Into<String>) -> IoError {
@@ -64,12 +55,7 @@ impl H5Ctx {
     }
 
     pub fn shape_err(&self, object: &str, expected: &str, found: &[usize]) -> IoError {
-        IoError::Shape {
-            file: self.path.clone(),
-            object: object.to_string(),
-            expected: expected.to_string(),
-            found: found.to_vec(),
-        }
+        IoError::Shape { file: self.path.clone(), object: object.to_string(), expected: expected.to_string(), found: found.to_vec() }
     }
 
     /// Open an existing file read-only; a missing file is an [`IoError::Io`], a file that
@@ -79,10 +65,7 @@ impl H5Ctx {
     /// so a `frames.h5` can be read, by oobleck or h5py, while its writer is running.
     pub fn open_read(&self) -> Result<File, IoError> {
         std::fs::metadata(&self.path).map_err(|e| IoError::io(&self.path, e))?;
-        File::with_options()
-            .with_fapl(|p| p.file_locking(false))
-            .open(&self.path)
-            .map_err(self.h5("/"))
+        File::with_options().with_fapl(|p| p.file_locking(false)).open(&self.path).map_err(self.h5("/"))
     }
 
     /// Create (truncate) a file without taking HDF5's file lock (see [`H5Ctx::open_read`]).
@@ -93,10 +76,7 @@ impl H5Ctx {
     /// Open an existing file for reading and writing.
     pub fn open_rw(&self) -> Result<File, IoError> {
         std::fs::metadata(&self.path).map_err(|e| IoError::io(&self.path, e))?;
-        File::with_options()
-            .with_fapl(|p| p.file_locking(false))
-            .open_rw(&self.path)
-            .map_err(self.h5("/"))
+        File::with_options().with_fapl(|p| p.file_locking(false)).open_rw(&self.path).map_err(self.h5("/"))
     }
 
     /// True when every component of the absolute path `object` exists as a link.
@@ -192,10 +172,7 @@ impl H5Ctx {
         }
         match a.read_scalar::<VarLenUnicode>() {
             Ok(s) => Ok(s.as_str().to_string()),
-            Err(_) => a
-                .read_scalar::<VarLenAscii>()
-                .map(|s| s.as_str().to_string())
-                .map_err(self.h5(&object)),
+            Err(_) => a.read_scalar::<VarLenAscii>().map(|s| s.as_str().to_string()).map_err(self.h5(&object)),
         }
     }
 
@@ -208,20 +185,12 @@ impl H5Ctx {
         }
         match a.read_raw::<VarLenUnicode>() {
             Ok(v) => Ok(v.iter().map(|s| s.as_str().to_string()).collect()),
-            Err(_) => a
-                .read_raw::<VarLenAscii>()
-                .map(|v| v.iter().map(|s| s.as_str().to_string()).collect())
-                .map_err(self.h5(&object)),
+            Err(_) => a.read_raw::<VarLenAscii>().map(|v| v.iter().map(|s| s.as_str().to_string()).collect()).map_err(self.h5(&object)),
         }
     }
 
     /// All attributes of `loc` whose names start with `prefix`, read as strings.
-    pub fn string_attrs_with_prefix(
-        &self,
-        loc: &Location,
-        loc_name: &str,
-        prefix: &str,
-    ) -> Result<Vec<(String, String)>, IoError> {
+    pub fn string_attrs_with_prefix(&self, loc: &Location, loc_name: &str, prefix: &str) -> Result<Vec<(String, String)>, IoError> {
         let names = loc.attr_names().map_err(self.h5(loc_name))?;
         let mut out = Vec::new();
         for n in names.into_iter().filter(|n| n.starts_with(prefix)) {
@@ -245,10 +214,7 @@ pub(crate) fn put_str(loc: &Location, name: &str, value: &str) -> hdf5::Result<(
 /// Write a 1D string-array attribute.
 pub(crate) fn put_strs(loc: &Location, name: &str, values: &[&str]) -> hdf5::Result<()> {
     let v = values.iter().map(|s| vlu(s)).collect::<hdf5::Result<Vec<_>>>()?;
-    loc.new_attr::<VarLenUnicode>()
-        .shape(v.len())
-        .create(name)?
-        .write_raw(&v)
+    loc.new_attr::<VarLenUnicode>().shape(v.len()).create(name)?.write_raw(&v)
 }
 
 /// Write a scalar numeric attribute.
@@ -271,13 +237,7 @@ pub(crate) fn set<T: H5Type>(loc: &Location, name: &str, value: T) -> hdf5::Resu
 }
 
 /// Create a fixed-shape dataset with the given data (C order) and an optional `unit` attribute.
-pub(crate) fn put_dataset<T: H5Type>(
-    group: &Group,
-    name: &str,
-    shape: &[usize],
-    data: &[T],
-    unit: Option<&str>,
-) -> hdf5::Result<Dataset> {
+pub(crate) fn put_dataset<T: H5Type>(group: &Group, name: &str, shape: &[usize], data: &[T], unit: Option<&str>) -> hdf5::Result<Dataset> {
     let ds = group.new_dataset::<T>().shape(shape.to_vec()).create(name)?;
     if !data.is_empty() {
         ds.write_raw(data)?;

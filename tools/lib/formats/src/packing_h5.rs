@@ -28,8 +28,8 @@ use crate::h5md::{self, check_finite};
 use crate::h5util::{put, put_dataset, H5Ctx};
 use crate::provenance::Provenance;
 use crate::{write_atomically, IoError};
-use oobleck_geometry::SimBox;
 use oobleck_geometry::particles::Particles;
+use oobleck_geometry::SimBox;
 use oobleck_geometry::Vec3;
 
 /// One species of a polydisperse packing.
@@ -117,8 +117,7 @@ fn write_content(
     let n = particles.len();
     h5md::write_header(file, &provenance.version).map_err(ctx.h5("/h5md"))?;
     let b = h5md::write_box_group(file, simbox.dim).map_err(ctx.h5(h5md::BOX))?;
-    put_dataset(&b, "edges", &[3], &[simbox.lx, simbox.ly, simbox.lz], Some("a"))
-        .map_err(ctx.h5("/particles/all/box/edges"))?;
+    put_dataset(&b, "edges", &[3], &[simbox.lx, simbox.ly, simbox.lz], Some("a")).map_err(ctx.h5("/particles/all/box/edges"))?;
     let all = file.group("/particles/all").map_err(ctx.h5("/particles/all"))?;
     let pos: Vec<f64> = particles.position.iter().flat_map(|r| [r.x, r.y, r.z]).collect();
     put_dataset(&all, "position", &[n, 3], &pos, Some("a")).map_err(ctx.h5("/particles/all/position"))?;
@@ -132,10 +131,8 @@ fn write_content(
     let k = species.len();
     let col = |f: fn(&SpeciesRow) -> f64| species.iter().map(f).collect::<Vec<f64>>();
     put_dataset(&s, "radius", &[k], &col(|r| r.radius), Some("a")).map_err(ctx.h5("/parameters/species/radius"))?;
-    put_dataset(&s, "share_asked", &[k], &col(|r| r.share_asked), None)
-        .map_err(ctx.h5("/parameters/species/share_asked"))?;
-    put_dataset(&s, "share_achieved", &[k], &col(|r| r.share_achieved), None)
-        .map_err(ctx.h5("/parameters/species/share_achieved"))?;
+    put_dataset(&s, "share_asked", &[k], &col(|r| r.share_asked), None).map_err(ctx.h5("/parameters/species/share_asked"))?;
+    put_dataset(&s, "share_achieved", &[k], &col(|r| r.share_achieved), None).map_err(ctx.h5("/parameters/species/share_achieved"))?;
     let counts: Vec<u64> = species.iter().map(|r| r.count as u64).collect();
     put_dataset(&s, "count", &[k], &counts, None).map_err(ctx.h5("/parameters/species/count"))?;
     Ok(())
@@ -162,29 +159,12 @@ pub fn read_packing(path: &Path) -> Result<PackingFile, IoError> {
     let (species, _) = ctx.read::<u32>(&file, "/particles/all/species", &[Some(n)], &words)?;
 
     let table = read_species_table(&ctx, &file)?;
-    let simbox = SimBox {
-        lx: edges[0],
-        ly: edges[1],
-        lz: edges[2],
-        dim,
-        le_offset,
-    };
-    let particles = Particles {
-        position: pos.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect(),
-        radius,
-        species,
-    };
+    let simbox = SimBox { lx: edges[0], ly: edges[1], lz: edges[2], dim, le_offset };
+    let particles = Particles { position: pos.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect(), radius, species };
     validate(&ctx, &simbox, strain, &particles, &table)?;
     let source_index = h5md::read_source_index(&ctx, &file, n, &words)?;
     let provenance = h5md::read_provenance(&ctx, &file)?;
-    Ok(PackingFile {
-        simbox,
-        strain,
-        particles,
-        species_table: table,
-        provenance,
-        source_index,
-    })
+    Ok(PackingFile { simbox, strain, particles, species_table: table, provenance, source_index })
 }
 
 fn read_species_table(ctx: &H5Ctx, file: &File) -> Result<Vec<SpeciesRow>, IoError> {
@@ -196,30 +176,16 @@ fn read_species_table(ctx: &H5Ctx, file: &File) -> Result<Vec<SpeciesRow>, IoErr
     let (achieved, _) = ctx.read::<f64>(file, &format!("{base}/share_achieved"), &[Some(k)], &words)?;
     let (count, _) = ctx.read::<u64>(file, &format!("{base}/count"), &[Some(k)], &words)?;
     Ok((0..k)
-        .map(|i| SpeciesRow {
-            radius: radius[i],
-            share_asked: asked[i],
-            share_achieved: achieved[i],
-            count: count[i] as usize,
-        })
+        .map(|i| SpeciesRow { radius: radius[i], share_asked: asked[i], share_achieved: achieved[i], count: count[i] as usize })
         .collect())
 }
 
 /// The rules shared by writing and reading; errors name the dataset the value lives in.
-fn validate(
-    ctx: &H5Ctx,
-    simbox: &SimBox,
-    strain: f64,
-    particles: &Particles,
-    species: &[SpeciesRow],
-) -> Result<(), IoError> {
+fn validate(ctx: &H5Ctx, simbox: &SimBox, strain: f64, particles: &Particles, species: &[SpeciesRow]) -> Result<(), IoError> {
     let edges = [simbox.lx, simbox.ly, simbox.lz];
     check_finite(ctx, "/particles/all/box/edges", &edges)?;
     if let Some(i) = edges.iter().position(|&e| e <= 0.0) {
-        return Err(ctx.invalid(
-            "/particles/all/box/edges",
-            format!("edge {i} is {}, not positive", edges[i]),
-        ));
+        return Err(ctx.invalid("/particles/all/box/edges", format!("edge {i} is {}, not positive", edges[i])));
     }
     check_finite(ctx, "/parameters@le_offset", &[simbox.le_offset])?;
     check_finite(ctx, "/parameters@strain", &[strain])?;
@@ -232,27 +198,17 @@ fn validate(
     }
     for (i, r) in particles.position.iter().enumerate() {
         if !(r.x.is_finite() && r.y.is_finite() && r.z.is_finite()) {
-            return Err(ctx.invalid(
-                "/particles/all/position",
-                format!("particle {i} at {r:?} is not finite"),
-            ));
+            return Err(ctx.invalid("/particles/all/position", format!("particle {i} at {r:?} is not finite")));
         }
     }
     if let Some(i) = particles.radius.iter().position(|a| !(a.is_finite() && *a > 0.0)) {
-        return Err(ctx.invalid(
-            "/particles/all/radius",
-            format!("particle {i} has radius {}, not a positive number", particles.radius[i]),
-        ));
+        return Err(ctx.invalid("/particles/all/radius", format!("particle {i} has radius {}, not a positive number", particles.radius[i])));
     }
     if !species.is_empty() {
         if let Some(i) = particles.species.iter().position(|&s| s as usize >= species.len()) {
             return Err(ctx.invalid(
                 "/particles/all/species",
-                format!(
-                    "particle {i} has species {} but the table has {} rows",
-                    particles.species[i],
-                    species.len()
-                ),
+                format!("particle {i} has species {} but the table has {} rows", particles.species[i], species.len()),
             ));
         }
     }
@@ -264,10 +220,7 @@ fn validate(
         check_finite(ctx, &format!("/parameters/species/{name}"), &values)?;
     }
     if let Some(i) = species.iter().position(|s| s.radius <= 0.0) {
-        return Err(ctx.invalid(
-            "/parameters/species/radius",
-            format!("species {i} has a radius that is not positive"),
-        ));
+        return Err(ctx.invalid("/parameters/species/radius", format!("species {i} has a radius that is not positive")));
     }
     Ok(())
 }

@@ -122,10 +122,8 @@ impl Provenance {
         K: AsRef<str>,
         V: AsRef<str>,
     {
-        let map: std::collections::BTreeMap<String, String> = kv
-            .into_iter()
-            .map(|(k, v)| (k.as_ref().to_string(), v.as_ref().to_string()))
-            .collect();
+        let map: std::collections::BTreeMap<String, String> =
+            kv.into_iter().map(|(k, v)| (k.as_ref().to_string(), v.as_ref().to_string())).collect();
         let get = |name: &str| -> Result<String, ProvenanceError> {
             let k = key(name);
             map.get(&k).cloned().ok_or(ProvenanceError::Missing(k))
@@ -173,11 +171,7 @@ fn key(name: &str) -> String {
 }
 
 /// Values of the keys `oobleck.<head><i><tail>` for i = 0, 1, ..., which must be contiguous.
-fn indexed(
-    map: &std::collections::BTreeMap<String, String>,
-    head: &str,
-    tail: &str,
-) -> Result<Vec<String>, ProvenanceError> {
+fn indexed(map: &std::collections::BTreeMap<String, String>, head: &str, tail: &str) -> Result<Vec<String>, ProvenanceError> {
     let prefix = key(head);
     let mut found: Vec<(usize, String)> = Vec::new();
     for (k, v) in map.range(prefix.clone()..) {

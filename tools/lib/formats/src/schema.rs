@@ -7,7 +7,16 @@ use crate::units::UnitSystem;
 use crate::Column;
 
 /// The files and directories a run writes into its output directory.
-pub const RUN_OUTPUTS: [&str; 8] = ["final.h5", "checkpoint.toml", "last_good.h5", "series.parquet", "series.parts", "frames.h5", "interactions.parquet", "interactions.parts"];
+pub const RUN_OUTPUTS: [&str; 8] = [
+    "final.h5",
+    "checkpoint.toml",
+    "last_good.h5",
+    "series.parquet",
+    "series.parts",
+    "frames.h5",
+    "interactions.parquet",
+    "interactions.parts",
+];
 
 /// Origins of the particle stress, in the order of the `eta_*` and `*_<part>` columns.
 pub const STRESS_PARTS: [&str; 6] = ["hydro", "einstein", "contact", "dashpot", "repulsion", "brownian"];

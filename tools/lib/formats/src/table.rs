@@ -90,11 +90,7 @@ pub struct Column {
 impl Column {
     /// A column of the given type.
     pub fn new(name: impl Into<String>, ty: ColumnType, unit: impl Into<String>) -> Self {
-        Column {
-            name: name.into(),
-            ty,
-            unit: unit.into(),
-        }
+        Column { name: name.into(), ty, unit: unit.into() }
     }
     /// An f64 column.
     pub fn f64(name: impl Into<String>, unit: impl Into<String>) -> Self {
@@ -261,11 +257,7 @@ macro_rules! typed_column {
         pub fn $fn(&self, name: &str) -> Result<&[$t], IoError> {
             match self.data_of(name)? {
                 ColumnData::$variant(v) => Ok(v),
-                _ => Err(IoError::invalid(
-                    &self.source,
-                    &format!("column {name}"),
-                    concat!("is not of type ", stringify!($t)),
-                )),
+                _ => Err(IoError::invalid(&self.source, &format!("column {name}"), concat!("is not of type ", stringify!($t)))),
             }
         }
     };
@@ -296,10 +288,7 @@ impl Table {
     pub fn data_of(&self, name: &str) -> Result<&ColumnData, IoError> {
         match self.columns.iter().position(|c| c.name == name) {
             Some(i) => Ok(&self.data[i]),
-            None => Err(IoError::Missing {
-                file: self.source.clone(),
-                object: format!("column {name}"),
-            }),
+            None => Err(IoError::Missing { file: self.source.clone(), object: format!("column {name}") }),
         }
     }
 
@@ -316,10 +305,8 @@ impl Table {
 
     /// The provenance stored in the metadata.
     pub fn provenance(&self) -> Result<Provenance, IoError> {
-        Provenance::from_key_values(self.metadata.iter().map(|(k, v)| (k, v))).map_err(|source| IoError::Provenance {
-            file: self.source.clone(),
-            source,
-        })
+        Provenance::from_key_values(self.metadata.iter().map(|(k, v)| (k, v)))
+            .map_err(|source| IoError::Provenance { file: self.source.clone(), source })
     }
 }
 
@@ -327,10 +314,7 @@ impl Table {
 pub(crate) fn arrow_schema(columns: &[Column]) -> SchemaRef {
     let fields: Vec<Field> = columns
         .iter()
-        .map(|c| {
-            Field::new(&c.name, c.ty.arrow(), false)
-                .with_metadata(HashMap::from([(UNIT_KEY.to_string(), c.unit.clone())]))
-        })
+        .map(|c| Field::new(&c.name, c.ty.arrow(), false).with_metadata(HashMap::from([(UNIT_KEY.to_string(), c.unit.clone())])))
         .collect();
     Arc::new(Schema::new(fields))
 }
@@ -365,12 +349,7 @@ impl TableWriter {
     /// Works on a finished file (moved back into a parts directory) or on the parts
     /// of a killed run. The columns must be the same as the table's (names, types,
     /// units). Asking to keep more rows than the table has is an error.
-    pub fn resume(
-        path: &Path,
-        columns: Vec<Column>,
-        provenance: &Provenance,
-        keep_rows: usize,
-    ) -> Result<Self, IoError> {
+    pub fn resume(path: &Path, columns: Vec<Column>, provenance: &Provenance, keep_rows: usize) -> Result<Self, IoError> {
         check_columns(path, &columns)?;
         let parts = parts_dir_for(path);
         if path.is_file() {
@@ -382,11 +361,7 @@ impl TableWriter {
             let first = parts.join(part_name(1));
             fs::rename(path, &first).map_err(|e| IoError::io(path, e))?;
         }
-        let existing = if parts.is_dir() {
-            list_parts(&parts)?
-        } else {
-            Vec::new()
-        };
+        let existing = if parts.is_dir() { list_parts(&parts)? } else { Vec::new() };
         let schema = arrow_schema(&columns);
         // Plan from the footers: parts kept whole, at most one cut short, the rest dropped.
         let mut kept = 0usize;
@@ -409,11 +384,7 @@ impl TableWriter {
             }
         }
         if kept < keep_rows {
-            return Err(IoError::invalid(
-                path,
-                "rows",
-                format!("cannot keep {keep_rows} rows: the table has only {kept}"),
-            ));
+            return Err(IoError::invalid(path, "rows", format!("cannot keep {keep_rows} rows: the table has only {kept}")));
         }
         // Drop from the end first, so an interrupted resume always leaves a prefix of the table.
         for file in dropped.iter().rev() {
@@ -435,14 +406,7 @@ impl TableWriter {
         Ok(Self::new(path, parts, columns, provenance, next, kept))
     }
 
-    fn new(
-        path: &Path,
-        parts: PathBuf,
-        columns: Vec<Column>,
-        provenance: &Provenance,
-        next_part: u64,
-        rows_written: usize,
-    ) -> Self {
+    fn new(path: &Path, parts: PathBuf, columns: Vec<Column>, provenance: &Provenance, next_part: u64, rows_written: usize) -> Self {
         let mut metadata = provenance.to_key_values();
         metadata.push(("oobleck.unit_system".to_string(), UNIT_SYSTEM.to_string()));
         TableWriter {
@@ -482,11 +446,7 @@ impl TableWriter {
     /// Buffer one row; its values must match the columns in number and type.
     pub fn push_row(&mut self, row: &[Value]) -> Result<(), IoError> {
         if row.len() != self.columns.len() {
-            return Err(IoError::invalid(
-                &self.path,
-                "row",
-                format!("has {} values for {} columns", row.len(), self.columns.len()),
-            ));
+            return Err(IoError::invalid(&self.path, "row", format!("has {} values for {} columns", row.len(), self.columns.len())));
         }
         if let Some(i) = (0..row.len()).find(|&i| !type_matches(self.columns[i].ty, &row[i])) {
             return Err(IoError::invalid(
@@ -520,11 +480,7 @@ impl TableWriter {
     /// Flush, join all parts into the single file (atomically) and remove the parts directory.
     pub fn finish(mut self) -> Result<PathBuf, IoError> {
         self.flush()?;
-        let parts = if self.parts.is_dir() {
-            list_parts(&self.parts)?
-        } else {
-            Vec::new()
-        };
+        let parts = if self.parts.is_dir() { list_parts(&self.parts)? } else { Vec::new() };
         let mut batches = Vec::new();
         for (_, file) in &parts {
             let (file_schema, b, _) = read_parquet_batches(file)?;
@@ -532,9 +488,7 @@ impl TableWriter {
             batches.extend(b);
         }
         let path = self.path.clone();
-        write_atomically(&path, |tmp| {
-            write_parquet(tmp, &path, &self.schema, &batches, &self.metadata)
-        })?;
+        write_atomically(&path, |tmp| write_parquet(tmp, &path, &self.schema, &batches, &self.metadata))?;
         if self.parts.exists() {
             fs::remove_dir_all(&self.parts).map_err(|e| IoError::io(&self.parts, e))?;
         }
@@ -543,10 +497,7 @@ impl TableWriter {
 
     fn batch(&self) -> Result<RecordBatch, IoError> {
         let arrays: Vec<ArrayRef> = self.buffer.iter().map(ColumnData::to_arrow).collect();
-        RecordBatch::try_new(self.schema.clone(), arrays).map_err(|source| IoError::Arrow {
-            file: self.path.clone(),
-            source,
-        })
+        RecordBatch::try_new(self.schema.clone(), arrays).map_err(|source| IoError::Arrow { file: self.path.clone(), source })
     }
 }
 
@@ -588,38 +539,18 @@ fn remove_if_exists(path: &Path) -> Result<(), IoError> {
 /// Names, types and units must agree.
 pub(crate) fn check_same_schema(file: &Path, want: &Schema, found: &Schema) -> Result<(), IoError> {
     let describe = |s: &Schema| -> Vec<(String, DataType, Option<String>)> {
-        s.fields()
-            .iter()
-            .map(|f| {
-                (
-                    f.name().clone(),
-                    f.data_type().clone(),
-                    f.metadata().get(UNIT_KEY).cloned(),
-                )
-            })
-            .collect()
+        s.fields().iter().map(|f| (f.name().clone(), f.data_type().clone(), f.metadata().get(UNIT_KEY).cloned())).collect()
     };
     let (w, f) = (describe(want), describe(found));
     if w != f {
-        return Err(IoError::invalid(
-            file,
-            "schema",
-            format!("columns {f:?} differ from the expected {w:?}"),
-        ));
+        return Err(IoError::invalid(file, "schema", format!("columns {f:?} differ from the expected {w:?}")));
     }
     Ok(())
 }
 
 /// Write one part file atomically.
-fn write_part_file(
-    file: &Path,
-    schema: &SchemaRef,
-    batch: &RecordBatch,
-    metadata: &[(String, String)],
-) -> Result<(), IoError> {
-    write_atomically(file, |tmp| {
-        write_parquet(tmp, file, schema, std::slice::from_ref(batch), metadata)
-    })
+fn write_part_file(file: &Path, schema: &SchemaRef, batch: &RecordBatch, metadata: &[(String, String)]) -> Result<(), IoError> {
+    write_atomically(file, |tmp| write_parquet(tmp, file, schema, std::slice::from_ref(batch), metadata))
 }
 
 /// Write batches to a new Parquet file at `tmp` (errors name `target`).
@@ -630,26 +561,14 @@ pub(crate) fn write_parquet(
     batches: &[RecordBatch],
     metadata: &[(String, String)],
 ) -> Result<(), IoError> {
-    let pq = |source| IoError::Parquet {
-        file: target.to_path_buf(),
-        source,
-    };
-    let arrow = |source| IoError::Arrow {
-        file: target.to_path_buf(),
-        source,
-    };
+    let pq = |source| IoError::Parquet { file: target.to_path_buf(), source };
+    let arrow = |source| IoError::Arrow { file: target.to_path_buf(), source };
     // The metadata goes both into the Parquet key-values and into the embedded Arrow
     // schema (`ARROW:schema`), which is where pyarrow takes `schema.metadata` from.
-    let kv: Vec<KeyValue> = metadata
-        .iter()
-        .map(|(k, v)| KeyValue::new(k.clone(), v.clone()))
-        .collect();
+    let kv: Vec<KeyValue> = metadata.iter().map(|(k, v)| KeyValue::new(k.clone(), v.clone())).collect();
     let map: HashMap<String, String> = metadata.iter().cloned().collect();
     let schema: SchemaRef = Arc::new(Schema::new_with_metadata(schema.fields().clone(), map));
-    let props = WriterProperties::builder()
-        .set_compression(Compression::SNAPPY)
-        .set_key_value_metadata(Some(kv))
-        .build();
+    let props = WriterProperties::builder().set_compression(Compression::SNAPPY).set_key_value_metadata(Some(kv)).build();
     let out = fs::File::create(tmp).map_err(|e| IoError::io(tmp, e))?;
     let mut writer = ArrowWriter::try_new(out, schema.clone(), Some(props)).map_err(pq)?;
     for b in batches {

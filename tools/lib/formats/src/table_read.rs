@@ -38,22 +38,14 @@ pub(crate) fn list_parts(dir: &Path) -> Result<Vec<(u64, PathBuf)>, IoError> {
 
 fn builder(file: &Path) -> Result<ParquetRecordBatchReaderBuilder<fs::File>, IoError> {
     let f = fs::File::open(file).map_err(|e| IoError::io(file, e))?;
-    ParquetRecordBatchReaderBuilder::try_new(f).map_err(|source| IoError::Parquet {
-        file: file.to_path_buf(),
-        source,
-    })
+    ParquetRecordBatchReaderBuilder::try_new(f).map_err(|source| IoError::Parquet { file: file.to_path_buf(), source })
 }
 
 fn key_values(b: &ParquetRecordBatchReaderBuilder<fs::File>) -> Vec<(String, String)> {
     b.metadata()
         .file_metadata()
         .key_value_metadata()
-        .map(|kv| {
-            kv.iter()
-                .filter(|e| e.key != "ARROW:schema")
-                .map(|e| (e.key.clone(), e.value.clone().unwrap_or_default()))
-                .collect()
-        })
+        .map(|kv| kv.iter().filter(|e| e.key != "ARROW:schema").map(|e| (e.key.clone(), e.value.clone().unwrap_or_default())).collect())
         .unwrap_or_default()
 }
 
@@ -73,16 +65,10 @@ pub(crate) fn read_parquet_batches(file: &Path) -> Result<Contents, IoError> {
     let b = builder(file)?;
     let schema = b.schema().clone();
     let kv = key_values(&b);
-    let reader = b.build().map_err(|source| IoError::Parquet {
-        file: file.to_path_buf(),
-        source,
-    })?;
+    let reader = b.build().map_err(|source| IoError::Parquet { file: file.to_path_buf(), source })?;
     let mut batches = Vec::new();
     for batch in reader {
-        batches.push(batch.map_err(|source| IoError::Arrow {
-            file: file.to_path_buf(),
-            source,
-        })?);
+        batches.push(batch.map_err(|source| IoError::Arrow { file: file.to_path_buf(), source })?);
     }
     Ok((schema, batches, kv))
 }
@@ -94,36 +80,20 @@ pub fn read_table(path: &Path) -> Result<Table, IoError> {
     let files: Vec<PathBuf> = if path.is_file() {
         vec![path.to_path_buf()]
     } else {
-        let dir = if path.is_dir() {
-            path.to_path_buf()
-        } else {
-            parts_dir_for(path)
-        };
+        let dir = if path.is_dir() { path.to_path_buf() } else { parts_dir_for(path) };
         if !dir.is_dir() {
-            let e = std::io::Error::new(
-                std::io::ErrorKind::NotFound,
-                "neither the table file nor its parts directory exists",
-            );
+            let e = std::io::Error::new(std::io::ErrorKind::NotFound, "neither the table file nor its parts directory exists");
             return Err(IoError::io(path, e));
         }
         list_parts(&dir)?.into_iter().map(|(_, p)| p).collect()
     };
     let Some((first, rest)) = files.split_first() else {
-        return Err(IoError::invalid(
-            path,
-            "parts",
-            "the parts directory holds no part file",
-        ));
+        return Err(IoError::invalid(path, "parts", "the parts directory holds no part file"));
     };
     let (schema, batches, metadata) = read_parquet_batches(first)?;
     let columns = columns_of(first, &schema)?;
     let data = columns.iter().map(|c| ColumnData::empty(c.ty)).collect();
-    let mut table = Table {
-        source: path.to_path_buf(),
-        columns,
-        data,
-        metadata,
-    };
+    let mut table = Table { source: path.to_path_buf(), columns, data, metadata };
     append_batches(first, &mut table, &batches)?;
     for file in rest {
         let (s, b, _) = read_parquet_batches(file)?;
@@ -139,16 +109,8 @@ fn columns_of(file: &Path, schema: &SchemaRef) -> Result<Vec<Column>, IoError> {
         .fields()
         .iter()
         .map(|f| match ColumnType::from_arrow(f.data_type()) {
-            Some(ty) => Ok(Column {
-                name: f.name().clone(),
-                ty,
-                unit: f.metadata().get(UNIT_KEY).cloned().unwrap_or_default(),
-            }),
-            None => Err(IoError::invalid(
-                file,
-                &format!("column {}", f.name()),
-                format!("has unsupported type {}", f.data_type()),
-            )),
+            Some(ty) => Ok(Column { name: f.name().clone(), ty, unit: f.metadata().get(UNIT_KEY).cloned().unwrap_or_default() }),
+            None => Err(IoError::invalid(file, &format!("column {}", f.name()), format!("has unsupported type {}", f.data_type()))),
         })
         .collect()
 }
@@ -174,9 +136,7 @@ fn append(file: &Path, name: &str, data: &mut ColumnData, array: &dyn Array) -> 
         ColumnData::I64(v) => any.downcast_ref::<Int64Array>().map(|a| v.extend(a.values().iter())),
         ColumnData::U32(v) => any.downcast_ref::<UInt32Array>().map(|a| v.extend(a.values().iter())),
         ColumnData::Bool(v) => any.downcast_ref::<BooleanArray>().map(|a| v.extend(a.values().iter())),
-        ColumnData::Utf8(v) => any
-            .downcast_ref::<StringArray>()
-            .map(|a| v.extend(a.iter().map(|s| s.unwrap_or("").to_string()))),
+        ColumnData::Utf8(v) => any.downcast_ref::<StringArray>().map(|a| v.extend(a.iter().map(|s| s.unwrap_or("").to_string()))),
     };
     ok.ok_or_else(|| bad("has an unexpected Arrow type"))
 }

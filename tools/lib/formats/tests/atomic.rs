@@ -8,10 +8,7 @@ use oobleck_formats::atomic::temp_path_for;
 use oobleck_formats::{write_atomically, IoError};
 
 fn entries(dir: &Path) -> Vec<String> {
-    let mut v: Vec<String> = fs::read_dir(dir)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-        .collect();
+    let mut v: Vec<String> = fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     v.sort();
     v
 }
@@ -24,10 +21,7 @@ fn success_renames_into_place() {
         assert_eq!(tmp, temp_path_for(&target));
         assert!(tmp.file_name().unwrap().to_string_lossy().starts_with('.'));
         assert!(!target.exists(), "the final name must not exist while writing");
-        fs::write(tmp, b"hello").map_err(|e| IoError::Io {
-            file: tmp.into(),
-            source: e,
-        })?;
+        fs::write(tmp, b"hello").map_err(|e| IoError::Io { file: tmp.into(), source: e })?;
         Ok(5)
     })
     .unwrap();
@@ -43,19 +37,11 @@ fn failure_midway_leaves_nothing() {
     let r = write_atomically(&target, |tmp| -> Result<(), IoError> {
         let mut f = fs::File::create(tmp).unwrap();
         f.write_all(b"half a fi").unwrap();
-        Err(IoError::Invalid {
-            file: tmp.into(),
-            object: "x".into(),
-            reason: "writer failed midway".into(),
-        })
+        Err(IoError::Invalid { file: tmp.into(), object: "x".into(), reason: "writer failed midway".into() })
     });
     assert!(matches!(r, Err(IoError::Invalid { .. })));
     assert!(!target.exists());
-    assert!(
-        entries(dir.path()).is_empty(),
-        "temporary left behind: {:?}",
-        entries(dir.path())
-    );
+    assert!(entries(dir.path()).is_empty(), "temporary left behind: {:?}", entries(dir.path()));
 }
 
 #[test]
@@ -65,11 +51,7 @@ fn failure_keeps_the_previous_file() {
     fs::write(&target, b"old").unwrap();
     let r: Result<(), IoError> = write_atomically(&target, |tmp| {
         fs::write(tmp, b"new but broken").unwrap();
-        Err(IoError::Invalid {
-            file: tmp.into(),
-            object: "x".into(),
-            reason: "no".into(),
-        })
+        Err(IoError::Invalid { file: tmp.into(), object: "x".into(), reason: "no".into() })
     });
     assert!(r.is_err());
     assert_eq!(fs::read(&target).unwrap(), b"old");
@@ -108,12 +90,8 @@ fn writer_that_creates_nothing_is_an_error_naming_the_temp() {
 fn missing_directory_is_an_error() {
     let dir = tempfile::tempdir().unwrap();
     let target = dir.path().join("no/such/dir/out.bin");
-    let r: Result<(), IoError> = write_atomically(&target, |tmp| {
-        fs::write(tmp, b"x").map_err(|e| IoError::Io {
-            file: tmp.into(),
-            source: e,
-        })
-    });
+    let r: Result<(), IoError> =
+        write_atomically(&target, |tmp| fs::write(tmp, b"x").map_err(|e| IoError::Io { file: tmp.into(), source: e }));
     assert!(r.is_err());
 }
 
@@ -121,10 +99,6 @@ fn missing_directory_is_an_error() {
 fn io_error_converts_to_anyhow() {
     fn send_sync<T: Send + Sync + 'static + std::error::Error>() {}
     send_sync::<IoError>();
-    let e: anyhow::Error = IoError::Missing {
-        file: "f.h5".into(),
-        object: "/x".into(),
-    }
-    .into();
+    let e: anyhow::Error = IoError::Missing { file: "f.h5".into(), object: "/x".into() }.into();
     assert_eq!(e.to_string(), "f.h5: missing /x");
 }

@@ -2,10 +2,10 @@
 
 use std::path::Path;
 
-use oobleck_geometry::{Dim, SimBox};
 use oobleck_formats::{read_frames, FrameRef, FramesWriter, IoError, Provenance};
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;
+use oobleck_geometry::{Dim, SimBox};
 
 const N: usize = 7;
 
@@ -23,9 +23,7 @@ fn prov() -> Provenance {
 
 /// Deterministic, awkward data of frame `k`.
 fn vectors(k: usize, salt: f64) -> Vec<Vec3> {
-    (0..N)
-        .map(|i| Vec3::new(k as f64 / 3.0 + i as f64, salt * (i as f64).sqrt(), -(k as f64) * 1e-17))
-        .collect()
+    (0..N).map(|i| Vec3::new(k as f64 / 3.0 + i as f64, salt * (i as f64).sqrt(), -(k as f64) * 1e-17)).collect()
 }
 
 fn simbox(k: usize) -> SimBox {
@@ -98,26 +96,12 @@ fn without_rotation_there_is_no_angular_velocity() {
     // giving angular velocities to a file without rotations is an error, and appends nothing
     let b = simbox(1);
     let v = vectors(1, 1.0);
-    let frame = FrameRef {
-        step: 1,
-        time: 0.1,
-        strain: 0.0,
-        simbox: &b,
-        positions: &v,
-        velocities: &v,
-        angular_velocities: Some(&v),
-    };
+    let frame = FrameRef { step: 1, time: 0.1, strain: 0.0, simbox: &b, positions: &v, velocities: &v, angular_velocities: Some(&v) };
     let err = w.append(&frame).unwrap_err();
     assert_eq!(err.object(), Some("/particles/all/angular_velocity"));
     // wrong particle count
     let short = &v[..N - 1];
-    let err = w
-        .append(&FrameRef {
-            positions: short,
-            angular_velocities: None,
-            ..frame
-        })
-        .unwrap_err();
+    let err = w.append(&FrameRef { positions: short, angular_velocities: None, ..frame }).unwrap_err();
     assert!(matches!(err, IoError::Shape { .. }), "{err:?}");
     assert_eq!(w.frames(), 1);
     w.finish().unwrap();
@@ -126,10 +110,7 @@ fn without_rotation_there_is_no_angular_velocity() {
     assert!(f.angular_velocity.is_none());
     let h = hdf5::File::with_options().with_fapl(|p| p.file_locking(false)).open(&path).unwrap();
     assert!(!h.link_exists("/particles/all/angular_velocity"));
-    assert_eq!(
-        h.dataset("/particles/all/position/value").unwrap().shape(),
-        vec![1, N, 3]
-    );
+    assert_eq!(h.dataset("/particles/all/position/value").unwrap().shape(), vec![1, N, 3]);
 }
 
 #[test]
@@ -172,15 +153,9 @@ fn series_of_unequal_length_are_cut_to_the_shortest() {
     {
         let h = hdf5::File::with_options().with_fapl(|p| p.file_locking(false)).open_rw(&path).unwrap();
         for name in ["step", "time"] {
-            h.dataset(&format!("/particles/all/position/{name}"))
-                .unwrap()
-                .resize(4)
-                .unwrap();
+            h.dataset(&format!("/particles/all/position/{name}")).unwrap().resize(4).unwrap();
         }
-        h.dataset("/particles/all/position/value")
-            .unwrap()
-            .resize((4, N, 3))
-            .unwrap();
+        h.dataset("/particles/all/position/value").unwrap().resize((4, N, 3)).unwrap();
     }
     assert_eq!(read_frames(&path).unwrap().len(), 3);
     let w = FramesWriter::open_append(&path).unwrap();
@@ -197,21 +172,10 @@ fn two_d_frames_keep_the_dimension() {
     let mut w = FramesWriter::create(&path, &particles(), Dim::Two, false, &prov()).unwrap();
     let b = SimBox::new_2d(12.0, 10.0, 2.0);
     let p: Vec<Vec3> = vectors(0, 1.0).iter().map(|r| Vec3::new(r.x, r.y, 0.0)).collect();
-    let frame = FrameRef {
-        step: 0,
-        time: 0.0,
-        strain: 0.0,
-        simbox: &b,
-        positions: &p,
-        velocities: &p,
-        angular_velocities: None,
-    };
+    let frame = FrameRef { step: 0, time: 0.0, strain: 0.0, simbox: &b, positions: &p, velocities: &p, angular_velocities: None };
     w.append(&frame).unwrap();
     let b3 = SimBox::new_3d(12.0, 10.0, 2.0);
-    assert!(
-        w.append(&FrameRef { simbox: &b3, ..frame }).is_err(),
-        "a 3D box in a 2D file"
-    );
+    assert!(w.append(&FrameRef { simbox: &b3, ..frame }).is_err(), "a 3D box in a 2D file");
     w.finish().unwrap();
     let f = read_frames(&path).unwrap();
     assert_eq!(f.dim, Dim::Two);
@@ -245,11 +209,7 @@ fn wrong_files_are_errors() {
     assert_eq!(err.object(), Some("/particles/all/velocity/value"));
     assert!(FramesWriter::create(
         &dir.path().join("e.h5"),
-        &Particles {
-            position: vec![],
-            radius: vec![],
-            species: vec![]
-        },
+        &Particles { position: vec![], radius: vec![], species: vec![] },
         Dim::Three,
         false,
         &prov()
@@ -277,12 +237,7 @@ fn killed_writer_leaves_readable_frames() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("frames.h5");
     let status = std::process::Command::new(std::env::current_exe().unwrap())
-        .args([
-            "--exact",
-            "child_frames_writer_then_abort",
-            "--include-ignored",
-            "--test-threads=1",
-        ])
+        .args(["--exact", "child_frames_writer_then_abort", "--include-ignored", "--test-threads=1"])
         .env("OOBLECK_IO_TEST_FRAMES", &path)
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())

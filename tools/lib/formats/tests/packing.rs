@@ -3,9 +3,9 @@
 
 use std::path::{Path, PathBuf};
 
-use oobleck_geometry::SimBox;
 use oobleck_formats::{read_packing, write_packing, write_packing_at_strain, IoError, Provenance, SpeciesRow};
 use oobleck_geometry::particles::Particles;
+use oobleck_geometry::SimBox;
 use oobleck_geometry::Vec3;
 
 fn provenance() -> Provenance {
@@ -22,48 +22,24 @@ fn particles(n: usize, two_d: bool) -> Particles {
     let position = (0..n)
         .map(|i| {
             let t = i as f64;
-            let z = if two_d {
-                0.0
-            } else {
-                (t * std::f64::consts::FRAC_1_SQRT_2).fract() * 9.0 + 1e-300
-            };
+            let z = if two_d { 0.0 } else { (t * std::f64::consts::FRAC_1_SQRT_2).fract() * 9.0 + 1e-300 };
             Vec3::new((t / 3.0).fract() * 10.0, (t * std::f64::consts::PI).fract() * 8.0, z)
         })
         .collect();
-    let radius = (0..n)
-        .map(|i| if i % 3 == 0 { 1.4 } else { 1.0 + f64::EPSILON })
-        .collect();
+    let radius = (0..n).map(|i| if i % 3 == 0 { 1.4 } else { 1.0 + f64::EPSILON }).collect();
     let species = (0..n).map(|i| u32::from(i % 3 == 0)).collect();
-    Particles {
-        position,
-        radius,
-        species,
-    }
+    Particles { position, radius, species }
 }
 
 fn species_table() -> Vec<SpeciesRow> {
     vec![
-        SpeciesRow {
-            radius: 1.0 + f64::EPSILON,
-            share_asked: 0.5,
-            share_achieved: 0.49999999999999994,
-            count: 13,
-        },
-        SpeciesRow {
-            radius: 1.4,
-            share_asked: 0.5,
-            share_achieved: 0.5000000000000001,
-            count: 7,
-        },
+        SpeciesRow { radius: 1.0 + f64::EPSILON, share_asked: 0.5, share_achieved: 0.49999999999999994, count: 13 },
+        SpeciesRow { radius: 1.4, share_asked: 0.5, share_achieved: 0.5000000000000001, count: 7 },
     ]
 }
 
 fn write_sample(path: &Path, two_d: bool) -> (SimBox, Particles) {
-    let mut b = if two_d {
-        SimBox::new_2d(10.0, 8.0, 2.0)
-    } else {
-        SimBox::new_3d(10.0, 8.0, 9.0)
-    };
+    let mut b = if two_d { SimBox::new_2d(10.0, 8.0, 2.0) } else { SimBox::new_3d(10.0, 8.0, 9.0) };
     b.set_strain(0.3);
     let p = particles(20, two_d);
     write_packing_at_strain(path, &b, &p, &species_table(), 0.3, None, &provenance()).unwrap();
@@ -90,10 +66,7 @@ fn round_trip_3d_is_bit_exact() {
     assert_eq!(back.species_table, species_table());
     assert_eq!(back.provenance, provenance());
     // only the final file is left in the directory
-    let names: Vec<_> = std::fs::read_dir(dir.path())
-        .unwrap()
-        .map(|e| e.unwrap().file_name())
-        .collect();
+    let names: Vec<_> = std::fs::read_dir(dir.path()).unwrap().map(|e| e.unwrap().file_name()).collect();
     assert_eq!(names, vec![std::ffi::OsString::from("pack.h5")]);
 }
 
@@ -110,29 +83,11 @@ fn round_trip_2d_keeps_dimension_and_slab() {
     let f = hdf5::File::with_options().with_fapl(|p| p.file_locking(false)).open(&path).unwrap();
     let bx = f.group("/particles/all/box").unwrap();
     assert_eq!(bx.attr("dimension").unwrap().read_scalar::<i32>().unwrap(), 3);
-    let boundary: Vec<String> = bx
-        .attr("boundary")
-        .unwrap()
-        .read_raw::<hdf5::types::VarLenUnicode>()
-        .unwrap()
-        .iter()
-        .map(|s| s.as_str().to_string())
-        .collect();
+    let boundary: Vec<String> =
+        bx.attr("boundary").unwrap().read_raw::<hdf5::types::VarLenUnicode>().unwrap().iter().map(|s| s.as_str().to_string()).collect();
     assert_eq!(boundary, ["periodic", "periodic", "none"]);
-    assert_eq!(
-        f.dataset("/particles/all/box/edges")
-            .unwrap()
-            .read_raw::<f64>()
-            .unwrap(),
-        vec![10.0, 8.0, 2.0]
-    );
-    let version = f
-        .group("/h5md")
-        .unwrap()
-        .attr("version")
-        .unwrap()
-        .read_raw::<i32>()
-        .unwrap();
+    assert_eq!(f.dataset("/particles/all/box/edges").unwrap().read_raw::<f64>().unwrap(), vec![10.0, 8.0, 2.0]);
+    let version = f.group("/h5md").unwrap().attr("version").unwrap().read_raw::<i32>().unwrap();
     assert_eq!(version, vec![1, 1]);
 }
 
@@ -192,10 +147,7 @@ fn tampered(dir: &Path, name: &str, change: impl FnOnce(&hdf5::File)) -> PathBuf
 
 fn assert_names(err: &IoError, path: &Path, object: &str) {
     let msg = err.to_string();
-    assert!(
-        msg.contains(&path.display().to_string()),
-        "message does not name the file: {msg}"
-    );
+    assert!(msg.contains(&path.display().to_string()), "message does not name the file: {msg}");
     assert!(msg.contains(object), "message does not name {object}: {msg}");
     assert_eq!(err.file(), path);
 }
@@ -206,10 +158,7 @@ fn text_file_named_h5_is_an_error() {
     let path = dir.path().join("notes.h5");
     std::fs::write(&path, "this is not HDF5\n").unwrap();
     let err = read_packing(&path).unwrap_err();
-    assert!(
-        matches!(err, IoError::Hdf5 { ref object, .. } if object == "/"),
-        "{err:?}"
-    );
+    assert!(matches!(err, IoError::Hdf5 { ref object, .. } if object == "/"), "{err:?}");
     assert_names(&err, &path, "HDF5");
 }
 
@@ -234,11 +183,7 @@ fn empty_and_truncated_files_are_errors() {
     for cut in [8, bytes.len() / 3, bytes.len() / 2, bytes.len() - 100] {
         let t = dir.path().join(format!("cut{cut}.h5"));
         std::fs::write(&t, &bytes[..cut]).unwrap();
-        assert!(
-            read_packing(&t).is_err(),
-            "a file cut at {cut} of {} bytes was accepted",
-            bytes.len()
-        );
+        assert!(read_packing(&t).is_err(), "a file cut at {cut} of {} bytes was accepted", bytes.len());
     }
 }
 
@@ -247,10 +192,7 @@ fn missing_dataset_is_named() {
     let dir = tempfile::tempdir().unwrap();
     let path = tampered(dir.path(), "m.h5", |f| f.unlink("/particles/all/radius").unwrap());
     let err = read_packing(&path).unwrap_err();
-    assert!(
-        matches!(err, IoError::Missing { ref object, .. } if object == "/particles/all/radius"),
-        "{err:?}"
-    );
+    assert!(matches!(err, IoError::Missing { ref object, .. } if object == "/particles/all/radius"), "{err:?}");
     assert_names(&err, &path, "/particles/all/radius");
 }
 
@@ -268,18 +210,10 @@ fn wrong_position_shape_is_named() {
     let path = tampered(dir.path(), "s.h5", |f| {
         f.unlink("/particles/all/position").unwrap();
         let g = f.group("/particles/all").unwrap();
-        g.new_dataset::<f64>()
-            .shape((20, 2))
-            .create("position")
-            .unwrap()
-            .write_raw(&vec![0.5; 40])
-            .unwrap();
+        g.new_dataset::<f64>().shape((20, 2)).create("position").unwrap().write_raw(&vec![0.5; 40]).unwrap();
     });
     let err = read_packing(&path).unwrap_err();
-    assert!(
-        matches!(err, IoError::Shape { ref found, .. } if found == &vec![20, 2]),
-        "{err:?}"
-    );
+    assert!(matches!(err, IoError::Shape { ref found, .. } if found == &vec![20, 2]), "{err:?}");
     assert_names(&err, &path, "/particles/all/position");
 }
 
@@ -289,12 +223,7 @@ fn radius_length_mismatch_is_named() {
     let path = tampered(dir.path(), "l.h5", |f| {
         f.unlink("/particles/all/radius").unwrap();
         let g = f.group("/particles/all").unwrap();
-        g.new_dataset::<f64>()
-            .shape(19)
-            .create("radius")
-            .unwrap()
-            .write_raw(&vec![1.0; 19])
-            .unwrap();
+        g.new_dataset::<f64>().shape(19).create("radius").unwrap().write_raw(&vec![1.0; 19]).unwrap();
     });
     let err = read_packing(&path).unwrap_err();
     assert!(matches!(err, IoError::Shape { .. }), "{err:?}");
@@ -327,10 +256,7 @@ fn nan_position_and_bad_edges_are_named() {
     });
     assert_names(&read_packing(&path).unwrap_err(), &path, "/particles/all/position");
     let path = tampered(dir.path(), "e.h5", |f| {
-        f.dataset("/particles/all/box/edges")
-            .unwrap()
-            .write_raw(&[10.0, 0.0, 9.0])
-            .unwrap();
+        f.dataset("/particles/all/box/edges").unwrap().write_raw(&[10.0, 0.0, 9.0]).unwrap();
     });
     assert_names(&read_packing(&path).unwrap_err(), &path, "/particles/all/box/edges");
 }
@@ -350,9 +276,7 @@ fn species_outside_the_table_is_named() {
 #[test]
 fn missing_attribute_and_inconsistent_boundary_are_named() {
     let dir = tempfile::tempdir().unwrap();
-    let path = tampered(dir.path(), "a.h5", |f| {
-        f.group("/parameters").unwrap().delete_attr("le_offset").unwrap()
-    });
+    let path = tampered(dir.path(), "a.h5", |f| f.group("/parameters").unwrap().delete_attr("le_offset").unwrap());
     let err = read_packing(&path).unwrap_err();
     assert!(matches!(err, IoError::Missing { .. }), "{err:?}");
     assert_names(&err, &path, "/parameters@le_offset");
@@ -366,12 +290,7 @@ fn missing_attribute_and_inconsistent_boundary_are_named() {
 #[test]
 fn corrupt_provenance_is_an_error() {
     let dir = tempfile::tempdir().unwrap();
-    let path = tampered(dir.path(), "pv.h5", |f| {
-        f.group("/parameters/provenance")
-            .unwrap()
-            .delete_attr("oobleck.tool")
-            .unwrap()
-    });
+    let path = tampered(dir.path(), "pv.h5", |f| f.group("/parameters/provenance").unwrap().delete_attr("oobleck.tool").unwrap());
     let err = read_packing(&path).unwrap_err();
     assert!(matches!(err, IoError::Provenance { .. }), "{err:?}");
     assert!(err.to_string().contains("oobleck.tool"));
@@ -442,13 +361,7 @@ fn flipped_bytes_never_panic() {
         let path = dir.path().join(format!("flip{at}.h5"));
         std::fs::write(&path, &b).unwrap();
         let out = std::process::Command::new(std::env::current_exe().unwrap())
-            .args([
-                "--exact",
-                "child_read_packing",
-                "--include-ignored",
-                "--test-threads=1",
-                "--nocapture",
-            ])
+            .args(["--exact", "child_read_packing", "--include-ignored", "--test-threads=1", "--nocapture"])
             .env("OOBLECK_IO_TEST_READ", &path)
             .output()
             .unwrap();
@@ -461,10 +374,7 @@ fn flipped_bytes_never_panic() {
                 }
             }
             (_, Some(sig)) => hdf5_crashes.push((at, sig)),
-            (code, _) => panic!(
-                "reading a file with byte {at} flipped exited with {code:?}:\n{}",
-                String::from_utf8_lossy(&out.stdout)
-            ),
+            (code, _) => panic!("reading a file with byte {at} flipped exited with {code:?}:\n{}", String::from_utf8_lossy(&out.stdout)),
         }
         if out.status.code() == Some(0) {
             std::fs::remove_file(&path).unwrap();

@@ -6,18 +6,10 @@ fn sample() -> Provenance {
     Provenance {
         tool: "oobleck-pack".into(),
         version: "0.1.0".into(),
-        command_line: vec![
-            "oobleck-pack".into(),
-            "--phi".into(),
-            "0.55".into(),
-            "a, b = \"c\"".into(),
-        ],
+        command_line: vec!["oobleck-pack".into(), "--phi".into(), "0.55".into(), "a, b = \"c\"".into()],
         parameters: "phi = 0.55\n[species]\nradius = [1.0, 1.4]\n".into(),
         seed: Some(u64::MAX),
-        inputs: vec![
-            ("in/a.txt".into(), "ab".repeat(32)),
-            ("in/b.h5".into(), "0f".repeat(32)),
-        ],
+        inputs: vec![("in/a.txt".into(), "ab".repeat(32)), ("in/b.h5".into(), "0f".repeat(32))],
         created: "2024-05-01T12:00:00Z".into(),
     }
 }
@@ -27,9 +19,7 @@ fn key_values_round_trip_and_are_prefixed() {
     let p = sample();
     let kv = p.to_key_values();
     assert!(kv.iter().all(|(k, _)| k.starts_with("oobleck.")));
-    assert!(kv
-        .iter()
-        .any(|(k, v)| k == "oobleck.seed" && v == "18446744073709551615"));
+    assert!(kv.iter().any(|(k, v)| k == "oobleck.seed" && v == "18446744073709551615"));
     // extra keys (units, Arrow schema) are ignored; order does not matter
     let mut shuffled: Vec<(String, String)> = kv.into_iter().rev().collect();
     shuffled.push(("oobleck.unit_system".into(), "a".into()));
@@ -60,32 +50,17 @@ fn many_arguments_keep_their_order() {
 fn malformed_key_values_are_errors() {
     let kv = sample().to_key_values();
     let without = |key: &str| kv.iter().filter(|(k, _)| k != key).cloned().collect::<Vec<_>>();
-    assert_eq!(
-        Provenance::from_key_values(without("oobleck.tool")),
-        Err(ProvenanceError::Missing("oobleck.tool".into()))
-    );
+    assert_eq!(Provenance::from_key_values(without("oobleck.tool")), Err(ProvenanceError::Missing("oobleck.tool".into())));
     assert!(
         matches!(Provenance::from_key_values(without("oobleck.command_line.1")), Err(ProvenanceError::Gap(k)) if k == "oobleck.command_line.1")
     );
-    assert!(matches!(
-        Provenance::from_key_values(without("oobleck.input.0.sha256")),
-        Err(ProvenanceError::Gap(_))
-    ));
+    assert!(matches!(Provenance::from_key_values(without("oobleck.input.0.sha256")), Err(ProvenanceError::Gap(_))));
     let mut bad_seed = kv.clone();
     bad_seed.iter_mut().find(|(k, _)| k == "oobleck.seed").unwrap().1 = "-3".into();
-    assert!(
-        matches!(Provenance::from_key_values(bad_seed), Err(ProvenanceError::BadValue { key, .. }) if key == "oobleck.seed")
-    );
+    assert!(matches!(Provenance::from_key_values(bad_seed), Err(ProvenanceError::BadValue { key, .. }) if key == "oobleck.seed"));
     let mut bad_hash = kv;
-    bad_hash
-        .iter_mut()
-        .find(|(k, _)| k == "oobleck.input.1.sha256")
-        .unwrap()
-        .1 = "xyz".into();
-    assert!(matches!(
-        Provenance::from_key_values(bad_hash),
-        Err(ProvenanceError::BadValue { .. })
-    ));
+    bad_hash.iter_mut().find(|(k, _)| k == "oobleck.input.1.sha256").unwrap().1 = "xyz".into();
+    assert!(matches!(Provenance::from_key_values(bad_hash), Err(ProvenanceError::BadValue { .. })));
 }
 
 #[test]
@@ -95,11 +70,7 @@ fn new_takes_the_command_line_and_a_utc_timestamp() {
     let c = p.created.as_bytes();
     assert_eq!(c.len(), 20, "{}", p.created);
     assert!(p.created.ends_with('Z') && c[4] == b'-' && c[7] == b'-' && c[10] == b'T' && c[13] == b':');
-    assert!(
-        p.created.as_str() > "2020" && p.created.as_str() < "2200",
-        "{}",
-        p.created
-    );
+    assert!(p.created.as_str() > "2020" && p.created.as_str() < "2200", "{}", p.created);
 }
 
 #[test]
@@ -110,24 +81,15 @@ fn add_input_hashes_the_file() {
     let mut p = Provenance::new("t", "1", "");
     p.add_input(&f).unwrap();
     // FIPS 180-2 test vector
-    assert_eq!(
-        p.inputs[0].1,
-        "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad"
-    );
+    assert_eq!(p.inputs[0].1, "ba7816bf8f01cfea414140de5dae2223b00361a396177a9cb410ff61f20015ad");
     assert_eq!(p.inputs[0].0, f.to_string_lossy());
     // the empty file, and a file larger than the read buffer
     let e = dir.path().join("empty");
     std::fs::write(&e, b"").unwrap();
-    assert_eq!(
-        sha256_file(&e).unwrap(),
-        "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855"
-    );
+    assert_eq!(sha256_file(&e).unwrap(), "e3b0c44298fc1c149afbf4c8996fb92427ae41e4649b934ca495991b7852b855");
     let big = dir.path().join("big");
     std::fs::write(&big, vec![b'a'; 1_000_000]).unwrap();
-    assert_eq!(
-        sha256_file(&big).unwrap(),
-        "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0"
-    );
+    assert_eq!(sha256_file(&big).unwrap(), "cdc76e5c9914fb9281a1c7e284d73e67f1809a48a497200e046d39ccc7112cd0");
     assert!(p.add_input(dir.path().join("missing")).is_err());
     assert_eq!(p.inputs.len(), 1);
 }

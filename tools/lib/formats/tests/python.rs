@@ -6,12 +6,10 @@
 use std::path::Path;
 use std::process::Command;
 
-use oobleck_geometry::{Dim, SimBox};
-use oobleck_formats::{
-    parts_dir_for, write_packing_at_strain, Column, FrameRef, FramesWriter, Provenance, SpeciesRow, TableWriter, Value,
-};
+use oobleck_formats::{parts_dir_for, write_packing_at_strain, Column, FrameRef, FramesWriter, Provenance, SpeciesRow, TableWriter, Value};
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;
+use oobleck_geometry::{Dim, SimBox};
 
 fn python_ok() -> bool {
     let ok = Command::new("python3")
@@ -35,23 +33,12 @@ fn python(script: &str, args: &[&Path]) -> Vec<String> {
         .args(args)
         .output()
         .unwrap();
-    assert!(
-        out.status.success(),
-        "python failed:\n{}",
-        String::from_utf8_lossy(&out.stderr)
-    );
-    String::from_utf8(out.stdout)
-        .unwrap()
-        .lines()
-        .map(str::to_string)
-        .collect()
+    assert!(out.status.success(), "python failed:\n{}", String::from_utf8_lossy(&out.stderr));
+    String::from_utf8(out.stdout).unwrap().lines().map(str::to_string).collect()
 }
 
 fn bits(v: impl IntoIterator<Item = f64>) -> String {
-    v.into_iter()
-        .map(|x| x.to_bits().to_string())
-        .collect::<Vec<_>>()
-        .join(" ")
+    v.into_iter().map(|x| x.to_bits().to_string()).collect::<Vec<_>>().join(" ")
 }
 
 fn prov() -> Provenance {
@@ -62,15 +49,7 @@ fn prov() -> Provenance {
 
 fn particles(n: usize, two_d: bool) -> Particles {
     Particles {
-        position: (0..n)
-            .map(|i| {
-                Vec3::new(
-                    i as f64 / 7.0,
-                    (i as f64).sqrt(),
-                    if two_d { 0.0 } else { 1.0 / (i as f64 + 3.0) },
-                )
-            })
-            .collect(),
+        position: (0..n).map(|i| Vec3::new(i as f64 / 7.0, (i as f64).sqrt(), if two_d { 0.0 } else { 1.0 / (i as f64 + 3.0) })).collect(),
         radius: (0..n).map(|i| 1.0 + (i % 2) as f64 * 0.4).collect(),
         species: (0..n).map(|i| (i % 2) as u32).collect(),
     }
@@ -98,26 +77,12 @@ print("tool", s(f["parameters/provenance"].attrs["oobleck.tool"]), s(f["paramete
 
 fn check_packing(dir: &Path, two_d: bool) {
     let path = dir.join(if two_d { "p2.h5" } else { "p3.h5" });
-    let mut b = if two_d {
-        SimBox::new_2d(9.0, 7.0, 2.0)
-    } else {
-        SimBox::new_3d(9.0, 7.0, 5.0)
-    };
+    let mut b = if two_d { SimBox::new_2d(9.0, 7.0, 2.0) } else { SimBox::new_3d(9.0, 7.0, 5.0) };
     b.set_strain(0.37);
     let p = particles(6, two_d);
     let table = vec![
-        SpeciesRow {
-            radius: 1.0,
-            share_asked: 0.5,
-            share_achieved: 0.4,
-            count: 3,
-        },
-        SpeciesRow {
-            radius: 1.4,
-            share_asked: 0.5,
-            share_achieved: 0.6,
-            count: 3,
-        },
+        SpeciesRow { radius: 1.0, share_asked: 0.5, share_achieved: 0.4, count: 3 },
+        SpeciesRow { radius: 1.4, share_asked: 0.5, share_achieved: 0.6, count: 3 },
     ];
     write_packing_at_strain(&path, &b, &p, &table, 0.37, None, &prov()).unwrap();
     let out = python(PACKING, &[&path]);
@@ -131,12 +96,7 @@ fn check_packing(dir: &Path, two_d: bool) {
         format!("position (6, 3) {pos}"),
         format!("radius {}", bits(p.radius.iter().copied())),
         "species 0 1 0 1 0 1".into(),
-        format!(
-            "dim {} le_offset {} strain {}",
-            if two_d { 2 } else { 3 },
-            bits([b.le_offset]),
-            bits([0.37])
-        ),
+        format!("dim {} le_offset {} strain {}", if two_d { 2 } else { 3 }, bits([b.le_offset]), bits([0.37])),
         "count 3 3".into(),
         "tool oobleck-pack 11".into(),
     ];
@@ -230,19 +190,10 @@ fn tables_read_with_pyarrow_as_file_and_as_parts() {
     }
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("series.parquet");
-    let columns = vec![
-        Column::i64("step", ""),
-        Column::f64("time", "1/gamma_dot"),
-        Column::utf8("note"),
-    ];
+    let columns = vec![Column::i64("step", ""), Column::f64("time", "1/gamma_dot"), Column::utf8("note")];
     let mut w = TableWriter::create(&path, columns, &prov()).unwrap();
     for i in 0..5 {
-        w.push_row(&[
-            Value::I64(i),
-            Value::F64(i as f64 / 3.0),
-            Value::from(format!("n{i}").as_str()),
-        ])
-        .unwrap();
+        w.push_row(&[Value::I64(i), Value::F64(i as f64 / 3.0), Value::from(format!("n{i}").as_str())]).unwrap();
         if i % 2 == 1 {
             w.flush().unwrap(); // parts with rows 0-1 and 2-3; row 4 unflushed
         }

@@ -114,10 +114,7 @@ fn dropped_writer_leaves_the_flushed_rows_readable() {
     drop(w);
     assert!(!path.exists());
     let parts = parts_dir_for(&path);
-    let names: Vec<String> = std::fs::read_dir(&parts)
-        .unwrap()
-        .map(|e| e.unwrap().file_name().into_string().unwrap())
-        .collect();
+    let names: Vec<String> = std::fs::read_dir(&parts).unwrap().map(|e| e.unwrap().file_name().into_string().unwrap()).collect();
     assert_eq!(names.len(), 2, "{names:?}");
     // by the file name, or by the parts directory
     check_rows(&read_table(&path).unwrap(), 5);
@@ -173,11 +170,7 @@ fn hidden_temporaries_in_the_parts_directory_are_ignored() {
     w.flush().unwrap();
     drop(w);
     // a killed atomic write leaves a hidden, incomplete temporary
-    std::fs::write(
-        parts_dir_for(&path).join(".part-000002.parquet.123.tmp"),
-        b"PAR1 garbage",
-    )
-    .unwrap();
+    std::fs::write(parts_dir_for(&path).join(".part-000002.parquet.123.tmp"), b"PAR1 garbage").unwrap();
     check_rows(&read_table(&path).unwrap(), 3);
 }
 
@@ -219,22 +212,11 @@ fn csv_export_round_trips_floats() {
     let lines: Vec<&str> = text.lines().collect();
     assert_eq!(lines[0], "step,time,sigma_xy,contacts,jammed,note");
     assert_eq!(lines.len(), 5);
-    assert_eq!(
-        lines[1],
-        format!("-5,0.0,-0.1,{},true,\"row 0, \"\"quoted\"\"\"", u32::MAX)
-    );
+    assert_eq!(lines[1], format!("-5,0.0,-0.1,{},true,\"row 0, \"\"quoted\"\"\"", u32::MAX));
     assert!(lines[3].contains(",NaN,"), "{}", lines[3]);
-    let time: Vec<f64> = lines[1..]
-        .iter()
-        .map(|l| l.split(',').nth(1).unwrap().parse().unwrap())
-        .collect();
-    let ColumnData::F64(orig) = t.data_of("time").unwrap() else {
-        panic!()
-    };
-    assert_eq!(
-        time.iter().map(|x| x.to_bits()).collect::<Vec<_>>(),
-        orig.iter().map(|x| x.to_bits()).collect::<Vec<_>>()
-    );
+    let time: Vec<f64> = lines[1..].iter().map(|l| l.split(',').nth(1).unwrap().parse().unwrap()).collect();
+    let ColumnData::F64(orig) = t.data_of("time").unwrap() else { panic!() };
+    assert_eq!(time.iter().map(|x| x.to_bits()).collect::<Vec<_>>(), orig.iter().map(|x| x.to_bits()).collect::<Vec<_>>());
 }
 
 /// Child half of `killed_writer_leaves_readable_parts`: does nothing unless run by it.
@@ -258,12 +240,7 @@ fn killed_writer_leaves_readable_parts() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("series.parquet");
     let status = std::process::Command::new(std::env::current_exe().unwrap())
-        .args([
-            "--exact",
-            "child_table_writer_then_abort",
-            "--include-ignored",
-            "--test-threads=1",
-        ])
+        .args(["--exact", "child_table_writer_then_abort", "--include-ignored", "--test-threads=1"])
         .env("OOBLECK_IO_TEST_TABLE", &path)
         .stdout(std::process::Stdio::null())
         .stderr(std::process::Stdio::null())

@@ -3,8 +3,8 @@
 //! three cells wide and larger, 3D and 2D. The pair sets must be identical and
 //! no pair may be reported twice.
 
-use oobleck_geometry::SimBox;
 use oobleck_geometry::neighbour::{brute_force_pairs, CellList};
+use oobleck_geometry::SimBox;
 use oobleck_geometry::Vec3;
 use proptest::prelude::*;
 use rand::{Rng, SeedableRng};
@@ -70,17 +70,8 @@ fn check(simbox: &SimBox, n: usize, seed: u64) -> usize {
 /// Offsets to try for a box of width lx and cell width h: zero, tiny, near lx,
 /// cell-aligned, half the box, and arbitrary values.
 fn offsets(lx: f64, h: f64, rng: &mut ChaCha8Rng) -> Vec<f64> {
-    let mut v = vec![
-        0.0,
-        1e-13,
-        lx * (1.0 - 1e-15),
-        lx - 1e-9,
-        lx - 0.5 * h,
-        h,
-        (2.0 * h).min(lx * (1.0 - 1e-15)),
-        0.5 * lx,
-        lx * 0.5 + 1e-12,
-    ];
+    let mut v =
+        vec![0.0, 1e-13, lx * (1.0 - 1e-15), lx - 1e-9, lx - 0.5 * h, h, (2.0 * h).min(lx * (1.0 - 1e-15)), 0.5 * lx, lx * 0.5 + 1e-12];
     for _ in 0..4 {
         v.push(rng.random::<f64>() * lx);
     }

@@ -8,8 +8,8 @@
 //! Unit masses and stiffness; temperature in units of `k a^2`, time of `sqrt(m/k)`.
 
 use crate::contacts::Contacts;
-use oobleck_geometry::{Dim, SimBox};
 use oobleck_geometry::Vec3;
+use oobleck_geometry::{Dim, SimBox};
 use rand::Rng;
 use rand_chacha::ChaCha8Rng;
 

@@ -18,10 +18,10 @@
 //!
 //! Errors name the file, the number of offenders and the [`WORST_SHOWN`] worst ones.
 
-use oobleck_geometry::{Dim, SimBox};
 use oobleck_geometry::neighbour::CellList;
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;
+use oobleck_geometry::{Dim, SimBox};
 use std::fmt;
 use thiserror::Error;
 
@@ -79,16 +79,24 @@ pub struct Overlap {
 #[derive(Debug, Error)]
 pub enum PackingDefect {
     /// Spheres outside the box.
-    #[error("{file}: {count} sphere(s) outside the box {edges} (up to a relative {BOX_TOLERANCE:e}); worst: {}; \
-             pass --wrap-positions to map them back into the box (periodic images)", list(worst))]
+    #[error(
+        "{file}: {count} sphere(s) outside the box {edges} (up to a relative {BOX_TOLERANCE:e}); worst: {}; \
+             pass --wrap-positions to map them back into the box (periodic images)",
+        list(worst)
+    )]
     Outside { file: String, count: usize, edges: String, worst: Vec<Outside> },
     /// Overlapping pairs beyond the tolerance.
-    #[error("{file}: {count} pair(s) overlap by more than {tolerance} of the smaller radius; worst: {}; \
-             pass --allow-overlap to start from this packing anyway", list(worst))]
+    #[error(
+        "{file}: {count} pair(s) overlap by more than {tolerance} of the smaller radius; worst: {}; \
+             pass --allow-overlap to start from this packing anyway",
+        list(worst)
+    )]
     Overlapping { file: String, count: usize, tolerance: f64, worst: Vec<Overlap> },
     /// A sphere too large for the box.
-    #[error("{file}: sphere {index} has radius {radius} but the smallest periodic box edge is {edge}: \
-             a diameter must be below half of it")]
+    #[error(
+        "{file}: sphere {index} has radius {radius} but the smallest periodic box edge is {edge}: \
+             a diameter must be below half of it"
+    )]
     TooLarge { file: String, index: usize, radius: f64, edge: f64 },
 }
 
@@ -155,12 +163,17 @@ pub fn overlaps(simbox: &SimBox, particles: &Particles, tolerance: f64) -> Vec<O
     let mut cells = CellList::new(simbox, 2.0 * a_max);
     cells.rebuild(simbox, &particles.position);
     let mut out = Vec::new();
-    cells.for_each_pair(simbox, &particles.position, |i, j| a[i] + a[j], |i, j, _, r| {
-        let overlap = (a[i] + a[j] - r) / a[i].min(a[j]);
-        if overlap > tolerance {
-            out.push(Overlap { i, j, overlap, distance: r });
-        }
-    });
+    cells.for_each_pair(
+        simbox,
+        &particles.position,
+        |i, j| a[i] + a[j],
+        |i, j, _, r| {
+            let overlap = (a[i] + a[j] - r) / a[i].min(a[j]);
+            if overlap > tolerance {
+                out.push(Overlap { i, j, overlap, distance: r });
+            }
+        },
+    );
     out.sort_by(|p, q| q.overlap.total_cmp(&p.overlap).then((p.i, p.j).cmp(&(q.i, q.j))));
     out
 }
@@ -168,7 +181,12 @@ pub fn overlaps(simbox: &SimBox, particles: &Particles, tolerance: f64) -> Vec<O
 /// Run every check on a packing read from `file`; with `options.wrap` the spheres outside
 /// the box are first mapped into it (in place). Returns the overlaps beyond the tolerance
 /// that `options.allow_overlap` let through (empty otherwise), worst first.
-pub fn check_packing(file: &str, simbox: &SimBox, particles: &mut Particles, options: &CheckOptions) -> Result<Vec<Overlap>, PackingDefect> {
+pub fn check_packing(
+    file: &str,
+    simbox: &SimBox,
+    particles: &mut Particles,
+    options: &CheckOptions,
+) -> Result<Vec<Overlap>, PackingDefect> {
     let edge = simbox.min_periodic_edge();
     if let Some((index, &radius)) = particles.radius.iter().enumerate().find(|(_, &a)| a.is_nan() || 4.0 * a >= edge) {
         return Err(PackingDefect::TooLarge { file: file.into(), index, radius, edge });

@@ -22,9 +22,9 @@ use crate::anneal::anneal;
 use crate::contacts::{Contacts, OverlapStats};
 use crate::error::PackError;
 use crate::fire::{Fire, FIRE_PARAMS};
-use oobleck_geometry::{Dim, SimBox};
 use oobleck_geometry::neighbour::CellList;
 use oobleck_geometry::Vec3;
+use oobleck_geometry::{Dim, SimBox};
 use rand_chacha::ChaCha8Rng;
 
 /// Fraction at which the growth starts (3D volume fraction).
@@ -93,13 +93,7 @@ pub(crate) fn compress(
     Ok(effort)
 }
 
-fn compress_in_order(
-    simbox: &SimBox,
-    positions: &mut [Vec3],
-    radii: &[f64],
-    phi: f64,
-    rng: &mut ChaCha8Rng,
-) -> Result<Effort, PackError> {
+fn compress_in_order(simbox: &SimBox, positions: &mut [Vec3], radii: &[f64], phi: f64, rng: &mut ChaCha8Rng) -> Result<Effort, PackError> {
     let (start, d) = match simbox.dim {
         Dim::Three => (START_PHI_3D, 3.0),
         Dim::Two => (START_PHI_2D, 2.0),
@@ -122,8 +116,7 @@ fn compress_in_order(
         effort.stages += 1;
         // an intermediate stage that jams or runs out of steps is not fatal: the final
         // stage anneals and decides
-        let outcome =
-            relax(simbox, &mut contacts, &mut fire, positions, &stage_radii, STAGE_OVERLAP, MAX_STEPS_PER_STAGE);
+        let outcome = relax(simbox, &mut contacts, &mut fire, positions, &stage_radii, STAGE_OVERLAP, MAX_STEPS_PER_STAGE);
         effort.iterations += outcome.steps;
         phi_k = (phi_k * (1.0 + STAGE_GROWTH)).min(phi);
     }
@@ -146,11 +139,7 @@ fn compress_in_order(
             break;
         }
         if round == ANNEAL_ROUNDS {
-            return Err(PackError::NotConverged {
-                phi,
-                iterations: effort.iterations,
-                max_overlap: outcome.stats.max_overlap,
-            });
+            return Err(PackError::NotConverged { phi, iterations: effort.iterations, max_overlap: outcome.stats.max_overlap });
         }
         round += 1;
         anneal(simbox, &mut contacts, positions, &stage_radii, ANNEAL_TEMPERATURE, ANNEAL_STEPS, rng);

@@ -10,8 +10,8 @@
 //! Positions are wrapped into the box only at a rebuild, so the stored image
 //! shifts stay valid in between and a separation costs three subtractions.
 
-use oobleck_geometry::SimBox;
 use oobleck_geometry::neighbour::CellList;
+use oobleck_geometry::SimBox;
 use oobleck_geometry::Vec3;
 
 /// Below this centre distance (units of a) two spheres are "on top of each other" and

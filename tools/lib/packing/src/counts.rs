@@ -35,11 +35,7 @@ pub fn achieved_shares(counts: &[usize], species: &[Species], dim: Dim) -> Vec<f
 
 /// Largest absolute share error `max_k |s_k - t_k|` of the given counts.
 pub fn share_error(counts: &[usize], species: &[Species], dim: Dim) -> f64 {
-    achieved_shares(counts, species, dim)
-        .iter()
-        .zip(species)
-        .map(|(s, sp)| (s - sp.volume_share).abs())
-        .fold(0.0, f64::max)
+    achieved_shares(counts, species, dim).iter().zip(species).map(|(s, sp)| (s - sp.volume_share).abs()).fold(0.0, f64::max)
 }
 
 /// Counts of each species following the rule of the module doc. `species` must be valid.

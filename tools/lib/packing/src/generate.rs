@@ -12,9 +12,9 @@ use crate::counts::species_counts;
 use crate::error::PackError;
 use crate::spec::PackSpec;
 use crate::summary::{summarise, PackReport};
-use oobleck_geometry::{Dim, SimBox};
 use oobleck_geometry::particles::{solid_measure, Particles};
 use oobleck_geometry::Vec3;
+use oobleck_geometry::{Dim, SimBox};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -30,8 +30,7 @@ use rand_chacha::ChaCha8Rng;
 pub fn generate(spec: &PackSpec) -> Result<(SimBox, Particles, PackReport), PackError> {
     spec.validate()?;
     let counts = species_counts(spec.n, &spec.species, spec.dim);
-    let smallest =
-        spec.species.iter().zip(&counts).filter(|(_, &c)| c > 0).map(|(s, _)| s.radius).fold(f64::INFINITY, f64::min);
+    let smallest = spec.species.iter().zip(&counts).filter(|(_, &c)| c > 0).map(|(s, _)| s.radius).fold(f64::INFINITY, f64::min);
     let mut radius = Vec::with_capacity(spec.n);
     let mut species = Vec::with_capacity(spec.n);
     for (k, (s, &c)) in spec.species.iter().zip(&counts).enumerate() {
@@ -49,11 +48,7 @@ pub fn generate(spec: &PackSpec) -> Result<(SimBox, Particles, PackReport), Pack
     report.stages = effort.stages;
     report.anneal_rounds = effort.anneal_rounds;
     if report.n_overlapping_pairs > 0 {
-        return Err(PackError::NotConverged {
-            phi: spec.phi,
-            iterations: effort.iterations,
-            max_overlap: -report.min_gap,
-        });
+        return Err(PackError::NotConverged { phi: spec.phi, iterations: effort.iterations, max_overlap: -report.min_gap });
     }
     Ok((simbox, particles, report))
 }

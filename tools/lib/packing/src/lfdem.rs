@@ -20,9 +20,9 @@
 //! wrapped into the primary box. Every problem is reported with its 1-based line number;
 //! the parser never panics.
 
-use oobleck_geometry::{Dim, SimBox};
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;
+use oobleck_geometry::{Dim, SimBox};
 use std::path::Path;
 use thiserror::Error;
 
@@ -109,8 +109,7 @@ pub struct LfdemConfig {
 
 /// Read and parse an LF-DEM configuration file.
 pub fn read_lfdem(path: &Path) -> Result<LfdemConfig, LfdemError> {
-    let text = std::fs::read_to_string(path)
-        .map_err(|e| LfdemError::Io { path: path.display().to_string(), message: e.to_string() })?;
+    let text = std::fs::read_to_string(path).map_err(|e| LfdemError::Io { path: path.display().to_string(), message: e.to_string() })?;
     parse_lfdem(&text)
 }
 
@@ -180,11 +179,7 @@ pub fn parse_lfdem(text: &str) -> Result<LfdemConfig, LfdemError> {
 }
 
 /// Tokens of a header line after its leading '#'.
-fn header_tokens<'a>(
-    line: Option<(usize, &'a str)>,
-    number: usize,
-    expected: &'static str,
-) -> Result<Vec<&'a str>, LfdemError> {
+fn header_tokens<'a>(line: Option<(usize, &'a str)>, number: usize, expected: &'static str) -> Result<Vec<&'a str>, LfdemError> {
     match line {
         Some((_, l)) if l.trim_start().starts_with('#') => Ok(l.trim_start()[1..].split_whitespace().collect()),
         _ => Err(LfdemError::MissingHeader { line: number, expected }),
@@ -209,12 +204,7 @@ fn parse_header(names: &[&str], values: &[&str]) -> Result<LfdemHeader, LfdemErr
     let number = |name: &str| -> Result<Option<f64>, LfdemError> {
         match lookup(name) {
             None => Ok(None),
-            Some(t) => t
-                .parse::<f64>()
-                .ok()
-                .filter(|x| x.is_finite())
-                .map(Some)
-                .ok_or_else(|| bad(name, t, "not a finite number")),
+            Some(t) => t.parse::<f64>().ok().filter(|x| x.is_finite()).map(Some).ok_or_else(|| bad(name, t, "not a finite number")),
         }
     };
     let required = |name: &str| number(name).map(|v| v.unwrap_or_default());
@@ -238,17 +228,7 @@ fn parse_header(names: &[&str], values: &[&str]) -> Result<LfdemHeader, LfdemErr
     if ly < 0.0 {
         return Err(bad("ly", lookup("ly").unwrap_or_default(), "box edge must be positive (or 0 for 2D)"));
     }
-    Ok(LfdemHeader {
-        np1,
-        np2,
-        vf: required("vf")?,
-        lx,
-        ly,
-        lz,
-        vf1: number("vf1")?,
-        vf2: number("vf2")?,
-        disp: required("disp")?,
-    })
+    Ok(LfdemHeader { np1, np2, vf: required("vf")?, lx, ly, lz, vf1: number("vf1")?, vf2: number("vf2")?, disp: required("disp")? })
 }
 
 /// Map LF-DEM axes and units onto oobleck's.
@@ -294,13 +274,7 @@ pub fn to_lfdem_string(simbox: &SimBox, particles: &Particles) -> Option<String>
     let ly = if simbox.dim == Dim::Three { simbox.lz } else { 0.0 };
     let mut out = String::new();
     out.push_str("# np1 np2 vf lx ly lz vf1 vf2 disp\n");
-    out.push_str(&format!(
-        "# {np1} {np2} {} {} {ly} {} {vf1} {vf2} {}\n",
-        vf1 + vf2,
-        simbox.lx,
-        simbox.ly,
-        simbox.le_offset
-    ));
+    out.push_str(&format!("# {np1} {np2} {} {} {ly} {} {vf1} {vf2} {}\n", vf1 + vf2, simbox.lx, simbox.ly, simbox.le_offset));
     for (r, a) in particles.position.iter().zip(&particles.radius) {
         let y = if simbox.dim == Dim::Three { r.z } else { 0.0 };
         out.push_str(&format!("{} {y} {} {a}\n", r.x, r.y));

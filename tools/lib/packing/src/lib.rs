@@ -34,15 +34,15 @@ mod summary;
 
 pub use boxsize::MIN_EDGE_REACHES;
 pub use compress::{
-    ANNEAL_ROUNDS, ANNEAL_STEPS, ANNEAL_TEMPERATURE, FINAL_INFLATION, QUENCH_STEPS, STAGE_GROWTH, STAGE_OVERLAP,
-    START_PHI_2D, START_PHI_3D, VERLET_SKIN,
+    ANNEAL_ROUNDS, ANNEAL_STEPS, ANNEAL_TEMPERATURE, FINAL_INFLATION, QUENCH_STEPS, STAGE_GROWTH, STAGE_OVERLAP, START_PHI_2D,
+    START_PHI_3D, VERLET_SKIN,
 };
 pub use counts::{achieved_shares, share_error, species_counts, COUNT_WINDOW};
 pub use error::PackError;
 pub use generate::generate;
 pub use spec::{
-    default_species, parse_species, validate_species, PackSpec, Species, DEFAULT_N, DEFAULT_PHI, DEFAULT_RADIUS_RATIO,
-    MAX_PARTICLES, MAX_SPECIES, MIN_PARTICLES, SHARE_SUM_TOLERANCE,
+    default_species, parse_species, validate_species, PackSpec, Species, DEFAULT_N, DEFAULT_PHI, DEFAULT_RADIUS_RATIO, MAX_PARTICLES,
+    MAX_SPECIES, MIN_PARTICLES, SHARE_SUM_TOLERANCE,
 };
 pub use summary::{summarise, PackReport, CLOSE_GAP, GAP_SEARCH_RANGE, GAP_TOLERANCE};
 

@@ -55,14 +55,7 @@ pub struct PackSpec {
 
 impl Default for PackSpec {
     fn default() -> Self {
-        PackSpec {
-            n: DEFAULT_N,
-            phi: DEFAULT_PHI,
-            species: default_species(),
-            aspect: [1.0; 3],
-            dim: Dim::Three,
-            seed: 0,
-        }
+        PackSpec { n: DEFAULT_N, phi: DEFAULT_PHI, species: default_species(), aspect: [1.0; 3], dim: Dim::Three, seed: 0 }
     }
 }
 
@@ -117,8 +110,7 @@ pub fn validate_species(species: &[Species]) -> Result<(), PackError> {
 pub fn parse_species(s: &str) -> Result<Vec<Species>, PackError> {
     let mut out = Vec::new();
     for (item, text) in s.split(',').enumerate() {
-        let syntax =
-            |reason: &str| PackError::SpeciesSyntax { item, text: text.trim().to_string(), reason: reason.to_string() };
+        let syntax = |reason: &str| PackError::SpeciesSyntax { item, text: text.trim().to_string(), reason: reason.to_string() };
         let mut parts = text.split(':');
         let (r, v) = match (parts.next(), parts.next(), parts.next()) {
             (Some(r), Some(v), None) => (r.trim(), v.trim()),

@@ -2,9 +2,9 @@
 //! solid shares, fraction, smallest surface gap `h_ij = |r_ij| - a_i - a_j` and
 //! the number of near-contacts, found with the cell list in O(N).
 
-use oobleck_geometry::SimBox;
 use oobleck_geometry::neighbour::CellList;
 use oobleck_geometry::particles::Particles;
+use oobleck_geometry::SimBox;
 use serde::{Deserialize, Serialize};
 use std::fmt;
 
@@ -107,10 +107,6 @@ impl fmt::Display for PackReport {
         writeln!(f, "min gap            {:.3e} a (tolerance {:.0e} a)", self.min_gap, self.gap_tolerance)?;
         writeln!(f, "close pairs        {} (gap < {} a)", self.n_close_pairs, CLOSE_GAP)?;
         writeln!(f, "overlapping pairs  {}", self.n_overlapping_pairs)?;
-        write!(
-            f,
-            "minimisation       {} steps in {} stages, {} annealing rounds",
-            self.iterations, self.stages, self.anneal_rounds
-        )
+        write!(f, "minimisation       {} steps in {} stages, {} annealing rounds", self.iterations, self.stages, self.anneal_rounds)
     }
 }

@@ -1,10 +1,10 @@
 //! The checks of a packing a run starts from: spheres inside the box, overlaps beyond the
 //! tolerance (found with the cell list, under the Lees-Edwards offset), spheres too large.
 
-use oobleck_geometry::SimBox;
-use oobleck_packing::check::{check_packing, overlaps, CheckOptions, PackingDefect, OVERLAP_TOLERANCE, WORST_SHOWN};
 use oobleck_geometry::particles::Particles;
+use oobleck_geometry::SimBox;
 use oobleck_geometry::Vec3;
+use oobleck_packing::check::{check_packing, overlaps, CheckOptions, PackingDefect, OVERLAP_TOLERANCE, WORST_SHOWN};
 use proptest::prelude::*;
 
 fn particles(pos: &[[f64; 3]], radius: &[f64]) -> Particles {

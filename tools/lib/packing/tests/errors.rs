@@ -35,8 +35,7 @@ fn phi_range() {
 
 #[test]
 fn species_table() {
-    let sp =
-        |v: &[(f64, f64)]| v.iter().map(|&(radius, volume_share)| Species { radius, volume_share }).collect::<Vec<_>>();
+    let sp = |v: &[(f64, f64)]| v.iter().map(|&(radius, volume_share)| Species { radius, volume_share }).collect::<Vec<_>>();
     let with = |species| PackSpec { species, ..Default::default() };
     assert!(matches!(err(with(vec![])), PackError::NoSpecies));
     assert!(matches!(err(with(sp(&[(1.0, 1.0 / 9.0); 9]))), PackError::TooManySpecies { count: 9, max: 8 }));
@@ -61,9 +60,7 @@ fn aspect() {
         assert!(matches!(e, PackError::BadAspect { axis: a, .. } if a == axis), "{e}");
     }
     // 2D ignores aspect[2]
-    assert!(
-        generate(&PackSpec { n: 50, phi: 0.5, aspect: [1.0, 1.0, -1.0], dim: Dim::Two, ..Default::default() }).is_ok()
-    );
+    assert!(generate(&PackSpec { n: 50, phi: 0.5, aspect: [1.0, 1.0, -1.0], dim: Dim::Two, ..Default::default() }).is_ok());
 }
 
 #[test]

@@ -2,12 +2,10 @@
 //! exact fraction, species-count rule, determinism, the dense targets (0.64 in 3D,
 //! 0.84 in 2D), box shape, and the summary.
 
-use oobleck_geometry::{Dim, SimBox};
-use oobleck_packing::{
-    generate, share_error, species_counts, summarise, PackReport, PackSpec, Species, CLOSE_GAP, GAP_TOLERANCE,
-};
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;
+use oobleck_geometry::{Dim, SimBox};
+use oobleck_packing::{generate, share_error, species_counts, summarise, PackReport, PackSpec, Species, CLOSE_GAP, GAP_TOLERANCE};
 
 /// Relative tolerance on the achieved fraction.
 const PHI_TOL: f64 = 1e-12;
@@ -32,12 +30,7 @@ fn check_packing(spec: &PackSpec, brute: bool) -> (SimBox, Particles, PackReport
     let (b, p, r) = generate(spec).unwrap_or_else(|e| panic!("{spec:?}: {e}"));
     assert_eq!(p.len(), spec.n);
     assert_eq!(b.dim, spec.dim);
-    assert!(
-        ((p.packing_fraction(&b) - spec.phi) / spec.phi).abs() < PHI_TOL,
-        "phi {} vs {}",
-        p.packing_fraction(&b),
-        spec.phi
-    );
+    assert!(((p.packing_fraction(&b) - spec.phi) / spec.phi).abs() < PHI_TOL, "phi {} vs {}", p.packing_fraction(&b), spec.phi);
     assert!(((r.phi - spec.phi) / spec.phi).abs() < PHI_TOL);
     assert_eq!(r.n_overlapping_pairs, 0);
     assert!(r.min_gap >= -GAP_TOLERANCE, "min gap {}", r.min_gap);
@@ -126,9 +119,7 @@ fn same_seed_same_bits_other_seed_other_packing() {
     let (b1, p1, r1) = generate(&spec).unwrap();
     let (b2, p2, r2) = generate(&spec).unwrap();
     assert_eq!(b1, b2);
-    let bits = |p: &Particles| {
-        p.position.iter().flat_map(|r| [r.x.to_bits(), r.y.to_bits(), r.z.to_bits()]).collect::<Vec<_>>()
-    };
+    let bits = |p: &Particles| p.position.iter().flat_map(|r| [r.x.to_bits(), r.y.to_bits(), r.z.to_bits()]).collect::<Vec<_>>();
     assert_eq!(bits(&p1), bits(&p2));
     assert_eq!(p1.radius, p2.radius);
     assert_eq!(r1, r2);
@@ -196,12 +187,7 @@ fn summarise_known_configuration() {
     let b = SimBox::new_3d(10.0, 10.0, 10.0);
     // 0-1 touch across the x boundary with gap 0.005; 1-2 overlap by 0.1; 3 far away
     let p = Particles {
-        position: vec![
-            Vec3::new(0.5, 5.0, 5.0),
-            Vec3::new(8.495, 5.0, 5.0),
-            Vec3::new(8.495, 7.3, 5.0),
-            Vec3::new(4.0, 1.0, 1.0),
-        ],
+        position: vec![Vec3::new(0.5, 5.0, 5.0), Vec3::new(8.495, 5.0, 5.0), Vec3::new(8.495, 7.3, 5.0), Vec3::new(4.0, 1.0, 1.0)],
         radius: vec![1.0, 1.0, 1.4, 1.0],
         species: vec![0, 0, 1, 0],
     };
@@ -214,10 +200,6 @@ fn summarise_known_configuration() {
     let v: f64 = p.radius.iter().map(|a| 4.0 / 3.0 * std::f64::consts::PI * a * a * a).sum();
     assert!((r.phi - v / 1000.0).abs() < 1e-15);
     // far apart only: no gap found within the search range
-    let lone = Particles {
-        position: vec![Vec3::new(1.0, 1.0, 1.0), Vec3::new(6.0, 6.0, 6.0)],
-        radius: vec![1.0; 2],
-        species: vec![0; 2],
-    };
+    let lone = Particles { position: vec![Vec3::new(1.0, 1.0, 1.0), Vec3::new(6.0, 6.0, 6.0)], radius: vec![1.0; 2], species: vec![0; 2] };
     assert_eq!(summarise(&b, &lone).min_gap, f64::INFINITY);
 }

@@ -3,9 +3,9 @@
 //! arbitrary input never panics.
 
 use oobleck_geometry::Dim;
+use oobleck_geometry::Vec3;
 use oobleck_packing::lfdem::{parse_lfdem, read_lfdem, to_lfdem_string, LfdemError};
 use oobleck_packing::{generate, PackSpec};
-use oobleck_geometry::Vec3;
 use proptest::prelude::*;
 use std::io::Write;
 
@@ -112,33 +112,13 @@ fn malformed_lines_report_their_line_number() {
         (with_line(5, "9.0 1.0 5.0 0"), 5, |e| matches!(e, LfdemError::BadRadius { .. })),
         (with_line(1, "np1 np2 vf lx ly lz vf1 vf2 disp"), 1, |e| matches!(e, LfdemError::MissingHeader { .. })),
         (with_line(2, "2 1 0.05 10 8 6 0.03 0.02 25"), 2, |e| matches!(e, LfdemError::MissingHeader { .. })),
-        (with_line(2, "# 2 1 0.05 10 8 6 0.03 0.02"), 2, |e| {
-            matches!(e, LfdemError::HeaderMismatch { names: 9, values: 8 })
-        }),
-        (
-            with_line(2, "# 2.5 1 0.05 10 8 6 0.03 0.02 25"),
-            2,
-            |e| matches!(e, LfdemError::BadHeaderValue { name, .. } if name == "np1"),
-        ),
-        (
-            with_line(2, "# 2 1 0.05 -10 8 6 0.03 0.02 25"),
-            2,
-            |e| matches!(e, LfdemError::BadHeaderValue { name, .. } if name == "lx"),
-        ),
-        (
-            with_line(2, "# 2 1 0.05 10 8 6 0.03 0.02 inf"),
-            2,
-            |e| matches!(e, LfdemError::BadHeaderValue { name, .. } if name == "disp"),
-        ),
-        (with_line(1, "# np1 np2 vf lx ly lz vf1 vf2 shift"), 1, |e| {
-            matches!(e, LfdemError::MissingField { name: "disp" })
-        }),
-        (with_line(2, "# 2 2 0.05 10 8 6 0.03 0.02 25"), 5, |e| {
-            matches!(e, LfdemError::ParticleCount { expected: 4, found: 3, .. })
-        }),
-        (with_line(2, "# 1 1 0.05 10 8 6 0.03 0.02 25"), 5, |e| {
-            matches!(e, LfdemError::ParticleCount { expected: 2, found: 3, .. })
-        }),
+        (with_line(2, "# 2 1 0.05 10 8 6 0.03 0.02"), 2, |e| matches!(e, LfdemError::HeaderMismatch { names: 9, values: 8 })),
+        (with_line(2, "# 2.5 1 0.05 10 8 6 0.03 0.02 25"), 2, |e| matches!(e, LfdemError::BadHeaderValue { name, .. } if name == "np1")),
+        (with_line(2, "# 2 1 0.05 -10 8 6 0.03 0.02 25"), 2, |e| matches!(e, LfdemError::BadHeaderValue { name, .. } if name == "lx")),
+        (with_line(2, "# 2 1 0.05 10 8 6 0.03 0.02 inf"), 2, |e| matches!(e, LfdemError::BadHeaderValue { name, .. } if name == "disp")),
+        (with_line(1, "# np1 np2 vf lx ly lz vf1 vf2 shift"), 1, |e| matches!(e, LfdemError::MissingField { name: "disp" })),
+        (with_line(2, "# 2 2 0.05 10 8 6 0.03 0.02 25"), 5, |e| matches!(e, LfdemError::ParticleCount { expected: 4, found: 3, .. })),
+        (with_line(2, "# 1 1 0.05 10 8 6 0.03 0.02 25"), 5, |e| matches!(e, LfdemError::ParticleCount { expected: 2, found: 3, .. })),
         (with_line(2, "# 2 1 0.05 10 0 6 0.03 0.02 25"), 3, |e| matches!(e, LfdemError::OffPlane { .. })),
         (String::new(), 1, |e| matches!(e, LfdemError::MissingHeader { .. })),
     ];

@@ -10,11 +10,11 @@
 //! of its random stream, so the resumed run draws the same forces.
 
 use oobleck::contact::{ContactHistory, ContactState};
-use oobleck_geometry::{Dim, SimBox};
+use oobleck::integrate::ResumeState;
 use oobleck_formats::{write_atomically, IoError, SpeciesRow};
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;
-use oobleck::integrate::ResumeState;
+use oobleck_geometry::{Dim, SimBox};
 use serde::{Deserialize, Serialize};
 use std::path::Path;
 
@@ -146,7 +146,12 @@ impl Checkpoint {
     pub fn species_rows(&self) -> Vec<SpeciesRow> {
         self.species_table
             .iter()
-            .map(|&(r, a, b, c)| SpeciesRow { radius: from_bits(r), share_asked: from_bits(a), share_achieved: from_bits(b), count: c as usize })
+            .map(|&(r, a, b, c)| SpeciesRow {
+                radius: from_bits(r),
+                share_asked: from_bits(a),
+                share_achieved: from_bits(b),
+                count: c as usize,
+            })
             .collect()
     }
 
@@ -160,7 +165,11 @@ impl Checkpoint {
     /// Write atomically to `dir/checkpoint.toml`.
     pub fn write(&self, dir: &Path) -> Result<(), IoError> {
         let path = dir.join(CHECKPOINT_FILE);
-        let text = toml::to_string(self).map_err(|e| IoError::Invalid { file: path.clone(), object: "checkpoint".into(), reason: e.to_string() })?;
+        let text = toml::to_string(self).map_err(|e| IoError::Invalid {
+            file: path.clone(),
+            object: "checkpoint".into(),
+            reason: e.to_string(),
+        })?;
         write_atomically(&path, |tmp| {
             use std::io::Write;
             let mut f = std::fs::File::create(tmp).map_err(|e| IoError::io(tmp, e))?;
@@ -173,10 +182,18 @@ impl Checkpoint {
     pub fn read(dir: &Path) -> Result<Checkpoint, IoError> {
         let path = dir.join(CHECKPOINT_FILE);
         let text = std::fs::read_to_string(&path).map_err(|e| IoError::io(&path, e))?;
-        let c: Checkpoint = toml::from_str(&text).map_err(|e| IoError::Invalid { file: path.clone(), object: "checkpoint".into(), reason: e.to_string() })?;
+        let c: Checkpoint = toml::from_str(&text).map_err(|e| IoError::Invalid {
+            file: path.clone(),
+            object: "checkpoint".into(),
+            reason: e.to_string(),
+        })?;
         let n = c.radii.len();
         if c.positions.len() != 3 * n || c.species.len() != n {
-            return Err(IoError::Invalid { file: path, object: "positions/radii/species".into(), reason: format!("lengths {} / {} / {} do not match", c.positions.len(), n, c.species.len()) });
+            return Err(IoError::Invalid {
+                file: path,
+                object: "positions/radii/species".into(),
+                reason: format!("lengths {} / {} / {} do not match", c.positions.len(), n, c.species.len()),
+            });
         }
         Ok(c)
     }

@@ -17,10 +17,10 @@
 use crate::checkpoint::{bits, from_bits, Checkpoint};
 use oobleck::fault::Fault;
 use oobleck::integrate::{ResumeError, Simulation, Snapshot, StepError};
-use oobleck_formats::{FrameRef, FramesWriter, IoError, PackingFile, Provenance, TableWriter, Value};
 use oobleck::scene::Scene;
-use oobleck_formats::schema::{interaction_columns, series_columns, RUN_OUTPUTS};
 use oobleck::stress::{stress_from_stresslets, Rheology, StressletSums};
+use oobleck_formats::schema::{interaction_columns, series_columns, RUN_OUTPUTS};
+use oobleck_formats::{FrameRef, FramesWriter, IoError, PackingFile, Provenance, TableWriter, Value};
 use oobleck_geometry::Vec3;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -172,7 +172,6 @@ struct Writers {
     frames: Option<FramesWriter>,
 }
 
-
 /// Make `out` ready for a new run: refuse it when it holds another run's outputs
 /// ([`RUN_OUTPUTS`]; a `--resume` of a stale `checkpoint.toml`, or a `final.h5` of the
 /// earlier run beside the new one's series, would mix the two), or remove them when
@@ -245,7 +244,12 @@ pub fn run_shear(
 /// frames written after the checkpoint are dropped first). The continued run is
 /// bit-for-bit the one that was interrupted. `provenance` describes the resuming command;
 /// its parameters and inputs are replaced by the run's own. `fault` as for [`run_shear`].
-pub fn resume_shear(out: &Path, provenance: &Provenance, fault: Option<Fault>, progress: impl FnMut(Progress)) -> Result<RunSummary, RunError> {
+pub fn resume_shear(
+    out: &Path,
+    provenance: &Provenance,
+    fault: Option<Fault>,
+    progress: impl FnMut(Progress),
+) -> Result<RunSummary, RunError> {
     let c = Checkpoint::read(out)?;
     let file = out.join(crate::checkpoint::CHECKPOINT_FILE).display().to_string();
     let scene = Scene::from_toml(&c.scene, &[], &file).map_err(|e| RunError::Checkpoint(e.to_string()))?;
@@ -263,7 +267,12 @@ pub fn resume_shear(out: &Path, provenance: &Provenance, fault: Option<Fault>, p
     let writers = Writers {
         series: TableWriter::resume(&out.join("series.parquet"), series_columns(scene.control.units), &prov, c.series_rows as usize)?,
         interactions: if o.interactions && o.frame_interval > 0.0 {
-            Some(TableWriter::resume(&out.join("interactions.parquet"), interaction_columns(scene.control.units), &prov, c.interaction_rows as usize)?)
+            Some(TableWriter::resume(
+                &out.join("interactions.parquet"),
+                interaction_columns(scene.control.units),
+                &prov,
+                c.interaction_rows as usize,
+            )?)
         } else {
             None
         },
@@ -330,12 +339,19 @@ fn drive(
         sim.set_record_start_states(at_frame && interactions.is_some());
         let report = match sim.step(boundary.max(sim.strain())) {
             Ok(r) => r,
-            Err(source) => return Err(stop_on_trouble(source, &sim, &mut series, interactions.as_mut(), species_table, source_index, provenance, out)),
+            Err(source) => {
+                return Err(stop_on_trouble(source, &sim, &mut series, interactions.as_mut(), species_table, source_index, provenance, out))
+            }
         };
         // The snapshot describes the configuration at the start of the step.
         if at_frame {
             let t_out = Instant::now();
-            let at = FrameTime { step: sim.steps() - 1, time: sim.time() - report.dt, strain: report.start_strain, box_strain: report.start_box_strain };
+            let at = FrameTime {
+                step: sim.steps() - 1,
+                time: sim.time() - report.dt,
+                strain: report.start_strain,
+                box_strain: report.start_box_strain,
+            };
             write_frame(&sim, &at, frame_index, frames.as_mut(), interactions.as_mut())?;
             frame_index += 1;
             output_seconds += t_out.elapsed().as_secs_f64();
@@ -350,7 +366,8 @@ fn drive(
             let w = avg.weight;
             let mean = avg.stresslets.scaled(1.0 / w);
             let gamma_dot = avg.gamma_dot / w;
-            let parts = [mean.hydro, mean.einstein, mean.contact, mean.dashpot, mean.repulsion, mean.brownian].map(|m| Rheology::of(&e_scale(&m)));
+            let parts =
+                [mean.hydro, mean.einstein, mean.contact, mean.dashpot, mean.repulsion, mean.brownian].map(|m| Rheology::of(&e_scale(&m)));
             let all = Rheology::of(&e_scale(&mean.total()));
             let eta_r = 1.0 + all.sigma_xy / gamma_dot;
             let mut row: Vec<Value> = vec![
@@ -406,11 +423,25 @@ fn drive(
                 }
                 let t_out = Instant::now();
                 sim.reset_solver().map_err(RunError::Setup)?;
-                let cp = make_checkpoint(&sim, &scene, species_table, source_index, provenance, [start_strain, target, next_series, next_frame, next_checkpoint], frame_index, &series, interactions.as_ref());
+                let cp = make_checkpoint(
+                    &sim,
+                    &scene,
+                    species_table,
+                    source_index,
+                    provenance,
+                    [start_strain, target, next_series, next_frame, next_checkpoint],
+                    frame_index,
+                    &series,
+                    interactions.as_ref(),
+                );
                 cp.write(out)?;
                 output_seconds += t_out.elapsed().as_secs_f64();
                 if let Some(signal) = interrupt {
-                    return Err(RunError::Interrupted { signal, strain: sim.strain(), checkpoint: out.join(crate::checkpoint::CHECKPOINT_FILE) });
+                    return Err(RunError::Interrupted {
+                        signal,
+                        strain: sim.strain(),
+                        checkpoint: out.join(crate::checkpoint::CHECKPOINT_FILE),
+                    });
                 }
             }
         }
@@ -435,7 +466,15 @@ fn drive(
     if let Some(f) = frames {
         f.finish()?;
     }
-    oobleck_formats::write_packing_at_strain(&out.join("final.h5"), sim.simbox(), sim.particles(), species_table, sim.strain(), source_index, provenance)?;
+    oobleck_formats::write_packing_at_strain(
+        &out.join("final.h5"),
+        sim.simbox(),
+        sim.particles(),
+        species_table,
+        sim.strain(),
+        source_index,
+        provenance,
+    )?;
     output_seconds += t_out.elapsed().as_secs_f64();
     let mean_eta = 1.0 + Rheology::of(&e_scale(&total.scaled(1.0 / total_w).total())).sigma_xy / (total_rate / total_w);
     let (matrix_nnz, factor_nnz) = sim.balance().matrix_stats();
@@ -504,7 +543,15 @@ fn stop_on_trouble(
         if let Some(t) = interactions {
             t.flush()?;
         }
-        oobleck_formats::write_packing_at_strain(&last_good, sim.simbox(), sim.particles(), species_table, sim.strain(), source_index, provenance)
+        oobleck_formats::write_packing_at_strain(
+            &last_good,
+            sim.simbox(),
+            sim.particles(),
+            species_table,
+            sim.strain(),
+            source_index,
+            provenance,
+        )
     })();
     match saved {
         Ok(()) => RunError::Numerical { source, strain: sim.strain(), last_good },
@@ -522,7 +569,13 @@ struct FrameTime {
 
 /// Append frame `frame_index` (the configuration that the simulation's last positions,
 /// velocities and start states describe) to the frames and interactions writers that are on.
-fn write_frame(sim: &Simulation, at: &FrameTime, frame_index: i64, frames: Option<&mut FramesWriter>, interactions: Option<&mut TableWriter>) -> Result<(), IoError> {
+fn write_frame(
+    sim: &Simulation,
+    at: &FrameTime,
+    frame_index: i64,
+    frames: Option<&mut FramesWriter>,
+    interactions: Option<&mut TableWriter>,
+) -> Result<(), IoError> {
     if let Some(fw) = frames {
         let pos = sim.last_positions();
         let v = sim.velocities();
@@ -617,7 +670,10 @@ fn make_checkpoint(
         positions,
         radii,
         species: sim.particles().species.clone(),
-        species_table: species_table.iter().map(|r| (bits(r.radius), bits(r.share_asked), bits(r.share_achieved), r.count as u64)).collect(),
+        species_table: species_table
+            .iter()
+            .map(|r| (bits(r.radius), bits(r.share_asked), bits(r.share_achieved), r.count as u64))
+            .collect(),
         inputs: provenance.inputs.clone(),
         contacts: crate::checkpoint::encode_contacts(&sim.balance().contact_histories()),
         stiffness: Some([bits(sim.stiffness().0), bits(sim.stiffness().1)]),

@@ -2,8 +2,8 @@
 
 use oobleck::assembly::Drive;
 use oobleck::integrate::Simulation;
-use oobleck_formats::{read_packing, read_table, Provenance};
 use oobleck::scene::{ContactModel, Scene};
+use oobleck_formats::{read_packing, read_table, Provenance};
 
 /// Shear forward by `strain`, then back: the largest distance of a particle from its start,
 /// and its largest non-affine excursion at the turning point.
@@ -79,7 +79,8 @@ fn stepped_stress_sequence_imposes_each_value_over_its_strain() {
     scene.output.series_interval = 0.005;
     scene.output.frame_interval = 0.0;
     scene.validate("test").unwrap();
-    let (simbox, particles, _) = oobleck_packing::generate(&oobleck_packing::PackSpec { n: 60, phi: 0.45, seed: 2, ..Default::default() }).unwrap();
+    let (simbox, particles, _) =
+        oobleck_packing::generate(&oobleck_packing::PackSpec { n: 60, phi: 0.45, seed: 2, ..Default::default() }).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let pack = dir.path().join("p.h5");
     let prov = Provenance::new("test", "0", scene.to_toml());
@@ -96,7 +97,11 @@ fn stepped_stress_sequence_imposes_each_value_over_its_strain() {
         let imposed = if prev >= 0.013 - 1e-9 { 4.0 } else { 1.0 };
         assert!(prev >= 0.013 - 1e-9 || strain[k] <= 0.013 + 1e-3, "the step is a row boundary: row {k} spans {prev}..{}", strain[k]);
         assert!((stress[k] - imposed).abs() < 1e-9 * imposed, "row {k} ({prev}..{}): stress {} vs imposed {imposed}", strain[k], stress[k]);
-        if imposed == 1.0 { before.push(rate[k]) } else { after.push(rate[k]) }
+        if imposed == 1.0 {
+            before.push(rate[k])
+        } else {
+            after.push(rate[k])
+        }
         prev = strain[k];
     }
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;

@@ -4,14 +4,19 @@
 //! row is finite, overlaps stay small, and the conservation of particles and volume
 //! fraction holds through the Lees-Edwards wrapping.
 
+use oobleck::scene::Scene;
 use oobleck_formats::{read_packing, read_table, Provenance};
 use oobleck_packing::{generate, PackSpec};
-use oobleck::scene::Scene;
 
 fn run_scene(phi: f64) {
     let path = format!("{}/../../../data/scenes/frictionless-phi{phi:.2}.toml", env!("CARGO_MANIFEST_DIR"));
     let text = std::fs::read_to_string(&path).unwrap();
-    let scene = Scene::from_toml(&text, &["time.strain=0.02".into(), "output.series_interval=0.005".into(), "output.frame_interval=0.01".into()], &path).unwrap();
+    let scene = Scene::from_toml(
+        &text,
+        &["time.strain=0.02".into(), "output.series_interval=0.005".into(), "output.frame_interval=0.01".into()],
+        &path,
+    )
+    .unwrap();
     let spec = PackSpec { n: 500, phi, seed: 1, ..PackSpec::default() };
     let (simbox, particles, _) = generate(&spec).unwrap();
     let dir = tempfile::tempdir().unwrap();

@@ -9,14 +9,17 @@
 //! dense blocks ([`BlockOperator`]).
 
 use super::model::{shear_rate_of_strain, shear_vorticity, BalanceModel};
-use super::operator::{BlockOperator, PairBlock::{Pp, Pq, Qq}};
+use super::operator::{
+    BlockOperator,
+    PairBlock::{Pp, Pq, Qq},
+};
 use super::pairs::PairState;
 use super::rhs::RightHandSides;
 use crate::contact::kinematics;
 use crate::lubrication::PairCouplings;
 use crate::onebody;
-use oobleck_geometry::Vec3;
 use nalgebra::Matrix3;
+use oobleck_geometry::Vec3;
 
 /// `R` and the right-hand sides of the last assembly.
 pub(super) struct Assembly {
@@ -195,7 +198,11 @@ impl Assembly {
 }
 
 /// Add a pair's translation and (with `d = 6`) rotation blocks to its operator blocks.
-fn add_resistance_blocks<const D: usize, const DD: usize>(blk: &mut super::operator::PairBlocksMut<'_, D, DD>, b: &PairCouplings, d: usize) {
+fn add_resistance_blocks<const D: usize, const DD: usize>(
+    blk: &mut super::operator::PairBlocksMut<'_, D, DD>,
+    b: &PairCouplings,
+    d: usize,
+) {
     let n = &b.n;
     blk.add_xy(Pp, 0, 0, b.a_pp[0], b.a_pp[1], n);
     blk.add_xy(Qq, 0, 0, b.a_qq[0], b.a_qq[1], n);

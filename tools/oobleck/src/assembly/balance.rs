@@ -57,8 +57,8 @@ use super::warm_start::Slot;
 use crate::contact::{ContactHistory, ContactLaw};
 use crate::fault::FaultKind;
 use crate::stress::StressletSums;
-use oobleck_geometry::{SimBox, Vec3};
 use nalgebra::Matrix3;
+use oobleck_geometry::{SimBox, Vec3};
 use thiserror::Error;
 
 pub use super::model::{shear_rate_of_strain, shear_vorticity, BalanceModel, Drive, AUTO_DIRECT_MAX_PARTICLES};
@@ -79,7 +79,6 @@ pub enum BalanceError {
     #[error("conjugate gradients preconditioned by the subdomain factors did not reach the relative residual {tol:.1e} in {iterations} iterations (solver.subdomain_max_iter); use solver.method = \"direct\" or larger solver.subdomain_size")]
     NotConverged { iterations: usize, tol: f64 },
 }
-
 
 /// Assembles and solves the force balance for a fixed neighbour list.
 pub struct ForceBalance {
@@ -130,7 +129,11 @@ impl ForceBalance {
     /// Replace the contact law (e.g. other spring stiffnesses) from the next evaluation on;
     /// it must keep histories exactly when the current one does.
     pub fn set_contact_law(&mut self, law: ContactLaw) {
-        assert_eq!(law.tracks_history(), self.model.contact.tracks_history(), "a contact law that keeps histories cannot replace one that does not, or the reverse");
+        assert_eq!(
+            law.tracks_history(),
+            self.model.contact.tracks_history(),
+            "a contact law that keeps histories cannot replace one that does not, or the reverse"
+        );
         self.model.contact = law;
     }
 
@@ -400,7 +403,16 @@ impl ForceBalance {
     /// with velocities `v` over `dt` (module docs of [`crate::contact::law`]); new contacts
     /// start with unstretched springs, opened ones are dropped. Empty when no histories are kept.
     #[allow(clippy::too_many_arguments)]
-    pub fn advance_histories(&self, box0: &SimBox, x0: &[Vec3], box1: &SimBox, x1: &[Vec3], radius: &[f64], v: &Velocities, dt: f64) -> Vec<Option<ContactHistory>> {
+    pub fn advance_histories(
+        &self,
+        box0: &SimBox,
+        x0: &[Vec3],
+        box1: &SimBox,
+        x1: &[Vec3],
+        radius: &[f64],
+        v: &Velocities,
+        dt: f64,
+    ) -> Vec<Option<ContactHistory>> {
         self.pairs.advance_histories(&self.model, box0, x0, box1, x1, radius, v, dt)
     }
 }

@@ -13,7 +13,14 @@ use super::operator::BlockOperator;
 /// (applies `M^-1` in place). Stops when `|b - R x| <= tol |b|`; returns the iterations
 /// used, or `None` when `max_iter` iterations did not reach the tolerance (then `x` is
 /// unspecified) or the preconditioned operator stopped being positive.
-pub fn pcg(op: &BlockOperator, mut precondition: impl FnMut(&mut [f64]), b: &[f64], x: &mut [f64], tol: f64, max_iter: usize) -> Option<usize> {
+pub fn pcg(
+    op: &BlockOperator,
+    mut precondition: impl FnMut(&mut [f64]),
+    b: &[f64],
+    x: &mut [f64],
+    tol: f64,
+    max_iter: usize,
+) -> Option<usize> {
     let n = b.len();
     let bnorm = dot(b, b).sqrt();
     if bnorm == 0.0 {

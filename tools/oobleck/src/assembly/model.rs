@@ -3,14 +3,14 @@
 //! after Mari, Seto, Morris & Denn, PNAS 112, 15326 (2015)), and the imposed flow of simple
 //! shear, `E_inf = gamma_dot (e_x e_y + e_y e_x)/2`, `Omega_inf = -gamma_dot e_z/2`.
 
+use super::solver::SingleStorage;
 use crate::contact::ContactLaw;
 use crate::lubrication::StressletConvention;
 use crate::onebody::OneBodyFactors;
 use crate::repulsion::Repulsion;
 use crate::scene::{ContactModel, ControlMode, FactorPrecision, Lubrication, Regularisation, Scene, SolverMethod};
-use super::solver::SingleStorage;
-use oobleck_geometry::Vec3;
 use nalgebra::Matrix3;
+use oobleck_geometry::Vec3;
 
 /// Imposed rate of strain of simple shear in units of gamma_dot: `E = (e_x e_y + e_y e_x)/2`.
 pub fn shear_rate_of_strain() -> Matrix3<f64> {
@@ -103,7 +103,8 @@ impl BalanceModel {
             delta: scene.hydro.delta,
             xi_max: scene.hydro.xi_max,
             contact: ContactLaw::new(scene),
-            repulsion: (scene.repulsion.force > 0.0).then_some(Repulsion { force: scene.repulsion.force, debye_length: scene.repulsion.debye_length }),
+            repulsion: (scene.repulsion.force > 0.0)
+                .then_some(Repulsion { force: scene.repulsion.force, debye_length: scene.repulsion.debye_length }),
             drive: match scene.control.mode {
                 ControlMode::Rate => Drive::Rate(scene.control.shear_rate),
                 ControlMode::Stress => Drive::Stress(scene.control.stress),
@@ -124,7 +125,11 @@ impl BalanceModel {
             subdomain_max_iter: scene.solver.subdomain_max_iter,
             subdomain_overlap: scene.solver.subdomain_overlap,
             external_force: Vec::new(),
-            stresslet_convention: if scene.contact.model == ContactModel::Lfdem { StressletConvention::Lfdem } else { StressletConvention::Traceless },
+            stresslet_convention: if scene.contact.model == ContactModel::Lfdem {
+                StressletConvention::Lfdem
+            } else {
+                StressletConvention::Traceless
+            },
             split_by_source: scene.contact.model == ContactModel::Lfdem,
         }
     }
@@ -166,8 +171,13 @@ impl Drive {
     /// +1 for a forward drive, -1 for a reversed one.
     pub fn direction(&self) -> f64 {
         match self {
-            Drive::Rate(x) | Drive::Stress(x) => if *x < 0.0 { -1.0 } else { 1.0 },
+            Drive::Rate(x) | Drive::Stress(x) => {
+                if *x < 0.0 {
+                    -1.0
+                } else {
+                    1.0
+                }
+            }
         }
     }
 }
-

@@ -15,8 +15,8 @@ use super::velocities::Velocities;
 use crate::contact::kinematics;
 use crate::onebody;
 use crate::stress::StressletSums;
-use oobleck_geometry::Vec3;
 use nalgebra::Matrix3;
+use oobleck_geometry::Vec3;
 
 /// The pair states of the last evaluation seen through the model.
 pub(super) struct Observation<'a> {
@@ -33,7 +33,12 @@ impl<'a> Observation<'a> {
     /// Stresslet sums split by source (see [`super::ForceBalance::stresslets_by_source`]);
     /// `response(source)` solves for the velocities that respond to the right-hand side of
     /// `source` at zero shear rate (None when that side is zero).
-    pub(super) fn by_source(&self, v: &Velocities, radius: &[f64], mut response: impl FnMut(Source) -> Result<Option<Velocities>, BalanceError>) -> Result<StressletSums, BalanceError> {
+    pub(super) fn by_source(
+        &self,
+        v: &Velocities,
+        radius: &[f64],
+        mut response: impl FnMut(Source) -> Result<Option<Velocities>, BalanceError>,
+    ) -> Result<StressletSums, BalanceError> {
         let mut s = self.stresslet_sums(v, radius, true);
         // the dashpots' virial belongs to the contact part in that code
         s.contact += s.dashpot;
@@ -163,4 +168,3 @@ impl<'a> Observation<'a> {
 fn virial(r: &Vec3, f: &Vec3) -> Matrix3<f64> {
     (r * f.transpose() + f * r.transpose()) * 0.5
 }
-

@@ -162,7 +162,11 @@ impl BlockOperator {
         self.off.push(PairCoupling { n: [n.x, n.y, n.z], ..Default::default() });
         self.pairs.push((p as u32, q as u32, k as u32));
         let (head, tail) = self.diag.split_at_mut(q * DD);
-        PairBlocksMut { pp: as_block(&mut head[p * DD..(p + 1) * DD]), qq: as_block(&mut tail[..DD]), pq: self.off.last_mut().expect("just pushed") }
+        PairBlocksMut {
+            pp: as_block(&mut head[p * DD..(p + 1) * DD]),
+            qq: as_block(&mut tail[..DD]),
+            pq: self.off.last_mut().expect("just pushed"),
+        }
     }
 
     /// `y = R x`.
@@ -312,7 +316,10 @@ impl<const D: usize, const DD: usize> PairBlocksMut<'_, D, DD> {
     #[inline(always)]
     fn check_axis(&self, n: &Vec3) {
         let m = &self.pq.n;
-        debug_assert!((m[0] - n.x).abs() + (m[1] - n.y).abs() + (m[2] - n.z).abs() < SAME_AXIS, "a coupling about another axis: {m:?} and {n}");
+        debug_assert!(
+            (m[0] - n.x).abs() + (m[1] - n.y).abs() + (m[2] - n.z).abs() < SAME_AXIS,
+            "a coupling about another axis: {m:?} and {n}"
+        );
     }
 
     /// Add `x n n + y (I - n n)` at rows `r0..r0 + 3`, columns `c0..c0 + 3` of `block`

@@ -46,7 +46,8 @@ fn amd_order(n: usize, col_ptr: &[u32], row_idx: &[u32]) -> Result<(Vec<u32>, Ve
     let mut inv = vec![0u32; n];
     let g = SymbolicSparseColMatRef::new_checked(n, n, col_ptr, None, row_idx);
     let mut mem = MemBuffer::new(amd::order_scratch::<u32>(n, row_idx.len()));
-    amd::order(&mut fwd, &mut inv, g, amd::Control::default(), MemStack::new(&mut mem)).map_err(|e| format!("AMD ordering failed: {e:?}"))?;
+    amd::order(&mut fwd, &mut inv, g, amd::Control::default(), MemStack::new(&mut mem))
+        .map_err(|e| format!("AMD ordering failed: {e:?}"))?;
     Ok((fwd, inv))
 }
 
@@ -160,7 +161,15 @@ fn metis_order(n: usize, col_ptr: &[u32], row_idx: &[u32]) -> Result<(Vec<u32>, 
     // perm and iperm n, options METIS_NOPTIONS), all valid for the duration of the calls.
     let status = unsafe {
         metis_sys::METIS_SetDefaultOptions(options.as_mut_ptr());
-        metis_sys::METIS_NodeND(&mut nv, xadj.as_mut_ptr(), adjncy.as_mut_ptr(), std::ptr::null_mut(), options.as_mut_ptr(), perm.as_mut_ptr(), iperm.as_mut_ptr())
+        metis_sys::METIS_NodeND(
+            &mut nv,
+            xadj.as_mut_ptr(),
+            adjncy.as_mut_ptr(),
+            std::ptr::null_mut(),
+            options.as_mut_ptr(),
+            perm.as_mut_ptr(),
+            iperm.as_mut_ptr(),
+        )
     };
     if status != metis_sys::rstatus_et_METIS_OK {
         return Err(format!("METIS_NodeND failed with status {status}"));
@@ -212,7 +221,9 @@ mod tests {
         let (n, cp, ri) = grid_graph(m, m, true);
         let alone = order(FillOrdering::Metis, n, &cp, &ri).unwrap();
         std::thread::scope(|scope| {
-            let handles: Vec<_> = (0..4).map(|_| scope.spawn(|| (0..8).map(|_| order(FillOrdering::Metis, n, &cp, &ri).unwrap()).collect::<Vec<_>>())).collect();
+            let handles: Vec<_> = (0..4)
+                .map(|_| scope.spawn(|| (0..8).map(|_| order(FillOrdering::Metis, n, &cp, &ri).unwrap()).collect::<Vec<_>>()))
+                .collect();
             for h in handles {
                 for o in h.join().unwrap() {
                     assert_eq!(o, alone, "a concurrent METIS ordering differs from the sequential one");

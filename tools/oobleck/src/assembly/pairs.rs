@@ -227,7 +227,17 @@ impl PairList {
     /// with velocities `v` over `dt` (module docs of [`crate::contact::law`]); new contacts
     /// start with unstretched springs, opened ones are dropped. Empty when no histories are kept.
     #[allow(clippy::too_many_arguments)]
-    pub(super) fn advance_histories(&self, model: &BalanceModel, box0: &SimBox, x0: &[Vec3], box1: &SimBox, x1: &[Vec3], radius: &[f64], v: &Velocities, dt: f64) -> Vec<Option<ContactHistory>> {
+    pub(super) fn advance_histories(
+        &self,
+        model: &BalanceModel,
+        box0: &SimBox,
+        x0: &[Vec3],
+        box1: &SimBox,
+        x1: &[Vec3],
+        radius: &[f64],
+        v: &Velocities,
+        dt: f64,
+    ) -> Vec<Option<ContactHistory>> {
         if !model.contact.tracks_history() {
             return Vec::new();
         }

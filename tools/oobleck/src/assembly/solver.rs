@@ -7,10 +7,12 @@
 //! ordering and symbolic analysis are redone only when the pattern is rebuilt.
 
 use super::operator::BlockOperator;
+use super::ordering::{self, FillOrdering};
 use super::pattern::BlockPattern;
 use faer::dyn_stack::{MemBuffer, MemStack};
-use super::ordering::{self, FillOrdering};
-use faer::sparse::linalg::cholesky::{factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering};
+use faer::sparse::linalg::cholesky::{
+    factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
+};
 use faer::sparse::{SparseColMatRef, SymbolicSparseColMatRef};
 use faer::{Conj, MatMut, Par, Side};
 use thiserror::Error;
@@ -88,18 +90,38 @@ struct Factor<T> {
 impl<T: faer::traits::ComplexField + Copy + Default> Factor<T> {
     /// Storage for a factor of `symbolic`, with a right-hand side of `rhs_len` entries.
     fn new(symbolic: &SymbolicCholesky<u32>, par: Par, rhs_len: usize) -> Self {
-        Factor { l_values: vec![T::default(); symbolic.len_val()], mem: MemBuffer::new(symbolic.solve_in_place_scratch::<T>(1, par)), rhs: vec![T::default(); rhs_len], scratch: Vec::new() }
+        Factor {
+            l_values: vec![T::default(); symbolic.len_val()],
+            mem: MemBuffer::new(symbolic.solve_in_place_scratch::<T>(1, par)),
+            rhs: vec![T::default(); rhs_len],
+            scratch: Vec::new(),
+        }
     }
 
     /// Numeric factorisation of `a` into `l_values`. The factorisation's scratch (of the
     /// order of the largest frontal matrix: for a subdomain of 500 particles 0.65 MB, 40 %
     /// of its single-precision factor) lives only during the call, so the many
     /// subdomain factors do not each keep one.
-    fn factorize(&mut self, symbolic: &SymbolicCholesky<u32>, a: SparseColMatRef<'_, u32, T>, par: Par) -> Result<(), faer::linalg::cholesky::llt::factor::LltError> {
+    fn factorize(
+        &mut self,
+        symbolic: &SymbolicCholesky<u32>,
+        a: SparseColMatRef<'_, u32, T>,
+        par: Par,
+    ) -> Result<(), faer::linalg::cholesky::llt::factor::LltError> {
         // released after packing a bfloat16 copy (CholeskySolver::factorize_single)
         self.l_values.resize(symbolic.len_val(), T::default());
         let mut scratch = MemBuffer::new(symbolic.factorize_numeric_llt_scratch::<T>(par, Default::default()));
-        symbolic.factorize_numeric_llt::<T>(&mut self.l_values, a, Side::Upper, Default::default(), par, MemStack::new(&mut scratch), Default::default()).map(|_| ())
+        symbolic
+            .factorize_numeric_llt::<T>(
+                &mut self.l_values,
+                a,
+                Side::Upper,
+                Default::default(),
+                par,
+                MemStack::new(&mut scratch),
+                Default::default(),
+            )
+            .map(|_| ())
     }
 }
 
@@ -430,7 +452,12 @@ mod tests {
             let single = solver.single.as_mut().unwrap();
             let mut x: Vec<f32> = b.iter().map(|&v| v as f32).collect();
             let llt = LltRef::<u32, f32>::new(&solver.symbolic, l);
-            llt.solve_in_place_with_conj(Conj::No, MatMut::from_column_major_slice_mut(&mut x, dim, 1), solver.par, MemStack::new(&mut single.mem));
+            llt.solve_in_place_with_conj(
+                Conj::No,
+                MatMut::from_column_major_slice_mut(&mut x, dim, 1),
+                solver.par,
+                MemStack::new(&mut single.mem),
+            );
             x.iter().map(|&v| v as f64).collect()
         };
         solver.factorize_single(&pattern, &values, SingleStorage::F32).unwrap();
@@ -448,7 +475,11 @@ mod tests {
         solver.apply_inverse(&mut packed);
         let rounded: Vec<f32> = l32.iter().map(|&v| half::bf16::from_f32(v).to_f32()).collect();
         let theirs = faer_solve(&mut solver, &rounded);
-        assert!(max_diff(&packed, &theirs) < 1e-5, "bfloat16 against faer's f32 solve of the rounded factor: {:.2e}", max_diff(&packed, &theirs));
+        assert!(
+            max_diff(&packed, &theirs) < 1e-5,
+            "bfloat16 against faer's f32 solve of the rounded factor: {:.2e}",
+            max_diff(&packed, &theirs)
+        );
         let vs_f32 = max_diff(&packed, &ours);
         assert!(vs_f32 > 1e-5 && vs_f32 < 0.05, "bfloat16 against the f32 factor: {vs_f32:.2e}");
     }

@@ -73,7 +73,14 @@ impl Preconditioner {
             SolverMethod::Auto => n > AUTO_DIRECT_MAX_PARTICLES,
         };
         Ok(if subdomains {
-            Preconditioner::Subdomains(SubdomainPreconditioner::new(n, model.d, pairs, model.subdomain_size, model.subdomain_overlap, model.ordering))
+            Preconditioner::Subdomains(SubdomainPreconditioner::new(
+                n,
+                model.d,
+                pairs,
+                model.subdomain_size,
+                model.subdomain_overlap,
+                model.ordering,
+            ))
         } else {
             let pattern = BlockPattern::new(n, model.d, pairs);
             let solver = CholeskySolver::analyse(&pattern, model.ordering)?;
@@ -220,7 +227,9 @@ impl SolveStrategy {
     /// assembly. Needs the direct method.
     pub(super) fn factorize_exact(&mut self, op: &BlockOperator) -> Result<(), BalanceError> {
         if !self.preconditioner.is_direct() {
-            return Err(BalanceError::Solve(SolveError::Analysis("Brownian forces need the direct factor: set solver.method = \"direct\"".into())));
+            return Err(BalanceError::Solve(SolveError::Analysis(
+                "Brownian forces need the direct factor: set solver.method = \"direct\"".into(),
+            )));
         }
         let t = std::time::Instant::now();
         self.preconditioner.direct().factorize(op)?;

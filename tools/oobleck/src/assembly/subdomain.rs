@@ -73,7 +73,19 @@ impl SubdomainPreconditioner {
         for (k, &(p, _)) in pairs.iter().enumerate() {
             pairs_of[p as usize].push(k as u32);
         }
-        SubdomainPreconditioner { d, n, size: size.max(1), overlap, fill_ordering, pairs: pairs.to_vec(), pairs_of, parts: Vec::new(), cut: 0, sum: vec![0.0; n * d], values: Vec::new() }
+        SubdomainPreconditioner {
+            d,
+            n,
+            size: size.max(1),
+            overlap,
+            fill_ordering,
+            pairs: pairs.to_vec(),
+            pairs_of,
+            parts: Vec::new(),
+            cut: 0,
+            sum: vec![0.0; n * d],
+            values: Vec::new(),
+        }
     }
 
     /// Number of subdomains.
@@ -88,7 +100,11 @@ impl SubdomainPreconditioner {
 
     /// Fraction of the interacting pairs of `op` in no subdomain after the last split.
     pub fn cut_fraction(&self, op: &BlockOperator) -> f64 {
-        if op.pair_count() == 0 { 0.0 } else { self.cut as f64 / op.pair_count() as f64 }
+        if op.pair_count() == 0 {
+            0.0
+        } else {
+            self.cut as f64 / op.pair_count() as f64
+        }
     }
 
     /// Split the particles so that the cut pairs of `op` are the weakly coupled ones, grow
@@ -140,7 +156,12 @@ impl SubdomainPreconditioner {
                 local[i as usize] = l as u32;
             }
             // the pairs with both particles here, in the order of the global list
-            let mut inside: Vec<u32> = particles.iter().flat_map(|&i| &self.pairs_of[i as usize]).copied().filter(|&k| local[self.pairs[k as usize].1 as usize] != CUT).collect();
+            let mut inside: Vec<u32> = particles
+                .iter()
+                .flat_map(|&i| &self.pairs_of[i as usize])
+                .copied()
+                .filter(|&k| local[self.pairs[k as usize].1 as usize] != CUT)
+                .collect();
             inside.sort_unstable();
             let mut pairs = Vec::with_capacity(inside.len());
             let mut local_pairs = Vec::with_capacity(inside.len());

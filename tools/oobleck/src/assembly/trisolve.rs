@@ -22,7 +22,8 @@ const LANES: usize = 8;
 /// `symbolic`, in the factor's (permuted) ordering; `scratch` grows as needed.
 pub fn solve_llt_in_place<V: FactorValue>(symbolic: &SymbolicSupernodalCholesky<u32>, l: &[V], x: &mut [f32], scratch: &mut Vec<f32>) {
     let (begin, end) = (symbolic.supernode_begin(), symbolic.supernode_end());
-    let (row_ptr, val_ptr, rows, len) = (symbolic.col_ptr_for_row_idx(), symbolic.col_ptr_for_val(), symbolic.row_idx(), symbolic.nnz_per_super());
+    let (row_ptr, val_ptr, rows, len) =
+        (symbolic.col_ptr_for_row_idx(), symbolic.col_ptr_for_val(), symbolic.row_idx(), symbolic.nnz_per_super());
     let supernodes = symbolic.n_supernodes();
     // the block of supernode k: (first column, columns, rows, its row pattern, its values)
     let block = |k: usize| {

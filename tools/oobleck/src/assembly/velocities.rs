@@ -58,4 +58,3 @@ pub struct DeterministicParts {
     pub s_rate: f64,
     pub s_force: f64,
 }
-

@@ -74,6 +74,10 @@ fn rodrigues(v: &Vec3, k: &Vec3, c: f64, s: f64) -> Vec3 {
 impl ContactHistory {
     /// The history turned with the pair (see [`carry`]).
     pub fn carried(&self, n_old: &Vec3, n_new: &Vec3, twist: f64) -> Self {
-        ContactHistory { stretch: carry(&self.stretch, n_old, n_new, twist), roll: carry(&self.roll, n_old, n_new, twist), state: self.state }
+        ContactHistory {
+            stretch: carry(&self.stretch, n_old, n_new, twist),
+            roll: carry(&self.roll, n_old, n_new, twist),
+            state: self.state,
+        }
     }
 }

@@ -10,8 +10,8 @@
 //! Units of `a` per unit time.
 
 use super::geometry::ContactGeometry;
-use oobleck_geometry::Vec3;
 use nalgebra::Matrix3;
+use oobleck_geometry::Vec3;
 
 /// The non-affine velocities of the two spheres of a pair and the imposed rate of strain.
 #[derive(Clone, Copy, Debug)]

@@ -229,7 +229,8 @@ impl ContactLaw {
             let load = self.load(g);
             let xi = h.stretch.norm();
             let sliding = xi > 0.0
-                && (kt * xi > f.mu_static * load || (h.state == ContactState::Sliding && kt * xi >= f.mu_dynamic * load * (1.0 - COULOMB_TOLERANCE)));
+                && (kt * xi > f.mu_static * load
+                    || (h.state == ContactState::Sliding && kt * xi >= f.mu_dynamic * load * (1.0 - COULOMB_TOLERANCE)));
             if sliding {
                 cf.state = ContactState::Sliding;
                 cf.tangential = -h.stretch * (f.mu_dynamic * load / xi);
@@ -251,7 +252,15 @@ impl ContactLaw {
     /// velocities `m` (at the start geometry `g0`), turn the stretches into the end
     /// geometry `g1` (`spin`: the pair's mean total angular velocity, for the twist), and
     /// apply the Coulomb limits at the end load. None when the contact has opened.
-    pub fn advance(&self, h: &ContactHistory, g0: &ContactGeometry, g1: &ContactGeometry, m: &PairMotion, spin: &Vec3, dt: f64) -> Option<ContactHistory> {
+    pub fn advance(
+        &self,
+        h: &ContactHistory,
+        g0: &ContactGeometry,
+        g1: &ContactGeometry,
+        m: &PairMotion,
+        spin: &Vec3,
+        dt: f64,
+    ) -> Option<ContactHistory> {
         if !self.in_contact(g1, true) {
             return None;
         }

@@ -67,7 +67,17 @@ impl LfdemDashpot {
     /// a1-normalisation): X^A, Y^A, Y^B, Y^C with the factors above, the G, H, M fields zero.
     pub fn scalars(&self, c: &NearFieldCoefficients) -> PairScalars {
         let s = c.with_factors(self.normal_factor, self.log_factor);
-        PairScalars { xa11: s.xa11, xa12: s.xa12, ya11: s.ya11, ya12: s.ya12, yb11: s.yb11, yb12: s.yb12, yc11: s.yc11, yc12: s.yc12, ..PairScalars::default() }
+        PairScalars {
+            xa11: s.xa11,
+            xa12: s.xa12,
+            ya11: s.ya11,
+            ya12: s.ya12,
+            yb11: s.yb11,
+            yb12: s.yb12,
+            yc11: s.yc11,
+            yc12: s.yc12,
+            ..PairScalars::default()
+        }
     }
 
     /// The dashpot of a pair of radii `a_p`, `a_q` (units of a) along `n` (from p to q), from

@@ -25,8 +25,8 @@
 
 use super::scalars::PairScalars;
 use super::tensors::*;
-use oobleck_geometry::Vec3;
 use nalgebra::Matrix3;
+use oobleck_geometry::Vec3;
 
 /// Scale of A (normalised by 6 pi eta a1) in rate units: `a1`.
 #[inline]
@@ -91,7 +91,15 @@ impl PairView {
     /// of [`super::tensors`] (`g_dot_u`, `h_dot_w`, `m_colon_e`) summed before they are built:
     /// all of them are `alpha n n + beta I + n w^T + w n^T`, so only `alpha`, `beta` and
     /// `w` are accumulated (tested against the sum of the separate tensors).
-    fn stresslet(&self, du_self: &Vec3, du_other: &Vec3, dw_self: &Vec3, dw_other: &Vec3, e: &Matrix3<f64>, convention: StressletConvention) -> Matrix3<f64> {
+    fn stresslet(
+        &self,
+        du_self: &Vec3,
+        du_other: &Vec3,
+        dw_self: &Vec3,
+        dw_other: &Vec3,
+        e: &Matrix3<f64>,
+        convention: StressletConvention,
+    ) -> Matrix3<f64> {
         let (s, n) = (&self.s, &self.n);
         let (sg, sh, sm) = (scale_bg(self.a1), scale_ch(self.a1), scale_m(self.a1));
         // the rotation term's coefficients: Y^H, or that code's Y^M in their place
@@ -264,7 +272,15 @@ impl PairResistance {
     }
 
     /// Lubrication stresslets of p and q in a given [`StressletConvention`].
-    pub fn stresslets_with(&self, du_p: &Vec3, du_q: &Vec3, dw_p: &Vec3, dw_q: &Vec3, e: &Matrix3<f64>, convention: StressletConvention) -> (Matrix3<f64>, Matrix3<f64>) {
+    pub fn stresslets_with(
+        &self,
+        du_p: &Vec3,
+        du_q: &Vec3,
+        dw_p: &Vec3,
+        dw_q: &Vec3,
+        e: &Matrix3<f64>,
+        convention: StressletConvention,
+    ) -> (Matrix3<f64>, Matrix3<f64>) {
         (self.p.stresslet(du_p, du_q, dw_p, dw_q, e, convention), self.q.stresslet(du_q, du_p, dw_q, dw_p, e, convention))
     }
 

@@ -351,12 +351,7 @@ impl NearFieldCoefficients {
             ym12: g5_ym(l),
         };
         let log_y = PairScalars { xa11: 0.0, xa12: 0.0, xg11: 0.0, xg12: 0.0, xm11: 0.0, xm12: 0.0, ..log };
-        NearFieldCoefficients {
-            lambda,
-            singular,
-            log,
-            log_y,
-        }
+        NearFieldCoefficients { lambda, singular, log, log_y }
     }
 
     /// The size ratio `lambda = a2 / a1` these coefficients were built for (dimensionless).
@@ -386,10 +381,7 @@ impl NearFieldCoefficients {
     /// `xi_eff > 1` the log terms change sign, which is the caller's business (cut-off choice).
     /// Returns dimensionless scalars in the normalisation of [`PairScalars`].
     pub fn evaluate(&self, xi_eff: f64, level: LubricationLevel) -> PairScalars {
-        debug_assert!(
-            xi_eff > 0.0,
-            "NearFieldCoefficients::evaluate: xi_eff must be > 0, got {xi_eff}"
-        );
+        debug_assert!(xi_eff > 0.0, "NearFieldCoefficients::evaluate: xi_eff must be > 0, got {xi_eff}");
         let inv = 1.0 / xi_eff;
         match level {
             LubricationLevel::Squeeze => self.singular.combine(inv, &PairScalars::default(), 0.0),

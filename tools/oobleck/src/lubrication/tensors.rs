@@ -15,8 +15,8 @@
 //! dimensional prefactors; the caller multiplies by the scalar function and by
 //! the dimensional scale (`6 pi eta a1`, `4 pi eta a1^2`, ...).
 
-use oobleck_geometry::Vec3;
 use nalgebra::Matrix3;
+use oobleck_geometry::Vec3;
 
 /// `n n^T`.
 #[inline]
@@ -103,10 +103,9 @@ mod tests {
         let g = |i: usize, j: usize, k: usize| {
             x * (n[i] * n[j] - d(i, j) / 3.0) * n[k] + y * (n[i] * d(j, k) + n[j] * d(i, k) - 2.0 * n[i] * n[j] * n[k])
         };
-        let h = |i: usize, j: usize, k: usize| {
-            (0..3).map(|l| y * (n[i] * eps(j, k, l) * n[l] + n[j] * eps(i, k, l) * n[l])).sum::<f64>()
-        };
-        let (gu, ge, hw, he, bu) = (g_dot_u(x, y, &n, &u), g_colon_e(x, y, &n, &e), h_dot_w(y, &n, &w), h_colon_e(y, &n, &e), b_tensor(y, &n) * u);
+        let h = |i: usize, j: usize, k: usize| (0..3).map(|l| y * (n[i] * eps(j, k, l) * n[l] + n[j] * eps(i, k, l) * n[l])).sum::<f64>();
+        let (gu, ge, hw, he, bu) =
+            (g_dot_u(x, y, &n, &u), g_colon_e(x, y, &n, &e), h_dot_w(y, &n, &w), h_colon_e(y, &n, &e), b_tensor(y, &n) * u);
         for i in 0..3 {
             let b: f64 = (0..3).flat_map(|j| (0..3).map(move |k| (j, k))).map(|(j, k)| y * eps(i, j, k) * n[k] * u[j]).sum();
             assert!((bu[i] - b).abs() < 1e-12);
@@ -126,7 +125,10 @@ mod tests {
                 for k in 0..3 {
                     for l in 0..3 {
                         let mx = 1.5 * x * (n[i] * n[j] - d(i, j) / 3.0) * (n[k] * n[l] - d(k, l) / 3.0);
-                        let my = 0.5 * y * (n[i] * d(j, l) * n[k] + n[j] * d(i, l) * n[k] + n[i] * d(j, k) * n[l] + n[j] * d(i, k) * n[l] - 4.0 * n[i] * n[j] * n[k] * n[l]);
+                        let my = 0.5
+                            * y
+                            * (n[i] * d(j, l) * n[k] + n[j] * d(i, l) * n[k] + n[i] * d(j, k) * n[l] + n[j] * d(i, k) * n[l]
+                                - 4.0 * n[i] * n[j] * n[k] * n[l]);
                         m += (mx + my) * e[(k, l)];
                     }
                 }

@@ -179,7 +179,15 @@ pub struct ContactScene {
 
 impl Default for ContactScene {
     fn default() -> Self {
-        ContactScene { model: ContactModel::Spring, kn: 1e4, tau: 1e-3, cohesion: 0.0, adapt_strain: 0.0, overlap_target: 0.05, stretch_target: 0.05 }
+        ContactScene {
+            model: ContactModel::Spring,
+            kn: 1e4,
+            tau: 1e-3,
+            cohesion: 0.0,
+            adapt_strain: 0.0,
+            overlap_target: 0.05,
+            stretch_target: 0.05,
+        }
     }
 }
 
@@ -393,7 +401,17 @@ pub struct SolverScene {
 
 impl Default for SolverScene {
     fn default() -> Self {
-        SolverScene { ordering: crate::assembly::ordering::FillOrdering::Metis, reuse_max_iter: 20, reuse_tol: DEFAULT_REUSE_TOL, refactor_after: 5, factor_precision: FactorPrecision::Auto, method: SolverMethod::Auto, subdomain_size: 250, subdomain_max_iter: 500, subdomain_overlap: 0 }
+        SolverScene {
+            ordering: crate::assembly::ordering::FillOrdering::Metis,
+            reuse_max_iter: 20,
+            reuse_tol: DEFAULT_REUSE_TOL,
+            refactor_after: 5,
+            factor_precision: FactorPrecision::Auto,
+            method: SolverMethod::Auto,
+            subdomain_size: 250,
+            subdomain_max_iter: 500,
+            subdomain_overlap: 0,
+        }
     }
 }
 
@@ -465,7 +483,6 @@ pub struct Scene {
     pub output: OutputScene,
 }
 
-
 /// A scene that cannot be used, naming the field and the allowed range.
 #[derive(Debug, Error)]
 pub enum SceneError {
@@ -487,9 +504,8 @@ impl Scene {
     /// Parse a scene from TOML text, apply `key=value` overrides, validate.
     /// `file` names the source in error messages.
     pub fn from_toml(text: &str, overrides: &[String], file: &str) -> Result<Scene, SceneError> {
-        let mut tree: toml::Table = text
-            .parse()
-            .map_err(|e: toml::de::Error| SceneError::Parse { file: file.into(), message: e.to_string() })?;
+        let mut tree: toml::Table =
+            text.parse().map_err(|e: toml::de::Error| SceneError::Parse { file: file.into(), message: e.to_string() })?;
         crate::scene_suggest::check_keys(&tree, text, overrides, file)?;
         for ov in overrides {
             apply_override(&mut tree, ov)?;
@@ -544,7 +560,12 @@ impl Scene {
         let ct = &self.control;
         let mut last = 0.0;
         for st in &ct.steps {
-            check("control.steps.from", st.from, st.from > last && st.from < self.time.strain, "(previous step's from, time.strain), increasing")?;
+            check(
+                "control.steps.from",
+                st.from,
+                st.from > last && st.from < self.time.strain,
+                "(previous step's from, time.strain), increasing",
+            )?;
             check("control.steps.value", st.value, st.value > 0.0 && st.value <= 1e6, "(0, 1e6]")?;
             last = st.from;
         }
@@ -564,7 +585,10 @@ impl Scene {
                     return bad("control.mode = \"stress\" needs a force unit that does not depend on the shear rate: set control.units = \"repulsion\", \"critical-load\" or \"brownian\"".into());
                 }
                 if ct.mode == ControlMode::Rate && !ct.steps.is_empty() {
-                    return bad("control.steps change the shear rate, but in control.units = \"rate\" the shear rate is the unit; use a force unit".into());
+                    return bad(
+                        "control.steps change the shear rate, but in control.units = \"rate\" the shear rate is the unit; use a force unit"
+                            .into(),
+                    );
                 }
                 if ct.shear_rate != 1.0 {
                     return bad(format!("control.shear_rate = {} but in control.units = \"rate\" the shear rate is the unit (1); use a force unit to vary it", ct.shear_rate));
@@ -572,16 +596,25 @@ impl Scene {
             }
             UnitSystem::Repulsion => {
                 if self.repulsion.force != 1.0 {
-                    return bad(format!("control.units = \"repulsion\" makes repulsion.force the force unit, so it must be 1 (it is {})", self.repulsion.force));
+                    return bad(format!(
+                        "control.units = \"repulsion\" makes repulsion.force the force unit, so it must be 1 (it is {})",
+                        self.repulsion.force
+                    ));
                 }
             }
             UnitSystem::Brownian => {}
             UnitSystem::CriticalLoad => {
                 if self.friction.critical_load != 1.0 {
-                    return bad(format!("control.units = \"critical-load\" makes friction.critical_load the force unit, so it must be 1 (it is {})", self.friction.critical_load));
+                    return bad(format!(
+                        "control.units = \"critical-load\" makes friction.critical_load the force unit, so it must be 1 (it is {})",
+                        self.friction.critical_load
+                    ));
                 }
                 if self.friction.mu == 0.0 {
-                    return bad("control.units = \"critical-load\" needs friction (friction.mu > 0): the critical load only switches friction on".into());
+                    return bad(
+                        "control.units = \"critical-load\" needs friction (friction.mu > 0): the critical load only switches friction on"
+                            .into(),
+                    );
                 }
             }
         }
@@ -659,7 +692,10 @@ impl Scene {
         };
         Err(SceneError::Inconsistent {
             file: file.into(),
-            message: format!("hydro.one_body = \"{}\" at the packing's phi = {phi:.4}: the one-body drag is not positive, {why}", one_body_name(self.hydro.one_body)),
+            message: format!(
+                "hydro.one_body = \"{}\" at the packing's phi = {phi:.4}: the one-body drag is not positive, {why}",
+                one_body_name(self.hydro.one_body)
+            ),
         })
     }
 
@@ -687,7 +723,9 @@ impl Scene {
             }
         }
         if self.hydro.regularisation != Regularisation::Shift {
-            return bad("contact.model = \"lfdem\": that code evaluates lubrication at xi + delta: set hydro.regularisation = \"shift\"".into());
+            return bad(
+                "contact.model = \"lfdem\": that code evaluates lubrication at xi + delta: set hydro.regularisation = \"shift\"".into()
+            );
         }
         if self.has_friction() && self.friction.tau_t > 0.0 {
             return bad(format!("friction.tau_t = {}: contact.model = \"lfdem\" has no separate tangential dashpot (that code refuses one with lubrication: its tangential in-contact resistance is the pair's log(1/delta) blocks); set friction.tau_t = 0", self.friction.tau_t));
@@ -765,7 +803,8 @@ mod tests {
     /// code's lubrication levels and settings, the retired spring-dashpot).
     #[test]
     fn hydro_and_lfdem_guards() {
-        let err = |set: &[&str]| Scene::from_toml("", &set.iter().map(|s| s.to_string()).collect::<Vec<_>>(), "g.toml").unwrap_err().to_string();
+        let err =
+            |set: &[&str]| Scene::from_toml("", &set.iter().map(|s| s.to_string()).collect::<Vec<_>>(), "g.toml").unwrap_err().to_string();
         let ok = |set: &[&str]| Scene::from_toml("", &set.iter().map(|s| s.to_string()).collect::<Vec<_>>(), "g.toml").unwrap();
         let e = err(&["hydro.xi_max=1.5"]);
         assert!(e.contains("hydro.xi_max") && e.contains("1 - hydro.delta") && e.contains("g.toml"), "{e}");
@@ -802,13 +841,23 @@ mod tests {
         assert_eq!(Scene::default().thermal_energy(), None, "off by default");
         let s = Scene::from_toml("", &ov(&["brownian.pe=20", "time.integrator=midpoint"]), "x").unwrap();
         assert_eq!(s.thermal_energy(), Some(0.05));
-        let s = Scene::from_toml("", &ov(&["control.units=brownian", "control.mode=stress", "control.stress=30", "time.integrator=midpoint"]), "x").unwrap();
+        let s = Scene::from_toml(
+            "",
+            &ov(&["control.units=brownian", "control.mode=stress", "control.stress=30", "time.integrator=midpoint"]),
+            "x",
+        )
+        .unwrap();
         assert_eq!(s.thermal_energy(), Some(1.0));
         let e = Scene::from_toml("", &ov(&["brownian.pe=20"]), "x").unwrap_err().to_string();
         assert!(e.contains("time.integrator") && e.contains("midpoint"), "{e}");
-        let e = Scene::from_toml("", &ov(&["control.units=brownian", "brownian.pe=20", "time.integrator=midpoint"]), "x").unwrap_err().to_string();
+        let e = Scene::from_toml("", &ov(&["control.units=brownian", "brownian.pe=20", "time.integrator=midpoint"]), "x")
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("brownian.pe") && e.contains("control.shear_rate"), "{e}");
-        let e = Scene::from_toml("", &ov(&["control.units=repulsion", "repulsion.force=1", "brownian.pe=20", "time.integrator=midpoint"]), "x").unwrap_err().to_string();
+        let e =
+            Scene::from_toml("", &ov(&["control.units=repulsion", "repulsion.force=1", "brownian.pe=20", "time.integrator=midpoint"]), "x")
+                .unwrap_err()
+                .to_string();
         assert!(e.contains("brownian.pe") && e.contains("\"brownian\""), "{e}");
         let e = Scene::from_toml("", &ov(&["brownian.step_disp=0.5"]), "x").unwrap_err().to_string();
         assert!(e.contains("brownian.step_disp") && e.contains("(0, 0.2]"), "{e}");

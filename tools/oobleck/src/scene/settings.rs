@@ -282,7 +282,11 @@ pub fn reference_markdown() -> String {
             s.range.map(|r| format!("`{r}`")).unwrap_or_default()
         };
         let unit = if s.unit == "1" { "" } else { s.unit };
-        out.push_str(&format!("| `{name}` | `{}` | {allowed} | {unit} | {} |\n", value_text(&tree, s.key), doc_text(s).replace('|', "\\|")));
+        out.push_str(&format!(
+            "| `{name}` | `{}` | {allowed} | {unit} | {} |\n",
+            value_text(&tree, s.key),
+            doc_text(s).replace('|', "\\|")
+        ));
     }
     out
 }
@@ -290,15 +294,16 @@ pub fn reference_markdown() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::scene::{ContactModel, ControlMode, FactorPrecision, Integrator, Lubrication, OneBody, Regularisation, Scene, SolverMethod};
     use crate::assembly::ordering::FillOrdering;
+    use crate::scene::{ContactModel, ControlMode, FactorPrecision, Integrator, Lubrication, OneBody, Regularisation, Scene, SolverMethod};
     use oobleck_formats::UnitSystem;
 
     /// The keys of the table are exactly those of the scene structs, once each.
     #[test]
     fn table_covers_every_field_once() {
         let tree = toml::Table::try_from(Scene::default()).unwrap();
-        let mut fields: Vec<String> = tree.iter().flat_map(|(s, v)| v.as_table().unwrap().keys().map(move |k| format!("{s}.{k}"))).collect();
+        let mut fields: Vec<String> =
+            tree.iter().flat_map(|(s, v)| v.as_table().unwrap().keys().map(move |k| format!("{s}.{k}"))).collect();
         let mut keys: Vec<String> = SETTINGS.iter().map(|s| s.key.to_string()).collect();
         fields.sort();
         keys.sort();
@@ -341,19 +346,74 @@ mod tests {
             toml::Value::try_from(v).unwrap().as_str().unwrap().to_string()
         }
         fn all<T: serde::Serialize + Copy>(vs: &[T], check: fn(T)) -> Vec<String> {
-            vs.iter().map(|&v| { check(v); name(v) }).collect()
+            vs.iter()
+                .map(|&v| {
+                    check(v);
+                    name(v)
+                })
+                .collect()
         }
         let cases: Vec<(&str, Vec<String>)> = vec![
-            ("control.mode", all(&[ControlMode::Rate, ControlMode::Stress], |v| match v { ControlMode::Rate | ControlMode::Stress => () })),
-            ("control.units", all(&[UnitSystem::Rate, UnitSystem::Repulsion, UnitSystem::CriticalLoad, UnitSystem::Brownian], |v| match v { UnitSystem::Rate | UnitSystem::Repulsion | UnitSystem::CriticalLoad | UnitSystem::Brownian => () })),
-            ("hydro.lubrication", all(&[Lubrication::None, Lubrication::Squeeze, Lubrication::Full, Lubrication::Tangential], |v| match v { Lubrication::None | Lubrication::Squeeze | Lubrication::Full | Lubrication::Tangential => () })),
-            ("hydro.regularisation", all(&[Regularisation::Shift, Regularisation::Cutoff], |v| match v { Regularisation::Shift | Regularisation::Cutoff => () })),
-            ("hydro.one_body", all(&[OneBody::Stokes, OneBody::Constant, OneBody::PhiMax, OneBody::KumarFull, OneBody::KumarSqueeze], |v| match v { OneBody::Stokes | OneBody::Constant | OneBody::PhiMax | OneBody::KumarFull | OneBody::KumarSqueeze => () })),
-            ("contact.model", all(&[ContactModel::None, ContactModel::Spring, ContactModel::Lfdem], |v| match v { ContactModel::None | ContactModel::Spring | ContactModel::Lfdem | ContactModel::SpringDashpot => () })),
-            ("time.integrator", all(&[Integrator::Euler, Integrator::PredictorCorrector, Integrator::Midpoint], |v| match v { Integrator::Euler | Integrator::PredictorCorrector | Integrator::Midpoint => () })),
-            ("solver.ordering", all(&[FillOrdering::Metis, FillOrdering::Amd], |v| match v { FillOrdering::Metis | FillOrdering::Amd => () })),
-            ("solver.factor_precision", all(&[FactorPrecision::Double, FactorPrecision::Single, FactorPrecision::Bfloat16, FactorPrecision::Auto], |v| match v { FactorPrecision::Double | FactorPrecision::Single | FactorPrecision::Bfloat16 | FactorPrecision::Auto => () })),
-            ("solver.method", all(&[SolverMethod::Auto, SolverMethod::Direct, SolverMethod::Subdomains], |v| match v { SolverMethod::Auto | SolverMethod::Direct | SolverMethod::Subdomains => () })),
+            (
+                "control.mode",
+                all(&[ControlMode::Rate, ControlMode::Stress], |v| match v {
+                    ControlMode::Rate | ControlMode::Stress => (),
+                }),
+            ),
+            (
+                "control.units",
+                all(&[UnitSystem::Rate, UnitSystem::Repulsion, UnitSystem::CriticalLoad, UnitSystem::Brownian], |v| match v {
+                    UnitSystem::Rate | UnitSystem::Repulsion | UnitSystem::CriticalLoad | UnitSystem::Brownian => (),
+                }),
+            ),
+            (
+                "hydro.lubrication",
+                all(&[Lubrication::None, Lubrication::Squeeze, Lubrication::Full, Lubrication::Tangential], |v| match v {
+                    Lubrication::None | Lubrication::Squeeze | Lubrication::Full | Lubrication::Tangential => (),
+                }),
+            ),
+            (
+                "hydro.regularisation",
+                all(&[Regularisation::Shift, Regularisation::Cutoff], |v| match v {
+                    Regularisation::Shift | Regularisation::Cutoff => (),
+                }),
+            ),
+            (
+                "hydro.one_body",
+                all(&[OneBody::Stokes, OneBody::Constant, OneBody::PhiMax, OneBody::KumarFull, OneBody::KumarSqueeze], |v| match v {
+                    OneBody::Stokes | OneBody::Constant | OneBody::PhiMax | OneBody::KumarFull | OneBody::KumarSqueeze => (),
+                }),
+            ),
+            (
+                "contact.model",
+                all(&[ContactModel::None, ContactModel::Spring, ContactModel::Lfdem], |v| match v {
+                    ContactModel::None | ContactModel::Spring | ContactModel::Lfdem | ContactModel::SpringDashpot => (),
+                }),
+            ),
+            (
+                "time.integrator",
+                all(&[Integrator::Euler, Integrator::PredictorCorrector, Integrator::Midpoint], |v| match v {
+                    Integrator::Euler | Integrator::PredictorCorrector | Integrator::Midpoint => (),
+                }),
+            ),
+            (
+                "solver.ordering",
+                all(&[FillOrdering::Metis, FillOrdering::Amd], |v| match v {
+                    FillOrdering::Metis | FillOrdering::Amd => (),
+                }),
+            ),
+            (
+                "solver.factor_precision",
+                all(&[FactorPrecision::Double, FactorPrecision::Single, FactorPrecision::Bfloat16, FactorPrecision::Auto], |v| match v {
+                    FactorPrecision::Double | FactorPrecision::Single | FactorPrecision::Bfloat16 | FactorPrecision::Auto => (),
+                }),
+            ),
+            (
+                "solver.method",
+                all(&[SolverMethod::Auto, SolverMethod::Direct, SolverMethod::Subdomains], |v| match v {
+                    SolverMethod::Auto | SolverMethod::Direct | SolverMethod::Subdomains => (),
+                }),
+            ),
         ];
         let listed: Vec<&str> = SETTINGS.iter().filter(|s| !s.choices.is_empty()).map(|s| s.key).collect();
         assert_eq!(listed.len(), cases.len(), "every choice setting is checked here");

@@ -2,7 +2,13 @@
 /// Random sequential addition of `n` spheres with radii alternating 1 and `ratio`
 /// in a cubic box of edge `l`, keeping every gap >= `min_gap`; deterministic in `seed`.
 #[allow(dead_code)]
-pub fn random_spheres(n: usize, l: f64, ratio: f64, min_gap: f64, seed: u64) -> (oobleck_geometry::SimBox, oobleck_geometry::particles::Particles) {
+pub fn random_spheres(
+    n: usize,
+    l: f64,
+    ratio: f64,
+    min_gap: f64,
+    seed: u64,
+) -> (oobleck_geometry::SimBox, oobleck_geometry::particles::Particles) {
     use rand::{Rng, SeedableRng};
     let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
     let simbox = oobleck_geometry::SimBox::new_3d(l, l, l);

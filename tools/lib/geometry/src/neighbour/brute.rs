@@ -7,11 +7,7 @@ use crate::Vec3;
 
 /// All pairs `(i, j)` with `i < j` whose minimum-image centre distance is below
 /// `cutoff(i, j)` (units of a), sorted lexicographically.
-pub fn brute_force_pairs(
-    simbox: &SimBox,
-    positions: &[Vec3],
-    cutoff: impl Fn(usize, usize) -> f64,
-) -> Vec<(usize, usize)> {
+pub fn brute_force_pairs(simbox: &SimBox, positions: &[Vec3], cutoff: impl Fn(usize, usize) -> f64) -> Vec<(usize, usize)> {
     let mut pairs = Vec::new();
     for i in 0..positions.len() {
         for j in i + 1..positions.len() {

@@ -139,11 +139,7 @@ impl CellList {
         mut f: impl FnMut(usize, usize, Vec3, f64),
     ) {
         assert!(self.grid.matches(simbox), "CellList::for_each_pair: box differs from the one binned; call rebuild");
-        assert_eq!(
-            positions.len(),
-            self.members.len(),
-            "CellList::for_each_pair: positions differ in length from those binned"
-        );
+        assert_eq!(positions.len(), self.members.len(), "CellList::for_each_pair: positions differ in length from those binned");
         let [nx, ny, _] = self.grid.n;
         let cells = self.grid.len();
         let max_cut2 = self.min_cell * self.min_cell;
@@ -191,12 +187,7 @@ impl CellList {
     }
 
     /// The pairs of [`CellList::for_each_pair`] collected in visiting order.
-    pub fn pairs(
-        &self,
-        simbox: &SimBox,
-        positions: &[Vec3],
-        cutoff: impl Fn(usize, usize) -> f64,
-    ) -> Vec<(usize, usize)> {
+    pub fn pairs(&self, simbox: &SimBox, positions: &[Vec3], cutoff: impl Fn(usize, usize) -> f64) -> Vec<(usize, usize)> {
         let mut out = Vec::new();
         self.for_each_pair(simbox, positions, cutoff, |i, j, _, _| out.push((i, j)));
         out
@@ -228,9 +219,7 @@ fn round_nearest(x: f64) -> f64 {
 impl Prefilter {
     fn new(simbox: &SimBox, grid: &CellGrid, min_cell: f64) -> Self {
         let periodic_z = simbox.periodic_z();
-        let big = grid.n[0] >= PREFILTER_MIN_CELLS
-            && grid.n[1] >= PREFILTER_MIN_CELLS
-            && (!periodic_z || grid.n[2] >= PREFILTER_MIN_CELLS);
+        let big = grid.n[0] >= PREFILTER_MIN_CELLS && grid.n[1] >= PREFILTER_MIN_CELLS && (!periodic_z || grid.n[2] >= PREFILTER_MIN_CELLS);
         let limit = min_cell * (1.0 + PREFILTER_SLACK);
         Prefilter {
             edges: [simbox.lx, simbox.ly, simbox.lz],

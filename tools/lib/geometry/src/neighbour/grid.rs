@@ -6,8 +6,8 @@
 //! always in the same or an adjacent cell, whatever rounding did to the binning.
 //! In the 2D mode z is a single, non-periodic layer.
 
-use crate::{Dim, SimBox};
 use crate::Vec3;
+use crate::{Dim, SimBox};
 
 /// Relative margin by which a cell edge must exceed the requested minimum (dimensionless).
 /// Protects the "closer than one cell edge" argument against round-off in the binning.

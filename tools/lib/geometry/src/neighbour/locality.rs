@@ -45,7 +45,8 @@ mod tests {
     #[test]
     fn slab_order_sorts_by_slab_then_cell() {
         let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(5);
-        let positions: Vec<Vec3> = (0..2000).map(|_| Vec3::new(rng.random::<f64>() * 30.0, rng.random::<f64>() * 30.0, rng.random::<f64>() * 30.0)).collect();
+        let positions: Vec<Vec3> =
+            (0..2000).map(|_| Vec3::new(rng.random::<f64>() * 30.0, rng.random::<f64>() * 30.0, rng.random::<f64>() * 30.0)).collect();
         let order = slab_order(&positions);
         let mut seen = vec![false; positions.len()];
         for &i in &order {

@@ -24,14 +24,7 @@ pub(crate) const UNSTAMPED: u32 = u32::MAX;
 /// `stamp` has one entry per cell; an entry equal to `tag` means "already listed".
 /// Callers pass a tag that is unique to this cell (its linear index) so the stamp
 /// array never needs clearing between cells.
-pub(crate) fn neighbour_cells(
-    grid: &CellGrid,
-    le_offset: f64,
-    c: [usize; 3],
-    tag: u32,
-    stamp: &mut [u32],
-    out: &mut Vec<u32>,
-) {
+pub(crate) fn neighbour_cells(grid: &CellGrid, le_offset: f64, c: [usize; 3], tag: u32, stamp: &mut [u32], out: &mut Vec<u32>) {
     let [nx, ny, nz] = grid.n;
     let [cx, cy, cz] = c;
     let offset_columns = le_offset / grid.h[0];
