@@ -19,8 +19,8 @@ use oobleck::fault::Fault;
 use oobleck::integrate::{ResumeError, Simulation, Snapshot, StepError};
 use oobleck::scene::Scene;
 use oobleck::stress::{stress_from_stresslets, Rheology, StressletSums};
-use oobleck_formats::schema::{interaction_columns, series_columns, RUN_OUTPUTS};
-use oobleck_formats::{FrameRef, FramesWriter, IoError, PackingFile, Provenance, TableWriter, Value};
+use oobleck_formats::schema::{interaction_columns, normal_part_indices, series_columns, InteractionRow, SeriesRow, Split, RUN_OUTPUTS};
+use oobleck_formats::{FrameRef, FramesWriter, IoError, PackingFile, Provenance, TableWriter};
 use oobleck_geometry::Vec3;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -370,39 +370,37 @@ fn drive(
                 [mean.hydro, mean.einstein, mean.contact, mean.dashpot, mean.repulsion, mean.brownian].map(|m| Rheology::of(&e_scale(&m)));
             let all = Rheology::of(&e_scale(&mean.total()));
             let eta_r = 1.0 + all.sigma_xy / gamma_dot;
-            let mut row: Vec<Value> = vec![
-                sim.strain().into(),
-                sim.time().into(),
-                gamma_dot.into(),
-                (gamma_dot + all.sigma_xy).into(),
-                avg.dt_min.into(),
-                (w / avg.steps as f64).into(),
-                eta_r.into(),
-            ];
-            row.extend(parts.iter().map(|p| Value::F64(p.sigma_xy / gamma_dot)));
-            let pick = |r: &Rheology, k: usize| [r.n1, r.n2, r.pressure][k];
-            for k in 0..3 {
-                row.push(pick(&all, k).into());
-                for idx in [0usize, 2, 3, 4, 5] {
-                    row.push(pick(&parts[idx], k).into());
-                }
+            let normal = |k: usize| Split {
+                total: [all.n1, all.n2, all.pressure][k],
+                parts: normal_part_indices().map(|i| [parts[i].n1, parts[i].n2, parts[i].pressure][k]),
+            };
+            let per_particle = |x: f64| 2.0 * x / w / n as f64;
+            let row = SeriesRow {
+                strain: sim.strain(),
+                time: sim.time(),
+                shear_rate: gamma_dot,
+                stress: gamma_dot + all.sigma_xy,
+                dt_min: avg.dt_min,
+                dt_mean: w / avg.steps as f64,
+                eta: Split { total: eta_r, parts: parts.map(|p| p.sigma_xy / gamma_dot) },
+                n1: normal(0),
+                n2: normal(1),
+                pressure: normal(2),
+                z: per_particle(avg.contacts),
+                z_frictional: per_particle(avg.frictional),
+                z_sliding: per_particle(avg.sliding),
+                max_stretch: avg.max_stretch,
+                kn: sim.stiffness().0,
+                kt: sim.stiffness().1,
+                min_gap: avg.min_gap,
+                max_overlap: avg.max_overlap,
+                interactions: avg.interactions / w,
+                steps: sim.steps() as i64,
+                rebuilds: sim.rebuilds() as i64,
+                wall_s: wall0.elapsed().as_secs_f64(),
+                cpu_s: cpu_seconds() - cpu0,
             }
-            let per_particle = |x: f64| Value::F64(2.0 * x / w / n as f64);
-            row.extend([
-                per_particle(avg.contacts),
-                per_particle(avg.frictional),
-                per_particle(avg.sliding),
-                Value::F64(avg.max_stretch),
-                Value::F64(sim.stiffness().0),
-                Value::F64(sim.stiffness().1),
-                Value::F64(avg.min_gap),
-                Value::F64(avg.max_overlap),
-                Value::F64(avg.interactions / w),
-                Value::I64(sim.steps() as i64),
-                Value::I64(sim.rebuilds() as i64),
-                Value::F64(wall0.elapsed().as_secs_f64()),
-                Value::F64(cpu_seconds() - cpu0),
-            ]);
+            .values();
             let t_out = Instant::now();
             series.push_row(&row)?;
             series.flush()?;
@@ -612,24 +610,21 @@ fn write_interactions(t: &mut TableWriter, sim: &Simulation, frame: i64, strain:
         let f = b.lubrication_forces(st, v).f_p;
         let fc = b.contact_force_on_q(st, v);
         let fc_n = fc.dot(&n);
-        t.push_row(&[
-            Value::I64(frame),
-            Value::F64(strain),
-            Value::U32(st.p),
-            Value::U32(st.q),
-            Value::F64(st.xi),
-            Value::F64(n.x),
-            Value::F64(n.y),
-            Value::F64(n.z),
-            Value::F64(f.x),
-            Value::F64(f.y),
-            Value::F64(f.z),
-            Value::F64(f.dot(&n)),
-            Value::F64(fc_n),
-            Value::F64((fc - n * fc_n).norm()),
-            Value::F64(st.repulsion),
-            Value::U32(st.contact.as_ref().map_or(0, |c| c.state.code())),
-        ])?;
+        let row = InteractionRow {
+            frame,
+            strain,
+            i: st.p,
+            j: st.q,
+            gap: st.xi,
+            normal: [n.x, n.y, n.z],
+            f_lub: [f.x, f.y, f.z],
+            f_lub_normal: f.dot(&n),
+            f_contact_normal: fc_n,
+            f_contact_tangential: (fc - n * fc_n).norm(),
+            f_repulsion: st.repulsion,
+            contact_state: st.contact.as_ref().map_or(0, |c| c.state.code()),
+        };
+        t.push_row(&row.values())?;
     }
     Ok(())
 }
