@@ -502,7 +502,7 @@ fn reused_factor_cg_matches_direct_solves() {
     direct.solver.reuse_max_iter = 0;
     direct.time.dt_fixed = 2e-3;
     direct.time.integrator = oobleck::scene::Integrator::Euler;
-    for precision in [oobleck::scene::FactorPrecision::Double, oobleck::scene::FactorPrecision::Single] {
+    for precision in [oobleck::assembly::FactorPrecision::Double, oobleck::assembly::FactorPrecision::Single] {
         let mut reuse = direct.clone();
         reuse.solver.reuse_max_iter = 20;
         reuse.solver.refactor_after = 8;

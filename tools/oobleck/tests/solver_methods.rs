@@ -3,8 +3,9 @@
 //! and the same trajectory over a short run (the reference is the direct solve with a
 //! factorisation at every solve, `solver.reuse_max_iter = 0`).
 
+use oobleck::assembly::SolverMethod;
 use oobleck::integrate::Simulation;
-use oobleck::scene::{Scene, SolverMethod};
+use oobleck::scene::Scene;
 use oobleck_geometry::Vec3;
 use oobleck_packing::{generate, PackSpec};
 

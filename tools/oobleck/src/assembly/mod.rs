@@ -20,3 +20,4 @@ mod strategy;
 mod velocities;
 mod warm_start;
 pub use balance::{BalanceError, BalanceModel, DeterministicParts, Drive, ForceBalance, PairState, SolveStats, Velocities};
+pub use model::{FactorPrecision, SolverMethod, SolverParams, DEFAULT_REUSE_TOL};

@@ -8,9 +8,10 @@ use crate::contact::ContactLaw;
 use crate::lubrication::StressletConvention;
 use crate::onebody::OneBodyFactors;
 use crate::repulsion::Repulsion;
-use crate::scene::{ContactModel, ControlMode, FactorPrecision, Lubrication, Regularisation, Scene, SolverMethod};
+use crate::scene::{ContactModel, ControlMode, Lubrication, Regularisation, Scene};
 use nalgebra::Matrix3;
 use oobleck_geometry::Vec3;
+use serde::{Deserialize, Serialize};
 
 /// Imposed rate of strain of simple shear in units of gamma_dot: `E = (e_x e_y + e_y e_x)/2`.
 pub fn shear_rate_of_strain() -> Matrix3<f64> {
@@ -42,25 +43,8 @@ pub struct BalanceModel {
     pub one_body: OneBodyFactors,
     /// Unknowns per particle: 6 when anything couples to rotation, else 3.
     pub d: usize,
-    /// Fill-reducing ordering of the Cholesky factorisation.
-    pub ordering: super::ordering::FillOrdering,
-    /// Reuse the last Cholesky factor as a conjugate-gradient preconditioner, refactorising
-    /// only when CG needs more than `reuse_max_iter` iterations (0: factorise every solve).
-    pub reuse_max_iter: usize,
-    /// Relative residual at which a reused-factor CG solve is accepted.
-    pub reuse_tol: f64,
-    /// A reused-factor solve that needed more iterations than this makes the next solve
-    /// refactorise (the factor has drifted too far from the matrix).
-    pub refactor_after: usize,
-    /// Precision of the preconditioner's factors ([`BalanceModel::single_storage`]).
-    pub factor_precision: FactorPrecision,
-    /// Direct factor, subdomain factors, or chosen by size.
-    pub method: SolverMethod,
-    /// Particles per subdomain, and the CG iterations a subdomain solve may take.
-    pub subdomain_size: usize,
-    pub subdomain_max_iter: usize,
-    /// Layers of coupled particles added to each subdomain.
-    pub subdomain_overlap: usize,
+    /// How the system is solved.
+    pub solver: SolverParams,
     /// Constant external force on each particle (e.g. two spheres pressed together), force
     /// units (`F0 = 6 pi eta0 a^2 gamma_dot` in rate units, else the scene's force unit);
     /// empty = none, else one per particle. Not set by any scene: a library input.
@@ -70,6 +54,84 @@ pub struct BalanceModel {
     /// Split the stress by the source of the velocities, as the C++ LF-DEM code reports it
     /// ([`super::ForceBalance::stresslets_by_source`]), instead of by the force that carries it.
     pub split_by_source: bool,
+}
+
+/// Default `solver.reuse_tol`: the relative residual `|b - R x| / |b|` at which CG stops.
+/// Against 1e-4 (the default before) and 1e-6 it moves every paired error of the accuracy
+/// report by under 1 % of the statistical error (N = 500, three scenes; N = 8000; N = 2000
+/// over strain 0.5), and it halves the CG iterations of the subdomain solver at large N
+/// (BENCHMARKS.md, "The CG tolerance at large N").
+pub const DEFAULT_REUSE_TOL: f64 = 3e-4;
+
+/// Precision of the Cholesky factor used as CG preconditioner.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum FactorPrecision {
+    /// f64 factor.
+    Double,
+    /// f32 factor, refined by CG in f64 (falls back to f64 when the f32 factorisation fails).
+    Single,
+    /// f32 factorisation stored in bfloat16 for the triangular solves (supernodal factors;
+    /// simplicial ones, of small systems, stay f32), refined by CG in f64 like `Single`.
+    Bfloat16,
+    /// `Bfloat16` for subdomain factors, `Single` for a direct factor
+    /// ([`BalanceModel::single_storage`]).
+    Auto,
+}
+
+/// How the resistance system is solved.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum SolverMethod {
+    /// `direct` up to [`AUTO_DIRECT_MAX_PARTICLES`] particles, `subdomains` above.
+    Auto,
+    /// A sparse Cholesky factor of the whole matrix (reused as CG preconditioner).
+    Direct,
+    /// CG preconditioned by Cholesky factors of subdomains of `subdomain_size` particles.
+    Subdomains,
+}
+
+/// How the resistance system is solved: the `[solver]` settings of a scene (meanings,
+/// ranges and defaults in `oobleck::scene::settings`).
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct SolverParams {
+    /// Fill-reducing ordering of the sparse Cholesky factorisation.
+    pub ordering: super::ordering::FillOrdering,
+    /// Reuse the last Cholesky factor as a conjugate-gradient preconditioner while CG
+    /// converges within this many iterations; 0 factorises at every solve.
+    pub reuse_max_iter: usize,
+    /// Relative residual |b - R x| / |b| accepted from a reused-factor CG solve.
+    pub reuse_tol: f64,
+    /// A reused-factor solve needing more CG iterations than this triggers a fresh
+    /// factorisation at the next solve.
+    pub refactor_after: usize,
+    /// Precision of the factor when factor reuse is on (`solver.factor_precision`).
+    pub factor_precision: FactorPrecision,
+    /// How the system is solved (`solver.method`).
+    pub method: SolverMethod,
+    /// Particles per subdomain of the `subdomains` method.
+    pub subdomain_size: usize,
+    /// CG iterations allowed to a `subdomains` solve with fresh factors.
+    pub subdomain_max_iter: usize,
+    /// Layers of coupled particles added to each subdomain (overlapping subdomains).
+    pub subdomain_overlap: usize,
+}
+
+impl Default for SolverParams {
+    fn default() -> Self {
+        SolverParams {
+            ordering: super::ordering::FillOrdering::Metis,
+            reuse_max_iter: 20,
+            reuse_tol: DEFAULT_REUSE_TOL,
+            refactor_after: 5,
+            factor_precision: FactorPrecision::Auto,
+            method: SolverMethod::Auto,
+            subdomain_size: 250,
+            subdomain_max_iter: 500,
+            subdomain_overlap: 0,
+        }
+    }
 }
 
 /// Largest system (particles) that [`SolverMethod::Auto`] solves with a direct factor;
@@ -87,7 +149,7 @@ impl BalanceModel {
     /// factorisation (a higher peak), and at N = 500 it is in cache, where the widening
     /// costs instructions and saves nothing.
     pub fn single_storage(&self, subdomains: bool) -> Option<SingleStorage> {
-        match self.factor_precision {
+        match self.solver.factor_precision {
             FactorPrecision::Double => None,
             FactorPrecision::Single => Some(SingleStorage::F32),
             FactorPrecision::Bfloat16 => Some(SingleStorage::Bf16),
@@ -111,19 +173,14 @@ impl BalanceModel {
             },
             one_body: OneBodyFactors::new(&scene.hydro, phi),
             d: if scene.needs_rotation() { 6 } else { 3 },
-            ordering: scene.solver.ordering,
-            reuse_max_iter: scene.solver.reuse_max_iter,
-            reuse_tol: scene.solver.reuse_tol,
-            refactor_after: scene.solver.refactor_after,
-            factor_precision: scene.solver.factor_precision,
             // Brownian forces are drawn through the whole factor: `auto` means direct then
-            method: match (scene.solver.method, scene.thermal_energy()) {
-                (SolverMethod::Auto, Some(_)) => SolverMethod::Direct,
-                (m, _) => m,
+            solver: SolverParams {
+                method: match (scene.solver.method, scene.thermal_energy()) {
+                    (SolverMethod::Auto, Some(_)) => SolverMethod::Direct,
+                    (m, _) => m,
+                },
+                ..scene.solver.clone()
             },
-            subdomain_size: scene.solver.subdomain_size,
-            subdomain_max_iter: scene.solver.subdomain_max_iter,
-            subdomain_overlap: scene.solver.subdomain_overlap,
             external_force: Vec::new(),
             stresslet_convention: if scene.contact.model == ContactModel::Lfdem {
                 StressletConvention::Lfdem

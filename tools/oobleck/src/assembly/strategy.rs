@@ -1,7 +1,7 @@
 //! The solve strategy of the force balance: which factorisation preconditions the solves
 //! and when it is refreshed. The direct path keeps a sparse Cholesky factor of the whole of
 //! `R` ([`CholeskySolver`], faer), the subdomain path Cholesky factors of overlapping
-//! subdomain blocks ([`SubdomainPreconditioner`]); [`crate::scene::SolverMethod::Auto`]
+//! subdomain blocks ([`SubdomainPreconditioner`]); [`super::SolverMethod::Auto`]
 //! chooses by size ([`AUTO_DIRECT_MAX_PARTICLES`]). A factor is reused as the
 //! preconditioner of conjugate gradients (warm-started from [`super::warm_start`]) until
 //! CG needs more than `solver.refactor_after` iterations; single-precision factors are
@@ -11,13 +11,13 @@
 //! The work counters and phase timings are kept here ([`SolveStats`]).
 
 use super::balance::BalanceError;
+use super::model::SolverMethod;
 use super::model::{BalanceModel, AUTO_DIRECT_MAX_PARTICLES};
 use super::operator::BlockOperator;
 use super::pattern::BlockPattern;
 use super::solver::{CholeskySolver, SingleStorage, SolveError};
 use super::subdomain::SubdomainPreconditioner;
 use super::warm_start::{Slot, WarmStarts};
-use crate::scene::SolverMethod;
 
 /// The preconditioner of the current pair list.
 enum Preconditioner {
@@ -67,7 +67,7 @@ impl DirectFactor {
 impl Preconditioner {
     /// Order and analyse the pair list for the method of `model` (resolving `auto` by size).
     fn analyse(model: &BalanceModel, n: usize, pairs: &[(u32, u32)]) -> Result<Self, SolveError> {
-        let subdomains = match model.method {
+        let subdomains = match model.solver.method {
             SolverMethod::Direct => false,
             SolverMethod::Subdomains => true,
             SolverMethod::Auto => n > AUTO_DIRECT_MAX_PARTICLES,
@@ -77,13 +77,13 @@ impl Preconditioner {
                 n,
                 model.d,
                 pairs,
-                model.subdomain_size,
-                model.subdomain_overlap,
-                model.ordering,
+                model.solver.subdomain_size,
+                model.solver.subdomain_overlap,
+                model.solver.ordering,
             ))
         } else {
             let pattern = BlockPattern::new(n, model.d, pairs);
-            let solver = CholeskySolver::analyse(&pattern, model.ordering)?;
+            let solver = CholeskySolver::analyse(&pattern, model.solver.ordering)?;
             Preconditioner::Direct(DirectFactor { pattern, values: Vec::new(), values_current: false, solver })
         })
     }
@@ -271,18 +271,18 @@ impl SolveStrategy {
         if !self.preconditioner.is_direct() {
             return self.subdomain_solve(op, model, guess);
         }
-        if model.reuse_max_iter > 0 && self.factor_valid {
+        if model.solver.reuse_max_iter > 0 && self.factor_valid {
             if let Some(mut x) = guess.clone() {
-                if let Some(it) = self.counted_pcg(op, model, &mut x, model.reuse_max_iter) {
+                if let Some(it) = self.counted_pcg(op, model, &mut x, model.solver.reuse_max_iter) {
                     self.stats.reused += 1;
-                    if it > model.refactor_after {
+                    if it > model.solver.refactor_after {
                         self.factor_valid = false;
                     }
                     return Ok(x);
                 }
             }
         }
-        if let (true, Some(storage)) = (model.reuse_max_iter > 0, model.single_storage(false)) {
+        if let (true, Some(storage)) = (model.solver.reuse_max_iter > 0, model.single_storage(false)) {
             // a fresh single-precision factor, refined to full accuracy by CG
             let t = std::time::Instant::now();
             let factored = self.preconditioner.direct().factorize_single(op, storage).is_ok();
@@ -291,7 +291,7 @@ impl SolveStrategy {
                 self.factor_valid = true;
                 self.stats.factorisations += 1;
                 let mut x = guess.unwrap_or_else(|| vec![0.0; self.rhs.len()]);
-                if self.counted_pcg(op, model, &mut x, model.reuse_max_iter).is_some() {
+                if self.counted_pcg(op, model, &mut x, model.solver.reuse_max_iter).is_some() {
                     return Ok(x);
                 }
             }
@@ -313,7 +313,7 @@ impl SolveStrategy {
     /// factorisation (the subdomain preconditioner leaves the cut couplings to CG, so its
     /// iteration count does not fall to one as the direct factor's does).
     fn subdomain_solve(&mut self, op: &BlockOperator, model: &BalanceModel, guess: Option<Vec<f64>>) -> Result<Vec<f64>, BalanceError> {
-        let max_iter = model.subdomain_max_iter;
+        let max_iter = model.solver.subdomain_max_iter;
         let mut fresh_attempt = false;
         loop {
             if !self.factor_valid {
@@ -337,12 +337,12 @@ impl SolveStrategy {
                     let (count, base) = self.fresh_iterations.unwrap_or((0, 0));
                     if count < 2 {
                         self.fresh_iterations = Some((count + 1, base.max(it)));
-                    } else if it > base + model.refactor_after {
+                    } else if it > base + model.solver.refactor_after {
                         self.factor_valid = false;
                     }
                     return Ok(x);
                 }
-                None if fresh_attempt => return Err(BalanceError::NotConverged { iterations: max_iter, tol: model.reuse_tol }),
+                None if fresh_attempt => return Err(BalanceError::NotConverged { iterations: max_iter, tol: model.solver.reuse_tol }),
                 None => self.factor_valid = false,
             }
         }
@@ -351,7 +351,7 @@ impl SolveStrategy {
     /// CG preconditioned by the current factor(s), from `x`; counts its time and iterations.
     fn counted_pcg(&mut self, op: &BlockOperator, model: &BalanceModel, x: &mut [f64], max_iter: usize) -> Option<usize> {
         let t = std::time::Instant::now();
-        let tol = model.reuse_tol;
+        let tol = model.solver.reuse_tol;
         let done = match &mut self.preconditioner {
             Preconditioner::Direct(f) => f.solver.solve_pcg(op, &self.rhs, x, tol, max_iter),
             Preconditioner::Subdomains(s) => super::cg::pcg(op, |z| s.apply_inverse(z), &self.rhs, x, tol, max_iter),

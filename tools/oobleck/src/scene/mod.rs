@@ -18,17 +18,11 @@ use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
 pub mod settings;
+use crate::assembly::{SolverMethod, SolverParams};
 use oobleck_formats::UnitSystem;
 
 /// Largest spring stiffness a scene or the adaptation may set, force per a.
 pub const STIFFNESS_MAX: f64 = 1e9;
-
-/// Default `solver.reuse_tol`: the relative residual `|b - R x| / |b|` at which CG stops.
-/// Against 1e-4 (the default before) and 1e-6 it moves every paired error of the accuracy
-/// report by under 1 % of the statistical error (N = 500, three scenes; N = 8000; N = 2000
-/// over strain 0.5), and it halves the CG iterations of the subdomain solver at large N
-/// (BENCHMARKS.md, "The CG tolerance at large N").
-pub const DEFAULT_REUSE_TOL: f64 = 3e-4;
 
 /// Default `time.disp_fraction`: one particle in a thousand may move farther than
 /// `disp_max` in a step, so every run below 1000 particles (the accuracy report's N = 500
@@ -345,76 +339,6 @@ impl Default for NeighbourScene {
     }
 }
 
-/// Precision of the Cholesky factor used as CG preconditioner.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum FactorPrecision {
-    /// f64 factor.
-    Double,
-    /// f32 factor, refined by CG in f64 (falls back to f64 when the f32 factorisation fails).
-    Single,
-    /// f32 factorisation stored in bfloat16 for the triangular solves (supernodal factors;
-    /// simplicial ones, of small systems, stay f32), refined by CG in f64 like `Single`.
-    Bfloat16,
-    /// `Bfloat16` for subdomain factors, `Single` for a direct factor
-    /// ([`crate::assembly::BalanceModel::single_storage`]).
-    Auto,
-}
-
-/// How the resistance system is solved.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum SolverMethod {
-    /// `direct` up to [`crate::assembly::balance::AUTO_DIRECT_MAX_PARTICLES`] particles, `subdomains` above.
-    Auto,
-    /// A sparse Cholesky factor of the whole matrix (reused as CG preconditioner).
-    Direct,
-    /// CG preconditioned by Cholesky factors of subdomains of `subdomain_size` particles.
-    Subdomains,
-}
-
-/// Linear solver.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct SolverScene {
-    /// Fill-reducing ordering of the sparse Cholesky factorisation.
-    pub ordering: crate::assembly::ordering::FillOrdering,
-    /// Reuse the last Cholesky factor as a conjugate-gradient preconditioner while CG
-    /// converges within this many iterations; 0 factorises at every solve.
-    pub reuse_max_iter: usize,
-    /// Relative residual |b - R x| / |b| accepted from a reused-factor CG solve.
-    pub reuse_tol: f64,
-    /// A reused-factor solve needing more CG iterations than this triggers a fresh
-    /// factorisation at the next solve.
-    pub refactor_after: usize,
-    /// Precision of the factor when factor reuse is on (the choices: `solver.factor_precision` in [`settings::SETTINGS`]).
-    pub factor_precision: FactorPrecision,
-    /// How the system is solved (`solver.method` in [`settings::SETTINGS`]).
-    pub method: SolverMethod,
-    /// Particles per subdomain of the `subdomains` method.
-    pub subdomain_size: usize,
-    /// CG iterations allowed to a `subdomains` solve with fresh factors.
-    pub subdomain_max_iter: usize,
-    /// Layers of coupled particles added to each subdomain (overlapping subdomains).
-    pub subdomain_overlap: usize,
-}
-
-impl Default for SolverScene {
-    fn default() -> Self {
-        SolverScene {
-            ordering: crate::assembly::ordering::FillOrdering::Metis,
-            reuse_max_iter: 20,
-            reuse_tol: DEFAULT_REUSE_TOL,
-            refactor_after: 5,
-            factor_precision: FactorPrecision::Auto,
-            method: SolverMethod::Auto,
-            subdomain_size: 250,
-            subdomain_max_iter: 500,
-            subdomain_overlap: 0,
-        }
-    }
-}
-
 /// Brownian forces (thermal fluctuations), off by default; see [`crate::brownian`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -476,7 +400,7 @@ pub struct Scene {
     /// Neighbour list.
     pub neighbour: NeighbourScene,
     /// Linear solver.
-    pub solver: SolverScene,
+    pub solver: SolverParams,
     /// Brownian forces.
     pub brownian: BrownianScene,
     /// Outputs.

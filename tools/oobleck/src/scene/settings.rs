@@ -295,7 +295,8 @@ pub fn reference_markdown() -> String {
 mod tests {
     use super::*;
     use crate::assembly::ordering::FillOrdering;
-    use crate::scene::{ContactModel, ControlMode, FactorPrecision, Integrator, Lubrication, OneBody, Regularisation, Scene, SolverMethod};
+    use crate::assembly::{FactorPrecision, SolverMethod};
+    use crate::scene::{ContactModel, ControlMode, Integrator, Lubrication, OneBody, Regularisation, Scene};
     use oobleck_formats::UnitSystem;
 
     /// The keys of the table are exactly those of the scene structs, once each.
