@@ -325,11 +325,6 @@ impl ForceBalance {
         self.assembly.operator().dense()
     }
 
-    /// The assembled right-hand side of the last linear solve.
-    pub fn rhs(&self) -> &[f64] {
-        self.strategy.rhs()
-    }
-
     /// The right-hand side parts of the last assembly: per unit shear rate, and static forces.
     pub fn rhs_parts(&self) -> (&[f64], &[f64]) {
         let sides = self.assembly.sides();

@@ -154,8 +154,6 @@ pub(super) struct SolveStrategy {
     exact_current: bool,
     /// The last solutions (warm starts of reused-factor CG).
     warm: WarmStarts,
-    /// The right-hand side being solved.
-    rhs: Vec<f64>,
     /// Counters: numeric factorisations, CG solves with a reused factor, CG iterations.
     stats: SolveStats,
 }
@@ -169,7 +167,6 @@ impl SolveStrategy {
             factor_valid: false,
             exact_current: false,
             warm: WarmStarts::default(),
-            rhs: vec![0.0; n * model.d],
             stats: SolveStats::default(),
         })
     }
@@ -206,11 +203,6 @@ impl SolveStrategy {
     /// Count `seconds` of pair evaluation and assembly.
     pub(super) fn add_assembly_seconds(&mut self, seconds: f64) {
         self.stats.assembly_seconds += seconds;
-    }
-
-    /// The right-hand side of the last solve.
-    pub(super) fn rhs(&self) -> &[f64] {
-        &self.rhs
     }
 
     /// See [`WarmStarts::announce_step`].
@@ -251,29 +243,27 @@ impl SolveStrategy {
     /// preconditioned by the previous factor when allowed and convergent, else a fresh
     /// numeric factorisation and a direct solve.
     pub(super) fn solve(&mut self, op: &BlockOperator, model: &BalanceModel, slot: Slot, b: &[f64]) -> Result<Vec<f64>, BalanceError> {
-        self.rhs.clear();
-        self.rhs.extend_from_slice(b);
         let x = if self.exact_current {
-            let mut x = self.rhs.clone();
+            let mut x = b.to_vec();
             let t = std::time::Instant::now();
             self.preconditioner.direct().solver.solve_in_place(&mut x);
             self.stats.solve_seconds += t.elapsed().as_secs_f64();
             x
         } else {
-            self.solve_from_guess(op, model, slot)?
+            self.solve_from_guess(op, model, slot, b)?
         };
         self.warm.record(slot, &x);
         Ok(x)
     }
 
-    fn solve_from_guess(&mut self, op: &BlockOperator, model: &BalanceModel, slot: Slot) -> Result<Vec<f64>, BalanceError> {
-        let guess = self.warm.guess(slot, self.rhs.len());
+    fn solve_from_guess(&mut self, op: &BlockOperator, model: &BalanceModel, slot: Slot, b: &[f64]) -> Result<Vec<f64>, BalanceError> {
+        let guess = self.warm.guess(slot, b.len());
         if !self.preconditioner.is_direct() {
-            return self.subdomain_solve(op, model, guess);
+            return self.subdomain_solve(op, model, guess, b);
         }
         if model.solver.reuse_max_iter > 0 && self.factor_valid {
             if let Some(mut x) = guess.clone() {
-                if let Some(it) = self.counted_pcg(op, model, &mut x, model.solver.reuse_max_iter) {
+                if let Some(it) = self.counted_pcg(op, model, b, &mut x, model.solver.reuse_max_iter) {
                     self.stats.reused += 1;
                     if it > model.solver.refactor_after {
                         self.factor_valid = false;
@@ -290,8 +280,8 @@ impl SolveStrategy {
             if factored {
                 self.factor_valid = true;
                 self.stats.factorisations += 1;
-                let mut x = guess.unwrap_or_else(|| vec![0.0; self.rhs.len()]);
-                if self.counted_pcg(op, model, &mut x, model.solver.reuse_max_iter).is_some() {
+                let mut x = guess.unwrap_or_else(|| vec![0.0; b.len()]);
+                if self.counted_pcg(op, model, b, &mut x, model.solver.reuse_max_iter).is_some() {
                     return Ok(x);
                 }
             }
@@ -301,7 +291,7 @@ impl SolveStrategy {
         self.stats.factor_seconds += t.elapsed().as_secs_f64();
         self.factor_valid = true;
         self.stats.factorisations += 1;
-        let mut x = self.rhs.clone();
+        let mut x = b.to_vec();
         let t = std::time::Instant::now();
         self.preconditioner.direct().solver.solve_in_place(&mut x);
         self.stats.solve_seconds += t.elapsed().as_secs_f64();
@@ -312,7 +302,13 @@ impl SolveStrategy {
     /// than `refactor_after` iterations beyond those of the first two solves after the last
     /// factorisation (the subdomain preconditioner leaves the cut couplings to CG, so its
     /// iteration count does not fall to one as the direct factor's does).
-    fn subdomain_solve(&mut self, op: &BlockOperator, model: &BalanceModel, guess: Option<Vec<f64>>) -> Result<Vec<f64>, BalanceError> {
+    fn subdomain_solve(
+        &mut self,
+        op: &BlockOperator,
+        model: &BalanceModel,
+        guess: Option<Vec<f64>>,
+        b: &[f64],
+    ) -> Result<Vec<f64>, BalanceError> {
         let max_iter = model.solver.subdomain_max_iter;
         let mut fresh_attempt = false;
         loop {
@@ -328,8 +324,8 @@ impl SolveStrategy {
                 self.fresh_iterations = None;
                 fresh_attempt = true;
             }
-            let mut x = guess.clone().unwrap_or_else(|| vec![0.0; self.rhs.len()]);
-            match self.counted_pcg(op, model, &mut x, max_iter) {
+            let mut x = guess.clone().unwrap_or_else(|| vec![0.0; b.len()]);
+            match self.counted_pcg(op, model, b, &mut x, max_iter) {
                 Some(it) => {
                     self.stats.reused += u64::from(!fresh_attempt);
                     // the base: the most iterations of the first two solves after the
@@ -348,13 +344,14 @@ impl SolveStrategy {
         }
     }
 
-    /// CG preconditioned by the current factor(s), from `x`; counts its time and iterations.
-    fn counted_pcg(&mut self, op: &BlockOperator, model: &BalanceModel, x: &mut [f64], max_iter: usize) -> Option<usize> {
+    /// CG for `op x = b` preconditioned by the current factor(s), from `x`; counts its time
+    /// and iterations.
+    fn counted_pcg(&mut self, op: &BlockOperator, model: &BalanceModel, b: &[f64], x: &mut [f64], max_iter: usize) -> Option<usize> {
         let t = std::time::Instant::now();
         let tol = model.solver.reuse_tol;
         let done = match &mut self.preconditioner {
-            Preconditioner::Direct(f) => f.solver.solve_pcg(op, &self.rhs, x, tol, max_iter),
-            Preconditioner::Subdomains(s) => super::cg::pcg(op, |z| s.apply_inverse(z), &self.rhs, x, tol, max_iter),
+            Preconditioner::Direct(f) => f.solver.solve_pcg(op, b, x, tol, max_iter),
+            Preconditioner::Subdomains(s) => super::cg::pcg(op, |z| s.apply_inverse(z), b, x, tol, max_iter),
         };
         self.stats.solve_seconds += t.elapsed().as_secs_f64();
         if let Some(it) = done {
