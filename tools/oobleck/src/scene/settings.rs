@@ -150,10 +150,15 @@ fn parse_interval(range: &str) -> Option<Interval<'_>> {
     Some(Interval { lo: parse_bound(lo), lo_closed, hi: parse_bound(hi), hi_closed })
 }
 
+/// The value at `key` (`section.name`) of a serialised scene.
+fn value_at<'t>(tree: &'t toml::Table, key: &str) -> Option<&'t toml::Value> {
+    let (section, name) = key.split_once('.')?;
+    tree.get(section)?.as_table()?.get(name)
+}
+
 /// The value at `key` (`section.name`) of a serialised scene, as a number.
 pub(crate) fn number_at(tree: &toml::Table, key: &str) -> Option<f64> {
-    let (section, name) = key.split_once('.')?;
-    match tree.get(section)?.as_table()?.get(name)? {
+    match value_at(tree, key)? {
         toml::Value::Float(x) => Some(*x),
         toml::Value::Integer(i) => Some(*i as f64),
         _ => None,
@@ -224,9 +229,7 @@ const HEADER: &str = "# oobleck-shear scene: every setting with its default. Len
 
 /// The value of `key` in `tree` as TOML text.
 fn value_text(tree: &toml::Table, key: &str) -> String {
-    let (section, name) = key.split_once('.').expect("settings are section.key");
-    let value = tree.get(section).and_then(|s| s.as_table()).and_then(|s| s.get(name)).expect("every setting is in the serialised scene");
-    value.to_string()
+    value_at(tree, key).expect("every setting is in the serialised scene").to_string()
 }
 
 /// The documented default scene: every setting of [`SETTINGS`] with a comment (meaning,
