@@ -20,11 +20,18 @@ all: demo
 
 # System libraries the build needs: HDF5 (headers + library for hdf5-metno) and pkg-config.
 # A fresh Debian machine with only the Rust toolchain gets them from apt; nothing by hand.
+# The Python readers the tests open files with (tests/python/requirements.txt) come from
+# PyPI, installed only when one of the pinned versions is missing.
+PY_REQUIREMENTS := tests/python/requirements.txt
 deps:
 	@if ! dpkg -s libhdf5-dev >/dev/null 2>&1 || ! command -v pkg-config >/dev/null 2>&1; then \
 	  echo "installing libhdf5-dev and pkg-config (apt)"; \
 	  $(SUDO) apt-get install -y --no-install-recommends libhdf5-dev pkg-config >/dev/null 2>&1 || \
 	  { $(SUDO) apt-get update >/dev/null && $(SUDO) apt-get install -y --no-install-recommends libhdf5-dev pkg-config; }; \
+	fi
+	@if ! python3 scripts/check_requirements.py $(PY_REQUIREMENTS); then \
+	  echo "installing the Python readers of $(PY_REQUIREMENTS) (pip)"; \
+	  python3 -m pip install --quiet --disable-pip-version-check -r $(PY_REQUIREMENTS); \
 	fi
 
 build: deps

@@ -20,7 +20,15 @@ const BIN: &str = env!("CARGO_BIN_EXE_oobleck-export");
 fn write_run(dir: &Path) -> (Vec<Vec<Vec3>>, Vec<SimBox>) {
     let particles = Particles { position: vec![Vec3::zeros(); 4], radius: vec![1.0, 1.0, 1.4, 1.4], species: vec![0, 0, 1, 1] };
     let prov = Provenance::new("test", "0", "");
-    let mut fw = FramesWriter::create(&dir.join("frames.h5"), &particles, oobleck_geometry::Dim::Three, false, &prov).unwrap();
+    let mut fw = FramesWriter::create(
+        &dir.join("frames.h5"),
+        &particles,
+        oobleck_geometry::Dim::Three,
+        false,
+        oobleck_formats::UnitSystem::Rate,
+        &prov,
+    )
+    .unwrap();
     let mut boxes = Vec::new();
     let mut positions = Vec::new();
     for (k, strain) in [0.0, 0.5].iter().enumerate() {

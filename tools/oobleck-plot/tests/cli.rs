@@ -131,7 +131,8 @@ fn slice_of_a_frame_with_contact_forces() {
     let dir = tempfile::tempdir().unwrap();
     let particles = Particles { position: vec![Vec3::zeros(); 3], radius: vec![1.0, 1.0, 1.4], species: vec![0, 0, 1] };
     let prov = Provenance::new("test", "0", "");
-    let mut fw = FramesWriter::create(&dir.path().join("frames.h5"), &particles, Dim::Two, false, &prov).unwrap();
+    let mut fw =
+        FramesWriter::create(&dir.path().join("frames.h5"), &particles, Dim::Two, false, oobleck_formats::UnitSystem::Rate, &prov).unwrap();
     let b = SimBox::new_2d(10.0, 10.0, 2.0);
     let pos = vec![Vec3::new(3.0, 3.0, 0.0), Vec3::new(4.9, 3.0, 0.0), Vec3::new(4.9, 5.3, 0.0)];
     fw.append(&FrameRef {

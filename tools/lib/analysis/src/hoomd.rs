@@ -7,14 +7,14 @@
 //! |---|---|---|
 //! | `configuration/step` | u64 (1) | step of the frame |
 //! | `configuration/dimensions` | u8 (1) | 3, or 2 for a monolayer |
-//! | `configuration/box` | f32 (6) | `lx, ly, lz, xy, xz, yz`: `xy = le_offset / ly` (the Lees-Edwards image above is the lattice vector `(xy ly, ly, 0)`), `xz = yz = 0`; units of a |
+//! | `configuration/box` | f32 (6) | `lx, ly, lz, xy, xz, yz`: `xy = t / ly` with `t` the Lees-Edwards offset reduced into `[-lx/2, lx/2)` ([`hoomd_tilt`]: the image above is the lattice vector `(le_offset, ly, 0)`, which is `(t, ly, 0)` plus a whole lx along x), `xz = yz = 0`; units of a |
 //! | `particles/N`, `particles/types`, `particles/typeid` | u32, i8 rows, u32 (N) | species `s0`, `s1`, ... |
 //! | `particles/position` | f32 (N, 3) | centres shifted to the box centred on 0 and wrapped into the tilted box (x moved by whole lx at fixed y), units of a |
-//! | `particles/velocity` | f32 (N, 3) | a gamma_dot |
+//! | `particles/velocity` | f32 (N, 3) | a per time unit of the run's unit system |
 //! | `particles/diameter` | f32 (N) | 2 radius, units of a |
 //! | `bonds/N`, `bonds/types`, `bonds/typeid`, `bonds/group` | u32, i8 rows, u32 (Nb), u32 (Nb, 2) | contacts as bonds i-j; types `frictionless`, `sticking`, `sliding`, `other` (contact_state 1, 2, 3, other; all `frictionless` without a state) |
-//! | `log/bonds/force_normal` | f32 (Nb) | normal contact force, F0 |
-//! | `log/bonds/force_tangential` | f32 (Nb) | tangential contact force magnitude, F0 |
+//! | `log/bonds/force_normal` | f32 (Nb) | normal contact force, force unit of the run's unit system |
+//! | `log/bonds/force_tangential` | f32 (Nb) | tangential contact force magnitude, same unit |
 //! | `log/configuration/strain`, `log/configuration/le_offset` | f64 (1) | strain; offset in a |
 //!
 //! Frames without contacts have `bonds/N = 0` and no other `bonds/*` chunk; their
@@ -40,7 +40,7 @@ pub struct ExportFrame<'a> {
     pub simbox: &'a SimBox,
     /// Centres, units of a.
     pub positions: &'a [Vec3],
-    /// Velocities, a gamma_dot (optional).
+    /// Velocities, a per time unit (optional).
     pub velocities: Option<&'a [Vec3]>,
     /// Radii, units of a.
     pub radius: &'a [f64],
@@ -50,9 +50,20 @@ pub struct ExportFrame<'a> {
     pub contacts: &'a [Contact],
 }
 
+/// The tilt of the HOOMD cell's y edge along x, units of a: the Lees-Edwards offset reduced
+/// into `[-lx/2, lx/2)`, the least-tilted cell of the same lattice (readers such as OVITO
+/// draw the cell as stored, and a cell tilted by nearly a box length looks sheared flat).
+pub fn hoomd_tilt(b: &SimBox) -> f64 {
+    if b.le_offset >= 0.5 * b.lx {
+        b.le_offset - b.lx
+    } else {
+        b.le_offset
+    }
+}
+
 /// The HOOMD box `[lx, ly, lz, xy, xz, yz]` of a Lees-Edwards box.
 pub fn hoomd_box(b: &SimBox) -> [f64; 6] {
-    [b.lx, b.ly, b.lz, b.le_offset / b.ly, 0.0, 0.0]
+    [b.lx, b.ly, b.lz, hoomd_tilt(b) / b.ly, 0.0, 0.0]
 }
 
 /// A position of the primary box `[0, lx) x [0, ly) x [0, lz)` as a position in the
@@ -60,7 +71,7 @@ pub fn hoomd_box(b: &SimBox) -> [f64; 6] {
 pub fn hoomd_position(b: &SimBox, r: &Vec3) -> Vec3 {
     let mut w = *r;
     b.wrap(&mut w);
-    let xy = b.le_offset / b.ly;
+    let xy = hoomd_tilt(b) / b.ly;
     let y = w.y - 0.5 * b.ly;
     let z = if b.dim == Dim::Three { w.z - 0.5 * b.lz } else { w.z };
     let mut x = w.x - 0.5 * b.lx;
@@ -136,9 +147,18 @@ mod tests {
 
     #[test]
     fn positions_land_in_the_tilted_box_as_images_of_the_originals() {
+        for offset in [7.5, 2.5, 0.0, 5.0] {
+            positions_land_in_the_tilted_box(offset);
+        }
+    }
+
+    fn positions_land_in_the_tilted_box(offset: f64) {
         let mut b = SimBox::new_3d(10.0, 8.0, 6.0);
-        b.le_offset = 7.5;
-        let xy = b.le_offset / b.ly;
+        b.le_offset = offset;
+        let xy = hoomd_box(&b)[3];
+        let t = xy * b.ly;
+        assert!((-0.5 * b.lx..0.5 * b.lx).contains(&t), "tilt {t} within half a box");
+        assert_eq!((t - b.le_offset) % b.lx, 0.0, "the same lattice: the tilt differs from the offset by whole lx");
         for r in [Vec3::new(0.1, 7.9, 0.2), Vec3::new(9.9, 0.1, 5.9), Vec3::new(5.0, 4.0, 3.0), Vec3::new(0.0, 0.0, 0.0)] {
             let p = hoomd_position(&b, &r);
             // inside: fractional coordinates in [-1/2, 1/2]

@@ -612,7 +612,14 @@ pub fn run_export(input: &ToolInput, output: &Path, version: &str) -> Result<Rep
         report.lines.push(format!("note: no {} in {}: frames exported without contacts", INTERACTIONS, input.run_dir.display()));
         (vec![Vec::new(); kept.len()], vec![fpath])
     };
-    let prov = input.provenance("oobleck-export", version, toml::Table::new(), &inputs)?;
+    // GSD has no units: the side file names the run's unit system and the units of the
+    // velocities and bond forces (format version 1 frames did not record it: rate units)
+    let units = frames.units.unwrap_or(oobleck_formats::UnitSystem::Rate);
+    let mut t = toml::Table::new();
+    t.insert("units".into(), units.key().into());
+    t.insert("velocity_unit".into(), units.velocity_unit().into());
+    t.insert("force_unit".into(), units.force_unit().into());
+    let prov = input.provenance("oobleck-export", version, t, &inputs)?;
     let mut w = GsdWriter::new(&format!("oobleck-export {version}"), "hoomd", (1, 4));
     let ns = species_count(&frames.species);
     let mut bonds = 0;

@@ -2,11 +2,17 @@
 
 use std::path::Path;
 
-use crate::frames_h5::{check_series_shapes, series_specs, ANGULAR_VELOCITY, EDGES, LE_OFFSET, POSITION, STRAIN, VELOCITY};
+use crate::frames_h5::{
+    check_series_shapes, series_specs, FrameShape, Quantity, SeriesSpec, ANGULAR_VELOCITY, EDGES, POSITION, STRAIN, VELOCITY,
+};
 use crate::h5md;
 use crate::h5util::H5Ctx;
 use crate::provenance::Provenance;
+use crate::units::UnitSystem;
 use crate::IoError;
+
+/// Where format version 1 kept the Lees-Edwards offset (now in the edge vectors).
+const LE_OFFSET_V1: &str = "/observables/le_offset";
 use oobleck_geometry::Vec3;
 use oobleck_geometry::{Dim, SimBox};
 
@@ -19,12 +25,14 @@ pub struct Frames {
     pub radius: Vec<f64>,
     /// Species indices, (N).
     pub species: Vec<u32>,
-    /// Index of each particle in the run's input packing (`/particles/all/source_index`,
-    /// written by oobleck-shear), (N).
+    /// Index of each particle in the run's input packing (its H5MD `id`), (N).
     pub source_index: Option<Vec<u32>>,
+    /// The unit system of times and velocities (`None` in files of format version 1, which
+    /// did not record it).
+    pub units: Option<UnitSystem>,
     /// Step number of each frame, (F).
     pub step: Vec<u64>,
-    /// Time of each frame, units of 1/gamma_dot, (F).
+    /// Time of each frame, in the time unit of [`Frames::units`], (F).
     pub time: Vec<f64>,
     /// Accumulated strain of each frame, (F).
     pub strain: Vec<f64>,
@@ -34,9 +42,9 @@ pub struct Frames {
     pub edges: Vec<[f64; 3]>,
     /// Positions, units of a, (F x N).
     pub position: Vec<Vec<Vec3>>,
-    /// Velocities, units of a gamma_dot, (F x N).
+    /// Velocities, units of a per time unit, (F x N).
     pub velocity: Vec<Vec<Vec3>>,
-    /// Angular velocities, units of gamma_dot (F x N), when the run has rotations.
+    /// Angular velocities, per time unit (F x N), when the run has rotations.
     pub angular_velocity: Option<Vec<Vec<Vec3>>>,
     /// True when the writer finished (`/parameters@complete = 1`).
     pub complete: bool,
@@ -69,7 +77,8 @@ impl Frames {
 pub fn read_frames(path: &Path) -> Result<Frames, IoError> {
     let ctx = H5Ctx::new(path);
     let file = ctx.open_read()?;
-    let params = h5md::check_header(&ctx, &file, "frames")?;
+    let h5md::Header { params, version } = h5md::check_header(&ctx, &file, "frames")?;
+    let units = h5md::read_units(&ctx, &params)?;
     let dim = h5md::read_dim(&ctx, &file, &params)?;
     let (radius, shape) = ctx.read::<f64>(&file, "/particles/all/radius", &[None], "(N,)")?;
     let n = shape[0];
@@ -79,12 +88,13 @@ pub fn read_frames(path: &Path) -> Result<Frames, IoError> {
         let reason = format!("particle {i} has radius {}, not a positive number", radius[i]);
         return Err(ctx.invalid("/particles/all/radius", reason));
     }
-    let source_index = h5md::read_source_index(&ctx, &file, n, &words)?;
+    let source_index = h5md::read_id(&ctx, &file, n, &words)?;
     let has_rotation = H5Ctx::exists(&file, ANGULAR_VELOCITY);
     let complete = ctx.attr::<i64>(&params, h5md::PARAMETERS, "complete")? == 1;
 
+    let specs = if version == 1 { series_specs_v1(has_rotation) } else { series_specs(has_rotation) };
     let mut opened = Vec::new();
-    for spec in series_specs(has_rotation) {
+    for spec in specs {
         let step = ctx.dataset(&file, &format!("{}/step", spec.path))?;
         let time = ctx.dataset(&file, &format!("{}/time", spec.path))?;
         let value = ctx.dataset(&file, &format!("{}/value", spec.path))?;
@@ -104,6 +114,7 @@ pub fn read_frames(path: &Path) -> Result<Frames, IoError> {
         radius,
         species,
         source_index,
+        units,
         step: step.into_iter().map(|s| s as u64).collect(),
         time,
         strain: Vec::new(),
@@ -125,11 +136,30 @@ pub fn read_frames(path: &Path) -> Result<Frames, IoError> {
             POSITION => out.position = vectors(),
             VELOCITY => out.velocity = vectors(),
             ANGULAR_VELOCITY => out.angular_velocity = Some(vectors()),
-            EDGES => out.edges = data.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+            EDGES if spec.shape == FrameShape::EdgeLengths => out.edges = data.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect(),
+            EDGES => {
+                for e in data.chunks_exact(9) {
+                    let b = h5md::box_from_edges(&ctx, &object, e, dim, 0.0)?;
+                    out.edges.push([b.lx, b.ly, b.lz]);
+                    out.le_offset.push(b.le_offset);
+                }
+            }
             STRAIN => out.strain = data,
-            LE_OFFSET => out.le_offset = data,
+            LE_OFFSET_V1 => out.le_offset = data,
             _ => {}
         }
     }
     Ok(out)
+}
+
+/// The series of format version 1: edge lengths, and the offset as an observable.
+fn series_specs_v1(has_rotation: bool) -> Vec<SeriesSpec> {
+    let mut v = series_specs(has_rotation);
+    for s in &mut v {
+        if s.path == EDGES {
+            s.shape = FrameShape::EdgeLengths;
+        }
+    }
+    v.push(SeriesSpec { path: LE_OFFSET_V1, shape: FrameShape::Scalar, quantity: Quantity::Length });
+    v
 }

@@ -1,19 +1,39 @@
 //! Parts shared by the H5MD files (packings and frames): the `/h5md` header, the
-//! box attributes, the `/parameters` group with the oobleck format tag, and the
-//! provenance attributes.
+//! box and its edge vectors, the particles' `id`, the `/parameters` group with the oobleck
+//! format tag and unit system, and the provenance attributes.
 //!
-//! H5MD 1.1 (de Buyl, Colberg & Höfling, Comput. Phys. Commun. 185, 1546, 2014).
-//! The box is always declared with `dimension = 3` because positions are always
-//! stored with 3 components (H5MD ties the last axis of `position` to
-//! `dimension`); the 2D monolayer is a 3D box whose z boundary is `"none"`, with
-//! `edges[2]` the slab thickness `lz`, and `/parameters@dim = 2`.
+//! H5MD 1.1 (de Buyl, Colberg & Höfling, Comput. Phys. Commun. 185, 1546, 2014;
+//! <https://www.nongnu.org/h5md/h5md.html>):
+//! - string attributes are fixed-length strings ([`crate::h5util`]);
+//! - the box is always declared with `dimension = 3` because positions are always stored
+//!   with 3 components (H5MD ties the last axis of `position` to `dimension`); the 2D
+//!   monolayer is a 3D box whose z boundary is `"none"`, with the third edge the slab
+//!   thickness `lz`, and `/parameters@dim = 2`;
+//! - `edges` is the 3 x 3 matrix whose rows are the box's edge vectors, `(lx, 0, 0)`,
+//!   `(le_offset, ly, 0)`, `(0, 0, lz)`: the lattice of periodic images of a Lees-Edwards
+//!   box is that of this triclinic cell, so readers that know triclinic boxes
+//!   (MDAnalysis, OVITO) see the tilt;
+//! - reduced units (lengths in `a`, times in `1/gamma_dot`, ...) are outside the grammar of
+//!   H5MD's units module, so no `unit` attribute is written; each quantity carries its
+//!   unit in the attribute [`UNIT_ATTR`] instead, and `/parameters@units` names the unit
+//!   system ([`UnitSystem::key`]).
+//!
+//! Format version 2 is this layout; version 1 (edges a vector with the offset in
+//! `/parameters@le_offset`, `source_index` for `id`, variable-length strings, `unit`) is
+//! still read.
 
 use hdf5::{File, Group};
 
 use crate::h5util::{put, put_dataset, put_str, put_strs, put_vec, H5Ctx};
 use crate::provenance::Provenance;
+use crate::units::{UnitSystem, LENGTHS_ONLY};
 use crate::IoError;
-use oobleck_geometry::Dim;
+use oobleck_geometry::{Dim, SimBox};
+
+/// The format version written: 2 (see the module comment; 1 is still read).
+pub const FORMAT_VERSION: i32 = 2;
+/// The attribute that holds a quantity's unit in oobleck's reduced units.
+pub const UNIT_ATTR: &str = "oobleck_unit";
 
 /// HDF5 path of the provenance attributes.
 pub const PROVENANCE: &str = "/parameters/provenance";
@@ -21,11 +41,11 @@ pub const PROVENANCE: &str = "/parameters/provenance";
 pub const PARAMETERS: &str = "/parameters";
 /// HDF5 path of the simulation box group.
 pub const BOX: &str = "/particles/all/box";
-/// HDF5 path of each particle's index in the input it was renumbered from (frames and
-/// end states of `oobleck-shear`; docs/formats.md, "Numbering").
-pub const SOURCE_INDEX: &str = "/particles/all/source_index";
-/// Description of the unit system, stored as `/parameters@unit_system`.
-pub const UNIT_SYSTEM: &str = crate::table::UNIT_SYSTEM;
+/// HDF5 path of each particle's H5MD `id`: its index in the input it was renumbered from
+/// (frames and end states of `oobleck-shear`; docs/formats.md, "Numbering").
+pub const ID: &str = "/particles/all/id";
+/// Where format version 1 kept the `id`.
+const SOURCE_INDEX_V1: &str = "/particles/all/source_index";
 
 /// Write `/h5md` (version 1.1, author, creator) into a new file.
 pub fn write_header(file: &File, creator_version: &str) -> hdf5::Result<()> {
@@ -57,14 +77,58 @@ pub fn write_box_group(file: &File, dim: Dim) -> hdf5::Result<Group> {
     Ok(b)
 }
 
-/// Create `/parameters` with the format tag, version, dimension and unit system, and
-/// `/parameters/provenance` with the provenance key-values as string attributes.
-pub fn write_parameters(file: &File, format: &str, dim: Dim, prov: &Provenance) -> hdf5::Result<Group> {
+/// The rows of the `edges` matrix of `b`: the edge vectors `(lx, 0, 0)`, `(le_offset, ly, 0)`,
+/// `(0, 0, lz)`, units of a.
+pub fn edge_vectors(b: &SimBox) -> [f64; 9] {
+    [b.lx, 0.0, 0.0, b.le_offset, b.ly, 0.0, 0.0, 0.0, b.lz]
+}
+
+/// The box of dimension `dim` whose `edges` (at `object`) are `e`: a vector `[lx, ly, lz]`
+/// (an orthogonal box, Lees-Edwards offset `le_offset_v1`, which format version 1 kept
+/// apart) or the 3 x 3 matrix of [`edge_vectors`], whose offset is reduced into `[0, lx)`.
+/// Any other triclinic cell is refused: a Lees-Edwards box tilts only its y edge along x.
+pub fn box_from_edges(ctx: &H5Ctx, object: &str, e: &[f64], dim: Dim, le_offset_v1: f64) -> Result<SimBox, IoError> {
+    check_finite(ctx, object, e)?;
+    let (lx, ly, lz, offset) = match e.len() {
+        3 => (e[0], e[1], e[2], le_offset_v1),
+        9 => {
+            let off_diagonal = [e[1], e[2], e[5], e[6], e[7]];
+            if off_diagonal.iter().any(|&v| v != 0.0) {
+                return Err(ctx.invalid(
+                    object,
+                    format!("edge vectors {e:?} are not a Lees-Edwards box: expected rows (lx, 0, 0), (offset, ly, 0), (0, 0, lz)"),
+                ));
+            }
+            (e[0], e[4], e[8], e[3])
+        }
+        _ => return Err(ctx.shape_err(object, "(3,) or (3, 3)", &[e.len()])),
+    };
+    if let Some(i) = [lx, ly, lz].iter().position(|&l| l <= 0.0) {
+        return Err(ctx.invalid(object, format!("edge {i} has length {}, not positive", [lx, ly, lz][i])));
+    }
+    let mut b = SimBox { lx, ly, lz, dim, le_offset: 0.0 };
+    b.le_offset = offset.rem_euclid(lx);
+    if b.le_offset >= lx {
+        b.le_offset = 0.0;
+    }
+    Ok(b)
+}
+
+/// Create `/parameters` with the format tag, version, dimension and unit system (`units`:
+/// `None` for a file of lengths only), and `/parameters/provenance` with the provenance
+/// key-values as string attributes.
+pub fn write_parameters(file: &File, format: &str, dim: Dim, units: Option<UnitSystem>, prov: &Provenance) -> hdf5::Result<Group> {
     let p = file.create_group("parameters")?;
     put_str(&p, "oobleck_format", format)?;
-    put::<i32>(&p, "format_version", 1)?;
+    put::<i32>(&p, "format_version", FORMAT_VERSION)?;
     put::<i32>(&p, "dim", if dim == Dim::Three { 3 } else { 2 })?;
-    put_str(&p, "unit_system", UNIT_SYSTEM)?;
+    match units {
+        Some(u) => {
+            put_str(&p, "units", u.key())?;
+            put_str(&p, "unit_system", &u.describe())?;
+        }
+        None => put_str(&p, "unit_system", LENGTHS_ONLY)?,
+    }
     let g = p.create_group("provenance")?;
     for (k, v) in prov.to_key_values() {
         put_str(&g, &k, &v)?;
@@ -72,8 +136,29 @@ pub fn write_parameters(file: &File, format: &str, dim: Dim, prov: &Provenance) 
     Ok(p)
 }
 
+/// The parameters group of an oobleck file and its format version.
+pub struct Header {
+    /// `/parameters`.
+    pub params: Group,
+    /// `/parameters@format_version`: 1 or 2.
+    pub version: i64,
+}
+
+/// The unit system of a file (`/parameters@units`; `None` for a file of lengths only or of
+/// format version 1, which did not record it).
+pub fn read_units(ctx: &H5Ctx, params: &Group) -> Result<Option<UnitSystem>, IoError> {
+    if !params.attr_names().map_err(ctx.h5(PARAMETERS))?.iter().any(|n| n == "units") {
+        return Ok(None);
+    }
+    let key = ctx.attr_string(params, PARAMETERS, "units")?;
+    UnitSystem::from_key(&key).map(Some).ok_or_else(|| {
+        let known: Vec<_> = UnitSystem::ALL.iter().map(|u| u.key()).collect();
+        ctx.invalid("/parameters@units", format!("{key:?} is not a unit system (one of {})", known.join(", ")))
+    })
+}
+
 /// Check `/h5md@version` (major 1) and `/parameters@oobleck_format == format`.
-pub fn check_header(ctx: &H5Ctx, file: &File, format: &str) -> Result<Group, IoError> {
+pub fn check_header(ctx: &H5Ctx, file: &File, format: &str) -> Result<Header, IoError> {
     let h5md = ctx.group(file, "/h5md")?;
     let version = ctx.attr_vec::<i64>(&h5md, "/h5md", "version")?;
     if version.len() != 2 || version[0] != 1 {
@@ -84,11 +169,14 @@ pub fn check_header(ctx: &H5Ctx, file: &File, format: &str) -> Result<Group, IoE
     if found != format {
         return Err(ctx.invalid("/parameters@oobleck_format", format!("this is an oobleck {found:?} file, expected {format:?}")));
     }
-    let fv = ctx.attr::<i64>(&params, PARAMETERS, "format_version")?;
-    if fv != 1 {
-        return Err(ctx.invalid("/parameters@format_version", format!("unsupported format version {fv}")));
+    let version = ctx.attr::<i64>(&params, PARAMETERS, "format_version")?;
+    if !(1..=FORMAT_VERSION as i64).contains(&version) {
+        return Err(ctx.invalid(
+            "/parameters@format_version",
+            format!("unsupported format version {version} (this oobleck reads 1 to {FORMAT_VERSION})"),
+        ));
     }
-    Ok(params)
+    Ok(Header { params, version })
 }
 
 /// Read the dimension from `/parameters@dim` and check it against the box boundary.
@@ -128,20 +216,20 @@ pub fn check_finite(ctx: &H5Ctx, object: &str, values: &[f64]) -> Result<(), IoE
     }
 }
 
-/// Write [`SOURCE_INDEX`] (checked by the caller with [`H5Ctx::check_source_index`]).
-pub fn write_source_index(ctx: &H5Ctx, file: &File, source: &[u32]) -> Result<(), IoError> {
+/// Write [`ID`] (checked by the caller with [`H5Ctx::check_source_index`]).
+pub fn write_id(ctx: &H5Ctx, file: &File, id: &[u32]) -> Result<(), IoError> {
     let all = file.group("/particles/all").map_err(ctx.h5("/particles/all"))?;
-    put_dataset(&all, "source_index", &[source.len()], source, None).map_err(ctx.h5(SOURCE_INDEX))?;
+    put_dataset(&all, "id", &[id.len()], id, None).map_err(ctx.h5(ID))?;
     Ok(())
 }
 
-/// Read [`SOURCE_INDEX`] when the file has it, checked to number the file's `n` particles
-/// (`words`: the expected shape, for the error).
-pub fn read_source_index(ctx: &H5Ctx, file: &File, n: usize, words: &str) -> Result<Option<Vec<u32>>, IoError> {
-    if !H5Ctx::exists(file, SOURCE_INDEX) {
+/// Read [`ID`] (or, in format version 1, `source_index`) when the file has it, checked to
+/// number the file's `n` particles (`words`: the expected shape, for the error).
+pub fn read_id(ctx: &H5Ctx, file: &File, n: usize, words: &str) -> Result<Option<Vec<u32>>, IoError> {
+    let Some(object) = [ID, SOURCE_INDEX_V1].into_iter().find(|o| H5Ctx::exists(file, o)) else {
         return Ok(None);
-    }
-    let (source, _) = ctx.read::<u32>(file, SOURCE_INDEX, &[Some(n)], words)?;
-    ctx.check_source_index(SOURCE_INDEX, &source, n)?;
-    Ok(Some(source))
+    };
+    let (id, _) = ctx.read::<u32>(file, object, &[Some(n)], words)?;
+    ctx.check_source_index(object, &id, n)?;
+    Ok(Some(id))
 }

@@ -1,11 +1,9 @@
 //! Small HDF5 helpers that turn library failures into [`IoError`]s naming the
 //! file and the object, and check existence and shapes before reading.
 
+use hdf5::types::{TypeDescriptor, VarLenAscii, VarLenUnicode};
+use hdf5::{Dataset, Datatype, File, Group, H5Type, Location};
 use std::path::{Path, PathBuf};
-use std::str::FromStr;
-
-use hdf5::types::{VarLenAscii, VarLenUnicode};
-use hdf5::{Dataset, File, Group, H5Type, Location};
 
 use crate::IoError;
 
@@ -163,29 +161,58 @@ impl H5Ctx {
         a.read_raw::<T>().map_err(self.h5(&object))
     }
 
-    /// Read a scalar string attribute (variable-length UTF-8 or ASCII).
+    /// Read a scalar string attribute: fixed-length (as H5MD asks and oobleck writes) or
+    /// variable-length (as h5py writes by default), ASCII or UTF-8.
     pub fn attr_string(&self, loc: &Location, loc_name: &str, name: &str) -> Result<String, IoError> {
         let object = format!("{loc_name}@{name}");
         let a = self.attr_obj(loc, loc_name, name)?;
         if !a.is_scalar() {
             return Err(self.shape_err(&object, "scalar string", &a.shape()));
         }
-        match a.read_scalar::<VarLenUnicode>() {
-            Ok(s) => Ok(s.as_str().to_string()),
-            Err(_) => a.read_scalar::<VarLenAscii>().map(|s| s.as_str().to_string()).map_err(self.h5(&object)),
-        }
+        let mut v = self.read_strings(&a, &object)?;
+        Ok(v.pop().unwrap_or_default())
     }
 
-    /// Read a 1D string-array attribute (variable-length UTF-8 or ASCII).
+    /// Read a 1D string-array attribute (fixed- or variable-length, ASCII or UTF-8).
     pub fn attr_strings(&self, loc: &Location, loc_name: &str, name: &str) -> Result<Vec<String>, IoError> {
         let object = format!("{loc_name}@{name}");
         let a = self.attr_obj(loc, loc_name, name)?;
         if a.ndim() != 1 {
             return Err(self.shape_err(&object, "1D string array", &a.shape()));
         }
-        match a.read_raw::<VarLenUnicode>() {
-            Ok(v) => Ok(v.iter().map(|s| s.as_str().to_string()).collect()),
-            Err(_) => a.read_raw::<VarLenAscii>().map(|v| v.iter().map(|s| s.as_str().to_string()).collect()).map_err(self.h5(&object)),
+        self.read_strings(&a, &object)
+    }
+
+    /// Every string of attribute `a`, whatever its string type.
+    fn read_strings(&self, a: &hdf5::Attribute, object: &str) -> Result<Vec<String>, IoError> {
+        let dtype = a.dtype().map_err(self.h5(object))?;
+        match dtype.to_descriptor().map_err(self.h5(object))? {
+            TypeDescriptor::VarLenUnicode => {
+                Ok(a.read_raw::<VarLenUnicode>().map_err(self.h5(object))?.iter().map(|s| s.to_string()).collect())
+            }
+            TypeDescriptor::VarLenAscii => {
+                Ok(a.read_raw::<VarLenAscii>().map_err(self.h5(object))?.iter().map(|s| s.to_string()).collect())
+            }
+            TypeDescriptor::FixedAscii(width) | TypeDescriptor::FixedUnicode(width) => {
+                let count = a.size();
+                let mut buf = vec![0u8; width * count];
+                // SAFETY: `buf` holds `count` elements of the attribute's own type (`width`
+                // bytes each), so reading in that type converts nothing and writes exactly
+                // `buf.len()` bytes.
+                let rc = unsafe { hdf5_sys::h5a::H5Aread(a.id(), dtype.id(), buf.as_mut_ptr().cast()) };
+                if rc < 0 {
+                    return Err(self.invalid(object, "the fixed-length string could not be read"));
+                }
+                buf.chunks(width.max(1))
+                    .map(|c| {
+                        let end = c.iter().position(|&b| b == 0).unwrap_or(c.len());
+                        let text = String::from_utf8_lossy(&c[..end]);
+                        // space-padded strings (H5T_STR_SPACEPAD) keep no trailing blanks
+                        Ok(text.trim_end_matches(' ').to_string())
+                    })
+                    .collect()
+            }
+            other => Err(self.invalid(object, format!("expected a string, found {other:?}"))),
         }
     }
 
@@ -201,20 +228,38 @@ impl H5Ctx {
     }
 }
 
-/// Convert to an HDF5 variable-length UTF-8 string (fails on interior NUL bytes).
-pub(crate) fn vlu(s: &str) -> hdf5::Result<VarLenUnicode> {
-    VarLenUnicode::from_str(s).map_err(|e| hdf5::Error::from(format!("string {s:?}: {e}")))
-}
-
-/// Write a scalar string attribute.
+/// Write a scalar string attribute: fixed-length UTF-8, NUL-padded, as H5MD 1.1 asks of
+/// its string attributes.
 pub(crate) fn put_str(loc: &Location, name: &str, value: &str) -> hdf5::Result<()> {
-    loc.new_attr::<VarLenUnicode>().create(name)?.write_scalar(&vlu(value)?)
+    put_fixed_strings(loc, name, &[value], false)
 }
 
-/// Write a 1D string-array attribute.
+/// Write a 1D string-array attribute (fixed-length, as [`put_str`]).
 pub(crate) fn put_strs(loc: &Location, name: &str, values: &[&str]) -> hdf5::Result<()> {
-    let v = values.iter().map(|s| vlu(s)).collect::<hdf5::Result<Vec<_>>>()?;
-    loc.new_attr::<VarLenUnicode>().shape(v.len()).create(name)?.write_raw(&v)
+    put_fixed_strings(loc, name, values, true)
+}
+
+/// Write `values` as one fixed-length string type as wide as the longest (at least one byte,
+/// HDF5's smallest string), scalar when `!array`.
+fn put_fixed_strings(loc: &Location, name: &str, values: &[&str], array: bool) -> hdf5::Result<()> {
+    if let Some(s) = values.iter().find(|s| s.contains('\0')) {
+        return Err(hdf5::Error::from(format!("attribute {name}: string {s:?} holds a NUL byte")));
+    }
+    let width = values.iter().map(|s| s.len()).max().unwrap_or(0).max(1);
+    let dtype = Datatype::from_descriptor(&TypeDescriptor::FixedUnicode(width))?;
+    let builder = loc.new_attr_builder().empty_as(&dtype);
+    let attr = if array { builder.shape(values.len()).create(name)? } else { builder.create(name)? };
+    let mut buf = vec![0u8; width * values.len()];
+    for (k, s) in values.iter().enumerate() {
+        buf[k * width..k * width + s.len()].copy_from_slice(s.as_bytes());
+    }
+    // SAFETY: `buf` holds `values.len()` elements of `dtype` (`width` bytes each), the
+    // attribute's own type, so HDF5 converts nothing and reads exactly `buf.len()` bytes.
+    let rc = unsafe { hdf5_sys::h5a::H5Awrite(attr.id(), dtype.id(), buf.as_ptr().cast()) };
+    if rc < 0 {
+        return Err(hdf5::Error::from(format!("attribute {name}: writing the string failed")));
+    }
+    Ok(())
 }
 
 /// Write a scalar numeric attribute.
@@ -236,14 +281,15 @@ pub(crate) fn set<T: H5Type>(loc: &Location, name: &str, value: T) -> hdf5::Resu
     }
 }
 
-/// Create a fixed-shape dataset with the given data (C order) and an optional `unit` attribute.
+/// Create a fixed-shape dataset with the given data (C order) and an optional unit (in
+/// [`crate::h5md::UNIT_ATTR`]).
 pub(crate) fn put_dataset<T: H5Type>(group: &Group, name: &str, shape: &[usize], data: &[T], unit: Option<&str>) -> hdf5::Result<Dataset> {
     let ds = group.new_dataset::<T>().shape(shape.to_vec()).create(name)?;
     if !data.is_empty() {
         ds.write_raw(data)?;
     }
     if let Some(u) = unit {
-        put_str(&ds, "unit", u)?;
+        put_str(&ds, crate::h5md::UNIT_ATTR, u)?;
     }
     Ok(ds)
 }

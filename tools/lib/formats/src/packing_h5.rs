@@ -1,24 +1,32 @@
-//! Packing files (`pack.h5`, `final.h5`) in an H5MD 1.1 compatible layout.
+//! Packing files (`pack.h5`, `final.h5`) in the H5MD 1.1 layout (conventions in
+//! [`crate::h5md`]).
 //!
 //! ```text
 //! /h5md                      @version = [1, 1]
 //! /h5md/author               @name
 //! /h5md/creator              @name = "oobleck", @version
 //! /particles/all/box         @dimension = 3, @boundary = periodic x3 (3D) or periodic, periodic, none (2D)
-//! /particles/all/box/edges   f64 (3,)   [lx, ly, lz], units of a (2D: lz = slab thickness)
+//! /particles/all/box/edges   f64 (3, 3) rows (lx, 0, 0), (le_offset, ly, 0), (0, 0, lz), units of a
+//!                            (2D: lz = slab thickness)
 //! /particles/all/position    f64 (N, 3) sphere centres, units of a (2D: z = 0)
 //! /particles/all/radius      f64 (N,)   units of a
 //! /particles/all/species     u32 (N,)   row index into /parameters/species
-//! /parameters                @oobleck_format = "packing", @format_version = 1, @dim = 3 | 2,
-//!                            @le_offset (units of a), @strain (dimensionless), @unit_system
+//! /particles/all/id          u32 (N,)   end states of a run: each particle's index in the run's input (optional)
+//! /parameters                @oobleck_format = "packing", @format_version = 2, @dim = 3 | 2,
+//!                            @strain (dimensionless), @unit_system
 //! /parameters/species/{radius, share_asked, share_achieved}  f64 (S,)
 //! /parameters/species/count  u64 (S,)
 //! /parameters/provenance     string attributes oobleck.* (see `provenance`)
 //! ```
 //!
-//! Axes: x flow, y gradient, z vorticity. Everything is written to a temporary
-//! file and renamed (see [`crate::atomic`]); reading validates every shape and
-//! value and names the dataset at fault.
+//! Units are in the attribute `oobleck_unit` of each dataset. Axes: x flow, y gradient,
+//! z vorticity. Everything is written to a temporary file and renamed (see
+//! [`crate::atomic`]); reading validates every shape and value and names the dataset at
+//! fault.
+//!
+//! [`read_packing`] also reads the packings of other programs that follow H5MD 1.1
+//! (`read_foreign`): one particles group, positions and radii as fixed datasets or as
+//! time series (the last frame is taken), an orthogonal or Lees-Edwards box.
 
 use std::path::Path;
 
@@ -26,11 +34,14 @@ use hdf5::File;
 
 use crate::h5md::{self, check_finite};
 use crate::h5util::{put, put_dataset, H5Ctx};
+
+/// HDF5 path of the box's edge vectors.
+const EDGES: &str = "/particles/all/box/edges";
 use crate::provenance::Provenance;
 use crate::{write_atomically, IoError};
 use oobleck_geometry::particles::Particles;
-use oobleck_geometry::SimBox;
 use oobleck_geometry::Vec3;
+use oobleck_geometry::{Dim, SimBox};
 
 /// One species of a polydisperse packing.
 #[derive(Clone, Debug, PartialEq)]
@@ -59,7 +70,7 @@ pub struct PackingFile {
     /// Where the packing comes from.
     pub provenance: Provenance,
     /// For the end state of a run (`final.h5`, `last_good.h5`): each particle's index in
-    /// that run's input packing (`/particles/all/source_index`; `oobleck-shear` renumbers
+    /// that run's input packing (`/particles/all/id`; `oobleck-shear` renumbers
     /// its input, see docs/formats.md "Numbering"); `None` for a generated packing.
     pub source_index: Option<Vec<u32>>,
 }
@@ -93,13 +104,13 @@ pub fn write_packing_at_strain(
     let ctx = H5Ctx::new(path);
     validate(&ctx, simbox, strain, particles, species_table)?;
     if let Some(s) = source_index {
-        ctx.check_source_index(h5md::SOURCE_INDEX, s, particles.len())?;
+        ctx.check_source_index(h5md::ID, s, particles.len())?;
     }
     write_atomically(path, |tmp| {
         let file = H5Ctx::create_unlocked(tmp).map_err(ctx.h5("/"))?;
         write_content(&ctx, &file, simbox, particles, species_table, strain, provenance)?;
         if let Some(s) = source_index {
-            h5md::write_source_index(&ctx, &file, s)?;
+            h5md::write_id(&ctx, &file, s)?;
         }
         file.close().map_err(ctx.h5("/"))
     })
@@ -117,15 +128,14 @@ fn write_content(
     let n = particles.len();
     h5md::write_header(file, &provenance.version).map_err(ctx.h5("/h5md"))?;
     let b = h5md::write_box_group(file, simbox.dim).map_err(ctx.h5(h5md::BOX))?;
-    put_dataset(&b, "edges", &[3], &[simbox.lx, simbox.ly, simbox.lz], Some("a")).map_err(ctx.h5("/particles/all/box/edges"))?;
+    put_dataset(&b, "edges", &[3, 3], &h5md::edge_vectors(simbox), Some("a")).map_err(ctx.h5(EDGES))?;
     let all = file.group("/particles/all").map_err(ctx.h5("/particles/all"))?;
     let pos: Vec<f64> = particles.position.iter().flat_map(|r| [r.x, r.y, r.z]).collect();
     put_dataset(&all, "position", &[n, 3], &pos, Some("a")).map_err(ctx.h5("/particles/all/position"))?;
     put_dataset(&all, "radius", &[n], &particles.radius, Some("a")).map_err(ctx.h5("/particles/all/radius"))?;
     put_dataset(&all, "species", &[n], &particles.species, None).map_err(ctx.h5("/particles/all/species"))?;
 
-    let p = h5md::write_parameters(file, "packing", simbox.dim, provenance).map_err(ctx.h5(h5md::PARAMETERS))?;
-    put(&p, "le_offset", simbox.le_offset).map_err(ctx.h5("/parameters@le_offset"))?;
+    let p = h5md::write_parameters(file, "packing", simbox.dim, None, provenance).map_err(ctx.h5(h5md::PARAMETERS))?;
     put(&p, "strain", strain).map_err(ctx.h5("/parameters@strain"))?;
     let s = p.create_group("species").map_err(ctx.h5("/parameters/species"))?;
     let k = species.len();
@@ -147,10 +157,20 @@ fn write_content(
 pub fn read_packing(path: &Path) -> Result<PackingFile, IoError> {
     let ctx = H5Ctx::new(path);
     let file = ctx.open_read()?;
-    let params = h5md::check_header(&ctx, &file, "packing")?;
+    let tagged = H5Ctx::exists(&file, h5md::PARAMETERS)
+        && file.group(h5md::PARAMETERS).is_ok_and(|p| p.attr_names().is_ok_and(|n| n.iter().any(|n| n == "oobleck_format")));
+    if !tagged {
+        return read_foreign(&ctx, &file);
+    }
+    let h5md::Header { params, version } = h5md::check_header(&ctx, &file, "packing")?;
     let dim = h5md::read_dim(&ctx, &file, &params)?;
-    let (edges, _) = ctx.read::<f64>(&file, "/particles/all/box/edges", &[Some(3)], "(3,)")?;
-    let le_offset = ctx.attr::<f64>(&params, h5md::PARAMETERS, "le_offset")?;
+    let (edges, _) = if version == 1 {
+        ctx.read::<f64>(&file, EDGES, &[Some(3)], "(3,)")?
+    } else {
+        ctx.read::<f64>(&file, EDGES, &[Some(3), Some(3)], "(3, 3)")?
+    };
+    let le_offset_v1 = if version == 1 { ctx.attr::<f64>(&params, h5md::PARAMETERS, "le_offset")? } else { 0.0 };
+    let simbox = h5md::box_from_edges(&ctx, EDGES, &edges, dim, le_offset_v1)?;
     let strain = ctx.attr::<f64>(&params, h5md::PARAMETERS, "strain")?;
     let (pos, shape) = ctx.read::<f64>(&file, "/particles/all/position", &[None, Some(3)], "(N, 3)")?;
     let n = shape[0];
@@ -159,12 +179,129 @@ pub fn read_packing(path: &Path) -> Result<PackingFile, IoError> {
     let (species, _) = ctx.read::<u32>(&file, "/particles/all/species", &[Some(n)], &words)?;
 
     let table = read_species_table(&ctx, &file)?;
-    let simbox = SimBox { lx: edges[0], ly: edges[1], lz: edges[2], dim, le_offset };
     let particles = Particles { position: pos.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect(), radius, species };
     validate(&ctx, &simbox, strain, &particles, &table)?;
-    let source_index = h5md::read_source_index(&ctx, &file, n, &words)?;
+    let source_index = h5md::read_id(&ctx, &file, n, &words)?;
     let provenance = h5md::read_provenance(&ctx, &file)?;
     Ok(PackingFile { simbox, strain, particles, species_table: table, provenance, source_index })
+}
+
+/// Largest difference from 1 of the smallest radius of a foreign packing: its lengths must
+/// already be in units of the smallest radius, oobleck's length unit (round-off of a
+/// rescaled file passes).
+const FOREIGN_RADIUS_TOLERANCE: f64 = 1e-9;
+
+/// Read the packing of another program that follows H5MD 1.1: the particles group `all`
+/// (or the only one), `position` and `radius` (required) and `species` (optional, 0) as
+/// fixed datasets or time series (the last frame), the box's `edges` as a vector or a
+/// Lees-Edwards matrix ([`h5md::box_from_edges`]) and its `boundary` (3D periodic, or
+/// periodic in x and y for a monolayer). Strain 0, no species table, and the provenance of
+/// the file's `/h5md/creator`.
+fn read_foreign(ctx: &H5Ctx, file: &File) -> Result<PackingFile, IoError> {
+    let h5md_group = ctx.group(file, "/h5md")?;
+    let version = ctx.attr_vec::<i64>(&h5md_group, "/h5md", "version")?;
+    if version.first() != Some(&1) {
+        return Err(ctx.invalid("/h5md@version", format!("H5MD version {version:?} is not 1.x")));
+    }
+    let groups = ctx.group(file, "/particles")?.member_names().map_err(ctx.h5("/particles"))?;
+    let name = if groups.iter().any(|g| g == "all") {
+        "all".to_string()
+    } else if groups.len() == 1 {
+        groups[0].clone()
+    } else {
+        return Err(ctx.invalid(
+            "/particles",
+            format!("no group \"all\" and {} groups ({}): which one is the packing?", groups.len(), groups.join(", ")),
+        ));
+    };
+    let base = format!("/particles/{name}");
+    let bx = ctx.group(file, &format!("{base}/box"))?;
+    let d = ctx.attr::<i64>(&bx, &format!("{base}/box"), "dimension")?;
+    if d != 3 {
+        return Err(ctx.invalid(
+            &format!("{base}/box@dimension"),
+            format!("{d}: oobleck packings are 3D (a monolayer is a 3D box with z boundary \"none\")"),
+        ));
+    }
+    let boundary = ctx.attr_strings(&bx, &format!("{base}/box"), "boundary")?;
+    let dim = match boundary.iter().map(String::as_str).collect::<Vec<_>>()[..] {
+        ["periodic", "periodic", "periodic"] => Dim::Three,
+        ["periodic", "periodic", "none"] => Dim::Two,
+        _ => {
+            return Err(ctx.invalid(
+                &format!("{base}/box@boundary"),
+                format!("{boundary:?}: oobleck needs x and y periodic, and z periodic (3D) or \"none\" (a monolayer)"),
+            ))
+        }
+    };
+    let (edges, shape) = last_frame(ctx, file, &format!("{base}/box/edges"))?;
+    if shape != [3] && shape != [3, 3] {
+        return Err(ctx.shape_err(&format!("{base}/box/edges"), "(3,) or (3, 3) per frame", &shape));
+    }
+    let simbox = h5md::box_from_edges(ctx, &format!("{base}/box/edges"), &edges, dim, 0.0)?;
+    let (pos, shape) = last_frame(ctx, file, &format!("{base}/position"))?;
+    if shape.len() != 2 || shape[1] != 3 {
+        return Err(ctx.shape_err(&format!("{base}/position"), "(N, 3) per frame", &shape));
+    }
+    let n = shape[0];
+    let (radius, rshape) = last_frame(ctx, file, &format!("{base}/radius"))?;
+    if rshape != [n] {
+        return Err(ctx.shape_err(&format!("{base}/radius"), &format!("({n},) per frame"), &rshape));
+    }
+    let species = if H5Ctx::exists(file, &format!("{base}/species")) {
+        let object = format!("{base}/species");
+        let (s, sshape) = last_frame(ctx, file, &object)?;
+        if sshape != [n] {
+            return Err(ctx.shape_err(&object, &format!("({n},) per frame"), &sshape));
+        }
+        s.iter()
+            .enumerate()
+            .map(|(i, &v)| {
+                if v >= 0.0 && v.fract() == 0.0 {
+                    Ok(v as u32)
+                } else {
+                    Err(ctx.invalid(&object, format!("particle {i} has species {v}, not an integer >= 0")))
+                }
+            })
+            .collect::<Result<Vec<_>, _>>()?
+    } else {
+        vec![0; n]
+    };
+    let particles = Particles { position: pos.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect(), radius, species };
+    validate(ctx, &simbox, 0.0, &particles, &[])?;
+    let a_min = particles.radius.iter().copied().fold(f64::INFINITY, f64::min);
+    if (a_min - 1.0).abs() > FOREIGN_RADIUS_TOLERANCE {
+        return Err(ctx.invalid(
+            &format!("{base}/radius"),
+            format!("the smallest radius is {a_min}: oobleck's lengths are in units of the smallest radius, so scale the file's lengths by 1/{a_min}"),
+        ));
+    }
+    let creator = ctx.group(file, "/h5md/creator")?;
+    let tool = ctx.attr_string(&creator, "/h5md/creator", "name")?;
+    let version = ctx.attr_string(&creator, "/h5md/creator", "version")?;
+    let provenance = Provenance::new(tool, version, format!("an H5MD file of another program: {}", ctx.path.display()));
+    Ok(PackingFile { simbox, strain: 0.0, particles, species_table: Vec::new(), provenance, source_index: None })
+}
+
+/// The values of an H5MD element at `object` as f64: the dataset of a fixed element, or the
+/// last frame of `value` of a time-dependent one; with the shape of one frame.
+fn last_frame(ctx: &H5Ctx, file: &File, object: &str) -> Result<(Vec<f64>, Vec<usize>), IoError> {
+    if !H5Ctx::exists(file, object) {
+        return Err(ctx.missing(object));
+    }
+    if file.group(object).is_err() {
+        let ds = ctx.dataset(file, object)?;
+        return Ok((ds.read_raw::<f64>().map_err(ctx.h5(object))?, ds.shape()));
+    }
+    let value = format!("{object}/value");
+    let ds = ctx.dataset(file, &value)?;
+    let shape = ds.shape();
+    let Some((&frames, inner)) = shape.split_first().filter(|(&f, _)| f > 0) else {
+        return Err(ctx.invalid(&value, "the time series has no frame"));
+    };
+    let data = ds.read_raw::<f64>().map_err(ctx.h5(&value))?;
+    let per_frame: usize = inner.iter().product();
+    Ok((data[(frames - 1) * per_frame..].to_vec(), inner.to_vec()))
 }
 
 fn read_species_table(ctx: &H5Ctx, file: &File) -> Result<Vec<SpeciesRow>, IoError> {
@@ -187,7 +324,7 @@ fn validate(ctx: &H5Ctx, simbox: &SimBox, strain: f64, particles: &Particles, sp
     if let Some(i) = edges.iter().position(|&e| e <= 0.0) {
         return Err(ctx.invalid("/particles/all/box/edges", format!("edge {i} is {}, not positive", edges[i])));
     }
-    check_finite(ctx, "/parameters@le_offset", &[simbox.le_offset])?;
+    check_finite(ctx, EDGES, &[simbox.le_offset])?;
     check_finite(ctx, "/parameters@strain", &[strain])?;
     let n = particles.position.len();
     if particles.radius.len() != n {

@@ -62,4 +62,65 @@ impl UnitSystem {
             UnitSystem::Brownian => "kT/(6 pi eta0 a^3)",
         }
     }
+    /// Name of the velocity unit (a length per time unit).
+    pub fn velocity_unit(self) -> String {
+        match self {
+            UnitSystem::Rate => "a gamma_dot".to_string(),
+            _ => format!("a {}", self.rate_unit()),
+        }
+    }
+    /// The scene's name of the system (`control.units`), as stored in `@units` and `oobleck.units`.
+    pub fn key(self) -> &'static str {
+        match self {
+            UnitSystem::Rate => "rate",
+            UnitSystem::Repulsion => "repulsion",
+            UnitSystem::CriticalLoad => "critical-load",
+            UnitSystem::Brownian => "brownian",
+        }
+    }
+    /// The system named `key` (see [`UnitSystem::key`]).
+    pub fn from_key(key: &str) -> Option<UnitSystem> {
+        UnitSystem::ALL.into_iter().find(|u| u.key() == key)
+    }
+    /// Every unit system.
+    pub const ALL: [UnitSystem; 4] = [UnitSystem::Rate, UnitSystem::Repulsion, UnitSystem::CriticalLoad, UnitSystem::Brownian];
+    /// The sentence that files carry as their unit-system description.
+    pub fn describe(self) -> String {
+        format!(
+            "lengths in a (smallest particle radius); times in {}; forces in {}{}; stresses in {}; shear rates in {}; \
+             viscosities in eta0; axes x flow, y gradient, z vorticity",
+            self.time_unit(),
+            self.force_unit(),
+            match self {
+                UnitSystem::Rate => " = 6 pi eta0 a^2 gamma_dot",
+                UnitSystem::Repulsion => " (the repulsion at contact)",
+                UnitSystem::CriticalLoad => " (the critical load)",
+                UnitSystem::Brownian => "",
+            },
+            self.stress_unit(),
+            self.rate_unit(),
+        )
+    }
+}
+
+/// The unit-system description of a file that holds lengths only (a packing).
+pub const LENGTHS_ONLY: &str = "lengths in a (smallest particle radius); axes x flow, y gradient, z vorticity";
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use serde::de::value::{Error, StrDeserializer};
+    use serde::de::IntoDeserializer;
+
+    /// The key is the scene's own spelling (serde reads it back as the same system), and
+    /// names one system only.
+    #[test]
+    fn keys_are_the_serde_names_and_read_back() {
+        for u in UnitSystem::ALL {
+            let d: StrDeserializer<Error> = u.key().into_deserializer();
+            assert_eq!(UnitSystem::deserialize(d).unwrap(), u);
+            assert_eq!(UnitSystem::from_key(u.key()), Some(u));
+        }
+        assert_eq!(UnitSystem::from_key("F0"), None);
+    }
 }

@@ -63,7 +63,7 @@ fn check_frame(f: &oobleck_formats::Frames, k: usize, rot: bool) {
 fn append_and_read_back() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("frames.h5");
-    let mut w = FramesWriter::create(&path, &particles(), Dim::Three, true, &prov()).unwrap();
+    let mut w = FramesWriter::create(&path, &particles(), Dim::Three, true, oobleck_formats::UnitSystem::Rate, &prov()).unwrap();
     assert_eq!(w.frames(), 0);
     assert!(w.steps().unwrap().is_empty());
     assert_eq!(w.truncate_after_step(5).unwrap(), 0);
@@ -91,7 +91,7 @@ fn append_and_read_back() {
 fn without_rotation_there_is_no_angular_velocity() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("frames.h5");
-    let mut w = FramesWriter::create(&path, &particles(), Dim::Three, false, &prov()).unwrap();
+    let mut w = FramesWriter::create(&path, &particles(), Dim::Three, false, oobleck_formats::UnitSystem::Rate, &prov()).unwrap();
     append(&mut w, 0, false);
     // giving angular velocities to a file without rotations is an error, and appends nothing
     let b = simbox(1);
@@ -117,7 +117,7 @@ fn without_rotation_there_is_no_angular_velocity() {
 fn resume_truncates_and_continues() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("frames.h5");
-    let mut w = FramesWriter::create(&path, &particles(), Dim::Three, true, &prov()).unwrap();
+    let mut w = FramesWriter::create(&path, &particles(), Dim::Three, true, oobleck_formats::UnitSystem::Rate, &prov()).unwrap();
     for k in 0..6 {
         append(&mut w, k, true);
     }
@@ -144,7 +144,7 @@ fn resume_truncates_and_continues() {
 fn series_of_unequal_length_are_cut_to_the_shortest() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("frames.h5");
-    let mut w = FramesWriter::create(&path, &particles(), Dim::Three, false, &prov()).unwrap();
+    let mut w = FramesWriter::create(&path, &particles(), Dim::Three, false, oobleck_formats::UnitSystem::Rate, &prov()).unwrap();
     for k in 0..3 {
         append(&mut w, k, false);
     }
@@ -169,7 +169,7 @@ fn series_of_unequal_length_are_cut_to_the_shortest() {
 fn two_d_frames_keep_the_dimension() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("frames.h5");
-    let mut w = FramesWriter::create(&path, &particles(), Dim::Two, false, &prov()).unwrap();
+    let mut w = FramesWriter::create(&path, &particles(), Dim::Two, false, oobleck_formats::UnitSystem::Rate, &prov()).unwrap();
     let b = SimBox::new_2d(12.0, 10.0, 2.0);
     let p: Vec<Vec3> = vectors(0, 1.0).iter().map(|r| Vec3::new(r.x, r.y, 0.0)).collect();
     let frame = FrameRef { step: 0, time: 0.0, strain: 0.0, simbox: &b, positions: &p, velocities: &p, angular_velocities: None };
@@ -196,7 +196,7 @@ fn wrong_files_are_errors() {
     assert_eq!(err.object(), Some("/parameters@oobleck_format"));
     // a value dataset of the wrong shape
     let path = dir.path().join("f.h5");
-    let w = FramesWriter::create(&path, &particles(), Dim::Three, false, &prov()).unwrap();
+    let w = FramesWriter::create(&path, &particles(), Dim::Three, false, oobleck_formats::UnitSystem::Rate, &prov()).unwrap();
     drop(w);
     {
         let h = hdf5::File::with_options().with_fapl(|p| p.file_locking(false)).open_rw(&path).unwrap();
@@ -212,6 +212,7 @@ fn wrong_files_are_errors() {
         &Particles { position: vec![], radius: vec![], species: vec![] },
         Dim::Three,
         false,
+        oobleck_formats::UnitSystem::Rate,
         &prov()
     )
     .is_err());
@@ -224,7 +225,7 @@ fn child_frames_writer_then_abort() {
     let Ok(path) = std::env::var("OOBLECK_IO_TEST_FRAMES") else {
         return;
     };
-    let mut w = FramesWriter::create(Path::new(&path), &particles(), Dim::Three, true, &prov()).unwrap();
+    let mut w = FramesWriter::create(Path::new(&path), &particles(), Dim::Three, true, oobleck_formats::UnitSystem::Rate, &prov()).unwrap();
     for k in 0..4 {
         append(&mut w, k, true);
     }

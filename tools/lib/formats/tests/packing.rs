@@ -83,10 +83,15 @@ fn round_trip_2d_keeps_dimension_and_slab() {
     let f = hdf5::File::with_options().with_fapl(|p| p.file_locking(false)).open(&path).unwrap();
     let bx = f.group("/particles/all/box").unwrap();
     assert_eq!(bx.attr("dimension").unwrap().read_scalar::<i32>().unwrap(), 3);
+    // H5MD 1.1: fixed-length strings
     let boundary: Vec<String> =
-        bx.attr("boundary").unwrap().read_raw::<hdf5::types::VarLenUnicode>().unwrap().iter().map(|s| s.as_str().to_string()).collect();
+        bx.attr("boundary").unwrap().read_raw::<hdf5::types::FixedUnicode<8>>().unwrap().iter().map(|s| s.as_str().to_string()).collect();
     assert_eq!(boundary, ["periodic", "periodic", "none"]);
-    assert_eq!(f.dataset("/particles/all/box/edges").unwrap().read_raw::<f64>().unwrap(), vec![10.0, 8.0, 2.0]);
+    // the edge vectors as rows of a 3 x 3 matrix
+    let edges = f.dataset("/particles/all/box/edges").unwrap();
+    assert_eq!(edges.shape(), vec![3, 3]);
+    assert_eq!(edges.read_raw::<f64>().unwrap(), vec![10.0, 0.0, 0.0, b.le_offset, 8.0, 0.0, 0.0, 0.0, 2.0]);
+    assert!(b.le_offset > 0.0, "the sample's Lees-Edwards offset tilts the second edge vector");
     let version = f.group("/h5md").unwrap().attr("version").unwrap().read_raw::<i32>().unwrap();
     assert_eq!(version, vec![1, 1]);
 }
@@ -122,16 +127,16 @@ fn source_index_round_trips_and_must_be_a_permutation() {
     twice[4] = twice[9];
     let bad = dir.path().join("bad.h5");
     let err = write_packing_at_strain(&bad, &b, &p, &species_table(), 0.1, Some(&twice), &provenance()).unwrap_err();
-    assert_names(&err, &bad, "/particles/all/source_index");
+    assert_names(&err, &bad, "/particles/all/id");
     assert!(err.to_string().contains("appears twice"), "{err}");
     assert!(!bad.exists(), "nothing written under the name");
 
     let f = hdf5::File::with_options().with_fapl(|p| p.file_locking(false)).open_rw(&path).unwrap();
-    f.dataset("/particles/all/source_index").unwrap().write_raw(&twice).unwrap();
+    f.dataset("/particles/all/id").unwrap().write_raw(&twice).unwrap();
     f.close().unwrap();
     let err = read_packing(&path).unwrap_err();
     assert!(matches!(err, IoError::Invalid { .. }), "{err:?}");
-    assert_names(&err, &path, "/particles/all/source_index");
+    assert_names(&err, &path, "/particles/all/id");
     assert!(err.to_string().contains(&format!("index {}", twice[4])), "{err}");
 }
 
@@ -256,9 +261,16 @@ fn nan_position_and_bad_edges_are_named() {
     });
     assert_names(&read_packing(&path).unwrap_err(), &path, "/particles/all/position");
     let path = tampered(dir.path(), "e.h5", |f| {
-        f.dataset("/particles/all/box/edges").unwrap().write_raw(&[10.0, 0.0, 9.0]).unwrap();
+        f.dataset("/particles/all/box/edges").unwrap().write_raw(&[10.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 9.0]).unwrap();
     });
     assert_names(&read_packing(&path).unwrap_err(), &path, "/particles/all/box/edges");
+    // a triclinic cell other than a Lees-Edwards box (here tilted in z) is refused
+    let path = tampered(dir.path(), "t.h5", |f| {
+        f.dataset("/particles/all/box/edges").unwrap().write_raw(&[10.0, 0.0, 0.0, 0.0, 9.0, 0.5, 0.0, 0.0, 9.0]).unwrap();
+    });
+    let err = read_packing(&path).unwrap_err();
+    assert_names(&err, &path, "/particles/all/box/edges");
+    assert!(err.to_string().contains("not a Lees-Edwards box"), "{err}");
 }
 
 #[test]
@@ -276,10 +288,10 @@ fn species_outside_the_table_is_named() {
 #[test]
 fn missing_attribute_and_inconsistent_boundary_are_named() {
     let dir = tempfile::tempdir().unwrap();
-    let path = tampered(dir.path(), "a.h5", |f| f.group("/parameters").unwrap().delete_attr("le_offset").unwrap());
+    let path = tampered(dir.path(), "a.h5", |f| f.group("/parameters").unwrap().delete_attr("strain").unwrap());
     let err = read_packing(&path).unwrap_err();
     assert!(matches!(err, IoError::Missing { .. }), "{err:?}");
-    assert_names(&err, &path, "/parameters@le_offset");
+    assert_names(&err, &path, "/parameters@strain");
     let path = tampered(dir.path(), "d.h5", |f| {
         let p = f.group("/parameters").unwrap();
         p.attr("dim").unwrap().write_scalar(&2i32).unwrap();
@@ -385,4 +397,99 @@ fn flipped_bytes_never_panic() {
         hdf5_crashes.len()
     );
     assert!(errors > 0, "no corruption was detected at all");
+}
+
+/// Format version 1 (edge lengths with the offset in `/parameters@le_offset`, the numbering in
+/// `source_index`, variable-length strings) still reads as the same packing.
+#[test]
+fn version_1_packings_are_still_read() {
+    use hdf5::types::VarLenUnicode;
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("v2.h5");
+    let (mut b, p) = (SimBox::new_3d(10.0, 9.0, 8.0), particles(20, false));
+    b.set_strain(0.3);
+    let source: Vec<u32> = (0..20).rev().collect();
+    write_packing_at_strain(&path, &b, &p, &species_table(), 0.3, Some(&source), &provenance()).unwrap();
+    let now = read_packing(&path).unwrap();
+    let f = hdf5::File::with_options().with_fapl(|p| p.file_locking(false)).open_rw(&path).unwrap();
+    let bx = f.group("/particles/all/box").unwrap();
+    bx.unlink("edges").unwrap();
+    bx.new_dataset::<f64>().shape([3]).create("edges").unwrap().write_raw(&[b.lx, b.ly, b.lz]).unwrap();
+    let params = f.group("/parameters").unwrap();
+    params.new_attr::<f64>().create("le_offset").unwrap().write_scalar(&b.le_offset).unwrap();
+    params.attr("format_version").unwrap().write_scalar(&1i32).unwrap();
+    params.delete_attr("oobleck_format").unwrap();
+    params
+        .new_attr::<VarLenUnicode>()
+        .create("oobleck_format")
+        .unwrap()
+        .write_scalar(&"packing".parse::<VarLenUnicode>().unwrap())
+        .unwrap();
+    let all = f.group("/particles/all").unwrap();
+    all.unlink("id").unwrap();
+    all.new_dataset::<u32>().shape([20]).create("source_index").unwrap().write_raw(&source).unwrap();
+    f.close().unwrap();
+    let then = read_packing(&path).unwrap();
+    assert_eq!(then, now);
+    assert!(then.simbox.le_offset > 0.0 && then.simbox.le_offset == b.le_offset);
+}
+
+/// An H5MD 1.1 packing of another program, with fixed-length ASCII strings, positions as a
+/// time series and a Lees-Edwards edge matrix: the last frame is read, the offset kept.
+#[test]
+fn another_programs_h5md_packing_with_fixed_length_strings_is_read() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("other.h5");
+    let n = 4;
+    write_foreign(&path, n);
+    let p = read_packing(&path).unwrap();
+    assert_eq!(p.particles.position[2], Vec3::new(3.5, 2.0, 3.0), "the last frame");
+    assert_eq!(p.particles.radius, vec![1.0, 1.4, 1.0, 1.4]);
+    assert_eq!(p.particles.species, vec![0; n]);
+    assert_eq!((p.simbox.lx, p.simbox.ly, p.simbox.lz), (6.0, 7.0, 8.0));
+    assert_eq!(p.simbox.le_offset, 2.5, "the offset 8.5 reduced into [0, lx)");
+    assert_eq!(p.provenance.tool, "othercode");
+    assert_eq!(p.provenance.version, "2.0");
+
+    // lengths in other units than the smallest radius are refused, with the scale to apply
+    let f = hdf5::File::with_options().with_fapl(|p| p.file_locking(false)).open_rw(&path).unwrap();
+    f.dataset("/particles/all/radius").unwrap().write_raw(&[2.0, 2.8, 2.0, 2.8]).unwrap();
+    f.close().unwrap();
+    let err = read_packing(&path).unwrap_err();
+    assert_names(&err, &path, "/particles/all/radius");
+    assert!(err.to_string().contains("scale the file's lengths by 1/2"), "{err}");
+}
+
+/// The packing of `another_programs_h5md_packing_with_fixed_length_strings_is_read`, written
+/// with the plain HDF5 API.
+fn write_foreign(path: &Path, n: usize) {
+    use hdf5::types::FixedAscii;
+    let f = hdf5::File::with_options().with_fapl(|p| p.file_locking(false)).create(path).unwrap();
+    let h = f.create_group("h5md").unwrap();
+    h.new_attr::<i32>().shape(2).create("version").unwrap().write_raw(&[1, 1]).unwrap();
+    let ascii = |s: &str| FixedAscii::<16>::from_ascii(s).unwrap();
+    for (g, name) in [("author", "someone"), ("creator", "othercode")] {
+        let g = h.create_group(g).unwrap();
+        g.new_attr::<FixedAscii<16>>().create("name").unwrap().write_scalar(&ascii(name)).unwrap();
+    }
+    h.group("creator").unwrap().new_attr::<FixedAscii<16>>().create("version").unwrap().write_scalar(&ascii("2.0")).unwrap();
+    let all = f.create_group("particles").unwrap().create_group("all").unwrap();
+    let bx = all.create_group("box").unwrap();
+    bx.new_attr::<i32>().create("dimension").unwrap().write_scalar(&3).unwrap();
+    bx.new_attr::<FixedAscii<16>>()
+        .shape(3)
+        .create("boundary")
+        .unwrap()
+        .write_raw(&[ascii("periodic"), ascii("periodic"), ascii("periodic")])
+        .unwrap();
+    let edges = bx.create_group("edges").unwrap();
+    edges.new_dataset::<i64>().shape([2]).create("step").unwrap().write_raw(&[0i64, 10]).unwrap();
+    let e0 = [6.0, 0.0, 0.0, 0.0, 7.0, 0.0, 0.0, 0.0, 8.0];
+    let e1 = [6.0, 0.0, 0.0, 8.5, 7.0, 0.0, 0.0, 0.0, 8.0];
+    edges.new_dataset::<f64>().shape([2, 3, 3]).create("value").unwrap().write_raw(&[e0, e1].concat()).unwrap();
+    let pos = all.create_group("position").unwrap();
+    pos.new_dataset::<i64>().shape([2]).create("step").unwrap().write_raw(&[0i64, 10]).unwrap();
+    let frame = |dx: f64| (0..n).flat_map(|i| [1.0 + i as f64 + dx, 2.0, 3.0]).collect::<Vec<f64>>();
+    pos.new_dataset::<f64>().shape([2, n, 3]).create("value").unwrap().write_raw(&[frame(0.0), frame(0.5)].concat()).unwrap();
+    all.new_dataset::<f64>().shape([n]).create("radius").unwrap().write_raw(&[1.0, 1.4, 1.0, 1.4]).unwrap();
 }

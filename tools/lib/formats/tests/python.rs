@@ -1,7 +1,7 @@
 //! The files read from Python (h5py, pyarrow) without oobleck code, compared bit by bit.
 //!
-//! Skipped, with a note on stderr, when `python3` with `h5py`, `pyarrow` and `numpy`
-//! is not available.
+//! The Python modules are installed by `make deps` (`tests/python/requirements.txt`); a
+//! machine without them fails here with that advice.
 
 use std::path::Path;
 use std::process::Command;
@@ -17,9 +17,7 @@ fn python_ok() -> bool {
         .output()
         .map(|o| o.status.success())
         .unwrap_or(false);
-    if !ok {
-        eprintln!("SKIPPED: python3 with h5py, pyarrow and numpy is not available");
-    }
+    assert!(ok, "python3 with h5py, pyarrow and numpy is needed: `make deps` installs them (tests/python/requirements.txt)");
     ok
 }
 
@@ -70,7 +68,8 @@ print("position", f["particles/all/position"].shape, u(f["particles/all/position
 print("radius", u(f["particles/all/radius"][()]))
 print("species", *f["particles/all/species"][()])
 p = f["parameters"]
-print("dim", int(p.attrs["dim"]), "le_offset", u([p.attrs["le_offset"]]), "strain", u([p.attrs["strain"]]))
+e = b["edges"][()]
+print("dim", int(p.attrs["dim"]), "le_offset", u([e[1, 0]]), "strain", u([p.attrs["strain"]]))
 print("count", *p["species/count"][()])
 print("tool", s(f["parameters/provenance"].attrs["oobleck.tool"]), s(f["parameters/provenance"].attrs["oobleck.seed"]))
 "#;
@@ -92,7 +91,7 @@ fn check_packing(dir: &Path, two_d: bool) {
         "creator oobleck".into(),
         "dimension 3".into(),
         format!("boundary periodic periodic {}", if two_d { "none" } else { "periodic" }),
-        format!("edges {}", bits([b.lx, b.ly, b.lz])),
+        format!("edges {}", bits([b.lx, 0.0, 0.0, b.le_offset, b.ly, 0.0, 0.0, 0.0, b.lz])),
         format!("position (6, 3) {pos}"),
         format!("radius {}", bits(p.radius.iter().copied())),
         "species 0 1 0 1 0 1".into(),
@@ -121,8 +120,9 @@ pos = f["particles/all/position"]
 print("frames", pos["value"].shape, *pos["step"][()])
 print("position", u(pos["value"][()]))
 print("time", u(pos["time"][()]))
-print("edges", u(f["particles/all/box/edges/value"][()]))
-print("le_offset", u(f["observables/le_offset/value"][()]))
+e = f["particles/all/box/edges/value"][()]
+print("edges", u(e[:, [0, 1, 2], [0, 1, 2]]))
+print("le_offset", u(e[:, 1, 0]))
 print("strain", u(f["observables/strain/value"][()]))
 print("rotation", "angular_velocity" in f["particles/all"], "complete", int(f["parameters"].attrs["complete"]))
 "#;
@@ -135,7 +135,7 @@ fn frames_file_read_with_h5py_while_and_after_writing() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("frames.h5");
     let p = particles(4, false);
-    let mut w = FramesWriter::create(&path, &p, Dim::Three, false, &prov()).unwrap();
+    let mut w = FramesWriter::create(&path, &p, Dim::Three, false, oobleck_formats::UnitSystem::Rate, &prov()).unwrap();
     let mut all_pos = Vec::new();
     let mut boxes = Vec::new();
     for k in 0..3 {

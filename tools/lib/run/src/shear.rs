@@ -222,7 +222,14 @@ pub fn run_shear(
             None
         },
         frames: if o.frame_interval > 0.0 {
-            let mut frames = FramesWriter::create(&out.join("frames.h5"), sim.particles(), sim.simbox().dim, has_rotation, provenance)?;
+            let mut frames = FramesWriter::create(
+                &out.join("frames.h5"),
+                sim.particles(),
+                sim.simbox().dim,
+                has_rotation,
+                scene.control.units,
+                provenance,
+            )?;
             frames.set_source_index(&source_index)?;
             Some(frames)
         } else {

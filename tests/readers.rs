@@ -1,0 +1,101 @@
+//! The files of a run opened by the readers the field uses: h5py, pyh5md and MDAnalysis's
+//! H5MD reader (`tests/python/h5md_readers.py`), in each unit system: H5MD 1.1 conventions
+//! (fixed-length strings, linked `step`/`time`, the Lees-Edwards box as triclinic edge
+//! vectors, `id`), and every unit the run's unit system's own; `gsd` and OVITO on the GSD
+//! export (`tests/python/gsd_ovito.py`).
+//!
+//! The Python modules are installed by `make deps` (`tests/python/requirements.txt`); a
+//! machine without them fails here with that advice rather than skipping.
+
+use std::path::Path;
+use std::process::Command;
+
+use oobleck_e2e::{binary, make_packing, shear_command, workspace_root};
+use oobleck_formats::UnitSystem;
+
+/// Fail with the install advice when a reader is missing.
+fn require_python_readers() {
+    let ok = Command::new("python3")
+        .args(["-c", "import h5py, pyh5md, MDAnalysis, numpy, pyarrow, gsd, ovito"])
+        .output()
+        .map(|o| o.status.success())
+        .unwrap_or(false);
+    assert!(ok, "python3 with h5py, pyh5md, MDAnalysis, pyarrow, gsd and ovito is needed: `make deps` installs them (tests/python/requirements.txt)");
+}
+
+/// Run `tests/python/<script>` with `args`, asserting success; its stdout.
+pub fn python(script: &str, args: &[&str]) -> String {
+    let path = workspace_root().join("tests/python").join(script);
+    let out = Command::new("python3").env("HDF5_USE_FILE_LOCKING", "FALSE").arg(&path).args(args).output().unwrap();
+    let text = format!("{}{}", String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert!(out.status.success(), "{script} failed:\n{text}");
+    text
+}
+
+/// A short run in unit system `u` (with the interactions that system needs), then the
+/// readers' checks on its frames, final state and packing.
+fn check_run_in(u: UnitSystem, extra: &[&str]) {
+    require_python_readers();
+    let dir = tempfile::tempdir().unwrap();
+    let pack = dir.path().join("pack.h5");
+    make_packing(&pack, 64, 0.45, 5);
+    let run = dir.path().join("run");
+    let units = format!("control.units=\"{}\"", u.key());
+    let mut sets = vec![units.as_str(), "time.strain=0.1", "output.frame_interval=0.05"];
+    sets.extend(extra);
+    let out = shear_command(&pack, &run, &sets).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let text = python("h5md_readers.py", &[&s(&run), &s(&pack), u.key(), u.time_unit(), &u.velocity_unit()]);
+    assert!(text.contains(&format!("ok 64 particles, 3 frames, units {}", u.key())), "{text}");
+}
+
+#[test]
+fn rate_units_read_by_h5py_pyh5md_and_mdanalysis() {
+    check_run_in(UnitSystem::Rate, &[]);
+}
+
+#[test]
+fn repulsion_units_read_by_h5py_pyh5md_and_mdanalysis() {
+    check_run_in(UnitSystem::Repulsion, &["repulsion.force=1"]);
+}
+
+#[test]
+fn critical_load_units_with_rotations_read_by_h5py_pyh5md_and_mdanalysis() {
+    check_run_in(UnitSystem::CriticalLoad, &["friction.mu=1", "friction.critical_load=1"]);
+}
+
+#[test]
+fn brownian_units_read_by_h5py_pyh5md_and_mdanalysis() {
+    check_run_in(UnitSystem::Brownian, &["control.shear_rate=10", "time.integrator=\"midpoint\""]);
+}
+
+/// A frictional run with contacts (critical-load units), exported to GSD and opened with
+/// `gsd` and OVITO: particle count, radii, the cell and its tilt (the Lees-Edwards lattice,
+/// tilted by at most half a box), positions inside the cell as lattice images of the
+/// run's, bonds per frame with their normal forces as in `interactions.parquet`, a frame
+/// without contacts, and the unit system in the side file.
+#[test]
+fn gsd_export_read_by_gsd_and_ovito() {
+    require_python_readers();
+    let dir = tempfile::tempdir().unwrap();
+    let pack = dir.path().join("pack.h5");
+    make_packing(&pack, 64, 0.5, 3);
+    let run = dir.path().join("run");
+    let sets = [
+        "control.units=\"critical-load\"",
+        "friction.mu=1",
+        "friction.critical_load=1",
+        "time.strain=0.1",
+        "output.frame_interval=0.05",
+        "output.interactions=true",
+    ];
+    let out = shear_command(&pack, &run, &sets).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let gsd = dir.path().join("frames.gsd");
+    let out = Command::new(binary("oobleck-export")).arg(&run).arg("-o").arg(&gsd).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let text = python("gsd_ovito.py", &[&s(&run), &s(&gsd), "critical-load"]);
+    assert!(text.contains("ok 64 particles, 3 frames,"), "{text}");
+}
