@@ -1,15 +1,23 @@
-//! CSV export of a table: one header line of column names, then one line per row.
+//! CSV export of a table (RFC 4180, written by the `csv` crate): one header line, then one
+//! line per row.
 //!
-//! Floats are written in Rust's shortest round-trip form (`0.1`, `1e-300`,
-//! `NaN`, `inf`), so parsing the CSV gives back the same bits. Units are not in
-//! the CSV (they are in the Parquet metadata and in `docs/formats.md`). Strings
-//! containing a comma, quote or line break are quoted, quotes doubled (RFC 4180).
+//! Each header cell is the column's name followed by its unit in brackets (`eta_r [eta0]`,
+//! `strain` for a dimensionless column), so a spreadsheet or `pandas.read_csv` shows the
+//! units without further reading. Floats are written in Rust's shortest round-trip form
+//! (`0.1`, `1e-300`, `NaN`, `inf`), so parsing the CSV gives back the same bits.
 
-use std::io::{BufWriter, Write};
 use std::path::Path;
 
-use crate::table::{ColumnData, Table};
+use crate::table::{Column, ColumnData, Table};
 use crate::{write_atomically, IoError};
+
+/// The header cell of a column: its name, and its unit in brackets unless dimensionless.
+pub fn header_cell(c: &Column) -> String {
+    match c.unit.as_str() {
+        "" | "1" => c.name.clone(),
+        unit => format!("{} [{unit}]", c.name),
+    }
+}
 
 /// Write `table` to `path` as CSV, atomically.
 pub fn write_csv(table: &Table, path: &Path) -> Result<(), IoError> {
@@ -22,23 +30,19 @@ pub fn write_csv(table: &Table, path: &Path) -> Result<(), IoError> {
         ));
     }
     write_atomically(path, |tmp| {
-        let io = |e| IoError::io(path, e);
-        let file = std::fs::File::create(tmp).map_err(|e| IoError::io(tmp, e))?;
-        let mut w = BufWriter::new(file);
-        let header: Vec<String> = table.columns.iter().map(|c| quote(&c.name)).collect();
-        writeln!(w, "{}", header.join(",")).map_err(io)?;
-        let mut line = String::new();
+        let csv_err = |e: csv::Error| match e.into_kind() {
+            csv::ErrorKind::Io(e) => IoError::io(path, e),
+            other => IoError::invalid(path, "CSV", format!("{other:?}")),
+        };
+        let mut w = csv::Writer::from_path(tmp).map_err(csv_err)?;
+        w.write_record(table.columns.iter().map(header_cell)).map_err(csv_err)?;
+        let mut record: Vec<String> = Vec::with_capacity(table.columns.len());
         for r in 0..rows {
-            line.clear();
-            for (i, d) in table.data.iter().enumerate() {
-                if i > 0 {
-                    line.push(',');
-                }
-                line.push_str(&cell(d, r));
-            }
-            writeln!(w, "{line}").map_err(io)?;
+            record.clear();
+            record.extend(table.data.iter().map(|d| cell(d, r)));
+            w.write_record(&record).map_err(csv_err)?;
         }
-        w.flush().map_err(io)
+        w.flush().map_err(|e| IoError::io(path, e))
     })
 }
 
@@ -48,14 +52,6 @@ fn cell(d: &ColumnData, r: usize) -> String {
         ColumnData::I64(v) => v[r].to_string(),
         ColumnData::U32(v) => v[r].to_string(),
         ColumnData::Bool(v) => v[r].to_string(),
-        ColumnData::Utf8(v) => quote(&v[r]),
-    }
-}
-
-fn quote(s: &str) -> String {
-    if s.contains([',', '"', '\n', '\r']) {
-        format!("\"{}\"", s.replace('"', "\"\""))
-    } else {
-        s.to_string()
+        ColumnData::Utf8(v) => v[r].clone(),
     }
 }

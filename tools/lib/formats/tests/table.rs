@@ -210,7 +210,7 @@ fn csv_export_round_trips_floats() {
     write_csv(&t, &csv).unwrap();
     let text = std::fs::read_to_string(&csv).unwrap();
     let lines: Vec<&str> = text.lines().collect();
-    assert_eq!(lines[0], "step,time,sigma_xy,contacts,jammed,note");
+    assert_eq!(lines[0], "step,time [1/gamma_dot],sigma_xy [eta0 gamma_dot],contacts,jammed,note", "units in the header");
     assert_eq!(lines.len(), 5);
     assert_eq!(lines[1], format!("-5,0.0,-0.1,{},true,\"row 0, \"\"quoted\"\"\"", u32::MAX));
     assert!(lines[3].contains(",NaN,"), "{}", lines[3]);
