@@ -105,7 +105,9 @@ $(foreach t,$(BINARIES),$(eval $(call tool_vars,$(RELEASE)/$(t)))$(eval $(call t
 .PHONY: FORCE
 FORCE:
 
+# The formatting (rustfmt.toml) is checked first where rustfmt is installed.
 test: build
+	@if $(CARGO) fmt --version >/dev/null 2>&1; then $(CARGO) fmt --all --check; else echo "note: rustfmt not installed, formatting not checked"; fi
 	$(CARGO) test --workspace
 
 include pipelines/common.mk
