@@ -108,26 +108,41 @@ impl SimBox {
     }
 
     /// Map a position back into the primary box, applying the Lees-Edwards shift in x
-    /// for each crossing of a y boundary. Returns the number of upward y crossings
-    /// removed (positive when the particle left through the top), which the caller
-    /// needs for quantities carried across the boundary.
+    /// for each crossing of a y boundary. Returns the image removed: the counts
+    /// `[n_x, n_y, n_z]` of the lattice vectors `(lx, 0, 0)`, `(le_offset, ly, 0)` and
+    /// `(0, 0, lz)` with `r_before = r_after + n_x (lx, 0, 0) + n_y (le_offset, ly, 0) +
+    /// n_z (0, 0, lz)` (`n_y > 0` when the particle left through the top; `n_z = 0` in 2D).
     #[inline]
-    pub fn wrap(&self, r: &mut Vec3) -> i32 {
+    pub fn wrap(&self, r: &mut Vec3) -> [i32; 3] {
         let ny = (r.y / self.ly).floor();
         r.y -= ny * self.ly;
         r.x -= ny * self.le_offset;
-        r.x = r.x.rem_euclid(self.lx);
+        let mut nx = (r.x / self.lx).floor();
+        r.x -= nx * self.lx;
+        let mut nz = 0.0;
         if self.periodic_z() {
-            r.z = r.z.rem_euclid(self.lz);
+            nz = (r.z / self.lz).floor();
+            r.z -= nz * self.lz;
+            if r.z >= self.lz {
+                r.z -= self.lz;
+                nz += 1.0;
+            }
         }
-        // rem_euclid can return the edge itself for tiny negative inputs
+        // floor of a tiny negative quotient can leave the edge itself
         if r.x >= self.lx {
             r.x -= self.lx;
+            nx += 1.0;
         }
+        let mut ny = ny;
         if r.y >= self.ly {
             r.y -= self.ly;
+            r.x -= self.le_offset;
+            ny += 1.0;
+            let k = (r.x / self.lx).floor();
+            r.x -= k * self.lx;
+            nx += k;
         }
-        ny as i32
+        [nx as i32, ny as i32, nz as i32]
     }
 
     /// Smallest periodic edge: separations must stay below half of it for the minimum image to be unique.
@@ -168,10 +183,32 @@ mod tests {
         let mut r = r0 + Vec3::new(0.3, 0.4, -2.5); // leaves through the top and through z=0
         let other = Vec3::new(2.0, 2.0, 2.0);
         let d_before = b.separation(&other, &(r0 + Vec3::new(0.3, 0.4, -2.5)));
-        let ny = b.wrap(&mut r);
+        let [_, ny, _] = b.wrap(&mut r);
         assert_eq!(ny, 1);
         assert!(r.y >= 0.0 && r.y < b.ly && r.x >= 0.0 && r.x < b.lx && r.z >= 0.0 && r.z < b.lz);
         let d_after = b.separation(&other, &r);
         assert!((d_before - d_after).norm() < 1e-12);
+    }
+
+    /// The image returned by `wrap` gives the position back through the lattice vectors of
+    /// the sheared box, for positions many boxes away in every direction.
+    #[test]
+    fn wrap_returns_the_image_removed() {
+        for strain in [0.0, 0.3, 0.77, 1.5, 13.1] {
+            let mut b = SimBox::new_3d(7.0, 5.0, 6.0);
+            b.set_strain(strain);
+            for k in 0..200 {
+                let t = k as f64;
+                let r0 = Vec3::new(40.0 * (0.37 * t).sin(), 33.0 * (0.71 * t).cos(), 25.0 * (1.3 * t).sin());
+                let mut r = r0;
+                let [nx, ny, nz] = b.wrap(&mut r);
+                assert!(r.x >= 0.0 && r.x < b.lx && r.y >= 0.0 && r.y < b.ly && r.z >= 0.0 && r.z < b.lz, "{r:?}");
+                let back = r
+                    + Vec3::new(nx as f64 * b.lx, 0.0, 0.0)
+                    + Vec3::new(ny as f64 * b.le_offset, ny as f64 * b.ly, 0.0)
+                    + Vec3::new(0.0, 0.0, nz as f64 * b.lz);
+                assert!((back - r0).norm() < 1e-9, "strain {strain}: {r0:?} -> {r:?} with {:?}", [nx, ny, nz]);
+            }
+        }
     }
 }
