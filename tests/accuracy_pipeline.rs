@@ -7,7 +7,9 @@
 //! incrementality: an up-to-date report does nothing, and changing one variant's overrides
 //! reruns that variant only.
 
+use oobleck_analysis::accuracy::COMPARED;
 use oobleck_e2e::run_make;
+use oobleck_formats::schema::RunRow;
 use std::path::Path;
 
 const WARM: f64 = 0.03;
@@ -44,26 +46,27 @@ fn tiny_accuracy_report_matches_the_runs_and_reruns_only_what_changed() {
     assert_eq!(t.utf8("overrides").unwrap()[2], "time.disp_max=4e-3");
     assert_eq!(t.unit("eta_r_error"), Some("eta0"));
     let scene = out.join("frictionless-0.45");
-    let series = |v: &str| oobleck_formats::read_table(&scene.join(v).join("series.parquet")).unwrap();
+    let series = |v: &str| oobleck_formats::read_series(&scene.join(v).join("series.parquet")).unwrap();
     let (r, v) = (series("reference"), series("disp-4e-3"));
     // the reference against itself
     assert_eq!(t.f64("eta_r_error").unwrap()[0], 0.0);
     assert_eq!(t.f64("n1_error_err").unwrap()[0], 0.0);
-    assert!((t.f64("eta_r").unwrap()[0] - mean(r.f64("eta_r").unwrap())).abs() < 1e-12);
+    assert!((t.f64("eta_r").unwrap()[0] - mean(&r.column(|x| x.eta.total))).abs() < 1e-12);
     assert!(t.f64("eta_r_ref_err").unwrap()[0] > 0.0);
     // a variant: paired error = difference of the means; cost = last cpu_s / window
-    for q in ["eta_r", "n1", "z"] {
-        let want = mean(v.f64(q).unwrap()) - mean(r.f64(q).unwrap());
+    for &q in COMPARED {
+        let want = mean(&v.column(|x| x.number(q))) - mean(&r.column(|x| x.number(q)));
+        let q = q.name();
         let got = t.f64(&format!("{q}_error")).unwrap()[2];
         assert!((got - want).abs() <= 1e-12 * want.abs().max(1.0), "{q}: {got} vs {want}");
     }
-    let strain = v.f64("strain").unwrap();
+    let strain = v.column(|x| x.strain);
     assert!((strain.last().unwrap() - WARM - WINDOW).abs() < 1e-9, "window ends at warm-up + window");
-    let cpu = v.f64("cpu_s").unwrap().last().unwrap() / (strain.last().unwrap() - WARM);
+    let cpu = v.rows.last().unwrap().cpu_s / (strain.last().unwrap() - WARM);
     assert!(cpu > 0.0, "the run's CPU time is measured, not a tick count that reads 0");
     let reported = t.f64("cpu_s_per_strain").unwrap()[2];
     assert!((reported - cpu).abs() <= 1e-9 * cpu, "cost {reported} against {cpu} s per strain");
-    let steps = *v.i64("steps").unwrap().last().unwrap() as f64 / WINDOW;
+    let steps = v.rows.last().unwrap().steps as f64 / WINDOW;
     assert!((t.f64("steps_per_strain").unwrap()[2] / steps - 1.0).abs() < 1e-6);
     // a coarser step takes fewer steps than the reference (disp_max 8x larger)
     assert!(t.f64("steps_per_strain").unwrap()[2] < t.f64("steps_per_strain").unwrap()[0]);

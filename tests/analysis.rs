@@ -8,7 +8,8 @@ use std::process::{Command, Output};
 
 use oobleck_analysis::gsd::GsdFile;
 use oobleck_e2e::{binary, make_packing, shear_command};
-use oobleck_formats::{read_frames, read_table, sha256_file, Column, ColumnData, Provenance, TableWriter, Value};
+use oobleck_formats::schema::{interaction_columns, InteractionColumn};
+use oobleck_formats::{read_frames, read_interactions, read_table, sha256_file, Column, Provenance, TableWriter, UnitSystem, Value};
 
 fn run(tool: &str, args: &[&str], dir: &Path) -> Output {
     Command::new(binary(tool)).arg(dir).args(args).output().unwrap()
@@ -35,7 +36,7 @@ fn shear_run_through_every_analysis_tool() {
     let r = shear(dir.path());
     let frames = read_frames(&r.join("frames.h5")).unwrap();
     let n = frames.radius.len();
-    let inter = read_table(&r.join("interactions.parquet")).unwrap();
+    let inter = read_interactions(&r.join("interactions.parquet")).unwrap();
     let frames_hash = sha256_file(r.join("frames.h5")).unwrap();
 
     // g(r): the species-pair counts add up to the total in every bin; g finite where expected
@@ -71,10 +72,8 @@ fn shear_run_through_every_analysis_tool() {
     // chains: the contacts of each frame are the rows with contact_state > 0
     ok(&run("oobleck-chains", &[], &r));
     let c = read_table(&r.join("chains.parquet")).unwrap();
-    let state = inter.u32("contact_state").unwrap();
-    let fr = inter.i64("frame").unwrap();
     for (k, f) in c.i64("frame").unwrap().iter().enumerate() {
-        let expect = fr.iter().zip(state).filter(|(a, s)| *a == f && **s > 0).count() as i64;
+        let expect = inter.rows.iter().filter(|x| x.frame == *f && x.contact_state > 0).count() as i64;
         assert_eq!(c.i64("contacts").unwrap()[k], expect, "frame {f}");
         let z = c.f64("z").unwrap()[k];
         assert!((z - 2.0 * expect as f64 / n as f64).abs() < 1e-12);
@@ -178,24 +177,15 @@ fn analysis_tools_refuse_bad_input_cleanly() {
         }
     }
     // an interactions table without f_contact_normal: the error names the file and the column
-    let t = read_table(&r.join("interactions.parquet")).unwrap();
-    let keep: Vec<usize> = (0..t.columns.len()).filter(|&i| t.columns[i].name != "f_contact_normal").collect();
+    let t = read_interactions(&r.join("interactions.parquet")).unwrap();
+    let dropped = InteractionColumn::FContactNormal.name();
     let bad = dir.path().join("bad");
     std::fs::create_dir(&bad).unwrap();
     std::fs::copy(r.join("frames.h5"), bad.join("frames.h5")).unwrap();
-    let cols: Vec<Column> = keep.iter().map(|&i| t.columns[i].clone()).collect();
+    let cols: Vec<Column> = interaction_columns(UnitSystem::Rate).into_iter().filter(|c| c.name != dropped).collect();
     let mut w = TableWriter::create(&bad.join("interactions.parquet"), cols, &Provenance::new("test", "0", "")).unwrap();
-    for row in 0..t.len() {
-        let v: Vec<Value> = keep
-            .iter()
-            .map(|&i| match &t.data[i] {
-                ColumnData::F64(x) => Value::F64(x[row]),
-                ColumnData::I64(x) => Value::I64(x[row]),
-                ColumnData::U32(x) => Value::U32(x[row]),
-                ColumnData::Bool(x) => Value::Bool(x[row]),
-                ColumnData::Utf8(x) => Value::Utf8(x[row].clone()),
-            })
-            .collect();
+    for row in &t.rows {
+        let v: Vec<Value> = row.fields(UnitSystem::Rate).into_iter().filter(|(c, _)| c.name != dropped).map(|(_, v)| v).collect();
         w.push_row(&v).unwrap();
     }
     w.finish().unwrap();

@@ -4,7 +4,7 @@
 //! good state and the outputs written so far readable, with nothing that looks complete.
 
 use oobleck_e2e::{make_packing, shear_command};
-use oobleck_formats::{read_packing, read_table};
+use oobleck_formats::{read_packing, read_series};
 use std::path::Path;
 
 /// Series and frame intervals of the runs (strain).
@@ -45,14 +45,14 @@ fn failed_run(pack: &Path, run: &Path, fault: &str, cause: &str) -> f64 {
     assert!(!run.join("final.h5").exists(), "a failed run must not write final.h5");
     assert!(!run.join("series.parquet").exists(), "the series stays in part files");
     // the series so far: one row per interval up to the failure, on the strain grid
-    let series = read_table(&run.join("series.parquet")).unwrap();
-    let rows = series.f64("strain").unwrap();
+    let series = read_series(&run.join("series.parquet")).unwrap();
+    let rows = series.column(|r| r.strain);
     let expected = (strain / SERIES + 1e-9).floor() as usize;
     assert_eq!(rows.len(), expected, "every series row before strain {strain}: {rows:?}");
     for (k, s) in rows.iter().enumerate() {
         assert!((s - SERIES * (k + 1) as f64).abs() < 1e-12, "row {k} at strain {s}");
     }
-    assert!(series.f64("eta_r").unwrap().iter().all(|e| e.is_finite() && *e > 1.0));
+    assert!(series.rows.iter().all(|r| r.eta.total.is_finite() && r.eta.total > 1.0));
     // the frames so far: the ones at strains 0, FRAMES, ... up to the failure
     let frames = oobleck_formats::read_frames(&run.join("frames.h5")).unwrap();
     assert_eq!(frames.len(), (strain / FRAMES).ceil() as usize, "frames before strain {strain}");

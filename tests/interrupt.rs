@@ -3,7 +3,8 @@
 //! 128 + the signal number; `--resume` then completes the run.
 
 use oobleck_e2e::{binary, make_packing, shear_command};
-use oobleck_formats::{read_packing, read_table, Table};
+use oobleck_formats::schema::{RunRow, SeriesColumn, SeriesRow};
+use oobleck_formats::{read_packing, read_series, Series};
 use oobleck_run::checkpoint::Checkpoint;
 use std::path::Path;
 use std::process::{Child, Command};
@@ -21,25 +22,10 @@ const SETS: [&str; 5] = [
     "solver.reuse_tol=1e-10",
 ];
 
-/// Columns compared between runs (all but the clocks wall_s and cpu_s).
-const COLUMNS: [&str; 16] = [
-    "strain",
-    "time",
-    "shear_rate",
-    "stress",
-    "eta_r",
-    "eta_hydro",
-    "eta_contact",
-    "n1",
-    "n2",
-    "pressure",
-    "z",
-    "min_gap",
-    "max_overlap",
-    "dt_min",
-    "dt_mean",
-    "interactions",
-];
+/// Columns compared between runs: all but the clocks wall_s and cpu_s.
+fn compared() -> Vec<SeriesColumn> {
+    SeriesRow::columns().into_iter().filter(|c| !matches!(c, SeriesColumn::WallS | SeriesColumn::CpuS)).collect()
+}
 
 /// Wait until the run has written its first series row, so that it is stepping.
 fn wait_for_first_row(child: &mut Child, run: &Path) {
@@ -63,9 +49,9 @@ fn send(signal: &str, pid: u32) {
     assert!(st.success(), "kill -{signal} {pid}");
 }
 
-/// Rows `rows` of column `col` of two tables as bit patterns.
-fn bits(t: &Table, col: &str, rows: std::ops::Range<usize>) -> Vec<u64> {
-    t.f64(col).unwrap()[rows].iter().map(|x| x.to_bits()).collect()
+/// Rows `rows` of column `col` of a series as bit patterns.
+fn bits(t: &Series, col: SeriesColumn, rows: std::ops::Range<usize>) -> Vec<u64> {
+    t.rows[rows].iter().map(|r| r.number(col).to_bits()).collect()
 }
 
 /// Interrupt a run with `signal`, check what it left, resume it; returns the number of
@@ -94,9 +80,9 @@ fn interrupt_and_resume(pack: &Path, run: &Path, sets: &[&str], signal: &str, st
         assert!(resumed.status.success(), "{}", String::from_utf8_lossy(&resumed.stderr));
         assert!(dir.join("final.h5").exists());
     }
-    let (x, y) = (read_table(&run.join("series.parquet")).unwrap(), read_table(&twin.join("series.parquet")).unwrap());
-    for col in COLUMNS {
-        assert_eq!(bits(&x, col, 0..x.len()), bits(&y, col, 0..y.len()), "{col}: two resumes of one checkpoint differ");
+    let (x, y) = (read_series(&run.join("series.parquet")).unwrap(), read_series(&twin.join("series.parquet")).unwrap());
+    for col in compared() {
+        assert_eq!(bits(&x, col, 0..x.len()), bits(&y, col, 0..y.len()), "{}: two resumes of one checkpoint differ", col.name());
     }
     (rows, strain)
 }
@@ -144,26 +130,25 @@ fn compare_with_uninterrupted(phi: f64, extra: &[&str], signals: &[(&str, i32)])
     sets.extend_from_slice(extra);
     let reference = dir.path().join("ref");
     assert!(shear_command(&pack, &reference, &sets).status().unwrap().success());
-    let a = read_table(&reference.join("series.parquet")).unwrap();
+    let a = read_series(&reference.join("series.parquet")).unwrap();
     for &(signal, status) in signals {
         let run = dir.path().join(signal);
         let (rows, strain) = interrupt_and_resume(&pack, &run, &sets, signal, status);
         // the checkpoint is at the interrupted row, off the periodic schedule (every 10 rows)
-        assert_eq!(strain.to_bits(), a.f64("strain").unwrap()[rows - 1].to_bits(), "checkpoint at the strain of row {rows}");
-        let b = read_table(&run.join("series.parquet")).unwrap();
+        assert_eq!(strain.to_bits(), a.rows[rows - 1].strain.to_bits(), "checkpoint at the strain of row {rows}");
+        let b = read_series(&run.join("series.parquet")).unwrap();
         assert_eq!(a.len(), b.len(), "same rows, none duplicated or missing");
         // rows at the same strains (under stress control a row ends at the step that crosses
         // the interval boundary, so its strain follows the round-off of the steps)
-        for (k, (x, y)) in a.f64("strain").unwrap().iter().zip(b.f64("strain").unwrap()).enumerate() {
-            assert!((x - y).abs() <= 1e-9, "strain of row {k}: {x} vs {y}");
+        for (k, (x, y)) in a.rows.iter().zip(&b.rows).enumerate() {
+            assert!((x.strain - y.strain).abs() <= 1e-9, "strain of row {k}: {} vs {}", x.strain, y.strain);
         }
         // up to the interrupted row the runs are the same computation: equal bit for bit
-        for col in COLUMNS {
-            assert_eq!(bits(&a, col, 0..rows), bits(&b, col, 0..rows), "{col}, rows before the stop");
+        for col in compared() {
+            assert_eq!(bits(&a, col, 0..rows), bits(&b, col, 0..rows), "{}, rows before the stop", col.name());
         }
-        assert_eq!(a.i64("steps").unwrap()[..rows], b.i64("steps").unwrap()[..rows]);
-        let ia = a.f64("eta_r").unwrap();
-        let ib = b.f64("eta_r").unwrap();
+        let ia = a.column(|r| r.eta.total);
+        let ib = b.column(|r| r.eta.total);
         for k in rows..a.len() {
             assert!((ia[k] - ib[k]).abs() <= 1e-6 * ia[k].abs(), "eta_r row {k}: {} vs {}", ia[k], ib[k]);
         }
@@ -174,7 +159,7 @@ fn compare_with_uninterrupted(phi: f64, extra: &[&str], signals: &[(&str, i32)])
             oobleck_formats::read_frames(&run.join("frames.h5")).unwrap(),
         );
         assert_eq!(ra.len(), rb.len(), "same frames");
-        let exact = COLUMNS.iter().all(|c| bits(&a, c, 0..a.len()) == bits(&b, c, 0..b.len()));
+        let exact = compared().into_iter().all(|c| bits(&a, c, 0..a.len()) == bits(&b, c, 0..b.len()));
         eprintln!("{signal}: stopped after row {rows}; whole series bit for bit equal: {exact}");
     }
 }

@@ -2,7 +2,8 @@
 //! they write agree with each other (provenance hashes, strains, frame counts).
 
 use oobleck_e2e::{binary, make_packing, shear_command};
-use oobleck_formats::{read_packing, read_table, sha256_file};
+use oobleck_formats::schema::{RunRow, SeriesColumn, SeriesRow};
+use oobleck_formats::{read_interactions, read_packing, read_series, sha256_file};
 use std::process::Command;
 
 #[test]
@@ -21,18 +22,18 @@ fn pack_then_shear_produces_consistent_files() {
     let out =
         shear_command(&pack, &run, &["time.strain=0.05", "output.series_interval=0.01", "output.frame_interval=0.025"]).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
-    let series = read_table(&run.join("series.parquet")).unwrap();
-    let strain = series.f64("strain").unwrap();
+    let series = read_series(&run.join("series.parquet")).unwrap();
+    let strain = series.column(|r| r.strain);
     assert_eq!(strain.len(), 5);
     for (k, s) in strain.iter().enumerate() {
         assert!((s - 0.01 * (k + 1) as f64).abs() < 1e-12, "rows land exactly on the output strains: {strain:?}");
     }
-    for eta in series.f64("eta_r").unwrap() {
-        assert!(eta.is_finite() && *eta > 1.0, "eta_r = {eta}");
+    for eta in series.column(|r| r.eta.total) {
+        assert!(eta.is_finite() && eta > 1.0, "eta_r = {eta}");
     }
     // no zero-length steps at output or frame boundaries
-    for dt in series.f64("dt_min").unwrap() {
-        assert!(*dt > 0.0, "dt_min = {dt}");
+    for dt in series.column(|r| r.dt_min) {
+        assert!(dt > 0.0, "dt_min = {dt}");
     }
     let prov = series.provenance().unwrap();
     let hash = sha256_file(&pack).unwrap();
@@ -230,55 +231,36 @@ fn kill_and_resume(phi: f64, extra: &[&str]) {
     }
     eprintln!("{kills} kills, {resumes} resumes");
     assert!(kills > 0 && resumes > 0, "the test must interrupt and resume the run: {kills} kills, {resumes} resumes");
-    let a = read_table(&reference.join("series.parquet")).unwrap();
-    let b = read_table(&killed.join("series.parquet")).unwrap();
+    let a = read_series(&reference.join("series.parquet")).unwrap();
+    let b = read_series(&killed.join("series.parquet")).unwrap();
     assert_eq!(a.len(), b.len(), "same rows, none duplicated or missing");
-    for col in [
-        "strain",
-        "time",
-        "shear_rate",
-        "eta_r",
-        "eta_hydro",
-        "eta_contact",
-        "eta_brownian",
-        "n1",
-        "n2",
-        "pressure",
-        "z",
-        "z_frictional",
-        "max_stretch",
-        "kn",
-        "kt",
-        "min_gap",
-        "max_overlap",
-        "dt_min",
-        "dt_mean",
-    ] {
-        let (x, y) = (a.f64(col).unwrap(), b.f64(col).unwrap());
-        for (k, (p, q)) in x.iter().zip(y).enumerate() {
-            assert_eq!(p.to_bits(), q.to_bits(), "{col} row {k}: {p} vs {q}");
+    // every column but the clocks, bit for bit
+    for col in SeriesRow::columns().into_iter().filter(|c| !matches!(c, SeriesColumn::WallS | SeriesColumn::CpuS)) {
+        for (k, (p, q)) in a.rows.iter().zip(&b.rows).enumerate() {
+            let (p, q) = (p.number(col), q.number(col));
+            assert_eq!(p.to_bits(), q.to_bits(), "{} row {k}: {p} vs {q}", col.name());
         }
     }
-    assert_eq!(a.i64("steps").unwrap(), b.i64("steps").unwrap());
     let brownian = extra.iter().any(|s| s.starts_with("brownian.") || s.contains("units=brownian"));
     if brownian {
         // the Brownian case must exercise what it claims: a Brownian stress part, the seed recorded
-        assert!(a.f64("eta_brownian").unwrap().iter().any(|&x| x != 0.0), "no Brownian stress");
+        assert!(a.rows.iter().any(|r| r.eta.parts[5] != 0.0), "no Brownian stress"); // eta_brownian
         assert!(a.provenance().unwrap().seed.is_some(), "the seed of the Brownian forces is in the provenance");
         if extra.iter().any(|s| s.contains("mode=stress")) {
-            let rate = a.f64("shear_rate").unwrap();
+            let rate = a.column(|r| r.shear_rate);
             assert!(rate.iter().any(|&r| r != rate[0]), "the shear rate should follow the stress");
         }
     } else if extra.iter().any(|s| s.contains("model=lfdem")) {
         // the lfdem case must exercise what it claims: frictional contacts, the dashpot part of the split
-        assert!(a.f64("z_frictional").unwrap().iter().any(|&z| z > 0.0), "no frictional contacts");
-        assert!(a.f64("eta_dashpot").unwrap().iter().any(|&x| x != 0.0), "no dashpot part");
+        assert!(a.rows.iter().any(|r| r.z_frictional > 0.0), "no frictional contacts");
+        assert!(a.rows.iter().any(|r| r.eta.parts[3] != 0.0), "no dashpot part");
+    // eta_dashpot
     } else if !extra.is_empty() {
         // the frictional case must exercise what it claims: frictional contacts, adapted kn, a varying rate
-        assert!(a.f64("z_frictional").unwrap().iter().any(|&z| z > 0.0), "no frictional contacts");
-        let kn = a.f64("kn").unwrap();
+        assert!(a.rows.iter().any(|r| r.z_frictional > 0.0), "no frictional contacts");
+        let kn = a.column(|r| r.kn);
         assert!(kn.iter().any(|&k| k != kn[0]), "kn was not adapted");
-        let rate = a.f64("shear_rate").unwrap();
+        let rate = a.column(|r| r.shear_rate);
         assert!(rate.iter().any(|&r| r != rate[0]), "the shear rate should follow the stress");
     }
     let (fa, fb) = (read_packing(&reference.join("final.h5")).unwrap(), read_packing(&killed.join("final.h5")).unwrap());
@@ -291,8 +273,10 @@ fn kill_and_resume(phi: f64, extra: &[&str]) {
         oobleck_formats::read_frames(&killed.join("frames.h5")).unwrap(),
     );
     assert_eq!(ra.len(), rb.len());
-    let (ia, ib) =
-        (read_table(&reference.join("interactions.parquet")).unwrap(), read_table(&killed.join("interactions.parquet")).unwrap());
+    let (ia, ib) = (
+        read_interactions(&reference.join("interactions.parquet")).unwrap(),
+        read_interactions(&killed.join("interactions.parquet")).unwrap(),
+    );
     assert_eq!(ia.len(), ib.len());
-    assert_eq!(ia.f64("f_lub_x").unwrap(), ib.f64("f_lub_x").unwrap());
+    assert_eq!(ia.rows, ib.rows, "the interactions of every frame, equal");
 }

@@ -17,7 +17,7 @@ use clap::Parser;
 use oobleck_analysis::accuracy::{accuracy_columns, accuracy_row, compare_series, COMPARED};
 use oobleck_analysis::summary::SERIES_FILE;
 use oobleck_analysis::variants::{read_variants, REFERENCE};
-use oobleck_formats::{read_table, write_csv, Provenance, TableWriter};
+use oobleck_formats::{read_series, read_table, write_csv, Provenance, TableWriter};
 
 /// Default output table, in the current directory.
 const OUTPUT: &str = "accuracy.parquet";
@@ -72,11 +72,11 @@ fn run(args: Args) -> Result<()> {
     let mut units = None;
     for (scene, dir) in &scenes {
         let ref_file = dir.join(REFERENCE).join(SERIES_FILE);
-        let reference = read_table(&ref_file).with_context(|| format!("scene {scene}: cannot read the reference run"))?;
+        let reference = read_series(&ref_file).with_context(|| format!("scene {scene}: cannot read the reference run"))?;
         provenance.add_input(&ref_file).with_context(|| format!("cannot hash {}", ref_file.display()))?;
         for v in variants.iter().filter(|v| v.applies_to(scene)) {
             let file = dir.join(&v.name).join(SERIES_FILE);
-            let series = read_table(&file).with_context(|| format!("scene {scene}, variant {}: cannot read the run", v.name))?;
+            let series = read_series(&file).with_context(|| format!("scene {scene}, variant {}: cannot read the run", v.name))?;
             if v.name != REFERENCE {
                 provenance.add_input(&file).with_context(|| format!("cannot hash {}", file.display()))?;
             }

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use anyhow::{bail, Context, Result};
 use oobleck_analysis::network::ContactFrames;
-use oobleck_formats::{read_frames, read_table, Table};
+use oobleck_formats::{read_frames, read_interactions, read_table, Table};
 use oobleck_geometry::Dim;
 
 use crate::{LinePlot, PolarMap, Scatter, ScatterGroup, Slice};
@@ -240,8 +240,7 @@ pub fn slice(run_dir: &Path, frame: Option<usize>, z0: Option<f64>, max_width: f
     let ipath = run_dir.join("interactions.parquet");
     let mut lines = Vec::new();
     if ipath.is_file() || oobleck_formats::parts_dir_for(&ipath).is_dir() {
-        let t = read_table(&ipath)?;
-        let cf = ContactFrames::from_table(&t, &ipath, &frames.radius)?;
+        let cf = ContactFrames::from_interactions(&read_interactions(&ipath)?, &frames.radius)?;
         if let Some((_, contacts)) = cf.frames.get(&(k as i64)) {
             for c in contacts {
                 if let (Some(a), Some(_)) = (shown[c.i], shown[c.j]) {

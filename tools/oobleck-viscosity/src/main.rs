@@ -27,6 +27,7 @@ use oobleck_analysis::lfdem_series::{compare_run, CompareOptions, LfdemSeries, D
 use oobleck_analysis::{
     fit_jamming, flow_curve::analysis_parameters, summarize_run, write_summaries, RunSummary, TransientRule, ViscosityPoint,
 };
+use oobleck_formats::schema::SeriesColumn;
 use oobleck_formats::{read_table, write_csv, Column, Provenance, TableWriter, Value};
 
 /// Output of a single-run analysis, inside the run directory.
@@ -179,7 +180,7 @@ fn write_jamming_fit(file: &Path, summaries: &[RunSummary], provenance: &Provena
     let points: Vec<ViscosityPoint> = summaries
         .iter()
         .filter_map(|s| {
-            let q = s.quantity("eta_r")?;
+            let q = s.quantity(SeriesColumn::ETA_R)?;
             Some(ViscosityPoint { phi: s.phi, eta_r: q.blocking.mean, eta_err: q.blocking.stderr })
         })
         .collect();

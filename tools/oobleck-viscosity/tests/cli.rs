@@ -9,7 +9,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use oobleck_formats::{read_table, write_packing, Column, Provenance, TableWriter, Value};
+use oobleck_formats::schema::{RunRow, SeriesColumn, SeriesRow};
+use oobleck_formats::{read_table, write_packing, Provenance, TableWriter, UnitSystem, Value};
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::SimBox;
 use oobleck_geometry::Vec3;
@@ -48,11 +49,6 @@ impl Gauss {
     }
 }
 
-/// The series columns as `oobleck-shear` writes them.
-fn series_columns() -> Vec<Column> {
-    oobleck_formats::schema::series_columns(oobleck_formats::UnitSystem::Rate)
-}
-
 /// A synthetic run: its directory and the eta_r column written.
 struct Run {
     dir: PathBuf,
@@ -62,11 +58,12 @@ struct Run {
 /// Write a run directory: every float column is `base + noise` (base = column
 /// index), plus the overshoot on the first rows; `z` is constant. `drop` removes
 /// a column, `scene` is the parameters text of the provenance.
-fn write_run(dir: &Path, seed: u64, scene: &str, drop: Option<&str>) -> Run {
+fn write_run(dir: &Path, seed: u64, scene: &str, drop: Option<SeriesColumn>) -> Run {
     std::fs::create_dir_all(dir).unwrap();
-    let columns: Vec<Column> = series_columns().into_iter().filter(|c| Some(c.name.as_str()) != drop).collect();
+    let columns: Vec<SeriesColumn> = SeriesRow::columns().into_iter().filter(|c| Some(*c) != drop).collect();
     let prov = Provenance::new("oobleck-shear", "0.1.0", scene);
-    let mut w = TableWriter::create(&dir.join("series.parquet"), columns.clone(), &prov).unwrap();
+    let schema = columns.iter().map(|&c| SeriesRow::column(c, UnitSystem::Rate)).collect();
+    let mut w = TableWriter::create(&dir.join("series.parquet"), schema, &prov).unwrap();
     let mut g = Gauss(seed);
     let mut eta_r = Vec::new();
     for i in 0..ROWS {
@@ -75,14 +72,14 @@ fn write_run(dir: &Path, seed: u64, scene: &str, drop: Option<&str>) -> Run {
         let row: Vec<Value> = columns
             .iter()
             .enumerate()
-            .map(|(k, c)| match c.name.as_str() {
-                "strain" | "time" => Value::F64(strain),
-                "shear_rate" => Value::F64(1.0),
-                "z" => Value::F64(4.5),
-                "steps" | "rebuilds" => Value::I64(i as i64),
+            .map(|(k, &c)| match c {
+                SeriesColumn::Strain | SeriesColumn::Time => Value::F64(strain),
+                SeriesColumn::ShearRate => Value::F64(1.0),
+                SeriesColumn::Z => Value::F64(4.5),
+                SeriesColumn::Steps | SeriesColumn::Rebuilds => Value::I64(i as i64),
                 _ => {
                     let v = k as f64 + over + NOISE * g.next();
-                    if c.name == "eta_r" {
+                    if c == SeriesColumn::ETA_R {
                         eta_r.push(v);
                     }
                     Value::F64(v)
@@ -233,7 +230,7 @@ fn missing_directory_is_a_clear_error() {
 #[test]
 fn missing_column_names_the_file_and_column() {
     let tmp = tempfile::tempdir().unwrap();
-    let run = write_run(&tmp.path().join("run"), 3, "a = 1\n", Some("n2_dashpot"));
+    let run = write_run(&tmp.path().join("run"), 3, "a = 1\n", Some(SeriesColumn::N2(Some(2))));
     let err = failure(&run_bin(&[run.dir.as_os_str()]));
     assert!(err.contains("series.parquet") && err.contains("column n2_dashpot"), "{err}");
     assert!(!run.dir.join("viscosity.parquet").exists());

@@ -11,7 +11,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-use oobleck_formats::{Column, Provenance, TableWriter, Value};
+use oobleck_formats::schema::{series_columns, SeriesRow, Split};
+use oobleck_formats::{Provenance, TableWriter, UnitSystem};
 
 const BIN: &str = env!("CARGO_BIN_EXE_oobleck-viscosity");
 
@@ -36,32 +37,27 @@ fn lfdem_rows(file: &Path) -> Vec<Vec<f64>> {
 /// `shift` added to eta_r.
 fn write_run(dir: &Path, rows: &[Vec<f64>], shift: f64) {
     std::fs::create_dir_all(dir).unwrap();
-    let columns = oobleck_formats::schema::series_columns(oobleck_formats::UnitSystem::Rate);
+    let columns = series_columns(UnitSystem::Rate);
     let prov = Provenance::new("oobleck-shear", "0.1.0", "[contact]\nmodel = \"lfdem\"\n");
-    let mut w = TableWriter::create(&dir.join("series.parquet"), columns.clone(), &prov).unwrap();
+    let mut w = TableWriter::create(&dir.join("series.parquet"), columns, &prov).unwrap();
     for (i, r) in rows.iter().enumerate() {
         let c = |k: usize| r[k - 1];
-        let row: Vec<Value> = columns
-            .iter()
-            .map(|col: &Column| match col.name.as_str() {
-                "strain" => Value::F64(c(2)),
-                "shear_rate" => Value::F64(RATE),
-                "eta_r" => Value::F64(c(4) + shift),
-                "eta_contact" => Value::F64(c(5)),
-                "eta_dashpot" => Value::F64(c(6)),
-                "eta_hydro" => Value::F64(c(7) - 1.0),
-                "n1" => Value::F64(c(10) * RATE),
-                "n2" => Value::F64(c(11) * RATE),
-                "pressure" => Value::F64(c(12) * RATE),
-                "pressure_contact" => Value::F64(c(13) * RATE),
-                "z" => Value::F64(c(18)),
-                // 0.5 CPU s and 100 steps per row of 0.01 strain
-                "cpu_s" => Value::F64(0.5 * (i + 1) as f64),
-                "steps" => Value::I64(100 * (i as i64 + 1)),
-                "rebuilds" => Value::I64(0),
-                _ => Value::F64(0.0),
-            })
-            .collect();
+        let mut row = SeriesRow {
+            strain: c(2),
+            shear_rate: RATE,
+            z: c(18),
+            // 0.5 CPU s and 100 steps per row of 0.01 strain
+            cpu_s: 0.5 * (i + 1) as f64,
+            steps: 100 * (i as i64 + 1),
+            ..Default::default()
+        };
+        // eta_r, eta_hydro, eta_contact, eta_dashpot (STRESS_PARTS order)
+        row.eta = Split { total: c(4) + shift, parts: [c(7) - 1.0, 0.0, c(5), c(6), 0.0, 0.0] };
+        row.n1.total = c(10) * RATE;
+        row.n2.total = c(11) * RATE;
+        row.pressure.total = c(12) * RATE;
+        row.pressure.parts[1] = c(13) * RATE; // pressure_contact (NORMAL_STRESS_PARTS order)
+        let row = row.values();
         w.push_row(&row).unwrap();
     }
     w.finish().unwrap();

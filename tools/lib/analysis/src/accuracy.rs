@@ -25,7 +25,8 @@ use std::path::PathBuf;
 
 use crate::blocking::{block_average, BlockingError};
 use crate::transient::{first_kept_row, TransientRule};
-use oobleck_formats::{Column, IoError, Table, Value};
+use oobleck_formats::schema::{RunRow, SeriesColumn};
+use oobleck_formats::{Column, IoError, Series, Value};
 
 /// Two runs are on the same strain grid when their row strains agree to this (absolute,
 /// dimensionless strain; rows are written at multiples of the series interval, round-off apart).
@@ -158,9 +159,14 @@ pub struct RunComparison {
 /// Compare the `variant` series with the `reference` series over the rows after
 /// `skip_strain` of the window, for the columns `quantities`. The runs must share the
 /// strain grid up to [`GRID_TOL`].
-pub fn compare_series(reference: &Table, variant: &Table, quantities: &[&str], skip_strain: f64) -> Result<RunComparison, AccuracyError> {
-    let rs = reference.f64("strain")?;
-    let vs = variant.f64("strain")?;
+pub fn compare_series(
+    reference: &Series,
+    variant: &Series,
+    quantities: &[SeriesColumn],
+    skip_strain: f64,
+) -> Result<RunComparison, AccuracyError> {
+    let rs = reference.column(|r| r.strain);
+    let vs = variant.column(|r| r.strain);
     for row in 0..rs.len().max(vs.len()) {
         let (r, v) = (rs.get(row).copied().unwrap_or(f64::NAN), vs.get(row).copied().unwrap_or(f64::NAN));
         if !((r - v).abs() <= GRID_TOL) {
@@ -173,29 +179,29 @@ pub fn compare_series(reference: &Table, variant: &Table, quantities: &[&str], s
             });
         }
     }
-    let first = first_kept_row(rs, TransientRule::SkipStrain(skip_strain))
+    let first = first_kept_row(&rs, TransientRule::SkipStrain(skip_strain))
         .map_err(|cause| crate::AnalysisError::Transient { file: reference.source.clone(), cause })?;
-    let cost = window_cost(vs, variant.f64("cpu_s")?, variant.i64("steps")?).ok_or_else(|| AccuracyError::Cost {
+    let cost = window_cost(&vs, &variant.column(|r| r.cpu_s), &variant.column(|r| r.steps)).ok_or_else(|| AccuracyError::Cost {
         file: variant.source.clone(),
         reason: "no row, or the strain window is not positive".into(),
     })?;
     let mut out = Vec::with_capacity(quantities.len());
-    for &name in quantities {
-        let r = &reference.f64(name)?[first..];
-        let v = &variant.f64(name)?[first..];
-        let estimate = paired_estimate(r, v).map_err(|cause| crate::AnalysisError::Column {
+    for &column in quantities {
+        let r: Vec<f64> = reference.rows[first..].iter().map(|x| x.number(column)).collect();
+        let v: Vec<f64> = variant.rows[first..].iter().map(|x| x.number(column)).collect();
+        let estimate = paired_estimate(&r, &v).map_err(|cause| crate::AnalysisError::Column {
             file: variant.source.clone(),
-            column: name.to_string(),
+            column: column.name(),
             cause,
         })?;
-        out.push(QuantityComparison { name: name.to_string(), unit: reference.unit(name).unwrap_or("").to_string(), estimate });
+        out.push(QuantityComparison { name: column.name(), unit: reference.unit(column).to_string(), estimate });
     }
     Ok(RunComparison { cost, rows_used: rs.len() - first, quantities: out })
 }
 
 /// Columns of the series compared by the accuracy report: viscosity, first normal-stress
 /// difference, contact number.
-pub const COMPARED: &[&str] = &["eta_r", "n1", "z"];
+pub const COMPARED: &[SeriesColumn] = &[SeriesColumn::ETA_R, SeriesColumn::N1(None), SeriesColumn::Z];
 
 /// Columns of an accuracy table, in order: `scene`, `variant`, `overrides` (the `--set`
 /// overrides, space-separated), `window` (strain of the run, 1), `rows_used`,
@@ -253,7 +259,8 @@ pub fn accuracy_row(scene: &str, variant: &str, overrides: &[String], comparison
 mod tests {
     use super::*;
     use crate::blocking::tests::ar1;
-    use oobleck_formats::ColumnData;
+    use oobleck_formats::schema::SeriesRow;
+    use oobleck_formats::UnitSystem;
 
     #[test]
     fn paired_estimate_of_hand_computed_rows() {
@@ -303,19 +310,18 @@ mod tests {
         assert_eq!(window_cost(&[], &[], &[]), None);
     }
 
-    fn series(strain: Vec<f64>, eta: Vec<f64>) -> Table {
-        let n = strain.len();
-        Table {
-            source: "x/series.parquet".into(),
-            columns: vec![Column::f64("strain", "1"), Column::f64("eta_r", "eta0"), Column::f64("cpu_s", "s"), Column::i64("steps", "1")],
-            data: vec![
-                ColumnData::F64(strain),
-                ColumnData::F64(eta),
-                ColumnData::F64((1..=n).map(|k| k as f64).collect()),
-                ColumnData::I64((1..=n as i64).collect()),
-            ],
-            metadata: vec![],
-        }
+    fn series(strain: Vec<f64>, eta: Vec<f64>) -> Series {
+        let rows = strain
+            .iter()
+            .zip(&eta)
+            .enumerate()
+            .map(|(k, (&strain, &eta_r))| {
+                let mut r = SeriesRow { strain, cpu_s: (k + 1) as f64, steps: (k + 1) as i64, ..Default::default() };
+                r.eta.total = eta_r;
+                r
+            })
+            .collect();
+        Series::from_rows("x/series.parquet", rows, UnitSystem::Rate)
     }
 
     #[test]
@@ -324,7 +330,7 @@ mod tests {
         let r = series(strain.clone(), (0..10).map(|k| k as f64).collect());
         let v = series(strain.clone(), (0..10).map(|k| if k < 2 { 100.0 } else { k as f64 + 0.5 }).collect());
         // skipping strain 0.2 drops the two rows with a large difference
-        let c = compare_series(&r, &v, &["eta_r"], 0.2).unwrap();
+        let c = compare_series(&r, &v, &[SeriesColumn::ETA_R], 0.2).unwrap();
         assert_eq!(c.rows_used, 8);
         assert!((c.quantities[0].estimate.error - 0.5).abs() < 1e-12);
         assert_eq!(c.quantities[0].unit, "eta0");
@@ -332,9 +338,9 @@ mod tests {
         let mut shifted = strain.clone();
         shifted[3] += 1e-3;
         let w = series(shifted, (0..10).map(|k| k as f64).collect());
-        let e = compare_series(&r, &w, &["eta_r"], 0.0).unwrap_err().to_string();
+        let e = compare_series(&r, &w, &[SeriesColumn::ETA_R], 0.0).unwrap_err().to_string();
         assert!(e.contains("row 3") && e.contains("series_interval"), "{e}");
         let short = series(strain[..9].to_vec(), (0..9).map(|k| k as f64).collect());
-        assert!(compare_series(&r, &short, &["eta_r"], 0.0).unwrap_err().to_string().contains("row 9"));
+        assert!(compare_series(&r, &short, &[SeriesColumn::ETA_R], 0.0).unwrap_err().to_string().contains("row 9"));
     }
 }

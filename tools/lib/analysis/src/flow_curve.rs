@@ -3,7 +3,7 @@
 //!
 //! Columns (units as in the series): `run` (directory), `phi`, `n_particles`,
 //! `shear_rate` (gamma_dot), `strain_from`, `strain_to`, `rows_used`, then for
-//! each quantity `q` of [`QUANTITIES`]: `q` (mean), `q_err` (block-averaging
+//! each quantity `q` of [`quantities`]: `q` (mean), `q_err` (block-averaging
 //! standard error), `q_tau` (integrated autocorrelation time in strain), and
 //! finally `varying`: the scene parameters that differ between the runs of the
 //! table, as `key=value` pairs joined by `"; "` (dotted TOML keys; `<absent>` when
@@ -17,7 +17,7 @@
 use std::collections::{BTreeMap, BTreeSet};
 use std::path::Path;
 
-use crate::summary::{RunSummary, QUANTITIES};
+use crate::summary::{quantities, RunSummary};
 use crate::transient::TransientRule;
 use crate::AnalysisError;
 use oobleck_formats::{Column, Provenance, TableWriter, Value};
@@ -40,9 +40,10 @@ pub fn summary_columns() -> Vec<Column> {
         Column::i64("rows_used", "1"),
     ];
     c.extend(
-        QUANTITIES
-            .iter()
-            .flat_map(|q| [Column::f64(*q, ""), Column::f64(format!("{q}_err"), ""), Column::f64(format!("{q}_tau"), "strain")]),
+        quantities()
+            .into_iter()
+            .map(|q| q.name())
+            .flat_map(|q| [Column::f64(q.as_str(), ""), Column::f64(format!("{q}_err"), ""), Column::f64(format!("{q}_tau"), "strain")]),
     );
     c.push(Column::utf8("varying"));
     c

@@ -48,7 +48,7 @@ pub use autocorr::{integrated_autocorrelation, AutocorrEstimate};
 pub use blocking::{block_average, BlockEstimate, BlockLevel, BlockingError};
 pub use flow_curve::{summary_columns, varying_parameters, write_summaries};
 pub use jamming::{fit_jamming, JammingFit, JammingFitError, ViscosityPoint};
-pub use summary::{summarize_run, QuantitySummary, RunSummary, QUANTITIES};
+pub use summary::{quantities, summarize_run, QuantitySummary, RunSummary};
 pub use transient::{first_kept_row, TransientError, TransientRule};
 
 use oobleck_formats::IoError;

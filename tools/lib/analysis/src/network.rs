@@ -3,12 +3,12 @@
 //! fabric tensor, and force chains (clusters of strong contacts) with their sizes,
 //! lengths, orientations and whether they span the gradient direction.
 //!
-//! Contacts come from `interactions.parquet` ([`ContactFrames::from_table`]): a row
-//! is a contact when `contact_state > 0` (0 none, 1 frictionless, 2 sticking
-//! frictional, 3 sliding frictional; any other positive state counts as a contact of
-//! unknown kind and is reported in `contacts_unknown_state`). When the table has no
-//! `contact_state` column, a row is a contact when `f_contact_normal != 0`, and the
-//! frictional and sliding fractions are NaN.
+//! Contacts come from `interactions.parquet` read as typed rows
+//! ([`ContactFrames::from_interactions`]): a row is a contact when `contact_state > 0`
+//! (0 none, 1 frictionless, 2 sticking frictional, 3 sliding frictional; any other
+//! positive state counts as a contact of unknown kind and is reported in
+//! `contacts_unknown_state`). Contacts without a state ([`Contact::state`] `None`, from
+//! other sources) make the frictional and sliding fractions NaN.
 //!
 //! - `Z = 2 N_c / N`; rattlers are removed iteratively (fewer than d + 1 contacts, 4 in
 //!   3D and 3 in 2D, for frictionless networks; fewer than [`FRICTIONAL_MIN_CONTACTS`] = 2
@@ -33,9 +33,9 @@
 //!   gradient direction**.
 
 use std::collections::BTreeMap;
-use std::path::Path;
 
-use oobleck_formats::{ColumnData, Table};
+use oobleck_formats::schema::InteractionColumn;
+use oobleck_formats::Interactions;
 use oobleck_geometry::Dim;
 use oobleck_geometry::Vec3;
 
@@ -70,7 +70,7 @@ pub struct Contact {
     pub f_normal: f64,
     /// Tangential force magnitude, F0 (0 when absent).
     pub f_tangential: f64,
-    /// Contact state, `None` when the table has none.
+    /// Contact state, `None` when unknown (contacts not read from an interactions table).
     pub state: Option<u32>,
 }
 
@@ -79,100 +79,36 @@ pub struct Contact {
 pub struct ContactFrames {
     /// Frame index -> (strain, contacts).
     pub frames: BTreeMap<i64, (f64, Vec<Contact>)>,
-    /// True when the table has a `contact_state` column.
-    pub has_state: bool,
-}
-
-fn column<'a, T>(
-    t: &'a Table,
-    path: &Path,
-    name: &str,
-    get: impl Fn(&'a Table, &str) -> Result<&'a [T], oobleck_formats::IoError>,
-) -> Result<&'a [T], ToolError> {
-    get(t, name).map_err(|e| match e {
-        oobleck_formats::IoError::Missing { .. } => ToolError::Column {
-            file: path.into(),
-            column: name.into(),
-            reason: "is missing (an interactions.parquet of oobleck-shear is expected)".into(),
-        },
-        other => ToolError::Column { file: path.into(), column: name.into(), reason: other.to_string() },
-    })
 }
 
 impl ContactFrames {
-    /// The contacts of `table` (read from `path`), by frame; `radius` gives the radii
+    /// The contacts of the interactions table `table`, by frame; `radius` gives the radii
     /// (the centre distance is `(a_i + a_j)(1 + gap / 2)`). Particle indices must be
     /// below `radius.len()`.
-    pub fn from_table(table: &Table, path: &Path, radius: &[f64]) -> Result<Self, ToolError> {
-        let frame = column(table, path, "frame", Table::i64)?;
-        let strain = column(table, path, "strain", Table::f64)?;
-        let ci = column(table, path, "i", Table::u32)?;
-        let cj = column(table, path, "j", Table::u32)?;
-        let gap = column(table, path, "gap", Table::f64)?;
-        let nx = column(table, path, "nx", Table::f64)?;
-        let ny = column(table, path, "ny", Table::f64)?;
-        let nz = column(table, path, "nz", Table::f64)?;
-        let fnorm = column(table, path, "f_contact_normal", Table::f64)?;
-        let ft = match table.data_of("f_contact_tangential") {
-            Ok(ColumnData::F64(v)) => Some(v.as_slice()),
-            Ok(_) => {
-                return Err(ToolError::Column {
-                    file: path.into(),
-                    column: "f_contact_tangential".into(),
-                    reason: "is not of type f64".into(),
-                })
-            }
-            Err(_) => None,
-        };
-        let state_i64: Option<Vec<u32>> = match table.data_of("contact_state") {
-            Ok(ColumnData::I64(v)) => {
-                if let Some(k) = v.iter().position(|s| *s < 0 || *s > u32::MAX as i64) {
-                    return Err(ToolError::Column {
-                        file: path.into(),
-                        column: "contact_state".into(),
-                        reason: format!("row {k} has state {}, not in [0, 2^32)", v[k]),
-                    });
-                }
-                Some(v.iter().map(|s| *s as u32).collect())
-            }
-            _ => None,
-        };
-        let state: Option<&[u32]> = match table.data_of("contact_state") {
-            Ok(ColumnData::U32(v)) => Some(v.as_slice()),
-            Ok(ColumnData::I64(_)) => state_i64.as_deref(),
-            Ok(_) => {
-                return Err(ToolError::Column {
-                    file: path.into(),
-                    column: "contact_state".into(),
-                    reason: "is not an integer column".into(),
-                })
-            }
-            Err(_) => None,
-        };
+    pub fn from_interactions(table: &Interactions, radius: &[f64]) -> Result<Self, ToolError> {
+        let path = &table.source;
         let mut frames: BTreeMap<i64, (f64, Vec<Contact>)> = BTreeMap::new();
         let n = radius.len();
-        for k in 0..table.len() {
-            let is_contact = match state {
-                Some(s) => s[k] > STATE_NONE,
-                None => fnorm[k] != 0.0,
-            };
-            let entry = frames.entry(frame[k]).or_insert_with(|| (strain[k], Vec::new()));
-            if !is_contact {
+        for (k, row) in table.rows.iter().enumerate() {
+            let entry = frames.entry(row.frame).or_insert_with(|| (row.strain, Vec::new()));
+            if row.contact_state == STATE_NONE {
                 continue;
             }
-            let (i, j) = (ci[k] as usize, cj[k] as usize);
+            let (i, j) = (row.i as usize, row.j as usize);
             if i >= n || j >= n || i == j {
                 return Err(ToolError::Column {
-                    file: path.into(),
-                    column: "i, j".into(),
+                    file: path.clone(),
+                    column: names(&[InteractionColumn::I, InteractionColumn::J]),
                     reason: format!("row {k} has the pair ({i}, {j}); the frames hold {n} particles"),
                 });
             }
-            let normal = Vec3::new(nx[k], ny[k], nz[k]);
-            if !(normal.norm() - 1.0).abs().lt(&1e-6) || !fnorm[k].is_finite() || !gap[k].is_finite() {
+            let [nx, ny, nz] = row.normal;
+            let normal = Vec3::new(nx, ny, nz);
+            if !(normal.norm() - 1.0).abs().lt(&1e-6) || !row.f_contact_normal.is_finite() || !row.gap.is_finite() {
+                use InteractionColumn::*;
                 return Err(ToolError::Column {
-                    file: path.into(),
-                    column: "nx, ny, nz, gap, f_contact_normal".into(),
+                    file: path.clone(),
+                    column: names(&[Normal(0), Normal(1), Normal(2), Gap, FContactNormal]),
                     reason: format!("row {k}: not a unit normal or not finite"),
                 });
             }
@@ -181,14 +117,19 @@ impl ContactFrames {
                 i,
                 j,
                 n: normal,
-                r: s * (1.0 + 0.5 * gap[k]),
-                f_normal: fnorm[k],
-                f_tangential: ft.map_or(0.0, |t| t[k].abs()),
-                state: state.map(|s| s[k]),
+                r: s * (1.0 + 0.5 * row.gap),
+                f_normal: row.f_contact_normal,
+                f_tangential: row.f_contact_tangential.abs(),
+                state: Some(row.contact_state),
             });
         }
-        Ok(ContactFrames { frames, has_state: state.is_some() })
+        Ok(ContactFrames { frames })
     }
+}
+
+/// The names of some columns, for messages: `nx, ny, nz`.
+fn names(columns: &[InteractionColumn]) -> String {
+    columns.iter().map(|c| c.name()).collect::<Vec<_>>().join(", ")
 }
 
 /// Statistics of one force-chain cluster.
@@ -375,6 +316,8 @@ pub fn network_stats(
 #[cfg(test)]
 mod tests {
     use super::*;
+    use oobleck_formats::schema::InteractionRow;
+    use oobleck_formats::UnitSystem;
     use oobleck_geometry::SimBox;
 
     fn contact(b: &SimBox, pos: &[Vec3], i: usize, j: usize, f: f64, state: u32) -> Contact {
@@ -493,54 +436,44 @@ mod tests {
         assert!(st.frictional_fraction.is_nan() && st.sliding_fraction.is_nan());
     }
 
-    fn table(with_state: Option<Vec<u32>>, drop: &str) -> Table {
-        use oobleck_formats::Column;
-        let rows = 3;
-        let mut columns = vec![
-            (Column::i64("frame", "1"), ColumnData::I64(vec![0, 0, 1])),
-            (Column::f64("strain", "1"), ColumnData::F64(vec![0.0, 0.0, 0.1])),
-            (Column::u32("i", "1"), ColumnData::U32(vec![0, 1, 0])),
-            (Column::u32("j", "1"), ColumnData::U32(vec![1, 2, 2])),
-            (Column::f64("gap", ""), ColumnData::F64(vec![-0.01, 0.2, -0.02])),
-            (Column::f64("nx", "1"), ColumnData::F64(vec![1.0; rows])),
-            (Column::f64("ny", "1"), ColumnData::F64(vec![0.0; rows])),
-            (Column::f64("nz", "1"), ColumnData::F64(vec![0.0; rows])),
-            (Column::f64("f_contact_normal", "F0"), ColumnData::F64(vec![1.0, 0.0, 2.0])),
-        ];
-        if let Some(s) = with_state {
-            columns.push((Column::u32("contact_state", ""), ColumnData::U32(s)));
-        }
-        columns.retain(|(c, _)| c.name != drop);
-        Table {
-            source: "inter.parquet".into(),
-            columns: columns.iter().map(|c| c.0.clone()).collect(),
-            data: columns.into_iter().map(|c| c.1).collect(),
-            metadata: vec![],
-        }
+    fn table(states: [u32; 3]) -> Interactions {
+        let gap = [-0.01, 0.2, -0.02];
+        let pairs = [(0, 0, 1), (0, 1, 2), (1, 0, 2)];
+        let rows = (0..3)
+            .map(|k| InteractionRow {
+                frame: pairs[k].0,
+                strain: 0.1 * pairs[k].0 as f64,
+                i: pairs[k].1,
+                j: pairs[k].2,
+                gap: gap[k],
+                normal: [1.0, 0.0, 0.0],
+                f_contact_normal: [1.0, 0.0, 2.0][k],
+                contact_state: states[k],
+                ..Default::default()
+            })
+            .collect();
+        Interactions::from_rows("inter.parquet", rows, UnitSystem::Rate)
     }
 
-    /// Unknown states count as contacts (and are reported); without a state column
-    /// the contacts are the rows with a non-zero normal force; a missing required
-    /// column is an error naming the file and the column.
+    /// Rows in state 0 are no contacts, unknown states count as contacts (and are
+    /// reported); a pair beyond the particles or a normal that is not a unit vector is an
+    /// error naming the file and the columns.
     #[test]
-    fn contact_states_unknown_or_absent() {
+    fn contact_states_and_bad_rows() {
         let radius = [1.0; 3];
-        let path = Path::new("inter.parquet");
-        let cf = ContactFrames::from_table(&table(Some(vec![2, 0, 7]), ""), path, &radius).unwrap();
-        assert!(cf.has_state);
+        let cf = ContactFrames::from_interactions(&table([2, 0, 7]), &radius).unwrap();
         assert_eq!(cf.frames[&0].1.len(), 1);
+        assert_eq!(cf.frames[&1].0, 0.1);
         assert_eq!(cf.frames[&1].1[0].state, Some(7));
         assert!((cf.frames[&0].1[0].r - 2.0 * (1.0 - 0.005)).abs() < 1e-12, "r = (a_i + a_j)(1 + gap / 2)");
         let st = network_stats(3, Dim::Three, [10.0; 3], 0.0, &cf.frames[&1].1, 1.0, true);
         assert_eq!(st.contacts_unknown_state, 1);
         assert_eq!(st.frictional_fraction, 0.0);
-        let cf = ContactFrames::from_table(&table(None, ""), path, &radius).unwrap();
-        assert!(!cf.has_state);
-        assert_eq!(cf.frames[&0].1.len(), 1, "the zero-force row is no contact");
-        assert_eq!(cf.frames[&0].1[0].state, None);
-        let e = ContactFrames::from_table(&table(None, "f_contact_normal"), path, &radius).unwrap_err().to_string();
-        assert!(e.contains("inter.parquet") && e.contains("f_contact_normal"), "{e}");
-        let e = ContactFrames::from_table(&table(Some(vec![1, 1, 1]), ""), path, &radius[..2]).unwrap_err().to_string();
-        assert!(e.contains("2 particles"), "{e}");
+        let e = ContactFrames::from_interactions(&table([1, 1, 1]), &radius[..2]).unwrap_err().to_string();
+        assert!(e.contains("inter.parquet") && e.contains("i, j") && e.contains("2 particles"), "{e}");
+        let mut bad = table([1, 1, 1]);
+        bad.rows[1].normal = [1.0, 1.0, 0.0];
+        let e = ContactFrames::from_interactions(&bad, &radius).unwrap_err().to_string();
+        assert!(e.contains("inter.parquet") && e.contains("nx, ny, nz") && e.contains("row 1"), "{e}");
     }
 }

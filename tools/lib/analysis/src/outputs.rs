@@ -10,7 +10,10 @@
 
 use std::path::{Path, PathBuf};
 
-use oobleck_formats::{list_parts_of, read_frames, read_table, write_csv, Column, Frames, Provenance, TableWriter, Value};
+use oobleck_formats::schema::InteractionColumn;
+use oobleck_formats::{
+    list_parts_of, read_frames, read_interactions, read_table, write_csv, Column, Frames, Provenance, TableWriter, Value,
+};
 use oobleck_geometry::Dim;
 
 use crate::gsd::GsdWriter;
@@ -407,10 +410,9 @@ pub struct ChainOptions {
 }
 
 /// The contacts of the selected frames, matched to the frames of frames.h5.
-fn contacts_by_frame(input: &ToolInput, frames: &Frames, kept: &[usize]) -> Result<(PathBuf, Vec<Vec<Contact>>, bool), ToolError> {
+fn contacts_by_frame(input: &ToolInput, frames: &Frames, kept: &[usize]) -> Result<(PathBuf, Vec<Vec<Contact>>), ToolError> {
     let ipath = input.interactions_path();
-    let table = read_table(&ipath)?;
-    let cf = ContactFrames::from_table(&table, &ipath, &frames.radius)?;
+    let cf = ContactFrames::from_interactions(&read_interactions(&ipath)?, &frames.radius)?;
     if let Some((&k, (s, _))) = cf
         .frames
         .iter()
@@ -418,12 +420,12 @@ fn contacts_by_frame(input: &ToolInput, frames: &Frames, kept: &[usize]) -> Resu
     {
         return Err(ToolError::Column {
             file: ipath,
-            column: "frame".into(),
+            column: InteractionColumn::Frame.name(),
             reason: format!("frame {k} at strain {s} does not match {} ({} frames)", input.frames_path().display(), frames.len()),
         });
     }
     let per: Vec<Vec<Contact>> = kept.iter().map(|k| cf.frames.get(&(*k as i64)).map(|(_, c)| c.clone()).unwrap_or_default()).collect();
-    Ok((ipath, per, cf.has_state))
+    Ok((ipath, per))
 }
 
 /// `oobleck-chains`: writes `chains.parquet` (per frame), `force_distribution.parquet`, `cluster_sizes.parquet`.
@@ -438,7 +440,7 @@ pub fn run_chains(input: &ToolInput, opts: ChainOptions, version: &str) -> Resul
         return Err(ToolError::option("--force-max", opts.force_max, "a finite number > 0"));
     }
     let (fpath, frames, kept) = input.load_frames()?;
-    let (ipath, per, has_state) = contacts_by_frame(input, &frames, &kept)?;
+    let (ipath, per) = contacts_by_frame(input, &frames, &kept)?;
     let n = frames.radius.len();
     let mut rows = Vec::new();
     let mut hist = vec![0u64; opts.force_bins];
@@ -448,7 +450,7 @@ pub fn run_chains(input: &ToolInput, opts: ChainOptions, version: &str) -> Resul
     let dx = opts.force_max / opts.force_bins as f64;
     for (&k, contacts) in kept.iter().zip(&per) {
         let b = frames.simbox(k);
-        let st = network_stats(n, frames.dim, frames.edges[k], b.le_offset, contacts, opts.threshold, has_state);
+        let st = network_stats(n, frames.dim, frames.edges[k], b.le_offset, contacts, opts.threshold, true);
         for c in contacts {
             let x = c.f_normal / st.f_mean;
             nforces += 1;
@@ -531,12 +533,7 @@ pub fn run_chains(input: &ToolInput, opts: ChainOptions, version: &str) -> Resul
         Column::f64("chain_alignment", "1"),
         Column::bool("spans_gradient"),
     ];
-    let state_note = if has_state {
-        "contact_state".to_string()
-    } else {
-        "no contact_state column: contacts are rows with f_contact_normal != 0".to_string()
-    };
-    let meta = [("frames_used", kept.len().to_string()), ("chains.contacts_from", state_note.clone())];
+    let meta = [("frames_used", kept.len().to_string()), ("chains.contacts_from", InteractionColumn::ContactState.name())];
     input.write("chains", columns, &rows, &prov, &meta, &mut report)?;
     let binned: u64 = hist.iter().sum();
     let rows: Vec<Vec<Value>> = hist
@@ -592,9 +589,6 @@ pub fn run_chains(input: &ToolInput, opts: ChainOptions, version: &str) -> Resul
         kept.len(),
         opts.force_max
     ));
-    if !has_state {
-        report.lines.push(format!("note: {state_note}"));
-    }
     Ok(report)
 }
 
@@ -606,7 +600,7 @@ pub fn run_export(input: &ToolInput, output: &Path, version: &str) -> Result<Rep
     let ipath = input.interactions_path();
     let has_interactions = ipath.is_file() || oobleck_formats::parts_dir_for(&ipath).is_dir();
     let (per, inputs) = if has_interactions {
-        let (ip, per, _) = contacts_by_frame(input, &frames, &kept)?;
+        let (ip, per) = contacts_by_frame(input, &frames, &kept)?;
         (per, vec![fpath, ip])
     } else {
         report.lines.push(format!("note: no {} in {}: frames exported without contacts", INTERACTIONS, input.run_dir.display()));

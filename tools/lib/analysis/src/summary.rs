@@ -2,7 +2,7 @@
 //!
 //! Reads `<run>/series.parquet` and `<run>/final.h5`, drops the start-up
 //! transient ([`crate::transient`]) and reports, for every rheological column of
-//! [`QUANTITIES`], the mean over the kept rows with its block-averaging standard
+//! [`quantities`], the mean over the kept rows with its block-averaging standard
 //! error ([`crate::blocking`]) and Sokal's integrated autocorrelation time
 //! ([`crate::autocorr`]) as a cross-check. Also: the volume fraction phi of the
 //! final packing, the number of particles, the mean shear rate and the strain
@@ -16,7 +16,8 @@ use crate::autocorr::{integrated_autocorrelation, AutocorrEstimate};
 use crate::blocking::{block_average, mean_of, BlockEstimate};
 use crate::transient::{first_kept_row, TransientRule};
 use crate::AnalysisError;
-use oobleck_formats::{read_packing, read_table};
+use oobleck_formats::schema::{RunRow, SeriesColumn, NORMAL_STRESS_PARTS, STRESS_PARTS};
+use oobleck_formats::{read_packing, read_series};
 
 /// Name of the series table in a run directory.
 pub const SERIES_FILE: &str = "series.parquet";
@@ -24,43 +25,28 @@ pub const SERIES_FILE: &str = "series.parquet";
 /// Name of the end-state packing in a run directory.
 pub const FINAL_FILE: &str = "final.h5";
 
-/// Columns of the series that are averaged, in report order.
-pub const QUANTITIES: &[&str] = &[
-    "eta_r",
-    "stress",
-    "eta_hydro",
-    "eta_einstein",
-    "eta_contact",
-    "eta_dashpot",
-    "eta_repulsion",
-    "eta_brownian",
-    "n1",
-    "n1_hydro",
-    "n1_contact",
-    "n1_dashpot",
-    "n1_repulsion",
-    "n1_brownian",
-    "n2",
-    "n2_hydro",
-    "n2_contact",
-    "n2_dashpot",
-    "n2_repulsion",
-    "n2_brownian",
-    "pressure",
-    "pressure_hydro",
-    "pressure_contact",
-    "pressure_dashpot",
-    "pressure_repulsion",
-    "pressure_brownian",
-    "z",
-    "z_frictional",
-    "z_sliding",
-];
+/// Columns of the series that are averaged, in report order: the relative viscosity, the
+/// shear stress, the viscosity parts, the normal-stress differences and the pressure with
+/// their parts, and the contact numbers.
+pub fn quantities() -> Vec<SeriesColumn> {
+    use SeriesColumn::*;
+    let mut q = vec![Eta(None), Stress];
+    q.extend((0..STRESS_PARTS.len()).map(|k| Eta(Some(k))));
+    let normal: [fn(Option<usize>) -> SeriesColumn; 3] = [N1, N2, Pressure];
+    for f in normal {
+        q.push(f(None));
+        q.extend((0..NORMAL_STRESS_PARTS.len()).map(|k| f(Some(k))));
+    }
+    q.extend([Z, ZFrictional, ZSliding]);
+    q
+}
 
 /// Mean and error of one column.
 #[derive(Clone, Debug, PartialEq)]
 pub struct QuantitySummary {
-    /// Column name in the series.
+    /// The column of the series.
+    pub column: SeriesColumn,
+    /// Its name in the series.
     pub name: String,
     /// Unit of the column (from the series).
     pub unit: String,
@@ -114,14 +100,14 @@ pub struct RunSummary {
     pub rule: TransientRule,
     /// Scene parameters (TOML text) from the provenance of the series.
     pub parameters: String,
-    /// One entry per column of [`QUANTITIES`], in that order.
+    /// One entry per column of [`quantities`], in that order.
     pub quantities: Vec<QuantitySummary>,
 }
 
 impl RunSummary {
-    /// The summary of a column, when it is one of [`QUANTITIES`].
-    pub fn quantity(&self, name: &str) -> Option<&QuantitySummary> {
-        self.quantities.iter().find(|q| q.name == name)
+    /// The summary of a column, when it is one of [`quantities`].
+    pub fn quantity(&self, column: SeriesColumn) -> Option<&QuantitySummary> {
+        self.quantities.iter().find(|q| q.column == column)
     }
 
     /// A readable multi-line report: value +- error with units.
@@ -167,22 +153,24 @@ pub fn summarize_run(run_dir: &Path, rule: TransientRule) -> Result<RunSummary, 
     }
     let series_file = run_dir.join(SERIES_FILE);
     let final_file = run_dir.join(FINAL_FILE);
-    let table = read_table(&series_file)?;
-    let parameters = table.provenance()?.parameters;
-    let strain = table.f64("strain")?;
-    let shear_rate = table.f64("shear_rate")?;
-    let first = first_kept_row(strain, rule).map_err(|cause| AnalysisError::Transient { file: series_file.clone(), cause })?;
+    let series = read_series(&series_file)?;
+    let parameters = series.provenance()?.parameters;
+    let strain = series.column(|r| r.strain);
+    let shear_rate = series.column(|r| r.shear_rate);
+    let first = first_kept_row(&strain, rule).map_err(|cause| AnalysisError::Transient { file: series_file.clone(), cause })?;
     let n = strain.len();
     let strain_interval = if n >= 2 { strain[1] - strain[0] } else { strain[0] };
-    let mut quantities = Vec::with_capacity(QUANTITIES.len());
-    for &name in QUANTITIES {
-        let x = &table.f64(name)?[first..];
-        let column_err = |cause| AnalysisError::Column { file: series_file.clone(), column: name.to_string(), cause };
-        let blocking = block_average(x).map_err(column_err)?;
-        let autocorr = integrated_autocorrelation(x).map_err(column_err)?;
-        quantities.push(QuantitySummary {
-            name: name.to_string(),
-            unit: table.unit(name).unwrap_or("").to_string(),
+    let columns = quantities();
+    let mut summaries = Vec::with_capacity(columns.len());
+    for column in columns {
+        let x = series.rows[first..].iter().map(|r| r.number(column)).collect::<Vec<f64>>();
+        let column_err = |cause| AnalysisError::Column { file: series_file.clone(), column: column.name(), cause };
+        let blocking = block_average(&x).map_err(column_err)?;
+        let autocorr = integrated_autocorrelation(&x).map_err(column_err)?;
+        summaries.push(QuantitySummary {
+            column,
+            name: column.name(),
+            unit: series.unit(column).to_string(),
             tau_strain: blocking.tau_int * strain_interval,
             blocking,
             autocorr,
@@ -196,7 +184,7 @@ pub fn summarize_run(run_dir: &Path, rule: TransientRule) -> Result<RunSummary, 
         phi: packing.particles.packing_fraction(&packing.simbox),
         n_particles: packing.particles.len(),
         shear_rate: mean_of(&shear_rate[first..]),
-        shear_rate_unit: table.unit("shear_rate").unwrap_or("gamma_dot").to_string(),
+        shear_rate_unit: series.unit(SeriesColumn::ShearRate).to_string(),
         strain_interval,
         strain_from: strain[first] - strain_interval,
         strain_to: strain[n - 1],
@@ -204,6 +192,6 @@ pub fn summarize_run(run_dir: &Path, rule: TransientRule) -> Result<RunSummary, 
         rows_used: n - first,
         rule,
         parameters,
-        quantities,
+        quantities: summaries,
     })
 }

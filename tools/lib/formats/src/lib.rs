@@ -17,6 +17,8 @@
 //! - [`table`]: crash-safe column tables in Parquet (`series.parquet`,
 //!   `interactions.parquet`), read back with [`read_table`], exported with [`write_csv`];
 //! - [`schema`]: the columns of the run tables and the names of a run's files;
+//! - [`run_table`]: the run tables read back as typed rows ([`read_series`],
+//!   [`read_interactions`]);
 //! - [`units`]: the unit systems and the names of their units.
 
 pub mod atomic;
@@ -27,6 +29,7 @@ mod h5md;
 mod h5util;
 pub mod packing_h5;
 pub mod provenance;
+pub mod run_table;
 pub mod schema;
 pub mod table;
 mod table_csv;
@@ -40,6 +43,7 @@ pub use frames_h5::{FrameRef, FramesWriter};
 pub use frames_read::{read_frames, Frames};
 pub use packing_h5::{read_packing, write_packing, write_packing_at_strain, PackingFile, SpeciesRow};
 pub use provenance::{sha256_file, Provenance, ProvenanceError};
+pub use run_table::{read_interactions, read_run_table, read_series, Interactions, RunTable, Series};
 pub use table::{Column, ColumnData, ColumnType, Table, TableWriter, Value, UNIT_SYSTEM};
 pub use table_csv::write_csv;
 pub use table_read::{list_parts_of, parts_dir_for, read_table};

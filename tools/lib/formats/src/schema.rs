@@ -1,10 +1,17 @@
 //! The schemas of the tables a shear run writes: the columns of `series.parquet` and
 //! `interactions.parquet` with their units in each unit system, and the names of the files
-//! in a run directory. Writers (the run loop) and readers (the analysis tools, tests) take
-//! the names from here; `docs/formats.md` describes the meaning of each column.
+//! in a run directory.
+//!
+//! Each table has a row type ([`SeriesRow`], [`InteractionRow`]) and a column type
+//! ([`SeriesColumn`], [`InteractionColumn`]); the [`RunRow`] implementation of the row is
+//! the one place that states, for every column, its name, its unit and the field of the row
+//! that holds its value (whose Rust type is the column's type). Writers (the run loop) take
+//! the columns and values from here, and the typed readers ([`crate::read_series`],
+//! [`crate::read_interactions`]) the names they look up; `docs/formats.md` describes the
+//! meaning of each column.
 
 use crate::units::UnitSystem;
-use crate::{Column, Value};
+use crate::{Column, ColumnType, Value};
 
 /// The files and directories a run writes into its output directory.
 pub const RUN_OUTPUTS: [&str; 8] = [
@@ -43,6 +50,90 @@ impl<const K: usize> Default for Split<K> {
 /// The index in [`STRESS_PARTS`] of each of [`NORMAL_STRESS_PARTS`].
 pub fn normal_part_indices() -> [usize; 5] {
     NORMAL_STRESS_PARTS.map(|name| STRESS_PARTS.iter().position(|p| *p == name).expect("every normal-stress part is a stress part"))
+}
+
+/// The field of a row that holds the value of one column; its type is the column's type.
+#[derive(Debug)]
+pub enum Cell<'a> {
+    /// An f64 column.
+    F64(&'a mut f64),
+    /// An i64 column.
+    I64(&'a mut i64),
+    /// A u32 column.
+    U32(&'a mut u32),
+}
+
+impl Cell<'_> {
+    /// The type of the column.
+    pub fn ty(&self) -> ColumnType {
+        match self {
+            Cell::F64(_) => ColumnType::F64,
+            Cell::I64(_) => ColumnType::I64,
+            Cell::U32(_) => ColumnType::U32,
+        }
+    }
+
+    /// The value held.
+    pub fn value(&self) -> Value {
+        match self {
+            Cell::F64(x) => Value::F64(**x),
+            Cell::I64(x) => Value::I64(**x),
+            Cell::U32(x) => Value::U32(**x),
+        }
+    }
+}
+
+/// A row of a run table: the table's columns in order and, for each, its name, its unit and
+/// the field of the row that holds its value.
+pub trait RunRow: Copy + Default {
+    /// One column of the table.
+    type Column: Copy + Eq + std::fmt::Debug;
+
+    /// The columns in table order.
+    fn columns() -> Vec<Self::Column>;
+
+    /// The name of column `c`.
+    fn name(c: Self::Column) -> String;
+
+    /// The unit of column `c` in the unit system `u`.
+    fn unit(c: Self::Column, u: UnitSystem) -> String;
+
+    /// The field of this row that holds column `c`.
+    fn cell(&mut self, c: Self::Column) -> Cell<'_>;
+
+    /// Name, type and unit (in `u`) of column `c`.
+    fn column(c: Self::Column, u: UnitSystem) -> Column {
+        let ty = Self::default().cell(c).ty();
+        Column::new(Self::name(c), ty, Self::unit(c, u))
+    }
+
+    /// The value of column `c` in this row.
+    fn value(&self, c: Self::Column) -> Value {
+        let mut row = *self;
+        let v = row.cell(c).value();
+        v
+    }
+
+    /// The value of column `c` as a number (integers converted to f64).
+    fn number(&self, c: Self::Column) -> f64 {
+        match self.value(c) {
+            Value::F64(x) => x,
+            Value::I64(x) => x as f64,
+            Value::U32(x) => x as f64,
+            Value::Bool(b) => f64::from(u8::from(b)),
+            Value::Utf8(_) => f64::NAN,
+        }
+    }
+}
+
+/// The columns of the row type `R` in table order, each with its value in `row` (units in `u`).
+fn fields_of<R: RunRow>(row: &R, u: UnitSystem) -> Vec<(Column, Value)> {
+    R::columns().into_iter().map(|c| (R::column(c, u), row.value(c))).collect()
+}
+
+/// The columns of the row type `R` in table order (units in `u`).
+fn columns_of<R: RunRow>(u: UnitSystem) -> Vec<Column> {
+    R::columns().into_iter().map(|c| R::column(c, u)).collect()
 }
 
 /// One row of `series.parquet`: the averages of one output interval (weights dt).
@@ -88,59 +179,178 @@ pub struct SeriesRow {
     pub cpu_s: f64,
 }
 
-impl SeriesRow {
-    /// The columns of the row in table order, each with its value: the one place where
-    /// both are stated (units in the unit system `u`).
-    pub fn fields(&self, u: UnitSystem) -> Vec<(Column, Value)> {
-        let s = u.stress_unit();
-        let f = |c: Column, v: f64| (c, Value::F64(v));
-        let mut c = vec![
-            f(Column::f64("strain", "1"), self.strain),
-            f(Column::f64("time", u.time_unit()), self.time),
-            f(Column::f64("shear_rate", u.rate_unit()), self.shear_rate),
-            f(Column::f64("stress", s), self.stress),
-            f(Column::f64("dt_min", u.time_unit()), self.dt_min),
-            f(Column::f64("dt_mean", u.time_unit()), self.dt_mean),
-            f(Column::f64("eta_r", "eta0"), self.eta.total),
-        ];
-        for (part, v) in STRESS_PARTS.iter().zip(self.eta.parts) {
-            c.push(f(Column::f64(format!("eta_{part}"), "eta0"), v));
+/// A column of `series.parquet`, named after the field of [`SeriesRow`] that holds it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum SeriesColumn {
+    Strain,
+    Time,
+    ShearRate,
+    Stress,
+    DtMin,
+    DtMean,
+    /// `eta_r` (`None`: the total, solvent included) or the particle part
+    /// `eta_<STRESS_PARTS[k]>` (`Some(k)`).
+    Eta(Option<usize>),
+    /// `n1` or its part `n1_<NORMAL_STRESS_PARTS[k]>`.
+    N1(Option<usize>),
+    /// `n2` or its part `n2_<NORMAL_STRESS_PARTS[k]>`.
+    N2(Option<usize>),
+    /// `pressure` or its part `pressure_<NORMAL_STRESS_PARTS[k]>`.
+    Pressure(Option<usize>),
+    Z,
+    ZFrictional,
+    ZSliding,
+    MaxStretch,
+    Kn,
+    Kt,
+    MinGap,
+    MaxOverlap,
+    Interactions,
+    Steps,
+    Rebuilds,
+    WallS,
+    CpuS,
+}
+
+impl SeriesColumn {
+    /// `eta_r`, the relative viscosity.
+    pub const ETA_R: SeriesColumn = SeriesColumn::Eta(None);
+
+    /// The name, as in the file.
+    pub fn name(self) -> String {
+        SeriesRow::name(self)
+    }
+}
+
+/// `q` for the total, `q_<part>` for part `k` of [`NORMAL_STRESS_PARTS`].
+fn normal_name(q: &str, part: Option<usize>) -> String {
+    match part {
+        None => q.to_string(),
+        Some(k) => format!("{q}_{}", NORMAL_STRESS_PARTS[k]),
+    }
+}
+
+/// The total or part `k` of a split.
+fn split_cell<const K: usize>(s: &mut Split<K>, part: Option<usize>) -> Cell<'_> {
+    match part {
+        None => Cell::F64(&mut s.total),
+        Some(k) => Cell::F64(&mut s.parts[k]),
+    }
+}
+
+impl RunRow for SeriesRow {
+    type Column = SeriesColumn;
+
+    fn columns() -> Vec<SeriesColumn> {
+        use SeriesColumn::*;
+        let mut c = vec![Strain, Time, ShearRate, Stress, DtMin, DtMean, Eta(None)];
+        c.extend((0..STRESS_PARTS.len()).map(|k| Eta(Some(k))));
+        let normal: [fn(Option<usize>) -> SeriesColumn; 3] = [N1, N2, Pressure];
+        for q in normal {
+            c.push(q(None));
+            c.extend((0..NORMAL_STRESS_PARTS.len()).map(|k| q(Some(k))));
         }
-        for (q, split) in [("n1", &self.n1), ("n2", &self.n2), ("pressure", &self.pressure)] {
-            c.push(f(Column::f64(q, s), split.total));
-            for (part, v) in NORMAL_STRESS_PARTS.iter().zip(split.parts) {
-                c.push(f(Column::f64(format!("{q}_{part}"), s), v));
-            }
-        }
-        let stiffness = format!("{}/a", u.force_unit());
-        c.extend([
-            f(Column::f64("z", "contacts per particle"), self.z),
-            f(Column::f64("z_frictional", "frictional contacts per particle"), self.z_frictional),
-            f(Column::f64("z_sliding", "sliding contacts per particle"), self.z_sliding),
-            f(Column::f64("max_stretch", "a"), self.max_stretch),
-            f(Column::f64("kn", &stiffness), self.kn),
-            f(Column::f64("kt", &stiffness), self.kt),
-            f(Column::f64("min_gap", "mean radius of the pair"), self.min_gap),
-            f(Column::f64("max_overlap", "smaller radius of the pair"), self.max_overlap),
-            f(Column::f64("interactions", "pairs"), self.interactions),
-            (Column::i64("steps", "1"), Value::I64(self.steps)),
-            (Column::i64("rebuilds", "1"), Value::I64(self.rebuilds)),
-            f(Column::f64("wall_s", "s"), self.wall_s),
-            f(Column::f64("cpu_s", "s"), self.cpu_s),
-        ]);
+        c.extend([Z, ZFrictional, ZSliding, MaxStretch, Kn, Kt, MinGap, MaxOverlap, Interactions, Steps, Rebuilds, WallS, CpuS]);
         c
+    }
+
+    fn name(c: SeriesColumn) -> String {
+        use SeriesColumn::*;
+        match c {
+            Strain => "strain".into(),
+            Time => "time".into(),
+            ShearRate => "shear_rate".into(),
+            Stress => "stress".into(),
+            DtMin => "dt_min".into(),
+            DtMean => "dt_mean".into(),
+            Eta(None) => "eta_r".into(),
+            Eta(Some(k)) => format!("eta_{}", STRESS_PARTS[k]),
+            N1(p) => normal_name("n1", p),
+            N2(p) => normal_name("n2", p),
+            Pressure(p) => normal_name("pressure", p),
+            Z => "z".into(),
+            ZFrictional => "z_frictional".into(),
+            ZSliding => "z_sliding".into(),
+            MaxStretch => "max_stretch".into(),
+            Kn => "kn".into(),
+            Kt => "kt".into(),
+            MinGap => "min_gap".into(),
+            MaxOverlap => "max_overlap".into(),
+            Interactions => "interactions".into(),
+            Steps => "steps".into(),
+            Rebuilds => "rebuilds".into(),
+            WallS => "wall_s".into(),
+            CpuS => "cpu_s".into(),
+        }
+    }
+
+    fn unit(c: SeriesColumn, u: UnitSystem) -> String {
+        use SeriesColumn::*;
+        match c {
+            Strain | Steps | Rebuilds => "1".into(),
+            Time | DtMin | DtMean => u.time_unit().into(),
+            ShearRate => u.rate_unit().into(),
+            Stress | N1(_) | N2(_) | Pressure(_) => u.stress_unit().into(),
+            Eta(_) => "eta0".into(),
+            Z => "contacts per particle".into(),
+            ZFrictional => "frictional contacts per particle".into(),
+            ZSliding => "sliding contacts per particle".into(),
+            MaxStretch => "a".into(),
+            Kn | Kt => format!("{}/a", u.force_unit()),
+            MinGap => "mean radius of the pair".into(),
+            MaxOverlap => "smaller radius of the pair".into(),
+            Interactions => "pairs".into(),
+            WallS | CpuS => "s".into(),
+        }
+    }
+
+    fn cell(&mut self, c: SeriesColumn) -> Cell<'_> {
+        use SeriesColumn::*;
+        match c {
+            Strain => Cell::F64(&mut self.strain),
+            Time => Cell::F64(&mut self.time),
+            ShearRate => Cell::F64(&mut self.shear_rate),
+            Stress => Cell::F64(&mut self.stress),
+            DtMin => Cell::F64(&mut self.dt_min),
+            DtMean => Cell::F64(&mut self.dt_mean),
+            Eta(p) => split_cell(&mut self.eta, p),
+            N1(p) => split_cell(&mut self.n1, p),
+            N2(p) => split_cell(&mut self.n2, p),
+            Pressure(p) => split_cell(&mut self.pressure, p),
+            Z => Cell::F64(&mut self.z),
+            ZFrictional => Cell::F64(&mut self.z_frictional),
+            ZSliding => Cell::F64(&mut self.z_sliding),
+            MaxStretch => Cell::F64(&mut self.max_stretch),
+            Kn => Cell::F64(&mut self.kn),
+            Kt => Cell::F64(&mut self.kt),
+            MinGap => Cell::F64(&mut self.min_gap),
+            MaxOverlap => Cell::F64(&mut self.max_overlap),
+            Interactions => Cell::F64(&mut self.interactions),
+            Steps => Cell::I64(&mut self.steps),
+            Rebuilds => Cell::I64(&mut self.rebuilds),
+            WallS => Cell::F64(&mut self.wall_s),
+            CpuS => Cell::F64(&mut self.cpu_s),
+        }
+    }
+}
+
+impl SeriesRow {
+    /// The columns of the row in table order, each with its value (units in the unit
+    /// system `u`).
+    pub fn fields(&self, u: UnitSystem) -> Vec<(Column, Value)> {
+        fields_of(self, u)
     }
 
     /// The values in table order.
     pub fn values(&self) -> Vec<Value> {
-        self.fields(UnitSystem::Rate).into_iter().map(|(_, v)| v).collect()
+        SeriesRow::columns().into_iter().map(|c| self.value(c)).collect()
     }
 }
 
 /// The columns of `series.parquet` (names and units in the unit system `u`), shared with
 /// readers and tests.
 pub fn series_columns(u: UnitSystem) -> Vec<Column> {
-    SeriesRow::default().fields(u).into_iter().map(|(c, _)| c).collect()
+    columns_of::<SeriesRow>(u)
 }
 
 /// One row of `interactions.parquet`: one listed pair at one frame.
@@ -168,40 +378,110 @@ pub struct InteractionRow {
     pub contact_state: u32,
 }
 
+/// A column of `interactions.parquet`, named after the field of [`InteractionRow`] that
+/// holds it.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub enum InteractionColumn {
+    Frame,
+    Strain,
+    I,
+    J,
+    Gap,
+    /// Component k (x, y, z) of the normal: `nx`, `ny`, `nz`.
+    Normal(usize),
+    /// Component k of the lubrication force: `f_lub_x`, `f_lub_y`, `f_lub_z`.
+    FLub(usize),
+    FLubNormal,
+    FContactNormal,
+    FContactTangential,
+    FRepulsion,
+    ContactState,
+}
+
+impl InteractionColumn {
+    /// The name, as in the file.
+    pub fn name(self) -> String {
+        InteractionRow::name(self)
+    }
+}
+
+/// Names of the components of a vector column.
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+impl RunRow for InteractionRow {
+    type Column = InteractionColumn;
+
+    fn columns() -> Vec<InteractionColumn> {
+        use InteractionColumn::*;
+        let mut c = vec![Frame, Strain, I, J, Gap];
+        c.extend((0..3).map(Normal));
+        c.extend((0..3).map(FLub));
+        c.extend([FLubNormal, FContactNormal, FContactTangential, FRepulsion, ContactState]);
+        c
+    }
+
+    fn name(c: InteractionColumn) -> String {
+        use InteractionColumn::*;
+        match c {
+            Frame => "frame".into(),
+            Strain => "strain".into(),
+            I => "i".into(),
+            J => "j".into(),
+            Gap => "gap".into(),
+            Normal(k) => format!("n{}", AXES[k]),
+            FLub(k) => format!("f_lub_{}", AXES[k]),
+            FLubNormal => "f_lub_normal".into(),
+            FContactNormal => "f_contact_normal".into(),
+            FContactTangential => "f_contact_tangential".into(),
+            FRepulsion => "f_repulsion".into(),
+            ContactState => "contact_state".into(),
+        }
+    }
+
+    fn unit(c: InteractionColumn, u: UnitSystem) -> String {
+        use InteractionColumn::*;
+        match c {
+            Frame | Strain | I | J | Normal(_) => "1".into(),
+            Gap => "mean radius of the pair".into(),
+            FLub(_) | FLubNormal | FContactNormal | FContactTangential | FRepulsion => u.force_unit().into(),
+            ContactState => "0 none, 1 frictionless, 2 sticking, 3 sliding".into(),
+        }
+    }
+
+    fn cell(&mut self, c: InteractionColumn) -> Cell<'_> {
+        use InteractionColumn::*;
+        match c {
+            Frame => Cell::I64(&mut self.frame),
+            Strain => Cell::F64(&mut self.strain),
+            I => Cell::U32(&mut self.i),
+            J => Cell::U32(&mut self.j),
+            Gap => Cell::F64(&mut self.gap),
+            Normal(k) => Cell::F64(&mut self.normal[k]),
+            FLub(k) => Cell::F64(&mut self.f_lub[k]),
+            FLubNormal => Cell::F64(&mut self.f_lub_normal),
+            FContactNormal => Cell::F64(&mut self.f_contact_normal),
+            FContactTangential => Cell::F64(&mut self.f_contact_tangential),
+            FRepulsion => Cell::F64(&mut self.f_repulsion),
+            ContactState => Cell::U32(&mut self.contact_state),
+        }
+    }
+}
+
 impl InteractionRow {
     /// The columns of the row in table order, each with its value (units in `u`).
     pub fn fields(&self, u: UnitSystem) -> Vec<(Column, Value)> {
-        let force = u.force_unit();
-        let f = |c: Column, v: f64| (c, Value::F64(v));
-        vec![
-            (Column::i64("frame", "1"), Value::I64(self.frame)),
-            f(Column::f64("strain", "1"), self.strain),
-            (Column::u32("i", "1"), Value::U32(self.i)),
-            (Column::u32("j", "1"), Value::U32(self.j)),
-            f(Column::f64("gap", "mean radius of the pair"), self.gap),
-            f(Column::f64("nx", "1"), self.normal[0]),
-            f(Column::f64("ny", "1"), self.normal[1]),
-            f(Column::f64("nz", "1"), self.normal[2]),
-            f(Column::f64("f_lub_x", force), self.f_lub[0]),
-            f(Column::f64("f_lub_y", force), self.f_lub[1]),
-            f(Column::f64("f_lub_z", force), self.f_lub[2]),
-            f(Column::f64("f_lub_normal", force), self.f_lub_normal),
-            f(Column::f64("f_contact_normal", force), self.f_contact_normal),
-            f(Column::f64("f_contact_tangential", force), self.f_contact_tangential),
-            f(Column::f64("f_repulsion", force), self.f_repulsion),
-            (Column::u32("contact_state", "0 none, 1 frictionless, 2 sticking, 3 sliding"), Value::U32(self.contact_state)),
-        ]
+        fields_of(self, u)
     }
 
     /// The values in table order.
     pub fn values(&self) -> Vec<Value> {
-        self.fields(UnitSystem::Rate).into_iter().map(|(_, v)| v).collect()
+        InteractionRow::columns().into_iter().map(|c| self.value(c)).collect()
     }
 }
 
 /// The columns of `interactions.parquet` (names and units in the unit system `u`).
 pub fn interaction_columns(u: UnitSystem) -> Vec<Column> {
-    InteractionRow::default().fields(u).into_iter().map(|(c, _)| c).collect()
+    columns_of::<InteractionRow>(u)
 }
 
 #[cfg(test)]
@@ -235,5 +515,33 @@ mod tests {
         names.dedup();
         assert_eq!(names.len(), n, "column names are distinct");
         assert_eq!(normal_part_indices().map(|i| STRESS_PARTS[i]), NORMAL_STRESS_PARTS);
+    }
+
+    /// Each column has a field of its own and a distinct name: a value written through
+    /// each column's cell is read back through it.
+    #[test]
+    fn every_column_has_a_field_and_a_name_of_its_own() {
+        fn check<R: RunRow>() {
+            let columns = R::columns();
+            let mut row = R::default();
+            for (n, &c) in columns.iter().enumerate() {
+                match row.cell(c) {
+                    Cell::F64(x) => *x = n as f64 + 1.0,
+                    Cell::I64(x) => *x = n as i64 + 1,
+                    Cell::U32(x) => *x = n as u32 + 1,
+                }
+            }
+            for (n, &c) in columns.iter().enumerate() {
+                assert_eq!(row.number(c), n as f64 + 1.0, "column {}", R::name(c));
+            }
+            let mut names: Vec<String> = columns.iter().map(|&c| R::name(c)).collect();
+            names.sort();
+            names.dedup();
+            assert_eq!(names.len(), columns.len(), "column names are distinct");
+        }
+        check::<SeriesRow>();
+        check::<InteractionRow>();
+        assert_eq!(SeriesColumn::N2(Some(2)).name(), "n2_dashpot");
+        assert_eq!(InteractionColumn::FLub(1).name(), "f_lub_y");
     }
 }

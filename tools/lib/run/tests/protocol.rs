@@ -3,7 +3,7 @@
 use oobleck::assembly::Drive;
 use oobleck::integrate::Simulation;
 use oobleck::scene::{ContactModel, Scene};
-use oobleck_formats::{read_packing, read_table, Provenance};
+use oobleck_formats::{read_packing, read_series, Provenance};
 
 /// Shear forward by `strain`, then back: the largest distance of a particle from its start,
 /// and its largest non-affine excursion at the turning point.
@@ -87,8 +87,8 @@ fn stepped_stress_sequence_imposes_each_value_over_its_strain() {
     oobleck_formats::write_packing(&pack, &simbox, &particles, &[], &prov).unwrap();
     let out = dir.path().join("run");
     oobleck_run::run_shear(scene, read_packing(&pack).unwrap(), &prov, &out, None, |_| {}).unwrap();
-    let t = read_table(&out.join("series.parquet")).unwrap();
-    let (strain, stress, rate) = (t.f64("strain").unwrap(), t.f64("stress").unwrap(), t.f64("shear_rate").unwrap());
+    let t = read_series(&out.join("series.parquet")).unwrap();
+    let (strain, stress, rate) = (t.column(|r| r.strain), t.column(|r| r.stress), t.column(|r| r.shear_rate));
     let mut before = Vec::new();
     let mut after = Vec::new();
     let mut prev = 0.0;

@@ -5,7 +5,8 @@
 //! fraction holds through the Lees-Edwards wrapping.
 
 use oobleck::scene::Scene;
-use oobleck_formats::{read_packing, read_table, Provenance};
+use oobleck_formats::schema::{RunRow, SeriesRow};
+use oobleck_formats::{read_packing, read_series, Provenance};
 use oobleck_packing::{generate, PackSpec};
 
 fn run_scene(phi: f64) {
@@ -27,18 +28,20 @@ fn run_scene(phi: f64) {
     let out = dir.path().join("run");
     let summary = oobleck_run::run_shear(scene, packing, &prov, &out, None, |_| {}).unwrap();
     assert!((summary.strain - 0.02).abs() < 1e-12);
-    let t = read_table(&out.join("series.parquet")).unwrap();
+    let t = read_series(&out.join("series.parquet")).unwrap();
     assert_eq!(t.len(), 4);
-    for name in ["eta_r", "eta_hydro", "eta_contact", "n1", "n2", "pressure", "z", "dt_mean"] {
-        assert!(t.f64(name).unwrap().iter().all(|v| v.is_finite()), "{name}");
+    for r in &t.rows {
+        for c in SeriesRow::columns() {
+            assert!(r.number(c).is_finite(), "{}", c.name());
+        }
     }
     // relative viscosity above the Einstein value 1 + 2.5 phi: the stress power is the
     // dissipation (at least the one-body part, which gives Einstein's value) plus the
     // rate of change of the spring energy, negligible at these small overlaps
-    for &eta in t.f64("eta_r").unwrap() {
+    for eta in t.column(|r| r.eta.total) {
         assert!(eta > 1.0 + 2.5 * phi, "eta_r = {eta}");
     }
-    for &ov in t.f64("max_overlap").unwrap() {
+    for ov in t.column(|r| r.max_overlap) {
         assert!(ov < 0.05, "overlap {ov} of the smaller radius");
     }
     let fin = read_packing(&out.join("final.h5")).unwrap();
