@@ -3,7 +3,7 @@
 //!
 //! The library installs no signal handler. A binary stores the signal number in
 //! [`request_flag`] when a signal arrives (`oobleck-shear` takes them with `sigwait` in a
-//! thread of its own, see its `signals.rs`); the step loop of [`crate::shear`] polls
+//! thread of its own, see its `signals.rs`); the step loop (module `drive`) polls
 //! [`requested`] after every series row. On a request the run finishes the series interval it is in, writes that row,
 //! writes a checkpoint exactly as a periodic one, leaves its outputs open for `--resume`
 //! (no `final.h5`, tables as part files, `frames.h5` with `@complete = 0`) and returns

@@ -1,15 +1,24 @@
 //! # oobleck-run
 //!
 //! A shear run from a packing to its output files: the step loop over the physics of
-//! `oobleck`, with the outputs (series rows, frames, interactions, final state) written as
-//! it goes, checkpoints to continue a run exactly, and stop requests by signal.
+//! `oobleck`, with the outputs attached to it as writers, checkpoints to continue a run
+//! exactly, and stop requests by signal.
 //!
-//! - [`shear`]: the run loop, fresh ([`run_shear`]) or resumed ([`resume_shear`]);
+//! - [`shear`]: the entry points, fresh ([`run_shear`]) or resumed ([`resume_shear`]);
+//! - `drive`: the step loop (step, tell the outputs, adapt, stop requests and trouble);
+//! - `output`: the writers attached to the loop, one per file (`series`, `frames`,
+//!   `interactions`, `final_state`, `checkpoints`);
+//! - `schedule`: strain schedules and the round-off slack of strain comparisons;
+//! - `adapt`: adaptation of the spring stiffnesses after each series interval;
 //! - [`checkpoint`]: the complete state needed to continue a run bit for bit;
 //! - [`interrupt`]: SIGINT and SIGTERM as stop requests polled by the loop.
 
+mod adapt;
 pub mod checkpoint;
+mod drive;
 pub mod interrupt;
+mod output;
+mod schedule;
 pub mod shear;
 
 pub use shear::{cpu_seconds, prepare_out_dir, resume_shear, run_shear, Progress, RunError, RunSummary};
