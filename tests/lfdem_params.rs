@@ -3,7 +3,9 @@
 //! The parameter files are the copies in `data/reference/lfdem/` (a fresh clone has no
 //! `/work/shared`).
 
-use oobleck::scene::{ContactModel, Lubrication, Scene};
+use oobleck::contact::ContactModel;
+use oobleck::lubrication::Lubrication;
+use oobleck::scene::Scene;
 use oobleck_e2e::{binary, workspace_root};
 use std::process::Command;
 

@@ -37,8 +37,9 @@
 //! **Step.** An adaptive step chosen from the displacement of a step that includes the noise
 //! would correlate `dt` with `psi` and bias the averages; here the step is chosen before the
 //! noise is drawn, from the deterministic velocities of the start configuration
-//! (`time.disp_max`, as without noise) and from a fixed bound on the Brownian displacement
-//! of a free sphere: `sqrt(2 D0 dt) <= brownian.step_disp` with `D0 = kT / R_FU(a_min)`.
+//! (`disp_max`, as without noise) and from a fixed bound on the Brownian displacement
+//! of a free sphere: `sqrt(2 D0 dt) <= step_disp` with `D0 = kT / R_FU(a_min)`
+//! ([`crate::integrate::StepParams::brownian_step_disp`]).
 //! The step thus depends on the configuration only, never on the noise of the step.
 //!
 //! **Units.** In rate units kT is `1/Pe` times `6 pi eta0 a^3 gamma_dot`
@@ -46,13 +47,22 @@
 //! kT = 1, forces are in `kT/a`, time in `6 pi eta0 a^3 / kT`, stress in `kT/(6 pi a^3)`,
 //! and the shear rate is `Pe`, so that stress control works at any Peclet number.
 //!
-//! **Random stream.** ChaCha8 seeded with `brownian.seed`; normal numbers by the
+//! **Random stream.** ChaCha8 seeded with [`BrownianParams::seed`]; normal numbers by the
 //! Box-Muller transform (Box & Muller, Ann. Math. Stat. 29, 610 (1958)), two per pair of
 //! uniforms, none carried over between draws, so the generator's word position is the
 //! whole state: checkpoints store it and a resumed run continues the same stream.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+
+/// The Brownian forces of a simulation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BrownianParams {
+    /// The thermal energy `kT`, units of force times a.
+    pub kt: f64,
+    /// Seed of the ChaCha8 random stream.
+    pub seed: u64,
+}
 
 /// The thermal energy and the random stream of a Brownian run.
 #[derive(Clone, Debug)]

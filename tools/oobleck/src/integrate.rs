@@ -19,7 +19,7 @@
 //! sliding and rolling speeds of the frictional contacts too, [`contact_step_speed`]), at least `dt_min`, at most a strain of
 //! `dt_max` (`gamma_dot dt <= dt_max`; the step itself in rate units), and below
 //! the relaxation time of the friction springs while any contact is frictional
-//! (`time.spring_step_fraction`, see [`spring_step_limit`]); under rate
+//! ([`StepParams::spring_step_fraction`], see [`spring_step_limit`]); under rate
 //! control it is shortened to land exactly on the next output strain (under stress
 //! control the strain of a step is known only after it, so outputs fall on the first step
 //! end at or past their strain). The shear rate is that of the force balance (the imposed
@@ -34,17 +34,107 @@
 //! (the largest change of any pair separation: non-affine motion of both spheres
 //! plus the affine shear of a separation of at most `r_list_max`).
 
-use crate::assembly::{BalanceError, BalanceModel, DeterministicParts, Drive, ForceBalance, Velocities};
+use crate::assembly::{BalanceError, BalanceModel, DeterministicParts, Drive, ForceBalance, ModelParams, Velocities};
 use crate::brownian::BrownianNoise;
 use crate::contact::ContactHistory;
-use crate::scene::{Integrator, Scene};
 use crate::stress::StressletSums;
 use oobleck_geometry::neighbour::CellList;
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::SimBox;
 use oobleck_geometry::Vec3;
+use serde::{Deserialize, Serialize};
 use std::time::Instant;
 use thiserror::Error;
+
+/// Time integrator.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Integrator {
+    /// Explicit Euler, first order.
+    Euler,
+    /// Heun predictor-corrector (explicit trapezoid), second order.
+    PredictorCorrector,
+    /// Explicit midpoint, second order: a half step with the velocities of the start, the
+    /// full step with those of the midpoint. The scheme Brownian runs need (the drift
+    /// correction of Ball & Melrose 1997 and Banchio & Brady 2003; [`crate::brownian`]).
+    Midpoint,
+}
+
+/// Default [`StepParams::disp_fraction`]: one particle in a thousand may move farther than
+/// `disp_max` in a step, so every run below 1000 particles (the accuracy report's N = 500
+/// scenes among them) keeps the fastest-particle rule, and a larger run steps at the
+/// displacement statistics of those runs instead of at the extreme of its own larger
+/// sample (BENCHMARKS.md, "The step rule at large N"); the frictional contacts' sliding
+/// speeds follow the same rule (BENCHMARKS.md, "The contacts' step rule at large N").
+pub const DEFAULT_DISP_FRACTION: f64 = 1e-3;
+
+/// Default [`StepParams::disp_cap`]: the fastest particle moves at most 4 `disp_max` in a
+/// step, the largest displacement per step of the accuracy report's time-step rows
+/// (disp_max = 4e-3 at N = 500: every paired error within the reference's statistical error).
+pub const DEFAULT_DISP_CAP: f64 = 4.0;
+
+/// How a simulation steps: the integrator and the rules of the step size (module docs).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StepParams {
+    /// Integrator.
+    pub integrator: Integrator,
+    /// Largest non-affine displacement per step, units of a, of all but a fraction
+    /// `disp_fraction` of the particles.
+    pub disp_max: f64,
+    /// Fraction of the particles allowed to move farther than `disp_max` in a step,
+    /// rounded down to a number of particles ([`step_speed`]); as many frictional contacts
+    /// may slide farther ([`contact_step_speed`]).
+    pub disp_fraction: f64,
+    /// No particle moves farther than `disp_cap * disp_max` in a step (dimensionless).
+    pub disp_cap: f64,
+    /// Smallest allowed step, units of time; a smaller step needed is an error.
+    pub dt_min: f64,
+    /// Largest allowed step, as a strain `gamma_dot dt` (the step in 1/gamma_dot in rate units).
+    pub dt_max: f64,
+    /// Fixed step (0 = adaptive), units of time.
+    pub dt_fixed: f64,
+    /// Largest step as a fraction of the relaxation time of a friction spring against the
+    /// smallest resistance that damps it ([`spring_step_limit`]); 0 = no such limit.
+    pub spring_step_fraction: f64,
+    /// With Brownian forces: the largest root-mean-square Brownian displacement per step of
+    /// a free sphere of the smallest radius, `sqrt(2 D0 dt)` with `D0 = kT / (6 pi eta0 a_min)`,
+    /// units of a.
+    pub brownian_step_disp: f64,
+}
+
+impl Default for StepParams {
+    fn default() -> Self {
+        StepParams {
+            integrator: Integrator::PredictorCorrector,
+            disp_max: 1e-3,
+            disp_fraction: DEFAULT_DISP_FRACTION,
+            disp_cap: DEFAULT_DISP_CAP,
+            dt_min: 1e-9,
+            dt_max: 1e-2,
+            dt_fixed: 0.0,
+            spring_step_fraction: 0.5,
+            brownian_step_disp: 0.02,
+        }
+    }
+}
+
+/// Everything a [`Simulation`] is set up from besides its packing.
+#[derive(Clone, Debug, PartialEq)]
+pub struct SimParams {
+    /// The forces of the balance and how it is solved.
+    pub model: ModelParams,
+    /// The time step.
+    pub step: StepParams,
+    /// Skin beyond the interaction range kept in the pair list (and in the sparsity
+    /// pattern of the resistance matrix), units of a.
+    pub skin: f64,
+}
+
+impl Default for SimParams {
+    fn default() -> Self {
+        SimParams { model: ModelParams::default(), step: StepParams::default(), skin: 0.25 }
+    }
+}
 
 /// Largest overlap allowed, as a fraction of the smaller radius of the pair: a larger one
 /// means the contact springs cannot hold the load at this time step ("runaway overlap").
@@ -56,7 +146,7 @@ pub enum StepError {
     /// Factorisation failure or non-finite solution.
     #[error("step {step}, strain {strain:.6}: {source}")]
     Balance { step: u64, strain: f64, source: BalanceError },
-    /// The adaptive step fell below `time.dt_min`.
+    /// The adaptive step fell below [`StepParams::dt_min`].
     #[error("step {step}, strain {strain:.6}: the step needed ({dt:.3e}) is below time.dt_min ({dt_min:.3e}); the speed that sets it (time.disp_fraction, contacts) {speed:.3e}")]
     StepTooSmall { step: u64, strain: f64, dt: f64, dt_min: f64, speed: f64 },
     /// An overlap beyond [`MAX_OVERLAP`].
@@ -75,14 +165,14 @@ pub enum StepError {
 pub struct ResumeState {
     /// Accumulated strain.
     pub strain: f64,
-    /// Time, units of the scene's time.
+    /// Time, units of the unit system's time.
     pub time: f64,
     /// Steps taken and neighbour-list rebuilds.
     pub step: u64,
     pub rebuilds: u64,
     /// Signed box strain (the Lees-Edwards offset follows it); `None`: the accumulated strain.
     pub box_strain: Option<f64>,
-    /// Spring stiffnesses (kn, kt) in use; `None`: the scene's.
+    /// Spring stiffnesses (kn, kt) in use; `None`: those of the parameters.
     pub stiffness: Option<(f64, f64)>,
     /// Contact histories by pair.
     pub contacts: Vec<((u32, u32), ContactHistory)>,
@@ -96,7 +186,7 @@ pub enum ResumeError {
     /// The simulation could not be set up (box too small, analysis failed).
     #[error(transparent)]
     Setup(#[from] StepError),
-    /// The checkpoint does not fit the scene, or holds an invalid entry.
+    /// The checkpoint does not fit the parameters, or holds an invalid entry.
     #[error("{0}")]
     Checkpoint(String),
 }
@@ -168,8 +258,8 @@ struct StepStart {
 /// A simple-shear simulation under rate or stress control. Its state changes only through
 /// its steps and the setters below, which keep the balance, the box and the step limits consistent.
 pub struct Simulation {
-    /// The scene.
-    scene: Scene,
+    /// How it steps.
+    step_params: StepParams,
     /// The box; its Lees-Edwards offset follows the strain.
     simbox: SimBox,
     /// The particles (positions always in the primary box).
@@ -220,12 +310,12 @@ pub struct Simulation {
 impl Simulation {
     /// Set up a simulation of the packing `particles` in `simbox` at accumulated `strain`
     /// (the box strain starts equal to it): time, steps and contact histories start at zero.
-    pub fn from_packing(scene: Scene, mut simbox: SimBox, particles: Particles, strain: f64) -> Result<Self, StepError> {
+    pub fn from_packing(params: SimParams, mut simbox: SimBox, particles: Particles, strain: f64) -> Result<Self, StepError> {
         simbox.set_strain(strain);
         let phi = particles.packing_fraction(&simbox);
-        let model = BalanceModel::new(&scene, phi);
+        let model = BalanceModel::new(&params.model, phi);
         let a_max = particles.radius.iter().cloned().fold(0.0, f64::max);
-        let skin = scene.neighbour.skin;
+        let skin = params.skin;
         let list_range_max = model.interaction_range(a_max, a_max) + skin;
         let edge = simbox.min_periodic_edge();
         if list_range_max >= 0.5 * edge {
@@ -240,14 +330,15 @@ impl Simulation {
             source,
         })?;
         let n = particles.len();
-        let dt_spring = spring_step_limit(balance.model(), &particles, scene.time.spring_step_fraction);
-        let brownian = scene.thermal_energy().map(|kt| BrownianNoise::new(kt, scene.brownian.seed));
+        let step_params = params.step;
+        let dt_spring = spring_step_limit(balance.model(), &particles, step_params.spring_step_fraction);
+        let brownian = params.model.brownian.map(|b| BrownianNoise::new(b.kt, b.seed));
         let a_min = particles.radius.iter().cloned().fold(f64::INFINITY, f64::min);
         let dt_brownian = brownian.as_ref().map_or(f64::INFINITY, |b| {
-            b.step_for_displacement(scene.brownian.step_disp, balance.model().one_body.fu * crate::onebody::translational_drag(a_min))
+            b.step_for_displacement(step_params.brownian_step_disp, balance.model().one_body.fu * crate::onebody::translational_drag(a_min))
         });
         Ok(Simulation {
-            scene,
+            step_params,
             simbox,
             particles,
             strain,
@@ -276,13 +367,13 @@ impl Simulation {
         })
     }
 
-    /// Continue a run from its saved state, under `scene` (the run's own): its box and
+    /// Continue a run from its saved state, under `params` (the run's own): its box and
     /// particles, box strain, clock (strain, time, steps, rebuilds), spring stiffnesses,
     /// contact histories and Brownian random stream ([`ResumeState`]). The solver state
     /// starts afresh, as it does at every checkpoint of the run that saved it
     /// ([`Simulation::reset_solver`]), so the continued run is bit-for-bit that run.
-    pub fn resume(scene: Scene, simbox: SimBox, particles: Particles, state: ResumeState) -> Result<Self, ResumeError> {
-        let mut sim = Simulation::from_packing(scene, simbox, particles, state.strain)?;
+    pub fn resume(params: SimParams, simbox: SimBox, particles: Particles, state: ResumeState) -> Result<Self, ResumeError> {
+        let mut sim = Simulation::from_packing(params, simbox, particles, state.strain)?;
         sim.time = state.time;
         sim.step = state.step;
         sim.rebuilds = state.rebuilds;
@@ -298,21 +389,16 @@ impl Simulation {
             (None, None) => {}
             (Some(_), None) => {
                 return Err(ResumeError::Checkpoint(
-                    "the checkpoint holds a Brownian random stream but the scene has no Brownian forces".into(),
+                    "the checkpoint holds a Brownian random stream but the run has no Brownian forces".into(),
                 ))
             }
             (None, Some(_)) => {
                 return Err(ResumeError::Checkpoint(
-                    "the scene has Brownian forces but the checkpoint holds no position of their random stream".into(),
+                    "the run has Brownian forces but the checkpoint holds no position of their random stream".into(),
                 ))
             }
         }
         Ok(sim)
-    }
-
-    /// The scene.
-    pub fn scene(&self) -> &Scene {
-        &self.scene
     }
 
     /// The box; its Lees-Edwards offset follows the box strain.
@@ -487,7 +573,7 @@ impl Simulation {
     pub fn set_stiffness(&mut self, kn: f64, kt: f64) {
         let law = self.balance.model().contact.with_stiffness(kn, kt);
         self.balance.set_contact_law(law);
-        self.dt_spring = spring_step_limit(self.balance.model(), &self.particles, self.scene.time.spring_step_fraction);
+        self.dt_spring = spring_step_limit(self.balance.model(), &self.particles, self.step_params.spring_step_fraction);
     }
 
     /// Set the contact histories (from a checkpoint), keyed by pair.
@@ -577,7 +663,7 @@ impl Simulation {
     /// The step for the deterministic velocities `v0` of the start configuration, not going
     /// beyond `strain_limit` under rate control (see the module docs).
     fn choose_dt(&self, v0: &Velocities, frictional: usize, strain_limit: f64) -> Result<f64, StepError> {
-        let t = &self.scene.time;
+        let t = &self.step_params;
         let contacts = contact_step_speed(&mut self.balance.contact_speeds(v0), v0.du.len(), t.disp_fraction, t.disp_cap);
         let speed = step_speed(v0, t.disp_fraction, t.disp_cap).max(contacts);
         let mut dt = if t.dt_fixed > 0.0 {
@@ -629,11 +715,11 @@ impl Simulation {
             b.set_strain(strain0 + gamma_dot * t);
             b
         };
-        let v = match self.scene.time.integrator {
+        let v = match self.step_params.integrator {
             Integrator::Euler => v0.clone(),
             Integrator::PredictorCorrector | Integrator::Midpoint => {
                 // predictor: the full step (Heun) or half of it (midpoint) with v0
-                let t_pred = if self.scene.time.integrator == Integrator::Midpoint { 0.5 * dt } else { dt };
+                let t_pred = if self.step_params.integrator == Integrator::Midpoint { 0.5 * dt } else { dt };
                 let pred_box = box_at(v0.gamma_dot, t_pred);
                 let predicted = advance(&pred_box, &positions, &v0.du, v0.gamma_dot, t_pred);
                 let h = self.balance.advance_histories(&simbox, &positions, &pred_box, &predicted, &radius, &v0, t_pred);
@@ -642,7 +728,7 @@ impl Simulation {
                 let v1 = self.solve_at(&pred_box, &predicted);
                 self.balance.set_histories(start_history);
                 let v1 = v1?;
-                let mut v = if self.scene.time.integrator == Integrator::Midpoint { v1 } else { Velocities::combine(0.5, &v0, 0.5, &v1) };
+                let mut v = if self.step_params.integrator == Integrator::Midpoint { v1 } else { Velocities::combine(0.5, &v0, 0.5, &v1) };
                 if !stress_control {
                     v.gamma_dot = v0.gamma_dot; // exactly the imposed rate, without round-off
                 }
@@ -698,7 +784,7 @@ impl Simulation {
             self.times.solve += t0.elapsed().as_secs_f64();
             (det0, Some(parts0))
         } else {
-            if self.scene.time.integrator == Integrator::Euler && self.last_dt > 0.0 {
+            if self.step_params.integrator == Integrator::Euler && self.last_dt > 0.0 {
                 self.balance.extrapolate_next(self.last_dt);
             }
             (self.solve_at(&simbox, &positions)?, None)
@@ -739,8 +825,8 @@ impl Simulation {
         let det0b = self.balance.drive_velocities(&parts0, s0[(0, 1)] * stress_c).map_err(|e| self.balance_error(e))?;
         let v0 = Velocities::combine(1.0, &det0b, 1.0, &vb0);
         let stress_control = matches!(self.balance.model().drive, Drive::Stress(_));
-        let v = match self.scene.time.integrator {
-            // no drift correction: only for demonstrating its absence (the scene refuses it)
+        let v = match self.step_params.integrator {
+            // no drift correction: only for demonstrating its absence (a scene refuses it)
             Integrator::Euler => v0.clone(),
             _ => {
                 let half = 0.5 * dt;
@@ -782,7 +868,7 @@ impl Simulation {
 }
 
 /// How many particles, or frictional contacts, may move farther than `disp_max` in a step
-/// under `time.disp_fraction = fraction` in a system of `n_particles`: `floor(fraction N)`.
+/// under [`StepParams::disp_fraction`] `= fraction` in a system of `n_particles`: `floor(fraction N)`.
 pub fn exceed_allowed(fraction: f64, n_particles: usize) -> usize {
     (fraction * n_particles as f64).floor() as usize
 }

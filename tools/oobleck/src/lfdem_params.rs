@@ -61,7 +61,12 @@
 //! parameter and why: unknown keys, known keys with no oobleck counterpart (listed by name),
 //! unit suffixes other than `h` where the value matters, values outside oobleck's ranges.
 
-use crate::scene::{ContactModel, ControlMode, Integrator, Lubrication, OneBody, Regularisation, Scene, SceneError};
+use crate::contact::ContactModel;
+use crate::integrate::Integrator;
+use crate::lubrication::{Lubrication, Regularisation};
+use crate::onebody::OneBody;
+use crate::protocol::ControlMode;
+use crate::scene::{Scene, SceneError};
 use oobleck_formats::UnitSystem;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;

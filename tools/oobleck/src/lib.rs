@@ -40,3 +40,5 @@ pub mod repulsion;
 pub mod scene;
 pub mod scene_suggest;
 pub mod stress;
+
+pub use integrate::SimParams;

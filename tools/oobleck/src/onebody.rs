@@ -10,7 +10,42 @@
 //! rotational `(4/3) a_i^3`, the Einstein stresslet `(10/9) a_i^3 E` (all relative to
 //! `6 pi eta a`, `6 pi eta a^3`).
 
-use crate::scene::{HydroScene, OneBody};
+use serde::{Deserialize, Serialize};
+
+/// One-body resistance model (planning notes section 4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OneBody {
+    /// Isolated-sphere Stokes drag: 6 pi eta a, 8 pi eta a^3, (20/3) pi eta a^3.
+    Stokes,
+    /// Stokes drag times a constant `s` (eq. 8).
+    Constant,
+    /// Stokes drag times `s = (phi_max - phi) / phi_max` (eq. 9).
+    PhiMax,
+    /// Kumar's isotropic fits for log-level lubrication (Kumar 2010, fig. 6.5).
+    KumarFull,
+    /// Kumar's isotropic fits for squeeze-level lubrication (Kumar 2010, fig. 6.6).
+    KumarSqueeze,
+}
+
+/// The one-body resistance of a simulation.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct OneBodyParams {
+    /// Resistance model.
+    pub model: OneBody,
+    /// The constant factor `s` of [`OneBody::Constant`] (dimensionless).
+    pub factor: f64,
+    /// `phi_max` of [`OneBody::PhiMax`] (volume fraction).
+    pub phi_max: f64,
+    /// Include the one-body (Einstein) stresslet (20/3) pi eta a^3 E in the stress.
+    pub einstein_stresslet: bool,
+}
+
+impl Default for OneBodyParams {
+    fn default() -> Self {
+        OneBodyParams { model: OneBody::Stokes, factor: 1.0, phi_max: 0.64, einstein_stresslet: true }
+    }
+}
 
 /// Multipliers of the isolated-sphere resistances.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -39,11 +74,11 @@ fn poly(c: &[f64], x: f64) -> f64 {
 }
 
 impl OneBodyFactors {
-    /// The factors of a scene at volume fraction `phi`.
-    pub fn new(h: &HydroScene, phi: f64) -> Self {
-        let (fu, tw, se) = match h.one_body {
+    /// The factors of the model `h` at volume fraction `phi`.
+    pub fn new(h: &OneBodyParams, phi: f64) -> Self {
+        let (fu, tw, se) = match h.model {
             OneBody::Stokes => (1.0, 1.0, 1.0),
-            OneBody::Constant => (h.one_body_factor, h.one_body_factor, h.one_body_factor),
+            OneBody::Constant => (h.factor, h.factor, h.factor),
             OneBody::PhiMax => {
                 let s = ((h.phi_max - phi) / h.phi_max).max(0.0);
                 (s, s, s)
@@ -80,12 +115,11 @@ mod tests {
 
     #[test]
     fn kumar_fits_and_phi_max() {
-        let mut h = HydroScene::default();
-        h.one_body = OneBody::KumarFull;
+        let mut h = OneBodyParams { model: OneBody::KumarFull, ..Default::default() };
         let f = OneBodyFactors::new(&h, 0.5);
         assert!((f.fu - (1.0 + 2.725 * 0.5 - 6.583 * 0.25)).abs() < 1e-12);
         assert!((f.se - (1.0 + 0.9972 * 0.5 + 4.8409 * 0.25 - 13.0510 * 0.125)).abs() < 1e-12);
-        h.one_body = OneBody::PhiMax;
+        h.model = OneBody::PhiMax;
         h.phi_max = 0.64;
         let f = OneBodyFactors::new(&h, 0.32);
         assert!((f.fu - 0.5).abs() < 1e-12);

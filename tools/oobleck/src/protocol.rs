@@ -8,7 +8,51 @@
 //! stress, negative: the imposed flow becomes `-|gamma_dot| y e_x`.
 
 use crate::assembly::Drive;
-use crate::scene::{ControlMode, Scene};
+use serde::{Deserialize, Serialize};
+
+/// What is imposed: the shear rate or the shear stress.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ControlMode {
+    /// An imposed shear rate.
+    Rate,
+    /// An imposed shear stress; the shear rate follows from the force balance.
+    Stress,
+}
+
+impl ControlMode {
+    /// The drive imposing `value`: a rate (units of the unit system's rate) or a stress
+    /// sigma_xy (units of its stress).
+    pub fn drive(self, value: f64) -> Drive {
+        match self {
+            ControlMode::Rate => Drive::Rate(value),
+            ControlMode::Stress => Drive::Stress(value),
+        }
+    }
+}
+
+/// One step of a stepped rate or stress sequence.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ControlStep {
+    /// Strain from the start of the run at which the step begins.
+    pub from: f64,
+    /// Imposed shear rate (rate control) or stress (stress control) from then on.
+    pub value: f64,
+}
+
+/// What a run imposes over its course.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControlParams {
+    /// Rate or stress control.
+    pub mode: ControlMode,
+    /// The imposed rate or stress from the start (units of the unit system's rate or stress).
+    pub value: f64,
+    /// Strain from the start of the run at which the direction of shear reverses; 0 = never.
+    pub reverse_at: f64,
+    /// From each step's strain on, the imposed value is the step's (strains increasing).
+    pub steps: Vec<ControlStep>,
+}
 
 /// The imposed rate or stress as a function of strain.
 #[derive(Clone, Debug, PartialEq)]
@@ -21,14 +65,9 @@ pub struct Schedule {
 }
 
 impl Schedule {
-    /// The schedule of a scene.
-    pub fn new(scene: &Scene) -> Self {
-        let c = &scene.control;
-        let base = match c.mode {
-            ControlMode::Rate => c.shear_rate,
-            ControlMode::Stress => c.stress,
-        };
-        let mut segments = vec![(0.0, base)];
+    /// The schedule of the control `c`.
+    pub fn new(c: &ControlParams) -> Self {
+        let mut segments = vec![(0.0, c.value)];
         segments.extend(c.steps.iter().map(|s| (s.from, s.value)));
         Schedule { mode: c.mode, segments, reverse_at: if c.reverse_at > 0.0 { c.reverse_at } else { f64::INFINITY } }
     }
@@ -37,10 +76,7 @@ impl Schedule {
     pub fn drive_at(&self, s: f64) -> Drive {
         let value = self.segments.iter().rev().find(|(from, _)| *from <= s).map_or(self.segments[0].1, |x| x.1);
         let signed = if s >= self.reverse_at { -value } else { value };
-        match self.mode {
-            ControlMode::Rate => Drive::Rate(signed),
-            ControlMode::Stress => Drive::Stress(signed),
-        }
+        self.mode.drive(signed)
     }
 
     /// The first strain after `s` at which the drive changes (infinite when it does not).
@@ -55,16 +91,13 @@ mod tests {
 
     #[test]
     fn steps_and_reversal() {
-        let mut scene = Scene::default();
-        scene.control.units = oobleck_formats::UnitSystem::Repulsion;
-        scene.repulsion.force = 1.0;
-        scene.control.mode = ControlMode::Stress;
-        scene.control.stress = 2.0;
-        scene.control.steps =
-            vec![crate::scene::ControlStep { from: 1.0, value: 5.0 }, crate::scene::ControlStep { from: 3.0, value: 7.0 }];
-        scene.control.reverse_at = 2.0;
-        scene.validate("t").unwrap();
-        let s = Schedule::new(&scene);
+        let c = ControlParams {
+            mode: ControlMode::Stress,
+            value: 2.0,
+            reverse_at: 2.0,
+            steps: vec![ControlStep { from: 1.0, value: 5.0 }, ControlStep { from: 3.0, value: 7.0 }],
+        };
+        let s = Schedule::new(&c);
         assert_eq!(s.drive_at(0.5), Drive::Stress(2.0));
         assert_eq!(s.drive_at(1.0), Drive::Stress(5.0));
         assert_eq!(s.drive_at(2.5), Drive::Stress(-5.0));

@@ -12,7 +12,7 @@
 /// Gap, in Debye lengths, beyond which the repulsion is dropped (exp(-12) = 6e-6).
 pub const REPULSION_CUTOFF_DECAY_LENGTHS: f64 = 12.0;
 
-/// The repulsion law of a scene.
+/// The double-layer repulsion law.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Repulsion {
     /// `F_R0`, force units.

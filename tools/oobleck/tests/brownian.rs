@@ -3,21 +3,24 @@
 
 mod common;
 
-use oobleck::assembly::{BalanceModel, Drive, ForceBalance};
-use oobleck::brownian::BrownianNoise;
-use oobleck::integrate::Simulation;
-use oobleck::scene::{ContactModel, Integrator, Lubrication, Scene};
+use oobleck::assembly::{BalanceModel, Drive, ForceBalance, ModelParams};
+use oobleck::brownian::{BrownianNoise, BrownianParams};
+use oobleck::contact::ContactModel;
+use oobleck::integrate::{Integrator, Simulation};
+use oobleck::lubrication::Lubrication;
+use oobleck::SimParams;
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::SimBox;
 use oobleck_geometry::Vec3;
 
-/// A scene with Brownian forces at `pe` (kT = 1/pe), the midpoint scheme and a fixed step.
-fn brownian_scene(pe: f64, dt: f64) -> Scene {
-    let mut scene = Scene::default();
-    scene.brownian.pe = pe;
-    scene.time.integrator = Integrator::Midpoint;
-    scene.time.dt_fixed = dt;
-    scene
+/// Parameters with Brownian forces at Peclet number `pe` (kT = 1/pe; none for pe = 0, as in
+/// rate units), the midpoint scheme and a fixed step `dt` (0: adaptive).
+fn brownian_params(pe: f64, dt: f64) -> SimParams {
+    let mut params = SimParams::default();
+    params.model.brownian = (pe > 0.0).then(|| BrownianParams { kt: 1.0 / pe, seed: 1 });
+    params.step.integrator = Integrator::Midpoint;
+    params.step.dt_fixed = dt;
+    params
 }
 
 /// Reference: Stokes-Einstein, `D = kT / (6 pi eta a)` and `D_r = kT / (8 pi eta a^3)`;
@@ -31,12 +34,12 @@ fn brownian_scene(pe: f64, dt: f64) -> Scene {
 fn a_free_sphere_diffuses_with_the_stokes_einstein_coefficients() {
     let kt = 0.5;
     let dt = 0.01;
-    let scene = brownian_scene(1.0 / kt, dt);
-    assert_eq!(scene.hydro.lubrication, Lubrication::Full);
+    let params = brownian_params(1.0 / kt, dt);
+    assert_eq!(params.model.lubrication.level, Lubrication::Full);
     let simbox = SimBox::new_3d(24.0, 24.0, 24.0);
     let particles =
         Particles { position: vec![Vec3::new(6.0, 6.0, 6.0), Vec3::new(18.0, 18.0, 18.0)], radius: vec![1.0, 1.0], species: vec![0, 0] };
-    let mut sim = Simulation::from_packing(scene, simbox, particles, 0.0).unwrap();
+    let mut sim = Simulation::from_packing(params, simbox, particles, 0.0).unwrap();
     sim.set_drive(Drive::Rate(0.0));
     let steps = 3000;
     let (mut sum_t, mut sum_r, mut count) = (0.0, 0.0, 0usize);
@@ -84,8 +87,7 @@ fn dense_cluster() -> (SimBox, Particles, Vec<(u32, u32)>) {
 #[test]
 fn the_noise_covariance_is_2kt_r_over_dt() {
     let (simbox, particles, pairs) = dense_cluster();
-    let scene = Scene::default();
-    let model = BalanceModel::new(&scene, particles.packing_fraction(&simbox));
+    let model = BalanceModel::new(&ModelParams::default(), particles.packing_fraction(&simbox));
     let mut balance = ForceBalance::new(model, &particles.radius, &particles.species, pairs).unwrap();
     balance.assemble_at(&simbox, &particles.position, &particles.radius, &particles.species);
     assert!(balance.states().iter().filter(|s| s.lub.is_some()).count() >= 6, "the cluster must be coupled by lubrication");
@@ -118,23 +120,23 @@ fn the_noise_covariance_is_2kt_r_over_dt() {
 }
 
 /// Two spheres at a small gap with full lubrication and nothing else (no contact, no shear).
-fn close_pair() -> (Scene, SimBox, Particles) {
-    let mut scene = brownian_scene(1.0, 1e-4);
-    scene.contact.model = ContactModel::None;
+fn close_pair() -> (SimParams, SimBox, Particles) {
+    let mut params = brownian_params(1.0, 1e-4);
+    params.model.contact.model = ContactModel::None;
     let simbox = SimBox::new_3d(24.0, 24.0, 24.0);
     let n = Vec3::new(0.6, 0.7, 0.3).normalize();
     let (a, b) = (1.0, 1.4);
     let gap = 0.25; // surface gap, units of a (xi = 0.21)
     let p = Vec3::new(11.0, 12.0, 12.5);
     let particles = Particles { position: vec![p, p + n * (a + b + gap)], radius: vec![a, b], species: vec![0, 1] };
-    (scene, simbox, particles)
+    (params, simbox, particles)
 }
 
 /// `kT div M` by central differences of the inverse of the assembled `R` (an independent
 /// computation: no noise, no integrator): component `i` is
 /// `kT sum_(p,c) d M_(i, 6p+c) / d x_(p,c)`.
-fn drift_by_differences(scene: &Scene, simbox: &SimBox, particles: &Particles, kt: f64) -> Vec<f64> {
-    let model = BalanceModel::new(scene, particles.packing_fraction(simbox));
+fn drift_by_differences(params: &SimParams, simbox: &SimBox, particles: &Particles, kt: f64) -> Vec<f64> {
+    let model = BalanceModel::new(&params.model, particles.packing_fraction(simbox));
     let mut balance = ForceBalance::new(model, &particles.radius, &particles.species, vec![(0, 1)]).unwrap();
     let mut mobility = |pos: &[Vec3]| {
         balance.assemble_at(simbox, pos, &particles.radius, &particles.species);
@@ -197,12 +199,12 @@ fn sampled_drift(mut sim: Simulation, samples: usize) -> (Vec<f64>, Vec<f64>) {
 /// standard errors from zero, so a scheme without drift (plain Euler, checked too) fails.
 #[test]
 fn the_midpoint_step_has_the_drift_that_keeps_equilibrium() {
-    let (scene, simbox, particles) = close_pair();
-    let kt = scene.thermal_energy().unwrap();
-    let expected = drift_by_differences(&scene, &simbox, &particles, kt);
+    let (params, simbox, particles) = close_pair();
+    let kt = params.model.brownian.unwrap().kt;
+    let expected = drift_by_differences(&params, &simbox, &particles, kt);
     let n = (particles.position[1] - particles.position[0]).normalize();
     let sep = |v: &[f64]| (Vec3::new(v[6], v[7], v[8]) - Vec3::new(v[0], v[1], v[2])).dot(&n);
-    let mut sim = Simulation::from_packing(scene.clone(), simbox.clone(), particles.clone(), 0.0).unwrap();
+    let mut sim = Simulation::from_packing(params.clone(), simbox.clone(), particles.clone(), 0.0).unwrap();
     sim.set_drive(Drive::Rate(0.0));
     let (mean, se) = sampled_drift(sim, 40000);
     for i in 0..12 {
@@ -217,9 +219,9 @@ fn the_midpoint_step_has_the_drift_that_keeps_equilibrium() {
         sep(&expected)
     );
     assert!(sep(&expected) > 10.0 * se_sep, "the test must resolve the drift: {} vs standard error {se_sep}", sep(&expected));
-    // plain Euler (which the scene validation refuses with Brownian forces) has no drift
-    let mut euler = scene;
-    euler.time.integrator = Integrator::Euler;
+    // plain Euler (which a scene's validation refuses with Brownian forces) has no drift
+    let mut euler = params;
+    euler.step.integrator = Integrator::Euler;
     let mut sim = Simulation::from_packing(euler, simbox, particles, 0.0).unwrap();
     sim.set_drive(Drive::Rate(0.0));
     let (mean_euler, _) = sampled_drift(sim, 50);
@@ -231,10 +233,12 @@ fn the_midpoint_step_has_the_drift_that_keeps_equilibrium() {
 /// sheared run of `particles` at Peclet number `pe` (`None`: no Brownian force) with the
 /// noise stream `seed`, and the mean Brownian part.
 fn sheared_viscosity(pe: Option<f64>, seed: u64, simbox: &SimBox, particles: &Particles, strain: f64) -> (f64, f64) {
-    let mut scene = brownian_scene(pe.unwrap_or(0.0), 0.0);
-    scene.brownian.seed = seed;
-    scene.contact.kn = 2e4;
-    let mut sim = Simulation::from_packing(scene, simbox.clone(), particles.clone(), 0.0).unwrap();
+    let mut params = brownian_params(pe.unwrap_or(0.0), 0.0);
+    if let Some(b) = params.model.brownian.as_mut() {
+        b.seed = seed;
+    }
+    params.model.contact.kn = 2e4;
+    let mut sim = Simulation::from_packing(params, simbox.clone(), particles.clone(), 0.0).unwrap();
     let (mut w, mut s_xy, mut s_b) = (0.0, 0.0, 0.0);
     while sim.strain() < strain - 1e-12 {
         let r = sim.step(strain).unwrap();

@@ -3,22 +3,21 @@
 
 use nalgebra::{Matrix3, Rotation3};
 use oobleck::contact::kinematics::PairMotion;
-use oobleck::contact::{ContactGeometry, ContactHistory, ContactLaw, ContactState};
-use oobleck::scene::Scene;
+use oobleck::contact::{ContactGeometry, ContactHistory, ContactLaw, ContactParams, ContactState};
+use oobleck::lubrication::LubricationParams;
 use oobleck_geometry::Vec3;
 
 const KN: f64 = 1e3;
 const KT: f64 = 400.0;
 const KR: f64 = 250.0;
 
-fn law(edit: impl FnOnce(&mut Scene)) -> ContactLaw {
-    let mut s = Scene::default();
-    s.contact.kn = KN;
-    s.friction.kt = KT;
-    s.friction.kr = KR;
-    s.friction.mu = 1.0;
-    edit(&mut s);
-    ContactLaw::new(&s)
+fn law(edit: impl FnOnce(&mut ContactParams)) -> ContactLaw {
+    let mut c = ContactParams { kn: KN, ..Default::default() };
+    c.friction.kt = KT;
+    c.friction.kr = KR;
+    c.friction.mu = 1.0;
+    edit(&mut c);
+    ContactLaw::new(&c, &LubricationParams::default())
 }
 
 /// A pair of unit spheres overlapping by `delta` along `n`.
@@ -136,7 +135,7 @@ fn rolling_resistance_is_limited_at_mu_r_fn() {
 fn cohesive_contact_pulls_off_at_f_a() {
     let f_a = 3.0;
     let law = law(|s| {
-        s.contact.cohesion = f_a;
+        s.cohesion = f_a;
         s.friction.mu = 0.0;
     });
     let n = Vec3::new(0.0, 0.0, 1.0);

@@ -3,8 +3,10 @@
 //! here independently of `oobleck::contact::lfdem`, and the relaxation of a pressed pair.
 
 use oobleck::assembly::{BalanceModel, ForceBalance};
+use oobleck::contact::ContactModel;
 use oobleck::integrate::Simulation;
-use oobleck::scene::Scene;
+use oobleck::lubrication::Lubrication;
+use oobleck::SimParams;
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::SimBox;
 use oobleck_geometry::Vec3;
@@ -56,18 +58,20 @@ fn dashpot(a0: f64, a1: f64, tangential: bool) -> Dashpot {
     }
 }
 
-fn scene(lubrication: &str, mu: f64) -> Scene {
-    let set: Vec<String> = vec![
-        "contact.model=lfdem".into(),
-        format!("hydro.lubrication={lubrication}"),
-        format!("hydro.delta={DELTA}"),
-        format!("contact.kn={KN}"),
-        format!("contact.tau={TAU}"),
-        "hydro.einstein_stresslet=false".into(),
-        format!("friction.mu={mu}"),
-        "friction.tau_t=0".into(),
-    ];
-    Scene::from_toml("", &set, "test").unwrap()
+/// The `lfdem` model at lubrication `level` with friction `mu` (no tangential dashpot), no
+/// Einstein stresslet.
+fn params(level: Lubrication, mu: f64) -> SimParams {
+    let mut p = SimParams::default();
+    let m = &mut p.model;
+    m.contact.model = ContactModel::Lfdem;
+    m.lubrication.level = level;
+    m.lubrication.delta = DELTA;
+    m.contact.kn = KN;
+    m.contact.tau = TAU;
+    m.one_body.einstein_stresslet = false;
+    m.contact.friction.mu = mu;
+    m.contact.friction.tau_t = 0.0;
+    p
 }
 
 /// Two spheres of radii `a0`, `a1` overlapping by `overlap` along `n`, in a box large enough
@@ -95,10 +99,10 @@ fn in_contact_blocks_equal_the_cpp_codes_formulas() {
     let (v0, v1) = (Vec3::new(0.4, -1.1, 0.3), Vec3::new(-0.7, 0.2, 0.9));
     let (w0, w1) = (Vec3::new(0.5, 0.8, -0.6), Vec3::new(-0.2, 0.3, 1.1));
     for (a0, a1) in [(1.0, 1.0), (1.0, 1.4), (1.4, 1.0)] {
-        for (lub, tangential) in [("tangential", true), ("squeeze", false)] {
-            let scene = scene(lub, 0.0);
+        for (lub, tangential) in [(Lubrication::Tangential, true), (Lubrication::Squeeze, false)] {
+            let params = params(lub, 0.0);
             let (simbox, p) = pair(a0, a1, n, 0.01);
-            let model = BalanceModel::new(&scene, p.packing_fraction(&simbox));
+            let model = BalanceModel::new(&params.model, p.packing_fraction(&simbox));
             let d = model.d;
             let mut b = ForceBalance::new(model, &p.radius, &p.species, vec![(0, 1)]).unwrap();
             b.assemble_at(&simbox, &p.position, &p.radius, &p.species);
@@ -131,7 +135,7 @@ fn in_contact_blocks_equal_the_cpp_codes_formulas() {
                 - n.cross(&w1) * k.yb2;
             let got = Vec3::new(f[0], f[1], f[2]);
             let scale = expected.norm();
-            assert!((got - expected).norm() <= 1e-12 * scale, "a = ({a0}, {a1}) {lub}: force {got} against {expected}");
+            assert!((got - expected).norm() <= 1e-12 * scale, "a = ({a0}, {a1}) {lub:?}: force {got} against {expected}");
             if d == 6 {
                 let mut xr = nalgebra::DVector::zeros(2 * d);
                 for c in 0..3 {
@@ -159,9 +163,9 @@ fn the_imposed_flow_loads_the_dashpot_as_in_the_cpp_code() {
     let n = Vec3::new(0.6, 0.7, -0.2).normalize();
     let nn = n * n.transpose();
     for (a0, a1) in [(1.0, 1.0), (1.0, 1.4), (1.4, 1.0)] {
-        let scene = scene("tangential", 1.0);
+        let params = params(Lubrication::Tangential, 1.0);
         let (simbox, p) = pair(a0, a1, n, 0.01);
-        let model = BalanceModel::new(&scene, p.packing_fraction(&simbox));
+        let model = BalanceModel::new(&params.model, p.packing_fraction(&simbox));
         let mut b = ForceBalance::new(model, &p.radius, &p.species, vec![(0, 1)]).unwrap();
         b.assemble_at(&simbox, &p.position, &p.radius, &p.species);
         let (rate, _) = b.rhs_parts();
@@ -196,9 +200,9 @@ fn a_pressed_pair_relaxes_with_the_time_constant_of_its_spring_and_dashpot() {
         let x = a0 * g1_xa(l) * 4.0 * KN * TAU;
         let m = 1.0 / a0 + 1.0 / a1;
         let t_relax = (1.0 + x * m) / (k * m);
-        let mut scene = scene("tangential", 0.0);
-        scene.time.dt_fixed = t_relax / 200.0;
-        let mut sim = Simulation::from_packing(scene, simbox, p, 0.0).unwrap();
+        let mut params = params(Lubrication::Tangential, 0.0);
+        params.step.dt_fixed = t_relax / 200.0;
+        let mut sim = Simulation::from_packing(params, simbox, p, 0.0).unwrap();
         let end = 3.0 * t_relax;
         let mut checked = 0;
         while sim.time() < end {
@@ -226,14 +230,15 @@ fn a_pressed_pair_relaxes_with_the_time_constant_of_its_spring_and_dashpot() {
 #[test]
 fn the_stress_split_by_source_is_the_sum_of_the_responses() {
     use oobleck::lubrication::StressletConvention;
+    use oobleck::repulsion::Repulsion;
     let (simbox, p) = common::random_spheres(55, 11.0, 1.4, -0.05, 4);
-    let mut scene = scene("tangential", 1.0);
-    scene.friction.kt = 500.0;
-    scene.repulsion.force = 3.0;
-    scene.repulsion.debye_length = 0.05;
-    scene.solver.reuse_max_iter = 0;
-    scene.solver.refactor_after = 0;
-    let model = BalanceModel::new(&scene, p.packing_fraction(&simbox));
+    let mut params = params(Lubrication::Tangential, 1.0);
+    let m = &mut params.model;
+    m.contact.friction.kt = 500.0;
+    m.repulsion = Some(Repulsion { force: 3.0, debye_length: 0.05 });
+    m.solver.reuse_max_iter = 0;
+    m.solver.refactor_after = 0;
+    let model = BalanceModel::new(&params.model, p.packing_fraction(&simbox));
     let d = model.d;
     let pairs: Vec<(u32, u32)> =
         oobleck_geometry::neighbour::brute_force_pairs(&simbox, &p.position, |i, j| p.radius[i] + p.radius[j] + 1.5)

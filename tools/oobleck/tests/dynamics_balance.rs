@@ -2,15 +2,16 @@
 //! positive definiteness, 3N/6N equivalence and the power balance.
 
 use nalgebra::Matrix3;
-use oobleck::assembly::{BalanceModel, ForceBalance, Velocities};
-use oobleck::lubrication::{LubricationLevel, NearFieldCoefficients, PairResistance};
-use oobleck::scene::{ContactModel, Lubrication, Scene};
+use oobleck::assembly::{BalanceModel, ForceBalance, ModelParams, Velocities};
+use oobleck::contact::ContactModel;
+use oobleck::lubrication::{Lubrication, NearFieldCoefficients, PairResistance, Regularisation};
+use oobleck::repulsion::Repulsion;
 use oobleck_geometry::Vec3;
 
 mod common;
 use common::random_spheres;
 
-fn pair(a_p: f64, a_q: f64, n: Vec3, xi: f64, level: LubricationLevel) -> PairResistance {
+fn pair(a_p: f64, a_q: f64, n: Vec3, xi: f64, level: Lubrication) -> PairResistance {
     let sp = NearFieldCoefficients::new(a_q / a_p).evaluate(xi, level);
     let sq = NearFieldCoefficients::new(a_p / a_q).evaluate(xi, level);
     PairResistance::new(a_p, a_q, n, sp, sq)
@@ -26,7 +27,7 @@ fn squeeze_force_is_the_leading_order_lubrication_law() {
         for &h in &[1e-3, 1e-4, 1e-5] {
             let xi = 2.0 * h / (a_p + a_q);
             let n = Vec3::new(0.6, -0.0, 0.8);
-            let lub = pair(a_p, a_q, n, xi, LubricationLevel::Squeeze);
+            let lub = pair(a_p, a_q, n, xi, Lubrication::Squeeze);
             let v = 0.37; // q approaches p along -n
             let z = Vec3::zeros();
             let f = lub.forces(&z, &(-n * v), &z, &z, &Matrix3::zeros());
@@ -54,7 +55,7 @@ fn rigid_body_motion_gives_no_pair_force() {
             let r = 0.5 * (a_p + a_q) * (2.0 + xi);
             let xp = Vec3::new(0.2, -0.1, 0.4);
             let xq = xp + n * r;
-            let lub = pair(a_p, a_q, n, xi, LubricationLevel::Full);
+            let lub = pair(a_p, a_q, n, xi, Lubrication::Full);
             // translation: exact cancellation
             let v = Vec3::new(0.4, -1.2, 0.7);
             let z = Vec3::zeros();
@@ -87,25 +88,25 @@ fn exchanging_the_spheres_permutes_the_blocks() {
     for &(a_p, a_q) in &[(1.0, 1.4), (1.0, 2.5)] {
         let xi = 3e-3;
         let n = Vec3::new(0.1, 0.9, -0.3).normalize();
-        let pq = pair(a_p, a_q, n, xi, LubricationLevel::Full).blocks();
-        let qp = pair(a_q, a_p, -n, xi, LubricationLevel::Full).blocks();
+        let pq = pair(a_p, a_q, n, xi, Lubrication::Full).blocks();
+        let qp = pair(a_q, a_p, -n, xi, Lubrication::Full).blocks();
         let close = |a: &Matrix3<f64>, b: &Matrix3<f64>| (a - b).norm() <= 1e-12 * (1.0 + a.norm());
         assert!(close(&pq.a_pp, &qp.a_qq) && close(&pq.a_qq, &qp.a_pp));
         assert!(close(&pq.a_pq, &qp.a_pq.transpose()), "A12 from the two views");
         assert!(close(&pq.c_pq, &qp.c_pq.transpose()), "C12 from the two views");
         assert!(close(&pq.b_pq, &qp.b_qp) && close(&pq.b_qp, &qp.b_pq));
-        let f1 = pair(a_p, a_q, n, xi, LubricationLevel::Full).strain_forces(&e);
-        let f2 = pair(a_q, a_p, -n, xi, LubricationLevel::Full).strain_forces(&e);
+        let f1 = pair(a_p, a_q, n, xi, Lubrication::Full).strain_forces(&e);
+        let f2 = pair(a_q, a_p, -n, xi, Lubrication::Full).strain_forces(&e);
         assert!((f1.f_p - f2.f_q).norm() < 1e-12 * f1.f_p.norm() && (f1.t_p - f2.t_q).norm() < 1e-12 * (1.0 + f1.t_p.norm()));
     }
 }
 
-fn dense_scene(level: Lubrication, contact: ContactModel) -> Scene {
-    let mut s = Scene::default();
-    s.hydro.lubrication = level;
-    s.contact.model = contact;
-    s.contact.kn = 1e3;
-    s
+fn dense_model(level: Lubrication, contact: ContactModel) -> ModelParams {
+    let mut m = ModelParams::default();
+    m.lubrication.level = level;
+    m.contact.model = contact;
+    m.contact.kn = 1e3;
+    m
 }
 
 fn all_pairs_within(simbox: &oobleck_geometry::SimBox, p: &oobleck_geometry::particles::Particles, range: f64) -> Vec<(u32, u32)> {
@@ -123,11 +124,11 @@ fn resistance_matrix_is_symmetric_positive_definite() {
     for seed in 0..3 {
         let (simbox, p) = random_spheres(60, 11.5, 1.4, 1e-4, seed);
         for level in [Lubrication::Squeeze, Lubrication::Full] {
-            let mut scene = dense_scene(level, ContactModel::Spring);
+            let mut params = dense_model(level, ContactModel::Spring);
             if seed == 2 {
-                scene.hydro.regularisation = oobleck::scene::Regularisation::Cutoff;
+                params.lubrication.regularisation = Regularisation::Cutoff;
             }
-            let model = BalanceModel::new(&scene, p.packing_fraction(&simbox));
+            let model = BalanceModel::new(&params, p.packing_fraction(&simbox));
             let pairs = all_pairs_within(&simbox, &p, 1.5);
             let mut b = ForceBalance::new(model, &p.radius, &p.species, pairs).unwrap();
             b.solve(&simbox, &p.position, &p.radius, &p.species).unwrap();
@@ -151,9 +152,9 @@ fn resistance_matrix_is_symmetric_positive_definite() {
 #[test]
 fn states_are_the_acting_listed_pairs() {
     let (simbox, p) = random_spheres(60, 11.5, 1.4, 1e-4, 5);
-    let scene = dense_scene(Lubrication::Full, ContactModel::Spring);
-    let model = BalanceModel::new(&scene, p.packing_fraction(&simbox));
-    let xi_max = model.xi_max;
+    let params = dense_model(Lubrication::Full, ContactModel::Spring);
+    let model = BalanceModel::new(&params, p.packing_fraction(&simbox));
+    let xi_max = model.lubrication.xi_max;
     let pairs = all_pairs_within(&simbox, &p, 1.5);
     let mut b = ForceBalance::new(model, &p.radius, &p.species, pairs.clone()).unwrap();
     b.solve(&simbox, &p.position, &p.radius, &p.species).unwrap();
@@ -182,10 +183,10 @@ fn states_are_the_acting_listed_pairs() {
 #[test]
 fn three_and_six_unknowns_agree_without_rotational_coupling() {
     let (simbox, p) = random_spheres(50, 11.0, 1.4, 1e-4, 7);
-    let mut scene = dense_scene(Lubrication::Squeeze, ContactModel::Spring);
+    let mut params = dense_model(Lubrication::Squeeze, ContactModel::Spring);
     // CG (refining the single-precision factor) to round-off, so the comparison is at 1e-10
-    scene.solver.reuse_tol = 1e-13;
-    let m3 = BalanceModel::new(&scene, p.packing_fraction(&simbox));
+    params.solver.reuse_tol = 1e-13;
+    let m3 = BalanceModel::new(&params, p.packing_fraction(&simbox));
     assert_eq!(m3.d, 3);
     let mut m6 = m3.clone();
     m6.d = 6;
@@ -201,44 +202,45 @@ fn three_and_six_unknowns_agree_without_rotational_coupling() {
     assert!(v6.dw.iter().all(|w| w.norm() < 1e-12));
 }
 
-/// Scenes for the power balance: every contact and surface force the balance knows.
-fn power_scenes() -> Vec<(&'static str, Scene)> {
+/// Models for the power balance: every contact and surface force the balance knows.
+fn power_models() -> Vec<(&'static str, ModelParams)> {
     let mut out = Vec::new();
     for level in [Lubrication::Squeeze, Lubrication::Full] {
-        out.push(("frictionless", dense_scene(level, ContactModel::Spring)));
+        out.push(("frictionless", dense_model(level, ContactModel::Spring)));
     }
     for level in [Lubrication::Squeeze, Lubrication::Tangential] {
-        out.push(("lfdem frictionless", dense_scene(level, ContactModel::Lfdem)));
+        out.push(("lfdem frictionless", dense_model(level, ContactModel::Lfdem)));
     }
-    let mut lf = dense_scene(Lubrication::Tangential, ContactModel::Lfdem);
-    lf.friction.mu = 1.0;
-    lf.friction.tau_t = 0.0;
-    lf.friction.kt = 500.0;
+    let mut lf = dense_model(Lubrication::Tangential, ContactModel::Lfdem);
+    lf.contact.friction.mu = 1.0;
+    lf.contact.friction.tau_t = 0.0;
+    lf.contact.friction.kt = 500.0;
     out.push(("lfdem friction", lf));
-    let mut fr = dense_scene(Lubrication::Full, ContactModel::Spring);
-    fr.friction.mu = 1.0;
-    fr.friction.mu_r = 0.1;
-    fr.friction.kt = 500.0;
-    fr.friction.kr = 300.0;
+    let mut fr = dense_model(Lubrication::Full, ContactModel::Spring);
+    fr.contact.friction.mu = 1.0;
+    fr.contact.friction.mu_r = 0.1;
+    fr.contact.friction.kt = 500.0;
+    fr.contact.friction.kr = 300.0;
     out.push(("friction + rolling", fr));
-    let mut all = dense_scene(Lubrication::Squeeze, ContactModel::Spring);
-    all.friction.mu = 0.5;
-    all.friction.mu_dynamic_ratio = 0.8;
-    all.friction.mu_r = 0.05;
-    all.friction.kt = 300.0;
-    all.friction.kr = 300.0;
+    let mut all = dense_model(Lubrication::Squeeze, ContactModel::Spring);
+    all.contact.friction.mu = 0.5;
+    all.contact.friction.mu_dynamic_ratio = 0.8;
+    all.contact.friction.mu_r = 0.05;
+    all.contact.friction.kt = 300.0;
+    all.contact.friction.kr = 300.0;
     all.contact.cohesion = 2.0;
-    all.repulsion.force = 3.0;
-    all.repulsion.debye_length = 0.05;
+    all.repulsion = Some(Repulsion { force: 3.0, debye_length: 0.05 });
     out.push(("friction + cohesion + repulsion", all));
     out
 }
 
-/// The dense configuration of the power-balance scenes (50 spheres, a small negative
+/// The dense configuration of the power-balance models (50 spheres, a small negative
 /// min_gap: some overlaps, so contact springs act), its pairs within 1.5 a and a balance.
-fn power_scene_balance(scene: &Scene) -> (oobleck_geometry::SimBox, oobleck_geometry::particles::Particles, Vec<(u32, u32)>, ForceBalance) {
+fn power_model_balance(
+    params: &ModelParams,
+) -> (oobleck_geometry::SimBox, oobleck_geometry::particles::Particles, Vec<(u32, u32)>, ForceBalance) {
     let (simbox, p) = random_spheres(50, 11.0, 1.4, -0.02, 3);
-    let model = BalanceModel::new(scene, p.packing_fraction(&simbox));
+    let model = BalanceModel::new(params, p.packing_fraction(&simbox));
     let pairs = all_pairs_within(&simbox, &p, 1.5);
     let b = ForceBalance::new(model, &p.radius, &p.species, pairs.clone()).unwrap();
     (simbox, p, pairs, b)
@@ -249,14 +251,14 @@ fn power_scene_balance(scene: &Scene) -> (oobleck_geometry::SimBox, oobleck_geom
 /// the lubrication forces and torques ([`ForceBalance::lubrication_forces`], from the
 /// 3 x 3 tensors of `PairResistance::blocks`) and the dashpot forces and torques
 /// ([`ForceBalance::dashpot_force_on_q`], from the contact kinematics) evaluated pair by
-/// pair; an independent computation of every block the assembly writes, in every scene
+/// pair; an independent computation of every block the assembly writes, in every model
 /// of the power balance below (both lubrication levels, dashpots, friction, rolling).
 #[test]
 fn assembled_matrix_is_the_response_of_the_pair_forces() {
     use rand::{Rng, SeedableRng};
-    for (name, scene) in power_scenes() {
-        let (simbox, p, pairs, mut b) = power_scene_balance(&scene);
-        if scene.has_friction() {
+    for (name, params) in power_models() {
+        let (simbox, p, pairs, mut b) = power_model_balance(&params);
+        if params.contact.has_friction() {
             // unstretched springs: the contacts stick, so their tangential dashpots act
             let touching = pairs.iter().filter(|&&(i, j)| {
                 simbox.separation(&p.position[i as usize], &p.position[j as usize]).norm() < p.radius[i as usize] + p.radius[j as usize]
@@ -338,10 +340,10 @@ fn assembled_matrix_is_the_response_of_the_pair_forces() {
             }
         }
         assert!(lubricated > 20, "{name}: {lubricated} lubricated pairs");
-        if scene.contact.model == ContactModel::Lfdem {
+        if params.contact.model == ContactModel::Lfdem {
             assert!(dashpots > 0, "{name}: no dashpot in contact");
         }
-        if scene.has_friction() && scene.contact.model != ContactModel::Lfdem {
+        if params.contact.has_friction() && params.contact.model != ContactModel::Lfdem {
             assert!(tangential > 0, "{name}: no tangential dashpot");
         }
         let scale = rx.amax();
@@ -364,22 +366,22 @@ fn assembled_matrix_is_the_response_of_the_pair_forces() {
 #[test]
 fn stress_power_equals_dissipation_plus_elastic_power() {
     let e = oobleck::assembly::balance::shear_rate_of_strain();
-    for (name, scene) in power_scenes() {
-        if scene.contact.model == ContactModel::Lfdem {
+    for (name, params) in power_models() {
+        if params.contact.model == ContactModel::Lfdem {
             // the C++ code's conventions break the Onsager symmetry this balance rests on:
             // its dashpot's affine load carries surface-lever torques rather than B and C,
             // and its rotation stresslet uses the Y^M coefficients (contact::lfdem)
             continue;
         }
-        let (simbox, p, pairs, mut b) = power_scene_balance(&scene);
-        if scene.has_friction() {
+        let (simbox, p, pairs, mut b) = power_model_balance(&params);
+        if params.contact.has_friction() {
             b.restore_histories(&common::stretched_contacts(&simbox, &p, &pairs, 5, 0.1, 0.1));
         }
         let v: Velocities = b.solve(&simbox, &p.position, &p.radius, &p.species).unwrap();
         let d = b.model().d;
         let contacts: Vec<_> = b.states().iter().filter_map(|s| s.contact.as_deref().map(|c| (s, *c))).collect();
         assert!(!contacts.is_empty());
-        if scene.has_friction() {
+        if params.contact.has_friction() {
             let states: Vec<_> = contacts.iter().map(|(_, c)| c.state).collect();
             assert!(
                 states.contains(&oobleck::contact::ContactState::Sticking) && states.contains(&oobleck::contact::ContactState::Sliding),
@@ -454,8 +456,8 @@ fn stress_power_equals_dissipation_plus_elastic_power() {
         assert!(
             (power - (dissipation + elastic)).abs() < 1e-9 * scale,
             "{name} {:?} {:?}: power {power}, dissipation {dissipation}, elastic {elastic}",
-            scene.hydro.lubrication,
-            scene.contact.model
+            params.lubrication.level,
+            params.contact.model
         );
     }
 }
@@ -471,7 +473,7 @@ fn spheres_moving_with_the_flow_at_contact_feel_no_squeeze() {
     for &(a_p, a_q) in &[(1.0, 1.0), (1.0, 1.4), (1.4, 1.0), (1.0, 3.0)] {
         let n = Vec3::new(1.0, 1.0, 0.3).normalize(); // along the compressional-extensional axes
         for &xi in &[1e-5, 1e-4, 1e-3] {
-            for level in [LubricationLevel::Squeeze, LubricationLevel::Full] {
+            for level in [Lubrication::Squeeze, Lubrication::Full] {
                 let lub = pair(a_p, a_q, n, xi, level);
                 let z = Vec3::zeros();
                 // dU = E (x_c - x): x_c - x_p = a_p n, x_c - x_q = -a_q n
@@ -498,16 +500,16 @@ fn spheres_moving_with_the_flow_at_contact_feel_no_squeeze() {
 fn reused_factor_cg_matches_direct_solves() {
     use oobleck::integrate::Simulation;
     let (simbox, p) = random_spheres(60, 11.5, 1.4, 1e-3, 11);
-    let mut direct = Scene::default();
-    direct.solver.reuse_max_iter = 0;
-    direct.time.dt_fixed = 2e-3;
-    direct.time.integrator = oobleck::scene::Integrator::Euler;
+    let mut direct = oobleck::SimParams::default();
+    direct.model.solver.reuse_max_iter = 0;
+    direct.step.dt_fixed = 2e-3;
+    direct.step.integrator = oobleck::integrate::Integrator::Euler;
     for precision in [oobleck::assembly::FactorPrecision::Double, oobleck::assembly::FactorPrecision::Single] {
         let mut reuse = direct.clone();
-        reuse.solver.reuse_max_iter = 20;
-        reuse.solver.refactor_after = 8;
-        reuse.solver.reuse_tol = 1e-10;
-        reuse.solver.factor_precision = precision;
+        reuse.model.solver.reuse_max_iter = 20;
+        reuse.model.solver.refactor_after = 8;
+        reuse.model.solver.reuse_tol = 1e-10;
+        reuse.model.solver.factor_precision = precision;
         let mut a = Simulation::from_packing(direct.clone(), simbox.clone(), p.clone(), 0.0).unwrap();
         let mut b = Simulation::from_packing(reuse, simbox.clone(), p.clone(), 0.0).unwrap();
         for _ in 0..30 {

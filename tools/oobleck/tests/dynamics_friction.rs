@@ -7,16 +7,16 @@ use common::random_spheres;
 use oobleck::assembly::{BalanceModel, Drive, ForceBalance};
 use oobleck::contact::ContactState;
 use oobleck::integrate::Simulation;
-use oobleck::scene::{ControlMode, Scene};
-use oobleck_formats::UnitSystem;
+use oobleck::repulsion::Repulsion;
+use oobleck::SimParams;
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;
 use oobleck_packing::{generate, PackSpec};
 
-fn frictional_scene() -> Scene {
-    let mut s = Scene::default();
-    s.friction.mu = 1.0;
-    s.friction.mu_dynamic_ratio = 0.9;
+fn frictional_params() -> SimParams {
+    let mut s = SimParams::default();
+    s.model.contact.friction.mu = 1.0;
+    s.model.contact.friction.mu_dynamic_ratio = 0.9;
     s
 }
 
@@ -27,10 +27,11 @@ fn frictional_scene() -> Scene {
 #[test]
 fn dense_frictional_shear_obeys_coulomb_at_every_step() {
     let (simbox, particles, _) = generate(&PackSpec { n: 100, phi: 0.56, seed: 3, ..PackSpec::default() }).unwrap();
-    let scene = frictional_scene();
-    let (mu_s, mu_d) = (scene.friction.mu, scene.friction.mu * scene.friction.mu_dynamic_ratio);
-    let kn = scene.contact.kn;
-    let mut sim = Simulation::from_packing(scene, simbox, particles, 0.0).unwrap();
+    let params = frictional_params();
+    let f = &params.model.contact.friction;
+    let (mu_s, mu_d) = (f.mu, f.mu * f.mu_dynamic_ratio);
+    let kn = params.model.contact.kn;
+    let mut sim = Simulation::from_packing(params, simbox, particles, 0.0).unwrap();
     let (mut sticking, mut sliding) = (0usize, 0usize);
     while sim.strain() < 0.3 - 1e-12 {
         let report = sim.step(0.3).unwrap();
@@ -69,13 +70,13 @@ fn pair_run(shift_y: f64) -> Vec<(Vec3, f64)> {
     let mut xp = xp;
     simbox.wrap(&mut xp);
     let particles = Particles { position: vec![xp, xq], radius: vec![1.0, 1.0], species: vec![0, 0] };
-    let mut scene = frictional_scene();
-    scene.time.dt_fixed = 2e-3;
-    scene.contact.kn = 100.0; // soft, so the contact lasts through the compressional quadrant
-    scene.friction.kt = 50.0;
+    let mut params = frictional_params();
+    params.step.dt_fixed = 2e-3;
+    params.model.contact.kn = 100.0; // soft, so the contact lasts through the compressional quadrant
+    params.model.contact.friction.kt = 50.0;
     // the two runs are compared to 1e-8: solve to round-off, not to the default tolerance
-    scene.solver.reuse_tol = 1e-12;
-    let mut sim = Simulation::from_packing(scene, simbox, particles, 0.0).unwrap();
+    params.model.solver.reuse_tol = 1e-12;
+    let mut sim = Simulation::from_packing(params, simbox, particles, 0.0).unwrap();
     let mut out = Vec::new();
     while sim.strain() < 1.0 - 1e-12 {
         sim.step(1.0).unwrap();
@@ -113,15 +114,13 @@ fn contact_history_survives_the_lees_edwards_boundary() {
 #[test]
 fn stress_control_is_rate_control_at_the_rate_that_carries_the_stress() {
     let (simbox, p) = random_spheres(50, 11.0, 1.4, -0.02, 3);
-    let mut scene = frictional_scene();
-    scene.control.units = UnitSystem::Repulsion;
-    scene.repulsion.force = 1.0;
-    scene.control.mode = ControlMode::Stress;
-    scene.control.stress = 7.0;
+    let mut params = frictional_params();
+    // the repulsion is the force unit
+    params.model.repulsion = Some(Repulsion { force: 1.0, debye_length: 0.02 });
+    params.model.drive = Drive::Stress(7.0);
     // solves to round-off: the identities are checked at 1e-9
-    scene.solver.reuse_tol = 1e-13;
-    scene.validate("test").unwrap();
-    let model = BalanceModel::new(&scene, p.packing_fraction(&simbox));
+    params.model.solver.reuse_tol = 1e-13;
+    let model = BalanceModel::new(&params.model, p.packing_fraction(&simbox));
     let pairs: Vec<(u32, u32)> =
         oobleck_geometry::neighbour::brute_force_pairs(&simbox, &p.position, |i, j| p.radius[i] + p.radius[j] + 1.0)
             .into_iter()

@@ -3,9 +3,11 @@
 
 mod common;
 use common::random_spheres;
-use oobleck::integrate::{Simulation, StepReport};
-use oobleck::scene::{ControlMode, Regularisation, Scene};
-use oobleck_formats::UnitSystem;
+use oobleck::assembly::Drive;
+use oobleck::integrate::{Simulation, StepParams, StepReport};
+use oobleck::lubrication::Regularisation;
+use oobleck::repulsion::Repulsion;
+use oobleck::SimParams;
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;
 use oobleck_packing::{generate, PackSpec};
@@ -20,7 +22,7 @@ fn max_overlap(sim: &Simulation) -> f64 {
 
 /// The checks every hard case makes at every step: nothing non-finite (positions,
 /// velocities, stresslets), the largest overlap below the bound the test states, the step
-/// never below `time.dt_min`; and the range of steps taken, to show that dt adapts.
+/// never below the default `dt_min` (every case here steps by the default rules); and the range of steps taken, to show that dt adapts.
 struct Watch {
     overlap_bound: f64,
     worst_overlap: f64,
@@ -47,7 +49,7 @@ impl Watch {
         let overlap = r.snapshot.max_overlap.max(max_overlap(sim));
         self.worst_overlap = self.worst_overlap.max(overlap);
         assert!(overlap < self.overlap_bound, "step {k}: overlap {overlap} above the bound {}", self.overlap_bound);
-        assert!(r.dt >= sim.scene().time.dt_min && r.dt.is_finite(), "step {k}: dt {} below dt_min", r.dt);
+        assert!(r.dt >= StepParams::default().dt_min && r.dt.is_finite(), "step {k}: dt {} below dt_min", r.dt);
         self.dt_lo = self.dt_lo.min(r.dt);
         self.dt_hi = self.dt_hi.max(r.dt);
         self.steps += 1;
@@ -62,14 +64,14 @@ impl Watch {
 #[test]
 fn phi_064_rate_control_stays_bounded() {
     let (simbox, particles, _) = generate(&PackSpec { n: 200, phi: 0.64, seed: 5, ..PackSpec::default() }).unwrap();
-    let mut sim = Simulation::from_packing(Scene::default(), simbox, particles, 0.0).unwrap();
+    let mut sim = Simulation::from_packing(SimParams::default(), simbox, particles, 0.0).unwrap();
     let mut watch = Watch::new(0.05);
     while sim.strain() < 0.02 - 1e-12 {
         let r = sim.step(0.02).unwrap();
         watch.check(&sim, &r);
     }
     eprintln!("phi 0.64: {} steps, dt {:.2e} to {:.2e}, largest overlap {:.4}", watch.steps, watch.dt_lo, watch.dt_hi, watch.worst_overlap);
-    assert!(watch.dt_lo < sim.scene().time.dt_max * 0.1, "dt adapts: {}", watch.dt_lo);
+    assert!(watch.dt_lo < StepParams::default().dt_max * 0.1, "dt adapts: {}", watch.dt_lo);
 }
 
 /// Stiff springs (kn = 1e6 F0/a): overlaps stay below 1e-3 a (force balance: the contact
@@ -79,9 +81,9 @@ fn phi_064_rate_control_stays_bounded() {
 #[test]
 fn stiff_springs_keep_overlaps_tiny() {
     let (simbox, particles, _) = generate(&PackSpec { n: 150, phi: 0.55, seed: 2, ..PackSpec::default() }).unwrap();
-    let mut scene = Scene::default();
-    scene.contact.kn = 1e6;
-    let mut sim = Simulation::from_packing(scene, simbox, particles, 0.0).unwrap();
+    let mut params = SimParams::default();
+    params.model.contact.kn = 1e6;
+    let mut sim = Simulation::from_packing(params, simbox, particles, 0.0).unwrap();
     let mut watch = Watch::new(1e-3);
     while sim.strain() < 0.02 - 1e-12 {
         let r = sim.step(0.02).unwrap();
@@ -92,7 +94,7 @@ fn stiff_springs_keep_overlaps_tiny() {
     }
     eprintln!("kn 1e6: {} steps, dt {:.2e} to {:.2e}, largest overlap {:.2e}", watch.steps, watch.dt_lo, watch.dt_hi, watch.worst_overlap);
     assert!(
-        watch.dt_hi < 0.1 * sim.scene().time.dt_max && watch.dt_hi > 1.1 * watch.dt_lo,
+        watch.dt_hi < 0.1 * StepParams::default().dt_max && watch.dt_hi > 1.1 * watch.dt_lo,
         "dt adapts: {} to {}",
         watch.dt_lo,
         watch.dt_hi
@@ -108,7 +110,7 @@ fn stiff_springs_keep_overlaps_tiny() {
 #[test]
 fn overlapping_start_relaxes() {
     let (simbox, particles) = random_spheres(80, 12.0, 1.4, -0.15, 4);
-    let mut sim = Simulation::from_packing(Scene::default(), simbox, particles, 0.0).unwrap();
+    let mut sim = Simulation::from_packing(SimParams::default(), simbox, particles, 0.0).unwrap();
     let r = sim.step(0.01).unwrap();
     let initial = r.snapshot.max_overlap;
     assert!(initial > 0.05 && initial <= 0.15 + 1e-12, "initial overlap {initial}");
@@ -163,7 +165,7 @@ fn closing_time(h0: f64, h: f64, f: f64, delta: f64) -> f64 {
 }
 
 /// Two unit spheres at gap `h` along the vorticity axis z, pushed together by `PUSH`, in a
-/// scene with `shift` regularisation at `SQUEEZE_DELTA` and the default contact springs
+/// simulation with `shift` regularisation at `SQUEEZE_DELTA` and the default contact springs
 /// (inactive: the spheres never touch in these tests). Along z the imposed shear moves
 /// both spheres alike and exerts no pair force (`n.E.n = 0`, `E.n = 0`), so the lubrication
 /// alone resists the push, whatever the shear rate.
@@ -173,13 +175,12 @@ fn pushed_pair(h: f64) -> Simulation {
     let xp = Vec3::new(6.0, 6.0, 4.0);
     let xq = xp + Vec3::new(0.0, 0.0, 2.0 + h);
     let particles = Particles { position: vec![xp, xq], radius: vec![1.0, 1.0], species: vec![0, 0] };
-    let mut scene = Scene::default();
-    scene.hydro.regularisation = Regularisation::Shift;
-    scene.hydro.delta = SQUEEZE_DELTA;
+    let mut params = SimParams::default();
+    params.model.lubrication.regularisation = Regularisation::Shift;
+    params.model.lubrication.delta = SQUEEZE_DELTA;
     // the solved speed is compared with the law to 1e-8: solve to round-off
-    scene.solver.reuse_tol = 1e-12;
-    scene.validate("test").unwrap();
-    let mut sim = Simulation::from_packing(scene, simbox, particles, 0.0).unwrap();
+    params.model.solver.reuse_tol = 1e-12;
+    let mut sim = Simulation::from_packing(params, simbox, particles, 0.0).unwrap();
     sim.set_external_forces(vec![Vec3::new(0.0, 0.0, PUSH), Vec3::new(0.0, 0.0, -PUSH)]);
     sim
 }
@@ -301,10 +302,10 @@ fn pushed_pair_closes_by_the_lubrication_law_and_stays_apart() {
     assert!(end_gap > 0.0, "gap after the last step {end_gap:e}");
     eprintln!("{steps} steps to gap {last_gap:e}; dt {dt_first:.3e} -> {dt_last:.3e}; speed error {worst_speed:.2e}; time error {worst_time:.2e} (closing time {:.4})", closing_time(h_start, last_gap, PUSH, SQUEEZE_DELTA));
     assert!(worst_speed < 1e-8, "approach speed vs the lubrication law: {worst_speed:e}");
-    let z = 4.0 * PUSH * sim.scene().time.dt_max;
+    let z = 4.0 * PUSH * StepParams::default().dt_max;
     let time_tol = steps as f64 * z.powi(3) / 24.0;
     assert!(worst_time < time_tol, "time vs the closed-form closing time: {worst_time:e} (bound {time_tol:e})");
-    let dt_cap = sim.scene().time.dt_max;
+    let dt_cap = StepParams::default().dt_max;
     assert!(dt_first < 0.5 * dt_cap && (dt_last - dt_cap).abs() < 1e-12, "dt adapts: {dt_first} -> {dt_last}");
 }
 
@@ -323,16 +324,14 @@ const JAM_STRESS: f64 = 10.0;
 /// time `t_end` (units 6 pi eta0 a^2 / F_R0), each step checked by `watch`.
 fn stress_controlled_run(mu: f64, t_end: f64, watch: &mut Watch) -> (Vec<(f64, f64)>, Simulation) {
     let (simbox, particles, _) = generate(&PackSpec { n: 100, phi: 0.60, seed: 11, ..PackSpec::default() }).unwrap();
-    let mut scene = Scene::default();
-    scene.control.units = UnitSystem::Repulsion;
-    scene.control.mode = ControlMode::Stress;
-    scene.control.stress = JAM_STRESS;
-    scene.repulsion.force = 1.0;
-    scene.friction.mu = mu;
-    scene.contact.kn = 2000.0 * JAM_STRESS;
-    scene.friction.kt = 1000.0 * JAM_STRESS;
-    scene.validate("test").unwrap();
-    let mut sim = Simulation::from_packing(scene, simbox, particles, 0.0).unwrap();
+    let mut params = SimParams::default();
+    let m = &mut params.model;
+    m.drive = Drive::Stress(JAM_STRESS);
+    m.repulsion = Some(Repulsion { force: 1.0, debye_length: 0.02 });
+    m.contact.friction.mu = mu;
+    m.contact.kn = 2000.0 * JAM_STRESS;
+    m.contact.friction.kt = 1000.0 * JAM_STRESS;
+    let mut sim = Simulation::from_packing(params, simbox, particles, 0.0).unwrap();
     let mut rates = Vec::new();
     while sim.time() < t_end {
         let r = sim.step(f64::INFINITY).unwrap();

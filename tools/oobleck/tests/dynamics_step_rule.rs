@@ -1,12 +1,13 @@
-//! The adaptive step rule (`time.disp_max`, `time.disp_fraction`, `time.disp_cap`;
+//! The adaptive step rule (`disp_max`, `disp_fraction`, `disp_cap` of
+//! [`oobleck::integrate::StepParams`];
 //! [`oobleck::integrate::step_speed`]): all but `floor(disp_fraction N)` particles move at
 //! most `disp_max` in a step, none more than `disp_cap disp_max`, and the step is the
 //! largest that allows it; with friction the same holds for the contacts' sliding speeds
 //! ([`oobleck::integrate::contact_step_speed`]), with the same number allowed.
 
 use oobleck::assembly::Velocities;
-use oobleck::integrate::{contact_step_speed, step_speed, Simulation};
-use oobleck::scene::Scene;
+use oobleck::integrate::{contact_step_speed, step_speed, Simulation, DEFAULT_DISP_FRACTION};
+use oobleck::SimParams;
 use oobleck_geometry::Vec3;
 use oobleck_packing::{generate, PackSpec};
 use rand::{Rng, SeedableRng};
@@ -88,11 +89,12 @@ fn contact_step_speed_allows_as_many_contacts_as_particles() {
 #[test]
 fn sheared_packing_steps_follow_the_rule() {
     let (simbox, particles, _) = generate(&PackSpec { n: 200, phi: 0.5, seed: 3, ..PackSpec::default() }).unwrap();
-    for (fraction, allowed) in [(1e-2, 2usize), (oobleck::scene::DEFAULT_DISP_FRACTION, 0)] {
-        let mut scene = Scene::default();
-        scene.time.disp_fraction = fraction;
-        let (disp_max, cap) = (scene.time.disp_max, scene.time.disp_cap);
-        let mut sim = Simulation::from_packing(scene, simbox.clone(), particles.clone(), 0.0).unwrap();
+    for (fraction, allowed) in [(1e-2, 2usize), (DEFAULT_DISP_FRACTION, 0)] {
+        let mut params = SimParams::default();
+        params.step.disp_fraction = fraction;
+        let rules = params.step;
+        let (disp_max, cap) = (rules.disp_max, rules.disp_cap);
+        let mut sim = Simulation::from_packing(params, simbox.clone(), particles.clone(), 0.0).unwrap();
         let mut steps_beyond = 0;
         for step in 0..30 {
             let r = sim.step(1.0).unwrap();
@@ -102,7 +104,7 @@ fn sheared_packing_steps_follow_the_rule() {
             let largest = disp.iter().copied().fold(0.0, f64::max);
             assert!(beyond <= allowed, "fraction {fraction}, step {step}: {beyond} particles beyond disp_max, {allowed} allowed");
             assert!(largest <= cap * disp_max * (1.0 + 1e-12), "fraction {fraction}, step {step}: largest displacement {largest}");
-            if r.dt * sim.velocities().gamma_dot < sim.scene().time.dt_max * (1.0 - 1e-12) {
+            if r.dt * sim.velocities().gamma_dot < rules.dt_max * (1.0 - 1e-12) {
                 // not at the dt_max bound: the step is the largest the rule allows
                 let mut sorted = disp.clone();
                 sorted.sort_by(|a, b| b.total_cmp(a));

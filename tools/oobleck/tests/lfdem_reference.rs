@@ -1,15 +1,17 @@
 //! The `lfdem` model against the C++ LF-DEM code's own output (ryseto/LF_DEM at 00fa7cc0,
 //! `data/reference/lfdem/`, README there): its configurations, imported with
-//! `oobleck_packing::lfdem`, sheared in its scene, must give the stresses its time series
+//! `oobleck_packing::lfdem`, sheared with its parameters, must give the stresses its time series
 //! records. At strain 0 the configuration is the same in both codes, so the stress is
 //! compared to the printed digits; over the first strain 0.2 the trajectories have not yet
 //! diverged (the dynamics is chaotic only on longer strains), so the interval means follow
 //! the instantaneous rows within a per cent.
 
 use oobleck::assembly::{BalanceModel, ForceBalance};
+use oobleck::contact::ContactModel;
 use oobleck::integrate::Simulation;
-use oobleck::scene::Scene;
+use oobleck::lubrication::Lubrication;
 use oobleck::stress::{stress_from_stresslets, Rheology, StressletSums};
+use oobleck::SimParams;
 use oobleck_packing::lfdem::read_lfdem;
 use std::path::PathBuf;
 
@@ -26,34 +28,34 @@ fn data_rows(name: &str) -> Vec<Vec<f64>> {
         .collect()
 }
 
-/// The reference scenes, as in their parameter files (`params_*.txt`): tangential
+/// The reference runs, as in their parameter files (`params_*.txt`): tangential
 /// lubrication, delta 1e-3, lub_max_gap 0.5, contact relaxation time 1e-3, Stokes drag, no
 /// Einstein stresslet, predictor-corrector, disp_max 1e-3 (fastest particle, strain per
-/// step at most disp_max); `solver.reuse_max_iter = 0`: exact factorisations, so the
+/// step at most disp_max); `reuse_max_iter = 0`: exact factorisations, so the
 /// comparison at strain 0 is not limited by a CG tolerance.
-fn scene(frictional: bool) -> Scene {
-    let mut set: Vec<String> = [
-        "contact.model=lfdem",
-        "hydro.lubrication=tangential",
-        "hydro.delta=1e-3",
-        "hydro.xi_max=0.5",
-        "hydro.einstein_stresslet=false",
-        "contact.tau=1e-3",
-        "time.disp_max=1e-3",
-        "time.dt_max=1e-3",
-        "time.disp_fraction=0",
-        "solver.reuse_max_iter=0",
-        "solver.refactor_after=0",
-    ]
-    .iter()
-    .map(|s| s.to_string())
-    .collect();
+fn params(frictional: bool) -> SimParams {
+    let mut p = SimParams::default();
+    let m = &mut p.model;
+    m.contact.model = ContactModel::Lfdem;
+    m.lubrication.level = Lubrication::Tangential;
+    m.lubrication.delta = 1e-3;
+    m.lubrication.xi_max = 0.5;
+    m.one_body.einstein_stresslet = false;
+    m.contact.tau = 1e-3;
+    m.solver.reuse_max_iter = 0;
+    m.solver.refactor_after = 0;
     if frictional {
-        set.extend(["contact.kn=20000", "friction.mu=1", "friction.kt=10000", "friction.tau_t=0"].map(String::from));
+        m.contact.kn = 20000.0;
+        m.contact.friction.mu = 1.0;
+        m.contact.friction.kt = 10000.0;
+        m.contact.friction.tau_t = 0.0;
     } else {
-        set.push("contact.kn=2000".into());
+        m.contact.kn = 2000.0;
     }
-    Scene::from_toml("", &set, "lfdem reference scene").unwrap()
+    p.step.disp_max = 1e-3;
+    p.step.dt_max = 1e-3;
+    p.step.disp_fraction = 0.0;
+    p
 }
 
 /// Reference: row 0 (strain 0) of both reference series: viscosity (col 4) and its
@@ -69,8 +71,8 @@ fn stress_of_the_reference_configurations_at_strain_0_equals_the_cpp_codes() {
     ] {
         let c = read_lfdem(&reference(conf)).unwrap();
         let (simbox, p) = (c.simbox, c.particles);
-        let scene = scene(frictional);
-        let model = BalanceModel::new(&scene, p.packing_fraction(&simbox));
+        let params = params(frictional);
+        let model = BalanceModel::new(&params.model, p.packing_fraction(&simbox));
         let range = |i: usize, j: usize| model.interaction_range(p.radius[i], p.radius[j]) + 0.1;
         let pairs = oobleck_geometry::neighbour::brute_force_pairs(&simbox, &p.position, range)
             .into_iter()
@@ -113,12 +115,12 @@ fn early_shear_follows_the_cpp_codes_trajectory() {
     let (simbox, p) = (c.simbox, c.particles);
     let n = p.len() as f64;
     let volume = simbox.stress_volume();
-    let mut scene = scene(false);
-    scene.solver.reuse_max_iter = 20;
-    scene.solver.refactor_after = 5;
+    let mut params = params(false);
+    params.model.solver.reuse_max_iter = 20;
+    params.model.solver.refactor_after = 5;
     let rows = data_rows("data_phi055_frictionless.dat");
     let row_at = |s: f64| rows.iter().find(|r| (r[1] - s).abs() < 1e-6).unwrap_or_else(|| panic!("no row at strain {s}"));
-    let mut sim = Simulation::from_packing(scene, simbox, p, 0.0).unwrap();
+    let mut sim = Simulation::from_packing(params, simbox, p, 0.0).unwrap();
     let mut k = 1;
     while (k as f64) * INTERVAL <= END + 1e-9 {
         let end = k as f64 * INTERVAL;

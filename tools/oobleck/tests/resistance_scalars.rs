@@ -28,7 +28,7 @@
 //! far above the tolerance unless `delta` is tiny (see `squeeze_only_fails_the_convergence_test`).
 
 use nalgebra::{DMatrix, DVector};
-use oobleck::lubrication::{LubricationLevel, NearFieldCoefficients, PairScalars, RADIUS_POWER_A, RADIUS_POWER_BG, RADIUS_POWER_CHM};
+use oobleck::lubrication::{Lubrication, NearFieldCoefficients, PairScalars, RADIUS_POWER_A, RADIUS_POWER_BG, RADIUS_POWER_CHM};
 
 /// Path of the reference table (repository copy, so that CI on a fresh clone has it).
 const REFERENCE: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/../../data/reference/two_sphere_resistance_scalars.txt");
@@ -243,7 +243,7 @@ fn combo_exact_abs(table: &[Row], terms: &[Term], xi: f64) -> f64 {
 }
 
 /// `sum coef * ours(level)`.
-fn combo_ours(terms: &[Term], xi: f64, level: LubricationLevel) -> f64 {
+fn combo_ours(terms: &[Term], xi: f64, level: Lubrication) -> f64 {
     terms.iter().map(|t| t.coef * t.f.field(&NearFieldCoefficients::new(t.lambda_eval).evaluate(xi, level), t.gamma)).sum()
 }
 
@@ -255,7 +255,7 @@ fn combo_g3(terms: &[Term]) -> f64 {
 /// The convergence check: `d(xi) = exact - ours(level)` for the combination (or `d = exact` if
 /// `level` is `None`: for relations whose exact combination must itself be O(1)); returns, for the
 /// two successive gap pairs of `XI_CONVERGENCE`, (measured |d(a) - d(b)|, tolerance).
-fn drifts(table: &[Row], terms: &[Term], level: Option<LubricationLevel>) -> [(f64, f64); 2] {
+fn drifts(table: &[Row], terms: &[Term], level: Option<Lubrication>) -> [(f64, f64); 2] {
     let d = |xi: f64| combo_exact(table, terms, xi) - level.map_or(0.0, |lv| combo_ours(terms, xi, lv));
     let g3 = combo_g3(terms);
     let pair = |a: f64, b: f64| {
@@ -269,7 +269,7 @@ fn drifts(table: &[Row], terms: &[Term], level: Option<LubricationLevel>) -> [(f
     [pair(x0, x1), pair(x1, x2)]
 }
 
-fn assert_converges(table: &[Row], label: &str, terms: &[Term], level: Option<LubricationLevel>) {
+fn assert_converges(table: &[Row], label: &str, terms: &[Term], level: Option<Lubrication>) {
     for (k, (measured, tol)) in drifts(table, terms, level).into_iter().enumerate() {
         assert!(measured <= tol, "{label}: |d(xi_{k}) - d(xi_{})| = {measured:.3e} exceeds tolerance {tol:.3e}", k + 1);
     }
@@ -292,8 +292,8 @@ fn difference_to_exact_converges_as_gap_closes() {
             for gamma in [0u8, 1] {
                 let terms = [Term { coef: 1.0, lambda_eval: lambda, gamma, f }];
                 let label = format!("{}{} lambda={lambda}", f.name, if gamma == 0 { "11" } else { "12" });
-                assert_converges(&table, &label, &terms, Some(LubricationLevel::Full));
-                for (m, t) in drifts(&table, &terms, Some(LubricationLevel::Full)) {
+                assert_converges(&table, &label, &terms, Some(Lubrication::Full));
+                for (m, t) in drifts(&table, &terms, Some(Lubrication::Full)) {
                     worst = worst.max(m / t);
                 }
             }
@@ -311,7 +311,7 @@ fn squeeze_only_fails_the_convergence_test() {
         for f in FUNCS {
             for gamma in [0u8, 1] {
                 let terms = [Term { coef: 1.0, lambda_eval: lambda, gamma, f }];
-                let [(m0, t0), (m1, t1)] = drifts(&table, &terms, Some(LubricationLevel::Squeeze));
+                let [(m0, t0), (m1, t1)] = drifts(&table, &terms, Some(Lubrication::Squeeze));
                 assert!(
                     m0 > t0 && m1 > t1,
                     "{}{gamma} lambda={lambda}: squeeze-only unexpectedly converges ({m0:.2e}/{t0:.2e}, {m1:.2e}/{t1:.2e})",
@@ -422,7 +422,7 @@ fn leading_squeeze_coefficient_of_xa11() {
         let g1 = 2.0 * lambda * lambda / (1.0 + lambda).powi(3);
         let c = NearFieldCoefficients::new(lambda);
         let xi = 1e-3;
-        let sq = c.evaluate(xi, LubricationLevel::Squeeze);
+        let sq = c.evaluate(xi, Lubrication::Squeeze);
         assert!((sq.xa11 * xi - g1).abs() <= 1e-14 * g1, "lambda={lambda}: {} vs {g1}", sq.xa11 * xi);
         assert!((sq.xa12 * xi + g1).abs() <= 1e-14 * g1);
         // Squeeze keeps only X^A, X^G, X^M.
@@ -450,8 +450,8 @@ fn equal_sphere_log_coefficients() {
     let table = load_table();
     let c = NearFieldCoefficients::new(1.0);
     let xi = 1e-3;
-    let full = c.evaluate(xi, LubricationLevel::Full);
-    let sq = c.evaluate(xi, LubricationLevel::Squeeze);
+    let full = c.evaluate(xi, Lubrication::Full);
+    let sq = c.evaluate(xi, Lubrication::Squeeze);
     let ln = (1.0 / xi).ln();
     let cases: [(&str, Getter, f64, usize); 4] = [
         ("XA", |p| p.xa11, 9.0 / 40.0, XA),
@@ -590,7 +590,7 @@ fn self_relations(lam: f64) -> Vec<(String, Vec<Term>)> {
 
 /// Our coefficients satisfy a relation exactly (both 1/xi and log parts cancel).
 fn assert_ours_cancel(label: &str, terms: &[Term]) {
-    for level in [LubricationLevel::Squeeze, LubricationLevel::Full] {
+    for level in [Lubrication::Squeeze, Lubrication::Full] {
         for xi in [1e-4, 3e-2] {
             let sum = combo_ours(terms, xi, level);
             let scale: f64 = terms
@@ -704,7 +704,7 @@ fn lambda_accessor_and_full_contains_squeeze() {
         let c = NearFieldCoefficients::new(lam);
         assert_eq!(c.lambda(), lam);
         let xi = 1e-2;
-        let (f, s) = (c.evaluate(xi, LubricationLevel::Full), c.evaluate(xi, LubricationLevel::Squeeze));
+        let (f, s) = (c.evaluate(xi, Lubrication::Full), c.evaluate(xi, Lubrication::Squeeze));
         let ln = (1.0 / xi).ln();
         let l = c.log_coefficients();
         assert!((f.xa11 - s.xa11 - l.xa11 * ln).abs() < 1e-12 * f.xa11.abs());

@@ -1,23 +1,24 @@
 //! The solver paths solve the same system: the subdomain-preconditioned CG (with and
 //! without overlap) and the direct factor give the same velocities to the CG tolerance,
 //! and the same trajectory over a short run (the reference is the direct solve with a
-//! factorisation at every solve, `solver.reuse_max_iter = 0`).
+//! factorisation at every solve, `reuse_max_iter = 0`).
 
 use oobleck::assembly::SolverMethod;
 use oobleck::integrate::Simulation;
-use oobleck::scene::Scene;
+use oobleck::SimParams;
 use oobleck_geometry::Vec3;
 use oobleck_packing::{generate, PackSpec};
 
 fn run(method: SolverMethod, reuse_max_iter: usize, overlap: usize, steps: usize) -> (Vec<Vec3>, Vec<Vec3>, usize) {
     let (simbox, particles, _) = generate(&PackSpec { n: 300, phi: 0.52, seed: 3, ..PackSpec::default() }).unwrap();
-    let mut scene = Scene::default();
-    scene.solver.method = method;
-    scene.solver.subdomain_size = 60;
-    scene.solver.subdomain_overlap = overlap;
-    scene.solver.reuse_max_iter = reuse_max_iter;
-    scene.solver.reuse_tol = 1e-12;
-    let mut sim = Simulation::from_packing(scene, simbox, particles, 0.0).unwrap();
+    let mut params = SimParams::default();
+    let s = &mut params.model.solver;
+    s.method = method;
+    s.subdomain_size = 60;
+    s.subdomain_overlap = overlap;
+    s.reuse_max_iter = reuse_max_iter;
+    s.reuse_tol = 1e-12;
+    let mut sim = Simulation::from_packing(params, simbox, particles, 0.0).unwrap();
     let mut first = Vec::new();
     for s in 0..steps {
         sim.step(1.0).unwrap();

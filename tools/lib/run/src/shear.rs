@@ -210,7 +210,7 @@ pub fn run_shear(
     // frames record each particle's index in the packing
     let source_index = oobleck_geometry::neighbour::slab_order(&packing.particles.position);
     let particles = packing.particles.renumbered(&source_index);
-    let mut sim = Simulation::from_packing(scene.clone(), packing.simbox, particles, start_strain).map_err(RunError::Setup)?;
+    let mut sim = Simulation::from_packing(scene.sim_params(), packing.simbox, particles, start_strain).map_err(RunError::Setup)?;
     sim.set_fault(fault);
     let has_rotation = sim.balance().model().d == 6;
     let o = &scene.output;
@@ -237,7 +237,7 @@ pub fn run_shear(
         next_checkpoint: if o.checkpoint_interval > 0.0 { start_strain + o.checkpoint_interval } else { f64::INFINITY },
         frame_index: 0,
     };
-    drive(sim, state, writers, &packing.species_table, Some(&source_index), provenance, out, progress)
+    drive(sim, &scene, state, writers, &packing.species_table, Some(&source_index), provenance, out, progress)
 }
 
 /// Continue the run in `out` from its `checkpoint.toml`, appending to its outputs (rows and
@@ -258,7 +258,7 @@ pub fn resume_shear(
     prov.inputs = c.inputs.clone();
     prov.seed = scene.thermal_energy().map(|_| scene.brownian.seed);
     let state = c.resume_state().map_err(RunError::Checkpoint)?;
-    let mut sim = Simulation::resume(scene.clone(), c.simbox(), c.particles(), state).map_err(|e| match e {
+    let mut sim = Simulation::resume(scene.sim_params(), c.simbox(), c.particles(), state).map_err(|e| match e {
         ResumeError::Setup(e) => RunError::Setup(e),
         ResumeError::Checkpoint(e) => RunError::Checkpoint(e),
     })?;
@@ -292,13 +292,14 @@ pub fn resume_shear(
         next_checkpoint: from_bits(c.next_checkpoint),
         frame_index: c.frames as i64,
     };
-    drive(sim, state, writers, &c.species_rows(), c.source_index.as_deref(), &prov, out, progress)
+    drive(sim, &scene, state, writers, &c.species_rows(), c.source_index.as_deref(), &prov, out, progress)
 }
 
 /// The step loop shared by fresh and resumed runs.
 #[allow(clippy::too_many_arguments)]
 fn drive(
     mut sim: Simulation,
+    scene: &Scene,
     st: LoopState,
     writers: Writers,
     species_table: &[oobleck_formats::SpeciesRow],
@@ -309,7 +310,6 @@ fn drive(
 ) -> Result<RunSummary, RunError> {
     let wall0 = Instant::now();
     let cpu0 = cpu_seconds();
-    let scene = sim.scene().clone();
     let Writers { mut series, mut interactions, mut frames } = writers;
     let LoopState { start_strain, target, mut next_series, mut next_frame, mut next_checkpoint, mut frame_index } = st;
     let n = sim.particles().len();
@@ -317,7 +317,7 @@ fn drive(
     let si = scene.output.series_interval;
     let fi = scene.output.frame_interval;
     let ci = scene.output.checkpoint_interval;
-    let schedule = oobleck::protocol::Schedule::new(&scene);
+    let schedule = oobleck::protocol::Schedule::new(&scene.control_params());
     let mut avg = IntervalAverage::new();
     let mut total = StressletSums::default();
     let mut total_w = 0.0;

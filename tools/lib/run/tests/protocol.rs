@@ -1,8 +1,10 @@
 //! Protocols: shear reversal and stepped stress sequences.
 
 use oobleck::assembly::Drive;
+use oobleck::contact::ContactModel;
 use oobleck::integrate::Simulation;
-use oobleck::scene::{ContactModel, Scene};
+use oobleck::protocol::{ControlMode, ControlStep};
+use oobleck::scene::Scene;
 use oobleck_formats::{read_packing, read_table, Provenance};
 
 /// Shear forward by `strain`, then back: the largest distance of a particle from its start,
@@ -27,7 +29,7 @@ fn forward_and_back(disp_max: f64, strain: f64) -> (f64, f64, f64) {
     // solves to round-off: the test resolves reversibility at 1e-10 a
     scene.solver.reuse_tol = 1e-13;
     let start = p.position.clone();
-    let mut sim = Simulation::from_packing(scene, simbox, p, 0.0).unwrap();
+    let mut sim = Simulation::from_packing(scene.sim_params(), simbox, p, 0.0).unwrap();
     sim.set_drive(Drive::Rate(1.0));
     while sim.strain() < strain - 1e-12 {
         sim.step(strain).unwrap();
@@ -71,10 +73,10 @@ fn reversed_shear_retraces_the_trajectory() {
 fn stepped_stress_sequence_imposes_each_value_over_its_strain() {
     let mut scene = Scene::default();
     scene.control.units = oobleck_formats::UnitSystem::Repulsion;
-    scene.control.mode = oobleck::scene::ControlMode::Stress;
+    scene.control.mode = ControlMode::Stress;
     scene.repulsion.force = 1.0;
     scene.control.stress = 1.0;
-    scene.control.steps = vec![oobleck::scene::ControlStep { from: 0.013, value: 4.0 }];
+    scene.control.steps = vec![ControlStep { from: 0.013, value: 4.0 }];
     scene.time.strain = 0.03;
     scene.output.series_interval = 0.005;
     scene.output.frame_interval = 0.0;

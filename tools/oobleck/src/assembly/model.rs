@@ -1,14 +1,14 @@
-//! The physics and solver settings of the force balance, resolved from a scene
-//! ([`BalanceModel`]), what the balance imposes ([`Drive`]: a shear rate, or a shear stress
+//! The physics and solver settings of the force balance: its parameters ([`ModelParams`])
+//! and the model resolved from them for a packing ([`BalanceModel`]), what the balance imposes ([`Drive`]: a shear rate, or a shear stress
 //! after Mari, Seto, Morris & Denn, PNAS 112, 15326 (2015)), and the imposed flow of simple
 //! shear, `E_inf = gamma_dot (e_x e_y + e_y e_x)/2`, `Omega_inf = -gamma_dot e_z/2`.
 
-use super::solver::SingleStorage;
-use crate::contact::ContactLaw;
-use crate::lubrication::StressletConvention;
-use crate::onebody::OneBodyFactors;
+use super::solver::Precision;
+use crate::brownian::BrownianParams;
+use crate::contact::{ContactLaw, ContactModel, ContactParams};
+use crate::lubrication::{Lubrication, LubricationParams, StressletConvention};
+use crate::onebody::{OneBodyFactors, OneBodyParams};
 use crate::repulsion::Repulsion;
-use crate::scene::{ContactModel, ControlMode, Lubrication, Regularisation, Scene};
 use nalgebra::Matrix3;
 use oobleck_geometry::Vec3;
 use serde::{Deserialize, Serialize};
@@ -23,16 +23,38 @@ pub fn shear_vorticity() -> Vec3 {
     Vec3::new(0.0, 0.0, -0.5)
 }
 
-/// The physics parameters of the balance, resolved from a scene.
+/// The forces that act in a force balance and how it is solved.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct ModelParams {
+    /// Pair lubrication.
+    pub lubrication: LubricationParams,
+    /// One-body resistance.
+    pub one_body: OneBodyParams,
+    /// Contacts: springs, dashpots, cohesion, friction.
+    pub contact: ContactParams,
+    /// Double-layer repulsion; `None`: none.
+    pub repulsion: Option<Repulsion>,
+    /// What the balance imposes at the start: the shear rate, or the shear stress.
+    pub drive: Drive,
+    /// How the resistance system is solved.
+    pub solver: SolverParams,
+    /// Brownian forces; `None`: none.
+    pub brownian: Option<BrownianParams>,
+}
+
+impl ModelParams {
+    /// True when anything couples to particle rotation (log terms of the lubrication,
+    /// friction), so the solve needs 6 unknowns per particle instead of 3.
+    pub fn needs_rotation(&self) -> bool {
+        self.lubrication.level.has_log_terms() || self.contact.has_friction()
+    }
+}
+
+/// The physics of the balance, resolved from [`ModelParams`] for a packing.
 #[derive(Clone, Debug)]
 pub struct BalanceModel {
-    /// Lubrication level (None: one-body only).
-    pub lubrication: Lubrication,
-    /// Gap regularisation and its gap `delta` (units of the pair's mean radius).
-    pub regularisation: Regularisation,
-    pub delta: f64,
-    /// Lubrication range, gap in units of the pair's mean radius.
-    pub xi_max: f64,
+    /// Pair lubrication (level `None`: one-body only).
+    pub lubrication: LubricationParams,
     /// Contact law (normal, cohesion, friction).
     pub contact: ContactLaw,
     /// Double-layer repulsion, when switched on.
@@ -75,7 +97,7 @@ pub enum FactorPrecision {
     /// simplicial ones, of small systems, stay f32), refined by CG in f64 like `Single`.
     Bfloat16,
     /// `Bfloat16` for subdomain factors, `Single` for a direct factor
-    /// ([`BalanceModel::single_storage`]).
+    /// ([`BalanceModel::factor_storage`]).
     Auto,
 }
 
@@ -91,8 +113,8 @@ pub enum SolverMethod {
     Subdomains,
 }
 
-/// How the resistance system is solved: the `[solver]` settings of a scene (meanings,
-/// ranges and defaults in `oobleck::scene::settings`).
+/// How the resistance system is solved (the `[solver]` table of a scene, whose settings
+/// table states each field's meaning and range).
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct SolverParams {
@@ -141,62 +163,52 @@ pub const AUTO_DIRECT_MAX_PARTICLES: usize = 2000;
 
 impl BalanceModel {
     /// How the factors of the direct solver (`subdomains` false) or of the subdomain
-    /// preconditioner are kept: `None` in double precision, else factorised in single
-    /// precision and stored as returned. `auto` stores subdomain factors in bfloat16 and a
+    /// preconditioner are kept: [`Precision::F64`], or factorised in single precision and
+    /// stored as returned. `auto` stores subdomain factors in bfloat16 and a
     /// direct factor in f32 (BENCHMARKS.md, "Memory traffic at large N"): a subdomain's f32 values
     /// are transient, so bfloat16 cuts memory and the traffic of the bandwidth-bound
     /// solves at large N; a direct factor would hold both copies during each
     /// factorisation (a higher peak), and at N = 500 it is in cache, where the widening
     /// costs instructions and saves nothing.
-    pub fn single_storage(&self, subdomains: bool) -> Option<SingleStorage> {
+    pub fn factor_storage(&self, subdomains: bool) -> Precision {
         match self.solver.factor_precision {
-            FactorPrecision::Double => None,
-            FactorPrecision::Single => Some(SingleStorage::F32),
-            FactorPrecision::Bfloat16 => Some(SingleStorage::Bf16),
-            FactorPrecision::Auto => Some(if subdomains { SingleStorage::Bf16 } else { SingleStorage::F32 }),
+            FactorPrecision::Double => Precision::F64,
+            FactorPrecision::Single => Precision::F32,
+            FactorPrecision::Bfloat16 => Precision::Bf16,
+            FactorPrecision::Auto => {
+                if subdomains {
+                    Precision::Bf16
+                } else {
+                    Precision::F32
+                }
+            }
         }
     }
 
-    /// Resolve a scene for a packing at volume fraction `phi`.
-    pub fn new(scene: &Scene, phi: f64) -> Self {
+    /// Resolve the parameters `p` for a packing at volume fraction `phi`.
+    pub fn new(p: &ModelParams, phi: f64) -> Self {
         BalanceModel {
-            lubrication: scene.hydro.lubrication,
-            regularisation: scene.hydro.regularisation,
-            delta: scene.hydro.delta,
-            xi_max: scene.hydro.xi_max,
-            contact: ContactLaw::new(scene),
-            repulsion: (scene.repulsion.force > 0.0)
-                .then_some(Repulsion { force: scene.repulsion.force, debye_length: scene.repulsion.debye_length }),
-            drive: match scene.control.mode {
-                ControlMode::Rate => Drive::Rate(scene.control.shear_rate),
-                ControlMode::Stress => Drive::Stress(scene.control.stress),
-            },
-            one_body: OneBodyFactors::new(&scene.hydro, phi),
-            d: if scene.needs_rotation() { 6 } else { 3 },
+            lubrication: p.lubrication,
+            contact: ContactLaw::new(&p.contact, &p.lubrication),
+            repulsion: p.repulsion,
+            drive: p.drive,
+            one_body: OneBodyFactors::new(&p.one_body, phi),
+            d: if p.needs_rotation() { 6 } else { 3 },
             // Brownian forces are drawn through the whole factor: `auto` means direct then
             solver: SolverParams {
-                method: match (scene.solver.method, scene.thermal_energy()) {
+                method: match (p.solver.method, p.brownian) {
                     (SolverMethod::Auto, Some(_)) => SolverMethod::Direct,
                     (m, _) => m,
                 },
-                ..scene.solver.clone()
+                ..p.solver.clone()
             },
             external_force: Vec::new(),
-            stresslet_convention: if scene.contact.model == ContactModel::Lfdem {
+            stresslet_convention: if p.contact.model == ContactModel::Lfdem {
                 StressletConvention::Lfdem
             } else {
                 StressletConvention::Traceless
             },
-            split_by_source: scene.contact.model == ContactModel::Lfdem,
-        }
-    }
-
-    /// The regularised gap at which the near-field forms are evaluated.
-    #[inline]
-    pub fn effective_gap(&self, xi: f64) -> f64 {
-        match self.regularisation {
-            Regularisation::Shift => xi.max(0.0) + self.delta,
-            Regularisation::Cutoff => xi.max(self.delta),
+            split_by_source: p.contact.model == ContactModel::Lfdem,
         }
     }
 
@@ -205,8 +217,8 @@ impl BalanceModel {
     #[inline]
     pub fn interaction_range(&self, a_p: f64, a_q: f64) -> f64 {
         let mut range = a_p + a_q + self.contact.reach();
-        if self.lubrication != Lubrication::None {
-            range = range.max(0.5 * (a_p + a_q) * (2.0 + self.xi_max));
+        if self.lubrication.level != Lubrication::None {
+            range = range.max(0.5 * (a_p + a_q) * (2.0 + self.lubrication.xi_max));
         }
         if let Some(rep) = &self.repulsion {
             range = range.max(a_p + a_q + rep.cutoff_gap());
@@ -222,6 +234,13 @@ pub enum Drive {
     Rate(f64),
     /// The total shear stress sigma_xy, in the unit system's stress unit `F/(6 pi a^2)`.
     Stress(f64),
+}
+
+impl Default for Drive {
+    /// The unit shear rate (rate units).
+    fn default() -> Self {
+        Drive::Rate(1.0)
+    }
 }
 
 impl Drive {

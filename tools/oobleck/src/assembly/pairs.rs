@@ -1,7 +1,7 @@
 //! Pair evaluation: for every pair of the neighbour list, the geometry at the current
 //! configuration and what acts between the two spheres, the near-field lubrication blocks
 //! of [`crate::lubrication::PairResistance`] (Jeffrey & Onishi 1984, Jeffrey 1992, at the
-//! regularised gap of [`BalanceModel::effective_gap`]), the contact springs, dashpots and
+//! regularised gap of [`crate::lubrication::LubricationParams::effective_gap`]), the contact springs, dashpots and
 //! friction of [`crate::contact`], and the double-layer repulsion of [`crate::repulsion`]
 //! ([`PairState`]). The list also carries the contact histories (tangential and rolling
 //! spring stretches, module docs of [`crate::contact::law`]) aligned with it, and advances
@@ -10,8 +10,7 @@
 use super::model::{shear_rate_of_strain, shear_vorticity, BalanceModel};
 use super::velocities::Velocities;
 use crate::contact::{kinematics, ContactForce, ContactHistory};
-use crate::lubrication::{LubricationLevel, NearFieldCoefficients, PairResistance};
-use crate::scene::Lubrication;
+use crate::lubrication::{Lubrication, NearFieldCoefficients, PairResistance};
 use oobleck_geometry::{SimBox, Vec3};
 
 /// One pair of the neighbour list that acts at the current configuration: lubricated,
@@ -176,12 +175,7 @@ impl PairList {
     /// repulsion) and the smallest gap.
     pub(super) fn evaluate(&mut self, model: &BalanceModel, simbox: &SimBox, positions: &[Vec3], radius: &[f64], species: &[u32]) {
         let m = model;
-        let level = match m.lubrication {
-            Lubrication::Full => Some(LubricationLevel::Full),
-            Lubrication::Tangential => Some(LubricationLevel::Tangential),
-            Lubrication::Squeeze => Some(LubricationLevel::Squeeze),
-            Lubrication::None => None,
-        };
+        let level = Some(m.lubrication.level).filter(|&l| l != Lubrication::None);
         // the lfdem model: lubrication only at positive gaps out of contact, a dashpot in contact
         let dashpot = m.contact.lfdem;
         let tracks = m.contact.tracks_history();
@@ -197,7 +191,7 @@ impl PairList {
             self.min_gap = self.min_gap.min(xi);
             let history = if tracks { self.history[k].as_ref() } else { None };
             let mut contact = m.contact.in_contact(&geometry, history.is_some()).then(|| Box::new(m.contact.evaluate(&geometry, history)));
-            let lub_level = level.filter(|_| xi < m.xi_max && !(dashpot.is_some() && (contact.is_some() || xi <= 0.0)));
+            let lub_level = level.filter(|_| xi < m.lubrication.xi_max && !(dashpot.is_some() && (contact.is_some() || xi <= 0.0)));
             if let (Some(d), Some(c)) = (&dashpot, contact.as_mut()) {
                 let cp = self.coefficients.get(species[pu], species[qu], a_p, a_q);
                 let cq = self.coefficients.get(species[qu], species[pu], a_q, a_p);
@@ -210,7 +204,7 @@ impl PairList {
             self.states.push(PairState { p, q, k: k as u32, r_vec, r, xi, overlap, lub: None, contact, repulsion });
             if let Some(level) = lub_level {
                 // built in place: the resistance is most of the state's 430 bytes
-                let xe = m.effective_gap(xi);
+                let xe = m.lubrication.effective_gap(xi);
                 let cp = self.coefficients.get(species[pu], species[qu], a_p, a_q);
                 let cq = self.coefficients.get(species[qu], species[pu], a_q, a_p);
                 let st = self.states.last_mut().expect("just pushed");

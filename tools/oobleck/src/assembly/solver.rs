@@ -39,8 +39,8 @@ pub struct CholeskySolver {
     par: Par,
     /// Double-precision factor, allocated on first use.
     double: Option<Factor<f64>>,
-    /// Single-precision factor (a preconditioner only), allocated on first use. With
-    /// [`SingleStorage::Bf16`] and a supernodal factor its `l_values` live only during
+    /// Single-precision factor (a preconditioner only), allocated on first use. Asked for
+    /// [`Precision::Bf16`], a supernodal factor its `l_values` live only during
     /// the factorisation, and `packed` keeps them.
     single: Option<Factor<f32>>,
     /// The single-precision factor's values rounded to bfloat16 (empty unless
@@ -50,7 +50,9 @@ pub struct CholeskySolver {
     current: Precision,
 }
 
-/// Precision of the stored Cholesky factor.
+/// Precision of a Cholesky factor: the one asked of a factorisation
+/// ([`CholeskySolver::factorize_in`]) and the one of the stored factor
+/// ([`CholeskySolver::precision`]).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Precision {
     /// Double precision: a direct solver.
@@ -59,21 +61,13 @@ pub enum Precision {
     /// to about `kappa * 6e-8`, so it is used as a CG preconditioner.
     F32,
     /// Factorised in single precision, stored in bfloat16 (8 significant bits, f32's
-    /// exponent range): a quarter of the f64 factor's memory traffic in the triangular
-    /// solves, which at large N are limited by memory bandwidth. A preconditioner only.
-    Bf16,
-}
-
-/// How a single-precision factor is kept for its triangular solves.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum SingleStorage {
-    /// f32 values as factorised.
-    F32,
-    /// Values rounded to bfloat16 (round to nearest even) after the factorisation. Only a
-    /// supernodal factor is packed; a simplicial one (small systems, solved by faer) stays
-    /// f32. Measured in BENCHMARKS.md ("Memory traffic at large N"): the same CG iterations as f32
-    /// factors, because the preconditioner's error is dominated by the couplings it leaves
-    /// out (cut pairs, a factor of an earlier configuration), not by its rounding.
+    /// exponent range; rounded to nearest even after the factorisation): a quarter of the
+    /// f64 factor's memory traffic in the triangular solves, which at large N are limited by
+    /// memory bandwidth. A preconditioner only. Only a supernodal factor is packed; a
+    /// simplicial one (small systems, solved by faer) stays f32. Measured in BENCHMARKS.md
+    /// ("Memory traffic at large N"): the same CG iterations as f32 factors, because the
+    /// preconditioner's error is dominated by the couplings it leaves out (cut pairs, a
+    /// factor of an earlier configuration), not by its rounding.
     Bf16,
 }
 
@@ -159,9 +153,20 @@ impl CholeskySolver {
         self.current
     }
 
-    /// Numeric factorisation in single precision (for use as a CG preconditioner), kept as
-    /// `storage` says; the single-precision copy of the matrix lives only during the call.
-    pub fn factorize_single(&mut self, pattern: &BlockPattern, values: &[f64], storage: SingleStorage) -> Result<(), SolveError> {
+    /// Numeric factorisation of the matrix with `pattern` and `values` (upper triangle) in
+    /// `precision`: [`CholeskySolver::factorize`] for f64, else in single precision (for use
+    /// as a CG preconditioner).
+    pub fn factorize_in(&mut self, pattern: &BlockPattern, values: &[f64], precision: Precision) -> Result<(), SolveError> {
+        match precision {
+            Precision::F64 => self.factorize(pattern, values),
+            Precision::F32 | Precision::Bf16 => self.factorize_single(pattern, values, precision == Precision::Bf16),
+        }
+    }
+
+    /// Numeric factorisation in single precision (for use as a CG preconditioner), its
+    /// values packed to bfloat16 when `bf16` is set ([`Precision::Bf16`]); the
+    /// single-precision copy of the matrix lives only during the call.
+    fn factorize_single(&mut self, pattern: &BlockPattern, values: &[f64], bf16: bool) -> Result<(), SolveError> {
         let dim = self.dim;
         let (symbolic, par) = (&self.symbolic, self.par);
         let single = self.single.get_or_insert_with(|| Factor::new(symbolic, par, dim));
@@ -171,7 +176,7 @@ impl CholeskySolver {
         self.packed = Vec::new();
         single.factorize(&self.symbolic, a, par).map_err(|e| SolveError::NotPositiveDefinite(format!("single precision: {e:?}")))?;
         self.current = Precision::F32;
-        if storage == SingleStorage::Bf16 && matches!(self.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)) {
+        if bf16 && matches!(self.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)) {
             self.packed = single.l_values.iter().map(|&v| half::bf16::from_f32(v)).collect();
             single.l_values = Vec::new();
             self.current = Precision::Bf16;
@@ -460,7 +465,7 @@ mod tests {
             );
             x.iter().map(|&v| v as f64).collect()
         };
-        solver.factorize_single(&pattern, &values, SingleStorage::F32).unwrap();
+        solver.factorize_in(&pattern, &values, Precision::F32).unwrap();
         assert_eq!(solver.precision(), Precision::F32);
         let mut ours = b.clone();
         solver.apply_inverse(&mut ours);
@@ -468,7 +473,7 @@ mod tests {
         let theirs = faer_solve(&mut solver, &l32);
         assert!(max_diff(&ours, &theirs) < 1e-5, "against faer's f32 solve: {:.2e}", max_diff(&ours, &theirs));
         assert!(max_diff(&ours, &exact) < 1e-4, "against the f64 solve: {:.2e}", max_diff(&ours, &exact));
-        solver.factorize_single(&pattern, &values, SingleStorage::Bf16).unwrap();
+        solver.factorize_in(&pattern, &values, Precision::Bf16).unwrap();
         assert_eq!(solver.precision(), Precision::Bf16);
         assert!(solver.single.as_ref().unwrap().l_values.is_empty(), "the f32 values are released");
         let mut packed = b.clone();
@@ -494,7 +499,7 @@ mod tests {
         let values = spd_values(&pattern, 7);
         let mut solver = CholeskySolver::analyse(&pattern, FillOrdering::Metis).unwrap();
         assert!(solver.double.is_none() && solver.single.is_none());
-        solver.factorize_single(&pattern, &values, SingleStorage::F32).unwrap();
+        solver.factorize_in(&pattern, &values, Precision::F32).unwrap();
         assert!(solver.double.is_none() && solver.single.is_some());
         assert_eq!(solver.precision(), Precision::F32);
         let b: Vec<f64> = (0..pattern.dim()).map(|i| (i as f64 * 0.37).sin()).collect();

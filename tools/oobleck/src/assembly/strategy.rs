@@ -15,7 +15,7 @@ use super::model::SolverMethod;
 use super::model::{BalanceModel, AUTO_DIRECT_MAX_PARTICLES};
 use super::operator::BlockOperator;
 use super::pattern::BlockPattern;
-use super::solver::{CholeskySolver, SingleStorage, SolveError};
+use super::solver::{CholeskySolver, Precision, SolveError};
 use super::subdomain::SubdomainPreconditioner;
 use super::warm_start::{Slot, WarmStarts};
 
@@ -56,11 +56,10 @@ impl DirectFactor {
         self.solver.factorize(&self.pattern, &self.values)
     }
 
-    /// Factorise the assembled operator in single precision (a CG preconditioner), kept
-    /// as `storage`.
-    fn factorize_single(&mut self, op: &BlockOperator, storage: SingleStorage) -> Result<(), SolveError> {
+    /// Factorise the assembled operator in `precision` (single: a CG preconditioner).
+    fn factorize_in(&mut self, op: &BlockOperator, precision: Precision) -> Result<(), SolveError> {
         self.update_values(op);
-        self.solver.factorize_single(&self.pattern, &self.values, storage)
+        self.solver.factorize_in(&self.pattern, &self.values, precision)
     }
 }
 
@@ -272,10 +271,11 @@ impl SolveStrategy {
                 }
             }
         }
-        if let (true, Some(storage)) = (model.solver.reuse_max_iter > 0, model.single_storage(false)) {
+        let storage = model.factor_storage(false);
+        if model.solver.reuse_max_iter > 0 && storage != Precision::F64 {
             // a fresh single-precision factor, refined to full accuracy by CG
             let t = std::time::Instant::now();
-            let factored = self.preconditioner.direct().factorize_single(op, storage).is_ok();
+            let factored = self.preconditioner.direct().factorize_in(op, storage).is_ok();
             self.stats.factor_seconds += t.elapsed().as_secs_f64();
             if factored {
                 self.factor_valid = true;
@@ -314,9 +314,9 @@ impl SolveStrategy {
         loop {
             if !self.factor_valid {
                 let t = std::time::Instant::now();
-                let single = model.single_storage(true);
+                let precision = model.factor_storage(true);
                 if let Preconditioner::Subdomains(s) = &mut self.preconditioner {
-                    s.factorize(op, single)?;
+                    s.factorize(op, precision)?;
                 }
                 self.stats.factor_seconds += t.elapsed().as_secs_f64();
                 self.stats.factorisations += 1;

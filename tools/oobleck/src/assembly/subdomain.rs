@@ -19,7 +19,7 @@
 use super::operator::{write_blocks, BlockOperator};
 use super::ordering::{self, FillOrdering};
 use super::pattern::BlockPattern;
-use super::solver::{CholeskySolver, SingleStorage, SolveError};
+use super::solver::{CholeskySolver, Precision, SolveError};
 
 /// Marks a pair cut by the split.
 const CUT: u32 = u32::MAX;
@@ -184,9 +184,9 @@ impl SubdomainPreconditioner {
         Ok(())
     }
 
-    /// Split by the couplings of `op` and factorise every subdomain's block of `op`, in
-    /// single precision kept as `single` says, else (`None`) in double precision.
-    pub fn factorize(&mut self, op: &BlockOperator, single: Option<SingleStorage>) -> Result<(), SolveError> {
+    /// Split by the couplings of `op` and factorise every subdomain's block of `op` in
+    /// `precision`.
+    pub fn factorize(&mut self, op: &BlockOperator, precision: Precision) -> Result<(), SolveError> {
         self.split(op)?;
         // the operator's coupling of each global pair, if it interacts (expanded to a dense
         // block only as it is written)
@@ -206,11 +206,7 @@ impl SubdomainPreconditioner {
                 (i != NO_COUPLING).then(|| (lq as usize, kk as usize, op.coupling_block(i as usize)))
             });
             write_blocks(pattern, values, diag, pairs);
-            if let Some(storage) = single {
-                part.solver.factorize_single(&part.pattern, values, storage)?;
-            } else {
-                part.solver.factorize(&part.pattern, values)?;
-            }
+            part.solver.factorize_in(&part.pattern, values, precision)?;
         }
         Ok(())
     }
@@ -296,7 +292,7 @@ mod tests {
             for (size, overlap) in [(n, 0), (15, 0), (7, 0), (15, 1), (7, 2)] {
                 let mut pre = SubdomainPreconditioner::new(n, d, &pairs, size, overlap, FillOrdering::Metis);
                 assert_eq!(pre.parts(), n.div_ceil(size));
-                pre.factorize(&op, None).unwrap();
+                pre.factorize(&op, Precision::F64).unwrap();
                 let mut seen = vec![0; n];
                 for part in &pre.parts {
                     for &i in &part.particles {
@@ -318,7 +314,7 @@ mod tests {
                 // single-precision factors, refined by CG to the same solution (these small
                 // subdomains have simplicial factors, which bfloat16 storage leaves in f32:
                 // its solve is tested in `solver`)
-                pre.factorize(&op, Some(SingleStorage::F32)).unwrap();
+                pre.factorize(&op, Precision::F32).unwrap();
                 let mut x = vec![0.0; n * d];
                 let it32 = pcg(&op, |z| pre.apply_inverse(z), &b, &mut x, 1e-12, 500).unwrap();
                 let err = x.iter().zip(exact.iter()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);

@@ -13,7 +13,7 @@ use oobleck_geometry::Vec3;
 /// Whether a contact is frictionless, sticking or sliding.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub enum ContactState {
-    /// In contact without friction (no friction in the scene, or below the critical load).
+    /// In contact without friction (no friction in the law, or below the critical load).
     #[default]
     Frictionless,
     /// Frictional, below the Coulomb limit.

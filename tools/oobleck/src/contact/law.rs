@@ -1,4 +1,4 @@
-//! The contact law of a scene and the forces of one contact.
+//! The contact law of a simulation and the forces of one contact.
 //!
 //! Normal: a spring `F_n = kn delta` along `n` on q (Mari et al. 2014, eq. 8). In the
 //! `lfdem` model (the C++ LF-DEM code's, [`super::lfdem`]) the springs are per unit mean
@@ -21,15 +21,17 @@ use super::history::{ContactHistory, ContactState};
 use super::kinematics::{self, PairMotion};
 use super::lfdem::LfdemDashpot;
 use super::normal::DASHPOT_KN_TAU_FACTOR;
+use super::params::{ContactModel, ContactParams};
 use crate::lubrication::PairResistance;
-use crate::scene::{ContactModel, Lubrication, Scene};
+use crate::lubrication::{Lubrication, LubricationParams};
 use oobleck_geometry::Vec3;
 
 /// Relative tolerance of the Coulomb test of a sliding contact, whose stretch was set to the
 /// limit (up to round-off) at the end of the last step.
 const COULOMB_TOLERANCE: f64 = 1e-12;
 
-/// Friction parameters (forces in the scene's force unit, stiffnesses per a).
+/// The friction of the law, resolved from [`super::FrictionParams`] (forces in the force
+/// unit of the simulation, stiffnesses per a).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Friction {
     /// Tangential stiffness.
@@ -48,7 +50,7 @@ pub struct Friction {
     pub critical_load: f64,
 }
 
-/// The contact law resolved from a scene.
+/// The contact law resolved from [`ContactParams`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactLaw {
     /// Contact model.
@@ -61,7 +63,7 @@ pub struct ContactLaw {
     pub lfdem: Option<LfdemDashpot>,
     /// Cohesive pull-off force (0: none).
     pub cohesion: f64,
-    /// Friction, when the scene has any.
+    /// Friction, when the contacts have any.
     pub friction: Option<Friction>,
 }
 
@@ -102,18 +104,18 @@ impl ContactForce {
 }
 
 impl ContactLaw {
-    /// The law of a scene.
-    pub fn new(scene: &Scene) -> Self {
-        let c = &scene.contact;
-        let f = &scene.friction;
-        let lfdem_tangential = scene.hydro.lubrication == Lubrication::Tangential || scene.has_friction();
+    /// The law of the contacts `c`; the `Lfdem` model's dashpot takes the pair lubrication
+    /// `lubrication` at zero gap.
+    pub fn new(c: &ContactParams, lubrication: &LubricationParams) -> Self {
+        let f = &c.friction;
+        let lfdem_tangential = lubrication.level == Lubrication::Tangential || c.has_friction();
         ContactLaw {
             model: c.model,
             kn: c.kn,
             tau: c.tau,
-            lfdem: (c.model == ContactModel::Lfdem).then(|| LfdemDashpot::new(c.kn, c.tau, scene.hydro.delta, lfdem_tangential)),
+            lfdem: (c.model == ContactModel::Lfdem).then(|| LfdemDashpot::new(c.kn, c.tau, lubrication.delta, lfdem_tangential)),
             cohesion: c.cohesion,
-            friction: scene.has_friction().then(|| Friction {
+            friction: c.has_friction().then(|| Friction {
                 kt: f.kt,
                 gamma_t: DASHPOT_KN_TAU_FACTOR * f.kt * f.tau_t,
                 tau_t: f.tau_t,

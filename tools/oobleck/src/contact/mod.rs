@@ -9,10 +9,11 @@
 //! - [`kinematics`]: the sliding and rolling velocities the springs integrate;
 //! - [`history`]: the stretched springs carried from step to step, kept in the tangent
 //!   plane as the pair turns, and the Coulomb limits that make a contact slide;
-//! - [`law`]: the parameters of a scene, and the evaluation of a contact's forces;
+//! - [`params`]: the contact model and the parameters of springs, dashpots, cohesion and friction;
+//! - [`law`]: the law resolved from them, and the evaluation of a contact's forces;
 //! - [`lfdem`]: the in-contact dashpot of the C++ LF-DEM code (the `lfdem` model).
 //!
-//! Only scenes with friction or cohesion keep a history; frictionless contacts are a
+//! Only contacts with friction or cohesion keep a history; frictionless contacts are a
 //! function of the overlap alone.
 
 pub mod geometry;
@@ -21,9 +22,11 @@ pub mod kinematics;
 pub mod law;
 pub mod lfdem;
 pub mod normal;
+pub mod params;
 
 pub use geometry::ContactGeometry;
 pub use history::{ContactHistory, ContactState};
 pub use law::{ContactForce, ContactLaw, Friction};
 pub use lfdem::LfdemDashpot;
 pub use normal::{spring_force_on_q, DASHPOT_KN_TAU_FACTOR};
+pub use params::{ContactModel, ContactParams, FrictionParams};

@@ -5,10 +5,15 @@
 //!   `X^A, Y^A, Y^B, Y^C, X^G, Y^G, Y^H, X^M, Y^M`
 //!   for unequal spheres (Jeffrey & Onishi 1984; Jeffrey 1992; Townsend 2023), in the
 //!   a1-normalisation of the reference table `data/reference/two_sphere_resistance_scalars.txt`:
-//!   [`NearFieldCoefficients`], [`PairScalars`], [`LubricationLevel`]. The relations giving the
-//!   21 and 22 functions are documented there and in `docs/lubrication.md`.
+//!   [`NearFieldCoefficients`], [`PairScalars`]. The relations giving the
+//!   21 and 22 functions are documented there and in `docs/lubrication.md`;
+//! - the parameters (module `params`, re-exported here): the level of the expansion kept
+//!   ([`Lubrication`]), the regularisation of the gap ([`Regularisation`]) and the range
+//!   ([`LubricationParams`]).
 
+mod params;
 mod scalars;
+pub use params::{Lubrication, LubricationParams, Regularisation};
 pub use scalars::*;
 
 pub mod pair;

@@ -301,7 +301,7 @@ impl PairResistance {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::lubrication::{LubricationLevel, NearFieldCoefficients};
+    use crate::lubrication::{Lubrication, NearFieldCoefficients};
 
     /// The fused strain forces and stresslets equal the sums of the separate tensor
     /// contractions of [`super::super::tensors`] (themselves tested against their index
@@ -315,8 +315,8 @@ mod tests {
         let w = [Vec3::new(-0.7, 0.3, 0.9), Vec3::new(0.4, -1.3, 0.2)];
         for &(a_p, a_q, xi) in &[(1.0, 1.4, 1e-3), (1.4, 1.0, 0.05), (1.0, 3.0, 0.3)] {
             let n = Vec3::new(0.3, -0.5, 0.7).normalize();
-            let sp = NearFieldCoefficients::new(a_q / a_p).evaluate(xi, LubricationLevel::Full);
-            let sq = NearFieldCoefficients::new(a_p / a_q).evaluate(xi, LubricationLevel::Full);
+            let sp = NearFieldCoefficients::new(a_q / a_p).evaluate(xi, Lubrication::Full);
+            let sq = NearFieldCoefficients::new(a_p / a_q).evaluate(xi, Lubrication::Full);
             let pr = PairResistance::new(a_p, a_q, n, sp, sq);
             let (vp, vq) = (&pr.p, &pr.q);
             // strain forces from the separate G^T:E and H^T:E of each view

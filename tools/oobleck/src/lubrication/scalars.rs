@@ -85,6 +85,8 @@
 //!    `4 (yg11 + yg21) = 3 (1+lambda) ya11` (with the `M` contraction
 //!    `M:E = (3/2) X^M (dd - I/3)(d.E.d) + Y^M (...)`).
 
+use super::params::Lubrication;
+
 /// Exponent `n` of `a1` in the normalisation of the `A` scalars (force / velocity ~ `eta a`).
 /// Used in the exchange relations of the module doc.
 pub const RADIUS_POWER_A: i32 = 1;
@@ -94,20 +96,6 @@ pub const RADIUS_POWER_BG: i32 = 2;
 /// Exponent `n` of `a1` in the normalisation of the `C`, `H` and `M` scalars (torque / angular
 /// velocity, stresslet / angular velocity, stresslet / strain rate ~ `eta a^3`).
 pub const RADIUS_POWER_CHM: i32 = 3;
-
-/// Which terms of the near-field expansions are kept.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum LubricationLevel {
-    /// Only the `1/xi` squeeze terms of `X^A`, `X^G` and `X^M` (all other fields zero).
-    Squeeze,
-    /// The `1/xi` terms plus every `ln(1/xi)` term: `X^A, X^G, X^M` (log part) and
-    /// `Y^A, Y^B, Y^C, Y^G, Y^H, Y^M`.
-    Full,
-    /// The `1/xi` terms of `X^A, X^G, X^M` and the `ln(1/xi)` terms of the `Y` functions
-    /// only: the X functions keep their leading term alone. The level "tangential" of the
-    /// C++ LF-DEM code (ryseto/LF_DEM, `Lubrication::calcXYFunctions`).
-    Tangential,
-}
 
 /// Near-field resistance scalars of a pair, "11" (self) and "12" (cross) functions, in the
 /// normalisation of the reference file (A by 6 pi eta a1, B,G by 4 pi eta a1^2, C,H by 8 pi eta
@@ -372,7 +360,7 @@ impl NearFieldCoefficients {
 
     /// Evaluate at an (already regularised) gap xi_eff > 0: terms in 1/xi_eff and ln(1/xi_eff)
     /// only (no O(1) constants, no xi ln xi terms).
-    /// Squeeze: only the 1/xi terms of X^A, X^G, X^M (all other fields zero). Full: additionally
+    /// None: all fields zero. Squeeze: only the 1/xi terms of X^A, X^G, X^M (all other fields zero). Full: additionally
     /// X^A's log term and the log terms of Y^A, Y^B, Y^C, Y^G, Y^H, Y^M (and X^G, X^M log terms,
     /// which they have).
     ///
@@ -380,19 +368,20 @@ impl NearFieldCoefficients {
     /// `h = r - a1 - a2` (or a regularised substitute). The caller must pass `xi_eff > 0`; for
     /// `xi_eff > 1` the log terms change sign, which is the caller's business (cut-off choice).
     /// Returns dimensionless scalars in the normalisation of [`PairScalars`].
-    pub fn evaluate(&self, xi_eff: f64, level: LubricationLevel) -> PairScalars {
+    pub fn evaluate(&self, xi_eff: f64, level: Lubrication) -> PairScalars {
         debug_assert!(xi_eff > 0.0, "NearFieldCoefficients::evaluate: xi_eff must be > 0, got {xi_eff}");
         let inv = 1.0 / xi_eff;
         match level {
-            LubricationLevel::Squeeze => self.singular.combine(inv, &PairScalars::default(), 0.0),
-            LubricationLevel::Full => self.singular.combine(inv, &self.log, inv.ln()),
-            LubricationLevel::Tangential => self.with_factors(inv, inv.ln()),
+            Lubrication::None => PairScalars::default(),
+            Lubrication::Squeeze => self.singular.combine(inv, &PairScalars::default(), 0.0),
+            Lubrication::Full => self.singular.combine(inv, &self.log, inv.ln()),
+            Lubrication::Tangential => self.with_factors(inv, inv.ln()),
         }
     }
 
     /// The scalars with the singular factor `1/xi` and the log factor `ln(1/xi)` replaced by
     /// given numbers, `singular_factor` and `log_factor` (the `Y` log terms only, as at level
-    /// [`LubricationLevel::Tangential`]); dimensionless, in the normalisation of
+    /// [`Lubrication::Tangential`]); dimensionless, in the normalisation of
     /// [`PairScalars`]. The in-contact dashpot of the C++ LF-DEM code is this form with
     /// `4 kn tau` and `log(1/delta)` ([`crate::contact::lfdem`]).
     pub fn with_factors(&self, singular_factor: f64, log_factor: f64) -> PairScalars {

@@ -17,99 +17,18 @@
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
+mod physics;
 pub mod settings;
 use crate::assembly::{SolverMethod, SolverParams};
+use crate::contact::{ContactModel, ContactParams, FrictionParams};
+use crate::integrate::{Integrator, StepParams};
+use crate::lubrication::{Lubrication, LubricationParams, Regularisation};
+use crate::onebody::{OneBody, OneBodyFactors, OneBodyParams};
+use crate::protocol::{ControlMode, ControlStep};
 use oobleck_formats::UnitSystem;
 
 /// Largest spring stiffness a scene or the adaptation may set, force per a.
 pub const STIFFNESS_MAX: f64 = 1e9;
-
-/// Default `time.disp_fraction`: one particle in a thousand may move farther than
-/// `disp_max` in a step, so every run below 1000 particles (the accuracy report's N = 500
-/// scenes among them) keeps the fastest-particle rule, and a larger run steps at the
-/// displacement statistics of those runs instead of at the extreme of its own larger
-/// sample (BENCHMARKS.md, "The step rule at large N"); the frictional contacts' sliding
-/// speeds follow the same rule (BENCHMARKS.md, "The contacts' step rule at large N").
-pub const DEFAULT_DISP_FRACTION: f64 = 1e-3;
-
-/// Default `time.disp_cap`: the fastest particle moves at most 4 `disp_max` in a step,
-/// the largest displacement per step of the accuracy report's time-step rows (disp_max =
-/// 4e-3 at N = 500: every paired error within the reference's statistical error).
-pub const DEFAULT_DISP_CAP: f64 = 4.0;
-
-/// How much of the two-sphere near-field expansion is kept (Jeffrey & Onishi 1984; Jeffrey 1992).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Lubrication {
-    /// No pair hydrodynamics: one-body drag only.
-    None,
-    /// The 1/xi squeeze terms of X^A, X^G, X^M only (no rotational coupling).
-    Squeeze,
-    /// Squeeze plus the log(1/xi) terms of X^A, X^G, X^M and of Y^A, Y^B, Y^C, Y^G, Y^H, Y^M.
-    Full,
-    /// The 1/xi terms of X^A, X^G, X^M and the log(1/xi) terms of the Y functions only (no
-    /// log terms of the X functions): the C++ LF-DEM code's `lubrication_model = tangential`.
-    Tangential,
-}
-
-/// How the gap singularity is regularised.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Regularisation {
-    /// Evaluate at `xi + delta` (and at `delta` while the spheres overlap).
-    Shift,
-    /// Evaluate at `max(xi, delta)`: the cutoff gap `h*` of the planning notes, eq. (2).
-    Cutoff,
-}
-
-/// One-body resistance model (planning notes section 4).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum OneBody {
-    /// Isolated-sphere Stokes drag: 6 pi eta a, 8 pi eta a^3, (20/3) pi eta a^3.
-    Stokes,
-    /// Stokes drag times a constant `s` (eq. 8).
-    Constant,
-    /// Stokes drag times `s = (phi_max - phi) / phi_max` (eq. 9).
-    PhiMax,
-    /// Kumar's isotropic fits for log-level lubrication (Kumar 2010, fig. 6.5).
-    KumarFull,
-    /// Kumar's isotropic fits for squeeze-level lubrication (Kumar 2010, fig. 6.6).
-    KumarSqueeze,
-}
-
-/// What acts between spheres that overlap.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ContactModel {
-    /// No contact force (lubrication alone keeps spheres apart).
-    None,
-    /// Linear normal spring; the regularised lubrication at zero gap keeps acting in contact.
-    Spring,
-    /// The in-contact model of the C++ LF-DEM code (ryseto/LF_DEM): lubrication off while
-    /// the spheres overlap and a dashpot in its place with the A, B, C blocks of the pair at
-    /// zero gap (`1/(xi + delta)` replaced by `4 kn tau`, `log(1/(xi + delta))` by
-    /// `log(1/delta)`), springs per unit mean radius of the pair, and that code's stress
-    /// conventions ([`crate::contact::lfdem`]).
-    Lfdem,
-    /// Retired: a normal dashpot `4 kn tau` alone, which is not the C++ LF-DEM code's
-    /// in-contact resistance. Refused by [`Scene::validate`], which names `lfdem`.
-    SpringDashpot,
-}
-
-/// Time integrator.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum Integrator {
-    /// Explicit Euler, first order.
-    Euler,
-    /// Heun predictor-corrector (explicit trapezoid), second order.
-    PredictorCorrector,
-    /// Explicit midpoint, second order: a half step with the velocities of the start, the
-    /// full step with those of the midpoint. The scheme Brownian runs need (the drift
-    /// correction of Ball & Melrose 1997 and Banchio & Brady 2003; [`crate::brownian`]).
-    Midpoint,
-}
 
 /// Hydrodynamic interactions.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -135,15 +54,16 @@ pub struct HydroScene {
 
 impl Default for HydroScene {
     fn default() -> Self {
+        let (l, o) = (LubricationParams::default(), OneBodyParams::default());
         HydroScene {
-            lubrication: Lubrication::Full,
-            regularisation: Regularisation::Shift,
-            delta: 1e-3,
-            xi_max: 0.5,
-            one_body: OneBody::Stokes,
-            one_body_factor: 1.0,
-            phi_max: 0.64,
-            einstein_stresslet: true,
+            lubrication: l.level,
+            regularisation: l.regularisation,
+            delta: l.delta,
+            xi_max: l.xi_max,
+            one_body: o.model,
+            one_body_factor: o.factor,
+            phi_max: o.phi_max,
+            einstein_stresslet: o.einstein_stresslet,
         }
     }
 }
@@ -173,42 +93,16 @@ pub struct ContactScene {
 
 impl Default for ContactScene {
     fn default() -> Self {
+        let c = ContactParams::default();
         ContactScene {
-            model: ContactModel::Spring,
-            kn: 1e4,
-            tau: 1e-3,
-            cohesion: 0.0,
+            model: c.model,
+            kn: c.kn,
+            tau: c.tau,
+            cohesion: c.cohesion,
             adapt_strain: 0.0,
             overlap_target: 0.05,
             stretch_target: 0.05,
         }
-    }
-}
-
-/// Tangential (sliding) and rolling friction of contacts.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields, default)]
-pub struct FrictionScene {
-    /// Static friction coefficient: a contact sticks while `|F_t| <= mu (F_n + F_a)`; 0 = frictionless.
-    pub mu: f64,
-    /// Dynamic friction as a fraction of `mu`: a sliding contact carries `mu_dynamic_ratio mu (F_n + F_a)`.
-    pub mu_dynamic_ratio: f64,
-    /// Tangential spring stiffness, units of force / a.
-    pub kt: f64,
-    /// Relaxation time of the tangential dashpot `4 kt tau_t` acting on sticking contacts, units of time; 0 = none.
-    pub tau_t: f64,
-    /// Rolling friction coefficient: the rolling spring force is limited to `mu_r (F_n + F_a)`; 0 = none.
-    pub mu_r: f64,
-    /// Rolling spring stiffness, units of force / a.
-    pub kr: f64,
-    /// Critical load `F_CL`: friction acts only while the normal spring force exceeds it
-    /// (Seto, Mari, Morris & Denn, PRL 111, 218301 (2013)), units of force; 0 = always.
-    pub critical_load: f64,
-}
-
-impl Default for FrictionScene {
-    fn default() -> Self {
-        FrictionScene { mu: 0.0, mu_dynamic_ratio: 1.0, kt: 5e3, tau_t: 1e-3, mu_r: 0.0, kr: 5e3, critical_load: 0.0 }
     }
 }
 
@@ -228,16 +122,6 @@ impl Default for RepulsionScene {
     }
 }
 
-/// What is imposed: the shear rate or the shear stress.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "kebab-case")]
-pub enum ControlMode {
-    /// Imposed shear rate `control.shear_rate`.
-    Rate,
-    /// Imposed shear stress `control.stress`; the shear rate follows from the force balance.
-    Stress,
-}
-
 /// Rate or stress control, and the unit system.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
@@ -255,16 +139,6 @@ pub struct ControlScene {
     /// A stepped sequence: from each step's strain (from the start of the run) on, the
     /// imposed rate or stress is the step's value.
     pub steps: Vec<ControlStep>,
-}
-
-/// One step of a stepped rate or stress sequence.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct ControlStep {
-    /// Strain from the start of the run at which the step begins.
-    pub from: f64,
-    /// Imposed shear rate (rate control) or stress (stress control) from then on.
-    pub value: f64,
 }
 
 impl Default for ControlScene {
@@ -309,16 +183,17 @@ pub struct TimeScene {
 
 impl Default for TimeScene {
     fn default() -> Self {
+        let t = StepParams::default();
         TimeScene {
-            integrator: Integrator::PredictorCorrector,
-            disp_max: 1e-3,
-            disp_fraction: DEFAULT_DISP_FRACTION,
-            disp_cap: DEFAULT_DISP_CAP,
-            dt_min: 1e-9,
-            dt_max: 1e-2,
-            dt_fixed: 0.0,
+            integrator: t.integrator,
+            disp_max: t.disp_max,
+            disp_fraction: t.disp_fraction,
+            disp_cap: t.disp_cap,
+            dt_min: t.dt_min,
+            dt_max: t.dt_max,
+            dt_fixed: t.dt_fixed,
             strain: 5.0,
-            spring_step_fraction: 0.5,
+            spring_step_fraction: t.spring_step_fraction,
             time_max: 0.0,
         }
     }
@@ -335,7 +210,7 @@ pub struct NeighbourScene {
 
 impl Default for NeighbourScene {
     fn default() -> Self {
-        NeighbourScene { skin: 0.25 }
+        NeighbourScene { skin: crate::integrate::SimParams::default().skin }
     }
 }
 
@@ -357,7 +232,7 @@ pub struct BrownianScene {
 
 impl Default for BrownianScene {
     fn default() -> Self {
-        BrownianScene { pe: 0.0, seed: 1, step_disp: 0.02 }
+        BrownianScene { pe: 0.0, seed: 1, step_disp: StepParams::default().brownian_step_disp }
     }
 }
 
@@ -390,7 +265,7 @@ pub struct Scene {
     /// Normal contacts and cohesion.
     pub contact: ContactScene,
     /// Friction.
-    pub friction: FrictionScene,
+    pub friction: FrictionParams,
     /// Double-layer repulsion.
     pub repulsion: RepulsionScene,
     /// Rate or stress control and units.
@@ -443,27 +318,6 @@ impl Scene {
     /// Serialise to TOML (recorded in every output's provenance).
     pub fn to_toml(&self) -> String {
         toml::to_string(self).expect("scene serialises")
-    }
-
-    /// True when anything in the scene couples to particle rotation, so the
-    /// solve needs 6 unknowns per particle instead of 3.
-    pub fn needs_rotation(&self) -> bool {
-        matches!(self.hydro.lubrication, Lubrication::Full | Lubrication::Tangential) || self.has_friction()
-    }
-
-    /// The thermal energy `kT` in units of force times a when Brownian forces are on:
-    /// `1/Pe` in rate units, 1 in Brownian units (see [`crate::brownian`]).
-    pub fn thermal_energy(&self) -> Option<f64> {
-        match self.control.units {
-            UnitSystem::Brownian => Some(1.0),
-            UnitSystem::Rate if self.brownian.pe > 0.0 => Some(1.0 / self.brownian.pe),
-            _ => None,
-        }
-    }
-
-    /// True when contacts carry tangential or rolling friction.
-    pub fn has_friction(&self) -> bool {
-        self.contact.model != ContactModel::None && (self.friction.mu > 0.0 || self.friction.mu_r > 0.0)
     }
 
     /// Check every number against its range.
@@ -572,7 +426,7 @@ impl Scene {
     fn check_hydro(&self, file: &str) -> Result<(), SceneError> {
         let bad = |message: String| Err(SceneError::Inconsistent { file: file.into(), message });
         let h = &self.hydro;
-        let has_log = matches!(h.lubrication, Lubrication::Full | Lubrication::Tangential);
+        let has_log = h.lubrication.has_log_terms();
         // the largest gap at which the near-field forms are evaluated
         let reach = match h.regularisation {
             Regularisation::Shift => h.xi_max + h.delta,
@@ -605,8 +459,8 @@ impl Scene {
     /// `phi`: they are what keeps `R` positive definite for pairs out of lubrication range.
     /// `file` names the scene in the error.
     pub fn check_one_body_at(&self, phi: f64, file: &str) -> Result<(), SceneError> {
-        let f = crate::onebody::OneBodyFactors::new(&self.hydro, phi);
-        let uses_rotation = self.needs_rotation();
+        let f = OneBodyFactors::new(&self.one_body_params(), phi);
+        let uses_rotation = self.model_params().needs_rotation();
         if f.fu > 0.0 && (!uses_rotation || f.tw > 0.0) {
             return Ok(());
         }
@@ -651,7 +505,7 @@ impl Scene {
                 "contact.model = \"lfdem\": that code evaluates lubrication at xi + delta: set hydro.regularisation = \"shift\"".into()
             );
         }
-        if self.has_friction() && self.friction.tau_t > 0.0 {
+        if self.contact_params().has_friction() && self.friction.tau_t > 0.0 {
             return bad(format!("friction.tau_t = {}: contact.model = \"lfdem\" has no separate tangential dashpot (that code refuses one with lubrication: its tangential in-contact resistance is the pair's log(1/delta) blocks); set friction.tau_t = 0", self.friction.tau_t));
         }
         if c.cohesion > 0.0 {
@@ -710,7 +564,7 @@ mod tests {
         let s = Scene::from_toml("", &["hydro.lubrication=squeeze".into(), "contact.kn=2e3".into()], "x").unwrap();
         assert_eq!(s.hydro.lubrication, Lubrication::Squeeze);
         assert_eq!(s.contact.kn, 2e3);
-        assert!(!s.needs_rotation());
+        assert!(!s.model_params().needs_rotation());
         let e = Scene::from_toml("[hydro]\nxi_mx = 0.3\n", &[], "bad.toml").unwrap_err().to_string();
         assert!(e.contains("xi_mx") && e.contains("bad.toml"), "{e}");
         let e = Scene::from_toml("[hydro]\ndelta = -1\n", &[], "bad.toml").unwrap_err().to_string();

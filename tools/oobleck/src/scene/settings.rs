@@ -299,7 +299,12 @@ mod tests {
     use super::*;
     use crate::assembly::ordering::FillOrdering;
     use crate::assembly::{FactorPrecision, SolverMethod};
-    use crate::scene::{ContactModel, ControlMode, Integrator, Lubrication, OneBody, Regularisation, Scene};
+    use crate::contact::ContactModel;
+    use crate::integrate::Integrator;
+    use crate::lubrication::{Lubrication, Regularisation};
+    use crate::onebody::OneBody;
+    use crate::protocol::ControlMode;
+    use crate::scene::Scene;
     use oobleck_formats::UnitSystem;
 
     /// The keys of the table are exactly those of the scene structs, once each.
