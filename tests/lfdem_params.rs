@@ -5,8 +5,8 @@
 
 use oobleck::contact::ContactModel;
 use oobleck::lubrication::Lubrication;
-use oobleck::scene::Scene;
 use oobleck_e2e::{binary, workspace_root};
+use oobleck_scene::Scene;
 use std::process::Command;
 
 #[test]

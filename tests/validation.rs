@@ -96,12 +96,12 @@ fn print_scene_prints_the_resolved_scene() {
         .unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let text = String::from_utf8(out.stdout).unwrap();
-    let printed = oobleck::scene::Scene::from_toml(&text, &[], "printed").unwrap();
+    let printed = oobleck_scene::Scene::from_toml(&text, &[], "printed").unwrap();
     assert_eq!(printed.time.strain, 0.7);
     assert_eq!(printed.contact.kn, 3000.0);
     assert_eq!(printed.hydro.xi_max, 0.3);
     let expected =
-        oobleck::scene::Scene::from_toml("[time]\nstrain = 0.7\n\n[contact]\nkn = 3000\n", &["hydro.xi_max=0.3".into()], "x").unwrap();
+        oobleck_scene::Scene::from_toml("[time]\nstrain = 0.7\n\n[contact]\nkn = 3000\n", &["hydro.xi_max=0.3".into()], "x").unwrap();
     assert_eq!(printed, expected);
     let out = std::process::Command::new(oobleck_e2e::binary("oobleck-shear"))
         .args(["--print-scene", "--set", "hydro.delta=-1"])

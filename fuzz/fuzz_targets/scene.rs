@@ -3,7 +3,7 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use oobleck::scene::Scene;
+use oobleck_scene::Scene;
 
 fuzz_target!(|data: &[u8]| {
     let text = String::from_utf8_lossy(data);

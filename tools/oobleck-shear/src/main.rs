@@ -3,13 +3,13 @@
 //!
 //! A thin binary: parses arguments, reads the scene and the packing, calls
 //! [`oobleck_run::run_shear`] and reports; `--from-lfdem-params` translates a parameter
-//! file of the C++ LF-DEM code into a scene instead ([`oobleck::lfdem_params`]).
+//! file of the C++ LF-DEM code into a scene instead ([`oobleck_scene::lfdem_params`]).
 
 use anyhow::{bail, Context, Result};
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
-use oobleck::scene::{settings::default_scene_toml, Scene};
 use oobleck_formats::{read_packing, Provenance};
+use oobleck_scene::{settings::default_scene_toml, Scene};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
@@ -249,10 +249,10 @@ fn run() -> Result<()> {
 }
 
 /// `--from-lfdem-params`: translate an LF-DEM parameter file into a scene
-/// ([`oobleck::lfdem_params`]) and write it to `out` atomically, or to stdout.
+/// ([`oobleck_scene::lfdem_params`]) and write it to `out` atomically, or to stdout.
 fn translate_lfdem(params: &std::path::Path, out: Option<&std::path::Path>) -> Result<()> {
     let text = std::fs::read_to_string(params).with_context(|| format!("cannot read the LF-DEM parameter file {}", params.display()))?;
-    let scene = oobleck::lfdem_params::translate(&text, &params.display().to_string())?;
+    let scene = oobleck_scene::lfdem_params::translate(&text, &params.display().to_string())?;
     match out {
         Some(path) => {
             oobleck_formats::write_atomically(path, |tmp| {

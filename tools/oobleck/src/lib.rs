@@ -32,13 +32,10 @@ pub mod brownian;
 pub mod contact;
 pub mod fault;
 pub mod integrate;
-pub mod lfdem_params;
 pub mod lubrication;
 pub mod onebody;
 pub mod protocol;
 pub mod repulsion;
-pub mod scene;
-pub mod scene_suggest;
 pub mod stress;
 
 pub use integrate::SimParams;

@@ -17,11 +17,11 @@
 use crate::checkpoint::{bits, from_bits, Checkpoint};
 use oobleck::fault::Fault;
 use oobleck::integrate::{ResumeError, Simulation, Snapshot, StepError};
-use oobleck::scene::Scene;
 use oobleck::stress::{stress_from_stresslets, Rheology, StressletSums};
 use oobleck_formats::schema::{interaction_columns, normal_part_indices, series_columns, InteractionRow, SeriesRow, Split, RUN_OUTPUTS};
 use oobleck_formats::{FrameRef, FramesWriter, IoError, PackingFile, Provenance, TableWriter};
 use oobleck_geometry::Vec3;
+use oobleck_scene::Scene;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use thiserror::Error;
@@ -54,7 +54,7 @@ pub enum RunError {
     Checkpoint(String),
     /// The scene cannot be used with this packing.
     #[error(transparent)]
-    Scene(#[from] oobleck::scene::SceneError),
+    Scene(#[from] oobleck_scene::SceneError),
     /// The output directory holds another run's outputs.
     #[error("{}: the directory holds the outputs of another run ({}); choose another --out, or pass --force to replace them", dir.display(), found.join(", "))]
     OutDirInUse { dir: PathBuf, found: Vec<String> },
@@ -516,8 +516,8 @@ fn adapt_stiffness(sim: &mut Simulation, scene: &Scene, avg: &IntervalAverage) {
         }
     };
     let (kn, kt) = sim.stiffness();
-    let kn = rule(kn, avg.max_overlap, scene.contact.overlap_target).min(oobleck::scene::STIFFNESS_MAX);
-    let kt = if kt > 0.0 { rule(kt, avg.max_stretch, scene.contact.stretch_target).min(oobleck::scene::STIFFNESS_MAX) } else { kt };
+    let kn = rule(kn, avg.max_overlap, scene.contact.overlap_target).min(oobleck_scene::STIFFNESS_MAX);
+    let kt = if kt > 0.0 { rule(kt, avg.max_stretch, scene.contact.stretch_target).min(oobleck_scene::STIFFNESS_MAX) } else { kt };
     sim.set_stiffness(kn, kt);
 }
 

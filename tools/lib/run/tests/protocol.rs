@@ -4,8 +4,8 @@ use oobleck::assembly::Drive;
 use oobleck::contact::ContactModel;
 use oobleck::integrate::Simulation;
 use oobleck::protocol::{ControlMode, ControlStep};
-use oobleck::scene::Scene;
 use oobleck_formats::{read_packing, read_table, Provenance};
+use oobleck_scene::Scene;
 
 /// Shear forward by `strain`, then back: the largest distance of a particle from its start,
 /// and its largest non-affine excursion at the turning point.

@@ -4,9 +4,9 @@
 //! row is finite, overlaps stay small, and the conservation of particles and volume
 //! fraction holds through the Lees-Edwards wrapping.
 
-use oobleck::scene::Scene;
 use oobleck_formats::{read_packing, read_table, Provenance};
 use oobleck_packing::{generate, PackSpec};
+use oobleck_scene::Scene;
 
 fn run_scene(phi: f64) {
     let path = format!("{}/../../../data/scenes/frictionless-phi{phi:.2}.toml", env!("CARGO_MANIFEST_DIR"));

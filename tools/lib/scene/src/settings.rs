@@ -1,7 +1,7 @@
 //! The table of scene settings: every key of a scene with its meaning, unit, allowed range
 //! and choices, stated once. From it come the documented default scene
 //! (`oobleck-shear --print-scene`, [`default_scene_toml`]), the range checks of
-//! [`super::Scene::validate`] and the scene reference `docs/scene.md`
+//! [`crate::Scene::validate`] and the scene reference `docs/scene.md`
 //! ([`reference_markdown`]). The default values are not restated here: they are those of
 //! `Scene::default()`, printed from it.
 //!
@@ -180,9 +180,9 @@ pub(crate) fn in_range(value: f64, range: &str, tree: &toml::Table) -> Option<bo
 }
 
 /// The text of a setting's documentation, with the values of the constants it names
-/// (`{auto_direct_max}`: [`crate::assembly::balance::AUTO_DIRECT_MAX_PARTICLES`]).
+/// (`{auto_direct_max}`: [`oobleck::assembly::balance::AUTO_DIRECT_MAX_PARTICLES`]).
 pub fn doc_text(s: &Setting) -> String {
-    s.doc.replace("{auto_direct_max}", &crate::assembly::balance::AUTO_DIRECT_MAX_PARTICLES.to_string())
+    s.doc.replace("{auto_direct_max}", &oobleck::assembly::balance::AUTO_DIRECT_MAX_PARTICLES.to_string())
 }
 
 /// Wrap `text` into lines of at most `width` characters (words are not split).
@@ -236,7 +236,7 @@ fn value_text(tree: &toml::Table, key: &str) -> String {
 /// choices, range, unit) and its value in `Scene::default()`; what
 /// `oobleck-shear --print-scene` prints.
 pub fn default_scene_toml() -> String {
-    let tree = toml::Table::try_from(super::Scene::default()).expect("the default scene serialises to a table");
+    let tree = toml::Table::try_from(crate::Scene::default()).expect("the default scene serialises to a table");
     let mut out = String::from(HEADER);
     let mut section = "";
     for s in SETTINGS {
@@ -262,7 +262,7 @@ pub fn default_scene_toml() -> String {
 /// The scene reference of `docs/scene.md`: one table per section with key, default,
 /// choices or range, unit and meaning.
 pub fn reference_markdown() -> String {
-    let tree = toml::Table::try_from(super::Scene::default()).expect("the default scene serialises to a table");
+    let tree = toml::Table::try_from(crate::Scene::default()).expect("the default scene serialises to a table");
     let mut out = String::from(
         "# Scene reference\n\n\
          Every setting of an `oobleck-shear` scene (TOML; `--set section.key=value` overrides one).\n\
@@ -297,14 +297,14 @@ pub fn reference_markdown() -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::assembly::ordering::FillOrdering;
-    use crate::assembly::{FactorPrecision, SolverMethod};
-    use crate::contact::ContactModel;
-    use crate::integrate::Integrator;
-    use crate::lubrication::{Lubrication, Regularisation};
-    use crate::onebody::OneBody;
-    use crate::protocol::ControlMode;
-    use crate::scene::Scene;
+    use crate::Scene;
+    use oobleck::assembly::ordering::FillOrdering;
+    use oobleck::assembly::{FactorPrecision, SolverMethod};
+    use oobleck::contact::ContactModel;
+    use oobleck::integrate::Integrator;
+    use oobleck::lubrication::{Lubrication, Regularisation};
+    use oobleck::onebody::OneBody;
+    use oobleck::protocol::ControlMode;
     use oobleck_formats::UnitSystem;
 
     /// The keys of the table are exactly those of the scene structs, once each.
@@ -442,7 +442,7 @@ mod tests {
     /// `docs/scene.md` is the generated reference (`OOBLECK_BLESS=1` rewrites it).
     #[test]
     fn scene_reference_in_docs_is_current() {
-        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../docs/scene.md");
+        let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../../docs/scene.md");
         let want = reference_markdown();
         if std::env::var_os("OOBLECK_BLESS").is_some() {
             std::fs::write(&path, &want).unwrap();

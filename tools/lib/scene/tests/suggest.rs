@@ -1,7 +1,7 @@
 //! Unknown scene keys, sections and values are rejected with the nearest valid name and,
 //! for the scene text, the line and column.
 
-use oobleck::scene::Scene;
+use oobleck_scene::Scene;
 
 fn err(text: &str, sets: &[&str]) -> String {
     let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
@@ -66,7 +66,7 @@ fn valid_scenes_still_parse() {
     assert_eq!(s.time.strain, 2.0);
     let mut parsed = 0;
     for dir in ["data/scenes", "pipelines/scenes"] {
-        for entry in std::fs::read_dir(format!("{}/../../{dir}", env!("CARGO_MANIFEST_DIR"))).unwrap() {
+        for entry in std::fs::read_dir(format!("{}/../../../{dir}", env!("CARGO_MANIFEST_DIR"))).unwrap() {
             let p = entry.unwrap().path();
             if p.extension().is_some_and(|e| e == "toml") {
                 let text = std::fs::read_to_string(&p).unwrap();

@@ -3,15 +3,15 @@
 //! ([`Scene::control_params`]). Every quantity the physics takes from a scene is derived
 //! here, once.
 
-use super::Scene;
-use crate::assembly::ModelParams;
-use crate::brownian::BrownianParams;
-use crate::contact::ContactParams;
-use crate::integrate::{SimParams, StepParams};
-use crate::lubrication::LubricationParams;
-use crate::onebody::OneBodyParams;
-use crate::protocol::{ControlMode, ControlParams};
-use crate::repulsion::Repulsion;
+use crate::Scene;
+use oobleck::assembly::ModelParams;
+use oobleck::brownian::BrownianParams;
+use oobleck::contact::ContactParams;
+use oobleck::integrate::{SimParams, StepParams};
+use oobleck::lubrication::LubricationParams;
+use oobleck::onebody::OneBodyParams;
+use oobleck::protocol::{ControlMode, ControlParams};
+use oobleck::repulsion::Repulsion;
 use oobleck_formats::UnitSystem;
 
 impl Scene {

@@ -12,19 +12,18 @@
 //! forces in `F0 = 6 pi eta0 a^2 gamma_dot`, stiffnesses in `F0 / a`. The other unit
 //! systems ([`UnitSystem`]) take a force that does not depend on the shear rate as the
 //! unit: the repulsion, the critical load, or the thermal force `kT/a` (Brownian runs,
-//! [`crate::brownian`]).
+//! [`oobleck::brownian`]).
 
 use serde::{Deserialize, Serialize};
 use thiserror::Error;
 
-mod physics;
-pub mod settings;
-use crate::assembly::{SolverMethod, SolverParams};
-use crate::contact::{ContactModel, ContactParams, FrictionParams};
-use crate::integrate::{Integrator, StepParams};
-use crate::lubrication::{Lubrication, LubricationParams, Regularisation};
-use crate::onebody::{OneBody, OneBodyFactors, OneBodyParams};
-use crate::protocol::{ControlMode, ControlStep};
+use crate::settings;
+use oobleck::assembly::{SolverMethod, SolverParams};
+use oobleck::contact::{ContactModel, ContactParams, FrictionParams};
+use oobleck::integrate::{Integrator, StepParams};
+use oobleck::lubrication::{Lubrication, LubricationParams, Regularisation};
+use oobleck::onebody::{OneBody, OneBodyFactors, OneBodyParams};
+use oobleck::protocol::{ControlMode, ControlStep};
 use oobleck_formats::UnitSystem;
 
 /// Largest spring stiffness a scene or the adaptation may set, force per a.
@@ -210,11 +209,11 @@ pub struct NeighbourScene {
 
 impl Default for NeighbourScene {
     fn default() -> Self {
-        NeighbourScene { skin: crate::integrate::SimParams::default().skin }
+        NeighbourScene { skin: oobleck::integrate::SimParams::default().skin }
     }
 }
 
-/// Brownian forces (thermal fluctuations), off by default; see [`crate::brownian`].
+/// Brownian forces (thermal fluctuations), off by default; see [`oobleck::brownian`].
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields, default)]
 pub struct BrownianScene {
@@ -305,12 +304,12 @@ impl Scene {
     pub fn from_toml(text: &str, overrides: &[String], file: &str) -> Result<Scene, SceneError> {
         let mut tree: toml::Table =
             text.parse().map_err(|e: toml::de::Error| SceneError::Parse { file: file.into(), message: e.to_string() })?;
-        crate::scene_suggest::check_keys(&tree, text, overrides, file)?;
+        crate::suggest::check_keys(&tree, text, overrides, file)?;
         for ov in overrides {
             apply_override(&mut tree, ov)?;
         }
         let scene: Scene = Scene::deserialize(toml::Value::Table(tree))
-            .map_err(|e| SceneError::Parse { file: file.into(), message: crate::scene_suggest::annotate(&e.to_string()) })?;
+            .map_err(|e| SceneError::Parse { file: file.into(), message: crate::suggest::annotate(&e.to_string()) })?;
         scene.validate(file)?;
         Ok(scene)
     }

@@ -10,7 +10,7 @@
 //! [`max_distance`] of the word; otherwise the message lists the valid
 //! names. A key that is valid in another section says so.
 
-use crate::scene::{Scene, SceneError};
+use crate::{Scene, SceneError};
 
 /// Levenshtein distance (insertions, deletions, substitutions, each 1) between two
 /// strings, counted in characters.

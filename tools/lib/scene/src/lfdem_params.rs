@@ -61,12 +61,12 @@
 //! parameter and why: unknown keys, known keys with no oobleck counterpart (listed by name),
 //! unit suffixes other than `h` where the value matters, values outside oobleck's ranges.
 
-use crate::contact::ContactModel;
-use crate::integrate::Integrator;
-use crate::lubrication::{Lubrication, Regularisation};
-use crate::onebody::OneBody;
-use crate::protocol::ControlMode;
-use crate::scene::{Scene, SceneError};
+use crate::{Scene, SceneError};
+use oobleck::contact::ContactModel;
+use oobleck::integrate::Integrator;
+use oobleck::lubrication::{Lubrication, Regularisation};
+use oobleck::onebody::OneBody;
+use oobleck::protocol::ControlMode;
 use oobleck_formats::UnitSystem;
 use std::collections::{BTreeMap, BTreeSet};
 use std::fmt;
@@ -557,9 +557,8 @@ pub fn parse(text: &str, file: &str) -> Result<LfdemParams, LfdemParamsError> {
             });
         };
         let Some((name, kind, _)) = key_info(key) else {
-            let hint = crate::scene_suggest::nearest(key, KEYS.iter().map(|(k, _, _)| *k))
-                .map(|n| format!("; did you mean `{n}`?"))
-                .unwrap_or_default();
+            let hint =
+                crate::suggest::nearest(key, KEYS.iter().map(|(k, _, _)| *k)).map(|n| format!("; did you mean `{n}`?")).unwrap_or_default();
             return Err(LfdemParamsError::UnknownKey { file: file.into(), line: st.line, key: key.into(), hint });
         };
         if value.is_empty() && kind != Kind::Text {
@@ -1198,11 +1197,11 @@ fn without_effect(t: &mut Translator) {
     }
 }
 
-/// The order of sections and keys of the settings table ([`crate::scene::settings::SETTINGS`]),
+/// The order of sections and keys of the settings table ([`crate::settings::SETTINGS`]),
 /// for a readable output.
 fn default_order() -> Vec<(String, Vec<String>)> {
     let mut order: Vec<(String, Vec<String>)> = Vec::new();
-    for s in crate::scene::settings::SETTINGS {
+    for s in crate::settings::SETTINGS {
         let (section, key) = s.key.split_once('.').expect("settings are section.key");
         match order.last_mut() {
             Some((last, keys)) if last == section => keys.push(key.to_string()),
@@ -1249,7 +1248,7 @@ fn header(t: &Translator, file: &str) -> String {
     let mut h = format!(
         "# oobleck-shear scene translated from the LF-DEM parameter file {file}\n\
          # (the C++ code ryseto/LF_DEM, parameters and defaults as read at its commit {LFDEM_COMMIT};\n\
-         # oobleck::lfdem_params). It assumes a rate-controlled run in hydrodynamic units,\n\
+         # oobleck_scene::lfdem_params). It assumes a rate-controlled run in hydrodynamic units,\n\
          # `LF_DEM -r 1h CONF PARAMS`: forces in F0 = 6 pi eta0 a^2 gamma_dot, times in 1/gamma_dot\n\
          # (so a time is a strain). Rerun the scene on that code's configuration with:\n\
          #   oobleck-pack --from-lfdem CONF.dat -o pack.h5\n\
@@ -1299,8 +1298,8 @@ fn check(t: &Translator, text: &str, file: &str) -> Result<Scene, LfdemParamsErr
 mod tests {
     use super::*;
 
-    const FRICTIONLESS: &str = include_str!("../../../data/reference/lfdem/params_frictionless.txt");
-    const FRICTIONAL: &str = include_str!("../../../data/reference/lfdem/params_frictional.txt");
+    const FRICTIONLESS: &str = include_str!("../../../../data/reference/lfdem/params_frictionless.txt");
+    const FRICTIONAL: &str = include_str!("../../../../data/reference/lfdem/params_frictional.txt");
 
     /// Translate and parse back.
     fn scene_of(text: &str) -> (String, Scene) {
