@@ -1,5 +1,5 @@
 //! Numerical failure end to end: a fault injected into the force balance of a chosen step
-//! (`OOBLECK_INJECT_FAULT`, see `oobleck::fault`) makes oobleck-shear stop with a
+//! (`OOBLECK_INJECT_FAULT`, see `oobleck_run::fault`) makes oobleck-shear stop with a
 //! diagnostic naming the step, the strain and the cause, exit non-zero, and leave the last
 //! good state and the outputs written so far readable, with nothing that looks complete.
 
@@ -23,7 +23,7 @@ fn sets(strain: &str) -> Vec<String> {
 fn failed_run(pack: &Path, run: &Path, fault: &str, cause: &str) -> f64 {
     let s = sets("0.2");
     let s: Vec<&str> = s.iter().map(String::as_str).collect();
-    let out = shear_command(pack, run, &s).env(oobleck::fault::ENV_VAR, fault).output().unwrap();
+    let out = shear_command(pack, run, &s).env(oobleck_run::fault::ENV_VAR, fault).output().unwrap();
     let msg = String::from_utf8_lossy(&out.stderr);
     assert_eq!(out.status.code(), Some(1), "a numerical failure exits with status 1: {msg}");
     // the diagnostic: step, strain, cause, where the last good state is
@@ -105,9 +105,11 @@ fn malformed_fault_is_rejected() {
     let dir = tempfile::tempdir().unwrap();
     let pack = dir.path().join("p.h5");
     make_packing(&pack, 60, 0.45, 3);
-    let out =
-        shear_command(&pack, &dir.path().join("run"), &["time.strain=0.01"]).env(oobleck::fault::ENV_VAR, "cholesky@ten").output().unwrap();
+    let out = shear_command(&pack, &dir.path().join("run"), &["time.strain=0.01"])
+        .env(oobleck_run::fault::ENV_VAR, "cholesky@ten")
+        .output()
+        .unwrap();
     assert_eq!(out.status.code(), Some(2), "bad input");
     let msg = String::from_utf8_lossy(&out.stderr);
-    assert!(msg.contains(oobleck::fault::ENV_VAR) && msg.contains("factorisation") && msg.contains("nan"), "{msg}");
+    assert!(msg.contains(oobleck_run::fault::ENV_VAR) && msg.contains("factorisation") && msg.contains("nan"), "{msg}");
 }

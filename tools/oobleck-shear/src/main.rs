@@ -96,7 +96,7 @@ fn exit_status(e: &anyhow::Error) -> i32 {
 
 /// Exit statuses: 0 done, 1 numerical trouble or a failure writing the outputs, 2 bad
 /// input, 130 stopped by SIGINT and 143 by SIGTERM (resumable).
-/// The environment variable `OOBLECK_INJECT_FAULT` (tests only, see `oobleck::fault`)
+/// The environment variable `OOBLECK_INJECT_FAULT` (tests only, see `oobleck_run::fault`)
 /// makes the force balance of a chosen step fail.
 fn main() {
     if let Err(e) = run() {
@@ -138,12 +138,12 @@ fn run() -> Result<()> {
     if let Some(params) = &args.from_lfdem_params {
         return translate_lfdem(params, args.scene_out.as_deref());
     }
-    // a deliberate fault for tests of the failure path (oobleck::fault)
-    let fault = oobleck::fault::from_env()?;
+    // a deliberate fault for tests of the failure path (oobleck_run::fault)
+    let fault = oobleck_run::fault::from_env()?;
     if let Some(fault) = fault {
         eprintln!(
             "oobleck-shear: warning: {} is set: a {:?} fault will be injected at step {}",
-            oobleck::fault::ENV_VAR,
+            oobleck_run::fault::ENV_VAR,
             fault.kind,
             fault.step
         );

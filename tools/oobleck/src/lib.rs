@@ -10,21 +10,26 @@
 //! units of the smallest particle radius `a`; in rate control forces are in units
 //! of `F0 = 6 pi eta0 a^2 gamma_dot`, times in `1/gamma_dot`.
 //!
-//! The box, the particles and the neighbour search are in `oobleck-geometry`; the files
-//! (H5MD packings and frames, Parquet tables, provenance, schemas, units) in `oobleck-formats`;
-//! the run loop, checkpoints and stop requests in `oobleck-run`.
+//! Every module takes its own parameters as plain data, with their defaults beside them
+//! (`LubricationParams`, `OneBodyParams`, `ContactParams`, `ModelParams`, `StepParams`,
+//! `ControlParams`; [`SimParams`] gathers what a [`integrate::Simulation`] is set up from),
+//! and the physical choices are enums of the module they configure, with the serde names
+//! a scene uses. The physics reads no files and no process state: the scene and its
+//! conversion into these parameters are in `oobleck-scene`; the box, the particles and the
+//! neighbour search in `oobleck-geometry`; the files in `oobleck-formats`; the run loop,
+//! checkpoints, stop requests and the fault read from the environment in `oobleck-run`.
 //! Modules mirror the physics:
-//! - [`lubrication`]: two-sphere near-field resistance functions and pair blocks;
-//! - [`onebody`]: isolated-sphere drag and the Einstein stresslet;
+//! - [`lubrication`]: two-sphere near-field resistance functions and pair blocks, the
+//!   level kept and the regularisation of the gap;
+//! - [`onebody`]: isolated-sphere drag and the Einstein stresslet, and their scaled models;
 //! - [`contact`]: contact springs and dashpots, cohesion, sliding and rolling friction;
 //! - [`repulsion`]: electrostatic double-layer repulsion;
 //! - [`brownian`]: Brownian forces (thermal noise through the Cholesky factor, midpoint drift);
-//! - [`assembly`]: the sparse resistance matrix, its Cholesky solve, the force balance;
-//! - [`integrate`]: time stepping under Lees-Edwards shear;
+//! - [`assembly`]: the sparse resistance matrix, its Cholesky solve, the force balance and
+//!   the parameters of its model and solver;
+//! - [`integrate`]: time stepping under Lees-Edwards shear and its step rules;
 //! - [`stress`]: stresslets and rheological functions;
-//! - [`protocol`]: what a run imposes over its course (steps, reversal);
-//! - [`scene`]: the run configuration ([`scene_suggest`]: nearest names for unknown keys);
-//! - [`lfdem_params`]: parameter files of the C++ LF-DEM code translated into scenes;
+//! - [`protocol`]: what a run imposes over its course (rate or stress, steps, reversal);
 //! - [`fault`]: deliberate numerical faults, for tests of the failure path.
 
 pub mod assembly;

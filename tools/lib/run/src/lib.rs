@@ -6,9 +6,12 @@
 //!
 //! - [`shear`]: the run loop, fresh ([`run_shear`]) or resumed ([`resume_shear`]);
 //! - [`checkpoint`]: the complete state needed to continue a run bit for bit;
+//! - [`fault`]: the deliberate fault a process asks for through its environment (tests of
+//!   the failure path);
 //! - [`interrupt`]: SIGINT and SIGTERM as stop requests polled by the loop.
 
 pub mod checkpoint;
+pub mod fault;
 pub mod interrupt;
 pub mod shear;
 

@@ -231,7 +231,7 @@ impl ForceBalance {
 
     /// Factorise the assembled matrix in double precision; the solves of this configuration
     /// are then direct, and [`ForceBalance::brownian_force`] may draw from the factor.
-    /// Needs the direct method (scenes with Brownian forces resolve `auto` to it).
+    /// Needs the direct method (with Brownian forces [`BalanceModel::new`] resolves `auto` to it).
     pub fn factorize_exact(&mut self) -> Result<(), BalanceError> {
         self.strategy.factorize_exact(self.assembly.operator())
     }

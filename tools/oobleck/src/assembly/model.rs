@@ -68,8 +68,8 @@ pub struct BalanceModel {
     /// How the system is solved.
     pub solver: SolverParams,
     /// Constant external force on each particle (e.g. two spheres pressed together), force
-    /// units (`F0 = 6 pi eta0 a^2 gamma_dot` in rate units, else the scene's force unit);
-    /// empty = none, else one per particle. Not set by any scene: a library input.
+    /// units (`F0 = 6 pi eta0 a^2 gamma_dot` in rate units, else the unit system's force unit);
+    /// empty = none, else one per particle. Not in [`ModelParams`]: a library input.
     pub external_force: Vec<Vec3>,
     /// How the pair stresslets are written (traceless, or the C++ LF-DEM code's way).
     pub stresslet_convention: StressletConvention,
