@@ -266,9 +266,9 @@ pub fn reference_markdown() -> String {
     let mut out = String::from(
         "# Scene reference\n\n\
          Every setting of an `oobleck-shear` scene (TOML; `--set section.key=value` overrides one).\n\
-         Generated from the settings table of the `oobleck` crate (`scene/settings.rs`), from which\n\
+         Generated from the settings table of the `oobleck-scene` crate (`settings.rs`), from which\n\
          `oobleck-shear --print-scene` and the range checks come too; a test keeps this file current\n\
-         (`OOBLECK_BLESS=1 cargo test -p oobleck --lib scene` rewrites it).\n\n\
+         (`OOBLECK_BLESS=1 cargo test -p oobleck-scene --lib scene` rewrites it).\n\n\
          Lengths are in the smallest radius a; \"force\", \"time\" and \"stress\" are the units of\n\
          `control.units` (docs/formats.md, \"Units\"). Ranges: `(` `)` open, `[` `]` closed ends.\n",
     );
@@ -448,6 +448,6 @@ mod tests {
             std::fs::write(&path, &want).unwrap();
         }
         let have = std::fs::read_to_string(&path).unwrap_or_default();
-        assert!(have == want, "docs/scene.md is stale: rerun with OOBLECK_BLESS=1 cargo test -p oobleck --lib scene");
+        assert!(have == want, "docs/scene.md is stale: rerun with OOBLECK_BLESS=1 cargo test -p oobleck-scene --lib scene");
     }
 }
