@@ -6,7 +6,10 @@
 //! no copies of a scene. Every setting's meaning, unit and range is stated once, in
 //! [`settings::SETTINGS`], from which the documented default scene (`oobleck-shear
 //! --print-scene`), the range checks and `docs/scene.md` are generated; the defaults are
-//! those of `Scene::default()`.
+//! those of `Scene::default()`. A section that is exactly a physics parameter set is that
+//! type (`[solver]`: [`SolverParams`], `[friction]`: [`FrictionParams`]); the others take the
+//! defaults of their physical fields from the physics types (`LubricationParams`,
+//! `OneBodyParams`, `ContactParams`, `StepParams`, ...), so each default is stated once.
 //!
 //! Units (rate control): lengths in the smallest radius `a`, time in `1/gamma_dot`,
 //! forces in `F0 = 6 pi eta0 a^2 gamma_dot`, stiffnesses in `F0 / a`. The other unit
