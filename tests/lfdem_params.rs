@@ -3,8 +3,10 @@
 //! The parameter files are the copies in `data/reference/lfdem/` (a fresh clone has no
 //! `/work/shared`).
 
-use oobleck::scene::{ContactModel, Lubrication, Scene};
+use oobleck::contact::ContactModel;
+use oobleck::lubrication::Lubrication;
 use oobleck_e2e::{binary, workspace_root};
+use oobleck_scene::Scene;
 use std::process::Command;
 
 #[test]

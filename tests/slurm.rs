@@ -44,7 +44,7 @@ fn a_task_stopped_by_the_time_limit_signal_is_requeued_and_resumes_to_the_same_e
     std::fs::write(&list, format!("# out\tscene\tpacking\n{}\t{}\t{}\n", out.display(), scene.display(), pack.display())).unwrap();
 
     // first start: stopped by SIGTERM once the run has written its first series row
-    let mut child = task(&list, &fake_bin).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
+    let child = task(&list, &fake_bin).stdout(Stdio::piped()).stderr(Stdio::piped()).spawn().unwrap();
     let t0 = Instant::now();
     let parts = oobleck_formats::parts_dir_for(&out.join("series.parquet"));
     while !parts.is_dir() || std::fs::read_dir(&parts).unwrap().count() == 0 {

@@ -3,13 +3,13 @@
 //!
 //! A thin binary: parses arguments, reads the scene and the packing, calls
 //! [`oobleck_run::run_shear`] and reports; `--from-lfdem-params` translates a parameter
-//! file of the C++ LF-DEM code into a scene instead ([`oobleck::lfdem_params`]).
+//! file of the C++ LF-DEM code into a scene instead ([`oobleck_scene::lfdem_params`]).
 
 use anyhow::{bail, Context, Result};
 use clap::Parser;
 use indicatif::{ProgressBar, ProgressStyle};
-use oobleck::scene::{settings::default_scene_toml, Scene};
 use oobleck_formats::{read_packing, Provenance};
+use oobleck_scene::{settings::default_scene_toml, Scene};
 use std::io::IsTerminal;
 use std::path::PathBuf;
 
@@ -96,7 +96,7 @@ fn exit_status(e: &anyhow::Error) -> i32 {
 
 /// Exit statuses: 0 done, 1 numerical trouble or a failure writing the outputs, 2 bad
 /// input, 130 stopped by SIGINT and 143 by SIGTERM (resumable).
-/// The environment variable `OOBLECK_INJECT_FAULT` (tests only, see `oobleck::fault`)
+/// The environment variable `OOBLECK_INJECT_FAULT` (tests only, see `oobleck_run::fault`)
 /// makes the force balance of a chosen step fail.
 fn main() {
     if let Err(e) = run() {
@@ -138,12 +138,12 @@ fn run() -> Result<()> {
     if let Some(params) = &args.from_lfdem_params {
         return translate_lfdem(params, args.scene_out.as_deref());
     }
-    // a deliberate fault for tests of the failure path (oobleck::fault)
-    let fault = oobleck::fault::from_env()?;
+    // a deliberate fault for tests of the failure path (oobleck_run::fault)
+    let fault = oobleck_run::fault::from_env()?;
     if let Some(fault) = fault {
         eprintln!(
             "oobleck-shear: warning: {} is set: a {:?} fault will be injected at step {}",
-            oobleck::fault::ENV_VAR,
+            oobleck_run::fault::ENV_VAR,
             fault.kind,
             fault.step
         );
@@ -249,10 +249,10 @@ fn run() -> Result<()> {
 }
 
 /// `--from-lfdem-params`: translate an LF-DEM parameter file into a scene
-/// ([`oobleck::lfdem_params`]) and write it to `out` atomically, or to stdout.
+/// ([`oobleck_scene::lfdem_params`]) and write it to `out` atomically, or to stdout.
 fn translate_lfdem(params: &std::path::Path, out: Option<&std::path::Path>) -> Result<()> {
     let text = std::fs::read_to_string(params).with_context(|| format!("cannot read the LF-DEM parameter file {}", params.display()))?;
-    let scene = oobleck::lfdem_params::translate(&text, &params.display().to_string())?;
+    let scene = oobleck_scene::lfdem_params::translate(&text, &params.display().to_string())?;
     match out {
         Some(path) => {
             oobleck_formats::write_atomically(path, |tmp| {

@@ -4,7 +4,7 @@
 //! units of the smaller radius and of a).
 
 use oobleck::integrate::Simulation;
-use oobleck::scene::ContactScene;
+use oobleck_scene::ContactScene;
 
 /// Largest factor by which one adaptation changes a stiffness (up or down).
 const ADAPT_FACTOR_MAX: f64 = 2.0;
@@ -17,7 +17,7 @@ const ADAPT_SOFTEN_BELOW: f64 = 0.25;
 /// target, soften by a factor 2 when below [`ADAPT_SOFTEN_BELOW`] of it (softer springs cost
 /// nothing less in this solver but add overlap, so they are softened only when far too
 /// stiff), each change within a factor [`ADAPT_FACTOR_MAX`] and the result at most
-/// [`oobleck::scene::STIFFNESS_MAX`].
+/// [`oobleck_scene::STIFFNESS_MAX`].
 pub(crate) fn adapt_stiffness(sim: &mut Simulation, contact: &ContactScene, max_overlap: f64, max_stretch: f64) {
     let rule = |k: f64, largest: f64, target: f64| {
         let f = largest / target;
@@ -32,7 +32,7 @@ pub(crate) fn adapt_stiffness(sim: &mut Simulation, contact: &ContactScene, max_
         }
     };
     let (kn, kt) = sim.stiffness();
-    let kn = rule(kn, max_overlap, contact.overlap_target).min(oobleck::scene::STIFFNESS_MAX);
-    let kt = if kt > 0.0 { rule(kt, max_stretch, contact.stretch_target).min(oobleck::scene::STIFFNESS_MAX) } else { kt };
+    let kn = rule(kn, max_overlap, contact.overlap_target).min(oobleck_scene::STIFFNESS_MAX);
+    let kt = if kt > 0.0 { rule(kt, max_stretch, contact.stretch_target).min(oobleck_scene::STIFFNESS_MAX) } else { kt };
     sim.set_stiffness(kn, kt);
 }

@@ -19,7 +19,7 @@ use crate::output::{final_state, Outputs, Span};
 use crate::schedule::{reached, slack};
 use crate::{Progress, RunError, RunSummary};
 use oobleck::integrate::{Simulation, StepError};
-use oobleck::scene::Scene;
+use oobleck_scene::Scene;
 use std::path::Path;
 use std::time::Instant;
 
@@ -35,7 +35,7 @@ pub(crate) fn drive(
     mut progress: impl FnMut(Progress),
 ) -> Result<RunSummary, RunError> {
     let clock = Clock::start();
-    let protocol = oobleck::protocol::Schedule::new(scene);
+    let protocol = oobleck::protocol::Schedule::new(&scene.control_params());
     let mut output_seconds = 0.0;
     loop {
         let record_start_states = outputs.before_step(sim.strain());

@@ -11,11 +11,14 @@
 //! - `schedule`: strain schedules and the round-off slack of strain comparisons;
 //! - `adapt`: adaptation of the spring stiffnesses after each series interval;
 //! - [`checkpoint`]: the complete state needed to continue a run bit for bit;
+//! - [`fault`]: the deliberate fault a process asks for through its environment (tests of
+//!   the failure path);
 //! - [`interrupt`]: SIGINT and SIGTERM as stop requests polled by the loop.
 
 mod adapt;
 pub mod checkpoint;
 mod drive;
+pub mod fault;
 pub mod interrupt;
 mod output;
 mod schedule;

@@ -22,9 +22,9 @@ use crate::output::checkpoints::Checkpoints;
 use crate::output::{Outputs, RunFiles, Span, Start};
 use oobleck::fault::Fault;
 use oobleck::integrate::{ResumeError, Simulation, StepError};
-use oobleck::scene::Scene;
 use oobleck_formats::schema::RUN_OUTPUTS;
 use oobleck_formats::{IoError, PackingFile, Provenance};
+use oobleck_scene::Scene;
 use std::path::{Path, PathBuf};
 use thiserror::Error;
 
@@ -45,7 +45,7 @@ pub enum RunError {
     Checkpoint(String),
     /// The scene cannot be used with this packing.
     #[error(transparent)]
-    Scene(#[from] oobleck::scene::SceneError),
+    Scene(#[from] oobleck_scene::SceneError),
     /// The output directory holds another run's outputs.
     #[error("{}: the directory holds the outputs of another run ({}); choose another --out, or pass --force to replace them", dir.display(), found.join(", "))]
     OutDirInUse { dir: PathBuf, found: Vec<String> },
@@ -193,7 +193,7 @@ fn new_simulation(
     strain: f64,
     fault: Option<Fault>,
 ) -> Result<Simulation, RunError> {
-    let mut sim = Simulation::from_packing(scene.clone(), simbox, particles, strain).map_err(RunError::Setup)?;
+    let mut sim = Simulation::from_packing(scene.sim_params(), simbox, particles, strain).map_err(RunError::Setup)?;
     sim.set_fault(fault);
     Ok(sim)
 }
@@ -201,7 +201,7 @@ fn new_simulation(
 /// The simulation of a resumed run, from its checkpoint `c`.
 fn resumed_simulation(scene: &Scene, c: &Checkpoint, fault: Option<Fault>) -> Result<Simulation, RunError> {
     let state = c.resume_state().map_err(RunError::Checkpoint)?;
-    let mut sim = Simulation::resume(scene.clone(), c.simbox(), c.particles(), state).map_err(|e| match e {
+    let mut sim = Simulation::resume(scene.sim_params(), c.simbox(), c.particles(), state).map_err(|e| match e {
         ResumeError::Setup(e) => RunError::Setup(e),
         ResumeError::Checkpoint(e) => RunError::Checkpoint(e),
     })?;

@@ -12,8 +12,8 @@ use crate::checkpoint::{bits, encode_contacts, from_bits, Checkpoint, CHECKPOINT
 use crate::schedule::StrainSchedule;
 use crate::RunError;
 use oobleck::integrate::Simulation;
-use oobleck::scene::Scene;
 use oobleck_formats::SpeciesRow;
+use oobleck_scene::Scene;
 use std::path::PathBuf;
 
 /// The writer of `checkpoint.toml`.

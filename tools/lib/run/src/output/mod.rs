@@ -17,8 +17,8 @@ pub(crate) mod series;
 
 use crate::checkpoint::Checkpoint;
 use oobleck::integrate::{Simulation, StepReport};
-use oobleck::scene::Scene;
 use oobleck_formats::{IoError, Provenance, SpeciesRow};
+use oobleck_scene::Scene;
 use std::path::PathBuf;
 
 /// A file the run writes as it goes. The loop calls, for every step, [`before_step`]
