@@ -19,6 +19,7 @@ with h5py.File(f"{run}/frames.h5", "r") as f:
     edges = f["particles/all/box/edges/value"][()]
     steps = f["particles/all/position/step"][()]
     positions = f["particles/all/position/value"][()]
+    unwrapped = positions + np.einsum("fnk,fkd->fnd", f["particles/all/image/value"][()].astype(float), edges)
 t = pq.read_table(f"{run}/interactions.parquet").to_pydict()
 contacts = {}  # frame -> {(i, j): f_contact_normal}
 for k, i, j, s, fn in zip(t["frame"], t["i"], t["j"], t["contact_state"], t["f_contact_normal"]):
@@ -33,6 +34,7 @@ def lattice_ok(lx, ly, tilt, offset):
 
 
 no_contacts_seen = 0
+gsd_images = []
 with gsd.hoomd.open(gsd_path) as traj:
     assert len(traj) == frames
     for k, fr in enumerate(traj):
@@ -43,6 +45,11 @@ with gsd.hoomd.open(gsd_path) as traj:
         assert math.isclose(lx, edges[k, 0, 0], rel_tol=1e-6) and math.isclose(ly, edges[k, 1, 1], rel_tol=1e-6)
         assert xz == 0 and yz == 0
         assert lattice_ok(lx, ly, xy * ly, edges[k, 1, 0]), (k, xy * ly, edges[k, 1, 0])
+        # particles/image: position + image . cell is the unwrapped position less (lx, ly, lz)/2
+        cell = np.array([[lx, 0, 0], [xy * ly, ly, 0], [0, 0, lz]])
+        gsd_unwrapped = fr.particles.position + fr.particles.image @ cell
+        assert np.allclose(gsd_unwrapped, unwrapped[k] - 0.5 * np.array([lx, ly, lz]), atol=1e-3), k
+        gsd_images.append(fr.particles.image.copy())
         expected = contacts.get(k, {})
         assert fr.bonds.N == len(expected), (k, fr.bonds.N, len(expected))
         if fr.bonds.N == 0:
@@ -71,6 +78,7 @@ for k in range(frames):
     sep = d.particles.positions + 0.5 * np.array([lx, ly, lz]) - positions[k]
     frac = np.linalg.solve(cell[:, :3], sep.T).T
     assert np.allclose(frac, np.round(frac), atol=1e-4), "positions differ from the run's by lattice vectors only"
+    assert np.array_equal(d.particles["Periodic Image"], gsd_images[k]), "OVITO reads particles/image"
     bonds = d.particles.bonds
     nb = 0 if bonds is None else bonds.count
     assert nb == len(contacts.get(k, {}))

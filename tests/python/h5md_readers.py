@@ -57,7 +57,7 @@ with h5py.File(frames_path, "r") as f:
     assert pos["value"].attrs["oobleck_unit"].decode() == "a"
     assert pos["time"].attrs["oobleck_unit"].decode() == time_unit, pos["time"].attrs["oobleck_unit"]
     assert all_["velocity/value"].attrs["oobleck_unit"].decode() == velocity_unit
-    for element in ["velocity", "box/edges", "angular_velocity"]:
+    for element in ["velocity", "box/edges", "angular_velocity", "image"]:
         if element in all_:
             # linked step and time: the same HDF5 objects as position's
             assert all_[element]["step"] == pos["step"], element
@@ -70,6 +70,8 @@ with h5py.File(frames_path, "r") as f:
     edges = all_["box/edges/value"][()]
     strain = f["observables/strain/value"][()]
     ids = all_["id"][()]
+    images = all_["image/value"][()]
+    assert images.dtype.kind == "i" and images.shape == positions.shape
     n = positions.shape[1]
     assert sorted(ids.tolist()) == list(range(n)), "id is a permutation of the input's numbering"
     assert np.all(np.diff(steps) > 0) and np.all(np.diff(times) > 0)
@@ -83,11 +85,24 @@ for k in range(len(steps)):
     assert abs(e[1, 0] - offset) <= 1e-9 * lx, (k, e[1, 0], offset)
 assert strain[-1] > 0 and edges[-1, 1, 0] > 0, "the run sheared the box"
 
+# images: position + image . edge vectors is continuous. Between frames the unwrapped
+# position moves by the affine flow at its mean height plus a small non-affine part, while
+# a wrapped position that crossed a boundary jumps by a box length.
+unwrapped = positions + np.einsum("fnk,fkd->fnd", images.astype(float), edges)
+crossed = 0
+for k in range(1, len(steps)):
+    d = unwrapped[k] - unwrapped[k - 1]
+    d[:, 0] -= (strain[k] - strain[k - 1]) * 0.5 * (unwrapped[k, :, 1] + unwrapped[k - 1, :, 1])
+    assert np.abs(d).max() < 0.5, ("unwrapped positions jump", np.abs(d).max())
+    crossed += int(np.any(images[k] != images[k - 1], axis=1).sum())
+assert crossed > 0, "some particle crossed a boundary (else the check above tests nothing)"
+
 # the last frame is the final state (same run, same step)
 with h5py.File(final_path, "r") as g:
     assert np.array_equal(g["particles/all/position"][()], positions[-1])
     assert np.array_equal(g["particles/all/box/edges"][()], edges[-1])
     assert np.array_equal(g["particles/all/id"][()], ids)
+    assert np.array_equal(g["particles/all/image"][()], images[-1])
 
 # pyh5md: the reference implementation of H5MD's elements
 with pyh5md.File(frames_path, "r") as f:

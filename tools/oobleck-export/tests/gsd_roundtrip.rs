@@ -49,6 +49,7 @@ fn write_run(dir: &Path) -> (Vec<Vec<Vec3>>, Vec<SimBox>) {
             positions: &pos,
             velocities: &vel,
             angular_velocities: None,
+            images: &[[0; 3]; 4],
         })
         .unwrap();
         boxes.push(b);

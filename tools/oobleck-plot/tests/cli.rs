@@ -143,6 +143,7 @@ fn slice_of_a_frame_with_contact_forces() {
         positions: &pos,
         velocities: &[Vec3::zeros(); 3],
         angular_velocities: None,
+        images: &[[0; 3]; 3],
     })
     .unwrap();
     fw.finish().unwrap();

@@ -178,6 +178,9 @@ pub struct ResumeState {
     pub contacts: Vec<((u32, u32), ContactHistory)>,
     /// Position of the Brownian random stream (ChaCha8 word position).
     pub brownian_stream: Option<u128>,
+    /// Image counts of the particles relative to the box's edge vectors ([`Simulation::images`]);
+    /// `None`: all zero.
+    pub images: Option<Vec<[i32; 3]>>,
 }
 
 /// Why a simulation could not be continued from a checkpoint.
@@ -264,6 +267,12 @@ pub struct Simulation {
     simbox: SimBox,
     /// The particles (positions always in the primary box).
     particles: Particles,
+    /// Image counts of each particle along the edge vectors of the unwrapped box,
+    /// `(lx, 0, 0)`, `(box_strain ly, ly, 0)`, `(0, 0, lz)`: the particle's position in the
+    /// unbounded sheared suspension is `position + n_x (lx, 0, 0) + n_y (box_strain ly, ly, 0)
+    /// + n_z (0, 0, lz)`, continuous in time ([`Simulation::images`] gives them for the box's
+    /// own edge vectors).
+    images: Vec<[i32; 3]>,
     /// Accumulated strain (grows through a shear reversal), the clock of outputs.
     strain: f64,
     /// Signed box strain `int gamma_dot dt`: the Lees-Edwards offset follows it.
@@ -290,6 +299,8 @@ pub struct Simulation {
     drift: Vec<Vec3>,
     strain_at_rebuild: f64,
     last_positions: Vec<Vec3>,
+    /// Image counts of `last_positions`, along the edge vectors of the box they were in.
+    last_images: Vec<[i32; 3]>,
     /// When set, the next step keeps a copy of the pair states of its starting configuration.
     record_start_states: bool,
     start_states: Vec<crate::assembly::PairState>,
@@ -341,6 +352,7 @@ impl Simulation {
             step_params,
             simbox,
             particles,
+            images: vec![[0; 3]; n],
             strain,
             box_strain: strain,
             time: 0.0,
@@ -357,6 +369,7 @@ impl Simulation {
             drift: vec![Vec3::zeros(); n],
             strain_at_rebuild: strain,
             last_positions: Vec::new(),
+            last_images: Vec::new(),
             record_start_states: false,
             start_states: Vec::new(),
             fault: None,
@@ -382,6 +395,12 @@ impl Simulation {
         }
         if let Some((kn, kt)) = state.stiffness {
             sim.set_stiffness(kn, kt);
+        }
+        if let Some(images) = &state.images {
+            if images.len() != sim.particles.len() {
+                return Err(ResumeError::Checkpoint(format!("{} images for {} particles", images.len(), sim.particles.len())));
+            }
+            sim.set_images(images);
         }
         sim.balance.restore_histories(&state.contacts);
         match (state.brownian_stream, sim.brownian.as_mut()) {
@@ -409,6 +428,35 @@ impl Simulation {
     /// The particles (positions always in the primary box).
     pub fn particles(&self) -> &Particles {
         &self.particles
+    }
+
+    /// Each particle's image counts `[n_x, n_y, n_z]` along the box's edge vectors `(lx, 0, 0)`,
+    /// `(le_offset, ly, 0)`, `(0, 0, lz)` (those of H5MD's `image` and of the `edges` oobleck
+    /// writes): `position + n_x (lx, 0, 0) + n_y (le_offset, ly, 0) + n_z (0, 0, lz)` is the
+    /// particle's position in the unbounded sheared suspension, continuous in time, so that
+    /// displacements (and diffusion along the gradient) can be recovered from the frames.
+    pub fn images(&self) -> Vec<[i32; 3]> {
+        box_frame_images(&self.images, self.box_strain, &self.simbox)
+    }
+
+    /// The image counts of [`Simulation::last_positions`], along the edge vectors of the box
+    /// those positions were in (the box at the start of the last step).
+    pub fn last_images(&self) -> &[[i32; 3]] {
+        &self.last_images
+    }
+
+    /// Set the image counts, given along the box's edge vectors as [`Simulation::images`]
+    /// returns them (e.g. those of the packing a run continues from).
+    pub fn set_images(&mut self, images: &[[i32; 3]]) {
+        assert_eq!(images.len(), self.particles.len(), "one image per particle");
+        let k = self.offset_wraps();
+        self.images = images.iter().map(|&[nx, ny, nz]| [nx - ny * k, ny, nz]).collect();
+    }
+
+    /// Whole box lengths by which the unwrapped offset `box_strain ly` exceeds the box's
+    /// `le_offset` (kept in `[0, lx)`).
+    fn offset_wraps(&self) -> i32 {
+        offset_wraps(self.box_strain, &self.simbox)
     }
 
     /// Move the particles to `positions` (one per particle, in the primary box), e.g. to
@@ -507,6 +555,7 @@ impl Simulation {
         self.start_states.clear();
         self.start_states.extend_from_slice(self.balance.states());
         self.last_positions = positions;
+        self.last_images = self.images();
         Ok(())
     }
 
@@ -721,7 +770,7 @@ impl Simulation {
                 // predictor: the full step (Heun) or half of it (midpoint) with v0
                 let t_pred = if self.step_params.integrator == Integrator::Midpoint { 0.5 * dt } else { dt };
                 let pred_box = box_at(v0.gamma_dot, t_pred);
-                let predicted = advance(&pred_box, &positions, &v0.du, v0.gamma_dot, t_pred);
+                let predicted = advance(&pred_box, &positions, &v0.du, v0.gamma_dot, t_pred, None);
                 let h = self.balance.advance_histories(&simbox, &positions, &pred_box, &predicted, &radius, &v0, t_pred);
                 self.balance.set_histories(h);
                 self.balance.extrapolate_next(t_pred);
@@ -745,8 +794,11 @@ impl Simulation {
     /// contact histories, the drift bookkeeping, strains, time and step count.
     fn finish_step(&mut self, simbox: &SimBox, positions: Vec<Vec3>, v: &Velocities, dt: f64) {
         let mut end_box = simbox.clone();
-        end_box.set_strain(self.box_strain + v.gamma_dot * dt);
-        let end_positions = advance(&end_box, &positions, &v.du, v.gamma_dot, dt);
+        let end_box_strain = self.box_strain + v.gamma_dot * dt;
+        end_box.set_strain(end_box_strain);
+        let wraps = offset_wraps(end_box_strain, &end_box);
+        self.last_images = box_frame_images(&self.images, self.box_strain, simbox);
+        let end_positions = advance(&end_box, &positions, &v.du, v.gamma_dot, dt, Some((&mut self.images, wraps)));
         let h = self.balance.advance_histories(simbox, &positions, &end_box, &end_positions, &self.particles.radius, v, dt);
         self.balance.set_histories(h);
         self.particles.position = end_positions;
@@ -832,7 +884,7 @@ impl Simulation {
                 let half = 0.5 * dt;
                 let mut mid_box = simbox.clone();
                 mid_box.set_strain(self.box_strain + v0.gamma_dot * half);
-                let mid = advance(&mid_box, &positions, &v0.du, v0.gamma_dot, half);
+                let mid = advance(&mid_box, &positions, &v0.du, v0.gamma_dot, half, None);
                 let h = self.balance.advance_histories(&simbox, &positions, &mid_box, &mid, &radius, &v0, half);
                 self.balance.set_histories(h);
                 let b = &mut self.balance;
@@ -936,16 +988,48 @@ pub fn spring_step_limit(model: &BalanceModel, particles: &Particles, fraction: 
     dt
 }
 
+/// Whole box lengths by which the unwrapped offset `box_strain ly` exceeds the `le_offset`
+/// of `b` (the box at that box strain, its offset kept in `[0, lx)`).
+fn offset_wraps(box_strain: f64, b: &SimBox) -> i32 {
+    ((box_strain * b.ly - b.le_offset) / b.lx).round() as i32
+}
+
+/// Image counts along the unwrapped edge vectors (offset `box_strain ly`) as counts along the
+/// edge vectors of `b`, the box at that box strain: `n_y (unwrapped offset, ly, 0) =
+/// n_y (le_offset, ly, 0) + n_y wraps (lx, 0, 0)`.
+fn box_frame_images(images: &[[i32; 3]], box_strain: f64, b: &SimBox) -> Vec<[i32; 3]> {
+    let k = offset_wraps(box_strain, b);
+    images.iter().map(|&[nx, ny, nz]| [nx + ny * k, ny, nz]).collect()
+}
+
 /// Positions after a step `dt` with non-affine velocities `du` and shear rate `gamma_dot`
 /// (constant over the step): `x + du dt + e_x gamma_dot dt (y + du_y dt / 2)`, wrapped into `end_box`.
-fn advance(end_box: &SimBox, positions: &[Vec3], du: &[Vec3], gamma_dot: f64, dt: f64) -> Vec<Vec3> {
+/// With `images = Some((counts, wraps))` the wrap's images are added to the counts along
+/// the unwrapped edge vectors ([`Simulation`]'s `images`; `wraps`: whole box lengths by which
+/// the unwrapped offset exceeds `end_box`'s).
+fn advance(
+    end_box: &SimBox,
+    positions: &[Vec3],
+    du: &[Vec3],
+    gamma_dot: f64,
+    dt: f64,
+    mut images: Option<(&mut [[i32; 3]], i32)>,
+) -> Vec<Vec3> {
     positions
         .iter()
         .zip(du)
-        .map(|(x, u)| {
+        .enumerate()
+        .map(|(i, (x, u))| {
             let mut y = x + u * dt;
             y.x += gamma_dot * dt * (x.y + 0.5 * u.y * dt);
-            end_box.wrap(&mut y);
+            let [nx, ny, nz] = end_box.wrap(&mut y);
+            if let Some((counts, wraps)) = images.as_mut() {
+                // removed ny (le_offset, ly, 0) = ny (unwrapped offset, ly, 0) - ny wraps (lx, 0, 0)
+                let c = &mut counts[i];
+                c[0] += nx - ny * *wraps;
+                c[1] += ny;
+                c[2] += nz;
+            }
             y
         })
         .collect()

@@ -60,3 +60,53 @@ fn euler_is_first_order_and_predictor_corrector_second_order() {
         );
     }
 }
+
+/// The image counts make trajectories continuous: `position + images . edge vectors` moves
+/// by its velocity times the step (the affine flow at the unwrapped height plus the
+/// non-affine velocity), also for particles that cross the Lees-Edwards boundary, through
+/// a strain at which the offset wraps by a whole box length and through a shear reversal;
+/// and the unwrapped height is `y + n_y ly` (reference: the lattice of images of a
+/// Lees-Edwards box, Lees & Edwards, J. Phys. C 5, 1921 (1972)).
+#[test]
+fn images_make_trajectories_continuous_across_the_boundaries() {
+    let (simbox, particles, _) =
+        oobleck_packing::generate(&oobleck_packing::PackSpec { n: 60, phi: 0.3, seed: 8, ..Default::default() }).unwrap();
+    let mut params = oobleck::SimParams::default();
+    params.step.disp_max = 5e-3;
+    let mut sim = Simulation::from_packing(params, simbox, particles, 0.0).unwrap();
+    let unwrapped = |sim: &Simulation| -> Vec<Vec3> {
+        let b = sim.simbox();
+        sim.particles()
+            .position
+            .iter()
+            .zip(sim.images())
+            .map(|(r, [nx, ny, nz])| r + Vec3::new(nx as f64 * b.lx + ny as f64 * b.le_offset, ny as f64 * b.ly, nz as f64 * b.lz))
+            .collect()
+    };
+    let mut before = unwrapped(&sim);
+    let (mut crossings, mut y_crossings, mut reversed) = (0, 0, false);
+    let lx_over_ly = sim.simbox().lx / sim.simbox().ly;
+    while sim.strain() < 1.5 * lx_over_ly {
+        if !reversed && sim.strain() > 1.2 * lx_over_ly {
+            sim.set_drive(oobleck::assembly::Drive::Rate(-1.0));
+            reversed = true;
+        }
+        let images_before = sim.images();
+        let report = sim.step(f64::INFINITY).unwrap();
+        let after = unwrapped(&sim);
+        let v = sim.step_velocities();
+        for i in 0..after.len() {
+            // the velocity at the unwrapped position: affine flow at the mean height, plus du
+            let y_mid = 0.5 * (before[i].y + after[i].y);
+            let expected = before[i] + (v.du[i] + Vec3::new(v.gamma_dot * y_mid, 0.0, 0.0)) * report.dt;
+            assert!((after[i] - expected).norm() < 1e-9 * (1.0 + expected.norm()), "particle {i}: {:?} vs {expected:?}", after[i]);
+        }
+        for (a, b) in images_before.iter().zip(sim.images()) {
+            crossings += usize::from(a[0] != b[0]);
+            y_crossings += usize::from(a[1] != b[1]);
+        }
+        before = after;
+    }
+    assert!(crossings > 20 && y_crossings > 0, "boundary crossings: {crossings} in x, {y_crossings} in y");
+    assert!(reversed);
+}

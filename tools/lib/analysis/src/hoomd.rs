@@ -12,6 +12,7 @@
 //! | `particles/position` | f32 (N, 3) | centres shifted to the box centred on 0 and wrapped into the tilted box (x moved by whole lx at fixed y), units of a |
 //! | `particles/velocity` | f32 (N, 3) | a per time unit of the run's unit system |
 //! | `particles/diameter` | f32 (N) | 2 radius, units of a |
+//! | `particles/image` | i32 (N, 3) | image counts along the cell's edge vectors: `position + image . box` is the unwrapped position less `(lx, ly, lz)/2` (frames with images only) |
 //! | `bonds/N`, `bonds/types`, `bonds/typeid`, `bonds/group` | u32, i8 rows, u32 (Nb), u32 (Nb, 2) | contacts as bonds i-j; types `frictionless`, `sticking`, `sliding`, `other` (contact_state 1, 2, 3, other; all `frictionless` without a state) |
 //! | `log/bonds/force_normal` | f32 (Nb) | normal contact force, force unit of the run's unit system |
 //! | `log/bonds/force_tangential` | f32 (Nb) | tangential contact force magnitude, same unit |
@@ -46,6 +47,9 @@ pub struct ExportFrame<'a> {
     pub radius: &'a [f64],
     /// Species indices.
     pub species: &'a [u32],
+    /// Image counts along the edge vectors `(lx, 0, 0)`, `(le_offset, ly, 0)`, `(0, 0, lz)` of
+    /// `simbox` (as in `frames.h5`), when known.
+    pub images: Option<&'a [[i32; 3]]>,
     /// Contacts of the frame.
     pub contacts: &'a [Contact],
 }
@@ -66,17 +70,30 @@ pub fn hoomd_box(b: &SimBox) -> [f64; 6] {
     [b.lx, b.ly, b.lz, hoomd_tilt(b) / b.ly, 0.0, 0.0]
 }
 
-/// A position of the primary box `[0, lx) x [0, ly) x [0, lz)` as a position in the
-/// centred, tilted HOOMD box.
-pub fn hoomd_position(b: &SimBox, r: &Vec3) -> Vec3 {
+/// A position `r` as a position in the centred, tilted HOOMD box, and the lattice
+/// translation it was moved by: `p = r - (lx, ly, lz)/2 + m_x (lx, 0, 0) + m_y (le_offset, ly, 0)
+/// + m_z (0, 0, lz)` (2D: z is not centred).
+pub fn hoomd_position(b: &SimBox, r: &Vec3) -> (Vec3, [i32; 3]) {
     let mut w = *r;
-    b.wrap(&mut w);
+    let [nx, ny, nz] = b.wrap(&mut w);
     let xy = hoomd_tilt(b) / b.ly;
     let y = w.y - 0.5 * b.ly;
     let z = if b.dim == Dim::Three { w.z - 0.5 * b.lz } else { w.z };
     let mut x = w.x - 0.5 * b.lx;
-    x -= ((x - xy * y) / b.lx).round() * b.lx;
-    Vec3::new(x, y, z)
+    let j = -((x - xy * y) / b.lx).round();
+    x += j * b.lx;
+    (Vec3::new(x, y, z), [j as i32 - nx, -ny, -nz])
+}
+
+/// The GSD image of a particle at `r` with image counts `n` along the edge vectors of `b`
+/// (`r + n . edges` unwrapped), given the translation `m` of [`hoomd_position`]: the counts
+/// along the HOOMD cell's edge vectors (whose y edge is `(le_offset, ly, 0)` less `q` box
+/// lengths, `q` 0 or 1, [`hoomd_tilt`]) such that `p + image . box` is the unwrapped position
+/// less `(lx, ly, lz)/2`.
+pub fn hoomd_image(b: &SimBox, n: [i32; 3], m: [i32; 3]) -> [i32; 3] {
+    let q = if hoomd_tilt(b) == b.le_offset { 0 } else { 1 };
+    let d = [n[0] - m[0], n[1] - m[1], n[2] - m[2]];
+    [d[0] + q * d[1], d[1], d[2]]
 }
 
 /// Append one frame in the HOOMD schema (see the module documentation) and end it.
@@ -92,15 +109,19 @@ pub fn add_frame(w: &mut GsdWriter, f: &ExportFrame, species_count: usize) {
     let types: Vec<String> = (0..species_count.max(1)).map(|k| format!("s{k}")).collect();
     w.strings("particles/types", &types);
     w.u32s("particles/typeid", 1, f.species);
-    let pos: Vec<f32> = f
-        .positions
-        .iter()
-        .flat_map(|r| {
-            let p = hoomd_position(b, r);
-            [p.x as f32, p.y as f32, p.z as f32]
-        })
-        .collect();
+    let placed: Vec<(Vec3, [i32; 3])> = f.positions.iter().map(|r| hoomd_position(b, r)).collect();
+    let pos: Vec<f32> = placed.iter().flat_map(|(p, _)| [p.x as f32, p.y as f32, p.z as f32]).collect();
     w.f32s("particles/position", 3, &pos);
+    if let Some(images) = f.images {
+        let image: Vec<i32> = images.iter().zip(&placed).flat_map(|(&n, (_, m))| hoomd_image(b, n, *m)).collect();
+        w.chunk(
+            "particles/image",
+            GsdType::I32,
+            image.len() as u64 / 3,
+            3,
+            &image.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>(),
+        );
+    }
     if let Some(v) = f.velocities {
         let vel: Vec<f32> = v.iter().flat_map(|u| [u.x as f32, u.y as f32, u.z as f32]).collect();
         w.f32s("particles/velocity", 3, &vel);
@@ -160,7 +181,7 @@ mod tests {
         assert!((-0.5 * b.lx..0.5 * b.lx).contains(&t), "tilt {t} within half a box");
         assert_eq!((t - b.le_offset) % b.lx, 0.0, "the same lattice: the tilt differs from the offset by whole lx");
         for r in [Vec3::new(0.1, 7.9, 0.2), Vec3::new(9.9, 0.1, 5.9), Vec3::new(5.0, 4.0, 3.0), Vec3::new(0.0, 0.0, 0.0)] {
-            let p = hoomd_position(&b, &r);
+            let (p, _) = hoomd_position(&b, &r);
             // inside: fractional coordinates in [-1/2, 1/2]
             let sx = (p.x - xy * p.y) / b.lx;
             assert!(sx.abs() <= 0.5 + 1e-12 && (p.y / b.ly).abs() <= 0.5 && (p.z / b.lz).abs() <= 0.5, "{p:?}");

@@ -629,6 +629,7 @@ pub fn run_export(input: &ToolInput, output: &Path, version: &str) -> Result<Rep
                 velocities: Some(&frames.velocity[k]),
                 radius: &frames.radius,
                 species: &frames.species,
+                images: frames.image.as_ref().map(|im| &im[k][..]),
                 contacts,
             },
             ns,

@@ -8,6 +8,8 @@
 //! /particles/all/position/{step,time,value}   value f64 (F, N, 3), units of a
 //! /particles/all/velocity/{step,time,value}   value f64 (F, N, 3), units of a per time unit
 //! /particles/all/angular_velocity/{...}       value f64 (F, N, 3), per time unit (only with rotations)
+//! /particles/all/image/{step,time,value}      value i32 (F, N, 3): image counts along the edge vectors, so that
+//!                                             position + image . edges is the unwrapped position
 //! /particles/all/radius, species              f64 / u32 (N,), time-independent
 //! /particles/all/id                           u32 (N,): each particle's index in the run's
 //!                                             input packing (oobleck-shear renumbers)
@@ -57,6 +59,8 @@ pub(crate) enum Quantity {
     Velocity,
     AngularVelocity,
     Dimensionless,
+    /// Whole periodic images (integers).
+    ImageCount,
 }
 
 impl Quantity {
@@ -66,7 +70,7 @@ impl Quantity {
             Quantity::Length => "a".to_string(),
             Quantity::Velocity => u.velocity_unit(),
             Quantity::AngularVelocity => u.rate_unit().to_string(),
-            Quantity::Dimensionless => "1".to_string(),
+            Quantity::Dimensionless | Quantity::ImageCount => "1".to_string(),
         }
     }
 }
@@ -99,6 +103,7 @@ impl SeriesSpec {
 pub(crate) const POSITION: &str = "/particles/all/position";
 pub(crate) const VELOCITY: &str = "/particles/all/velocity";
 pub(crate) const ANGULAR_VELOCITY: &str = "/particles/all/angular_velocity";
+pub(crate) const IMAGE: &str = "/particles/all/image";
 pub(crate) const EDGES: &str = "/particles/all/box/edges";
 pub(crate) const STRAIN: &str = "/observables/strain";
 
@@ -109,6 +114,7 @@ pub(crate) fn series_specs(has_rotation: bool) -> Vec<SeriesSpec> {
     if has_rotation {
         v.push(pp(ANGULAR_VELOCITY, Quantity::AngularVelocity));
     }
+    v.push(pp(IMAGE, Quantity::ImageCount));
     v.push(SeriesSpec { path: EDGES, shape: FrameShape::EdgeVectors, quantity: Quantity::Length });
     v.push(SeriesSpec { path: STRAIN, shape: FrameShape::Scalar, quantity: Quantity::Dimensionless });
     v
@@ -131,6 +137,9 @@ pub struct FrameRef<'a> {
     pub velocities: &'a [Vec3],
     /// Angular velocities, per time unit; required exactly when the file has rotations.
     pub angular_velocities: Option<&'a [Vec3]>,
+    /// Image counts `[n_x, n_y, n_z]` along the box's edge vectors (`position + n_x (lx, 0, 0)
+    /// + n_y (le_offset, ly, 0) + n_z (0, 0, lz)` is the unwrapped position), one per particle.
+    pub images: &'a [[i32; 3]],
 }
 
 /// The open `value` dataset of one series.
@@ -285,6 +294,9 @@ impl FramesWriter {
     /// Append one frame and flush the file.
     pub fn append(&mut self, frame: &FrameRef) -> Result<(), IoError> {
         let ctx = &self.ctx;
+        if frame.images.len() != self.n {
+            return Err(ctx.shape_err(&format!("{IMAGE}/value"), &format!("({}, 3) per frame", self.n), &[frame.images.len(), 3]));
+        }
         for (name, v) in [(POSITION, Some(frame.positions)), (VELOCITY, Some(frame.velocities))]
             .into_iter()
             .chain([(ANGULAR_VELOCITY, frame.angular_velocities)])
@@ -325,6 +337,7 @@ impl FramesWriter {
                     let rows: Vec<[f64; 3]> = v.iter().map(|r| [r.x, r.y, r.z]).collect();
                     s.value.write_slice::<&[[f64; 3]], f64, _, _>(&rows[..], (k, .., ..)).map_err(&err)?;
                 }
+                (None, IMAGE) => s.value.write_slice::<&[[i32; 3]], i32, _, _>(frame.images, (k, .., ..)).map_err(&err)?,
                 (None, EDGES) => {
                     let e = h5md::edge_vectors(b);
                     let rows = [[e[0], e[1], e[2]], [e[3], e[4], e[5]], [e[6], e[7], e[8]]];
@@ -389,7 +402,10 @@ fn create_series(file: &File, spec: &SeriesSpec, n: usize, units: UnitSystem) ->
     extents.extend(inner.iter().map(|&d| Extent::fixed(d)));
     let mut chunk = vec![if inner.is_empty() { 1024 } else { 1 }];
     chunk.extend(&inner);
-    let value = g.new_dataset::<f64>().chunk(chunk).shape(SimpleExtents::from_vec(extents)).create("value")?;
+    let value = match spec.quantity {
+        Quantity::ImageCount => g.new_dataset::<i32>().chunk(chunk).shape(SimpleExtents::from_vec(extents)).create("value")?,
+        _ => g.new_dataset::<f64>().chunk(chunk).shape(SimpleExtents::from_vec(extents)).create("value")?,
+    };
     put_str(&value, UNIT_ATTR, &spec.quantity.unit(units))?;
     Ok(())
 }

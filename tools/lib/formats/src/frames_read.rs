@@ -3,7 +3,7 @@
 use std::path::Path;
 
 use crate::frames_h5::{
-    check_series_shapes, series_specs, FrameShape, Quantity, SeriesSpec, ANGULAR_VELOCITY, EDGES, POSITION, STRAIN, VELOCITY,
+    check_series_shapes, series_specs, FrameShape, Quantity, SeriesSpec, ANGULAR_VELOCITY, EDGES, IMAGE, POSITION, STRAIN, VELOCITY,
 };
 use crate::h5md;
 use crate::h5util::H5Ctx;
@@ -46,6 +46,9 @@ pub struct Frames {
     pub velocity: Vec<Vec<Vec3>>,
     /// Angular velocities, per time unit (F x N), when the run has rotations.
     pub angular_velocity: Option<Vec<Vec<Vec3>>>,
+    /// Image counts along the box's edge vectors (F x N; `None` in files of format version 1):
+    /// see [`Frames::unwrapped`].
+    pub image: Option<Vec<Vec<[i32; 3]>>>,
     /// True when the writer finished (`/parameters@complete = 1`).
     pub complete: bool,
     /// Where the file comes from.
@@ -61,6 +64,21 @@ impl Frames {
     /// True when there is no frame.
     pub fn is_empty(&self) -> bool {
         self.step.is_empty()
+    }
+
+    /// The positions of frame `k` in the unbounded sheared suspension, continuous in time:
+    /// `position + n_x (lx, 0, 0) + n_y (le_offset, ly, 0) + n_z (0, 0, lz)` (`None` without
+    /// images).
+    pub fn unwrapped(&self, k: usize) -> Option<Vec<Vec3>> {
+        let b = self.simbox(k);
+        let image = self.image.as_ref()?;
+        Some(
+            self.position[k]
+                .iter()
+                .zip(&image[k])
+                .map(|(r, &[nx, ny, nz])| r + Vec3::new(nx as f64 * b.lx + ny as f64 * b.le_offset, ny as f64 * b.ly, nz as f64 * b.lz))
+                .collect(),
+        )
     }
 
     /// The box of frame `k` (edges and Lees-Edwards offset).
@@ -123,11 +141,17 @@ pub fn read_frames(path: &Path) -> Result<Frames, IoError> {
         position: Vec::new(),
         velocity: Vec::new(),
         angular_velocity: None,
+        image: None,
         complete,
         provenance: h5md::read_provenance(&ctx, &file)?,
     };
     for (spec, _, _, value) in &opened {
         let object = format!("{}/value", spec.path);
+        if spec.path == IMAGE {
+            let data: Vec<i32> = ctx.read_rows(value, &object, frames)?;
+            out.image = Some(data.chunks_exact(3 * n.max(1)).map(|f| f.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect()).collect());
+            continue;
+        }
         let data: Vec<f64> = ctx.read_rows(value, &object, frames)?;
         let vectors = || -> Vec<Vec<Vec3>> {
             data.chunks_exact(3 * n.max(1)).map(|f| f.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect()).collect()
@@ -154,7 +178,7 @@ pub fn read_frames(path: &Path) -> Result<Frames, IoError> {
 
 /// The series of format version 1: edge lengths, and the offset as an observable.
 fn series_specs_v1(has_rotation: bool) -> Vec<SeriesSpec> {
-    let mut v = series_specs(has_rotation);
+    let mut v: Vec<SeriesSpec> = series_specs(has_rotation).into_iter().filter(|s| s.path != IMAGE).collect();
     for s in &mut v {
         if s.path == EDGES {
             s.shape = FrameShape::EdgeLengths;

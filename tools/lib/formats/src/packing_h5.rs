@@ -12,6 +12,8 @@
 //! /particles/all/radius      f64 (N,)   units of a
 //! /particles/all/species     u32 (N,)   row index into /parameters/species
 //! /particles/all/id          u32 (N,)   end states of a run: each particle's index in the run's input (optional)
+//! /particles/all/image       i32 (N, 3) end states of a run: image counts along the edge vectors (optional;
+//!                                       position + image . edges is the unwrapped position)
 //! /parameters                @oobleck_format = "packing", @format_version = 2, @dim = 3 | 2,
 //!                            @strain (dimensionless), @unit_system
 //! /parameters/species/{radius, share_asked, share_achieved}  f64 (S,)
@@ -37,6 +39,8 @@ use crate::h5util::{put, put_dataset, H5Ctx};
 
 /// HDF5 path of the box's edge vectors.
 const EDGES: &str = "/particles/all/box/edges";
+/// HDF5 path of the image counts.
+const IMAGE: &str = "/particles/all/image";
 use crate::provenance::Provenance;
 use crate::{write_atomically, IoError};
 use oobleck_geometry::particles::Particles;
@@ -73,6 +77,9 @@ pub struct PackingFile {
     /// that run's input packing (`/particles/all/id`; `oobleck-shear` renumbers
     /// its input, see docs/formats.md "Numbering"); `None` for a generated packing.
     pub source_index: Option<Vec<u32>>,
+    /// For the end state of a run: each particle's image counts along the box's edge vectors
+    /// (`/particles/all/image`, see [`crate::Frames::unwrapped`]); `None` for a generated packing.
+    pub image: Option<Vec<[i32; 3]>>,
 }
 
 /// Write a fresh (unsheared, strain 0) packing; see [`write_packing_at_strain`].
@@ -83,7 +90,7 @@ pub fn write_packing(
     species_table: &[SpeciesRow],
     provenance: &Provenance,
 ) -> Result<(), IoError> {
-    write_packing_at_strain(path, simbox, particles, species_table, 0.0, None, provenance)
+    write_packing_at_strain(path, simbox, particles, species_table, 0.0, None, None, provenance)
 }
 
 /// Write a packing at accumulated `strain` (e.g. `final.h5` of a shear run), atomically,
@@ -99,6 +106,7 @@ pub fn write_packing_at_strain(
     species_table: &[SpeciesRow],
     strain: f64,
     source_index: Option<&[u32]>,
+    image: Option<&[[i32; 3]]>,
     provenance: &Provenance,
 ) -> Result<(), IoError> {
     let ctx = H5Ctx::new(path);
@@ -106,11 +114,21 @@ pub fn write_packing_at_strain(
     if let Some(s) = source_index {
         ctx.check_source_index(h5md::ID, s, particles.len())?;
     }
+    if let Some(im) = image {
+        if im.len() != particles.len() {
+            return Err(ctx.shape_err(IMAGE, &format!("({}, 3)", particles.len()), &[im.len(), 3]));
+        }
+    }
     write_atomically(path, |tmp| {
         let file = H5Ctx::create_unlocked(tmp).map_err(ctx.h5("/"))?;
         write_content(&ctx, &file, simbox, particles, species_table, strain, provenance)?;
         if let Some(s) = source_index {
             h5md::write_id(&ctx, &file, s)?;
+        }
+        if let Some(im) = image {
+            let all = file.group("/particles/all").map_err(ctx.h5("/particles/all"))?;
+            let flat: Vec<i32> = im.iter().flatten().copied().collect();
+            put_dataset(&all, "image", &[im.len(), 3], &flat, None).map_err(ctx.h5(IMAGE))?;
         }
         file.close().map_err(ctx.h5("/"))
     })
@@ -182,8 +200,14 @@ pub fn read_packing(path: &Path) -> Result<PackingFile, IoError> {
     let particles = Particles { position: pos.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect(), radius, species };
     validate(&ctx, &simbox, strain, &particles, &table)?;
     let source_index = h5md::read_id(&ctx, &file, n, &words)?;
+    let image = if H5Ctx::exists(&file, IMAGE) {
+        let (im, _) = ctx.read::<i32>(&file, IMAGE, &[Some(n), Some(3)], &format!("({n}, 3) to match /particles/all/position"))?;
+        Some(im.chunks_exact(3).map(|c| [c[0], c[1], c[2]]).collect())
+    } else {
+        None
+    };
     let provenance = h5md::read_provenance(&ctx, &file)?;
-    Ok(PackingFile { simbox, strain, particles, species_table: table, provenance, source_index })
+    Ok(PackingFile { simbox, strain, particles, species_table: table, provenance, source_index, image })
 }
 
 /// Largest difference from 1 of the smallest radius of a foreign packing: its lengths must
@@ -280,7 +304,7 @@ fn read_foreign(ctx: &H5Ctx, file: &File) -> Result<PackingFile, IoError> {
     let tool = ctx.attr_string(&creator, "/h5md/creator", "name")?;
     let version = ctx.attr_string(&creator, "/h5md/creator", "version")?;
     let provenance = Provenance::new(tool, version, format!("an H5MD file of another program: {}", ctx.path.display()));
-    Ok(PackingFile { simbox, strain: 0.0, particles, species_table: Vec::new(), provenance, source_index: None })
+    Ok(PackingFile { simbox, strain: 0.0, particles, species_table: Vec::new(), provenance, source_index: None, image: None })
 }
 
 /// The values of an H5MD element at `object` as f64: the dataset of a fixed element, or the

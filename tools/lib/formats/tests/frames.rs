@@ -32,9 +32,15 @@ fn simbox(k: usize) -> SimBox {
     b
 }
 
+/// Image counts of frame `k`, different for every particle and frame.
+fn images(k: usize) -> Vec<[i32; 3]> {
+    (0..N as i32).map(|i| [i - k as i32, k as i32, -(i % 3)]).collect()
+}
+
 fn append(w: &mut FramesWriter, k: usize, rot: bool) {
     let b = simbox(k);
     let (p, v, o) = (vectors(k, 1.0), vectors(k, 2.0), vectors(k, 3.0));
+    let im = images(k);
     w.append(&FrameRef {
         step: 100 * k as u64,
         time: 0.01 * k as f64,
@@ -43,6 +49,7 @@ fn append(w: &mut FramesWriter, k: usize, rot: bool) {
         positions: &p,
         velocities: &v,
         angular_velocities: if rot { Some(&o) } else { None },
+        images: &im,
     })
     .unwrap();
 }
@@ -54,6 +61,7 @@ fn check_frame(f: &oobleck_formats::Frames, k: usize, rot: bool) {
     assert_eq!(f.simbox(k), simbox(k));
     assert_eq!(f.position[k], vectors(k, 1.0));
     assert_eq!(f.velocity[k], vectors(k, 2.0));
+    assert_eq!(f.image.as_ref().unwrap()[k], images(k));
     if rot {
         assert_eq!(f.angular_velocity.as_ref().unwrap()[k], vectors(k, 3.0));
     }
@@ -96,7 +104,9 @@ fn without_rotation_there_is_no_angular_velocity() {
     // giving angular velocities to a file without rotations is an error, and appends nothing
     let b = simbox(1);
     let v = vectors(1, 1.0);
-    let frame = FrameRef { step: 1, time: 0.1, strain: 0.0, simbox: &b, positions: &v, velocities: &v, angular_velocities: Some(&v) };
+    let im = images(1);
+    let frame =
+        FrameRef { step: 1, time: 0.1, strain: 0.0, simbox: &b, positions: &v, velocities: &v, angular_velocities: Some(&v), images: &im };
     let err = w.append(&frame).unwrap_err();
     assert_eq!(err.object(), Some("/particles/all/angular_velocity"));
     // wrong particle count
@@ -172,7 +182,9 @@ fn two_d_frames_keep_the_dimension() {
     let mut w = FramesWriter::create(&path, &particles(), Dim::Two, false, oobleck_formats::UnitSystem::Rate, &prov()).unwrap();
     let b = SimBox::new_2d(12.0, 10.0, 2.0);
     let p: Vec<Vec3> = vectors(0, 1.0).iter().map(|r| Vec3::new(r.x, r.y, 0.0)).collect();
-    let frame = FrameRef { step: 0, time: 0.0, strain: 0.0, simbox: &b, positions: &p, velocities: &p, angular_velocities: None };
+    let im = images(0);
+    let frame =
+        FrameRef { step: 0, time: 0.0, strain: 0.0, simbox: &b, positions: &p, velocities: &p, angular_velocities: None, images: &im };
     w.append(&frame).unwrap();
     let b3 = SimBox::new_3d(12.0, 10.0, 2.0);
     assert!(w.append(&FrameRef { simbox: &b3, ..frame }).is_err(), "a 3D box in a 2D file");

@@ -83,7 +83,7 @@ fn check_packing(dir: &Path, two_d: bool) {
         SpeciesRow { radius: 1.0, share_asked: 0.5, share_achieved: 0.4, count: 3 },
         SpeciesRow { radius: 1.4, share_asked: 0.5, share_achieved: 0.6, count: 3 },
     ];
-    write_packing_at_strain(&path, &b, &p, &table, 0.37, None, &prov()).unwrap();
+    write_packing_at_strain(&path, &b, &p, &table, 0.37, None, None, &prov()).unwrap();
     let out = python(PACKING, &[&path]);
     let pos = bits(p.position.iter().flat_map(|r| [r.x, r.y, r.z]));
     let expected = vec![
@@ -150,6 +150,7 @@ fn frames_file_read_with_h5py_while_and_after_writing() {
             positions: &pos,
             velocities: &pos,
             angular_velocities: None,
+            images: &vec![[0; 3]; pos.len()],
         })
         .unwrap();
         all_pos.extend(pos.iter().flat_map(|r| [r.x, r.y, r.z]));

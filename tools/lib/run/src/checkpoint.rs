@@ -73,6 +73,10 @@ pub struct Checkpoint {
     /// `PackingFile::source_index`), carried to `final.h5` of a resumed run.
     #[serde(default)]
     pub source_index: Option<Vec<u32>>,
+    /// Each particle's image counts along the box's edge vectors (`Simulation::images`);
+    /// absent in checkpoints written before they were tracked (then zero).
+    #[serde(default)]
+    pub images: Option<Vec<[i32; 3]>>,
 }
 
 /// Encode contact histories for a checkpoint.
@@ -139,6 +143,7 @@ impl Checkpoint {
             stiffness: self.stiffness.map(|[kn, kt]| (from_bits(kn), from_bits(kt))),
             contacts: decode_contacts(&self.contacts)?,
             brownian_stream,
+            images: self.images.clone(),
         })
     }
 

@@ -146,7 +146,12 @@ pub fn run_shear(
     // numbered in slabs across y for memory locality (oobleck_geometry::neighbour::locality); the
     // frames record each particle's index in the packing
     let source_index = oobleck_geometry::neighbour::slab_order(&packing.particles.position);
-    let sim = new_simulation(&scene, packing.simbox, packing.particles.renumbered(&source_index), start, fault)?;
+    let mut sim = new_simulation(&scene, packing.simbox, packing.particles.renumbered(&source_index), start, fault)?;
+    // a packing that is a run's end state continues its images (unwrapped positions)
+    if let Some(image) = &packing.image {
+        let renumbered: Vec<[i32; 3]> = source_index.iter().map(|&i| image[i as usize]).collect();
+        sim.set_images(&renumbered);
+    }
     let files = RunFiles {
         dir: out.to_path_buf(),
         provenance: provenance.clone(),

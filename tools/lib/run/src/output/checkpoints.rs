@@ -102,6 +102,7 @@ impl Checkpoints {
             stiffness: Some([bits(sim.stiffness().0), bits(sim.stiffness().1)]),
             box_strain: Some(bits(sim.box_strain())),
             brownian_stream: sim.noise().map(|b| b.stream_position().to_string()),
+            images: Some(sim.images()),
             source_index: self.source_index.clone(),
         }
     }

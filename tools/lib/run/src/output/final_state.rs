@@ -42,6 +42,7 @@ impl FinalState {
             &self.species_table,
             sim.strain(),
             self.source_index.as_deref(),
+            Some(&sim.images()),
             &self.provenance,
         )
     }

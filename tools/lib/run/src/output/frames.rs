@@ -67,6 +67,7 @@ impl FramesOutput {
             positions: pos,
             velocities: &u,
             angular_velocities: if has_rotation(sim) { Some(&w) } else { None },
+            images: sim.last_images(),
         })?;
         self.frames += 1;
         Ok(())
