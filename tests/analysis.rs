@@ -183,7 +183,8 @@ fn analysis_tools_refuse_bad_input_cleanly() {
     std::fs::create_dir(&bad).unwrap();
     std::fs::copy(r.join("frames.h5"), bad.join("frames.h5")).unwrap();
     let cols: Vec<Column> = interaction_columns(UnitSystem::Rate).into_iter().filter(|c| c.name != dropped).collect();
-    let mut w = TableWriter::create(&bad.join("interactions.parquet"), cols, &Provenance::new("test", "0", "")).unwrap();
+    let mut w =
+        TableWriter::create(&bad.join("interactions.parquet"), cols, &Provenance::new("test", "0", ""), Some(UnitSystem::Rate)).unwrap();
     for row in &t.rows {
         let v: Vec<Value> = row.fields(UnitSystem::Rate).into_iter().filter(|(c, _)| c.name != dropped).map(|(_, v)| v).collect();
         w.push_row(&v).unwrap();

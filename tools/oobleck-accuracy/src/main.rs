@@ -7,7 +7,9 @@
 //! window, and writes one row per (scene, variant) with the CPU seconds and steps per
 //! unit strain and, for eta_r, N1 and Z, the variant mean, its paired error against the
 //! reference and the statistical error of the reference mean (`oobleck_analysis::accuracy`).
-//! The reference itself is a row too (paired error 0, its own cost).
+//! The reference itself is a row too (paired error 0, its own cost). All runs must share a
+//! unit system (`control.units`): the table's `oobleck.units` and the units of its columns
+//! are that system's.
 
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -17,7 +19,7 @@ use clap::Parser;
 use oobleck_analysis::accuracy::{accuracy_columns, accuracy_row, compare_series, COMPARED};
 use oobleck_analysis::summary::SERIES_FILE;
 use oobleck_analysis::variants::{read_variants, REFERENCE};
-use oobleck_formats::{read_series, read_table, write_csv, Provenance, TableWriter};
+use oobleck_formats::{read_series, read_table, write_csv, Provenance, TableWriter, UnitSystem};
 
 /// Default output table, in the current directory.
 const OUTPUT: &str = "accuracy.parquet";
@@ -69,7 +71,7 @@ fn run(args: Args) -> Result<()> {
     let mut provenance = Provenance::new("oobleck-accuracy", env!("CARGO_PKG_VERSION"), toml::to_string(&parameters)?);
     provenance.add_input(&args.variants).with_context(|| format!("cannot hash {}", args.variants.display()))?;
     let mut rows = Vec::new();
-    let mut units = None;
+    let mut units: Option<(Vec<(String, String)>, UnitSystem, PathBuf)> = None;
     for (scene, dir) in &scenes {
         let ref_file = dir.join(REFERENCE).join(SERIES_FILE);
         let reference = read_series(&ref_file).with_context(|| format!("scene {scene}: cannot read the reference run"))?;
@@ -81,7 +83,18 @@ fn run(args: Args) -> Result<()> {
                 provenance.add_input(&file).with_context(|| format!("cannot hash {}", file.display()))?;
             }
             let c = compare_series(&reference, &series, COMPARED, args.skip_strain)?;
-            units.get_or_insert_with(|| c.quantities.iter().map(|q| (q.name.clone(), q.unit.clone())).collect::<Vec<_>>());
+            let (_, system, first) = units.get_or_insert_with(|| {
+                (c.quantities.iter().map(|q| (q.name.clone(), q.unit.clone())).collect(), c.units, ref_file.clone())
+            });
+            if c.units != *system {
+                bail!(
+                    "scene {scene}: {} is in {} units, {} in {} units: one table holds runs of one unit system (control.units)",
+                    ref_file.display(),
+                    c.units.key(),
+                    first.display(),
+                    system.key()
+                );
+            }
             let eta = &c.quantities[0].estimate;
             println!(
                 "{scene:<20} {:<16} {:>10.2} CPU s/strain  eta_r {:>10.4} error {:>+10.2e} +- {:<9.1e} (reference +- {:.1e})",
@@ -90,8 +103,10 @@ fn run(args: Args) -> Result<()> {
             rows.push(accuracy_row(scene, &v.name, &v.overrides, &c));
         }
     }
-    let Some(units) = units else { bail!("no run compared: no variant of {} applies to the scenes given", args.variants.display()) };
-    let mut t = TableWriter::create(&args.output, accuracy_columns(&units), &provenance)?;
+    let Some((units, system, _)) = units else {
+        bail!("no run compared: no variant of {} applies to the scenes given", args.variants.display())
+    };
+    let mut t = TableWriter::create(&args.output, accuracy_columns(&units), &provenance, Some(system))?;
     for r in &rows {
         t.push_row(r)?;
     }

@@ -59,6 +59,7 @@ fn write_run(dir: &Path) -> (Vec<Vec<Vec3>>, Vec<SimBox>) {
         &dir.join("interactions.parquet"),
         oobleck_formats::schema::interaction_columns(oobleck_formats::UnitSystem::Rate),
         &prov,
+        Some(oobleck_formats::UnitSystem::Rate),
     )
     .unwrap();
     let row = |frame: i64, strain: f64, i: u32, j: u32, n: Vec3, gap: f64, fc: f64, state: u32| {

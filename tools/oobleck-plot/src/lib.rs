@@ -417,7 +417,7 @@ pub struct Slice {
     pub ly: f64,
     /// Circles: x, y, radius of the cross-section, species.
     pub circles: Vec<(f64, f64, f64, u32)>,
-    /// Contact lines: x1, y1, x2, y2, force (F0).
+    /// Contact lines: x1, y1, x2, y2, normal force (force unit of the run).
     pub lines: Vec<(f64, f64, f64, f64, f64)>,
     /// Largest line width, pixels.
     pub max_width: f64,

@@ -13,7 +13,7 @@ use oobleck_geometry::{Dim, SimBox};
 const BIN: &str = env!("CARGO_BIN_EXE_oobleck-plot");
 
 fn table(path: &Path, columns: Vec<Column>, rows: Vec<Vec<Value>>, meta: &[(&str, &str)]) {
-    let mut w = TableWriter::create(path, columns, &Provenance::new("test", "0", "")).unwrap();
+    let mut w = TableWriter::create(path, columns, &Provenance::new("test", "0", ""), None).unwrap();
     for (k, v) in meta {
         w.set_metadata(*k, *v);
     }
@@ -150,6 +150,7 @@ fn slice_of_a_frame_with_contact_forces() {
         &dir.path().join("interactions.parquet"),
         oobleck_formats::schema::interaction_columns(oobleck_formats::UnitSystem::Rate),
         &prov,
+        Some(oobleck_formats::UnitSystem::Rate),
     )
     .unwrap();
     for (i, j, n, gap, f) in [(0u32, 1u32, Vec3::x(), -0.05, 3.0), (1, 2, Vec3::y(), -2.0 * 0.1 / 2.4, 1.0)] {

@@ -197,7 +197,8 @@ fn write_jamming_fit(file: &Path, summaries: &[RunSummary], provenance: &Provena
         Column::f64("chi2_per_dof", "1"),
         Column::i64("points", "1"),
     ];
-    let mut t = TableWriter::create(file, columns, provenance)?;
+    // the fit's numbers are volume fractions and viscosities (eta0): no unit system
+    let mut t = TableWriter::create(file, columns, provenance, None)?;
     t.push_row(&[
         Value::F64(fit.phi_j),
         Value::F64(fit.phi_j_err),

@@ -63,7 +63,7 @@ fn write_run(dir: &Path, seed: u64, scene: &str, drop: Option<SeriesColumn>) -> 
     let columns: Vec<SeriesColumn> = SeriesRow::columns().into_iter().filter(|c| Some(*c) != drop).collect();
     let prov = Provenance::new("oobleck-shear", "0.1.0", scene);
     let schema = columns.iter().map(|&c| SeriesRow::column(c, UnitSystem::Rate)).collect();
-    let mut w = TableWriter::create(&dir.join("series.parquet"), schema, &prov).unwrap();
+    let mut w = TableWriter::create(&dir.join("series.parquet"), schema, &prov, Some(UnitSystem::Rate)).unwrap();
     let mut g = Gauss(seed);
     let mut eta_r = Vec::new();
     for i in 0..ROWS {

@@ -39,7 +39,7 @@ fn write_run(dir: &Path, rows: &[Vec<f64>], shift: f64) {
     std::fs::create_dir_all(dir).unwrap();
     let columns = series_columns(UnitSystem::Rate);
     let prov = Provenance::new("oobleck-shear", "0.1.0", "[contact]\nmodel = \"lfdem\"\n");
-    let mut w = TableWriter::create(&dir.join("series.parquet"), columns, &prov).unwrap();
+    let mut w = TableWriter::create(&dir.join("series.parquet"), columns, &prov, Some(UnitSystem::Rate)).unwrap();
     for (i, r) in rows.iter().enumerate() {
         let c = |k: usize| r[k - 1];
         let mut row = SeriesRow {

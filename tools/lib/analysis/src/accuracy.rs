@@ -26,7 +26,7 @@ use std::path::PathBuf;
 use crate::blocking::{block_average, BlockingError};
 use crate::transient::{first_kept_row, TransientRule};
 use oobleck_formats::schema::{RunRow, SeriesColumn};
-use oobleck_formats::{Column, IoError, Series, Value};
+use oobleck_formats::{Column, IoError, Series, UnitSystem, Value};
 
 /// Two runs are on the same strain grid when their row strains agree to this (absolute,
 /// dimensionless strain; rows are written at multiples of the series interval, round-off apart).
@@ -52,6 +52,19 @@ pub enum AccuracyError {
         variant: f64,
         /// Its strain in the reference (NaN when missing).
         reference: f64,
+    },
+    /// The runs are in different unit systems (`control.units`), so their means differ
+    /// in unit.
+    #[error("{} is in {} units, the reference {} in {} units: the runs must share control.units", variant_file.display(), variant.key(), reference_file.display(), reference.key())]
+    Units {
+        /// The variant series.
+        variant_file: PathBuf,
+        /// The reference series.
+        reference_file: PathBuf,
+        /// The variant's unit system.
+        variant: UnitSystem,
+        /// The reference's unit system.
+        reference: UnitSystem,
     },
     /// The start of the window cannot be dropped, or a column cannot be averaged (the
     /// errors of the other analyses, naming the file and the column).
@@ -152,19 +165,29 @@ pub struct RunComparison {
     pub cost: WindowCost,
     /// Rows compared (after the skipped start of the window).
     pub rows_used: usize,
+    /// The unit system of both runs (of the means and errors).
+    pub units: UnitSystem,
     /// One entry per requested column, in order.
     pub quantities: Vec<QuantityComparison>,
 }
 
 /// Compare the `variant` series with the `reference` series over the rows after
 /// `skip_strain` of the window, for the columns `quantities`. The runs must share the
-/// strain grid up to [`GRID_TOL`].
+/// unit system and the strain grid up to [`GRID_TOL`].
 pub fn compare_series(
     reference: &Series,
     variant: &Series,
     quantities: &[SeriesColumn],
     skip_strain: f64,
 ) -> Result<RunComparison, AccuracyError> {
+    if variant.units() != reference.units() {
+        return Err(AccuracyError::Units {
+            variant_file: variant.source.clone(),
+            reference_file: reference.source.clone(),
+            variant: variant.units(),
+            reference: reference.units(),
+        });
+    }
     let rs = reference.column(|r| r.strain);
     let vs = variant.column(|r| r.strain);
     for row in 0..rs.len().max(vs.len()) {
@@ -196,7 +219,7 @@ pub fn compare_series(
         })?;
         out.push(QuantityComparison { name: column.name(), unit: reference.unit(column).to_string(), estimate });
     }
-    Ok(RunComparison { cost, rows_used: rs.len() - first, quantities: out })
+    Ok(RunComparison { cost, rows_used: rs.len() - first, units: reference.units(), quantities: out })
 }
 
 /// Columns of the series compared by the accuracy report: viscosity, first normal-stress
@@ -260,7 +283,6 @@ mod tests {
     use super::*;
     use crate::blocking::tests::ar1;
     use oobleck_formats::schema::SeriesRow;
-    use oobleck_formats::UnitSystem;
 
     #[test]
     fn paired_estimate_of_hand_computed_rows() {
@@ -311,6 +333,10 @@ mod tests {
     }
 
     fn series(strain: Vec<f64>, eta: Vec<f64>) -> Series {
+        series_in(strain, eta, UnitSystem::Rate)
+    }
+
+    fn series_in(strain: Vec<f64>, eta: Vec<f64>, u: UnitSystem) -> Series {
         let rows = strain
             .iter()
             .zip(&eta)
@@ -321,7 +347,7 @@ mod tests {
                 r
             })
             .collect();
-        Series::from_rows("x/series.parquet", rows, UnitSystem::Rate)
+        Series::from_rows("x/series.parquet", rows, u)
     }
 
     #[test]
@@ -342,5 +368,11 @@ mod tests {
         assert!(e.contains("row 3") && e.contains("series_interval"), "{e}");
         let short = series(strain[..9].to_vec(), (0..9).map(|k| k as f64).collect());
         assert!(compare_series(&r, &short, &[SeriesColumn::ETA_R], 0.0).unwrap_err().to_string().contains("row 9"));
+        // the comparison is in the runs' unit system, which they must share
+        let b = series_in(strain.clone(), (0..10).map(|k| k as f64).collect(), UnitSystem::Brownian);
+        assert_eq!(compare_series(&b, &b, &[SeriesColumn::N1(None)], 0.0).unwrap().units, UnitSystem::Brownian);
+        assert_eq!(compare_series(&b, &b, &[SeriesColumn::N1(None)], 0.0).unwrap().quantities[0].unit, UnitSystem::Brownian.stress_unit());
+        let e = compare_series(&r, &b, &[SeriesColumn::ETA_R], 0.0).unwrap_err().to_string();
+        assert!(e.contains("brownian units") && e.contains("rate units"), "{e}");
     }
 }

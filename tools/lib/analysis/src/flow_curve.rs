@@ -1,13 +1,17 @@
 //! Tables of run summaries: one row per run (a flow curve when the runs differ in
 //! shear rate, stress or volume fraction), and which scene parameters differ.
 //!
-//! Columns (units as in the series): `run` (directory), `phi`, `n_particles`,
-//! `shear_rate` (gamma_dot), `strain_from`, `strain_to`, `rows_used`, then for
+//! Columns (units as in the series, in the runs' unit system): `run` (directory), `phi`
+//! (of the final packing), `phi_nominal` (asked of `oobleck-pack`, NaN when unknown),
+//! `n_particles`, `shear_rate`, `strain_from`, `strain_to`, `rows_used`, then for
 //! each quantity `q` of [`quantities`]: `q` (mean), `q_err` (block-averaging
 //! standard error), `q_tau` (integrated autocorrelation time in strain), and
 //! finally `varying`: the scene parameters that differ between the runs of the
 //! table, as `key=value` pairs joined by `"; "` (dotted TOML keys; `<absent>` when
 //! a run lacks the key; empty for a single run).
+//!
+//! The runs of one table must share a unit system ([`common_units`]): the table's
+//! `oobleck.units` and the units of its columns are that system's.
 //!
 //! Parameters are compared key by key after parsing the scene TOML stored in each
 //! series' provenance (`oobleck.parameters`), so formatting and key order do
@@ -20,7 +24,8 @@ use std::path::Path;
 use crate::summary::{quantities, RunSummary};
 use crate::transient::TransientRule;
 use crate::AnalysisError;
-use oobleck_formats::{Column, Provenance, TableWriter, Value};
+use oobleck_formats::schema::{RunRow, SeriesColumn, SeriesRow};
+use oobleck_formats::{Column, Provenance, TableWriter, UnitSystem, Value};
 
 /// Shown in `varying` for a key that a run does not have.
 pub const ABSENT: &str = "<absent>";
@@ -28,39 +33,42 @@ pub const ABSENT: &str = "<absent>";
 /// Separator of the `key=value` pairs in `varying`.
 pub const VARYING_SEPARATOR: &str = "; ";
 
-/// The columns of a summary table (see the module documentation).
-pub fn summary_columns() -> Vec<Column> {
+/// The columns of a summary table of runs in the unit system `u` (see the module
+/// documentation): each mean and its error in the unit of its series column.
+pub fn summary_columns(u: UnitSystem) -> Vec<Column> {
     let mut c = vec![
         Column::utf8("run"),
         Column::f64("phi", "1"),
+        Column::f64("phi_nominal", "1"),
         Column::i64("n_particles", "1"),
-        Column::f64("shear_rate", "gamma_dot"),
+        Column::f64("shear_rate", SeriesRow::unit(SeriesColumn::ShearRate, u)),
         Column::f64("strain_from", "1"),
         Column::f64("strain_to", "1"),
         Column::i64("rows_used", "1"),
     ];
-    c.extend(
-        quantities()
-            .into_iter()
-            .map(|q| q.name())
-            .flat_map(|q| [Column::f64(q.as_str(), ""), Column::f64(format!("{q}_err"), ""), Column::f64(format!("{q}_tau"), "strain")]),
-    );
+    c.extend(quantities().into_iter().flat_map(|q| {
+        let (name, unit) = (q.name(), SeriesRow::unit(q, u));
+        [Column::f64(name.as_str(), unit.as_str()), Column::f64(format!("{name}_err"), unit), Column::f64(format!("{name}_tau"), "strain")]
+    }));
     c.push(Column::utf8("varying"));
     c
 }
 
-/// Columns with the units of the series of `s` (the first run sets them).
-fn columns_for(s: &RunSummary) -> Vec<Column> {
-    let mut columns = summary_columns();
-    if let Some(c) = columns.iter_mut().find(|c| c.name == "shear_rate") {
-        c.unit = s.shear_rate_unit.clone();
+/// The unit system of all the runs; runs in different systems are an error that lists
+/// the runs of each system.
+pub fn common_units(runs: &[RunSummary]) -> Result<UnitSystem, AnalysisError> {
+    let first = runs.first().ok_or(AnalysisError::NoRuns)?.units;
+    if runs.iter().all(|r| r.units == first) {
+        return Ok(first);
     }
-    for q in &s.quantities {
-        for c in columns.iter_mut().filter(|c| c.name == q.name || c.name == format!("{}_err", q.name)) {
-            c.unit = q.unit.clone();
-        }
-    }
-    columns
+    let groups = UnitSystem::ALL
+        .into_iter()
+        .filter_map(|u| {
+            let dirs: Vec<String> = runs.iter().filter(|r| r.units == u).map(|r| r.run_dir.display().to_string()).collect();
+            (!dirs.is_empty()).then(|| format!("{}: {}", u.key(), dirs.join(", ")))
+        })
+        .collect::<Vec<_>>();
+    Err(AnalysisError::MixedUnits(groups.join("; ")))
 }
 
 /// Flatten a TOML table into dotted keys and displayed values.
@@ -122,15 +130,17 @@ pub fn analysis_parameters(rule: TransientRule, runs: &[RunSummary]) -> String {
 }
 
 /// Write the summaries as a table at `path`, one row per run, with `varying`
-/// computed over all of them. The provenance should list the files read.
+/// computed over all of them; runs of different unit systems are an error
+/// ([`common_units`]). The provenance should list the files read.
 pub fn write_summaries(path: &Path, runs: &[RunSummary], provenance: &Provenance) -> Result<(), AnalysisError> {
-    let first = runs.first().ok_or(AnalysisError::NoRuns)?;
+    let units = common_units(runs)?;
     let varying = varying_parameters(runs)?;
-    let mut w = TableWriter::create(path, columns_for(first), provenance)?;
+    let mut w = TableWriter::create(path, summary_columns(units), provenance, Some(units))?;
     for (r, v) in runs.iter().zip(varying) {
         let mut row = vec![
             Value::Utf8(r.run_dir.display().to_string()),
             Value::F64(r.phi),
+            Value::F64(r.phi_nominal),
             Value::I64(r.n_particles as i64),
             Value::F64(r.shear_rate),
             Value::F64(r.strain_from),
@@ -157,6 +167,8 @@ mod tests {
             series_file: "r/series.parquet".into(),
             final_file: "r/final.h5".into(),
             phi: 0.5,
+            phi_nominal: 0.5,
+            units: UnitSystem::Rate,
             n_particles: 10,
             shear_rate: 1.0,
             shear_rate_unit: "gamma_dot".into(),
@@ -181,6 +193,31 @@ mod tests {
         assert_eq!(v[1], "contact.extra=<absent>; contact.kn=20000.0");
         assert_eq!(v[2], "contact.extra=\"x\"; contact.kn=10000.0");
         assert_eq!(varying_parameters(&[run("a = 1")]).unwrap(), vec![String::new()]);
+    }
+
+    /// One table holds runs of one unit system: runs of several are refused, naming the
+    /// runs of each system, and nothing is written.
+    #[test]
+    fn runs_of_different_unit_systems_are_refused() {
+        let in_units = |dir: &str, u: UnitSystem| RunSummary { run_dir: dir.into(), units: u, ..run("a = 1") };
+        let same = [in_units("a", UnitSystem::Repulsion), in_units("b", UnitSystem::Repulsion)];
+        assert_eq!(common_units(&same).unwrap(), UnitSystem::Repulsion);
+        let mixed = [in_units("runs/a", UnitSystem::Rate), in_units("runs/b", UnitSystem::Brownian), in_units("runs/c", UnitSystem::Rate)];
+        let e = common_units(&mixed).unwrap_err().to_string();
+        assert!(e.contains("rate: runs/a, runs/c; brownian: runs/b"), "{e}");
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("flow_curve.parquet");
+        let e = write_summaries(&path, &mixed, &Provenance::new("test", "0", "")).unwrap_err().to_string();
+        assert!(e.contains("different unit systems"), "{e}");
+        assert!(!path.exists());
+        // the columns are labelled in the system's units, viscosities in eta0
+        let c = summary_columns(UnitSystem::CriticalLoad);
+        let unit = |name: &str| c.iter().find(|c| c.name == name).unwrap().unit.clone();
+        assert_eq!(unit("shear_rate"), UnitSystem::CriticalLoad.rate_unit());
+        assert_eq!(unit("stress_err"), UnitSystem::CriticalLoad.stress_unit());
+        assert_eq!(unit("n1_contact"), UnitSystem::CriticalLoad.stress_unit());
+        assert_eq!(unit("eta_r"), "eta0");
+        assert_eq!(unit("phi_nominal"), "1");
     }
 
     #[test]

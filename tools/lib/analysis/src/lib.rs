@@ -46,9 +46,9 @@ use std::path::PathBuf;
 
 pub use autocorr::{integrated_autocorrelation, AutocorrEstimate};
 pub use blocking::{block_average, BlockEstimate, BlockLevel, BlockingError};
-pub use flow_curve::{summary_columns, varying_parameters, write_summaries};
+pub use flow_curve::{common_units, summary_columns, varying_parameters, write_summaries};
 pub use jamming::{fit_jamming, JammingFit, JammingFitError, ViscosityPoint};
-pub use summary::{quantities, summarize_run, QuantitySummary, RunSummary};
+pub use summary::{nominal_phi, quantities, summarize_run, QuantitySummary, RunSummary};
 pub use transient::{first_kept_row, TransientError, TransientRule};
 
 use oobleck_formats::IoError;
@@ -91,4 +91,8 @@ pub enum AnalysisError {
     /// Nothing to analyse.
     #[error("no run directory given")]
     NoRuns,
+    /// Runs of different unit systems cannot share a table: the runs of each system
+    /// (`rate: a, b; repulsion: c`).
+    #[error("the runs are in different unit systems (control.units), which one table cannot hold: {0}")]
+    MixedUnits(String),
 }

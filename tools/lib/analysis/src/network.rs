@@ -14,8 +14,9 @@
 //!   3D and 3 in 2D, for frictionless networks; fewer than [`FRICTIONAL_MIN_CONTACTS`] = 2
 //!   when the frame has frictional contacts, since friction lets two contacts hold a
 //!   sphere; see [`crate::graph::non_rattlers`]) and `Z_nr = 2 N_c' / N'` over the rest.
-//! - Normal force `f = f_contact_normal` (F0; positive pushes the spheres apart);
-//!   `<f>` its mean over the frame's contacts; `P(f / <f>)` is histogrammed by the tool.
+//! - Normal force `f = f_contact_normal` (in the force unit of the run's unit system,
+//!   `oobleck.units` of the interactions; positive pushes the spheres apart); `<f>` its
+//!   mean over the frame's contacts; `P(f / <f>)` is histogrammed by the tool.
 //! - Fabric tensor `R = <n n>` over contacts (Oda, Soils Found. 12, 17 (1972)); its
 //!   anisotropy `a = sqrt(3/2 R':R')` (3D) or `sqrt(2 R':R')` (2D), R' the deviator,
 //!   0 for isotropic and 1 for all contacts along one axis; `fabric_angle` is the
@@ -66,9 +67,9 @@ pub struct Contact {
     pub n: Vec3,
     /// Centre distance, units of a.
     pub r: f64,
-    /// Normal force, F0.
+    /// Normal force, force unit of the run.
     pub f_normal: f64,
-    /// Tangential force magnitude, F0 (0 when absent).
+    /// Tangential force magnitude, force unit of the run (0 when absent).
     pub f_tangential: f64,
     /// Contact state, `None` when unknown (contacts not read from an interactions table).
     pub state: Option<u32>,
@@ -162,7 +163,7 @@ pub struct NetworkStats {
     pub frictional_fraction: f64,
     /// Fraction of contacts in state 3.
     pub sliding_fraction: f64,
-    /// Mean normal force, F0.
+    /// Mean normal force, force unit of the run.
     pub f_mean: f64,
     /// Fabric tensor components xx, yy, zz, xy, xz, yz.
     pub fabric: [f64; 6],

@@ -5,14 +5,17 @@
 //! Every table is written with [`TableWriter`] (Parquet, units per column) and, on
 //! request, as CSV beside it (same name, `.csv`); every file carries a provenance
 //! with the tool, its version, its full parameters (TOML) and the SHA-256 of every
-//! input (`frames.h5`, `interactions.parquet` or each of its part files). The
-//! columns are documented in `docs/formats.md`, section "Analysis outputs".
+//! input (`frames.h5`, `interactions.parquet` or each of its part files), and the unit
+//! system of its numbers: the tables of `oobleck-chains` with a force column are in the
+//! unit system of the run's interactions (`oobleck.units`), the others hold lengths and
+//! dimensionless numbers only. The columns are documented in `docs/formats.md`, section
+//! "Analysis outputs".
 
 use std::path::{Path, PathBuf};
 
 use oobleck_formats::schema::InteractionColumn;
 use oobleck_formats::{
-    list_parts_of, read_frames, read_interactions, read_table, write_csv, Column, Frames, Provenance, TableWriter, Value,
+    list_parts_of, read_frames, read_interactions, read_table, write_csv, Column, Frames, Provenance, TableWriter, UnitSystem, Value,
 };
 use oobleck_geometry::Dim;
 
@@ -88,18 +91,21 @@ impl ToolInput {
         }
         Ok(p)
     }
-    /// Write one table (and its CSV copy when asked).
+    /// Write one table (and its CSV copy when asked); `units` is the unit system of its
+    /// numbers, `None` for lengths and dimensionless numbers only.
+    #[allow(clippy::too_many_arguments)]
     fn write(
         &self,
         name: &str,
         columns: Vec<Column>,
         rows: &[Vec<Value>],
         prov: &Provenance,
+        units: Option<UnitSystem>,
         meta: &[(&str, String)],
         report: &mut Report,
     ) -> Result<(), ToolError> {
         let path = self.out_dir.join(format!("{name}.parquet"));
-        let mut w = TableWriter::create(&path, columns, prov)?;
+        let mut w = TableWriter::create(&path, columns, prov, units)?;
         for (k, v) in meta {
             w.set_metadata(format!("oobleck.{k}"), v.clone());
         }
@@ -206,7 +212,7 @@ pub fn run_rdf(input: &ToolInput, mut params: RdfParams, cap_max: bool, version:
         push(format!("{a}-{b}"), &acc.counts[ip], &acc.ideal[ip]);
     }
     let meta = [("frames_used", kept.len().to_string()), ("rdf.variable", stem.to_string())];
-    input.write("rdf", columns, &rows, &prov, &meta, &mut report)?;
+    input.write("rdf", columns, &rows, &prov, None, &meta, &mut report)?;
 
     let r_edges = acc.angular_r_edges(max_radius);
     let dth = std::f64::consts::PI / params.theta_bins as f64;
@@ -235,7 +241,7 @@ pub fn run_rdf(input: &ToolInput, mut params: RdfParams, cap_max: bool, version:
             ]);
         }
     }
-    input.write("rdf_angular", columns, &rows, &prov, &meta[..1], &mut report)?;
+    input.write("rdf_angular", columns, &rows, &prov, None, &meta[..1], &mut report)?;
 
     let total: u64 = acc.contact_angles.iter().sum();
     let columns = vec![
@@ -260,7 +266,7 @@ pub fn run_rdf(input: &ToolInput, mut params: RdfParams, cap_max: bool, version:
             ]
         })
         .collect();
-    input.write("contact_angles", columns, &rows, &prov, &meta[..1], &mut report)?;
+    input.write("contact_angles", columns, &rows, &prov, None, &meta[..1], &mut report)?;
     let c = acc.total_counts();
     let id = acc.total_ideal();
     let (kmax, gmax) = c
@@ -344,7 +350,7 @@ pub fn run_order(input: &ToolInput, opts: OrderOptions, version: &str) -> Result
         Column::f64("layer_spacing", "a"),
     ];
     let meta = [("frames_used", kept.len().to_string())];
-    input.write("order", columns, &rows, &prov, &meta, &mut report)?;
+    input.write("order", columns, &rows, &prov, None, &meta, &mut report)?;
     let dens_unit = if frames.dim == Dim::Three { "1/a^3" } else { "1/a^2" };
     let dy = profile.ly / opts.profile_bins as f64;
     let mean = profile.mean_density();
@@ -369,7 +375,7 @@ pub fn run_order(input: &ToolInput, opts: OrderOptions, version: &str) -> Result
         Column::f64("density", dens_unit),
         Column::f64("density_rel", "1"),
     ];
-    input.write("density_profile", columns, &rows, &prov, &meta, &mut report)?;
+    input.write("density_profile", columns, &rows, &prov, None, &meta, &mut report)?;
     let rows: Vec<Vec<Value>> = profile
         .s_mean()
         .iter()
@@ -385,7 +391,7 @@ pub fn run_order(input: &ToolInput, opts: OrderOptions, version: &str) -> Result
         })
         .collect();
     let columns = vec![Column::i64("m", "1"), Column::f64("k", "1/a"), Column::f64("spacing", "a"), Column::f64("s_y", "1")];
-    input.write("layering", columns, &rows, &prov, &meta, &mut report)?;
+    input.write("layering", columns, &rows, &prov, None, &meta, &mut report)?;
     let nf = kept.len() as f64;
     let (peak, spacing) = profile.peak();
     report.lines.push(format!(
@@ -409,10 +415,20 @@ pub struct ChainOptions {
     pub force_max: f64,
 }
 
-/// The contacts of the selected frames, matched to the frames of frames.h5.
-fn contacts_by_frame(input: &ToolInput, frames: &Frames, kept: &[usize]) -> Result<(PathBuf, Vec<Vec<Contact>>), ToolError> {
+/// The contacts of the selected frames, matched to the frames of frames.h5, and the unit
+/// system of their forces (of the interactions table, which must agree with the frames').
+fn contacts_by_frame(input: &ToolInput, frames: &Frames, kept: &[usize]) -> Result<(PathBuf, Vec<Vec<Contact>>, UnitSystem), ToolError> {
     let ipath = input.interactions_path();
-    let cf = ContactFrames::from_interactions(&read_interactions(&ipath)?, &frames.radius)?;
+    let interactions = read_interactions(&ipath)?;
+    let units = interactions.units();
+    if let Some(f) = frames.units.filter(|f| *f != units) {
+        return Err(ToolError::Io(oobleck_formats::IoError::Invalid {
+            file: ipath,
+            object: oobleck_formats::UNITS_KEY.into(),
+            reason: format!("{} units, but {} is in {} units: not the same run?", units.key(), input.frames_path().display(), f.key()),
+        }));
+    }
+    let cf = ContactFrames::from_interactions(&interactions, &frames.radius)?;
     if let Some((&k, (s, _))) = cf
         .frames
         .iter()
@@ -425,7 +441,7 @@ fn contacts_by_frame(input: &ToolInput, frames: &Frames, kept: &[usize]) -> Resu
         });
     }
     let per: Vec<Vec<Contact>> = kept.iter().map(|k| cf.frames.get(&(*k as i64)).map(|(_, c)| c.clone()).unwrap_or_default()).collect();
-    Ok((ipath, per))
+    Ok((ipath, per, units))
 }
 
 /// `oobleck-chains`: writes `chains.parquet` (per frame), `force_distribution.parquet`, `cluster_sizes.parquet`.
@@ -440,7 +456,7 @@ pub fn run_chains(input: &ToolInput, opts: ChainOptions, version: &str) -> Resul
         return Err(ToolError::option("--force-max", opts.force_max, "a finite number > 0"));
     }
     let (fpath, frames, kept) = input.load_frames()?;
-    let (ipath, per) = contacts_by_frame(input, &frames, &kept)?;
+    let (ipath, per, units) = contacts_by_frame(input, &frames, &kept)?;
     let n = frames.radius.len();
     let mut rows = Vec::new();
     let mut hist = vec![0u64; opts.force_bins];
@@ -515,7 +531,7 @@ pub fn run_chains(input: &ToolInput, opts: ChainOptions, version: &str) -> Resul
         Column::f64("rattler_fraction", "1"),
         Column::f64("frictional_fraction", "1"),
         Column::f64("sliding_fraction", "1"),
-        Column::f64("f_mean", "F0"),
+        Column::f64("f_mean", units.force_unit()),
         Column::f64("fabric_xx", "1"),
         Column::f64("fabric_yy", "1"),
         Column::f64("fabric_zz", "1"),
@@ -534,7 +550,7 @@ pub fn run_chains(input: &ToolInput, opts: ChainOptions, version: &str) -> Resul
         Column::bool("spans_gradient"),
     ];
     let meta = [("frames_used", kept.len().to_string()), ("chains.contacts_from", InteractionColumn::ContactState.name())];
-    input.write("chains", columns, &rows, &prov, &meta, &mut report)?;
+    input.write("chains", columns, &rows, &prov, Some(units), &meta, &mut report)?;
     let binned: u64 = hist.iter().sum();
     let rows: Vec<Vec<Value>> = hist
         .iter()
@@ -563,14 +579,14 @@ pub fn run_chains(input: &ToolInput, opts: ChainOptions, version: &str) -> Resul
         ("force.above_max", above.to_string()),
         ("force.contacts", nforces.to_string()),
     ];
-    input.write("force_distribution", columns, &rows, &prov, &fmeta, &mut report)?;
+    input.write("force_distribution", columns, &rows, &prov, None, &fmeta, &mut report)?;
     let clusters_total: u64 = sizes.values().sum();
     let rows: Vec<Vec<Value>> = sizes
         .iter()
         .map(|(s, c)| vec![Value::I64(*s as i64), Value::I64(*c as i64), Value::F64(*c as f64 / clusters_total as f64)])
         .collect();
     let columns = vec![Column::i64("size", "particles"), Column::i64("count", "clusters"), Column::f64("fraction", "1")];
-    input.write("cluster_sizes", columns, &rows, &prov, &meta[..1], &mut report)?;
+    input.write("cluster_sizes", columns, &rows, &prov, None, &meta[..1], &mut report)?;
     // means over the frames where the quantity is defined (a frame without contacts has no fabric)
     let mean = |f: &dyn Fn(&NetworkStats) -> f64| {
         let v: Vec<f64> = stats_all.iter().map(f).filter(|x| x.is_finite()).collect();
@@ -600,7 +616,7 @@ pub fn run_export(input: &ToolInput, output: &Path, version: &str) -> Result<Rep
     let ipath = input.interactions_path();
     let has_interactions = ipath.is_file() || oobleck_formats::parts_dir_for(&ipath).is_dir();
     let (per, inputs) = if has_interactions {
-        let (ip, per) = contacts_by_frame(input, &frames, &kept)?;
+        let (ip, per, _) = contacts_by_frame(input, &frames, &kept)?;
         (per, vec![fpath, ip])
     } else {
         report.lines.push(format!("note: no {} in {}: frames exported without contacts", INTERACTIONS, input.run_dir.display()));

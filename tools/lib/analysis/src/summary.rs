@@ -5,9 +5,12 @@
 //! [`quantities`], the mean over the kept rows with its block-averaging standard
 //! error ([`crate::blocking`]) and Sokal's integrated autocorrelation time
 //! ([`crate::autocorr`]) as a cross-check. Also: the volume fraction phi of the
-//! final packing, the number of particles, the mean shear rate and the strain
-//! range averaged over. Stresses are in units of `eta0 gamma_dot`, viscosities in
-//! `eta0`, as in the series.
+//! final packing, the volume fraction asked of `oobleck-pack` for the packing the run
+//! started from ([`nominal_phi`]), the number of particles, the mean shear rate and the
+//! strain range averaged over. Every mean is in the unit of its column in the series, in
+//! the run's unit system (`oobleck.units` of the series): stresses, normal-stress
+//! differences and pressures in its stress unit, the shear rate in its rate unit,
+//! viscosities in `eta0`.
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -17,7 +20,7 @@ use crate::blocking::{block_average, mean_of, BlockEstimate};
 use crate::transient::{first_kept_row, TransientRule};
 use crate::AnalysisError;
 use oobleck_formats::schema::{RunRow, SeriesColumn, NORMAL_STRESS_PARTS, STRESS_PARTS};
-use oobleck_formats::{read_packing, read_series};
+use oobleck_formats::{read_packing, read_series, sha256_file, Provenance, UnitSystem};
 
 /// Name of the series table in a run directory.
 pub const SERIES_FILE: &str = "series.parquet";
@@ -80,6 +83,11 @@ pub struct RunSummary {
     pub final_file: PathBuf,
     /// Volume (3D) or area (2D) fraction of the final packing.
     pub phi: f64,
+    /// The volume fraction asked of `oobleck-pack` for the run's packing ([`nominal_phi`];
+    /// NaN when unknown).
+    pub phi_nominal: f64,
+    /// The unit system of the series (and so of every mean).
+    pub units: UnitSystem,
     /// Number of particles.
     pub n_particles: usize,
     /// Mean shear rate over the kept rows, units of [`RunSummary::shear_rate_unit`].
@@ -115,7 +123,9 @@ impl RunSummary {
         let mut s = String::new();
         let _ = writeln!(s, "run            {}", self.run_dir.display());
         let _ = writeln!(s, "particles      {}", self.n_particles);
-        let _ = writeln!(s, "phi            {:.6}", self.phi);
+        let nominal = if self.phi_nominal.is_nan() { "unknown".to_string() } else { self.phi_nominal.to_string() };
+        let _ = writeln!(s, "phi            {:.6} (asked of oobleck-pack: {nominal})", self.phi);
+        let _ = writeln!(s, "units          {}", self.units.key());
         let _ = writeln!(s, "shear rate     {:.6e} {}", self.shear_rate, self.shear_rate_unit);
         let _ = writeln!(
             s,
@@ -154,7 +164,7 @@ pub fn summarize_run(run_dir: &Path, rule: TransientRule) -> Result<RunSummary, 
     let series_file = run_dir.join(SERIES_FILE);
     let final_file = run_dir.join(FINAL_FILE);
     let series = read_series(&series_file)?;
-    let parameters = series.provenance()?.parameters;
+    let provenance = series.provenance()?;
     let strain = series.column(|r| r.strain);
     let shear_rate = series.column(|r| r.shear_rate);
     let first = first_kept_row(&strain, rule).map_err(|cause| AnalysisError::Transient { file: series_file.clone(), cause })?;
@@ -182,6 +192,8 @@ pub fn summarize_run(run_dir: &Path, rule: TransientRule) -> Result<RunSummary, 
         series_file,
         final_file,
         phi: packing.particles.packing_fraction(&packing.simbox),
+        phi_nominal: nominal_phi(&provenance),
+        units: series.units(),
         n_particles: packing.particles.len(),
         shear_rate: mean_of(&shear_rate[first..]),
         shear_rate_unit: series.unit(SeriesColumn::ShearRate).to_string(),
@@ -191,7 +203,43 @@ pub fn summarize_run(run_dir: &Path, rule: TransientRule) -> Result<RunSummary, 
         rows_total: n,
         rows_used: n - first,
         rule,
-        parameters,
+        parameters: provenance.parameters,
         quantities: summaries,
     })
+}
+
+/// Longest chain of runs followed back to their packing (a run from the end state of a run
+/// from the end state of ...).
+const MAX_CHAIN: usize = 16;
+
+/// The volume fraction asked of `oobleck-pack` (its parameter `phi`) for the packing a run
+/// started from, given the run's provenance: its input 0 is the packing (`--packing`); a
+/// packing that is the end state of another run is followed back to that run's packing.
+/// Each input is read at the path its provenance records (a relative path from the
+/// current directory) and used only when its SHA-256 is the recorded one.
+///
+/// NaN when unknown: an input is missing, moved or changed, or the packing was not made
+/// by `oobleck-pack` (an imported packing).
+pub fn nominal_phi(provenance: &Provenance) -> f64 {
+    let mut prov = provenance.clone();
+    for _ in 0..MAX_CHAIN {
+        match prov.tool.as_str() {
+            "oobleck-pack" => {
+                let table = prov.parameters.parse::<toml::Table>().ok();
+                return table.and_then(|t| t.get("phi").and_then(toml::Value::as_float)).unwrap_or(f64::NAN);
+            }
+            "oobleck-shear" => {}
+            _ => return f64::NAN,
+        }
+        let Some((path, hash)) = prov.inputs.first() else { return f64::NAN };
+        let path = Path::new(path);
+        if sha256_file(path).ok().as_ref() != Some(hash) {
+            return f64::NAN;
+        }
+        match read_packing(path) {
+            Ok(p) => prov = p.provenance,
+            Err(_) => return f64::NAN,
+        }
+    }
+    f64::NAN
 }

@@ -6,10 +6,15 @@
 //! type is an [`IoError`] naming the file and the column. Columns the schema does not know
 //! are ignored. Like [`read_table`], it takes the single file, its parts directory, or the
 //! file's name when only the parts of an unfinished run exist.
+//!
+//! The unit system of the numbers is the table's `oobleck.units` ([`RunTable::units`]); a
+//! run table without that key is of the format written before tables named their system,
+//! all in rate units ([`UnitSystem::Rate`]), which is what its `oobleck.unit_system` said.
 
 use std::path::{Path, PathBuf};
 
 use crate::schema::{Cell, InteractionRow, RunRow, SeriesRow};
+use crate::table::units_of;
 use crate::{read_table, ColumnData, IoError, Provenance, UnitSystem};
 
 /// A run table read back as typed rows.
@@ -20,7 +25,9 @@ pub struct RunTable<R: RunRow> {
     /// The rows, in table order.
     pub rows: Vec<R>,
     /// The unit of each column of the schema as stored in the file.
-    units: Vec<(R::Column, String)>,
+    column_units: Vec<(R::Column, String)>,
+    /// The unit system of the numbers.
+    units: UnitSystem,
     /// File key-value metadata (provenance, unit system).
     pub metadata: Vec<(String, String)>,
 }
@@ -35,8 +42,8 @@ impl<R: RunRow> RunTable<R> {
     /// A table of `rows` built in memory, with the units of the schema in the unit system
     /// `u` and no metadata; `source` names it in messages.
     pub fn from_rows(source: impl Into<PathBuf>, rows: Vec<R>, u: UnitSystem) -> Self {
-        let units = R::columns().into_iter().map(|c| (c, R::unit(c, u))).collect();
-        RunTable { source: source.into(), rows, units, metadata: Vec::new() }
+        let column_units = R::columns().into_iter().map(|c| (c, R::unit(c, u))).collect();
+        RunTable { source: source.into(), rows, column_units, units: u, metadata: Vec::new() }
     }
 
     /// Number of rows.
@@ -51,7 +58,12 @@ impl<R: RunRow> RunTable<R> {
 
     /// The unit of column `c` as stored in the file.
     pub fn unit(&self, c: R::Column) -> &str {
-        self.units.iter().find(|(k, _)| *k == c).map_or("", |(_, u)| u.as_str())
+        self.column_units.iter().find(|(k, _)| *k == c).map_or("", |(_, u)| u.as_str())
+    }
+
+    /// The unit system of the numbers (`oobleck.units`; rate units for a table without it).
+    pub fn units(&self) -> UnitSystem {
+        self.units
     }
 
     /// The values of one field over all rows, e.g. `series.column(|r| r.strain)`.
@@ -70,9 +82,10 @@ impl<R: RunRow> RunTable<R> {
 /// file's name when only the parts exist).
 pub fn read_run_table<R: RunRow>(path: &Path) -> Result<RunTable<R>, IoError> {
     let table = read_table(path)?;
+    let units = units_of(path, &table.metadata)?.unwrap_or(UnitSystem::Rate);
     let columns = R::columns();
     let mut data = Vec::with_capacity(columns.len());
-    let mut units = Vec::with_capacity(columns.len());
+    let mut column_units = Vec::with_capacity(columns.len());
     for &c in &columns {
         let name = R::name(c);
         let d = table.data_of(&name)?;
@@ -82,7 +95,7 @@ pub fn read_run_table<R: RunRow>(path: &Path) -> Result<RunTable<R>, IoError> {
             return Err(IoError::invalid(path, &format!("column {name}"), format!("is of type {found:?}, expected {want:?}")));
         }
         data.push(d);
-        units.push((c, table.unit(&name).unwrap_or("").to_string()));
+        column_units.push((c, table.unit(&name).unwrap_or("").to_string()));
     }
     let mut rows = vec![R::default(); table.len()];
     for (k, row) in rows.iter_mut().enumerate() {
@@ -95,7 +108,7 @@ pub fn read_run_table<R: RunRow>(path: &Path) -> Result<RunTable<R>, IoError> {
             }
         }
     }
-    Ok(RunTable { source: path.to_path_buf(), rows, units, metadata: table.metadata })
+    Ok(RunTable { source: path.to_path_buf(), rows, column_units, units, metadata: table.metadata })
 }
 
 /// Read `series.parquet` (or the parts of an unfinished one).

@@ -2,7 +2,10 @@
 //!
 //! A table has named, typed columns, each with a unit string stored in the Arrow
 //! field metadata under the key `unit`; the file key-value metadata carries the
-//! provenance (`oobleck.*`) and the unit system (`oobleck.unit_system`).
+//! provenance (`oobleck.*`) and the unit system of the numbers: `oobleck.units`, the key
+//! of the [`UnitSystem`] (absent for a table of lengths and dimensionless numbers only),
+//! and `oobleck.unit_system`, its description ([`UnitSystem::describe`], or
+//! [`LENGTHS_ONLY`]).
 //!
 //! Crash safety with part files: a Parquet file is unreadable until its footer
 //! is written, so rows pushed with [`TableWriter::push_row`] are buffered and each
@@ -28,12 +31,25 @@ use parquet::file::properties::WriterProperties;
 
 use crate::provenance::Provenance;
 use crate::table_read::{list_parts, part_rows, parts_dir_for, read_parquet_batches};
+use crate::units::{UnitSystem, LENGTHS_ONLY};
 use crate::{write_atomically, IoError};
 
-/// The unit system of all oobleck outputs, stored as `oobleck.unit_system`.
-pub const UNIT_SYSTEM: &str = "lengths in a (smallest particle radius); times in 1/gamma_dot; \
-rate control: forces in F0 = 6 pi eta0 a^2 gamma_dot, viscosities in eta0, stresses in eta0 gamma_dot; \
-axes x flow, y gradient, z vorticity";
+/// Metadata key of the unit system's key ([`UnitSystem::key`]) of a table whose numbers
+/// are in a unit system.
+pub const UNITS_KEY: &str = "oobleck.units";
+
+/// Metadata key of the description of the unit system ([`UnitSystem::describe`], or
+/// [`LENGTHS_ONLY`] for a table of lengths and dimensionless numbers only).
+pub const UNIT_SYSTEM_KEY: &str = "oobleck.unit_system";
+
+/// The metadata that states the unit system of a table: `units` is the system of its
+/// numbers, `None` when they are lengths (in `a`) and dimensionless numbers only.
+pub fn unit_metadata(units: Option<UnitSystem>) -> Vec<(String, String)> {
+    match units {
+        Some(u) => vec![(UNITS_KEY.to_string(), u.key().to_string()), (UNIT_SYSTEM_KEY.to_string(), u.describe())],
+        None => vec![(UNIT_SYSTEM_KEY.to_string(), LENGTHS_ONLY.to_string())],
+    }
+}
 
 /// Metadata key of the unit of a column (Arrow field metadata).
 pub const UNIT_KEY: &str = "unit";
@@ -308,6 +324,24 @@ impl Table {
         Provenance::from_key_values(self.metadata.iter().map(|(k, v)| (k, v)))
             .map_err(|source| IoError::Provenance { file: self.source.clone(), source })
     }
+
+    /// The unit system named by `oobleck.units`; `None` when the key is absent (a table of
+    /// lengths and dimensionless numbers, or one written before tables named their system).
+    pub fn unit_system(&self) -> Result<Option<UnitSystem>, IoError> {
+        units_of(&self.source, &self.metadata)
+    }
+}
+
+/// The unit system named by `oobleck.units` in `metadata` (of `file`), `None` when absent;
+/// a key that names no system is an error.
+pub(crate) fn units_of(file: &Path, metadata: &[(String, String)]) -> Result<Option<UnitSystem>, IoError> {
+    match metadata.iter().find(|(k, _)| k == UNITS_KEY) {
+        None => Ok(None),
+        Some((_, v)) => UnitSystem::from_key(v).map(Some).ok_or_else(|| {
+            let known: Vec<&str> = UnitSystem::ALL.iter().map(|u| u.key()).collect();
+            IoError::invalid(file, UNITS_KEY, format!("{v:?} is not a unit system (one of {})", known.join(", ")))
+        }),
+    }
 }
 
 /// The Arrow schema of a list of columns (units in the field metadata).
@@ -334,22 +368,31 @@ pub struct TableWriter {
 impl TableWriter {
     /// Start a new table at `path` (e.g. `out/series.parquet`), replacing any earlier
     /// `path` and `<stem>.parts` directory. Nothing is written before the first flush.
-    pub fn create(path: &Path, columns: Vec<Column>, provenance: &Provenance) -> Result<Self, IoError> {
+    /// `units` is the unit system of the numbers, `None` for a table of lengths and
+    /// dimensionless numbers only (see [`unit_metadata`]).
+    pub fn create(path: &Path, columns: Vec<Column>, provenance: &Provenance, units: Option<UnitSystem>) -> Result<Self, IoError> {
         check_columns(path, &columns)?;
         let parts = parts_dir_for(path);
         remove_if_exists(path)?;
         if parts.exists() {
             fs::remove_dir_all(&parts).map_err(|e| IoError::io(&parts, e))?;
         }
-        Ok(Self::new(path, parts, columns, provenance, 1, 0))
+        Ok(Self::new(path, parts, columns, provenance, units, 1, 0))
     }
 
     /// Continue a table after a resume, keeping only its first `keep_rows` rows.
     ///
     /// Works on a finished file (moved back into a parts directory) or on the parts
     /// of a killed run. The columns must be the same as the table's (names, types,
-    /// units). Asking to keep more rows than the table has is an error.
-    pub fn resume(path: &Path, columns: Vec<Column>, provenance: &Provenance, keep_rows: usize) -> Result<Self, IoError> {
+    /// units). Asking to keep more rows than the table has is an error. `units` as in
+    /// [`TableWriter::create`].
+    pub fn resume(
+        path: &Path,
+        columns: Vec<Column>,
+        provenance: &Provenance,
+        units: Option<UnitSystem>,
+        keep_rows: usize,
+    ) -> Result<Self, IoError> {
         check_columns(path, &columns)?;
         let parts = parts_dir_for(path);
         if path.is_file() {
@@ -403,12 +446,20 @@ impl TableWriter {
             }
             write_atomically(&file, |tmp| write_parquet(tmp, &file, &schema, &head, &metadata))?;
         }
-        Ok(Self::new(path, parts, columns, provenance, next, kept))
+        Ok(Self::new(path, parts, columns, provenance, units, next, kept))
     }
 
-    fn new(path: &Path, parts: PathBuf, columns: Vec<Column>, provenance: &Provenance, next_part: u64, rows_written: usize) -> Self {
+    fn new(
+        path: &Path,
+        parts: PathBuf,
+        columns: Vec<Column>,
+        provenance: &Provenance,
+        units: Option<UnitSystem>,
+        next_part: u64,
+        rows_written: usize,
+    ) -> Self {
         let mut metadata = provenance.to_key_values();
-        metadata.push(("oobleck.unit_system".to_string(), UNIT_SYSTEM.to_string()));
+        metadata.extend(unit_metadata(units));
         TableWriter {
             path: path.to_path_buf(),
             parts,

@@ -191,7 +191,7 @@ fn tables_read_with_pyarrow_as_file_and_as_parts() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("series.parquet");
     let columns = vec![Column::i64("step", ""), Column::f64("time", "1/gamma_dot"), Column::utf8("note")];
-    let mut w = TableWriter::create(&path, columns, &prov()).unwrap();
+    let mut w = TableWriter::create(&path, columns, &prov(), Some(oobleck_formats::UnitSystem::Rate)).unwrap();
     for i in 0..5 {
         w.push_row(&[Value::I64(i), Value::F64(i as f64 / 3.0), Value::from(format!("n{i}").as_str())]).unwrap();
         if i % 2 == 1 {

@@ -3,7 +3,10 @@
 
 use std::path::Path;
 
-use oobleck_formats::{parts_dir_for, read_table, write_csv, Column, ColumnData, IoError, Provenance, TableWriter, Value};
+use oobleck_formats::{parts_dir_for, read_table, write_csv, Column, ColumnData, IoError, Provenance, TableWriter, UnitSystem, Value};
+
+/// The unit system of the test table's columns.
+const UNITS: Option<UnitSystem> = Some(UnitSystem::Rate);
 
 fn prov() -> Provenance {
     let mut p = Provenance::new("oobleck-shear", "0.1.0", "[run]\nstrain = 10\n");
@@ -62,7 +65,7 @@ fn write_rows(w: &mut TableWriter, range: std::ops::Range<usize>) {
 fn round_trip_with_units_and_provenance() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("series.parquet");
-    let mut w = TableWriter::create(&path, columns(), &prov()).unwrap();
+    let mut w = TableWriter::create(&path, columns(), &prov(), UNITS).unwrap();
     w.set_metadata("oobleck.table", "series");
     write_rows(&mut w, 0..3);
     w.flush().unwrap();
@@ -76,7 +79,8 @@ fn round_trip_with_units_and_provenance() {
     assert_eq!(t.unit("time"), Some("1/gamma_dot"));
     assert_eq!(t.provenance().unwrap(), prov());
     assert_eq!(t.meta("oobleck.table"), Some("series"));
-    assert!(t.meta("oobleck.unit_system").unwrap().contains("gamma_dot"));
+    assert_eq!(t.meta("oobleck.units"), Some("rate"));
+    assert_eq!(t.meta("oobleck.unit_system"), Some(UnitSystem::Rate.describe().as_str()));
     assert!(t.meta("ARROW:schema").is_none());
 }
 
@@ -84,14 +88,14 @@ fn round_trip_with_units_and_provenance() {
 fn rows_of_the_wrong_shape_are_refused() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("t.parquet");
-    let mut w = TableWriter::create(&path, columns(), &prov()).unwrap();
+    let mut w = TableWriter::create(&path, columns(), &prov(), UNITS).unwrap();
     assert!(w.push_row(&row(0)[..5]).is_err());
     let mut r = row(0);
     r[1] = Value::I64(3);
     let err = w.push_row(&r).unwrap_err();
     assert_eq!(err.object(), Some("column time"));
     assert_eq!(w.rows_buffered(), 0, "a refused row adds nothing");
-    assert!(TableWriter::create(&path, vec![Column::f64("a", ""), Column::f64("a", "")], &prov()).is_err());
+    assert!(TableWriter::create(&path, vec![Column::f64("a", ""), Column::f64("a", "")], &prov(), UNITS).is_err());
     let t = {
         w.push_row(&row(0)).unwrap();
         w.finish().unwrap();
@@ -105,7 +109,7 @@ fn rows_of_the_wrong_shape_are_refused() {
 fn dropped_writer_leaves_the_flushed_rows_readable() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("series.parquet");
-    let mut w = TableWriter::create(&path, columns(), &prov()).unwrap();
+    let mut w = TableWriter::create(&path, columns(), &prov(), UNITS).unwrap();
     write_rows(&mut w, 0..2);
     w.flush().unwrap();
     write_rows(&mut w, 2..5);
@@ -127,14 +131,14 @@ fn dropped_writer_leaves_the_flushed_rows_readable() {
 fn resume_keeps_a_prefix_and_continues() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("series.parquet");
-    let mut w = TableWriter::create(&path, columns(), &prov()).unwrap();
+    let mut w = TableWriter::create(&path, columns(), &prov(), UNITS).unwrap();
     for chunk in [0..3, 3..6, 6..9] {
         write_rows(&mut w, chunk);
         w.flush().unwrap();
     }
     drop(w);
     // the checkpoint was taken after row 4: keep 4 rows (cut inside the second part)
-    let mut w = TableWriter::resume(&path, columns(), &prov(), 4).unwrap();
+    let mut w = TableWriter::resume(&path, columns(), &prov(), UNITS, 4).unwrap();
     assert_eq!(w.rows_written(), 4);
     write_rows(&mut w, 4..6);
     w.flush().unwrap();
@@ -143,29 +147,29 @@ fn resume_keeps_a_prefix_and_continues() {
     w.finish().unwrap();
     check_rows(&read_table(&path).unwrap(), 7);
     // resuming a finished table, at a part boundary and at zero rows
-    let mut w = TableWriter::resume(&path, columns(), &prov(), 7).unwrap();
+    let mut w = TableWriter::resume(&path, columns(), &prov(), UNITS, 7).unwrap();
     write_rows(&mut w, 7..8);
     w.finish().unwrap();
     check_rows(&read_table(&path).unwrap(), 8);
-    let w = TableWriter::resume(&path, columns(), &prov(), 0).unwrap();
+    let w = TableWriter::resume(&path, columns(), &prov(), UNITS, 0).unwrap();
     w.finish().unwrap();
     assert_eq!(read_table(&path).unwrap().len(), 0);
     // asking for more rows than there are, or other columns, is an error
-    let mut w = TableWriter::create(&path, columns(), &prov()).unwrap();
+    let mut w = TableWriter::create(&path, columns(), &prov(), UNITS).unwrap();
     write_rows(&mut w, 0..2);
     w.flush().unwrap();
     drop(w);
-    assert!(TableWriter::resume(&path, columns(), &prov(), 3).is_err());
+    assert!(TableWriter::resume(&path, columns(), &prov(), UNITS, 3).is_err());
     let mut other = columns();
     other[1].unit = "s".into();
-    assert!(TableWriter::resume(&path, other, &prov(), 1).is_err());
+    assert!(TableWriter::resume(&path, other, &prov(), UNITS, 1).is_err());
 }
 
 #[test]
 fn hidden_temporaries_in_the_parts_directory_are_ignored() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("series.parquet");
-    let mut w = TableWriter::create(&path, columns(), &prov()).unwrap();
+    let mut w = TableWriter::create(&path, columns(), &prov(), UNITS).unwrap();
     write_rows(&mut w, 0..3);
     w.flush().unwrap();
     drop(w);
@@ -186,7 +190,7 @@ fn corrupt_and_missing_tables_are_errors() {
     assert!(err.to_string().contains("text.parquet"));
     // a file without its footer (what a killed single-file writer would leave)
     let good = dir.path().join("good.parquet");
-    let mut w = TableWriter::create(&good, columns(), &prov()).unwrap();
+    let mut w = TableWriter::create(&good, columns(), &prov(), UNITS).unwrap();
     write_rows(&mut w, 0..50);
     w.finish().unwrap();
     let bytes = std::fs::read(&good).unwrap();
@@ -202,7 +206,7 @@ fn corrupt_and_missing_tables_are_errors() {
 fn csv_export_round_trips_floats() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("series.parquet");
-    let mut w = TableWriter::create(&path, columns(), &prov()).unwrap();
+    let mut w = TableWriter::create(&path, columns(), &prov(), UNITS).unwrap();
     write_rows(&mut w, 0..4);
     w.finish().unwrap();
     let t = read_table(&path).unwrap();
@@ -226,7 +230,7 @@ fn child_table_writer_then_abort() {
     let Ok(path) = std::env::var("OOBLECK_IO_TEST_TABLE") else {
         return;
     };
-    let mut w = TableWriter::create(Path::new(&path), columns(), &prov()).unwrap();
+    let mut w = TableWriter::create(Path::new(&path), columns(), &prov(), UNITS).unwrap();
     write_rows(&mut w, 0..3);
     w.flush().unwrap();
     write_rows(&mut w, 3..6);

@@ -34,9 +34,9 @@ impl InteractionsOutput {
         let path = files.dir.join(FILE);
         let columns = interaction_columns(units);
         let (table, next, frame) = match start {
-            Start::New => (TableWriter::create(&path, columns, &files.provenance)?, files.span.start, 0),
+            Start::New => (TableWriter::create(&path, columns, &files.provenance, Some(units))?, files.span.start, 0),
             Start::Resume(c) => (
-                TableWriter::resume(&path, columns, &files.provenance, c.interaction_rows as usize)?,
+                TableWriter::resume(&path, columns, &files.provenance, Some(units), c.interaction_rows as usize)?,
                 from_bits(c.next_frame),
                 c.frames as i64,
             ),

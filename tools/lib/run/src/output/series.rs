@@ -101,10 +101,11 @@ impl SeriesOutput {
     pub(crate) fn open(files: &RunFiles, sim: &Simulation, units: UnitSystem, interval: f64, start: Start<'_>) -> Result<Self, IoError> {
         let path = files.dir.join(FILE);
         let (table, next) = match start {
-            Start::New => (TableWriter::create(&path, series_columns(units), &files.provenance)?, files.span.start + interval),
-            Start::Resume(c) => {
-                (TableWriter::resume(&path, series_columns(units), &files.provenance, c.series_rows as usize)?, from_bits(c.next_series))
-            }
+            Start::New => (TableWriter::create(&path, series_columns(units), &files.provenance, Some(units))?, files.span.start + interval),
+            Start::Resume(c) => (
+                TableWriter::resume(&path, series_columns(units), &files.provenance, Some(units), c.series_rows as usize)?,
+                from_bits(c.next_series),
+            ),
         };
         Ok(SeriesOutput {
             table,
