@@ -113,8 +113,10 @@ test: build
 include pipelines/common.mk
 
 # The demo study (`make`): four volume fractions at N = 200, strain 0.5, then the viscosity
-# table and the flow-curve plot. It uses the dev-profile binaries that `make test` builds too
-# (optimised: opt-level 2, dependencies 3), so a clean clone needs one build, not two.
+# table and the flow-curve plot against the volume fraction asked of oobleck-pack
+# (phi_nominal; phi, measured on each packing, differs from it by round-off). It uses the
+# dev-profile binaries that `make test` builds too (optimised: opt-level 2, dependencies 3),
+# so a clean clone needs one build, not two.
 # Every stage is a file target: a second `make` does nothing.
 DEMO      := $(OUT)/demo
 DEMO_PHI  ?= 0.40 0.45 0.50 0.55
@@ -127,7 +129,7 @@ $(foreach phi,$(DEMO_PHI),$(eval $(call shear_run_with,$(DEBUG),$(DEMO)/run-$(ph
 $(DEMO)/flow_curve.parquet: $(addsuffix /final.h5,$(DEMO_RUNS)) $(DEBUG)/oobleck-viscosity.sha256
 	$(DEBUG)/oobleck-viscosity --collect $(DEMO_RUNS) --skip-strain 0.2 -o $@ --csv $(DEMO)/flow_curve.csv | tail -n 2
 $(DEMO)/flow_curve.png: $(DEMO)/flow_curve.parquet $(DEBUG)/oobleck-plot.sha256
-	$(DEBUG)/oobleck-plot flow-curve $< --x phi --linear-x --y eta_r -o $@
+	$(DEBUG)/oobleck-plot flow-curve $< --x phi_nominal --linear-x --y eta_r -o $@
 
 demo: $(DEMO)/flow_curve.png
 	@echo "demo results are in $(DEMO)/: flow_curve.csv (eta_r(phi) with errors), flow_curve.png, run-<phi>/ (series, frames, final state)"

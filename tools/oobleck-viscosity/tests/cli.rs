@@ -57,13 +57,18 @@ struct Run {
 
 /// Write a run directory: every float column is `base + noise` (base = column
 /// index), plus the overshoot on the first rows; `z` is constant. `drop` removes
-/// a column, `scene` is the parameters text of the provenance.
+/// a column, `scene` is the parameters text of the provenance. Rate units.
 fn write_run(dir: &Path, seed: u64, scene: &str, drop: Option<SeriesColumn>) -> Run {
+    write_run_in(dir, seed, scene, drop, UnitSystem::Rate)
+}
+
+/// [`write_run`] in the unit system `units`.
+fn write_run_in(dir: &Path, seed: u64, scene: &str, drop: Option<SeriesColumn>, units: UnitSystem) -> Run {
     std::fs::create_dir_all(dir).unwrap();
     let columns: Vec<SeriesColumn> = SeriesRow::columns().into_iter().filter(|c| Some(*c) != drop).collect();
     let prov = Provenance::new("oobleck-shear", "0.1.0", scene);
-    let schema = columns.iter().map(|&c| SeriesRow::column(c, UnitSystem::Rate)).collect();
-    let mut w = TableWriter::create(&dir.join("series.parquet"), schema, &prov, Some(UnitSystem::Rate)).unwrap();
+    let schema = columns.iter().map(|&c| SeriesRow::column(c, units)).collect();
+    let mut w = TableWriter::create(&dir.join("series.parquet"), schema, &prov, Some(units)).unwrap();
     let mut g = Gauss(seed);
     let mut eta_r = Vec::new();
     for i in 0..ROWS {
@@ -212,6 +217,40 @@ fn collect_writes_one_row_per_run_and_the_varying_parameters() {
         assert!(t.utf8("run").unwrap()[i].ends_with(r.dir.file_name().unwrap().to_str().unwrap()));
     }
     assert_eq!(t.provenance().unwrap().inputs.len(), 4);
+    assert_eq!(t.meta("oobleck.units"), Some("rate"));
+    // the synthetic runs' provenance names no packing: the nominal phi is unknown
+    assert!(t.f64("phi_nominal").unwrap().iter().all(|x| x.is_nan()));
+}
+
+/// One flow curve holds runs of one unit system: runs in two systems are refused with
+/// the runs of each named, and no table is written; runs in one other system give a table
+/// in that system's units.
+#[test]
+fn collect_refuses_runs_of_different_unit_systems() {
+    let tmp = tempfile::tempdir().unwrap();
+    let a = write_run_in(&tmp.path().join("rate-a"), 1, "a = 1\n", None, UnitSystem::Rate);
+    let b = write_run_in(&tmp.path().join("repulsion-b"), 2, "a = 2\n", None, UnitSystem::Repulsion);
+    let c = write_run_in(&tmp.path().join("repulsion-c"), 3, "a = 3\n", None, UnitSystem::Repulsion);
+    let out_file = tmp.path().join("flow.parquet");
+    let collect = |runs: &[&Run]| {
+        let mut v: Vec<&std::ffi::OsStr> = vec!["--collect".as_ref()];
+        v.extend(runs.iter().map(|r| r.dir.as_os_str()));
+        v.extend(["-o".as_ref(), out_file.as_os_str()]);
+        run_bin(&v)
+    };
+    let err = failure(&collect(&[&a, &b, &c]));
+    let names = format!("rate: {}; repulsion: {}, {}", a.dir.display(), b.dir.display(), c.dir.display());
+    assert!(err.contains("different unit systems") && err.contains(&names), "{err}");
+    assert!(!out_file.exists());
+    let out = collect(&[&b, &c]);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let t = read_table(&out_file).unwrap();
+    let u = UnitSystem::Repulsion;
+    assert_eq!(t.meta("oobleck.units"), Some(u.key()));
+    assert_eq!(t.meta("oobleck.unit_system"), Some(u.describe().as_str()));
+    assert_eq!(t.unit("shear_rate"), Some(u.rate_unit()));
+    assert_eq!(t.unit("n1_err"), Some(u.stress_unit()));
+    assert_eq!(t.unit("eta_r"), Some("eta0"));
 }
 
 fn failure(out: &Output) -> String {
