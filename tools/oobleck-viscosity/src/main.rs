@@ -9,7 +9,10 @@
 //! `oobleck-viscosity --collect RUN_DIR... [-o flow_curve.parquet]` writes one row
 //! per run and a `varying` column with the scene parameters that differ between
 //! the runs; `--fit-jamming FIT.parquet` adds the fit of eta_r = A (phi_J - phi)^-2 over
-//! the runs (`oobleck_analysis::jamming`). The methods and rules are in `oobleck_analysis`.
+//! the runs (`oobleck_analysis::jamming`). The tables are in the unit system of the series
+//! (`oobleck.units`), which the runs of one table must share; `phi_nominal` is the phi asked
+//! of `oobleck-pack` (`oobleck_analysis::nominal_phi`). The methods and rules are in
+//! `oobleck_analysis`; the columns in docs/formats.md, "Analysis outputs".
 //!
 //! `oobleck-viscosity RUN_DIR --against-lfdem DATA.dat --from 1 --to 3 [--blocks 5]
 //! [--markdown FILE] [--csv FILE]` compares the run with a time series of the C++ LF-DEM
