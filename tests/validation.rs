@@ -146,3 +146,40 @@ fn a_reused_out_directory_is_refused_unless_forced() {
     let fin = oobleck_formats::read_packing(&out.join("final.h5")).unwrap();
     assert!((fin.strain - 0.01).abs() < 1e-12, "final.h5 is the new run's");
 }
+
+/// Two runs in one directory at once: the second is refused while the first holds the
+/// directory's lock (also with --force, which must not remove the running run's files), and
+/// the lock goes with the first run's process, even when it is killed.
+#[test]
+fn a_running_run_locks_its_directory() {
+    let dir = tempfile::tempdir().unwrap();
+    let pack = dir.path().join("p.h5");
+    make_packing(&pack, 64, 0.4, 2);
+    let out = dir.path().join("run");
+    let mut first = shear_command(&pack, &out, &["time.strain=50", "output.series_interval=0.01", "output.frame_interval=0"])
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    let parts = oobleck_formats::parts_dir_for(&out.join("series.parquet"));
+    let t0 = std::time::Instant::now();
+    while !parts.is_dir() || std::fs::read_dir(&parts).unwrap().count() == 0 {
+        assert!(t0.elapsed().as_secs() < 120, "the first run never wrote a row");
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    for force in [false, true] {
+        let mut c = shear_command(&pack, &out, &["time.strain=0.01"]);
+        if force {
+            c.arg("--force");
+        }
+        let second = c.output().unwrap();
+        let msg = String::from_utf8_lossy(&second.stderr);
+        assert_eq!(second.status.code(), Some(2), "{msg}");
+        assert!(msg.contains("another oobleck-shear is running"), "{msg}");
+        assert!(parts.is_dir(), "the running run's series is still there");
+    }
+    first.kill().unwrap();
+    first.wait().unwrap();
+    let after = shear_command(&pack, &out, &["time.strain=0.01", "output.frame_interval=0"]).arg("--force").output().unwrap();
+    assert!(after.status.success(), "the lock went with the killed process: {}", String::from_utf8_lossy(&after.stderr));
+}

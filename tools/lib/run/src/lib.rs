@@ -24,4 +24,4 @@ mod output;
 mod schedule;
 pub mod shear;
 
-pub use shear::{cpu_seconds, prepare_out_dir, resume_shear, run_shear, Progress, RunError, RunSummary};
+pub use shear::{cpu_seconds, lock_out_dir, prepare_out_dir, resume_shear, run_shear, Progress, RunError, RunLock, RunSummary, LOCK_FILE};

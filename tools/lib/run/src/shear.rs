@@ -49,6 +49,9 @@ pub enum RunError {
     /// The output directory holds another run's outputs.
     #[error("{}: the directory holds the outputs of another run ({}); choose another --out, or pass --force to replace them", dir.display(), found.join(", "))]
     OutDirInUse { dir: PathBuf, found: Vec<String> },
+    /// Another oobleck-shear holds the output directory's lock ([`LOCK_FILE`]).
+    #[error("{}: another oobleck-shear is running in this directory (it holds {}); wait for it, or choose another --out", dir.display(), LOCK_FILE)]
+    OutDirLocked { dir: PathBuf },
     /// The output directory could not be created.
     #[error("cannot create the output directory {0}: {1}")]
     OutDir(PathBuf, std::io::Error),
@@ -109,11 +112,38 @@ pub fn cpu_seconds() -> f64 {
     t.tv_sec as f64 + t.tv_nsec as f64 * 1e-9
 }
 
-/// Make `out` ready for a new run: refuse it when it holds another run's outputs
-/// ([`RUN_OUTPUTS`]; a `--resume` of a stale `checkpoint.toml`, or a `final.h5` of the
-/// earlier run beside the new one's series, would mix the two), or remove them when
-/// `replace` is set. Other files are left alone.
+/// The lock file of a run directory: a run (new or resumed) holds an exclusive advisory
+/// lock on it (`flock`) for as long as it runs, so that two runs cannot write into one
+/// directory at once. The operating system releases the lock when the process ends, however
+/// it ends, so a killed run leaves no stale lock. The file itself stays (removing it would
+/// let a third run lock a new file while the second still holds the old one).
+pub const LOCK_FILE: &str = ".oobleck-shear.lock";
+
+/// The lock of a run directory, held until dropped.
+pub struct RunLock {
+    _file: std::fs::File,
+}
+
+/// Take the lock of `out` (created when missing), or fail when another process holds it.
+pub fn lock_out_dir(out: &Path) -> Result<RunLock, RunError> {
+    std::fs::create_dir_all(out).map_err(|e| RunError::OutDir(out.to_path_buf(), e))?;
+    let path = out.join(LOCK_FILE);
+    let file =
+        std::fs::OpenOptions::new().create(true).truncate(false).write(true).open(&path).map_err(|e| RunError::OutDir(path.clone(), e))?;
+    match file.try_lock() {
+        Ok(()) => Ok(RunLock { _file: file }),
+        Err(std::fs::TryLockError::WouldBlock) => Err(RunError::OutDirLocked { dir: out.to_path_buf() }),
+        Err(std::fs::TryLockError::Error(e)) => Err(RunError::OutDir(path, e)),
+    }
+}
+
+/// Make `out` ready for a new run: refuse it when another run holds its lock
+/// ([`LOCK_FILE`]) or when it holds another run's outputs ([`RUN_OUTPUTS`]; a `--resume` of
+/// a stale `checkpoint.toml`, or a `final.h5` of the earlier run beside the new one's
+/// series, would mix the two), or remove those outputs when `replace` is set. Other files
+/// are left alone.
 pub fn prepare_out_dir(out: &Path, replace: bool) -> Result<(), RunError> {
+    let _lock = lock_out_dir(out)?;
     let found: Vec<String> = RUN_OUTPUTS.iter().filter(|f| out.join(f).exists()).map(|f| f.to_string()).collect();
     if found.is_empty() {
         return Ok(());
@@ -141,7 +171,7 @@ pub fn run_shear(
 ) -> Result<RunSummary, RunError> {
     let phi = packing.particles.packing_fraction(&packing.simbox);
     scene.check_one_body_at(phi, "the scene")?;
-    std::fs::create_dir_all(out).map_err(|e| RunError::OutDir(out.to_path_buf(), e))?;
+    let _lock = lock_out_dir(out)?;
     let start = packing.strain;
     // numbered in slabs across y for memory locality (oobleck_geometry::neighbour::locality); the
     // frames record each particle's index in the packing
@@ -172,6 +202,7 @@ pub fn resume_shear(
     fault: Option<Fault>,
     progress: impl FnMut(Progress),
 ) -> Result<RunSummary, RunError> {
+    let _lock = lock_out_dir(out)?;
     let c = Checkpoint::read(out)?;
     let file = out.join(crate::checkpoint::CHECKPOINT_FILE).display().to_string();
     let scene = Scene::from_toml(&c.scene, &[], &file).map_err(|e| RunError::Checkpoint(e.to_string()))?;
