@@ -51,18 +51,36 @@ fn label(t: &Table, name: &str) -> String {
     }
 }
 
-/// Column `y` against column `x` of any table (a run's series by default).
-pub fn series(path: &Path, x: &str, y: &str, log_y: bool) -> Result<LinePlot> {
+/// Columns `ys` against column `x` of any table (a run's series by default), one line per
+/// column in one figure (e.g. `eta_r` with its hydro, contact and dashpot parts, or `n1` with
+/// `n2`); the columns must share a unit, which labels the vertical axis.
+pub fn series(path: &Path, x: &str, ys: &[String], log_y: bool) -> Result<LinePlot> {
     let t = table(path)?;
-    let (xs, ys) = (col(&t, path, x)?, col(&t, path, y)?);
-    Ok(LinePlot {
-        title: format!("{y} vs {x}"),
-        x_label: label(&t, x),
-        y_label: label(&t, y),
-        series: vec![(y.to_string(), xs.iter().copied().zip(ys.iter().copied()).collect())],
-        log_y,
-        ..Default::default()
-    })
+    let xs = col(&t, path, x)?;
+    let Some(first) = ys.first() else { anyhow::bail!("{}: no column to plot (--y)", path.display()) };
+    let unit = |c: &str| t.unit(c).unwrap_or("").to_string();
+    if let Some(other) = ys.iter().find(|c| unit(c) != unit(first)) {
+        anyhow::bail!(
+            "{}: columns {first} [{}] and {other} [{}] have different units: plot them in separate figures",
+            path.display(),
+            unit(first),
+            unit(other)
+        );
+    }
+    let mut series = Vec::new();
+    for y in ys {
+        let values = col(&t, path, y)?;
+        series.push((y.clone(), xs.iter().copied().zip(values.iter().copied()).collect()));
+    }
+    let y_label = if ys.len() == 1 {
+        label(&t, first)
+    } else {
+        match unit(first).as_str() {
+            "" | "1" => ys.join(", "),
+            u => format!("{} / {u}", ys.join(", ")),
+        }
+    };
+    Ok(LinePlot { title: format!("{} vs {x}", ys.join(", ")), x_label: label(&t, x), y_label, series, log_y, ..Default::default() })
 }
 
 /// Flow curves from `oobleck-viscosity --collect` tables, one series per table (legend:

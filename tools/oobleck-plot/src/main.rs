@@ -31,9 +31,10 @@ enum What {
     Series {
         /// The table.
         table: PathBuf,
-        /// Column on the vertical axis.
-        #[arg(long, default_value = "eta_r")]
-        y: String,
+        /// Columns on the vertical axis, one line each, comma-separated (sharing a unit), e.g.
+        /// `eta_r,eta_hydro,eta_contact,eta_dashpot` or `n1,n2`.
+        #[arg(long, value_delimiter = ',', default_value = "eta_r")]
+        y: Vec<String>,
         /// Column on the horizontal axis.
         #[arg(long, default_value = "strain")]
         x: String,

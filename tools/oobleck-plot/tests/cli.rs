@@ -46,8 +46,19 @@ fn tables(dir: &Path) -> Vec<(&'static str, PathBuf)> {
     let series = dir.join("series.parquet");
     table(
         &series,
-        vec![Column::f64("strain", "1"), Column::f64("eta_r", "eta0")],
-        (0..20).map(|k| vec![Value::F64(0.1 * k as f64), Value::F64(10.0 + (k as f64).sin())]).collect(),
+        vec![
+            Column::f64("strain", "1"),
+            Column::f64("eta_r", "eta0"),
+            Column::f64("eta_hydro", "eta0"),
+            Column::f64("eta_contact", "eta0"),
+            Column::f64("n1", "eta0 gamma_dot"),
+        ],
+        (0..20)
+            .map(|k| {
+                let e = 10.0 + (k as f64).sin();
+                vec![Value::F64(0.1 * k as f64), Value::F64(e), Value::F64(0.4 * e), Value::F64(0.6 * e), Value::F64(-1.0)]
+            })
+            .collect(),
         &[],
     );
     let flow = dir.join("flow.parquet");
@@ -199,4 +210,26 @@ fn bad_input_names_file_column_and_range() {
     let o = plot(&["force"], &t[4].1, &out, (20, 300));
     assert!(!o.status.success() && String::from_utf8_lossy(&o.stderr).contains("[100, 10000]"));
     assert!(!out.exists(), "nothing written on failure");
+}
+
+/// Several columns in one figure: one line each with its name in the legend (read from the
+/// SVG), the axis labelled with their shared unit; columns of different units are refused.
+#[test]
+fn several_columns_of_a_series_in_one_figure() {
+    let dir = tempfile::tempdir().unwrap();
+    let t = tables(dir.path());
+    let out = dir.path().join("parts.svg");
+    let o = plot(&["series", "--y", "eta_r,eta_hydro,eta_contact"], &t[0].1, &out, (600, 400));
+    ok(&o);
+    let svg = std::fs::read_to_string(&out).unwrap();
+    // the texts of the figure (plotters writes each on a line of its own)
+    let texts: Vec<&str> =
+        svg.split("<text").skip(1).map(|t| t.split('>').nth(1).unwrap_or("").split('<').next().unwrap().trim()).collect();
+    for name in ["eta_r", "eta_hydro", "eta_contact"] {
+        assert!(texts.contains(&name), "legend entry {name} in {texts:?}");
+    }
+    assert!(texts.contains(&"eta_r, eta_hydro, eta_contact / eta0"), "the axis names the columns and their unit: {texts:?}");
+    let o = plot(&["series", "--y", "eta_r,n1"], &t[0].1, &dir.path().join("mixed.svg"), (600, 400));
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success() && e.contains("different units") && e.contains("n1"), "{e}");
 }
