@@ -6,56 +6,17 @@
 //! of an override with the override. The valid names are those of `Scene::default()`
 //! serialised, so they follow the structs without a list to keep up to date. The nearest
 //! name is the one at the smallest edit distance (Levenshtein with adjacent swaps counted as
-//! one edit, case-insensitive, [`typo_distance`]), offered when the distance is at most
+//! one edit, `strsim`'s optimal string alignment, case-insensitive, [`typo_distance`]), offered when the distance is at most
 //! [`max_distance`] of the word; otherwise the message lists the valid
 //! names. A key that is valid in another section says so.
 
 use crate::{Scene, SceneError};
 
-/// Levenshtein distance (insertions, deletions, substitutions, each 1) between two
-/// strings, counted in characters.
-pub fn levenshtein(a: &str, b: &str) -> usize {
-    let a: Vec<char> = a.chars().collect();
-    let b: Vec<char> = b.chars().collect();
-    // prev[j]: distance between a[..i] and b[..j]
-    let mut prev: Vec<usize> = (0..=b.len()).collect();
-    let mut cur = vec![0; b.len() + 1];
-    for (i, ca) in a.iter().enumerate() {
-        cur[0] = i + 1;
-        for (j, cb) in b.iter().enumerate() {
-            let substitute = prev[j] + usize::from(ca != cb);
-            cur[j + 1] = substitute.min(prev[j + 1] + 1).min(cur[j] + 1);
-        }
-        std::mem::swap(&mut prev, &mut cur);
-    }
-    prev[b.len()]
-}
-
 /// Edit distance counting, besides insertions, deletions and substitutions, the swap of
-/// two adjacent characters as one edit ("optimal string alignment": "hydor" is 1 from
-/// "hydro", where Levenshtein says 2).
+/// two adjacent characters as one edit ("optimal string alignment", `strsim::osa_distance`:
+/// "hydor" is 1 from "hydro", where Levenshtein says 2), in characters.
 pub fn typo_distance(a: &str, b: &str) -> usize {
-    let a: Vec<char> = a.chars().collect();
-    let b: Vec<char> = b.chars().collect();
-    // d[i][j]: distance between a[..i] and b[..j]
-    let mut d = vec![vec![0usize; b.len() + 1]; a.len() + 1];
-    for (i, row) in d.iter_mut().enumerate() {
-        row[0] = i;
-    }
-    for (j, cell) in d[0].iter_mut().enumerate() {
-        *cell = j;
-    }
-    for i in 1..=a.len() {
-        for j in 1..=b.len() {
-            let cost = usize::from(a[i - 1] != b[j - 1]);
-            let mut best = (d[i - 1][j] + 1).min(d[i][j - 1] + 1).min(d[i - 1][j - 1] + cost);
-            if i > 1 && j > 1 && a[i - 1] == b[j - 2] && a[i - 2] == b[j - 1] {
-                best = best.min(d[i - 2][j - 2] + 1);
-            }
-            d[i][j] = best;
-        }
-    }
-    d[a.len()][b.len()]
+    strsim::osa_distance(a, b)
 }
 
 /// Largest distance at which a name is offered for `word`: a third of its length, at least 1
@@ -207,26 +168,15 @@ mod tests {
     use super::*;
 
     #[test]
-    fn levenshtein_counts_edits() {
-        assert_eq!(levenshtein("", ""), 0);
-        assert_eq!(levenshtein("xi_mx", "xi_max"), 1);
-        assert_eq!(levenshtein("kitten", "sitting"), 3);
-        assert_eq!(levenshtein("abc", ""), 3);
-        assert_eq!(levenshtein("", "abcd"), 4);
-        assert_eq!(levenshtein("flaw", "lawn"), 2);
-        assert_eq!(levenshtein("été", "ete"), 2, "characters, not bytes");
-        assert_eq!(levenshtein("abc", "abc"), 0);
-    }
-
-    #[test]
     fn typo_distance_counts_a_swap_as_one_edit() {
         assert_eq!(typo_distance("hydor", "hydro"), 1);
-        assert_eq!(levenshtein("hydor", "hydro"), 2);
+        assert_eq!(strsim::levenshtein("hydor", "hydro"), 2, "plain Levenshtein counts the swap twice");
         assert_eq!(typo_distance("xi_mx", "xi_max"), 1);
         assert_eq!(typo_distance("kitten", "sitting"), 3);
         assert_eq!(typo_distance("", "abc"), 3);
         assert_eq!(typo_distance("ab", "ba"), 1);
         assert_eq!(typo_distance("abc", "abc"), 0);
+        assert_eq!(typo_distance("été", "ete"), 2, "characters, not bytes");
     }
 
     #[test]
