@@ -11,7 +11,7 @@
 //! unit system (`control.units`): the table's `oobleck.units` and the units of its columns
 //! are that system's.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
@@ -19,15 +19,18 @@ use clap::Parser;
 use oobleck_analysis::accuracy::{accuracy_columns, accuracy_row, compare_series, COMPARED};
 use oobleck_analysis::summary::SERIES_FILE;
 use oobleck_analysis::variants::{read_variants, REFERENCE};
-use oobleck_formats::{read_series, read_table, write_csv, Provenance, TableWriter, UnitSystem};
+use oobleck_cli::exit::OutputFailure;
+use oobleck_formats::{read_series, read_table, write_csv, Column, Provenance, TableWriter, UnitSystem, Value};
 
 /// Default output table, in the current directory.
 const OUTPUT: &str = "accuracy.parquet";
 
 /// Accuracy (paired errors against a reference run) and cost (CPU s per strain) of simulation settings.
 #[derive(Parser, Debug)]
-#[command(version, about)]
+#[command(version = oobleck_cli::VERSION, about, after_help = oobleck_cli::exit::EXIT_STATUS_HELP)]
 struct Args {
+    #[command(flatten)]
+    quiet: oobleck_cli::Quiet,
     /// The variant list (NAME SCENES OVERRIDES... per line).
     #[arg(long, value_name = "FILE")]
     variants: PathBuf,
@@ -46,16 +49,11 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    match run(Args::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("oobleck-accuracy: error: {e:#}");
-            ExitCode::FAILURE
-        }
-    }
+    oobleck_cli::exit::main("oobleck-accuracy", || run(Args::parse()))
 }
 
 fn run(args: Args) -> Result<()> {
+    let quiet = args.quiet;
     let variants = read_variants(&args.variants)?;
     let mut scenes = Vec::new();
     for s in &args.scenes {
@@ -96,25 +94,31 @@ fn run(args: Args) -> Result<()> {
                 );
             }
             let eta = &c.quantities[0].estimate;
-            println!(
+            quiet.line(format_args!(
                 "{scene:<20} {:<16} {:>10.2} CPU s/strain  eta_r {:>10.4} error {:>+10.2e} +- {:<9.1e} (reference +- {:.1e})",
                 v.name, c.cost.cpu_per_strain, eta.variant_mean, eta.error, eta.error_err, eta.reference_err
-            );
+            ));
             rows.push(accuracy_row(scene, &v.name, &v.overrides, &c));
         }
     }
     let Some((units, system, _)) = units else {
         bail!("no run compared: no variant of {} applies to the scenes given", args.variants.display())
     };
-    let mut t = TableWriter::create(&args.output, accuracy_columns(&units), &provenance, Some(system))?;
-    for r in &rows {
+    write_table(&args.output, accuracy_columns(&units), &rows, &provenance, system).context(OutputFailure)?;
+    quiet.line(format_args!("wrote {} ({} rows)", args.output.display(), rows.len()));
+    if let Some(csv) = &args.csv {
+        write_csv(&read_table(&args.output)?, csv).context(OutputFailure)?;
+        quiet.line(format_args!("wrote {}", csv.display()));
+    }
+    Ok(())
+}
+
+/// Write the accuracy table.
+fn write_table(file: &Path, columns: Vec<Column>, rows: &[Vec<Value>], provenance: &Provenance, system: UnitSystem) -> Result<()> {
+    let mut t = TableWriter::create(file, columns, provenance, Some(system))?;
+    for r in rows {
         t.push_row(r)?;
     }
     t.finish()?;
-    println!("wrote {} ({} rows)", args.output.display(), rows.len());
-    if let Some(csv) = &args.csv {
-        write_csv(&read_table(&args.output)?, csv)?;
-        println!("wrote {}", csv.display());
-    }
     Ok(())
 }

@@ -9,14 +9,16 @@ use std::process::ExitCode;
 use anyhow::Result;
 use clap::Parser;
 use oobleck_analysis::outputs::{run_chains, ChainOptions};
-use oobleck_cli::FrameArgs;
+use oobleck_cli::{FrameArgs, Quiet};
 
 /// Contact networks and force chains of oobleck-shear frames.
 #[derive(Parser, Debug)]
-#[command(version, about)]
+#[command(version = oobleck_cli::VERSION, about, after_help = oobleck_cli::exit::EXIT_STATUS_HELP)]
 struct Args {
     #[command(flatten)]
     frames: FrameArgs,
+    #[command(flatten)]
+    quiet: Quiet,
     /// Strong contacts (force chains): normal force above this times the frame's mean.
     #[arg(long, default_value_t = 1.0)]
     threshold: f64,
@@ -29,13 +31,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    match run(Args::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("oobleck-chains: error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    oobleck_cli::exit::main("oobleck-chains", || run(Args::parse()))
 }
 
 fn run(a: Args) -> Result<()> {
@@ -45,11 +41,6 @@ fn run(a: Args) -> Result<()> {
         ChainOptions { threshold: a.threshold, force_bins: a.force_bins, force_max: a.force_max },
         env!("CARGO_PKG_VERSION"),
     )?;
-    for l in report.lines {
-        println!("{l}");
-    }
-    for f in report.written {
-        println!("wrote {}", f.display());
-    }
+    a.quiet.report(&report);
     Ok(())
 }

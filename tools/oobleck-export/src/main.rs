@@ -13,7 +13,7 @@ use oobleck_analysis::select::FrameSelection;
 
 /// Export oobleck-shear frames and contacts to GSD.
 #[derive(Parser, Debug)]
-#[command(version, about)]
+#[command(version = oobleck_cli::VERSION, about, after_help = oobleck_cli::exit::EXIT_STATUS_HELP)]
 struct Args {
     /// Run directory of oobleck-shear (reads its frames.h5 and, when present, interactions.parquet).
     run_dir: PathBuf,
@@ -26,16 +26,12 @@ struct Args {
     /// Export every K-th of the remaining frames.
     #[arg(long, value_name = "K", default_value_t = 1)]
     every: usize,
+    #[command(flatten)]
+    quiet: oobleck_cli::Quiet,
 }
 
 fn main() -> ExitCode {
-    match run(Args::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("oobleck-export: error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    oobleck_cli::exit::main("oobleck-export", || run(Args::parse()))
 }
 
 fn run(a: Args) -> Result<()> {
@@ -43,11 +39,6 @@ fn run(a: Args) -> Result<()> {
     let input =
         ToolInput { out_dir: a.run_dir.clone(), run_dir: a.run_dir, selection: FrameSelection::new(a.skip_strain, a.every)?, csv: false };
     let report = run_export(&input, &output, env!("CARGO_PKG_VERSION"))?;
-    for l in report.lines {
-        println!("{l}");
-    }
-    for f in report.written {
-        println!("wrote {}", f.display());
-    }
+    a.quiet.report(&report);
     Ok(())
 }

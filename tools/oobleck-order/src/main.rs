@@ -10,14 +10,16 @@ use anyhow::Result;
 use clap::Parser;
 use oobleck_analysis::outputs::{run_order, OrderOptions};
 use oobleck_analysis::steinhardt::{OrderParams, DEFAULT_BOND_THRESHOLD, DEFAULT_CUTOFF_FACTOR};
-use oobleck_cli::FrameArgs;
+use oobleck_cli::{FrameArgs, Quiet};
 
 /// Steinhardt order and layering of oobleck-shear frames.
 #[derive(Parser, Debug)]
-#[command(version, about)]
+#[command(version = oobleck_cli::VERSION, about, after_help = oobleck_cli::exit::EXIT_STATUS_HELP)]
 struct Args {
     #[command(flatten)]
     frames: FrameArgs,
+    #[command(flatten)]
+    quiet: Quiet,
     /// Degree l of the bond order.
     #[arg(long, default_value_t = 6)]
     l: usize,
@@ -36,13 +38,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    match run(Args::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("oobleck-order: error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    oobleck_cli::exit::main("oobleck-order", || run(Args::parse()))
 }
 
 fn run(a: Args) -> Result<()> {
@@ -59,11 +55,6 @@ fn run(a: Args) -> Result<()> {
     });
     let input = a.frames.input()?;
     let report = run_order(&input, OrderOptions { bond, profile_bins: a.profile_bins }, env!("CARGO_PKG_VERSION"))?;
-    for l in report.lines {
-        println!("{l}");
-    }
-    for f in report.written {
-        println!("wrote {}", f.display());
-    }
+    a.quiet.report(&report);
     Ok(())
 }

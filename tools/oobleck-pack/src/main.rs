@@ -14,8 +14,10 @@ use std::path::PathBuf;
 
 /// Make a packing of spheres (bidisperse 1:1.4 by default) at an exact volume fraction.
 #[derive(Parser, Debug)]
-#[command(version, about)]
+#[command(version = oobleck_cli::VERSION, about, after_help = oobleck_cli::exit::EXIT_STATUS_HELP)]
 struct Args {
+    #[command(flatten)]
+    quiet: oobleck_cli::Quiet,
     /// Number of spheres (at least 2).
     #[arg(long, default_value_t = 500)]
     n: usize,
@@ -42,11 +44,8 @@ struct Args {
     output: PathBuf,
 }
 
-fn main() {
-    if let Err(e) = run() {
-        eprintln!("oobleck-pack: error: {e:#}");
-        std::process::exit(1);
-    }
+fn main() -> std::process::ExitCode {
+    oobleck_cli::exit::main("oobleck-pack", run)
 }
 
 fn parse_aspect(s: &str) -> Result<[f64; 3]> {
@@ -92,8 +91,8 @@ fn run() -> Result<()> {
         let table = species_table(&report, &particles, Some(&spec));
         (simbox, particles, report, table, prov)
     };
-    write_packing(&args.output, &simbox, &particles, &table, &prov)?;
-    print_summary(&simbox, &report, &table, &args.output);
+    write_packing(&args.output, &simbox, &particles, &table, &prov).context(oobleck_cli::exit::OutputFailure)?;
+    print_summary(args.quiet, &simbox, &report, &table, &args.output);
     Ok(())
 }
 
@@ -117,9 +116,9 @@ fn species_table(report: &PackReport, particles: &Particles, spec: Option<&PackS
         .collect()
 }
 
-fn print_summary(simbox: &SimBox, r: &PackReport, table: &[SpeciesRow], out: &std::path::Path) {
-    println!("packing: {}", out.display());
-    println!(
+fn print_summary(quiet: oobleck_cli::Quiet, simbox: &SimBox, r: &PackReport, table: &[SpeciesRow], out: &std::path::Path) {
+    quiet.line(format_args!("packing: {}", out.display()));
+    quiet.line(format_args!(
         "  N = {} ({} )",
         r.counts.iter().sum::<usize>(),
         table
@@ -127,11 +126,11 @@ fn print_summary(simbox: &SimBox, r: &PackReport, table: &[SpeciesRow], out: &st
             .map(|t| format!("{} of radius {:.4} [share {:.4}, asked {:.4}]", t.count, t.radius, t.share_achieved, t.share_asked))
             .collect::<Vec<_>>()
             .join(", ")
-    );
-    println!("  phi = {:.12} ({})", r.phi, simbox.dim.describe());
-    println!("  box = {:.6} x {:.6} x {:.6} a (units of the smallest radius)", simbox.lx, simbox.ly, simbox.lz);
-    println!(
+    ));
+    quiet.line(format_args!("  phi = {:.12} ({})", r.phi, simbox.dim.describe()));
+    quiet.line(format_args!("  box = {:.6} x {:.6} x {:.6} a (units of the smallest radius)", simbox.lx, simbox.ly, simbox.lz));
+    quiet.line(format_args!(
         "  min gap = {:.3e} a (overlap tolerance {:.1e} a); pairs with gap < 0.01 a: {}; overlapping pairs: {}",
         r.min_gap, r.gap_tolerance, r.n_close_pairs, r.n_overlapping_pairs
-    );
+    ));
 }

@@ -12,6 +12,8 @@ pub mod figures;
 
 use std::path::Path;
 
+use anyhow::Context;
+
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
 use plotters::coord::Shift;
 use plotters::prelude::*;
@@ -67,6 +69,8 @@ pub fn render(fig: &impl Figure, path: &Path, size: (u32, u32), meta: &[(String,
                 w.finish()?;
                 Ok(())
             })
+            .with_context(|| format!("{}", path.display()))
+            .context(oobleck_cli::exit::OutputFailure)
         }
         "svg" => {
             let mut text = String::new();
@@ -82,6 +86,8 @@ pub fn render(fig: &impl Figure, path: &Path, size: (u32, u32), meta: &[(String,
             comment.push_str("-->\n");
             let text = comment + &text;
             oobleck_formats::write_atomically(path, |tmp| std::fs::write(tmp, &text).map_err(anyhow::Error::from))
+                .with_context(|| format!("{}", path.display()))
+                .context(oobleck_cli::exit::OutputFailure)
         }
         _ => anyhow::bail!("{}: unknown image type: the output must end in .png or .svg", path.display()),
     }

@@ -10,8 +10,10 @@ use oobleck_plot::{figures, render};
 
 /// Plots of oobleck runs and analyses.
 #[derive(Parser, Debug)]
-#[command(version, about)]
+#[command(version = oobleck_cli::VERSION, about, after_help = oobleck_cli::exit::EXIT_STATUS_HELP)]
 struct Args {
+    #[command(flatten)]
+    quiet: oobleck_cli::Quiet,
     #[command(subcommand)]
     what: What,
     /// Output image (.png or .svg).
@@ -107,16 +109,11 @@ enum What {
 }
 
 fn main() -> ExitCode {
-    match run(Args::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("oobleck-plot: error: {e:#}");
-            ExitCode::FAILURE
-        }
-    }
+    oobleck_cli::exit::main("oobleck-plot", || run(Args::parse()))
 }
 
 fn run(a: Args) -> Result<()> {
+    let quiet = a.quiet;
     let size = (a.width, a.height);
     let params = format!("{:?}", a.what);
     let version = env!("CARGO_PKG_VERSION");
@@ -148,6 +145,6 @@ fn run(a: Args) -> Result<()> {
             render(&fig, &a.output, size, &figures::provenance(version, &params, &inputs)?)?
         }
     }
-    println!("wrote {}", a.output.display());
+    quiet.line(format_args!("wrote {}", a.output.display()));
     Ok(())
 }

@@ -10,7 +10,7 @@ use anyhow::Result;
 use clap::{Parser, ValueEnum};
 use oobleck_analysis::outputs::run_rdf;
 use oobleck_analysis::rdf::{RdfParams, RdfVariable};
-use oobleck_cli::FrameArgs;
+use oobleck_cli::{FrameArgs, Quiet};
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
 enum Variable {
@@ -22,10 +22,12 @@ enum Variable {
 
 /// g(r) of oobleck-shear frames, with Lees-Edwards minimum images.
 #[derive(Parser, Debug)]
-#[command(version, about)]
+#[command(version = oobleck_cli::VERSION, about, after_help = oobleck_cli::exit::EXIT_STATUS_HELP)]
 struct Args {
     #[command(flatten)]
     frames: FrameArgs,
+    #[command(flatten)]
+    quiet: Quiet,
     /// Binning variable.
     #[arg(long, value_enum, default_value_t = Variable::R)]
     variable: Variable,
@@ -47,13 +49,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
-    match run(Args::parse()) {
-        Ok(()) => ExitCode::SUCCESS,
-        Err(e) => {
-            eprintln!("oobleck-rdf: error: {e}");
-            ExitCode::FAILURE
-        }
-    }
+    oobleck_cli::exit::main("oobleck-rdf", || run(Args::parse()))
 }
 
 fn run(a: Args) -> Result<()> {
@@ -76,11 +72,6 @@ fn run(a: Args) -> Result<()> {
     };
     let input = a.frames.input()?;
     let report = run_rdf(&input, params, cap_max, env!("CARGO_PKG_VERSION"))?;
-    for l in report.lines {
-        println!("{l}");
-    }
-    for f in report.written {
-        println!("wrote {}", f.display());
-    }
+    a.quiet.report(&report);
     Ok(())
 }

@@ -16,11 +16,13 @@ use std::path::PathBuf;
 /// Simple shear of a dense suspension under rate or stress control (lubrication-flow DEM).
 #[derive(Parser, Debug)]
 #[command(
-    version,
+    version = oobleck_cli::VERSION,
     about,
-    after_help = "Exit status: 0 done; 1 numerical trouble (the last good state is in last_good.h5) or a failure \
-writing the outputs; 2 bad input (arguments, scene, packing, parameter file, checkpoint, an output directory \
-in use); 130 and 143 stopped by SIGINT and SIGTERM (resumable with --resume)."
+    after_help = format!(
+        "{} Numerical trouble leaves the last good state in last_good.h5; an output directory in use is bad input; \
+130 and 143: stopped by SIGINT and SIGTERM (resumable with --resume).",
+        oobleck_cli::exit::EXIT_STATUS_HELP
+    )
 )]
 struct Args {
     /// Scene file (TOML); see --print-scene. Without it the default scene is used.
@@ -51,9 +53,9 @@ struct Args {
     /// use it and record it).
     #[arg(long, conflicts_with = "resume")]
     print_scene: bool,
-    /// No progress output.
-    #[arg(long)]
-    quiet: bool,
+    /// Also no progress output on stderr.
+    #[command(flatten)]
+    quiet: oobleck_cli::Quiet,
     /// Start even if spheres of the packing overlap by more than 5% of the smaller radius
     /// (the overlaps are listed as a warning).
     #[arg(long, conflicts_with = "resume")]
@@ -76,29 +78,12 @@ fn read_scene_text(path: Option<&std::path::Path>) -> Result<(String, String)> {
     })
 }
 
-/// Exit status of numerical trouble (the last good state is on disk) or of a failure to
-/// write the outputs.
-const EXIT_FAILURE: i32 = 1;
-
-/// Exit status of bad input: arguments, scene, packing, parameter file, checkpoint, an
-/// output directory in use.
-const EXIT_BAD_INPUT: i32 = 2;
-
-/// The exit status of an error: [`EXIT_FAILURE`] for what went wrong while running,
-/// [`EXIT_BAD_INPUT`] for everything refused before (or instead of) running.
-fn exit_status(e: &anyhow::Error) -> i32 {
-    use oobleck_run::RunError;
-    match e.downcast_ref::<RunError>() {
-        Some(RunError::Numerical { .. } | RunError::Setup(_) | RunError::Io(_) | RunError::OutDir(..)) => EXIT_FAILURE,
-        _ => EXIT_BAD_INPUT,
-    }
-}
-
 /// Exit statuses: 0 done, 1 numerical trouble or a failure writing the outputs, 2 bad
 /// input, 130 stopped by SIGINT and 143 by SIGTERM (resumable).
 /// The environment variable `OOBLECK_INJECT_FAULT` (tests only, see `oobleck_run::fault`)
 /// makes the force balance of a chosen step fail.
 fn main() {
+    oobleck_cli::record_commit();
     if let Err(e) = run() {
         if let Some(oobleck_run::RunError::Interrupted { signal, strain, checkpoint }) = e.downcast_ref() {
             let dir = checkpoint.parent().map(|d| d.display().to_string()).unwrap_or_default();
@@ -109,12 +94,8 @@ fn main() {
             );
             std::process::exit(oobleck_run::interrupt::exit_status(*signal));
         }
-        // a run error's message already carries its causes: print it without the chain
-        match e.downcast_ref::<oobleck_run::RunError>() {
-            Some(run_error) => eprintln!("oobleck-shear: error: {run_error}"),
-            None => eprintln!("oobleck-shear: error: {e:#}"),
-        }
-        std::process::exit(exit_status(&e));
+        eprintln!("{}", oobleck_cli::exit::report("oobleck-shear", &e));
+        std::process::exit(oobleck_cli::exit::status(&e).into());
     }
 }
 
@@ -150,13 +131,13 @@ fn run() -> Result<()> {
     }
     if let Some(dir) = &args.resume {
         if dir.join("final.h5").exists() {
-            println!("{}: the run is already complete (final.h5 exists)", dir.display());
+            args.quiet.line(format_args!("{}: the run is already complete (final.h5 exists)", dir.display()));
             return Ok(());
         }
         let prov = Provenance::new("oobleck-shear", env!("CARGO_PKG_VERSION"), String::new());
         signals::install()?;
         let s = oobleck_run::resume_shear(dir, &prov, fault, |_| {})?;
-        if !args.quiet {
+        if !args.quiet.quiet {
             println!("done (resumed): strain {:.4}, {} steps, wall {:.2} s, cpu {:.2} s", s.strain, s.steps, s.wall_seconds, s.cpu_seconds);
         }
         return Ok(());
@@ -191,7 +172,7 @@ fn run() -> Result<()> {
     let phi = packing.particles.packing_fraction(&packing.simbox);
     let target = scene.time.strain;
     let tty = std::io::stderr().is_terminal();
-    let bar = if args.quiet || !tty {
+    let bar = if args.quiet.quiet || !tty {
         None
     } else {
         let b = ProgressBar::new(1000);
@@ -200,7 +181,7 @@ fn run() -> Result<()> {
     };
     let mut last_log = std::time::Instant::now();
     let started = std::time::Instant::now();
-    if !args.quiet {
+    if !args.quiet.quiet {
         eprintln!("oobleck-shear: N = {n}, phi = {phi:.4}, strain {target} -> {}", out.display());
     }
     // after every input check: a refused input leaves an earlier run's outputs alone
@@ -211,7 +192,7 @@ fn run() -> Result<()> {
             b.set_position((1000.0 * p.strain / p.target) as u64);
             let rate = p.strain / started.elapsed().as_secs_f64().max(1e-9);
             b.set_message(format!("{:.3}/{:.3} ({rate:.3}/s) eta_r {:.3}", p.strain, p.target, p.eta_r));
-        } else if !args.quiet && last_log.elapsed().as_secs_f64() > 10.0 {
+        } else if !args.quiet.quiet && last_log.elapsed().as_secs_f64() > 10.0 {
             last_log = std::time::Instant::now();
             eprintln!("strain {:.4}/{:.4}, steps {}, eta_r {:.4}", p.strain, p.target, p.steps, p.eta_r);
         }
@@ -219,7 +200,7 @@ fn run() -> Result<()> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    if !args.quiet {
+    if !args.quiet.quiet {
         let t = summary.times;
         println!(
             "done: strain {:.4}, {} steps, mean eta_r {:.4}; wall {:.2} s, cpu {:.2} s ({:.2} cpu s per unit strain); \

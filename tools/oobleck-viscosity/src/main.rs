@@ -30,6 +30,7 @@ use oobleck_analysis::lfdem_series::{compare_run, CompareOptions, LfdemSeries, D
 use oobleck_analysis::{
     fit_jamming, flow_curve::analysis_parameters, summarize_run, write_summaries, RunSummary, TransientRule, ViscosityPoint,
 };
+use oobleck_cli::exit::OutputFailure;
 use oobleck_formats::schema::SeriesColumn;
 use oobleck_formats::{read_table, write_csv, Column, Provenance, TableWriter, Value};
 
@@ -39,9 +40,6 @@ const SINGLE_OUTPUT: &str = "viscosity.parquet";
 /// Output of `--collect`, in the current directory.
 const COLLECT_OUTPUT: &str = "flow_curve.parquet";
 
-/// Exit status of a failed analysis.
-const EXIT_ERROR: u8 = 1;
-
 /// Exit status of `--against-lfdem` when a quantity differs by more than 2 combined SE
 /// (2 stays clap's status of a bad command line).
 const EXIT_OUTSIDE: u8 = 3;
@@ -49,13 +47,17 @@ const EXIT_OUTSIDE: u8 = 3;
 /// Steady-state rheology of oobleck-shear runs, with block-averaging errors.
 #[derive(Parser, Debug)]
 #[command(
-    version,
+    version = oobleck_cli::VERSION,
     about,
-    after_help = "Exit status: 0 success (with --against-lfdem: every quantity within 2 combined standard \
-errors of LF-DEM); 1 error (unreadable input, too short a series); 2 bad command line; 3 with \
---against-lfdem: at least one quantity differs by more than 2 combined standard errors."
+    after_help = format!(
+        "{} With --against-lfdem: 0 every quantity within 2 combined standard errors of LF-DEM, 3 at least one \
+quantity differs by more than 2 combined standard errors.",
+        oobleck_cli::exit::EXIT_STATUS_HELP
+    )
 )]
 struct Args {
+    #[command(flatten)]
+    quiet: oobleck_cli::Quiet,
     /// Run directories (exactly one unless --collect).
     #[arg(required = true)]
     runs: Vec<PathBuf>,
@@ -101,19 +103,15 @@ struct Args {
 
 fn main() -> ExitCode {
     let args = Args::parse();
-    let result = if args.against_lfdem.is_some() { against_lfdem(&args) } else { run(args).map(|()| true) };
-    match result {
-        Ok(true) => ExitCode::SUCCESS,
-        Ok(false) => ExitCode::from(EXIT_OUTSIDE),
-        Err(e) => {
-            eprintln!("oobleck-viscosity: error: {e:#}");
-            ExitCode::from(EXIT_ERROR)
-        }
-    }
+    oobleck_cli::exit::main_with_status("oobleck-viscosity", || {
+        let all_within = if args.against_lfdem.is_some() { against_lfdem(&args) } else { run(args).map(|()| true) }?;
+        Ok(if all_within { oobleck_cli::exit::SUCCESS } else { EXIT_OUTSIDE })
+    })
 }
 
 /// `--against-lfdem`: compare, print, write the requested files; whether all agree.
 fn against_lfdem(args: &Args) -> Result<bool> {
+    let quiet = args.quiet;
     let (Some(data), Some(from), Some(to)) = (&args.against_lfdem, args.from, args.to) else {
         bail!("--against-lfdem needs --from and --to");
     };
@@ -125,14 +123,14 @@ fn against_lfdem(args: &Args) -> Result<bool> {
     let run_dir = &args.runs[0];
     let comparison =
         compare_run(run_dir, &lfdem, &opts).with_context(|| format!("cannot compare run {} with {}", run_dir.display(), data.display()))?;
-    println!("{}", comparison.report());
+    quiet.line(format_args!("{}", comparison.report()));
     if let Some(md) = &args.markdown {
-        write_text(md, &comparison.to_markdown())?;
-        println!("wrote {}", md.display());
+        write_text(md, &comparison.to_markdown()).context(OutputFailure)?;
+        quiet.line(format_args!("wrote {}", md.display()));
     }
     if let Some(csv) = &args.csv {
-        write_text(csv, &comparison.to_csv())?;
-        println!("wrote {}", csv.display());
+        write_text(csv, &comparison.to_csv()).context(OutputFailure)?;
+        quiet.line(format_args!("wrote {}", csv.display()));
     }
     Ok(comparison.all_within())
 }
@@ -143,6 +141,7 @@ fn write_text(path: &Path, text: &str) -> Result<()> {
 }
 
 fn run(args: Args) -> Result<()> {
+    let quiet = args.quiet;
     if !args.collect && args.runs.len() != 1 {
         bail!("{} run directories given: give exactly one, or use --collect", args.runs.len());
     }
@@ -153,7 +152,7 @@ fn run(args: Args) -> Result<()> {
         .map(|dir| summarize_run(dir, rule).with_context(|| format!("cannot analyse run {}", dir.display())))
         .collect::<Result<Vec<RunSummary>>>()?;
     for s in &summaries {
-        println!("{}", s.report());
+        quiet.line(format_args!("{}", s.report()));
     }
     let output = match (&args.output, args.collect) {
         (Some(o), _) => o.clone(),
@@ -166,20 +165,20 @@ fn run(args: Args) -> Result<()> {
             provenance.add_input(f).with_context(|| format!("cannot hash input {}", f.display()))?;
         }
     }
-    write_summaries(&output, &summaries, &provenance)?;
-    println!("wrote {}", output.display());
+    write_summaries(&output, &summaries, &provenance).context(OutputFailure)?;
+    quiet.line(format_args!("wrote {}", output.display()));
     if let Some(csv) = &args.csv {
-        export_csv(&output, csv)?;
-        println!("wrote {}", csv.display());
+        export_csv(&output, csv).context(OutputFailure)?;
+        quiet.line(format_args!("wrote {}", csv.display()));
     }
     if let Some(fit_file) = &args.fit_jamming {
-        write_jamming_fit(fit_file, &summaries, &provenance)?;
+        write_jamming_fit(quiet, fit_file, &summaries, &provenance)?;
     }
     Ok(())
 }
 
 /// Fit the divergence of eta_r(phi) over the runs and write it as a one-row table.
-fn write_jamming_fit(file: &Path, summaries: &[RunSummary], provenance: &Provenance) -> Result<()> {
+fn write_jamming_fit(quiet: oobleck_cli::Quiet, file: &Path, summaries: &[RunSummary], provenance: &Provenance) -> Result<()> {
     let points: Vec<ViscosityPoint> = summaries
         .iter()
         .filter_map(|s| {
@@ -188,10 +187,10 @@ fn write_jamming_fit(file: &Path, summaries: &[RunSummary], provenance: &Provena
         })
         .collect();
     let fit = fit_jamming(&points).with_context(|| format!("cannot fit the jamming divergence for {}", file.display()))?;
-    println!(
+    quiet.line(format_args!(
         "jamming fit: phi_J = {:.4} +- {:.4} (scaled by sqrt(chi2/dof): +- {:.4}), A = {:.4}, chi2/dof = {:.3} ({} points)",
         fit.phi_j, fit.phi_j_err, fit.phi_j_err_scaled, fit.amplitude, fit.chi2_per_dof, fit.points
-    );
+    ));
     let columns = vec![
         Column::f64("phi_j", "1"),
         Column::f64("phi_j_err", "1"),
@@ -201,6 +200,13 @@ fn write_jamming_fit(file: &Path, summaries: &[RunSummary], provenance: &Provena
         Column::i64("points", "1"),
     ];
     // the fit's numbers are volume fractions and viscosities (eta0): no unit system
+    write_fit(file, columns, &fit, provenance).context(OutputFailure)?;
+    quiet.line(format_args!("wrote {} and {}", file.display(), file.with_extension("csv").display()));
+    Ok(())
+}
+
+/// Write the jamming fit's table and its CSV copy.
+fn write_fit(file: &Path, columns: Vec<Column>, fit: &oobleck_analysis::JammingFit, provenance: &Provenance) -> Result<()> {
     let mut t = TableWriter::create(file, columns, provenance, None)?;
     t.push_row(&[
         Value::F64(fit.phi_j),
@@ -211,9 +217,7 @@ fn write_jamming_fit(file: &Path, summaries: &[RunSummary], provenance: &Provena
         Value::I64(fit.points as i64),
     ])?;
     t.finish()?;
-    export_csv(file, &file.with_extension("csv"))?;
-    println!("wrote {} and {}", file.display(), file.with_extension("csv").display());
-    Ok(())
+    export_csv(file, &file.with_extension("csv"))
 }
 
 /// Read the written table back and export it as CSV.

@@ -167,16 +167,16 @@ fn a_run_shifted_by_three_combined_se_exits_3_and_names_the_quantity() {
     // the table is written even when the comparison fails
     assert!(std::fs::read_to_string(&md).unwrap().contains("| NO |"));
 
-    // the same run over a window it does not reach is an error (1), naming the file
+    // the same run over a window it does not reach is bad input (2), naming the file
     let a = args("1", "2.5");
     let out = run_bin(&a.iter().map(|s| s.as_os_str()).collect::<Vec<_>>());
     let (_, stderr) = text(&out);
-    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
     assert!(stderr.contains("series.parquet") && stderr.contains("ends at strain 2"), "{stderr}");
 }
 
 #[test]
-fn bad_inputs_exit_1_bad_command_lines_2_and_help_documents_the_statuses() {
+fn bad_inputs_and_bad_command_lines_exit_2_and_help_documents_the_statuses() {
     let tmp = tempfile::tempdir().unwrap();
     let run = tmp.path().join("run");
     write_run(&run, &lfdem_rows(&reference("data_phi052_mu1.dat")), 0.0);
@@ -190,7 +190,7 @@ fn bad_inputs_exit_1_bad_command_lines_2_and_help_documents_the_statuses() {
         "--to".as_ref(),
         "2".as_ref(),
     ]);
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(2));
     assert!(text(&out).1.contains("no_such.dat"), "{}", text(&out).1);
 
     let bad = tmp.path().join("bad.dat");
@@ -204,7 +204,7 @@ fn bad_inputs_exit_1_bad_command_lines_2_and_help_documents_the_statuses() {
         "--to".as_ref(),
         "0.01".as_ref(),
     ]);
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(2));
     assert!(text(&out).1.contains("bad.dat:4"), "{}", text(&out).1);
 
     let no_run = tmp.path().join("no_such_run");
@@ -218,7 +218,7 @@ fn bad_inputs_exit_1_bad_command_lines_2_and_help_documents_the_statuses() {
         "--to".as_ref(),
         "2".as_ref(),
     ]);
-    assert_eq!(out.status.code(), Some(1));
+    assert_eq!(out.status.code(), Some(2));
     assert!(text(&out).1.contains("no_such_run") && text(&out).1.contains("not a run directory"), "{}", text(&out).1);
 
     // --from without --against-lfdem, --against-lfdem without --to: usage errors, status 2
@@ -243,5 +243,8 @@ fn bad_inputs_exit_1_bad_command_lines_2_and_help_documents_the_statuses() {
     let out = run_bin(&["--help".as_ref()]);
     assert_eq!(out.status.code(), Some(0));
     let help = text(&out).0;
-    assert!(help.contains("--against-lfdem") && help.contains("Exit status") && help.contains("3 with"), "{help}");
+    assert!(
+        help.contains("--against-lfdem") && help.contains("Exit status: 0 success; 1 numerical trouble") && help.contains("3 at least one"),
+        "{help}"
+    );
 }

@@ -69,7 +69,7 @@ impl ToolInput {
             }));
         }
         std::fs::create_dir_all(&self.out_dir)
-            .map_err(|e| ToolError::Io(oobleck_formats::IoError::Io { file: self.out_dir.clone(), source: e }))
+            .map_err(|e| ToolError::Write(oobleck_formats::IoError::Io { file: self.out_dir.clone(), source: e }))
     }
     fn load_frames(&self) -> Result<(PathBuf, Frames, Vec<usize>), ToolError> {
         self.check_dirs()?;
@@ -105,18 +105,18 @@ impl ToolInput {
         report: &mut Report,
     ) -> Result<(), ToolError> {
         let path = self.out_dir.join(format!("{name}.parquet"));
-        let mut w = TableWriter::create(&path, columns, prov, units)?;
+        let mut w = TableWriter::create(&path, columns, prov, units).map_err(ToolError::Write)?;
         for (k, v) in meta {
             w.set_metadata(format!("oobleck.{k}"), v.clone());
         }
         for r in rows {
-            w.push_row(r)?;
+            w.push_row(r).map_err(ToolError::Write)?;
         }
-        w.finish()?;
+        w.finish().map_err(ToolError::Write)?;
         report.written.push(path.clone());
         if self.csv {
             let csv = path.with_extension("csv");
-            write_csv(&read_table(&path)?, &csv)?;
+            write_csv(&read_table(&path).map_err(ToolError::Write)?, &csv).map_err(ToolError::Write)?;
             report.written.push(csv);
         }
         Ok(())
@@ -652,7 +652,7 @@ pub fn run_export(input: &ToolInput, output: &Path, version: &str) -> Result<Rep
         );
         bonds += contacts.len();
     }
-    w.write(output)?;
+    w.write(output).map_err(ToolError::Write)?;
     // the provenance, which GSD has no place for, goes beside the file
     let side = output.with_extension("gsd.provenance.toml");
     let text: String = prov
@@ -662,7 +662,8 @@ pub fn run_export(input: &ToolInput, output: &Path, version: &str) -> Result<Rep
         .collect();
     oobleck_formats::write_atomically(&side, |tmp| {
         std::fs::write(tmp, &text).map_err(|e| oobleck_formats::IoError::Io { file: tmp.to_path_buf(), source: e })
-    })?;
+    })
+    .map_err(ToolError::Write)?;
     report.written.push(output.to_path_buf());
     report.written.push(side);
     report.lines.push(format!("{} frames, {} particles, {bonds} contact bonds in total", kept.len(), frames.radius.len()));

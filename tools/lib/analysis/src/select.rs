@@ -25,9 +25,12 @@ pub enum ToolError {
         /// The allowed range, in words.
         range: String,
     },
-    /// A file could not be read or written.
+    /// An input file could not be read, or holds what the tool cannot use.
     #[error(transparent)]
     Io(#[from] IoError),
+    /// An output file or directory could not be written.
+    #[error(transparent)]
+    Write(IoError),
     /// The selection keeps no frame.
     #[error("{}: no frame selected ({reason})", file.display())]
     NoFrames {

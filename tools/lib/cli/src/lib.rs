@@ -6,10 +6,27 @@
 //!
 //! - [`FrameArgs`]: the run directory, output directory and frame selection of the
 //!   structure and network tools (`oobleck-rdf`, `oobleck-order`, `oobleck-chains`).
+//! - [`Quiet`]: `--quiet` (`-q`), nothing on stdout but what was asked for.
+//! - [`VERSION`] and [`COMMIT`]: `--version` and the provenance's `oobleck.commit`.
+//! - [`exit`]: the exit statuses, the error report and the `main` of every binary.
 
 use std::path::PathBuf;
 
-use oobleck_analysis::outputs::ToolInput;
+pub mod exit;
+
+/// The git commit this build comes from (`abc1234`, `abc1234-dirty` or `unknown`; see build.rs).
+pub const COMMIT: &str = env!("OOBLECK_COMMIT");
+
+/// The version every tool prints for `--version`: `0.1.0 (commit abc1234)`.
+pub const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), " (commit ", env!("OOBLECK_COMMIT"), ")");
+
+/// Make every provenance record of this process name [`COMMIT`] (`oobleck.commit`);
+/// [`exit::main`] does it first.
+pub fn record_commit() {
+    oobleck_formats::set_build_commit(COMMIT);
+}
+
+use oobleck_analysis::outputs::{Report, ToolInput};
 use oobleck_analysis::select::{FrameSelection, ToolError};
 
 /// The command-line options shared by `oobleck-rdf`, `oobleck-order` and `oobleck-chains`
@@ -41,5 +58,34 @@ impl FrameArgs {
             selection: FrameSelection::new(self.skip_strain, self.every)?,
             csv: self.csv,
         })
+    }
+}
+
+/// `--quiet` (`-q`) of every tool (flattened into its arguments): nothing on stdout but
+/// what was asked for (a scene by `--print-scene`, say); errors and warnings still go to
+/// stderr.
+#[derive(Clone, Copy, Debug, Default, clap::Args)]
+pub struct Quiet {
+    /// Print nothing on stdout but what was asked for (errors and warnings still go to stderr).
+    #[arg(short, long, global = true)]
+    pub quiet: bool,
+}
+
+impl Quiet {
+    /// Print a line of the tool's report on stdout, unless quiet.
+    pub fn line(&self, text: impl std::fmt::Display) {
+        if !self.quiet {
+            println!("{text}");
+        }
+    }
+
+    /// Print an analysis report: its lines, then `wrote FILE` for each file written.
+    pub fn report(&self, report: &Report) {
+        for l in &report.lines {
+            self.line(l);
+        }
+        for f in &report.written {
+            self.line(format_args!("wrote {}", f.display()));
+        }
     }
 }

@@ -9,6 +9,7 @@
 //! | key | value |
 //! | --- | --- |
 //! | `oobleck.tool`, `oobleck.version`, `oobleck.created`, `oobleck.parameters` | as in the struct |
+//! | `oobleck.commit` | git commit the tool was built from ([`set_build_commit`]), absent when unknown |
 //! | `oobleck.seed` | decimal, absent when there is no seed |
 //! | `oobleck.command_line.<i>` | argument `i` (0 = program), `i` = 0, 1, ... |
 //! | `oobleck.input.<i>.path`, `oobleck.input.<i>.sha256` | input file `i` and its hash (lowercase hex) |
@@ -29,6 +30,9 @@ pub struct Provenance {
     pub tool: String,
     /// Version of that program.
     pub version: String,
+    /// Git commit the program was built from (`abc1234`, `abc1234-dirty`, `unknown`), when
+    /// the program recorded one ([`set_build_commit`]).
+    pub commit: Option<String>,
     /// The program's arguments, the program itself first.
     pub command_line: Vec<String>,
     /// The complete parameters of the run, TOML or JSON text.
@@ -39,6 +43,15 @@ pub struct Provenance {
     pub inputs: Vec<(String, String)>,
     /// Creation time, UTC ISO-8601 (`2024-05-01T12:00:00Z`).
     pub created: String,
+}
+
+/// The build commit [`Provenance::new`] records, set once by the program.
+static BUILD_COMMIT: std::sync::OnceLock<String> = std::sync::OnceLock::new();
+
+/// Set the git commit that every [`Provenance::new`] of this process records (the
+/// binaries do, at start, from `oobleck-cli`); later calls are ignored.
+pub fn set_build_commit(commit: &str) {
+    let _ = BUILD_COMMIT.set(commit.to_string());
 }
 
 /// Why a set of key-values is not a valid provenance record.
@@ -66,11 +79,13 @@ pub enum ProvenanceError {
 impl Provenance {
     /// A record for a run of `tool` at `version` with the given parameters text,
     /// taking the command line from `std::env::args_os` (non-UTF-8 bytes replaced)
-    /// and the creation time from the system clock. No seed, no inputs yet.
+    /// the creation time from the system clock and the commit from [`set_build_commit`].
+    /// No seed, no inputs yet.
     pub fn new(tool: impl Into<String>, version: impl Into<String>, parameters: impl Into<String>) -> Self {
         Provenance {
             tool: tool.into(),
             version: version.into(),
+            commit: BUILD_COMMIT.get().cloned(),
             command_line: std::env::args_os().map(|a| a.to_string_lossy().into_owned()).collect(),
             parameters: parameters.into(),
             seed: None,
@@ -101,6 +116,9 @@ impl Provenance {
             (key("created"), self.created.clone()),
             (key("parameters"), self.parameters.clone()),
         ];
+        if let Some(commit) = &self.commit {
+            kv.push((key("commit"), commit.clone()));
+        }
         if let Some(seed) = self.seed {
             kv.push((key("seed"), seed.to_string()));
         }
@@ -156,6 +174,7 @@ impl Provenance {
         Ok(Provenance {
             tool: get("tool")?,
             version: get("version")?,
+            commit: map.get(&key("commit")).cloned(),
             command_line,
             parameters: get("parameters")?,
             seed,

@@ -6,6 +6,7 @@ fn sample() -> Provenance {
     Provenance {
         tool: "oobleck-pack".into(),
         version: "0.1.0".into(),
+        commit: Some("abc1234-dirty".into()),
         command_line: vec!["oobleck-pack".into(), "--phi".into(), "0.55".into(), "a, b = \"c\"".into()],
         parameters: "phi = 0.55\n[species]\nradius = [1.0, 1.4]\n".into(),
         seed: Some(u64::MAX),
@@ -20,6 +21,7 @@ fn key_values_round_trip_and_are_prefixed() {
     let kv = p.to_key_values();
     assert!(kv.iter().all(|(k, _)| k.starts_with("oobleck.")));
     assert!(kv.iter().any(|(k, v)| k == "oobleck.seed" && v == "18446744073709551615"));
+    assert!(kv.iter().any(|(k, v)| k == "oobleck.commit" && v == "abc1234-dirty"));
     // extra keys (units, Arrow schema) are ignored; order does not matter
     let mut shuffled: Vec<(String, String)> = kv.into_iter().rev().collect();
     shuffled.push(("oobleck.unit_system".into(), "a".into()));
@@ -33,8 +35,9 @@ fn no_seed_no_inputs_round_trip() {
     p.seed = None;
     p.inputs.clear();
     p.command_line.clear();
+    p.commit = None;
     let kv = p.to_key_values();
-    assert!(!kv.iter().any(|(k, _)| k == "oobleck.seed"));
+    assert!(!kv.iter().any(|(k, _)| k == "oobleck.seed" || k == "oobleck.commit"));
     assert_eq!(Provenance::from_key_values(kv).unwrap(), p);
 }
 

@@ -1,0 +1,150 @@
+//! The conventions every binary shares (oobleck-cli): exit statuses, error reports on
+//! stderr as `<tool>: error: ...`, the statuses documented in `--help`.
+
+use oobleck_e2e::binary;
+
+/// Every binary of the workspace.
+const TOOLS: [&str; 9] = [
+    "oobleck-pack",
+    "oobleck-shear",
+    "oobleck-viscosity",
+    "oobleck-rdf",
+    "oobleck-order",
+    "oobleck-chains",
+    "oobleck-export",
+    "oobleck-accuracy",
+    "oobleck-plot",
+];
+
+#[test]
+fn missing_run_directory_is_bad_input_named_by_the_tool() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("no-such-run");
+    let m = missing.to_str().unwrap();
+    let cases: [(&str, Vec<&str>); 6] = [
+        ("oobleck-viscosity", vec![m]),
+        ("oobleck-rdf", vec![m]),
+        ("oobleck-order", vec![m]),
+        ("oobleck-chains", vec![m]),
+        ("oobleck-export", vec![m]),
+        ("oobleck-plot", vec!["slice", m, "-o", "/dev/null/x.png"]),
+    ];
+    for (tool, args) in cases {
+        let out = std::process::Command::new(binary(tool)).args(&args).output().unwrap();
+        let stderr = String::from_utf8_lossy(&out.stderr);
+        assert_eq!(out.status.code(), Some(2), "{tool}: {stderr}");
+        assert!(stderr.starts_with(&format!("{tool}: error: ")), "{tool}: {stderr}");
+        assert!(stderr.contains(m), "{tool} names the path: {stderr}");
+        assert!(!missing.exists(), "{tool} created {m}");
+    }
+}
+
+#[test]
+fn accuracy_with_a_missing_scene_directory_is_bad_input() {
+    let dir = tempfile::tempdir().unwrap();
+    let variants = dir.path().join("variants.txt");
+    std::fs::write(&variants, "reference all\n").unwrap();
+    let missing = dir.path().join("no-such-scene");
+    let out = std::process::Command::new(binary("oobleck-accuracy"))
+        .arg("--variants")
+        .arg(&variants)
+        .arg("--scene")
+        .arg(format!("s={}", missing.display()))
+        .arg("-o")
+        .arg(dir.path().join("a.parquet"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{stderr}");
+    assert!(stderr.starts_with("oobleck-accuracy: error: ") && stderr.contains("no-such-scene"), "{stderr}");
+}
+
+#[test]
+fn failure_to_write_the_outputs_exits_1() {
+    let dir = tempfile::tempdir().unwrap();
+    let blocker = dir.path().join("file");
+    std::fs::write(&blocker, "").unwrap();
+    let out = std::process::Command::new(binary("oobleck-pack"))
+        .args(["--n", "20", "--phi", "0.1", "-o"])
+        .arg(blocker.join("p.h5"))
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{stderr}");
+    assert!(stderr.starts_with("oobleck-pack: error: ") && stderr.contains("caused by: "), "{stderr}");
+}
+
+#[test]
+fn every_help_documents_the_exit_statuses() {
+    for tool in TOOLS {
+        let out = std::process::Command::new(binary(tool)).arg("--help").output().unwrap();
+        assert!(out.status.success(), "{tool}");
+        let help = String::from_utf8_lossy(&out.stdout);
+        assert!(
+            help.contains("Exit status: 0 success; 1 numerical trouble or a failure writing the outputs; 2 bad input"),
+            "{tool}: {help}"
+        );
+    }
+}
+
+/// `cmd` run, asserting success; its stdout.
+fn stdout_of(cmd: &mut std::process::Command) -> String {
+    let out = cmd.output().unwrap();
+    assert!(out.status.success(), "{:?}: {}", cmd, String::from_utf8_lossy(&out.stderr));
+    String::from_utf8_lossy(&out.stdout).into_owned()
+}
+
+#[test]
+fn quiet_prints_nothing_on_stdout() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let pack = d.join("p.h5");
+    let cmd = |tool: &str| {
+        let mut c = std::process::Command::new(binary(tool));
+        c.current_dir(d).arg("--quiet");
+        c
+    };
+    assert_eq!(stdout_of(cmd("oobleck-pack").args(["--n", "60", "--phi", "0.5", "--seed", "4", "-o"]).arg(&pack)), "");
+    let run = d.join("run");
+    let sets = ["time.strain=0.02", "output.series_interval=0.002", "output.frame_interval=0.01"];
+    // shear_command passes --quiet
+    assert_eq!(stdout_of(&mut oobleck_e2e::shear_command(&pack, &run, &sets)), "");
+    let r = run.to_str().unwrap();
+    for (tool, args) in [
+        ("oobleck-viscosity", vec![r, "--skip-strain", "0"]),
+        ("oobleck-rdf", vec![r, "--csv"]),
+        ("oobleck-order", vec![r]),
+        ("oobleck-chains", vec![r]),
+        ("oobleck-export", vec![r]),
+        ("oobleck-plot", vec!["series", "run/series.parquet", "-o", "s.svg"]),
+    ] {
+        assert_eq!(stdout_of(cmd(tool).args(&args)), "", "{tool}");
+    }
+    assert!(d.join("s.svg").exists() && run.join("rdf.csv").exists());
+    // what was asked for is still printed
+    assert!(stdout_of(cmd("oobleck-shear").arg("--print-scene")).contains("[time]"));
+    assert!(!stdout_of(std::process::Command::new(binary("oobleck-rdf")).arg(&run)).is_empty(), "without --quiet a report");
+}
+
+#[test]
+fn version_names_the_commit_and_provenance_records_it() {
+    let root = oobleck_e2e::workspace_root();
+    let head = std::process::Command::new("git").arg("-C").arg(&root).args(["rev-parse", "--short", "HEAD"]).output().unwrap();
+    if !head.status.success() {
+        return; // not a git checkout: the commit is "unknown"
+    }
+    let head = String::from_utf8_lossy(&head.stdout).trim().to_string();
+    let mut commit = String::new();
+    for tool in TOOLS {
+        let out = std::process::Command::new(binary(tool)).arg("--version").output().unwrap();
+        assert!(out.status.success(), "{tool}");
+        let v = String::from_utf8_lossy(&out.stdout).trim().to_string();
+        assert!(v.starts_with(&format!("{tool} 0.1.0 (commit {head}")) && v.ends_with(')'), "{tool}: {v} (HEAD {head})");
+        commit = v[v.find("(commit ").unwrap() + 8..v.len() - 1].to_string();
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let pack = dir.path().join("p.h5");
+    oobleck_e2e::make_packing(&pack, 20, 0.1, 1);
+    let p = oobleck_formats::read_packing(&pack).unwrap();
+    assert_eq!(p.provenance.commit.as_deref(), Some(commit.as_str()));
+}
