@@ -40,7 +40,8 @@ fn shear_run_through_every_analysis_tool() {
     let frames_hash = sha256_file(r.join("frames.h5")).unwrap();
 
     // g(r): the species-pair counts add up to the total in every bin; g finite where expected
-    ok(&run("oobleck-rdf", &["--csv"], &r));
+    let report = ok(&run("oobleck-rdf", &["--csv", "--skip-strain", "0"], &r));
+    assert!(report.starts_with(&format!("skipped strain 0 (skip strain 0): {0} of {0} frames used", frames.len())), "{report}");
     let t = read_table(&r.join("rdf.parquet")).unwrap();
     let (pair, count, ideal, g) = (t.utf8("pair").unwrap(), t.i64("count").unwrap(), t.f64("ideal").unwrap(), t.f64("g").unwrap());
     let bins = pair.iter().filter(|p| *p == "all").count();
@@ -56,7 +57,11 @@ fn shear_run_through_every_analysis_tool() {
     let prov = t.provenance().unwrap();
     assert_eq!(prov.tool, "oobleck-rdf");
     assert!(prov.inputs.iter().any(|(_, h)| *h == frames_hash), "rdf.parquet records the frames' hash");
-    assert!(prov.parameters.contains("bins") && prov.parameters.contains("skip_strain"));
+    assert!(
+        prov.parameters.contains("bins") && prov.parameters.contains("skip_strain = 0.0") && prov.parameters.contains("skip_rule"),
+        "{}",
+        prov.parameters
+    );
     // the contact angles count the pairs with negative gap, all of which are in the angular map
     let ca = read_table(&r.join("contact_angles.parquet")).unwrap();
     let overlaps: i64 = ca.i64("count").unwrap().iter().sum();
@@ -64,13 +69,13 @@ fn shear_run_through_every_analysis_tool() {
     let map_total: i64 = ang.i64("count").unwrap().iter().sum();
     assert!(overlaps <= map_total);
     let gap_dir = r.join("gap");
-    ok(&run("oobleck-rdf", &["--variable", "gap", "--out-dir", gap_dir.to_str().unwrap()], &r));
+    ok(&run("oobleck-rdf", &["--skip-strain", "0", "--variable", "gap", "--out-dir", gap_dir.to_str().unwrap()], &r));
     let tg = read_table(&gap_dir.join("rdf.parquet")).unwrap();
     assert_eq!(tg.meta("oobleck.rdf.variable"), Some("gap"));
     assert!(tg.f64("gap").unwrap().iter().all(|x| x.is_finite()));
 
     // chains: the contacts of each frame are the rows with contact_state > 0
-    ok(&run("oobleck-chains", &[], &r));
+    ok(&run("oobleck-chains", &["--skip-strain", "0"], &r));
     let c = read_table(&r.join("chains.parquet")).unwrap();
     for (k, f) in c.i64("frame").unwrap().iter().enumerate() {
         let expect = inter.rows.iter().filter(|x| x.frame == *f && x.contact_state > 0).count() as i64;
@@ -97,7 +102,7 @@ fn shear_run_through_every_analysis_tool() {
     assert_eq!(prov.inputs.len(), 2, "frames.h5 and interactions.parquet");
 
     // order: finite, in range; the density profile integrates to N / V
-    ok(&run("oobleck-order", &["--every", "2"], &r));
+    ok(&run("oobleck-order", &["--skip-strain", "0", "--every", "2"], &r));
     let o = read_table(&r.join("order.parquet")).unwrap();
     assert_eq!(o.len(), frames.len().div_ceil(2));
     for q in o.f64("q6_global").unwrap().iter().chain(o.f64("q6_local_mean").unwrap()) {
@@ -143,7 +148,7 @@ fn shear_run_through_every_analysis_tool() {
     ok(&o);
 
     // export: the GSD bonds are the contacts of each frame
-    ok(&run("oobleck-export", &[], &r));
+    ok(&run("oobleck-export", &["--skip-strain", "0"], &r));
     let gsd = GsdFile::read(&r.join("frames.gsd")).unwrap();
     assert_eq!(gsd.frames() as usize, frames.len());
     for (k, contacts) in c.i64("contacts").unwrap().iter().enumerate() {
@@ -162,12 +167,14 @@ fn analysis_tools_refuse_bad_input_cleanly() {
     }
     let r = shear(dir.path());
     for (tool, args, words) in [
-        ("oobleck-rdf", vec!["--max", "100"], vec!["--max", "100", "half the smallest periodic box edge"]),
-        ("oobleck-rdf", vec!["--bins", "0"], vec!["--bins", ">= 1"]),
-        ("oobleck-order", vec!["--cutoff-factor", "0.5"], vec!["--cutoff-factor", "0.5"]),
+        ("oobleck-rdf", vec!["--max", "100", "--skip-strain", "0"], vec!["--max", "100", "half the smallest periodic box edge"]),
+        ("oobleck-rdf", vec!["--bins", "0", "--skip-strain", "0"], vec!["--bins", ">= 1"]),
+        ("oobleck-order", vec!["--cutoff-factor", "0.5", "--skip-strain", "0"], vec!["--cutoff-factor", "0.5"]),
         ("oobleck-order", vec!["--skip-strain", "5"], vec!["frames.h5", "--skip-strain"]),
-        ("oobleck-chains", vec!["--threshold=-1"], vec!["--threshold", ">= 0"]),
-        ("oobleck-chains", vec!["--every", "0"], vec!["--every"]),
+        // the default transient rule (strain 1 or 20 % of the frames) drops every frame of a short run
+        ("oobleck-rdf", vec![], vec!["frames.h5", "no frame selected", "strain 1", "--skip-strain 0 keeps them all"]),
+        ("oobleck-chains", vec!["--threshold=-1", "--skip-strain", "0"], vec!["--threshold", ">= 0"]),
+        ("oobleck-chains", vec!["--every", "0", "--skip-strain", "0"], vec!["--every"]),
     ] {
         let o = run(tool, &args, &r);
         let e = String::from_utf8_lossy(&o.stderr);
@@ -190,7 +197,7 @@ fn analysis_tools_refuse_bad_input_cleanly() {
         w.push_row(&v).unwrap();
     }
     w.finish().unwrap();
-    let o = run("oobleck-chains", &[], &bad);
+    let o = run("oobleck-chains", &["--skip-strain", "0"], &bad);
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && e.contains("interactions.parquet") && e.contains("f_contact_normal"), "{e}");
 }

@@ -112,10 +112,10 @@ fn quiet_prints_nothing_on_stdout() {
     let r = run.to_str().unwrap();
     for (tool, args) in [
         ("oobleck-viscosity", vec![r, "--skip-strain", "0"]),
-        ("oobleck-rdf", vec![r, "--csv"]),
-        ("oobleck-order", vec![r]),
-        ("oobleck-chains", vec![r]),
-        ("oobleck-export", vec![r]),
+        ("oobleck-rdf", vec![r, "--csv", "--skip-strain", "0"]),
+        ("oobleck-order", vec![r, "--skip-strain", "0"]),
+        ("oobleck-chains", vec![r, "--skip-strain", "0"]),
+        ("oobleck-export", vec![r, "--skip-strain", "0"]),
         ("oobleck-plot", vec!["series", "run/series.parquet", "-o", "s.svg"]),
     ] {
         assert_eq!(stdout_of(cmd(tool).args(&args)), "", "{tool}");
@@ -123,7 +123,10 @@ fn quiet_prints_nothing_on_stdout() {
     assert!(d.join("s.svg").exists() && run.join("rdf.csv").exists());
     // what was asked for is still printed
     assert!(stdout_of(cmd("oobleck-shear").arg("--print-scene")).contains("[time]"));
-    assert!(!stdout_of(std::process::Command::new(binary("oobleck-rdf")).arg(&run)).is_empty(), "without --quiet a report");
+    assert!(
+        !stdout_of(std::process::Command::new(binary("oobleck-rdf")).arg(&run).args(["--skip-strain", "0"])).is_empty(),
+        "without --quiet a report"
+    );
 }
 
 #[test]

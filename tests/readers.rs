@@ -93,7 +93,7 @@ fn gsd_export_read_by_gsd_and_ovito() {
     let out = shear_command(&pack, &run, &sets).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let gsd = dir.path().join("frames.gsd");
-    let out = Command::new(binary("oobleck-export")).arg(&run).arg("-o").arg(&gsd).output().unwrap();
+    let out = Command::new(binary("oobleck-export")).arg(&run).args(["--skip-strain", "0"]).arg("-o").arg(&gsd).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let s = |p: &Path| p.to_str().unwrap().to_string();
     let text = python("gsd_ovito.py", &[&s(&run), &s(&gsd), "critical-load"]);

@@ -50,9 +50,9 @@ fn check_tables_in(u: UnitSystem, extra: &[&str]) {
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let r = run.as_os_str();
     run_tool("oobleck-viscosity", &[r, "--skip-strain".as_ref(), "0.02".as_ref()]);
-    run_tool("oobleck-chains", &[r]);
-    run_tool("oobleck-rdf", &[r]);
-    run_tool("oobleck-order", &[r]);
+    run_tool("oobleck-chains", &[r, "--skip-strain".as_ref(), "0".as_ref()]);
+    run_tool("oobleck-rdf", &[r, "--skip-strain".as_ref(), "0".as_ref()]);
+    run_tool("oobleck-order", &[r, "--skip-strain".as_ref(), "0".as_ref()]);
     let variants = dir.path().join("variants.txt");
     std::fs::write(&variants, "reference *\n").unwrap();
     let accuracy = dir.path().join("accuracy.parquet");

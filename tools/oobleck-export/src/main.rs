@@ -9,7 +9,6 @@ use std::process::ExitCode;
 use anyhow::Result;
 use clap::Parser;
 use oobleck_analysis::outputs::{run_export, ToolInput};
-use oobleck_analysis::select::FrameSelection;
 
 /// Export oobleck-shear frames and contacts to GSD.
 #[derive(Parser, Debug)]
@@ -20,12 +19,8 @@ struct Args {
     /// Output GSD file [default: RUN_DIR/frames.gsd].
     #[arg(short = 'o', long = "output", value_name = "FILE")]
     output: Option<PathBuf>,
-    /// Drop the frames below this strain.
-    #[arg(long, value_name = "S", default_value_t = 0.0)]
-    skip_strain: f64,
-    /// Export every K-th of the remaining frames.
-    #[arg(long, value_name = "K", default_value_t = 1)]
-    every: usize,
+    #[command(flatten)]
+    selection: oobleck_cli::SelectionArgs,
     #[command(flatten)]
     quiet: oobleck_cli::Quiet,
 }
@@ -36,8 +31,7 @@ fn main() -> ExitCode {
 
 fn run(a: Args) -> Result<()> {
     let output = a.output.unwrap_or_else(|| a.run_dir.join("frames.gsd"));
-    let input =
-        ToolInput { out_dir: a.run_dir.clone(), run_dir: a.run_dir, selection: FrameSelection::new(a.skip_strain, a.every)?, csv: false };
+    let input = ToolInput { out_dir: a.run_dir.clone(), run_dir: a.run_dir, selection: a.selection.selection()?, csv: false };
     let report = run_export(&input, &output, env!("CARGO_PKG_VERSION"))?;
     a.quiet.report(&report);
     Ok(())

@@ -97,7 +97,7 @@ fn gsd_round_trips_through_the_rust_reader_and_python_gsd() {
     let dir = tempfile::tempdir().unwrap();
     let (positions, boxes) = write_run(dir.path());
     let out = dir.path().join("x.gsd");
-    let o = Command::new(BIN).arg(dir.path()).arg("-o").arg(&out).output().unwrap();
+    let o = Command::new(BIN).arg(dir.path()).args(["--skip-strain", "0"]).arg("-o").arg(&out).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     assert!(dir.path().join("x.gsd.provenance.toml").exists());
 

@@ -24,7 +24,7 @@ use crate::hoomd::{add_frame, ExportFrame};
 use crate::layering::LayerProfile;
 use crate::network::{network_stats, Contact, ContactFrames, NetworkStats};
 use crate::rdf::{g_and_error, RdfAccumulator, RdfParams, RdfVariable};
-use crate::select::{FrameSelection, ToolError};
+use crate::select::{FrameSelection, Selected, ToolError};
 use crate::steinhardt::{bond_order, OrderParams};
 
 /// Frames file of a run directory.
@@ -71,15 +71,23 @@ impl ToolInput {
         std::fs::create_dir_all(&self.out_dir)
             .map_err(|e| ToolError::Write(oobleck_formats::IoError::Io { file: self.out_dir.clone(), source: e }))
     }
-    fn load_frames(&self) -> Result<(PathBuf, Frames, Vec<usize>), ToolError> {
+    /// The frames file, its frames, the selected ones and the report's first line.
+    fn load_frames(&self) -> Result<(PathBuf, Frames, Selected), ToolError> {
         self.check_dirs()?;
         let path = self.frames_path();
         let frames = read_frames(&path)?;
-        let kept = self.selection.select(&frames.strain, &path)?;
-        Ok((path, frames, kept))
+        let selected = self.selection.select(&frames.strain, &path)?;
+        Ok((path, frames, selected))
     }
-    fn provenance(&self, tool: &str, version: &str, mut params: toml::Table, inputs: &[PathBuf]) -> Result<Provenance, ToolError> {
-        self.selection.to_toml(&mut params);
+    fn provenance(
+        &self,
+        tool: &str,
+        version: &str,
+        selected: &Selected,
+        mut params: toml::Table,
+        inputs: &[PathBuf],
+    ) -> Result<Provenance, ToolError> {
+        self.selection.to_toml(selected, &mut params);
         params.insert("run_dir".into(), toml::Value::String(self.run_dir.display().to_string()));
         let text = toml::to_string(&params).unwrap_or_default();
         let mut p = Provenance::new(tool, version, text);
@@ -139,7 +147,8 @@ fn rdf_max_limit(frames: &Frames, kept: &[usize], variable: RdfVariable, max_rad
 /// `oobleck-rdf`: writes `rdf.parquet`, `rdf_angular.parquet`, `contact_angles.parquet`.
 /// With `cap_max`, `params.max` is a default lowered to what the box allows.
 pub fn run_rdf(input: &ToolInput, mut params: RdfParams, cap_max: bool, version: &str) -> Result<Report, ToolError> {
-    let (path, frames, kept) = input.load_frames()?;
+    let (path, frames, selected) = input.load_frames()?;
+    let kept = selected.kept.clone();
     let max_radius = frames.radius.iter().copied().fold(0.0, f64::max);
     if cap_max {
         params.max = params.max.min(rdf_max_limit(&frames, &kept, params.variable, max_radius));
@@ -174,8 +183,8 @@ pub fn run_rdf(input: &ToolInput, mut params: RdfParams, cap_max: bool, version:
     t.insert("bins".into(), toml::Value::Integer(params.bins as i64));
     t.insert("angular_r_bins".into(), toml::Value::Integer(params.angular_r_bins as i64));
     t.insert("theta_bins".into(), toml::Value::Integer(params.theta_bins as i64));
-    let prov = input.provenance("oobleck-rdf", version, t, &[path])?;
-    let mut report = Report::default();
+    let prov = input.provenance("oobleck-rdf", version, &selected, t, &[path])?;
+    let mut report = Report { lines: vec![selected.describe(frames.strain.len())], ..Report::default() };
     let v = params.variable;
     let (stem, unit) = (v.name(), v.unit());
     let columns = vec![
@@ -296,7 +305,8 @@ pub struct OrderOptions {
 
 /// `oobleck-order`: writes `order.parquet` (per frame), `density_profile.parquet`, `layering.parquet`.
 pub fn run_order(input: &ToolInput, opts: OrderOptions, version: &str) -> Result<Report, ToolError> {
-    let (path, frames, kept) = input.load_frames()?;
+    let (path, frames, selected) = input.load_frames()?;
+    let kept = selected.kept.clone();
     if opts.profile_bins == 0 {
         return Err(ToolError::option("--profile-bins", 0, "an integer >= 1"));
     }
@@ -337,8 +347,8 @@ pub fn run_order(input: &ToolInput, opts: OrderOptions, version: &str) -> Result
     t.insert("bond_threshold".into(), toml::Value::Float(p.bond_threshold));
     t.insert("min_bonds".into(), toml::Value::Integer(p.min_bonds as i64));
     t.insert("profile_bins".into(), toml::Value::Integer(opts.profile_bins as i64));
-    let prov = input.provenance("oobleck-order", version, t, &[path])?;
-    let mut report = Report::default();
+    let prov = input.provenance("oobleck-order", version, &selected, t, &[path])?;
+    let mut report = Report { lines: vec![selected.describe(frames.strain.len())], ..Report::default() };
     let columns = vec![
         Column::i64("frame", "1"),
         Column::f64("strain", "1"),
@@ -455,7 +465,8 @@ pub fn run_chains(input: &ToolInput, opts: ChainOptions, version: &str) -> Resul
     if !(opts.force_max.is_finite() && opts.force_max > 0.0) {
         return Err(ToolError::option("--force-max", opts.force_max, "a finite number > 0"));
     }
-    let (fpath, frames, kept) = input.load_frames()?;
+    let (fpath, frames, selected) = input.load_frames()?;
+    let kept = selected.kept.clone();
     let (ipath, per, units) = contacts_by_frame(input, &frames, &kept)?;
     let n = frames.radius.len();
     let mut rows = Vec::new();
@@ -519,8 +530,8 @@ pub fn run_chains(input: &ToolInput, opts: ChainOptions, version: &str) -> Resul
     t.insert("threshold".into(), toml::Value::Float(opts.threshold));
     t.insert("force_bins".into(), toml::Value::Integer(opts.force_bins as i64));
     t.insert("force_max".into(), toml::Value::Float(opts.force_max));
-    let prov = input.provenance("oobleck-chains", version, t, &[fpath, ipath])?;
-    let mut report = Report::default();
+    let prov = input.provenance("oobleck-chains", version, &selected, t, &[fpath, ipath])?;
+    let mut report = Report { lines: vec![selected.describe(frames.strain.len())], ..Report::default() };
     let columns = vec![
         Column::i64("frame", "1"),
         Column::f64("strain", "1"),
@@ -611,8 +622,9 @@ pub fn run_chains(input: &ToolInput, opts: ChainOptions, version: &str) -> Resul
 /// `oobleck-export`: frames and contacts to a GSD file (HOOMD schema, see
 /// [`crate::hoomd`]). Without an interactions table, the frames have no bonds.
 pub fn run_export(input: &ToolInput, output: &Path, version: &str) -> Result<Report, ToolError> {
-    let (fpath, frames, kept) = input.load_frames()?;
-    let mut report = Report::default();
+    let (fpath, frames, selected) = input.load_frames()?;
+    let kept = selected.kept.clone();
+    let mut report = Report { lines: vec![selected.describe(frames.strain.len())], ..Report::default() };
     let ipath = input.interactions_path();
     let has_interactions = ipath.is_file() || oobleck_formats::parts_dir_for(&ipath).is_dir();
     let (per, inputs) = if has_interactions {
@@ -629,7 +641,7 @@ pub fn run_export(input: &ToolInput, output: &Path, version: &str) -> Result<Rep
     t.insert("units".into(), units.key().into());
     t.insert("velocity_unit".into(), units.velocity_unit().into());
     t.insert("force_unit".into(), units.force_unit().into());
-    let prov = input.provenance("oobleck-export", version, t, &inputs)?;
+    let prov = input.provenance("oobleck-export", version, &selected, t, &inputs)?;
     let mut w = GsdWriter::new(&format!("oobleck-export {version}"), "hoomd", (1, 4));
     let ns = species_count(&frames.species);
     let mut bonds = 0;

@@ -9,6 +9,8 @@ use std::path::PathBuf;
 
 use oobleck_formats::IoError;
 
+use crate::transient::{first_after_transient, TransientRule, DEFAULT_SKIP_STRAIN};
+
 /// Strain tolerance of the frame selection.
 pub const STRAIN_SLACK: f64 = 1e-9;
 
@@ -61,23 +63,43 @@ impl ToolError {
 /// Which frames to average over.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrameSelection {
-    /// Drop frames below this strain.
-    pub skip_strain: f64,
+    /// Drop frames below this strain; `None`: the default transient rule of
+    /// [`TransientRule::Default`] applied to the frames' strains.
+    pub skip_strain: Option<f64>,
     /// Keep every `every`-th frame of the rest (1 = all).
     pub every: usize,
 }
 
 impl Default for FrameSelection {
     fn default() -> Self {
-        FrameSelection { skip_strain: 0.0, every: 1 }
+        FrameSelection { skip_strain: None, every: 1 }
+    }
+}
+
+/// The frames a [`FrameSelection`] keeps.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Selected {
+    /// Indices of the kept frames.
+    pub kept: Vec<usize>,
+    /// The strain below which frames were dropped (the given `--skip-strain`, or what the
+    /// default rule dropped).
+    pub skip_strain: f64,
+    /// The rule, in words.
+    pub rule: String,
+}
+
+impl Selected {
+    /// The report line: the strain skipped, by which rule, and how many frames remain.
+    pub fn describe(&self, frames: usize) -> String {
+        format!("skipped strain {} ({}): {} of {frames} frames used", self.skip_strain, self.rule, self.kept.len())
     }
 }
 
 impl FrameSelection {
-    /// A checked selection: `skip_strain` finite and >= 0, `every` >= 1.
-    pub fn new(skip_strain: f64, every: usize) -> Result<Self, ToolError> {
-        if !(skip_strain.is_finite() && skip_strain >= 0.0) {
-            return Err(ToolError::option("--skip-strain", skip_strain, "a finite number >= 0"));
+    /// A checked selection: `skip_strain` finite and >= 0 when given, `every` >= 1.
+    pub fn new(skip_strain: Option<f64>, every: usize) -> Result<Self, ToolError> {
+        if let Some(s) = skip_strain.filter(|s| !(s.is_finite() && *s >= 0.0)) {
+            return Err(ToolError::option("--skip-strain", s, "a finite number >= 0"));
         }
         if every == 0 {
             return Err(ToolError::option("--every", every, "an integer >= 1"));
@@ -85,31 +107,45 @@ impl FrameSelection {
         Ok(FrameSelection { skip_strain, every })
     }
 
-    /// Indices of the selected frames given the strain of every frame; an error
-    /// naming `file` when none is left.
-    pub fn select(&self, strains: &[f64], file: &std::path::Path) -> Result<Vec<usize>, ToolError> {
-        let kept: Vec<usize> = strains
-            .iter()
-            .enumerate()
-            .filter(|(_, s)| **s >= self.skip_strain - STRAIN_SLACK)
-            .map(|(k, _)| k)
-            .step_by(self.every)
-            .collect();
+    /// The selected frames given the strain of every frame; an error naming `file` when
+    /// none is left.
+    pub fn select(&self, strains: &[f64], file: &std::path::Path) -> Result<Selected, ToolError> {
+        let rule = TransientRule::from_option(self.skip_strain);
+        let skip = match self.skip_strain {
+            Some(s) => s,
+            None => {
+                let first = first_after_transient(strains, rule)
+                    .map_err(|e| ToolError::NoFrames { file: file.to_path_buf(), reason: e.to_string() })?;
+                match strains.get(first) {
+                    Some(s) => *s,
+                    // the rule keeps nothing
+                    None => strains.last().map_or(0.0, |last| last + DEFAULT_SKIP_STRAIN),
+                }
+            }
+        };
+        let kept: Vec<usize> =
+            strains.iter().enumerate().filter(|(_, s)| **s >= skip - STRAIN_SLACK).map(|(k, _)| k).step_by(self.every).collect();
         if kept.is_empty() {
             let last = strains.last().copied().unwrap_or(f64::NAN);
             let reason = if strains.is_empty() {
                 "the file holds no frame".to_string()
             } else {
-                format!("{} frames, the last at strain {last}, none at or after --skip-strain {}", strains.len(), self.skip_strain)
+                format!(
+                    "{} frames, the last at strain {last}, none kept by --skip-strain ({}; --skip-strain 0 keeps them all)",
+                    strains.len(),
+                    rule.describe()
+                )
             };
             return Err(ToolError::NoFrames { file: file.to_path_buf(), reason });
         }
-        Ok(kept)
+        Ok(Selected { kept, skip_strain: skip, rule: rule.describe() })
     }
 
-    /// The selection as TOML key-values for a provenance parameters text.
-    pub fn to_toml(&self, t: &mut toml::Table) {
-        t.insert("skip_strain".into(), toml::Value::Float(self.skip_strain));
+    /// The selection as TOML key-values for a provenance parameters text: the strain
+    /// actually skipped, the rule and the stride.
+    pub fn to_toml(&self, selected: &Selected, t: &mut toml::Table) {
+        t.insert("skip_strain".into(), toml::Value::Float(selected.skip_strain));
+        t.insert("skip_rule".into(), toml::Value::String(selected.rule.clone()));
         t.insert("every".into(), toml::Value::Integer(self.every as i64));
     }
 }
@@ -122,12 +158,22 @@ mod tests {
     fn selection_skips_the_transient_and_strides() {
         let s = [0.0, 0.1, 0.2, 0.3 - 1e-12, 0.4, 0.5, 0.6];
         let f = std::path::Path::new("frames.h5");
-        assert_eq!(FrameSelection::new(0.3, 2).unwrap().select(&s, f).unwrap(), vec![3, 5]);
-        assert_eq!(FrameSelection::default().select(&s, f).unwrap().len(), 7);
-        let e = FrameSelection::new(1.0, 1).unwrap().select(&s, f).unwrap_err().to_string();
+        assert_eq!(FrameSelection::new(Some(0.3), 2).unwrap().select(&s, f).unwrap().kept, vec![3, 5]);
+        assert_eq!(FrameSelection::new(Some(0.0), 1).unwrap().select(&s, f).unwrap().kept.len(), 7);
+        let e = FrameSelection::new(Some(1.0), 1).unwrap().select(&s, f).unwrap_err().to_string();
         assert!(e.contains("frames.h5") && e.contains("--skip-strain"), "{e}");
-        let e = FrameSelection::new(0.0, 0).unwrap_err().to_string();
+        let e = FrameSelection::new(Some(0.0), 0).unwrap_err().to_string();
         assert!(e.contains("--every") && e.contains(">= 1"), "{e}");
-        assert!(FrameSelection::new(-1.0, 1).is_err());
+        assert!(FrameSelection::new(Some(-1.0), 1).is_err());
+        // the default: the viscosity rule (strain 1 or 20 % of the frames, whichever drops more)
+        let long: Vec<f64> = (0..=100).map(|k| 0.1 * k as f64).collect();
+        let d = FrameSelection::default().select(&long, f).unwrap();
+        assert_eq!((d.kept[0], d.kept.len()), (21, 80));
+        assert!((d.skip_strain - 2.1).abs() < 1e-12 && d.rule.contains("20 %"), "{d:?}");
+        let short: Vec<f64> = (0..=30).map(|k| 0.1 * k as f64).collect();
+        let d = FrameSelection::default().select(&short, f).unwrap();
+        assert_eq!((d.kept[0], d.skip_strain), (10, 1.0));
+        let e = FrameSelection::default().select(&s, f).unwrap_err().to_string();
+        assert!(e.contains("--skip-strain 0"), "{e}");
     }
 }

@@ -77,6 +77,19 @@ pub enum TransientError {
 /// Index of the first row to keep (rows `first..` are averaged).
 pub fn first_kept_row(strain: &[f64], rule: TransientRule) -> Result<usize, TransientError> {
     let n = strain.len();
+    let first = first_after_transient(strain, rule)?;
+    let kept = n.saturating_sub(first);
+    if kept < MIN_KEPT_ROWS {
+        return Err(TransientError::TooFewRows { kept, total: n, rule: rule.describe() });
+    }
+    Ok(first)
+}
+
+/// Index of the first of the increasing `strain` values (series rows, frames) the rule
+/// keeps, `strain.len()` when it keeps none; no minimum count (see [`first_kept_row`]).
+/// The one definition of the rule, for `oobleck-viscosity` and the frame tools.
+pub fn first_after_transient(strain: &[f64], rule: TransientRule) -> Result<usize, TransientError> {
+    let n = strain.len();
     for (i, s) in strain.iter().enumerate() {
         if !s.is_finite() || (i > 0 && *s <= strain[i - 1]) {
             return Err(TransientError::BadStrain(i));
@@ -98,11 +111,7 @@ pub fn first_kept_row(strain: &[f64], rule: TransientRule) -> Result<usize, Tran
         TransientRule::Default => by_strain.max((DEFAULT_SKIP_FRACTION * n as f64).ceil() as usize),
         TransientRule::SkipStrain(_) => by_strain,
     };
-    let kept = n.saturating_sub(first);
-    if kept < MIN_KEPT_ROWS {
-        return Err(TransientError::TooFewRows { kept, total: n, rule: rule.describe() });
-    }
-    Ok(first)
+    Ok(first.min(n))
 }
 
 #[cfg(test)]

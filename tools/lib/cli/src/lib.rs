@@ -38,12 +38,8 @@ pub struct FrameArgs {
     /// Directory for the output tables [default: RUN_DIR].
     #[arg(long, value_name = "DIR")]
     pub out_dir: Option<PathBuf>,
-    /// Drop the frames below this strain (start-up transient).
-    #[arg(long, value_name = "S", default_value_t = 0.0)]
-    pub skip_strain: f64,
-    /// Use every K-th of the remaining frames.
-    #[arg(long, value_name = "K", default_value_t = 1)]
-    pub every: usize,
+    #[command(flatten)]
+    pub selection: SelectionArgs,
     /// Also write each table as CSV beside it (same name, .csv).
     #[arg(long)]
     pub csv: bool,
@@ -55,9 +51,29 @@ impl FrameArgs {
         Ok(ToolInput {
             out_dir: self.out_dir.unwrap_or_else(|| self.run_dir.clone()),
             run_dir: self.run_dir,
-            selection: FrameSelection::new(self.skip_strain, self.every)?,
+            selection: self.selection.selection()?,
             csv: self.csv,
         })
+    }
+}
+
+/// `--skip-strain` and `--every` of the frame tools (`oobleck-rdf`, `-order`, `-chains`,
+/// `-export`).
+#[derive(Clone, Copy, Debug, clap::Args)]
+pub struct SelectionArgs {
+    /// Drop the frames below this strain (start-up transient) [default: the rule of
+    /// oobleck-viscosity on the frames: the larger of strain 1 and 20 % of the frames].
+    #[arg(long, value_name = "S")]
+    pub skip_strain: Option<f64>,
+    /// Use every K-th of the remaining frames.
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    pub every: usize,
+}
+
+impl SelectionArgs {
+    /// The checked selection.
+    pub fn selection(&self) -> Result<FrameSelection, ToolError> {
+        FrameSelection::new(self.skip_strain, self.every)
     }
 }
 
