@@ -1,6 +1,7 @@
 # oobleck: make-driven pipeline.
 #   make          the demo study (packings -> shear runs -> viscosity table)
 #   make test     everything CI runs (installs missing system packages first)
+#   make install PREFIX=DIR  release binaries, shell completions and man pages under DIR
 #   make bench    benchmarks (release build), results for BENCHMARKS.md
 #   make bench-steady  the cost growth 500 -> 32,000 in steady shear (about 30 min)
 #   make check-scenes  the N = 500 phi = 0.50/0.55 scenes to strain 5 (long)
@@ -14,7 +15,7 @@ DEBUG    := target/debug
 RELEASE  := target/release
 LAUNCH   ?=
 
-.PHONY: all demo deps build build-release test bench bench-steady check-scenes check-lfdem clean
+.PHONY: all demo deps build build-release install test bench bench-steady check-scenes check-lfdem clean
 
 all: demo
 
@@ -102,6 +103,22 @@ $(1)/$(3).sha256: $(1)/$(3).built FORCE
 endef
 $(foreach t,$(BINARIES),$(eval $(call tool_vars,$(DEBUG)/$(t)))$(eval $(call tool_rules,$(DEBUG),,$(t))))
 $(foreach t,$(BINARIES),$(eval $(call tool_vars,$(RELEASE)/$(t)))$(eval $(call tool_rules,$(RELEASE),--release,$(t))))
+# `make install PREFIX=DIR` (default /usr/local): the release binaries in DIR/bin, their
+# bash, zsh and fish completions and man pages (written by each binary's hidden
+# `--generate`, from its clap definition) under DIR/share.
+PREFIX   ?= /usr/local
+BASH_COMPLETIONS := $(PREFIX)/share/bash-completion/completions
+ZSH_COMPLETIONS  := $(PREFIX)/share/zsh/site-functions
+FISH_COMPLETIONS := $(PREFIX)/share/fish/vendor_completions.d
+MAN1             := $(PREFIX)/share/man/man1
+install: build-release
+	mkdir -p $(PREFIX)/bin $(BASH_COMPLETIONS) $(ZSH_COMPLETIONS) $(FISH_COMPLETIONS) $(MAN1)
+	$(foreach t,$(BINARIES),install -m 755 $(RELEASE)/$(t) $(PREFIX)/bin/$(t) && \
+	  $(RELEASE)/$(t) --generate completion-bash > $(BASH_COMPLETIONS)/$(t) && \
+	  $(RELEASE)/$(t) --generate completion-zsh > $(ZSH_COMPLETIONS)/_$(t) && \
+	  $(RELEASE)/$(t) --generate completion-fish > $(FISH_COMPLETIONS)/$(t).fish && \
+	  $(RELEASE)/$(t) --generate man > $(MAN1)/$(t).1 &&) true
+
 .PHONY: FORCE
 FORCE:
 

@@ -151,3 +151,51 @@ fn version_names_the_commit_and_provenance_records_it() {
     let p = oobleck_formats::read_packing(&pack).unwrap();
     assert_eq!(p.provenance.commit.as_deref(), Some(commit.as_str()));
 }
+
+#[test]
+fn man_pages_name_every_long_flag_and_completions_are_written() {
+    for tool in TOOLS {
+        let man = std::process::Command::new(binary(tool)).args(["--generate", "man"]).output().unwrap();
+        assert!(man.status.success(), "{tool}");
+        let man = String::from_utf8_lossy(&man.stdout).replace("\\-", "-");
+        assert!(man.contains(&format!(".TH {tool} 1")), "{tool}");
+        // the long flags clap knows of (the tool's --help lists them)
+        let help = std::process::Command::new(binary(tool)).arg("--help").output().unwrap();
+        let help = String::from_utf8_lossy(&help.stdout).into_owned();
+        let flags: Vec<&str> = help
+            .split_whitespace()
+            .filter_map(|w| w.strip_prefix("--"))
+            .map(|w| w.split(['=', ',', '[', '<', ' ']).next().unwrap())
+            .filter(|w| !w.is_empty() && w.chars().all(|c| c.is_ascii_alphanumeric() || c == '-'))
+            .collect();
+        assert!(flags.contains(&"help") && flags.contains(&"quiet"), "{tool}: {flags:?}");
+        for f in flags {
+            assert!(man.contains(&format!("--{f}")), "{tool}: the man page lacks --{f}");
+        }
+        for shell in ["bash", "zsh", "fish"] {
+            let c = std::process::Command::new(binary(tool)).args(["--generate", &format!("completion-{shell}")]).output().unwrap();
+            assert!(c.status.success() && String::from_utf8_lossy(&c.stdout).contains(tool), "{tool} {shell}");
+        }
+    }
+    let bad = std::process::Command::new(binary("oobleck-rdf")).args(["--generate", "pdf"]).output().unwrap();
+    assert_eq!(bad.status.code(), Some(2));
+}
+
+#[test]
+fn make_install_puts_binaries_completions_and_man_pages_under_prefix() {
+    let prefix = tempfile::tempdir().unwrap();
+    let p = prefix.path().display().to_string();
+    let plan = oobleck_e2e::run_make("install", &[format!("PREFIX={p}")], true);
+    for tool in TOOLS {
+        for file in [
+            format!("{p}/bin/{tool}"),
+            format!("{p}/share/bash-completion/completions/{tool}"),
+            format!("{p}/share/zsh/site-functions/_{tool}"),
+            format!("{p}/share/fish/vendor_completions.d/{tool}.fish"),
+            format!("{p}/share/man/man1/{tool}.1"),
+        ] {
+            assert!(plan.contains(&file), "make -n install does not write {file}:\n{plan}");
+        }
+    }
+    assert!(plan.contains("cargo build --release --workspace --bins"), "{plan}");
+}

@@ -49,6 +49,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
+    oobleck_cli::generate::on_request::<Args>();
     oobleck_cli::exit::main("oobleck-accuracy", || run(Args::parse()))
 }
 

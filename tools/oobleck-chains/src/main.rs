@@ -31,6 +31,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
+    oobleck_cli::generate::on_request::<Args>();
     oobleck_cli::exit::main("oobleck-chains", || run(Args::parse()))
 }
 

@@ -26,6 +26,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
+    oobleck_cli::generate::on_request::<Args>();
     oobleck_cli::exit::main("oobleck-export", || run(Args::parse()))
 }
 

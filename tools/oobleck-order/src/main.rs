@@ -38,6 +38,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
+    oobleck_cli::generate::on_request::<Args>();
     oobleck_cli::exit::main("oobleck-order", || run(Args::parse()))
 }
 

@@ -45,6 +45,7 @@ struct Args {
 }
 
 fn main() -> std::process::ExitCode {
+    oobleck_cli::generate::on_request::<Args>();
     oobleck_cli::exit::main("oobleck-pack", run)
 }
 

@@ -109,6 +109,7 @@ enum What {
 }
 
 fn main() -> ExitCode {
+    oobleck_cli::generate::on_request::<Args>();
     oobleck_cli::exit::main("oobleck-plot", || run(Args::parse()))
 }
 

@@ -83,6 +83,7 @@ fn read_scene_text(path: Option<&std::path::Path>) -> Result<(String, String)> {
 /// The environment variable `OOBLECK_INJECT_FAULT` (tests only, see `oobleck_run::fault`)
 /// makes the force balance of a chosen step fail.
 fn main() {
+    oobleck_cli::generate::on_request::<Args>();
     oobleck_cli::record_commit();
     if let Err(e) = run() {
         if let Some(oobleck_run::RunError::Interrupted { signal, strain, checkpoint }) = e.downcast_ref() {

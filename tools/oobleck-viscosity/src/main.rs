@@ -102,6 +102,7 @@ struct Args {
 }
 
 fn main() -> ExitCode {
+    oobleck_cli::generate::on_request::<Args>();
     let args = Args::parse();
     oobleck_cli::exit::main_with_status("oobleck-viscosity", || {
         let all_within = if args.against_lfdem.is_some() { against_lfdem(&args) } else { run(args).map(|()| true) }?;

@@ -8,11 +8,13 @@
 //!   structure and network tools (`oobleck-rdf`, `oobleck-order`, `oobleck-chains`).
 //! - [`Quiet`]: `--quiet` (`-q`), nothing on stdout but what was asked for.
 //! - [`VERSION`] and [`COMMIT`]: `--version` and the provenance's `oobleck.commit`.
+//! - [`generate`]: `--generate completion-bash|completion-zsh|completion-fish|man`.
 //! - [`exit`]: the exit statuses, the error report and the `main` of every binary.
 
 use std::path::PathBuf;
 
 pub mod exit;
+pub mod generate;
 
 /// The git commit this build comes from (`abc1234`, `abc1234-dirty` or `unknown`; see build.rs).
 pub const COMMIT: &str = env!("OOBLECK_COMMIT");
