@@ -146,3 +146,31 @@ fn a_reused_out_directory_is_refused_unless_forced() {
     let fin = oobleck_formats::read_packing(&out.join("final.h5")).unwrap();
     assert!((fin.strain - 0.01).abs() < 1e-12, "final.h5 is the new run's");
 }
+
+#[test]
+fn check_validates_without_writing() {
+    let dir = tempfile::tempdir().unwrap();
+    let good = dir.path().join("good.h5");
+    make_packing(&good, 60, 0.5, 4);
+    let run = dir.path().join("run");
+    let out = shear_command(&good, &run, &["time.strain=0.004"]).arg("--check").output().unwrap();
+    let (stdout, stderr) = (String::from_utf8_lossy(&out.stdout), String::from_utf8_lossy(&out.stderr));
+    assert_eq!(out.status.code(), Some(0), "{stderr}");
+    assert_eq!(stdout.lines().count(), 1, "{stdout}");
+    assert!(stdout.starts_with("ok: ") && stdout.contains("good.h5") && stdout.contains("60 spheres"), "{stdout}");
+    assert!(!run.exists(), "--check writes nothing");
+    // without --out as well
+    let out = std::process::Command::new(oobleck_e2e::binary("oobleck-shear")).arg("--packing").arg(&good).arg("--check").output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+
+    let overlapping = damaged(dir.path(), "overlap");
+    let out = shear_command(&overlapping, &run, &[]).arg("--check").output().unwrap();
+    let msg = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{msg}");
+    assert!(msg.starts_with("oobleck-shear: error: ") && msg.contains("overlap.h5"), "{msg}");
+    let out = shear_command(&good, &run, &["hydro.xi_mx=0.3"]).arg("--check").output().unwrap();
+    let msg = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{msg}");
+    assert!(msg.contains("xi_max"), "{msg}");
+    assert!(!run.exists());
+}

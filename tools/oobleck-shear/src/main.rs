@@ -32,7 +32,7 @@ struct Args {
     #[arg(long, required_unless_present_any = ["print_scene", "resume", "from_lfdem_params"])]
     packing: Option<PathBuf>,
     /// Output directory.
-    #[arg(long, required_unless_present_any = ["print_scene", "resume", "from_lfdem_params"])]
+    #[arg(long, required_unless_present_any = ["print_scene", "resume", "from_lfdem_params", "check"])]
     out: Option<PathBuf>,
     /// Translate a parameter file of the C++ LF-DEM code (ryseto/LF_DEM, a rate-controlled
     /// run `LF_DEM -r 1h`) into a scene, write it (--scene-out, else stdout) and exit
@@ -63,6 +63,11 @@ struct Args {
     /// Map spheres outside the box back into it (periodic images) instead of rejecting the packing.
     #[arg(long, conflicts_with = "resume")]
     wrap_positions: bool,
+    /// Check the scene and the packing as a run does before its first step (scene, packing
+    /// checks, the box against the interaction range), print a one-line summary and exit
+    /// without writing anything (--out is not needed).
+    #[arg(long, conflicts_with_all = ["resume", "print_scene", "force"])]
+    check: bool,
     /// Replace the outputs of an earlier run in --out (without it such a directory is refused).
     #[arg(long, conflicts_with = "resume")]
     force: bool,
@@ -143,10 +148,7 @@ fn run() -> Result<()> {
         }
         return Ok(());
     }
-    let (packing_path, out) = match (args.packing, args.out) {
-        (Some(p), Some(o)) => (p, o),
-        _ => bail!("--packing and --out are required"),
-    };
+    let Some(packing_path) = args.packing else { bail!("--packing is required") };
     let (text, name) = read_scene_text(args.scene.as_deref())?;
     let scene = Scene::from_toml(&text, &args.set, &name)?;
     let mut packing = read_packing(&packing_path)?;
@@ -162,6 +164,22 @@ fn run() -> Result<()> {
             checks.overlap_tolerance
         );
     }
+    if args.check {
+        oobleck_run::check_shear(&scene, &packing)?;
+        let b = &packing.simbox;
+        println!(
+            "ok: {} ({} spheres, phi = {:.4}, box {:.4} x {:.4} x {:.4} a) with {name}: a run to strain {} would start; nothing written",
+            packing_path.display(),
+            packing.particles.len(),
+            packing.particles.packing_fraction(b),
+            b.lx,
+            b.ly,
+            b.lz,
+            scene.time.strain
+        );
+        return Ok(());
+    }
+    let Some(out) = args.out else { bail!("--out is required") };
     let mut prov = Provenance::new("oobleck-shear", env!("CARGO_PKG_VERSION"), scene.to_toml());
     // the seed of the Brownian forces' random stream, when they are on
     prov.seed = scene.thermal_energy().map(|_| scene.brownian.seed);

@@ -24,4 +24,4 @@ mod output;
 mod schedule;
 pub mod shear;
 
-pub use shear::{cpu_seconds, prepare_out_dir, resume_shear, run_shear, Progress, RunError, RunSummary};
+pub use shear::{check_shear, cpu_seconds, prepare_out_dir, resume_shear, run_shear, Progress, RunError, RunSummary};

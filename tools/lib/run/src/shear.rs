@@ -162,6 +162,17 @@ pub fn run_shear(
     attach_and_drive(sim, &scene, &files, Start::New, progress)
 }
 
+/// What [`run_shear`] checks of `scene` and `packing` before its first step (the scene at
+/// the packing's volume fraction, the simulation's set-up: the box against the interaction
+/// range, ...), without writing anything; the packing's own checks
+/// (`oobleck_packing::check`) come before, as for a run.
+pub fn check_shear(scene: &Scene, packing: &PackingFile) -> Result<(), RunError> {
+    let phi = packing.particles.packing_fraction(&packing.simbox);
+    scene.check_one_body_at(phi, "the scene")?;
+    new_simulation(scene, packing.simbox.clone(), packing.particles.clone(), packing.strain, None)?;
+    Ok(())
+}
+
 /// Continue the run in `out` from its `checkpoint.toml`, appending to its outputs (rows and
 /// frames written after the checkpoint are dropped first). The continued run is
 /// bit-for-bit the one that was interrupted. `provenance` describes the resuming command;
