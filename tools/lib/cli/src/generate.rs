@@ -63,3 +63,39 @@ pub fn on_request<A: CommandFactory>() {
     };
     std::process::exit(status.into());
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A tool made of the shared options.
+    #[derive(clap::Parser)]
+    #[command(name = "oobleck-test", version = crate::VERSION, about = "A test tool.")]
+    struct Args {
+        #[command(flatten)]
+        frames: crate::FrameArgs,
+        #[command(flatten)]
+        quiet: crate::Quiet,
+    }
+
+    #[test]
+    fn the_man_page_names_every_long_flag_of_the_command() {
+        let mut man = Vec::new();
+        write(Args::command(), "man", &mut man).unwrap();
+        let man = String::from_utf8(man).unwrap().replace("\\-", "-");
+        let mut cmd = Args::command();
+        cmd.build();
+        let longs: Vec<String> =
+            cmd.get_arguments().filter(|a| !a.is_hide_set()).filter_map(|a| a.get_long().map(str::to_string)).collect();
+        assert!(longs.len() >= 6, "{longs:?}");
+        for l in longs {
+            assert!(man.contains(&format!("--{l}")), "--{l} missing from the man page");
+        }
+        for kind in &KINDS[..3] {
+            let mut out = Vec::new();
+            write(Args::command(), kind, &mut out).unwrap();
+            assert!(String::from_utf8(out).unwrap().contains("oobleck-test"), "{kind}");
+        }
+        assert!(write(Args::command(), "pdf", &mut Vec::new()).is_err());
+    }
+}
