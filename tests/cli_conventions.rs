@@ -105,22 +105,25 @@ fn quiet_prints_nothing_on_stdout() {
         c
     };
     assert_eq!(stdout_of(cmd("oobleck-pack").args(["--n", "60", "--phi", "0.5", "--seed", "4", "-o"]).arg(&pack)), "");
-    let run = d.join("run");
+    // a scene directory of oobleck-accuracy: the run is its own reference
+    let run = d.join("scene").join("reference");
     let sets = ["time.strain=0.02", "output.series_interval=0.002", "output.frame_interval=0.01"];
     // shear_command passes --quiet
     assert_eq!(stdout_of(&mut oobleck_e2e::shear_command(&pack, &run, &sets)), "");
     let r = run.to_str().unwrap();
+    std::fs::write(d.join("variants.txt"), "reference *\n").unwrap();
     for (tool, args) in [
         ("oobleck-viscosity", vec![r, "--skip-strain", "0"]),
         ("oobleck-rdf", vec![r, "--csv", "--skip-strain", "0"]),
         ("oobleck-order", vec![r, "--skip-strain", "0"]),
         ("oobleck-chains", vec![r, "--skip-strain", "0"]),
         ("oobleck-export", vec![r, "--skip-strain", "0"]),
-        ("oobleck-plot", vec!["series", "run/series.parquet", "-o", "s.svg"]),
+        ("oobleck-plot", vec!["series", "scene/reference/series.parquet", "-o", "s.svg"]),
+        ("oobleck-accuracy", vec!["--variants", "variants.txt", "--scene", "s=scene", "-o", "a.parquet", "--csv", "a.csv"]),
     ] {
         assert_eq!(stdout_of(cmd(tool).args(&args)), "", "{tool}");
     }
-    assert!(d.join("s.svg").exists() && run.join("rdf.csv").exists());
+    assert!(d.join("s.svg").exists() && run.join("rdf.csv").exists() && d.join("a.csv").exists());
     // what was asked for is still printed
     assert!(stdout_of(cmd("oobleck-shear").arg("--print-scene")).contains("[time]"));
     assert!(
