@@ -6,10 +6,29 @@
 //!
 //! - [`FrameArgs`]: the run directory, output directory and frame selection of the
 //!   structure and network tools (`oobleck-rdf`, `oobleck-order`, `oobleck-chains`).
+//! - [`Quiet`]: `--quiet` (`-q`), nothing on stdout but what was asked for.
+//! - [`VERSION`] and [`COMMIT`]: `--version` and the provenance's `oobleck.commit`.
+//! - [`generate`]: `--generate completion-bash|completion-zsh|completion-fish|man`.
+//! - [`exit`]: the exit statuses, the error report and the `main` of every binary.
 
 use std::path::PathBuf;
 
-use oobleck_analysis::outputs::ToolInput;
+pub mod exit;
+pub mod generate;
+
+/// The git commit this build comes from (`abc1234`, `abc1234-dirty` or `unknown`; see build.rs).
+pub const COMMIT: &str = env!("OOBLECK_COMMIT");
+
+/// The version every tool prints for `--version`: `0.1.0 (commit abc1234)`.
+pub const VERSION: &str = concat!(env!("CARGO_PKG_VERSION"), " (commit ", env!("OOBLECK_COMMIT"), ")");
+
+/// Make every provenance record of this process name [`COMMIT`] (`oobleck.commit`);
+/// [`exit::main`] does it first.
+pub fn record_commit() {
+    oobleck_formats::set_build_commit(COMMIT);
+}
+
+use oobleck_analysis::outputs::{Report, ToolInput};
 use oobleck_analysis::select::{FrameSelection, ToolError};
 
 /// The command-line options shared by `oobleck-rdf`, `oobleck-order` and `oobleck-chains`
@@ -21,12 +40,8 @@ pub struct FrameArgs {
     /// Directory for the output tables [default: RUN_DIR].
     #[arg(long, value_name = "DIR")]
     pub out_dir: Option<PathBuf>,
-    /// Drop the frames below this strain (start-up transient).
-    #[arg(long, value_name = "S", default_value_t = 0.0)]
-    pub skip_strain: f64,
-    /// Use every K-th of the remaining frames.
-    #[arg(long, value_name = "K", default_value_t = 1)]
-    pub every: usize,
+    #[command(flatten)]
+    pub selection: SelectionArgs,
     /// Also write each table as CSV beside it (same name, .csv).
     #[arg(long)]
     pub csv: bool,
@@ -38,8 +53,57 @@ impl FrameArgs {
         Ok(ToolInput {
             out_dir: self.out_dir.unwrap_or_else(|| self.run_dir.clone()),
             run_dir: self.run_dir,
-            selection: FrameSelection::new(self.skip_strain, self.every)?,
+            selection: self.selection.selection()?,
             csv: self.csv,
         })
+    }
+}
+
+/// `--skip-strain` and `--every` of the frame tools (`oobleck-rdf`, `-order`, `-chains`,
+/// `-export`).
+#[derive(Clone, Copy, Debug, clap::Args)]
+pub struct SelectionArgs {
+    /// Drop the frames below this strain (start-up transient) [default: the rule of
+    /// oobleck-viscosity on the frames: the larger of strain 1 and 20 % of the frames].
+    #[arg(long, value_name = "S")]
+    pub skip_strain: Option<f64>,
+    /// Use every K-th of the remaining frames.
+    #[arg(long, value_name = "K", default_value_t = 1)]
+    pub every: usize,
+}
+
+impl SelectionArgs {
+    /// The checked selection.
+    pub fn selection(&self) -> Result<FrameSelection, ToolError> {
+        FrameSelection::new(self.skip_strain, self.every)
+    }
+}
+
+/// `--quiet` (`-q`) of every tool (flattened into its arguments): nothing on stdout but
+/// what was asked for (a scene by `--print-scene`, say); errors and warnings still go to
+/// stderr.
+#[derive(Clone, Copy, Debug, Default, clap::Args)]
+pub struct Quiet {
+    /// Print nothing on stdout but what was asked for (errors and warnings still go to stderr).
+    #[arg(short, long, global = true)]
+    pub quiet: bool,
+}
+
+impl Quiet {
+    /// Print a line of the tool's report on stdout, unless quiet.
+    pub fn line(&self, text: impl std::fmt::Display) {
+        if !self.quiet {
+            println!("{text}");
+        }
+    }
+
+    /// Print an analysis report: its lines, then `wrote FILE` for each file written.
+    pub fn report(&self, report: &Report) {
+        for l in &report.lines {
+            self.line(l);
+        }
+        for f in &report.written {
+            self.line(format_args!("wrote {}", f.display()));
+        }
     }
 }

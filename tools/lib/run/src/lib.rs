@@ -24,4 +24,6 @@ mod output;
 mod schedule;
 pub mod shear;
 
-pub use shear::{cpu_seconds, lock_out_dir, prepare_out_dir, resume_shear, run_shear, Progress, RunError, RunLock, RunSummary, LOCK_FILE};
+pub use shear::{
+    check_shear, cpu_seconds, lock_out_dir, prepare_out_dir, resume_shear, run_shear, Progress, RunError, RunLock, RunSummary, LOCK_FILE,
+};
