@@ -124,6 +124,12 @@ fn quiet_prints_nothing_on_stdout() {
         assert_eq!(stdout_of(cmd(tool).args(&args)), "", "{tool}");
     }
     assert!(d.join("s.svg").exists() && run.join("rdf.csv").exists() && d.join("a.csv").exists());
+    // the tools that write several files take their directory as --out, as oobleck-shear does
+    for tool in ["oobleck-rdf", "oobleck-order", "oobleck-chains"] {
+        let dest = d.join(format!("out-{tool}"));
+        assert_eq!(stdout_of(cmd(tool).arg(&run).args(["--skip-strain", "0", "--out"]).arg(&dest)), "", "{tool}");
+        assert!(std::fs::read_dir(&dest).unwrap().count() > 0, "{tool} wrote into --out");
+    }
     // what was asked for is still printed
     assert!(stdout_of(cmd("oobleck-shear").arg("--print-scene")).contains("[time]"));
     assert!(

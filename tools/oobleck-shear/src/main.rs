@@ -31,8 +31,8 @@ struct Args {
     /// Packing file (HDF5, from oobleck-pack or a previous run's final.h5).
     #[arg(long, required_unless_present_any = ["print_scene", "resume", "from_lfdem_params"])]
     packing: Option<PathBuf>,
-    /// Output directory.
-    #[arg(long, required_unless_present_any = ["print_scene", "resume", "from_lfdem_params", "check"])]
+    /// Output directory (also `--out-dir`, as in the analysis tools that write several files).
+    #[arg(long, visible_alias = "out-dir", value_name = "DIR", required_unless_present_any = ["print_scene", "resume", "from_lfdem_params", "check"])]
     out: Option<PathBuf>,
     /// Translate a parameter file of the C++ LF-DEM code (ryseto/LF_DEM, a rate-controlled
     /// run `LF_DEM -r 1h`) into a scene, write it (--scene-out, else stdout) and exit

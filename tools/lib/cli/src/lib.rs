@@ -37,8 +37,9 @@ use oobleck_analysis::select::{FrameSelection, ToolError};
 pub struct FrameArgs {
     /// Run directory of oobleck-shear (reads its frames.h5 and interactions.parquet).
     pub run_dir: PathBuf,
-    /// Directory for the output tables [default: RUN_DIR].
-    #[arg(long, value_name = "DIR")]
+    /// Directory for the output tables [default: RUN_DIR] (`--out` as in oobleck-shear: a
+    /// tool that writes several files takes a directory, one that writes one file `-o FILE`).
+    #[arg(long, visible_alias = "out", value_name = "DIR")]
     pub out_dir: Option<PathBuf>,
     #[command(flatten)]
     pub selection: SelectionArgs,
