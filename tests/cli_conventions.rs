@@ -138,27 +138,36 @@ fn quiet_prints_nothing_on_stdout() {
     );
 }
 
+/// `--version` names the commit each binary was built from: a commit of this repository that
+/// HEAD contains (HEAD itself after `make test`, which builds every binary first; an older
+/// one for a binary not relinked since commits were made), and the one the files it writes
+/// record in their provenance.
 #[test]
 fn version_names_the_commit_and_provenance_records_it() {
     let root = oobleck_e2e::workspace_root();
-    let head = std::process::Command::new("git").arg("-C").arg(&root).args(["rev-parse", "--short", "HEAD"]).output().unwrap();
-    if !head.status.success() {
+    let git = |args: &[&str]| std::process::Command::new("git").arg("-C").arg(&root).args(args).output().unwrap();
+    if !git(&["rev-parse", "--short", "HEAD"]).status.success() {
         return; // not a git checkout: the commit is "unknown"
     }
-    let head = String::from_utf8_lossy(&head.stdout).trim().to_string();
-    let mut commit = String::new();
+    let mut commits = Vec::new();
     for tool in TOOLS {
         let out = std::process::Command::new(binary(tool)).arg("--version").output().unwrap();
         assert!(out.status.success(), "{tool}");
         let v = String::from_utf8_lossy(&out.stdout).trim().to_string();
-        assert!(v.starts_with(&format!("{tool} 0.1.0 (commit {head}")) && v.ends_with(')'), "{tool}: {v} (HEAD {head})");
-        commit = v[v.find("(commit ").unwrap() + 8..v.len() - 1].to_string();
+        assert!(v.starts_with(&format!("{tool} 0.1.0 (commit ")) && v.ends_with(')'), "{tool}: {v}");
+        commits.push(v[v.find("(commit ").unwrap() + 8..v.len() - 1].to_string());
     }
+    for (tool, commit) in TOOLS.iter().zip(&commits) {
+        let hash = commit.trim_end_matches("-dirty");
+        assert!(hash.len() >= 7 && hash.chars().all(|c| c.is_ascii_hexdigit()), "{tool}: {commit}");
+        assert!(git(&["merge-base", "--is-ancestor", hash, "HEAD"]).status.success(), "{tool}: {commit} is a commit that HEAD contains");
+    }
+    let pack_commit = &commits[TOOLS.iter().position(|t| *t == "oobleck-pack").expect("oobleck-pack is among the tools")];
     let dir = tempfile::tempdir().unwrap();
     let pack = dir.path().join("p.h5");
     oobleck_e2e::make_packing(&pack, 20, 0.1, 1);
     let p = oobleck_formats::read_packing(&pack).unwrap();
-    assert_eq!(p.provenance.commit.as_deref(), Some(commit.as_str()));
+    assert_eq!(p.provenance.commit.as_deref(), Some(pack_commit.as_str()));
 }
 
 #[test]
