@@ -56,6 +56,16 @@ impl StrainSchedule {
         self.next += self.interval;
     }
 
+    /// True when `strain` has reached the next due strain, which then moves on by one
+    /// interval (an output taken at `strain`).
+    pub(crate) fn take(&mut self, strain: f64) -> bool {
+        let due = self.reached(strain);
+        if due {
+            self.advance();
+        }
+        due
+    }
+
     /// Move the next due strain on by whole intervals until it lies beyond `strain` (by more
     /// than the slack around `strain`).
     pub(crate) fn advance_past(&mut self, strain: f64) {
@@ -90,5 +100,14 @@ mod tests {
         s.advance_past(1e300);
         assert_eq!(s.next(), f64::INFINITY);
         assert_eq!(StrainSchedule::after(0.25, 0.5).next(), 0.75);
+    }
+
+    /// An output taken every 0.25 of strain over a run that steps by 0.1: due at the first
+    /// step end at or past each multiple, once.
+    #[test]
+    fn take_is_due_once_per_interval() {
+        let mut s = StrainSchedule::new(0.25, 0.25);
+        let taken: Vec<usize> = (1..=10).filter(|&k| s.take(0.1 * k as f64)).collect();
+        assert_eq!(taken, vec![3, 5, 8, 10]);
     }
 }

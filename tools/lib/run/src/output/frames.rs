@@ -85,10 +85,7 @@ impl Output for FramesOutput {
     }
 
     fn before_step(&mut self, strain: f64) -> bool {
-        self.due = self.schedule.reached(strain);
-        if self.due {
-            self.schedule.advance();
-        }
+        self.due = self.schedule.take(strain);
         false
     }
 
