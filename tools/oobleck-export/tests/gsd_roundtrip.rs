@@ -7,7 +7,8 @@ use std::path::Path;
 use std::process::Command;
 
 use oobleck_analysis::gsd::GsdFile;
-use oobleck_formats::{Column, FrameRef, FramesWriter, Provenance, TableWriter, Value};
+use oobleck_formats::schema::InteractionRow;
+use oobleck_formats::{FrameRef, FramesWriter, Provenance, TableWriter};
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::SimBox;
 use oobleck_geometry::Vec3;
@@ -64,31 +65,25 @@ fn write_run(dir: &Path) -> (Vec<Vec<Vec3>>, Vec<SimBox>) {
     )
     .unwrap();
     let row = |frame: i64, strain: f64, i: u32, j: u32, n: Vec3, gap: f64, fc: f64, state: u32| {
-        vec![
-            Value::I64(frame),
-            Value::F64(strain),
-            Value::U32(i),
-            Value::U32(j),
-            Value::F64(gap),
-            Value::F64(n.x),
-            Value::F64(n.y),
-            Value::F64(n.z),
-            Value::F64(0.0),
-            Value::F64(0.0),
-            Value::F64(0.0),
-            Value::F64(0.0),
-            Value::F64(fc),
-            Value::F64(0.25 * fc),
-            Value::F64(0.0),
-            Value::U32(state),
-        ]
+        InteractionRow {
+            frame,
+            strain,
+            i,
+            j,
+            gap,
+            normal: [n.x, n.y, n.z],
+            f_contact_normal: fc,
+            f_contact_tangential: 0.25 * fc,
+            contact_state: state,
+            ..Default::default()
+        }
+        .values()
     };
     t.push_row(&row(0, 0.0, 0, 1, Vec3::x(), -0.05, 0.0, 0)).unwrap();
     t.push_row(&row(1, 0.5, 0, 1, Vec3::x(), -0.05, 2.5, 2)).unwrap();
     t.push_row(&row(1, 0.5, 2, 3, Vec3::y(), -0.01, 0.5, 3)).unwrap();
     t.push_row(&row(1, 0.5, 1, 2, Vec3::y(), 0.3, 0.0, 0)).unwrap();
     t.finish().unwrap();
-    let _ = Column::f64("x", "");
     (positions, boxes)
 }
 

@@ -5,6 +5,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+use oobleck_formats::schema::InteractionRow;
 use oobleck_formats::{Column, FrameRef, FramesWriter, Provenance, TableWriter, Value};
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;
@@ -166,25 +167,8 @@ fn slice_of_a_frame_with_contact_forces() {
     )
     .unwrap();
     for (i, j, n, gap, f) in [(0u32, 1u32, Vec3::x(), -0.05, 3.0), (1, 2, Vec3::y(), -2.0 * 0.1 / 2.4, 1.0)] {
-        t.push_row(&[
-            Value::I64(0),
-            Value::F64(0.0),
-            Value::U32(i),
-            Value::U32(j),
-            Value::F64(gap),
-            Value::F64(n.x),
-            Value::F64(n.y),
-            Value::F64(n.z),
-            Value::F64(0.0),
-            Value::F64(0.0),
-            Value::F64(0.0),
-            Value::F64(0.0),
-            Value::F64(f),
-            Value::F64(0.0),
-            Value::F64(0.0),
-            Value::U32(1),
-        ])
-        .unwrap();
+        let row = InteractionRow { i, j, gap, normal: [n.x, n.y, n.z], f_contact_normal: f, contact_state: 1, ..Default::default() };
+        t.push_row(&row.values()).unwrap();
     }
     t.finish().unwrap();
     let png = dir.path().join("slice.png");
