@@ -49,3 +49,17 @@ pub fn shear_command(packing: &std::path::Path, out: &std::path::Path, sets: &[&
     }
     c
 }
+
+/// The `--set` lines of a short run in unit system `units`: the system itself and what it
+/// needs (repulsion units a repulsion; critical-load units friction with a critical load;
+/// Brownian units Brownian forces, at Pe = 10 with the midpoint scheme they require).
+pub fn unit_system_sets(units: oobleck_formats::UnitSystem) -> Vec<String> {
+    use oobleck_formats::UnitSystem;
+    let needs: &[&str] = match units {
+        UnitSystem::Rate => &[],
+        UnitSystem::Repulsion => &["repulsion.force=1"],
+        UnitSystem::CriticalLoad => &["friction.mu=1", "friction.critical_load=1"],
+        UnitSystem::Brownian => &["control.shear_rate=10", "time.integrator=\"midpoint\""],
+    };
+    std::iter::once(format!("control.units=\"{}\"", units.key())).chain(needs.iter().map(|s| s.to_string())).collect()
+}

@@ -10,7 +10,7 @@
 use std::path::Path;
 use std::process::Command;
 
-use oobleck_e2e::{binary, make_packing, shear_command, workspace_root};
+use oobleck_e2e::{binary, make_packing, shear_command, unit_system_sets, workspace_root};
 use oobleck_formats::UnitSystem;
 
 /// Fail with the install advice when a reader is missing.
@@ -34,15 +34,15 @@ pub fn python(script: &str, args: &[&str]) -> String {
 
 /// A short run in unit system `u` (with the interactions that system needs), then the
 /// readers' checks on its frames, final state and packing.
-fn check_run_in(u: UnitSystem, extra: &[&str]) {
+fn check_run_in(u: UnitSystem) {
     require_python_readers();
     let dir = tempfile::tempdir().unwrap();
     let pack = dir.path().join("pack.h5");
     make_packing(&pack, 64, 0.45, 5);
     let run = dir.path().join("run");
-    let units = format!("control.units=\"{}\"", u.key());
-    let mut sets = vec![units.as_str(), "time.strain=0.1", "output.frame_interval=0.05"];
-    sets.extend(extra);
+    let system = unit_system_sets(u);
+    let mut sets = vec!["time.strain=0.1", "output.frame_interval=0.05"];
+    sets.extend(system.iter().map(String::as_str));
     let out = shear_command(&pack, &run, &sets).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let s = |p: &Path| p.to_str().unwrap().to_string();
@@ -52,22 +52,22 @@ fn check_run_in(u: UnitSystem, extra: &[&str]) {
 
 #[test]
 fn rate_units_read_by_h5py_pyh5md_and_mdanalysis() {
-    check_run_in(UnitSystem::Rate, &[]);
+    check_run_in(UnitSystem::Rate);
 }
 
 #[test]
 fn repulsion_units_read_by_h5py_pyh5md_and_mdanalysis() {
-    check_run_in(UnitSystem::Repulsion, &["repulsion.force=1"]);
+    check_run_in(UnitSystem::Repulsion);
 }
 
 #[test]
 fn critical_load_units_with_rotations_read_by_h5py_pyh5md_and_mdanalysis() {
-    check_run_in(UnitSystem::CriticalLoad, &["friction.mu=1", "friction.critical_load=1"]);
+    check_run_in(UnitSystem::CriticalLoad);
 }
 
 #[test]
 fn brownian_units_read_by_h5py_pyh5md_and_mdanalysis() {
-    check_run_in(UnitSystem::Brownian, &["control.shear_rate=10", "time.integrator=\"midpoint\""]);
+    check_run_in(UnitSystem::Brownian);
 }
 
 /// A frictional run with contacts (critical-load units), exported to GSD and opened with
@@ -82,14 +82,9 @@ fn gsd_export_read_by_gsd_and_ovito() {
     let pack = dir.path().join("pack.h5");
     make_packing(&pack, 64, 0.5, 3);
     let run = dir.path().join("run");
-    let sets = [
-        "control.units=\"critical-load\"",
-        "friction.mu=1",
-        "friction.critical_load=1",
-        "time.strain=0.1",
-        "output.frame_interval=0.05",
-        "output.interactions=true",
-    ];
+    let system = unit_system_sets(UnitSystem::CriticalLoad);
+    let mut sets = vec!["time.strain=0.1", "output.frame_interval=0.05", "output.interactions=true"];
+    sets.extend(system.iter().map(String::as_str));
     let out = shear_command(&pack, &run, &sets).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let gsd = dir.path().join("frames.gsd");

@@ -8,7 +8,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
-use oobleck_e2e::{binary, make_packing, shear_command, workspace_root};
+use oobleck_e2e::{binary, make_packing, shear_command, unit_system_sets, workspace_root};
 use oobleck_formats::units::LENGTHS_ONLY;
 use oobleck_formats::{read_table, UnitSystem};
 
@@ -35,17 +35,16 @@ fn tables_in(dir: &Path) -> Vec<PathBuf> {
 /// A short run with interactions in unit system `u` (with the settings that system needs),
 /// then oobleck-viscosity, oobleck-chains, oobleck-rdf, oobleck-order and oobleck-accuracy
 /// (the run as its own reference) on it, and every table read back by pyarrow.
-fn check_tables_in(u: UnitSystem, extra: &[&str]) {
+fn check_tables_in(u: UnitSystem) {
     require_pyarrow();
     let dir = tempfile::tempdir().unwrap();
     let pack = dir.path().join("pack.h5");
     make_packing(&pack, 64, 0.45, 5);
     let scene = dir.path().join("scene");
     let run = scene.join("reference");
-    let units = format!("control.units=\"{}\"", u.key());
-    let mut sets =
-        vec![units.as_str(), "time.strain=0.1", "output.series_interval=0.01", "output.frame_interval=0.05", "output.interactions=true"];
-    sets.extend(extra);
+    let system = unit_system_sets(u);
+    let mut sets = vec!["time.strain=0.1", "output.series_interval=0.01", "output.frame_interval=0.05", "output.interactions=true"];
+    sets.extend(system.iter().map(String::as_str));
     let out = shear_command(&pack, &run, &sets).output().unwrap();
     assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
     let r = run.as_os_str();
@@ -94,22 +93,22 @@ fn check_tables_in(u: UnitSystem, extra: &[&str]) {
 
 #[test]
 fn rate_units_in_every_table() {
-    check_tables_in(UnitSystem::Rate, &[]);
+    check_tables_in(UnitSystem::Rate);
 }
 
 #[test]
 fn repulsion_units_in_every_table() {
-    check_tables_in(UnitSystem::Repulsion, &["repulsion.force=1"]);
+    check_tables_in(UnitSystem::Repulsion);
 }
 
 #[test]
 fn critical_load_units_in_every_table() {
-    check_tables_in(UnitSystem::CriticalLoad, &["friction.mu=1", "friction.critical_load=1"]);
+    check_tables_in(UnitSystem::CriticalLoad);
 }
 
 #[test]
 fn brownian_units_in_every_table() {
-    check_tables_in(UnitSystem::Brownian, &["control.shear_rate=10", "time.integrator=\"midpoint\""]);
+    check_tables_in(UnitSystem::Brownian);
 }
 
 /// `phi_nominal` is the phi asked of oobleck-pack, also for a run started from the end
