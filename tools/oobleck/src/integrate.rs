@@ -449,14 +449,8 @@ impl Simulation {
     /// returns them (e.g. those of the packing a run continues from).
     pub fn set_images(&mut self, images: &[[i32; 3]]) {
         assert_eq!(images.len(), self.particles.len(), "one image per particle");
-        let k = self.offset_wraps();
+        let k = offset_wraps(self.box_strain, &self.simbox);
         self.images = images.iter().map(|&[nx, ny, nz]| [nx - ny * k, ny, nz]).collect();
-    }
-
-    /// Whole box lengths by which the unwrapped offset `box_strain ly` exceeds the box's
-    /// `le_offset` (kept in `[0, lx)`).
-    fn offset_wraps(&self) -> i32 {
-        offset_wraps(self.box_strain, &self.simbox)
     }
 
     /// Move the particles to `positions` (one per particle, in the primary box), e.g. to
