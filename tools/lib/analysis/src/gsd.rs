@@ -150,6 +150,11 @@ impl GsdWriter {
         let b: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
         self.chunk(name, GsdType::U32, (v.len() / m as usize) as u64, m, &b);
     }
+    /// Convenience: i32 values as an n x m chunk.
+    pub fn i32s(&mut self, name: &str, m: u32, v: &[i32]) {
+        let b: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
+        self.chunk(name, GsdType::I32, (v.len() / m as usize) as u64, m, &b);
+    }
     /// Convenience: f64 values as an n x m chunk.
     pub fn f64s(&mut self, name: &str, m: u32, v: &[f64]) {
         let b: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();

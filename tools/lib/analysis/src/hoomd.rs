@@ -114,13 +114,7 @@ pub fn add_frame(w: &mut GsdWriter, f: &ExportFrame, species_count: usize) {
     w.f32s("particles/position", 3, &pos);
     if let Some(images) = f.images {
         let image: Vec<i32> = images.iter().zip(&placed).flat_map(|(&n, (_, m))| hoomd_image(b, n, *m)).collect();
-        w.chunk(
-            "particles/image",
-            GsdType::I32,
-            image.len() as u64 / 3,
-            3,
-            &image.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>(),
-        );
+        w.i32s("particles/image", 3, &image);
     }
     if let Some(v) = f.velocities {
         let vel: Vec<f32> = v.iter().flat_map(|u| [u.x as f32, u.y as f32, u.z as f32]).collect();
