@@ -222,11 +222,12 @@ fn run() -> Result<()> {
     if !args.quiet.quiet {
         let t = summary.times;
         println!(
-            "done: strain {:.4}, {} steps, mean eta_r {:.4}; wall {:.2} s, cpu {:.2} s ({:.2} cpu s per unit strain); \
+            "done: strain {:.4}, {} steps ({} rejected), mean eta_r {:.4}; wall {:.2} s, cpu {:.2} s ({:.2} cpu s per unit strain); \
              split: neighbour {:.2} s, assembly {:.2} s, factorisation {:.2} s, solve {:.2} s, stress {:.2} s, output {:.2} s; \
              rebuilds {}; R nnz {}, L nnz {}; factorisations {}, reused-factor CG solves {} ({} iterations)",
             summary.strain,
             summary.steps,
+            summary.rejected,
             summary.mean_eta_r,
             summary.wall_seconds,
             summary.cpu_seconds,

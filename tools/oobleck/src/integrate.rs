@@ -29,6 +29,21 @@
 //! `dt_min`, a failed factorisation, a non-finite velocity or an overlap beyond
 //! [`MAX_OVERLAP`] stops the run with a diagnostic (the caller keeps the last good state).
 //!
+//! With a tolerance ([`StepParams::tolerance`]) the step is error-controlled instead of
+//! set by `disp_max`: the predictor-corrector (or midpoint) step and the Euler step it
+//! contains differ by `dt/2 |dU_1 - dU_0|` per particle (`dt |dU_mid - dU_0|` midpoint),
+//! an estimate of the local error of the Euler step that bounds that of the second-order
+//! step (the embedded pair of orders 1 and 2, Hairer, Norsett & Wanner, *Solving Ordinary
+//! Differential Equations I*, sec. II.4), and the same difference of each frictional
+//! contact's sliding (and rolling) velocity estimates the error of its spring
+//! (`Simulation::error_ratio`). The next step is the one predicted to make
+//! [`ERROR_SAFETY`] times the tolerance ([`next_proposal`]), growing at most by
+//! [`STEP_GROWTH_MAX`] per step; a step beyond [`REJECT_RATIO`] times the tolerance is
+//! retried shorter from the same start ([`retry_step`]); `dt_max`, the friction springs'
+//! limit and the landing on output strains apply as before. The first step, and a run
+//! without an estimate yet, use the displacement rule. The proposal is part of the saved
+//! state ([`ResumeState::dt_proposal`]), so a resumed run takes the same steps.
+//!
 //! The neighbour list holds pairs within the interaction range plus a skin; it is
 //! rebuilt when `2 max_i |sum dU dt| + strain_since * r_list_max` exceeds the skin
 //! (the largest change of any pair separation: non-affine motion of both spheres
@@ -73,6 +88,25 @@ pub const DEFAULT_DISP_FRACTION: f64 = 1e-3;
 /// (disp_max = 4e-3 at N = 500: every paired error within the reference's statistical error).
 pub const DEFAULT_DISP_CAP: f64 = 4.0;
 
+/// Safety factor on the step that the error estimate predicts to meet the tolerance
+/// (Hairer, Norsett & Wanner, *Solving Ordinary Differential Equations I*, 2nd ed., Springer
+/// 1993, sec. II.4, eq. (4.13): 0.8 to 0.9).
+pub const ERROR_SAFETY: f64 = 0.9;
+
+/// Largest growth of the error-controlled step from one step to the next (ibid.: 1.5 to 5;
+/// the lower end, since a contact forming within a step is a jump the estimate sees late).
+pub const STEP_GROWTH_MAX: f64 = 1.5;
+
+/// Smallest factor by which one error estimate shrinks the step (ibid.: 0.2).
+pub const STEP_SHRINK_MIN: f64 = 0.2;
+
+/// A step is rejected and retried when its error estimate exceeds the tolerance by this
+/// factor; below it the step is kept and the next one shortened. Retrying every step just
+/// above the tolerance bought no accuracy in the accuracy report's frictionless scene
+/// (the paired errors are set by the typical step, not by the few beyond it) and cost a
+/// third more solves (BENCHMARKS.md, "Error-controlled steps").
+pub const REJECT_RATIO: f64 = 2.0;
+
 /// How a simulation steps: the integrator and the rules of the step size (module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepParams {
@@ -100,6 +134,12 @@ pub struct StepParams {
     /// a free sphere of the smallest radius, `sqrt(2 D0 dt)` with `D0 = kT / (6 pi eta0 a_min)`,
     /// units of a.
     pub brownian_step_disp: f64,
+    /// Error control: the largest local error of a step, units of a, of all but a fraction
+    /// `disp_fraction` of the particles and frictional contacts ([`error_ratio`]); 0 = the
+    /// displacement rule `disp_max` sets every step. Deterministic predictor-corrector and
+    /// midpoint steps only (Euler has no second solve to estimate the error with; Brownian
+    /// steps are set by `brownian_step_disp`).
+    pub tolerance: f64,
 }
 
 impl Default for StepParams {
@@ -114,6 +154,7 @@ impl Default for StepParams {
             dt_fixed: 0.0,
             spring_step_fraction: 0.5,
             brownian_step_disp: 0.02,
+            tolerance: 0.0,
         }
     }
 }
@@ -181,6 +222,11 @@ pub struct ResumeState {
     /// Image counts of the particles relative to the box's edge vectors ([`Simulation::images`]);
     /// `None`: all zero.
     pub images: Option<Vec<[i32; 3]>>,
+    /// Under error control, the step the last error estimate proposed ([`Simulation::dt_proposal`]);
+    /// `None`: none yet (the displacement rule sets the next step).
+    pub dt_proposal: Option<f64>,
+    /// Steps rejected by the error control so far.
+    pub rejected: u64,
 }
 
 /// Why a simulation could not be continued from a checkpoint.
@@ -283,6 +329,11 @@ pub struct Simulation {
     last_dt: f64,
     /// Steps taken.
     step: u64,
+    /// Under error control ([`StepParams::tolerance`]), the step the last error estimate
+    /// proposes for the next one (0 before the first estimate), units of time.
+    dt_proposal: f64,
+    /// Steps rejected by the error control (each retried with a shorter step).
+    rejected: u64,
     /// Non-affine velocities of the last accepted configuration (with Brownian forces the
     /// deterministic ones, without the response to the noise: see [`Simulation::step_velocities`]).
     velocities: Velocities,
@@ -294,6 +345,8 @@ pub struct Simulation {
     cells: CellList,
     skin: f64,
     list_range_max: f64,
+    /// Largest radius, units of a.
+    a_max: f64,
     /// Largest step the friction springs allow (infinite without friction), units of time.
     dt_spring: f64,
     drift: Vec<Vec3>,
@@ -358,6 +411,8 @@ impl Simulation {
             time: 0.0,
             last_dt: 0.0,
             step: 0,
+            dt_proposal: 0.0,
+            rejected: 0,
             velocities: Velocities::default(),
             rebuilds: 1,
             times: PhaseTimes::default(),
@@ -365,6 +420,7 @@ impl Simulation {
             cells,
             skin,
             list_range_max,
+            a_max,
             dt_spring,
             drift: vec![Vec3::zeros(); n],
             strain_at_rebuild: strain,
@@ -390,6 +446,8 @@ impl Simulation {
         sim.time = state.time;
         sim.step = state.step;
         sim.rebuilds = state.rebuilds;
+        sim.dt_proposal = state.dt_proposal.unwrap_or(0.0);
+        sim.rejected = state.rejected;
         if let Some(b) = state.box_strain {
             sim.set_box_strain(b);
         }
@@ -484,6 +542,17 @@ impl Simulation {
     /// Steps taken.
     pub fn steps(&self) -> u64 {
         self.step
+    }
+
+    /// Under error control, the step proposed for the next one by the last error estimate
+    /// (units of time); `None` before the first estimate or without error control.
+    pub fn dt_proposal(&self) -> Option<f64> {
+        (self.dt_proposal > 0.0).then_some(self.dt_proposal)
+    }
+
+    /// Steps rejected by the error control and retried with a shorter step.
+    pub fn rejected(&self) -> u64 {
+        self.rejected
     }
 
     /// Number of neighbour-list rebuilds.
@@ -707,14 +776,18 @@ impl Simulation {
     /// beyond `strain_limit` under rate control (see the module docs).
     fn choose_dt(&self, v0: &Velocities, frictional: usize, strain_limit: f64) -> Result<f64, StepError> {
         let t = &self.step_params;
-        let contacts = contact_step_speed(&mut self.balance.contact_speeds(v0), v0.du.len(), t.disp_fraction, t.disp_cap);
-        let speed = step_speed(v0, t.disp_fraction, t.disp_cap).max(contacts);
         let mut dt = if t.dt_fixed > 0.0 {
             t.dt_fixed
         } else {
             // dt_max bounds the strain of a step (the step itself in rate units)
             let dt_max = if v0.gamma_dot.abs() > 0.0 { t.dt_max / v0.gamma_dot.abs() } else { t.dt_max };
-            let dt = if speed > 0.0 { t.disp_max / speed } else { dt_max };
+            let (dt, speed) = if self.error_controlled() && self.dt_proposal > 0.0 {
+                (self.dt_proposal, 0.0)
+            } else {
+                let contacts = contact_step_speed(&mut self.balance.contact_speeds(v0), v0.du.len(), t.disp_fraction, t.disp_cap);
+                let speed = step_speed(v0, t.disp_fraction, t.disp_cap).max(contacts);
+                (if speed > 0.0 { t.disp_max / speed } else { dt_max }, speed)
+            };
             if dt < t.dt_min {
                 return Err(StepError::StepTooSmall { step: self.step, strain: self.strain, dt, dt_min: t.dt_min, speed });
             }
@@ -743,45 +816,109 @@ impl Simulation {
         StepError::Balance { step: self.step, strain: self.strain, source }
     }
 
+    /// Whether the step follows the error estimate ([`StepParams::tolerance`]): a tolerance,
+    /// an adaptive deterministic step and an integrator with a second solve.
+    fn error_controlled(&self) -> bool {
+        let t = &self.step_params;
+        t.tolerance > 0.0 && t.dt_fixed == 0.0 && self.brownian.is_none() && t.integrator != Integrator::Euler
+    }
+
     /// Take one step, not going beyond `strain_limit` (rate control). On error the state is unchanged.
+    /// Under error control a step whose error estimate exceeds the tolerance is retried with a
+    /// shorter one from the same start (the start's solve is kept).
     pub fn step(&mut self, strain_limit: f64) -> Result<StepReport, StepError> {
         let start = self.start_step(strain_limit)?;
         if self.brownian.is_some() {
             return self.step_brownian(start);
         }
-        let StepStart { simbox, positions, start_history, v0, snapshot, dt, start_strain, start_box_strain, .. } = start;
+        let StepStart { simbox, positions, start_history, v0, snapshot, mut dt, start_strain, start_box_strain, .. } = start;
         let stress_control = matches!(self.balance.model().drive, Drive::Stress(_));
-        let radius = self.particles.radius.clone();
-        let strain0 = self.box_strain;
-        let box_at = |gamma_dot: f64, t: f64| {
-            let mut b = simbox.clone();
-            b.set_strain(strain0 + gamma_dot * t);
-            b
-        };
-        let v = match self.step_params.integrator {
-            Integrator::Euler => v0.clone(),
-            Integrator::PredictorCorrector | Integrator::Midpoint => {
-                // predictor: the full step (Heun) or half of it (midpoint) with v0
-                let t_pred = if self.step_params.integrator == Integrator::Midpoint { 0.5 * dt } else { dt };
-                let pred_box = box_at(v0.gamma_dot, t_pred);
-                let predicted = advance(&pred_box, &positions, &v0.du, v0.gamma_dot, t_pred, None);
-                let h = self.balance.advance_histories(&simbox, &positions, &pred_box, &predicted, &radius, &v0, t_pred);
-                self.balance.set_histories(h);
-                self.balance.extrapolate_next(t_pred);
-                let v1 = self.solve_at(&pred_box, &predicted);
-                self.balance.set_histories(start_history);
-                let v1 = v1?;
-                let mut v = if self.step_params.integrator == Integrator::Midpoint { v1 } else { Velocities::combine(0.5, &v0, 0.5, &v1) };
-                if !stress_control {
-                    v.gamma_dot = v0.gamma_dot; // exactly the imposed rate, without round-off
+        let v = loop {
+            let v = match self.step_params.integrator {
+                Integrator::Euler => v0.clone(),
+                Integrator::PredictorCorrector | Integrator::Midpoint => {
+                    let v1 = self.second_solve(&simbox, &positions, &start_history, &v0, dt)?;
+                    if self.error_controlled() {
+                        let ratio = self.error_ratio(&v0, &v1, dt);
+                        if ratio > REJECT_RATIO {
+                            let shorter = retry_step(dt, ratio);
+                            if shorter < self.step_params.dt_min {
+                                return Err(StepError::StepTooSmall {
+                                    step: self.step,
+                                    strain: self.strain,
+                                    dt: shorter,
+                                    dt_min: self.step_params.dt_min,
+                                    speed: f64::NAN,
+                                });
+                            }
+                            self.rejected += 1;
+                            self.dt_proposal = shorter;
+                            dt = shorter;
+                            continue;
+                        }
+                        self.dt_proposal = next_proposal(dt, self.dt_proposal, ratio);
+                    }
+                    let mut v =
+                        if self.step_params.integrator == Integrator::Midpoint { v1 } else { Velocities::combine(0.5, &v0, 0.5, &v1) };
+                    if !stress_control {
+                        v.gamma_dot = v0.gamma_dot; // exactly the imposed rate, without round-off
+                    }
+                    v
                 }
-                v
-            }
+            };
+            break v;
         };
         self.finish_step(&simbox, positions, &v, dt);
         self.velocities = v0;
         self.step_velocities = v;
         Ok(StepReport { dt, start_strain, start_box_strain, snapshot })
+    }
+
+    /// The second solve of a predictor-corrector or midpoint step of `dt` from `positions`
+    /// in `simbox` with start velocities `v0`: the velocities at the end of the Euler
+    /// predictor (Heun) or at its midpoint. The contact histories are those of the start again afterwards.
+    fn second_solve(
+        &mut self,
+        simbox: &SimBox,
+        positions: &[Vec3],
+        start_history: &[Option<ContactHistory>],
+        v0: &Velocities,
+        dt: f64,
+    ) -> Result<Velocities, StepError> {
+        let t_pred = if self.step_params.integrator == Integrator::Midpoint { 0.5 * dt } else { dt };
+        let mut pred_box = simbox.clone();
+        pred_box.set_strain(self.box_strain + v0.gamma_dot * t_pred);
+        let predicted = advance(&pred_box, positions, &v0.du, v0.gamma_dot, t_pred, None);
+        let h = self.balance.advance_histories(simbox, positions, &pred_box, &predicted, &self.particles.radius, v0, t_pred);
+        self.balance.set_histories(h);
+        self.balance.extrapolate_next(t_pred);
+        let v1 = self.solve_at(&pred_box, &predicted);
+        self.balance.set_histories(start_history.to_vec());
+        v1
+    }
+
+    /// The error estimate of a step `dt` with start velocities `v0` and second-solve
+    /// velocities `v1`, over [`StepParams::tolerance`]: the difference between the step and
+    /// the Euler step, `dt |v - v0|` with `v` the step's velocity (`dt/2 |v1 - v0|`
+    /// predictor-corrector, `dt |v1 - v0|` midpoint; Hairer, Norsett & Wanner, sec. II.4,
+    /// the embedded pair of orders 1 and 2), for each particle's non-affine displacement and
+    /// each frictional contact's sliding (and rolling) displacement, which is the change of
+    /// its spring; the overlaps change by the particles' relative displacement and so are
+    /// bounded by twice the particles' error. The particles' and contacts' errors follow
+    /// the rule of [`step_speed`] (all but `disp_fraction` of them within the estimate, none
+    /// beyond `disp_cap` times it). Under stress control the error of the strain rate is
+    /// counted over a contact separation `2 a_max`.
+    fn error_ratio(&self, v0: &Velocities, v1: &Velocities, dt: f64) -> f64 {
+        let t = &self.step_params;
+        let weight = if t.integrator == Integrator::Midpoint { dt } else { 0.5 * dt };
+        let n = v0.du.len();
+        let mut particles: Vec<f64> = v0.du.iter().zip(&v1.du).map(|(a, b)| (b - a).norm()).collect();
+        let exceed = exceed_allowed(t.disp_fraction, n);
+        let mut err = rule_speed(&mut particles, exceed, t.disp_cap);
+        let mut contacts = self.balance.contact_speed_changes(v0, v1);
+        err = err.max(rule_speed(&mut contacts, exceed, t.disp_cap));
+        err = err.max((v1.gamma_dot - v0.gamma_dot).abs() * 2.0 * self.a_max);
+        weight * err / t.tolerance
     }
 
     /// Move the particles from `positions` in `simbox` with `v` over `dt`, advance the
@@ -911,6 +1048,25 @@ impl Simulation {
         self.start_noise_velocities = vb0;
         Ok(StepReport { dt, start_strain, start_box_strain, snapshot })
     }
+}
+
+/// The step the error control proposes after an accepted step `dt` whose error estimate
+/// was `ratio` times the tolerance, the last proposal having been `proposed` (0: none): the
+/// step predicted to make `ERROR_SAFETY` times the tolerance (the estimate grows like
+/// `dt^2`), at most [`STEP_GROWTH_MAX`] times the larger of `dt` and the last proposal (a
+/// step shortened to land on an output strain does not hold the next one back), at least
+/// [`STEP_SHRINK_MIN`] times `dt`.
+pub fn next_proposal(dt: f64, proposed: f64, ratio: f64) -> f64 {
+    let predicted = if ratio > 0.0 { dt * ERROR_SAFETY / ratio.sqrt() } else { f64::INFINITY };
+    predicted.min(STEP_GROWTH_MAX * dt.max(proposed)).max(STEP_SHRINK_MIN * dt)
+}
+
+/// The step to retry a rejected step `dt` with, whose error estimate was `ratio` times the
+/// tolerance: the error of a step that crosses a contact's formation or a stick-slip
+/// transition is a jump of the velocity times the step, linear in `dt` rather than
+/// quadratic, so the retry shrinks like `1 / ratio` (at least by [`STEP_SHRINK_MIN`]).
+pub fn retry_step(dt: f64, ratio: f64) -> f64 {
+    dt * (ERROR_SAFETY / ratio).max(STEP_SHRINK_MIN)
 }
 
 /// How many particles, or frictional contacts, may move farther than `disp_max` in a step

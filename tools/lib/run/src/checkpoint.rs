@@ -77,6 +77,13 @@ pub struct Checkpoint {
     /// absent in checkpoints written before they were tracked (then zero).
     #[serde(default)]
     pub images: Option<Vec<[i32; 3]>>,
+    /// Under error control, the step the last error estimate proposed (bits, units of time;
+    /// `Simulation::dt_proposal`), so that the continued run takes the steps the run would have.
+    #[serde(default)]
+    pub dt_proposal: Option<u64>,
+    /// Steps rejected by the error control so far.
+    #[serde(default)]
+    pub rejected: u64,
 }
 
 /// Encode contact histories for a checkpoint.
@@ -144,6 +151,8 @@ impl Checkpoint {
             contacts: decode_contacts(&self.contacts)?,
             brownian_stream,
             images: self.images.clone(),
+            dt_proposal: self.dt_proposal.map(from_bits),
+            rejected: self.rejected,
         })
     }
 

@@ -88,6 +88,7 @@ pub(crate) fn drive(
     let (matrix_nnz, factor_nnz) = sim.balance().matrix_stats();
     Ok(RunSummary {
         steps: sim.steps(),
+        rejected: sim.rejected(),
         strain: sim.strain(),
         wall_seconds: clock.wall_seconds(),
         cpu_seconds: clock.cpu_seconds(),

@@ -79,6 +79,8 @@ pub struct Progress {
 pub struct RunSummary {
     /// Steps taken.
     pub steps: u64,
+    /// Steps rejected by the error control (`time.tolerance`) and retried shorter.
+    pub rejected: u64,
     /// Strain reached.
     pub strain: f64,
     /// Wall-clock and CPU seconds.

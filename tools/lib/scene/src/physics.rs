@@ -72,6 +72,7 @@ impl Scene {
             dt_fixed: t.dt_fixed,
             spring_step_fraction: t.spring_step_fraction,
             brownian_step_disp: self.brownian.step_disp,
+            tolerance: t.tolerance,
         }
     }
 

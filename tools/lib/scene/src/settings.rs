@@ -84,6 +84,7 @@ pub const SETTINGS: &[Setting] = &[
     number("time.dt_fixed", "time", "[0, 1]", "A fixed step instead of the adaptive one (for convergence studies); 0 = adaptive."),
     number("time.strain", "1", "(0, 1e6]", "Total strain to run."),
     number("time.spring_step_fraction", "1", "[0, 10]", "Largest step as a fraction of the relaxation time of a friction spring against its smallest damping ((gamma_t + R/2)/kt sliding, (R_rot/2)/(a_pq^2 kr) rolling, R the one-body drag); 0 = no such limit."),
+    number("time.tolerance", "a", "[0, 0.01]", "Error control: the largest local error of a step (the step's displacements and friction-spring changes against those of an Euler step) of all but a fraction disp_fraction of the particles and frictional contacts; the step follows it, within dt_max and the friction springs' limit, and a step beyond it is retried shorter. 0 = the displacement rule disp_max sets every step. Needs predictor-corrector or midpoint, an adaptive step and no Brownian forces."),
     number("time.time_max", "time", "[0, 1e9]", "End the run at this time even if the strain is not reached (a jammed stress-controlled run); 0 = no limit."),
     // [neighbour]
     number("neighbour.skin", "a", "(0, 5]", "Skin beyond the interaction range kept in the pair list and in the sparsity pattern of the resistance matrix."),
@@ -97,6 +98,7 @@ pub const SETTINGS: &[Setting] = &[
     number("solver.subdomain_size", "particles", "[50, 1e6]", "Particles per subdomain of the subdomains method."),
     number("solver.subdomain_max_iter", "1", "[1, 10000]", "CG iterations allowed to a subdomains solve with fresh factors."),
     number("solver.subdomain_overlap", "layers", "[0, 4]", "Layers of coupled particles added to each subdomain (overlap: fewer CG iterations, more fill; measured in BENCHMARKS.md)."),
+    other("solver.refactor_on_relist", "", "Analyse and factorise anew at every neighbour-list rebuild (the behaviour before 2026-12-18); false keeps the last factor as the CG preconditioner across rebuilds until CG needs more than refactor_after iterations (the pairs entering or leaving the list are the weakest couplings)."),
     // [brownian]
     number("brownian.pe", "1", "[0, 1e9]", "Peclet number 6 pi eta0 a^3 gamma_dot/kT in rate units (kT = 1/pe); 0 = no Brownian force. Keep 0 with control.units = \"brownian\" (there the shear rate is the Peclet number)."),
     other("brownian.seed", "", "Seed of the ChaCha8 random stream of the Brownian forces (recorded in the provenance)."),

@@ -150,7 +150,7 @@ impl ForceBalance {
     /// Replace the pair list: rebuilds the pattern, the ordering and the symbolic
     /// factorisation, and carries the contact histories over to the new list.
     pub fn set_pairs(&mut self, pairs: Vec<(u32, u32)>) -> Result<(), BalanceError> {
-        self.strategy.reanalyse(&self.model, self.n, &pairs)?;
+        self.strategy.reanalyse(&self.model, &pairs)?;
         self.pairs.set_pairs(&self.model, pairs);
         Ok(())
     }
@@ -233,7 +233,7 @@ impl ForceBalance {
     /// are then direct, and [`ForceBalance::brownian_force`] may draw from the factor.
     /// Needs the direct method (with Brownian forces [`BalanceModel::new`] resolves `auto` to it).
     pub fn factorize_exact(&mut self) -> Result<(), BalanceError> {
-        self.strategy.factorize_exact(self.assembly.operator())
+        self.strategy.factorize_exact(self.assembly.operator(), &self.model)
     }
 
     /// Solve the deterministic right-hand sides of the assembled system: under rate control
@@ -392,6 +392,12 @@ impl ForceBalance {
     /// ([`crate::integrate::contact_step_speed`]).
     pub fn contact_speeds(&self, v: &Velocities) -> Vec<f64> {
         self.observation().contact_speeds(v)
+    }
+
+    /// The change of each frictional contact's sliding (or rolling) velocity from `v0` to
+    /// `v1` at the pairs evaluated last, units of a per unit time (empty without friction).
+    pub fn contact_speed_changes(&self, v0: &Velocities, v1: &Velocities) -> Vec<f64> {
+        self.observation().contact_speed_changes(v0, v1)
     }
 
     /// The contact histories at the end of a step from `(box0, x0)` to `(box1, x1)` taken

@@ -138,6 +138,10 @@ pub struct SolverParams {
     pub subdomain_max_iter: usize,
     /// Layers of coupled particles added to each subdomain (overlapping subdomains).
     pub subdomain_overlap: usize,
+    /// Analyse and factorise anew at every neighbour-list rebuild; false keeps the last
+    /// factor as the preconditioner across rebuilds until CG needs a new one (see
+    /// [`super::strategy`]).
+    pub refactor_on_relist: bool,
 }
 
 impl Default for SolverParams {
@@ -152,6 +156,7 @@ impl Default for SolverParams {
             subdomain_size: 250,
             subdomain_max_iter: 500,
             subdomain_overlap: 0,
+            refactor_on_relist: false,
         }
     }
 }

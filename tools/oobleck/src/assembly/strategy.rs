@@ -8,6 +8,16 @@
 //! refined to full accuracy by CG (BENCHMARKS.md, "Direct factor against subdomains" and
 //! "Memory traffic at large N"). An exact double-precision factor of the current matrix
 //! makes the solves direct and lets a Brownian force be drawn through it ([`crate::brownian`]).
+//!
+//! A new pair list (a neighbour-list rebuild) changes the operator's pattern, not its
+//! unknowns, and the pairs entering or leaving are those at the edge of the interaction
+//! range, the weakest couplings: the factor of the earlier matrix still preconditions CG
+//! well. So, unless `solver.refactor_on_relist` is set, a rebuild keeps the factor and only
+//! records the new list; the ordering and symbolic analysis of the new pattern are done
+//! when a factorisation is next due (CG beyond `refactor_after` iterations, an exact factor
+//! for Brownian forces). In steady shear that halves the factorisations per unit strain
+//! at N = 500, where each rebuild used to cost an analysis and a factorisation
+//! (BENCHMARKS.md, "Error-controlled steps").
 //! The work counters and phase timings are kept here ([`SolveStats`]).
 
 use super::balance::BalanceError;
@@ -155,6 +165,11 @@ pub(super) struct SolveStrategy {
     warm: WarmStarts,
     /// Counters: numeric factorisations, CG solves with a reused factor, CG iterations.
     stats: SolveStats,
+    /// Particles of the system.
+    n: usize,
+    /// A pair list newer than the one the preconditioner was analysed for: it is analysed
+    /// before the next factorisation (module docs).
+    pending: Option<Vec<(u32, u32)>>,
 }
 
 impl SolveStrategy {
@@ -167,14 +182,32 @@ impl SolveStrategy {
             exact_current: false,
             warm: WarmStarts::default(),
             stats: SolveStats::default(),
+            n,
+            pending: None,
         })
     }
 
-    /// A new pair list: a new pattern, ordering and symbolic factorisation; no factor yet.
-    pub(super) fn reanalyse(&mut self, model: &BalanceModel, n: usize, pairs: &[(u32, u32)]) -> Result<(), SolveError> {
-        self.preconditioner = Preconditioner::analyse(model, n, pairs)?;
-        self.factor_valid = false;
+    /// A new pair list: with `solver.refactor_on_relist`, or without a factor to keep, a new
+    /// pattern, ordering and symbolic factorisation and no factor yet; otherwise the factor
+    /// is kept as the preconditioner and the list analysed before the next factorisation.
+    pub(super) fn reanalyse(&mut self, model: &BalanceModel, pairs: &[(u32, u32)]) -> Result<(), SolveError> {
         self.exact_current = false;
+        if model.solver.refactor_on_relist || !self.factor_valid {
+            self.preconditioner = Preconditioner::analyse(model, self.n, pairs)?;
+            self.factor_valid = false;
+            self.pending = None;
+        } else {
+            self.pending = Some(pairs.to_vec());
+        }
+        Ok(())
+    }
+
+    /// Analyse the pending pair list, if any, before a factorisation.
+    fn ensure_analysed(&mut self, model: &BalanceModel) -> Result<(), SolveError> {
+        if let Some(pairs) = self.pending.take() {
+            self.preconditioner = Preconditioner::analyse(model, self.n, &pairs)?;
+            self.factor_valid = false;
+        }
         Ok(())
     }
 
@@ -216,7 +249,8 @@ impl SolveStrategy {
 
     /// Factorise `op` in double precision; the solves are then direct until the next
     /// assembly. Needs the direct method.
-    pub(super) fn factorize_exact(&mut self, op: &BlockOperator) -> Result<(), BalanceError> {
+    pub(super) fn factorize_exact(&mut self, op: &BlockOperator, model: &BalanceModel) -> Result<(), BalanceError> {
+        self.ensure_analysed(model)?;
         if !self.preconditioner.is_direct() {
             return Err(BalanceError::Solve(SolveError::Analysis(
                 "Brownian forces need the direct factor: set solver.method = \"direct\"".into(),
@@ -257,6 +291,9 @@ impl SolveStrategy {
 
     fn solve_from_guess(&mut self, op: &BlockOperator, model: &BalanceModel, slot: Slot, b: &[f64]) -> Result<Vec<f64>, BalanceError> {
         let guess = self.warm.guess(slot, b.len());
+        if !self.factor_valid {
+            self.ensure_analysed(model)?;
+        }
         if !self.preconditioner.is_direct() {
             return self.subdomain_solve(op, model, guess, b);
         }
@@ -271,6 +308,7 @@ impl SolveStrategy {
                 }
             }
         }
+        self.ensure_analysed(model)?;
         let storage = model.factor_storage(false);
         if model.solver.reuse_max_iter > 0 && storage != Precision::F64 {
             // a fresh single-precision factor, refined to full accuracy by CG
@@ -313,6 +351,7 @@ impl SolveStrategy {
         let mut fresh_attempt = false;
         loop {
             if !self.factor_valid {
+                self.ensure_analysed(model)?;
                 let t = std::time::Instant::now();
                 let precision = model.factor_storage(true);
                 if let Preconditioner::Subdomains(s) = &mut self.preconditioner {

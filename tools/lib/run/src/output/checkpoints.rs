@@ -104,6 +104,8 @@ impl Checkpoints {
             brownian_stream: sim.noise().map(|b| b.stream_position().to_string()),
             images: Some(sim.images()),
             source_index: self.source_index.clone(),
+            dt_proposal: sim.dt_proposal().map(bits),
+            rejected: sim.rejected(),
         }
     }
 }

@@ -1,0 +1,127 @@
+//! Error-controlled steps (`time.tolerance`): the controller's rules, the global error
+//! against the tolerance on a smooth trajectory, and a dense frictional run whose steps and
+//! rejections follow the estimate.
+
+use oobleck::integrate::{next_proposal, retry_step, Integrator, Simulation, ERROR_SAFETY, STEP_GROWTH_MAX, STEP_SHRINK_MIN};
+use oobleck::SimParams;
+use oobleck_geometry::particles::Particles;
+use oobleck_geometry::SimBox;
+use oobleck_geometry::Vec3;
+use oobleck_packing::{generate, PackSpec};
+
+/// The proposal after an accepted step: the step predicted to make ERROR_SAFETY times the
+/// tolerance for an estimate growing like dt^2, within the growth and shrink limits.
+#[test]
+fn proposals_follow_the_estimate_within_their_limits() {
+    let dt = 1e-3;
+    // an estimate at a quarter of the tolerance: twice the step would meet it exactly,
+    // so the proposal is ERROR_SAFETY times twice, unless the growth limit is lower
+    let p = next_proposal(dt, 0.0, 0.25);
+    assert!((p - (2.0 * ERROR_SAFETY).min(STEP_GROWTH_MAX) * dt).abs() < 1e-15, "{p}");
+    // no error: the growth limit
+    assert_eq!(next_proposal(dt, 0.0, 0.0), STEP_GROWTH_MAX * dt);
+    // a step shortened to land on an output strain does not hold back the next one
+    let p = next_proposal(0.1 * dt, dt, 1e-6);
+    assert_eq!(p, STEP_GROWTH_MAX * dt);
+    // but its estimate does, when it predicts the last proposal too long
+    let p = next_proposal(0.5 * dt, dt, 1.0);
+    assert!((p - 0.5 * dt * ERROR_SAFETY).abs() < 1e-15, "{p}");
+    // a large estimate shrinks by at most STEP_SHRINK_MIN
+    assert_eq!(next_proposal(dt, 0.0, 1e6), STEP_SHRINK_MIN * dt);
+    // a retry shrinks like 1/ratio (a jump's error is linear in dt), at least to STEP_SHRINK_MIN
+    assert!((retry_step(dt, 3.0) - dt * ERROR_SAFETY / 3.0).abs() < 1e-15);
+    assert_eq!(retry_step(dt, 100.0), STEP_SHRINK_MIN * dt);
+}
+
+/// The smooth three-sphere trajectory of `dynamics_integration.rs` (every pair lubricated
+/// throughout), run under error control with tolerance `tol`; positions and steps taken.
+fn three_spheres(tol: f64, dt_fixed: f64, strain: f64) -> (Vec<Vec3>, u64) {
+    let mut params = SimParams::default();
+    params.step.integrator = Integrator::PredictorCorrector;
+    params.step.tolerance = tol;
+    params.step.dt_fixed = dt_fixed;
+    params.step.dt_max = 0.05;
+    params.model.lubrication.xi_max = 2.0;
+    params.model.solver.reuse_tol = 1e-12;
+    let simbox = SimBox::new_3d(24.0, 24.0, 24.0);
+    let particles = Particles {
+        position: vec![Vec3::new(10.0, 12.0, 12.0), Vec3::new(12.2, 14.3, 12.3), Vec3::new(13.5, 11.0, 11.6)],
+        radius: vec![1.0, 1.4, 1.0],
+        species: vec![0, 1, 0],
+    };
+    let mut sim = Simulation::from_packing(params, simbox, particles, 0.0).unwrap();
+    while sim.strain() < strain - 1e-12 {
+        sim.step(strain).unwrap();
+    }
+    (sim.particles().position.clone(), sim.steps())
+}
+
+fn max_distance(a: &[Vec3], b: &[Vec3]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| (x - y).norm()).fold(0.0, f64::max)
+}
+
+/// Reference: for the embedded Euler / Heun pair the controlled step is `dt ~ sqrt(tol)`
+/// (the estimate is `dt^2 |dU'|/2`), and Heun's global error `~ dt^2 ~ tol`: a hundred
+/// times smaller tolerance takes about ten times the steps and gives about a hundred
+/// times smaller error, and the global error stays below the sum of the local tolerances
+/// (the estimate is the first-order scheme's error, an upper bound of the second-order
+/// one's). Measured against a fixed step 100 times shorter than the finest controlled one.
+#[test]
+fn global_error_follows_the_tolerance() {
+    let strain = 0.4;
+    let (coarse, n_coarse) = three_spheres(1e-4, 0.0, strain);
+    let (fine, n_fine) = three_spheres(1e-6, 0.0, strain);
+    let (reference, _) = three_spheres(0.0, strain / n_fine as f64 / 100.0, strain);
+    let (e_coarse, e_fine) = (max_distance(&coarse, &reference), max_distance(&fine, &reference));
+    eprintln!("tol 1e-4: {n_coarse} steps, error {e_coarse:.3e}; tol 1e-6: {n_fine} steps, error {e_fine:.3e}");
+    let steps_ratio = n_fine as f64 / n_coarse as f64;
+    assert!((5.0..20.0).contains(&steps_ratio), "steps {n_coarse} -> {n_fine}: ratio {steps_ratio:.2}, expected about 10");
+    let error_ratio = e_coarse / e_fine;
+    assert!(error_ratio > 25.0, "error {e_coarse:.3e} -> {e_fine:.3e}: ratio {error_ratio:.1}, expected about 100");
+    assert!(e_coarse < n_coarse as f64 * 1e-4, "error {e_coarse:.3e} beyond the {n_coarse} local tolerances");
+    assert!(e_fine < n_fine as f64 * 1e-6, "error {e_fine:.3e} beyond the {n_fine} local tolerances");
+}
+
+/// A dense frictional suspension (phi = 0.56, mu = 1; contacts forming and breaking,
+/// stick-slip transitions, rejected steps): a tighter tolerance takes more steps and comes
+/// closer to the converged trajectory, and at fewer steps than the displacement rule the
+/// controlled run's mean shear stress is closer to it. Reference: the run at a tolerance
+/// of 1e-7, which agrees with the displacement rule at disp_max = 3e-5 (1835 steps) to
+/// 4e-5 a in every position; the displacement rule's mean stress converges only like
+/// disp_max there (+19, +9.4, +5.3 at 1e-3, 2.5e-4, 1e-4 over the strain 0.02 of this test).
+#[test]
+fn frictional_run_converges_with_the_tolerance() {
+    let strain = 0.02;
+    let run = |tol: f64, disp_max: f64| {
+        let (simbox, particles, _) = generate(&PackSpec { n: 100, phi: 0.56, seed: 3, ..PackSpec::default() }).unwrap();
+        let mut params = SimParams::default();
+        params.step.tolerance = tol;
+        params.step.disp_max = disp_max;
+        params.model.contact.friction.mu = 1.0;
+        // solve to round-off, so that only the steps differ
+        params.model.solver.reuse_tol = 1e-10;
+        let mut sim = Simulation::from_packing(params, simbox, particles, 0.0).unwrap();
+        let mut stress = 0.0;
+        while sim.strain() < strain - 1e-12 {
+            let r = sim.step(strain).unwrap();
+            stress += r.snapshot.stresslets.total()[(0, 1)] * r.dt;
+        }
+        (sim.particles().position.clone(), sim.steps(), sim.rejected(), stress / sim.time())
+    };
+    let (reference, _, _, s_ref) = run(1e-7, 1e-3);
+    let (loose, n_loose, rej_loose, _) = run(1e-4, 1e-3);
+    let (tight, n_tight, rej_tight, _) = run(1e-6, 1e-3);
+    let (_, n_mid, _, s_mid) = run(1e-5, 1e-3);
+    let (_, n_disp, _, s_disp) = run(0.0, 1e-4);
+    let (e_loose, e_tight) = (max_distance(&loose, &reference), max_distance(&tight, &reference));
+    eprintln!("tol 1e-4: {n_loose} steps ({rej_loose} rejected), position error {e_loose:.3e}; tol 1e-6: {n_tight} steps ({rej_tight} rejected), {e_tight:.3e}");
+    eprintln!("mean stresslet: reference {s_ref:.4}; tol 1e-5 ({n_mid} steps) {s_mid:.4}; disp_max 1e-4 ({n_disp} steps) {s_disp:.4}");
+    assert!(rej_tight > 0, "the test should exercise rejected steps");
+    assert!(n_tight > n_loose, "a tighter tolerance takes more steps: {n_loose} vs {n_tight}");
+    assert!(e_tight < 0.1 * e_loose, "a 100 times tighter tolerance: position error {e_loose:.3e} -> {e_tight:.3e}");
+    assert!(n_mid < n_disp, "tol 1e-5 takes fewer steps than disp_max 1e-4: {n_mid} vs {n_disp}");
+    assert!(
+        (s_mid - s_ref).abs() < 0.5 * (s_disp - s_ref).abs(),
+        "with fewer steps, the controlled run is closer: {s_mid} vs {s_disp} (reference {s_ref})"
+    );
+}
