@@ -128,6 +128,16 @@ pub struct SolverParams {
     /// A reused-factor solve needing more CG iterations than this triggers a fresh
     /// factorisation at the next solve.
     pub refactor_after: usize,
+    /// Direct factor: when the CG iterations of the reused-factor solves since the last
+    /// factorisation add up to more than this, the next solve factorises afresh (0 = no
+    /// budget: `refactor_after` decides). When set it replaces `refactor_after` for the
+    /// direct factor (the subdomain factors keep `refactor_after`). A factorisation costs
+    /// about as much as 40 CG iterations at N = 500, with or without rotations
+    /// (BENCHMARKS.md, "Error-controlled steps"): the budget refactorises once the
+    /// iterations spent reach about that cost (the rule of renting against buying), and
+    /// so suits both a frictionless factor, which stays good for many steps, and a
+    /// frictional one, which stick-slip changes age within a few.
+    pub refactor_budget: usize,
     /// Precision of the factor when factor reuse is on (`solver.factor_precision`).
     pub factor_precision: FactorPrecision,
     /// How the system is solved (`solver.method`).
@@ -144,6 +154,11 @@ pub struct SolverParams {
     pub refactor_on_relist: bool,
 }
 
+/// Default [`SolverParams::refactor_budget`]: the CG iterations of about one
+/// factorisation's cost at N = 500 and a margin (50 against 35: the same cost within the
+/// noise, frictionless and mu = 1; BENCHMARKS.md, "Error-controlled steps").
+pub const DEFAULT_REFACTOR_BUDGET: usize = 50;
+
 impl Default for SolverParams {
     fn default() -> Self {
         SolverParams {
@@ -151,6 +166,7 @@ impl Default for SolverParams {
             reuse_max_iter: 20,
             reuse_tol: DEFAULT_REUSE_TOL,
             refactor_after: 5,
+            refactor_budget: DEFAULT_REFACTOR_BUDGET,
             factor_precision: FactorPrecision::Auto,
             method: SolverMethod::Auto,
             subdomain_size: 250,

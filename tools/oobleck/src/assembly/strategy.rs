@@ -167,6 +167,8 @@ pub(super) struct SolveStrategy {
     stats: SolveStats,
     /// Particles of the system.
     n: usize,
+    /// CG iterations of the reused-factor solves since the last factorisation.
+    iterations_since_factor: usize,
     /// A pair list newer than the one the preconditioner was analysed for: it is analysed
     /// before the next factorisation (module docs).
     pending: Option<Vec<(u32, u32)>>,
@@ -183,6 +185,7 @@ impl SolveStrategy {
             warm: WarmStarts::default(),
             stats: SolveStats::default(),
             n,
+            iterations_since_factor: 0,
             pending: None,
         })
     }
@@ -261,6 +264,7 @@ impl SolveStrategy {
         self.stats.factor_seconds += t.elapsed().as_secs_f64();
         self.stats.factorisations += 1;
         self.factor_valid = true;
+        self.iterations_since_factor = 0;
         self.exact_current = true;
         Ok(())
     }
@@ -301,7 +305,10 @@ impl SolveStrategy {
             if let Some(mut x) = guess.clone() {
                 if let Some(it) = self.counted_pcg(op, model, b, &mut x, model.solver.reuse_max_iter) {
                     self.stats.reused += 1;
-                    if it > model.solver.refactor_after {
+                    self.iterations_since_factor += it;
+                    let budget = model.solver.refactor_budget;
+                    let due = if budget > 0 { self.iterations_since_factor > budget } else { it > model.solver.refactor_after };
+                    if due {
                         self.factor_valid = false;
                     }
                     return Ok(x);
@@ -317,6 +324,7 @@ impl SolveStrategy {
             self.stats.factor_seconds += t.elapsed().as_secs_f64();
             if factored {
                 self.factor_valid = true;
+                self.iterations_since_factor = 0;
                 self.stats.factorisations += 1;
                 let mut x = guess.unwrap_or_else(|| vec![0.0; b.len()]);
                 if self.counted_pcg(op, model, b, &mut x, model.solver.reuse_max_iter).is_some() {
@@ -328,6 +336,7 @@ impl SolveStrategy {
         self.preconditioner.direct().factorize(op)?;
         self.stats.factor_seconds += t.elapsed().as_secs_f64();
         self.factor_valid = true;
+        self.iterations_since_factor = 0;
         self.stats.factorisations += 1;
         let mut x = b.to_vec();
         let t = std::time::Instant::now();
