@@ -201,3 +201,72 @@ fn analysis_tools_refuse_bad_input_cleanly() {
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(!o.status.success() && e.contains("interactions.parquet") && e.contains("f_contact_normal"), "{e}");
 }
+
+/// The `skip_strain` and `skip_rule` that `tool`'s table `file` records in its provenance.
+fn skip_of(file: &Path) -> (toml::Value, String) {
+    let p: toml::Table = read_table(file).unwrap().provenance().unwrap().parameters.parse().unwrap();
+    (p["skip_strain"].clone(), p["skip_rule"].as_str().unwrap().to_string())
+}
+
+/// Without `--skip-strain` oobleck-viscosity (on the series rows), oobleck-rdf (on the
+/// frames) and oobleck-accuracy (on the reference's rows) drop the same start-up transient,
+/// by the same rule, and say so in their provenance; the flag's help is one text.
+#[test]
+fn the_default_transient_rule_is_the_same_in_every_tool() {
+    let dir = tempfile::tempdir().unwrap();
+    let pack = dir.path().join("p.h5");
+    make_packing(&pack, 60, 0.4, 3);
+    // a scene directory of oobleck-accuracy: the run is its own reference
+    let r = dir.path().join("scene").join("reference");
+    let sets = ["time.strain=1.3", "output.series_interval=0.02", "output.frame_interval=0.1"];
+    ok(&shear_command(&pack, &r, &sets).output().unwrap());
+    ok(&run("oobleck-viscosity", &[], &r));
+    ok(&run("oobleck-rdf", &[], &r));
+    let variants = dir.path().join("variants.txt");
+    std::fs::write(&variants, "reference *\n").unwrap();
+    let accuracy = dir.path().join("accuracy.parquet");
+    ok(&Command::new(binary("oobleck-accuracy"))
+        .arg("--variants")
+        .arg(&variants)
+        .arg("--scene")
+        .arg(format!("s={}", r.parent().unwrap().display()))
+        .arg("-o")
+        .arg(&accuracy)
+        .output()
+        .unwrap());
+
+    let (v_skip, v_rule) = skip_of(&r.join("viscosity.parquet"));
+    let (f_skip, f_rule) = skip_of(&r.join("rdf.parquet"));
+    let (a_skip, a_rule) = skip_of(&accuracy);
+    let v_skip = v_skip.as_array().unwrap()[0].as_float().unwrap();
+    let f_skip = f_skip.as_float().unwrap();
+    let a_skip = a_skip["s"].as_float().unwrap();
+    // strain 1 (the larger part of the rule here: 20 % of 65 rows or 14 frames is less)
+    for (tool, s) in [("oobleck-viscosity", v_skip), ("oobleck-rdf", f_skip), ("oobleck-accuracy", a_skip)] {
+        assert!((s - 1.0).abs() < 1e-9, "{tool} skipped strain {s}");
+    }
+    assert!(
+        v_rule == f_rule && f_rule == a_rule && v_rule.contains("strain 1") && v_rule.contains("20 %"),
+        "{v_rule} / {f_rule} / {a_rule}"
+    );
+    // explicit: each records the strain it was given
+    ok(&run("oobleck-viscosity", &["--skip-strain", "0.5"], &r));
+    ok(&run("oobleck-rdf", &["--skip-strain", "0.5"], &r));
+    let (v_skip, v_rule) = skip_of(&r.join("viscosity.parquet"));
+    let (f_skip, f_rule) = skip_of(&r.join("rdf.parquet"));
+    assert!((v_skip.as_array().unwrap()[0].as_float().unwrap() - 0.5).abs() < 1e-9 && (f_skip.as_float().unwrap() - 0.5).abs() < 1e-9);
+    assert_eq!((v_rule.as_str(), f_rule.as_str()), ("skip strain 0.5", "skip strain 0.5"));
+
+    // clap may lay the help out over several lines: compared with the whitespace collapsed
+    let help = |tool: &str| {
+        let h = String::from_utf8_lossy(&Command::new(binary(tool)).arg("--help").output().unwrap().stdout).into_owned();
+        h.split_whitespace().collect::<Vec<_>>().join(" ")
+    };
+    let v = help("oobleck-viscosity");
+    let start = v.find("--skip-strain <S> ").expect("viscosity documents --skip-strain");
+    let text = &v[start..start + v[start..].find(']').unwrap() + 1];
+    assert!(text.contains("skip max(strain 1, 20 % of the rows)"), "{text}");
+    for tool in ["oobleck-rdf", "oobleck-order", "oobleck-chains", "oobleck-export", "oobleck-accuracy"] {
+        assert!(help(tool).contains(text), "{tool} --help lacks {text:?}");
+    }
+}

@@ -119,7 +119,10 @@ fn quiet_prints_nothing_on_stdout() {
         ("oobleck-chains", vec![r, "--skip-strain", "0"]),
         ("oobleck-export", vec![r, "--skip-strain", "0"]),
         ("oobleck-plot", vec!["series", "scene/reference/series.parquet", "-o", "s.svg"]),
-        ("oobleck-accuracy", vec!["--variants", "variants.txt", "--scene", "s=scene", "-o", "a.parquet", "--csv", "a.csv"]),
+        (
+            "oobleck-accuracy",
+            vec!["--variants", "variants.txt", "--scene", "s=scene", "--skip-strain", "0", "-o", "a.parquet", "--csv", "a.csv"],
+        ),
     ] {
         assert_eq!(stdout_of(cmd(tool).args(&args)), "", "{tool}");
     }

@@ -25,9 +25,16 @@ use oobleck_formats::{read_series, read_table, write_csv, Column, Provenance, Ta
 /// Default output table, in the current directory.
 const OUTPUT: &str = "accuracy.parquet";
 
+/// What `--skip-strain` means here, and why its default is the one of every tool.
+const SKIP_STRAIN_NOTE: &str = "--skip-strain: the rows dropped are those the rule drops of the reference run, and the same \
+rows of every variant (they share its strain grid), so the paired errors compare one window; the cost covers the whole \
+window. The default is the steady-state rule of every tool, right for variants started from a fresh packing; variants \
+started from a steady state (a warm-up's final.h5, as `make accuracy-report` does) have no transient to drop and take \
+--skip-strain 0 (the pipeline passes ACC_SKIP, default 0), since the rule would drop at least strain 1 of a short window.";
+
 /// Accuracy (paired errors against a reference run) and cost (CPU s per strain) of simulation settings.
 #[derive(Parser, Debug)]
-#[command(version = oobleck_cli::VERSION, about, after_help = oobleck_cli::exit::EXIT_STATUS_HELP)]
+#[command(version = oobleck_cli::VERSION, about, after_help = format!("{SKIP_STRAIN_NOTE}\n\n{}", oobleck_cli::exit::EXIT_STATUS_HELP))]
 struct Args {
     #[command(flatten)]
     quiet: oobleck_cli::Quiet,
@@ -37,9 +44,8 @@ struct Args {
     /// A scene: its name and the directory holding its runs, one subdirectory per variant (repeatable).
     #[arg(long = "scene", value_name = "NAME=DIR", required = true)]
     scenes: Vec<String>,
-    /// Strain to drop at the start of the window before averaging (the cost covers the whole window).
-    #[arg(long, value_name = "S", default_value_t = 0.0)]
-    skip_strain: f64,
+    #[command(flatten)]
+    skip: oobleck_cli::SkipStrain,
     /// Output table (Parquet).
     #[arg(short = 'o', long = "output", value_name = "FILE", default_value = OUTPUT)]
     output: PathBuf,
@@ -63,11 +69,14 @@ fn run(args: Args) -> Result<()> {
         };
         scenes.push((name.to_string(), PathBuf::from(dir)));
     }
+    let rule = args.skip.rule();
     let mut parameters = toml::Table::new();
-    parameters.insert("skip_strain".into(), toml::Value::Float(args.skip_strain));
+    parameters.insert("skip_rule".into(), toml::Value::String(rule.describe()));
     parameters.insert("variants".into(), toml::Value::String(args.variants.display().to_string()));
     parameters.insert("scenes".into(), toml::Value::Array(args.scenes.iter().map(|s| toml::Value::String(s.clone())).collect()));
-    let mut provenance = Provenance::new("oobleck-accuracy", env!("CARGO_PKG_VERSION"), toml::to_string(&parameters)?);
+    // per scene, the strain below which the rows were dropped (of its reference, so of every variant)
+    let mut skipped = toml::Table::new();
+    let mut provenance = Provenance::new("oobleck-accuracy", env!("CARGO_PKG_VERSION"), String::new());
     provenance.add_input(&args.variants).with_context(|| format!("cannot hash {}", args.variants.display()))?;
     let mut rows = Vec::new();
     let mut units: Option<(Vec<(String, String)>, UnitSystem, PathBuf)> = None;
@@ -81,7 +90,9 @@ fn run(args: Args) -> Result<()> {
             if v.name != REFERENCE {
                 provenance.add_input(&file).with_context(|| format!("cannot hash {}", file.display()))?;
             }
-            let c = compare_series(&reference, &series, COMPARED, args.skip_strain)?;
+            let c = compare_series(&reference, &series, COMPARED, rule)
+                .with_context(|| format!("scene {scene}, variant {}: cannot compare with the reference ({})", v.name, rule.describe()))?;
+            skipped.insert(scene.clone(), toml::Value::Float(c.strain_from));
             let (_, system, first) = units.get_or_insert_with(|| {
                 (c.quantities.iter().map(|q| (q.name.clone(), q.unit.clone())).collect(), c.units, ref_file.clone())
             });
@@ -105,6 +116,8 @@ fn run(args: Args) -> Result<()> {
     let Some((units, system, _)) = units else {
         bail!("no run compared: no variant of {} applies to the scenes given", args.variants.display())
     };
+    parameters.insert("skip_strain".into(), toml::Value::Table(skipped));
+    provenance.parameters = toml::to_string(&parameters)?;
     write_table(&args.output, accuracy_columns(&units), &rows, &provenance, system).context(OutputFailure)?;
     quiet.line(format_args!("wrote {} ({} rows)", args.output.display(), rows.len()));
     if let Some(csv) = &args.csv {

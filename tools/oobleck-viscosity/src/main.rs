@@ -27,9 +27,7 @@ use std::process::ExitCode;
 use anyhow::{bail, Context, Result};
 use clap::Parser;
 use oobleck_analysis::lfdem_series::{compare_run, CompareOptions, LfdemSeries, DEFAULT_BLOCKS};
-use oobleck_analysis::{
-    fit_jamming, flow_curve::analysis_parameters, summarize_run, write_summaries, RunSummary, TransientRule, ViscosityPoint,
-};
+use oobleck_analysis::{fit_jamming, flow_curve::analysis_parameters, summarize_run, write_summaries, RunSummary, ViscosityPoint};
 use oobleck_cli::exit::OutputFailure;
 use oobleck_formats::schema::SeriesColumn;
 use oobleck_formats::{read_table, write_csv, Column, Provenance, TableWriter, Value};
@@ -64,10 +62,8 @@ struct Args {
     /// Summarise many runs into one table, one row per run.
     #[arg(long)]
     collect: bool,
-    /// Strain to drop at the start, replacing the default rule
-    /// (max of strain 1 and 20 % of the rows).
-    #[arg(long, value_name = "S")]
-    skip_strain: Option<f64>,
+    #[command(flatten)]
+    skip: oobleck_cli::SkipStrain,
     /// Output table (Parquet) [default: RUN_DIR/viscosity.parquet, or flow_curve.parquet with --collect].
     #[arg(short = 'o', long = "output", value_name = "FILE")]
     output: Option<PathBuf>,
@@ -146,7 +142,7 @@ fn run(args: Args) -> Result<()> {
     if !args.collect && args.runs.len() != 1 {
         bail!("{} run directories given: give exactly one, or use --collect", args.runs.len());
     }
-    let rule = TransientRule::from_option(args.skip_strain);
+    let rule = args.skip.rule();
     let summaries = args
         .runs
         .iter()

@@ -165,20 +165,24 @@ pub struct RunComparison {
     pub cost: WindowCost,
     /// Rows compared (after the skipped start of the window).
     pub rows_used: usize,
+    /// Strain below which rows were dropped (the start of the first compared row's
+    /// interval; the start of the run when nothing was skipped).
+    pub strain_from: f64,
     /// The unit system of both runs (of the means and errors).
     pub units: UnitSystem,
     /// One entry per requested column, in order.
     pub quantities: Vec<QuantityComparison>,
 }
 
-/// Compare the `variant` series with the `reference` series over the rows after
-/// `skip_strain` of the window, for the columns `quantities`. The runs must share the
-/// unit system and the strain grid up to [`GRID_TOL`].
+/// Compare the `variant` series with the `reference` series over the rows the transient
+/// `rule` keeps of the reference (the same rows of both: they share the grid), for the
+/// columns `quantities`. The runs must share the unit system and the strain grid up to
+/// [`GRID_TOL`].
 pub fn compare_series(
     reference: &Series,
     variant: &Series,
     quantities: &[SeriesColumn],
-    skip_strain: f64,
+    rule: TransientRule,
 ) -> Result<RunComparison, AccuracyError> {
     if variant.units() != reference.units() {
         return Err(AccuracyError::Units {
@@ -202,8 +206,7 @@ pub fn compare_series(
             });
         }
     }
-    let first = first_kept_row(&rs, TransientRule::SkipStrain(skip_strain))
-        .map_err(|cause| crate::AnalysisError::Transient { file: reference.source.clone(), cause })?;
+    let first = first_kept_row(&rs, rule).map_err(|cause| crate::AnalysisError::Transient { file: reference.source.clone(), cause })?;
     let cost = window_cost(&vs, &variant.column(|r| r.cpu_s), &variant.column(|r| r.steps)).ok_or_else(|| AccuracyError::Cost {
         file: variant.source.clone(),
         reason: "no row, or the strain window is not positive".into(),
@@ -219,7 +222,10 @@ pub fn compare_series(
         })?;
         out.push(QuantityComparison { name: column.name(), unit: reference.unit(column).to_string(), estimate });
     }
-    Ok(RunComparison { cost, rows_used: rs.len() - first, units: reference.units(), quantities: out })
+    // the start of row `first`'s interval (rows end at their strain, transient.rs)
+    let interval = if rs.len() >= 2 { rs[1] - rs[0] } else { rs[0] };
+    let strain_from = rs[first] - interval;
+    Ok(RunComparison { cost, rows_used: rs.len() - first, strain_from, units: reference.units(), quantities: out })
 }
 
 /// Columns of the series compared by the accuracy report: viscosity, first normal-stress
@@ -356,23 +362,33 @@ mod tests {
         let r = series(strain.clone(), (0..10).map(|k| k as f64).collect());
         let v = series(strain.clone(), (0..10).map(|k| if k < 2 { 100.0 } else { k as f64 + 0.5 }).collect());
         // skipping strain 0.2 drops the two rows with a large difference
-        let c = compare_series(&r, &v, &[SeriesColumn::ETA_R], 0.2).unwrap();
+        let c = compare_series(&r, &v, &[SeriesColumn::ETA_R], TransientRule::SkipStrain(0.2)).unwrap();
         assert_eq!(c.rows_used, 8);
+        assert!((c.strain_from - 0.2).abs() < 1e-12, "{}", c.strain_from);
+        // the default rule (strain 1, or 20 % of the rows) keeps too few of these 10 rows
+        let e = compare_series(&r, &v, &[SeriesColumn::ETA_R], TransientRule::Default).unwrap_err().to_string();
+        assert!(e.contains("x/series.parquet") && e.contains("strain 1"), "{e}");
         assert!((c.quantities[0].estimate.error - 0.5).abs() < 1e-12);
         assert_eq!(c.quantities[0].unit, "eta0");
         assert!((c.cost.cpu_per_strain - 10.0 / 1.0).abs() < 1e-9);
         let mut shifted = strain.clone();
         shifted[3] += 1e-3;
         let w = series(shifted, (0..10).map(|k| k as f64).collect());
-        let e = compare_series(&r, &w, &[SeriesColumn::ETA_R], 0.0).unwrap_err().to_string();
+        let e = compare_series(&r, &w, &[SeriesColumn::ETA_R], TransientRule::SkipStrain(0.0)).unwrap_err().to_string();
         assert!(e.contains("row 3") && e.contains("series_interval"), "{e}");
         let short = series(strain[..9].to_vec(), (0..9).map(|k| k as f64).collect());
-        assert!(compare_series(&r, &short, &[SeriesColumn::ETA_R], 0.0).unwrap_err().to_string().contains("row 9"));
+        assert!(compare_series(&r, &short, &[SeriesColumn::ETA_R], TransientRule::SkipStrain(0.0))
+            .unwrap_err()
+            .to_string()
+            .contains("row 9"));
         // the comparison is in the runs' unit system, which they must share
         let b = series_in(strain.clone(), (0..10).map(|k| k as f64).collect(), UnitSystem::Brownian);
-        assert_eq!(compare_series(&b, &b, &[SeriesColumn::N1(None)], 0.0).unwrap().units, UnitSystem::Brownian);
-        assert_eq!(compare_series(&b, &b, &[SeriesColumn::N1(None)], 0.0).unwrap().quantities[0].unit, UnitSystem::Brownian.stress_unit());
-        let e = compare_series(&r, &b, &[SeriesColumn::ETA_R], 0.0).unwrap_err().to_string();
+        assert_eq!(compare_series(&b, &b, &[SeriesColumn::N1(None)], TransientRule::SkipStrain(0.0)).unwrap().units, UnitSystem::Brownian);
+        assert_eq!(
+            compare_series(&b, &b, &[SeriesColumn::N1(None)], TransientRule::SkipStrain(0.0)).unwrap().quantities[0].unit,
+            UnitSystem::Brownian.stress_unit()
+        );
+        let e = compare_series(&r, &b, &[SeriesColumn::ETA_R], TransientRule::SkipStrain(0.0)).unwrap_err().to_string();
         assert!(e.contains("brownian units") && e.contains("rate units"), "{e}");
     }
 }

@@ -117,15 +117,17 @@ pub fn varying_parameters(runs: &[RunSummary]) -> Result<Vec<String>, AnalysisEr
         .collect())
 }
 
-/// The parameters text of an analysis (for the provenance of its output).
+/// The parameters text of an analysis (for the provenance of its output): `skip_rule`, the
+/// transient rule in words (as the frame tools record it, `FrameSelection::to_toml`);
+/// `runs`, the run directories; `skip_strain`, for each run the strain below which its rows
+/// were dropped (`strain_from`, the start of the window averaged; with the default rule
+/// what the rule dropped).
 pub fn analysis_parameters(rule: TransientRule, runs: &[RunSummary]) -> String {
     let mut t = toml::Table::new();
-    t.insert("transient".into(), toml::Value::String(rule.describe()));
-    if let TransientRule::SkipStrain(s) = rule {
-        t.insert("skip_strain".into(), toml::Value::Float(s));
-    }
+    t.insert("skip_rule".into(), toml::Value::String(rule.describe()));
     let dirs = runs.iter().map(|r| toml::Value::String(r.run_dir.display().to_string())).collect();
     t.insert("runs".into(), toml::Value::Array(dirs));
+    t.insert("skip_strain".into(), toml::Value::Array(runs.iter().map(|r| toml::Value::Float(r.strain_from)).collect()));
     toml::to_string(&t).expect("a table of strings and floats serialises")
 }
 

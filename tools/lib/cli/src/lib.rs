@@ -6,6 +6,7 @@
 //!
 //! - [`FrameArgs`]: the run directory, output directory and frame selection of the
 //!   structure and network tools (`oobleck-rdf`, `oobleck-order`, `oobleck-chains`).
+//! - [`SkipStrain`]: `--skip-strain`, the start-up transient every analysis tool drops.
 //! - [`Quiet`]: `--quiet` (`-q`), nothing on stdout but what was asked for.
 //! - [`VERSION`] and [`COMMIT`]: `--version` and the provenance's `oobleck.commit`.
 //! - [`generate`]: `--generate completion-bash|completion-zsh|completion-fish|man`.
@@ -30,6 +31,7 @@ pub fn record_commit() {
 
 use oobleck_analysis::outputs::{Report, ToolInput};
 use oobleck_analysis::select::{FrameSelection, ToolError};
+use oobleck_analysis::TransientRule;
 
 /// The command-line options shared by `oobleck-rdf`, `oobleck-order` and `oobleck-chains`
 /// (flattened into each tool's arguments).
@@ -60,14 +62,39 @@ impl FrameArgs {
     }
 }
 
-/// `--skip-strain` and `--every` of the frame tools (`oobleck-rdf`, `-order`, `-chains`,
-/// `-export`).
+/// `--skip-strain` of every tool that drops the start-up transient of a run (the frame
+/// tools through [`SelectionArgs`], `oobleck-viscosity`, `oobleck-accuracy`): one flag, one
+/// help text, one default, the steady-state rule [`TransientRule::Default`] of
+/// `oobleck_analysis::transient` (each tool records the rule and the strain it skipped in
+/// the provenance of what it writes).
+#[derive(Clone, Copy, Debug, Default, clap::Args)]
+pub struct SkipStrain {
+    #[arg(long, value_name = "S", help = skip_strain_help())]
+    pub skip_strain: Option<f64>,
+}
+
+/// The help of `--skip-strain`, with the default rule as [`TransientRule::describe`] words it.
+fn skip_strain_help() -> String {
+    format!(
+        "Drop the start-up transient: the first S of strain of the run's rows or frames [default: the steady-state rule, {}, \
+         counted in series rows or in frames]",
+        TransientRule::Default.describe()
+    )
+}
+
+impl SkipStrain {
+    /// The transient rule: [`TransientRule::Default`] unless `--skip-strain` was given.
+    pub fn rule(&self) -> TransientRule {
+        TransientRule::from_option(self.skip_strain)
+    }
+}
+
+/// `--skip-strain` ([`SkipStrain`]) and `--every` of the frame tools (`oobleck-rdf`,
+/// `-order`, `-chains`, `-export`).
 #[derive(Clone, Copy, Debug, clap::Args)]
 pub struct SelectionArgs {
-    /// Drop the frames below this strain (start-up transient) [default: the rule of
-    /// oobleck-viscosity on the frames: the larger of strain 1 and 20 % of the frames].
-    #[arg(long, value_name = "S")]
-    pub skip_strain: Option<f64>,
+    #[command(flatten)]
+    pub skip: SkipStrain,
     /// Use every K-th of the remaining frames.
     #[arg(long, value_name = "K", default_value_t = 1)]
     pub every: usize,
@@ -76,7 +103,7 @@ pub struct SelectionArgs {
 impl SelectionArgs {
     /// The checked selection.
     pub fn selection(&self) -> Result<FrameSelection, ToolError> {
-        FrameSelection::new(self.skip_strain, self.every)
+        FrameSelection::new(self.skip.skip_strain, self.every)
     }
 }
 
