@@ -184,6 +184,9 @@ fn run() -> Result<()> {
     // the seed of the Brownian forces' random stream, when they are on
     prov.seed = scene.thermal_energy().map(|_| scene.brownian.seed);
     prov.add_input(&packing_path).with_context(|| format!("cannot hash {}", packing_path.display()))?;
+    // the phi asked of oobleck-pack, recorded now: the packing path may not lead to it from
+    // where the run is analysed
+    prov.phi_nominal = oobleck_formats::nominal_phi(&packing.provenance);
     if let Some(p) = &args.scene {
         prov.add_input(p).with_context(|| format!("cannot hash {}", p.display()))?;
     }

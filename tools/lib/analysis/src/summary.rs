@@ -20,7 +20,7 @@ use crate::blocking::{block_average, mean_of, BlockEstimate};
 use crate::transient::{first_kept_row, TransientRule};
 use crate::AnalysisError;
 use oobleck_formats::schema::{RunRow, SeriesColumn, NORMAL_STRESS_PARTS, STRESS_PARTS};
-use oobleck_formats::{read_packing, read_series, sha256_file, Provenance, UnitSystem};
+use oobleck_formats::{read_packing, read_series, Provenance, UnitSystem};
 
 /// Name of the series table in a run directory.
 pub const SERIES_FILE: &str = "series.parquet";
@@ -208,38 +208,10 @@ pub fn summarize_run(run_dir: &Path, rule: TransientRule) -> Result<RunSummary, 
     })
 }
 
-/// Longest chain of runs followed back to their packing (a run from the end state of a run
-/// from the end state of ...).
-const MAX_CHAIN: usize = 16;
-
-/// The volume fraction asked of `oobleck-pack` (its parameter `phi`) for the packing a run
-/// started from, given the run's provenance: its input 0 is the packing (`--packing`); a
-/// packing that is the end state of another run is followed back to that run's packing.
-/// Each input is read at the path its provenance records (a relative path from the
-/// current directory) and used only when its SHA-256 is the recorded one.
-///
-/// NaN when unknown: an input is missing, moved or changed, or the packing was not made
-/// by `oobleck-pack` (an imported packing).
+/// The volume fraction asked of `oobleck-pack` for the packing the run of `provenance`
+/// started from ([`oobleck_formats::nominal_phi`]: recorded by `oobleck-shear` in the run's
+/// own provenance, or for older runs followed back along the recorded packing path); NaN
+/// when unknown.
 pub fn nominal_phi(provenance: &Provenance) -> f64 {
-    let mut prov = provenance.clone();
-    for _ in 0..MAX_CHAIN {
-        match prov.tool.as_str() {
-            "oobleck-pack" => {
-                let table = prov.parameters.parse::<toml::Table>().ok();
-                return table.and_then(|t| t.get("phi").and_then(toml::Value::as_float)).unwrap_or(f64::NAN);
-            }
-            "oobleck-shear" => {}
-            _ => return f64::NAN,
-        }
-        let Some((path, hash)) = prov.inputs.first() else { return f64::NAN };
-        let path = Path::new(path);
-        if sha256_file(path).ok().as_ref() != Some(hash) {
-            return f64::NAN;
-        }
-        match read_packing(path) {
-            Ok(p) => prov = p.provenance,
-            Err(_) => return f64::NAN,
-        }
-    }
-    f64::NAN
+    oobleck_formats::nominal_phi(provenance).unwrap_or(f64::NAN)
 }

@@ -13,18 +13,20 @@
 //! | `oobleck.seed` | decimal, absent when there is no seed |
 //! | `oobleck.command_line.<i>` | argument `i` (0 = program), `i` = 0, 1, ... |
 //! | `oobleck.input.<i>.path`, `oobleck.input.<i>.sha256` | input file `i` and its hash (lowercase hex) |
+//! | `oobleck.phi_nominal` | the phi asked of `oobleck-pack` for the packing a run started from ([`nominal_phi`]), decimal; absent when unknown |
 
 use std::fs::File;
 use std::io::Read;
 use std::path::Path;
 
+use crate::packing_h5::read_packing;
 use sha2::{Digest, Sha256};
 
 /// Key prefix of all provenance key-values.
 pub const PREFIX: &str = "oobleck.";
 
 /// Where a file comes from.
-#[derive(Clone, Debug, PartialEq, Eq)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct Provenance {
     /// Name of the program that wrote the file (`oobleck-pack`, ...).
     pub tool: String,
@@ -43,6 +45,9 @@ pub struct Provenance {
     pub inputs: Vec<(String, String)>,
     /// Creation time, UTC ISO-8601 (`2024-05-01T12:00:00Z`).
     pub created: String,
+    /// The volume fraction asked of `oobleck-pack` for the packing the run started from
+    /// (`oobleck-shear` records it from its packing at the start, [`nominal_phi`]), when known.
+    pub phi_nominal: Option<f64>,
 }
 
 /// The build commit [`Provenance::new`] records, set once by the program.
@@ -91,6 +96,7 @@ impl Provenance {
             seed: None,
             inputs: Vec::new(),
             created: crate::utc::now_iso8601(),
+            phi_nominal: None,
         }
     }
 
@@ -121,6 +127,9 @@ impl Provenance {
         }
         if let Some(seed) = self.seed {
             kv.push((key("seed"), seed.to_string()));
+        }
+        if let Some(phi) = self.phi_nominal {
+            kv.push((key("phi_nominal"), phi.to_string()));
         }
         for (i, arg) in self.command_line.iter().enumerate() {
             kv.push((format!("{PREFIX}command_line.{i}"), arg.clone()));
@@ -154,6 +163,14 @@ impl Provenance {
                 reason: e.to_string(),
             })?),
         };
+        let phi_nominal = match map.get(&key("phi_nominal")) {
+            None => None,
+            Some(v) => Some(v.parse::<f64>().ok().filter(|p| *p > 0.0 && *p < 1.0).ok_or_else(|| ProvenanceError::BadValue {
+                key: key("phi_nominal"),
+                value: v.clone(),
+                reason: "not a volume fraction in (0, 1)".into(),
+            })?),
+        };
         let command_line = indexed(&map, "command_line.", "")?;
         let paths = indexed(&map, "input.", ".path")?;
         let hashes = indexed(&map, "input.", ".sha256")?;
@@ -180,6 +197,7 @@ impl Provenance {
             seed,
             inputs: paths.into_iter().zip(hashes).collect(),
             created: get("created")?,
+            phi_nominal,
         })
     }
 }
@@ -210,6 +228,41 @@ fn indexed(map: &std::collections::BTreeMap<String, String>, head: &str, tail: &
         }
     }
     Ok(found.into_iter().map(|(_, v)| v).collect())
+}
+
+/// Longest chain of runs [`nominal_phi`] follows back to their packing (a run from the end
+/// state of a run from the end state of ...).
+const MAX_CHAIN: usize = 16;
+
+/// The volume fraction asked of `oobleck-pack` (its parameter `phi`) for the packing of the
+/// file `provenance` describes: the `phi` of a packing made by `oobleck-pack`; for a file of
+/// `oobleck-shear`, the `phi_nominal` it recorded at its start; for a run that recorded none
+/// (written before it did), its input 0 (the packing, `--packing`), read at the path the
+/// provenance records (relative to the current directory) when its SHA-256 is the recorded
+/// one, and so on back along a chain of runs.
+///
+/// None when unknown: the packing was not made by `oobleck-pack` (an imported packing), or
+/// an old run's input is missing, moved or changed.
+pub fn nominal_phi(provenance: &Provenance) -> Option<f64> {
+    let mut prov = provenance.clone();
+    for _ in 0..MAX_CHAIN {
+        match prov.tool.as_str() {
+            "oobleck-pack" => {
+                let table = prov.parameters.parse::<toml::Table>().ok()?;
+                return table.get("phi").and_then(toml::Value::as_float);
+            }
+            "oobleck-shear" if prov.phi_nominal.is_some() => return prov.phi_nominal,
+            "oobleck-shear" => {}
+            _ => return None,
+        }
+        let (path, hash) = prov.inputs.first()?;
+        let path = Path::new(path);
+        if sha256_file(path).ok().as_ref() != Some(hash) {
+            return None;
+        }
+        prov = read_packing(path).ok()?.provenance;
+    }
+    None
 }
 
 /// SHA-256 of a file's content, lowercase hexadecimal (64 digits).

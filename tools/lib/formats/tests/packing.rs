@@ -493,3 +493,24 @@ fn write_foreign(path: &Path, n: usize) {
     pos.new_dataset::<f64>().shape([2, n, 3]).create("value").unwrap().write_raw(&[frame(0.0), frame(0.5)].concat()).unwrap();
     all.new_dataset::<f64>().shape([n]).create("radius").unwrap().write_raw(&[1.0, 1.4, 1.0, 1.4]).unwrap();
 }
+
+/// `nominal_phi`: the `phi` of a packing of oobleck-pack; for a run, the `phi_nominal` it
+/// recorded, without reading its packing; for a run that recorded none (written before
+/// runs did), its packing read at the recorded path while the hash matches, else unknown.
+#[test]
+fn nominal_phi_from_the_record_or_the_packing_path() {
+    use oobleck_formats::{nominal_phi, sha256_file};
+    let dir = tempfile::tempdir().unwrap();
+    let pack = dir.path().join("pack.h5");
+    write_packing(&pack, &SimBox::new_3d(10.0, 10.0, 10.0), &particles(4, false), &species_table(), &provenance()).unwrap();
+    assert_eq!(nominal_phi(&read_packing(&pack).unwrap().provenance), Some(0.6));
+    let mut run = Provenance::new("oobleck-shear", "0.1.0", "");
+    run.inputs.push((pack.display().to_string(), sha256_file(&pack).unwrap()));
+    assert_eq!(nominal_phi(&run), Some(0.6), "an old run: followed to its packing");
+    run.phi_nominal = Some(0.4);
+    assert_eq!(nominal_phi(&run), Some(0.4), "the run's own record comes first");
+    run.phi_nominal = None;
+    std::fs::write(&pack, b"another file").unwrap();
+    assert_eq!(nominal_phi(&run), None, "an old run whose packing changed");
+    assert_eq!(nominal_phi(&Provenance::new("another-program", "1", "phi = 0.5")), None);
+}

@@ -12,6 +12,7 @@ fn sample() -> Provenance {
         seed: Some(u64::MAX),
         inputs: vec![("in/a.txt".into(), "ab".repeat(32)), ("in/b.h5".into(), "0f".repeat(32))],
         created: "2024-05-01T12:00:00Z".into(),
+        phi_nominal: Some(0.4),
     }
 }
 
@@ -22,6 +23,7 @@ fn key_values_round_trip_and_are_prefixed() {
     assert!(kv.iter().all(|(k, _)| k.starts_with("oobleck.")));
     assert!(kv.iter().any(|(k, v)| k == "oobleck.seed" && v == "18446744073709551615"));
     assert!(kv.iter().any(|(k, v)| k == "oobleck.commit" && v == "abc1234-dirty"));
+    assert!(kv.iter().any(|(k, v)| k == "oobleck.phi_nominal" && v == "0.4"), "{kv:?}");
     // extra keys (units, Arrow schema) are ignored; order does not matter
     let mut shuffled: Vec<(String, String)> = kv.into_iter().rev().collect();
     shuffled.push(("oobleck.unit_system".into(), "a".into()));
@@ -36,8 +38,9 @@ fn no_seed_no_inputs_round_trip() {
     p.inputs.clear();
     p.command_line.clear();
     p.commit = None;
+    p.phi_nominal = None;
     let kv = p.to_key_values();
-    assert!(!kv.iter().any(|(k, _)| k == "oobleck.seed" || k == "oobleck.commit"));
+    assert!(!kv.iter().any(|(k, _)| k == "oobleck.seed" || k == "oobleck.commit" || k == "oobleck.phi_nominal"));
     assert_eq!(Provenance::from_key_values(kv).unwrap(), p);
 }
 
@@ -61,6 +64,12 @@ fn malformed_key_values_are_errors() {
     let mut bad_seed = kv.clone();
     bad_seed.iter_mut().find(|(k, _)| k == "oobleck.seed").unwrap().1 = "-3".into();
     assert!(matches!(Provenance::from_key_values(bad_seed), Err(ProvenanceError::BadValue { key, .. }) if key == "oobleck.seed"));
+    for phi in ["0.4x", "1.5", "nan"] {
+        let mut bad_phi = kv.clone();
+        bad_phi.iter_mut().find(|(k, _)| k == "oobleck.phi_nominal").unwrap().1 = phi.into();
+        let e = Provenance::from_key_values(bad_phi).unwrap_err();
+        assert!(e.to_string().contains("oobleck.phi_nominal") && e.to_string().contains("(0, 1)"), "{phi}: {e}");
+    }
     let mut bad_hash = kv;
     bad_hash.iter_mut().find(|(k, _)| k == "oobleck.input.1.sha256").unwrap().1 = "xyz".into();
     assert!(matches!(Provenance::from_key_values(bad_hash), Err(ProvenanceError::BadValue { .. })));

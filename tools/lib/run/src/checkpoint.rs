@@ -77,6 +77,10 @@ pub struct Checkpoint {
     /// absent in checkpoints written before they were tracked (then zero).
     #[serde(default)]
     pub images: Option<Vec<[i32; 3]>>,
+    /// The run's provenance `phi_nominal` (bits; `Provenance::phi_nominal`), carried to the
+    /// outputs of a resumed run; absent when unknown or in checkpoints written before it was.
+    #[serde(default)]
+    pub phi_nominal: Option<u64>,
 }
 
 /// Encode contact histories for a checkpoint.

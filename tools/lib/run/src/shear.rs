@@ -220,6 +220,7 @@ pub fn resume_shear(
     let mut prov = provenance.clone();
     prov.parameters = c.scene.clone();
     prov.inputs = c.inputs.clone();
+    prov.phi_nominal = c.phi_nominal.map(from_bits);
     prov.seed = scene.thermal_energy().map(|_| scene.brownian.seed);
     let sim = resumed_simulation(&scene, &c, fault)?;
     let files = RunFiles {

@@ -26,6 +26,7 @@ pub(crate) struct Checkpoints {
     species_table: Vec<SpeciesRow>,
     source_index: Option<Vec<u32>>,
     inputs: Vec<(String, String)>,
+    phi_nominal: Option<f64>,
 }
 
 impl Checkpoints {
@@ -45,6 +46,7 @@ impl Checkpoints {
             species_table: files.species_table.clone(),
             source_index: files.source_index.clone(),
             inputs: files.provenance.inputs.clone(),
+            phi_nominal: files.provenance.phi_nominal,
         }
     }
 
@@ -104,6 +106,7 @@ impl Checkpoints {
             brownian_stream: sim.noise().map(|b| b.stream_position().to_string()),
             images: Some(sim.images()),
             source_index: self.source_index.clone(),
+            phi_nominal: self.phi_nominal.map(bits),
         }
     }
 }
