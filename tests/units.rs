@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 
 use oobleck_e2e::{binary, make_packing, shear_command, unit_system_sets, workspace_root};
+use oobleck_formats::schema::SeriesColumn;
 use oobleck_formats::units::LENGTHS_ONLY;
 use oobleck_formats::{read_table, UnitSystem};
 
@@ -58,7 +59,16 @@ fn check_tables_in(u: UnitSystem) {
     let scene_arg = format!("s={}", scene.display());
     run_tool(
         "oobleck-accuracy",
-        &["--variants".as_ref(), variants.as_os_str(), "--scene".as_ref(), scene_arg.as_ref(), "-o".as_ref(), accuracy.as_os_str()],
+        &[
+            "--variants".as_ref(),
+            variants.as_os_str(),
+            "--scene".as_ref(),
+            scene_arg.as_ref(),
+            "--skip-strain".as_ref(),
+            "0".as_ref(),
+            "-o".as_ref(),
+            accuracy.as_os_str(),
+        ],
     );
 
     let mut tables = tables_in(&run);
@@ -68,7 +78,18 @@ fn check_tables_in(u: UnitSystem) {
         assert!(names.contains(&format!("{t}.parquet")), "no {t}.parquet among {names:?}");
     }
     // the typed reader and the table reader see the same system
-    assert_eq!(oobleck_formats::read_series(&run.join("series.parquet")).unwrap().units(), u);
+    let series = oobleck_formats::read_series(&run.join("series.parquet")).unwrap();
+    assert_eq!(series.units(), u);
+    // stiffnesses are force per length, written simplified (kT/a^2, not kT/a/a)
+    let stiffness = match u {
+        UnitSystem::Rate => "F0/a",
+        UnitSystem::Repulsion => "F_R0/a",
+        UnitSystem::CriticalLoad => "F_CL/a",
+        UnitSystem::Brownian => "kT/a^2",
+    };
+    for c in [SeriesColumn::Kn, SeriesColumn::Kt] {
+        assert_eq!(series.unit(c), stiffness, "{} units", u.key());
+    }
     assert_eq!(read_table(&run.join("chains.parquet")).unwrap().unit_system().unwrap(), Some(u));
     assert_eq!(read_table(&run.join("rdf.parquet")).unwrap().unit_system().unwrap(), None);
 
@@ -81,6 +102,7 @@ fn check_tables_in(u: UnitSystem) {
         u.force_unit().as_ref(),
         u.stress_unit().as_ref(),
         u.rate_unit().as_ref(),
+        u.stiffness_unit().as_ref(),
         describe.as_ref(),
         LENGTHS_ONLY.as_ref(),
     ];
@@ -112,7 +134,8 @@ fn brownian_units_in_every_table() {
 }
 
 /// `phi_nominal` is the phi asked of oobleck-pack, also for a run started from the end
-/// state of another run, and NaN once the packing is no longer the one the run read.
+/// state of another run; each run records it at its start (`oobleck.phi_nominal`), so a
+/// packing replaced since does not change it.
 #[test]
 fn nominal_phi_follows_the_runs_back_to_the_packing() {
     let dir = tempfile::tempdir().unwrap();
@@ -144,8 +167,43 @@ fn nominal_phi_follows_the_runs_back_to_the_packing() {
     let t = collect(&flow);
     assert_eq!(t.f64("phi_nominal").unwrap(), &[0.42, 0.42]);
     assert!(t.f64("phi").unwrap().iter().all(|p| (p - 0.42).abs() < 1e-9));
-    // another packing at the recorded path: neither run's packing is known any more
-    make_packing(&pack, 64, 0.42, 3);
+    for run in [&first, &second] {
+        let series = oobleck_formats::read_series(&run.join("series.parquet")).unwrap();
+        assert_eq!(series.provenance().unwrap().phi_nominal, Some(0.42), "{}", run.display());
+    }
+    // another packing at the recorded path: the runs' own records stand
+    make_packing(&pack, 64, 0.40, 3);
     let t = collect(&dir.path().join("flow2.parquet"));
-    assert!(t.f64("phi_nominal").unwrap().iter().all(|p| p.is_nan()), "{:?}", t.f64("phi_nominal").unwrap());
+    assert_eq!(t.f64("phi_nominal").unwrap(), &[0.42, 0.42]);
+}
+
+/// A run started with a relative packing path, analysed from another directory (where that
+/// path leads nowhere): `phi_nominal` is still the phi asked of oobleck-pack, from the
+/// run's own provenance.
+#[test]
+fn nominal_phi_of_a_run_analysed_from_another_directory() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    let pack = Command::new(binary("oobleck-pack"))
+        .current_dir(d)
+        .args(["--n", "60", "--phi", "0.40", "--seed", "6", "-o", "pack.h5", "--quiet"])
+        .output()
+        .unwrap();
+    assert!(pack.status.success(), "{}", String::from_utf8_lossy(&pack.stderr));
+    let mut shear = shear_command(Path::new("pack.h5"), Path::new("run"), &["time.strain=0.05", "output.series_interval=0.005"]);
+    let out = shear.current_dir(d).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let elsewhere = d.join("elsewhere");
+    std::fs::create_dir(&elsewhere).unwrap();
+    assert!(!elsewhere.join("pack.h5").exists());
+    let out = Command::new(binary("oobleck-viscosity"))
+        .current_dir(&elsewhere)
+        .args(["../run", "--skip-strain", "0", "-o", "v.parquet"])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(stdout.contains("asked of oobleck-pack: 0.4)"), "{stdout}");
+    let t = read_table(&elsewhere.join("v.parquet")).unwrap();
+    assert_eq!(t.f64("phi_nominal").unwrap(), &[0.40]);
 }

@@ -1,10 +1,11 @@
 """Read every Parquet table of a run and of its analyses with pyarrow and check that each
 states the run's unit system and labels each column with that system's units.
 
-usage: table_units.py UNITS TIME FORCE STRESS RATE DESCRIBE LENGTHS_ONLY TABLE...
+usage: table_units.py UNITS TIME FORCE STRESS RATE STIFFNESS DESCRIBE LENGTHS_ONLY TABLE...
 
 UNITS is the scene's control.units (the key the tables carry as `oobleck.units`); TIME,
-FORCE, STRESS and RATE the names of its units of time, force, stress and shear rate;
+FORCE, STRESS, RATE and STIFFNESS the names of its units of time, force, stress, shear rate
+and stiffness (force per length);
 DESCRIBE the description of the system (`oobleck.unit_system`), LENGTHS_ONLY the
 description of tables of lengths and dimensionless numbers only. Each TABLE is a .parquet
 file; the checks depend on its name.
@@ -14,8 +15,8 @@ import sys
 
 import pyarrow.parquet as pq
 
-units, time, force, stress, rate, describe, lengths_only = sys.argv[1:8]
-tables = sys.argv[8:]
+units, time, force, stress, rate, stiffness, describe, lengths_only = sys.argv[1:9]
+tables = sys.argv[9:]
 
 # the names of another system's units, which no column of a table of this system may use
 RATE_NAMES = ["gamma_dot", "F0"]
@@ -78,7 +79,7 @@ for path in tables:
         assert not any(n in meta.get("oobleck.unit_system", "") for n in RATE_NAMES), f"{path}: {meta['oobleck.unit_system']!r}"
     if name == "series.parquet":
         expect_system(path, meta)
-        expected = {"time": time, "dt_min": time, "dt_mean": time, "shear_rate": rate, "kn": f"{force}/a", "kt": f"{force}/a"}
+        expected = {"time": time, "dt_min": time, "dt_mean": time, "shear_rate": rate, "kn": stiffness, "kt": stiffness}
         expected.update(normal_stress_columns([""]))
         expected.update(viscosities([""]))
         expect_units(path, column_units, expected)

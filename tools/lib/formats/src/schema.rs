@@ -296,7 +296,7 @@ impl RunRow for SeriesRow {
             ZFrictional => "frictional contacts per particle".into(),
             ZSliding => "sliding contacts per particle".into(),
             MaxStretch => "a".into(),
-            Kn | Kt => format!("{}/a", u.force_unit()),
+            Kn | Kt => u.stiffness_unit().into(),
             MinGap => "mean radius of the pair".into(),
             MaxOverlap => "smaller radius of the pair".into(),
             Interactions => "pairs".into(),

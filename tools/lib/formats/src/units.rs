@@ -62,11 +62,26 @@ impl UnitSystem {
             UnitSystem::Brownian => "kT/(6 pi eta0 a^3)",
         }
     }
-    /// Name of the velocity unit (a length per time unit).
+    /// Name of the velocity unit (a length per time unit, `a` over [`UnitSystem::time_unit`],
+    /// simplified).
     pub fn velocity_unit(self) -> String {
         match self {
-            UnitSystem::Rate => "a gamma_dot".to_string(),
-            _ => format!("a {}", self.rate_unit()),
+            UnitSystem::Rate => "a gamma_dot",
+            UnitSystem::Repulsion => "F_R0/(6 pi eta0 a)",
+            UnitSystem::CriticalLoad => "F_CL/(6 pi eta0 a)",
+            UnitSystem::Brownian => "kT/(6 pi eta0 a^2)",
+        }
+        .to_string()
+    }
+    /// Name of the unit of a stiffness (a force per length, [`UnitSystem::force_unit`] over
+    /// `a`, simplified): `contact.kn`, `friction.kt`, `friction.kr` and the `kn`, `kt`
+    /// columns of the series.
+    pub fn stiffness_unit(self) -> &'static str {
+        match self {
+            UnitSystem::Rate => "F0/a",
+            UnitSystem::Repulsion => "F_R0/a",
+            UnitSystem::CriticalLoad => "F_CL/a",
+            UnitSystem::Brownian => "kT/a^2",
         }
     }
     /// The scene's name of the system (`control.units`), as stored in `@units` and `oobleck.units`.
@@ -122,5 +137,23 @@ mod tests {
             assert_eq!(UnitSystem::from_key(u.key()), Some(u));
         }
         assert_eq!(UnitSystem::from_key("F0"), None);
+    }
+
+    /// Every unit name is written in one form: powers of `a` as `a^k`, never `a/a`, `/a/`
+    /// or a factor `a` beside a power of `a`.
+    #[test]
+    fn unit_names_are_simplified() {
+        for u in UnitSystem::ALL {
+            let names =
+                [u.force_unit(), u.time_unit(), u.stress_unit(), u.rate_unit(), &u.velocity_unit(), u.stiffness_unit()].map(str::to_string);
+            for n in names {
+                assert!(!n.contains("a/a") && !n.contains("/a/") && !n.contains("a^1"), "{}: {n}", u.key());
+                assert!(!(n.starts_with("a ") && n.contains("a^")), "{}: {n}", u.key());
+            }
+        }
+        assert_eq!(UnitSystem::Brownian.stiffness_unit(), "kT/a^2");
+        assert_eq!(UnitSystem::Brownian.velocity_unit(), "kT/(6 pi eta0 a^2)");
+        assert_eq!(UnitSystem::Repulsion.velocity_unit(), "F_R0/(6 pi eta0 a)");
+        assert_eq!(UnitSystem::Rate.stiffness_unit(), "F0/a");
     }
 }
