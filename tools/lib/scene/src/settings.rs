@@ -224,7 +224,7 @@ const HEADER: &str = "# oobleck-shear scene: every setting with its default. Len
 # Forces in the unit of [control] units: \"rate\" F0 = 6 pi eta0 a^2 gamma_dot (time 1/gamma_dot),
 # \"repulsion\" F_R0 or \"critical-load\" F_CL (time 6 pi eta0 a^2/F, stress F/(6 pi a^2)),
 # \"brownian\" kT/a (time 6 pi eta0 a^3/kT, stress kT/(6 pi a^3)). \"force\", \"time\" and
-# \"stress\" below mean those units; stiffnesses are in force/a.
+# \"stress\" below mean those units; stiffnesses are in force/a (F0/a, F_R0/a, F_CL/a, kT/a^2).
 ";
 
 /// The value of `key` in `tree` as TOML text.
@@ -270,7 +270,8 @@ pub fn reference_markdown() -> String {
          `oobleck-shear --print-scene` and the range checks come too; a test keeps this file current\n\
          (`OOBLECK_BLESS=1 cargo test -p oobleck-scene --lib scene` rewrites it).\n\n\
          Lengths are in the smallest radius a; \"force\", \"time\" and \"stress\" are the units of\n\
-         `control.units` (docs/formats.md, \"Units\"). Ranges: `(` `)` open, `[` `]` closed ends.\n",
+         `control.units` (docs/formats.md, \"Units\"; force/a, a stiffness, is `F0/a`, `F_R0/a`, `F_CL/a` or `kT/a^2`).\n\
+         Ranges: `(` `)` open, `[` `]` closed ends.\n",
     );
     let mut section = "";
     for s in SETTINGS {
