@@ -198,3 +198,36 @@ fn second_signal_exits_at_once() {
     assert!(!msg.contains("stopped by"), "the second signal must not wait for the row: {msg}");
     assert!(!run.join("final.h5").exists());
 }
+
+/// A checkpoint without the `images` field (written before images were tracked) still
+/// resumes, with a one-line warning on stderr that the unwrapped images restart at zero;
+/// a checkpoint with them resumes without it.
+#[test]
+fn resume_from_a_checkpoint_without_images_warns_that_they_restart_at_zero() {
+    let dir = tempfile::tempdir().unwrap();
+    let pack = dir.path().join("p.h5");
+    make_packing(&pack, 60, 0.45, 4);
+    let run = dir.path().join("run");
+    let sets = ["time.strain=0.02", "output.series_interval=0.002", "output.frame_interval=0.01", "output.checkpoint_interval=0.01"];
+    let out = shear_command(&pack, &run, &sets).output().unwrap();
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let resume = || {
+        // the checkpoint stays after the run: without final.h5 the run resumes from it
+        std::fs::remove_file(run.join("final.h5")).unwrap();
+        let out = Command::new(binary("oobleck-shear")).arg("--resume").arg(&run).arg("--quiet").output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        String::from_utf8_lossy(&out.stderr).into_owned()
+    };
+    let checkpoint = run.join("checkpoint.toml");
+    let text = std::fs::read_to_string(&checkpoint).unwrap();
+    assert!(!resume().contains("warning"), "a checkpoint with images");
+    let mut table: toml::Table = text.parse().unwrap();
+    assert!(table.remove("images").is_some(), "the checkpoint records images");
+    std::fs::write(&checkpoint, toml::to_string(&table).unwrap()).unwrap();
+    let stderr = resume();
+    let warnings: Vec<&str> = stderr.lines().filter(|l| l.contains("warning")).collect();
+    assert_eq!(warnings.len(), 1, "{stderr}");
+    let w = warnings[0];
+    assert!(w.starts_with("oobleck-shear: warning: ") && w.contains("checkpoint.toml") && w.contains("restart at zero"), "{w}");
+    assert!(run.join("final.h5").exists());
+}

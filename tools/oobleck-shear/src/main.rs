@@ -140,6 +140,9 @@ fn run() -> Result<()> {
             args.quiet.line(format_args!("{}: the run is already complete (final.h5 exists)", dir.display()));
             return Ok(());
         }
+        for w in oobleck_run::resume_warnings(dir)? {
+            eprintln!("oobleck-shear: warning: {w}");
+        }
         let prov = Provenance::new("oobleck-shear", env!("CARGO_PKG_VERSION"), String::new());
         signals::install()?;
         let s = oobleck_run::resume_shear(dir, &prov, fault, |_| {})?;

@@ -151,6 +151,22 @@ impl Checkpoint {
         })
     }
 
+    /// What a resume from this checkpoint of the run in `dir` should warn of, one line each:
+    /// a checkpoint without particle images (written before they were tracked) restarts them
+    /// at zero, so the unwrapped positions of the rest of the run are off by whole boxes.
+    pub fn resume_warnings(&self, dir: &Path) -> Vec<String> {
+        let mut w = Vec::new();
+        if self.images.is_none() {
+            w.push(format!(
+                "{}: no particle images (a checkpoint written before they were tracked): the unwrapped images \
+                 (particles/image) of this run restart at zero at strain {}",
+                dir.join(CHECKPOINT_FILE).display(),
+                from_bits(self.strain)
+            ));
+        }
+        w
+    }
+
     /// The packing's species table.
     pub fn species_rows(&self) -> Vec<SpeciesRow> {
         self.species_table

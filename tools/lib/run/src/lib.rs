@@ -25,5 +25,6 @@ mod schedule;
 pub mod shear;
 
 pub use shear::{
-    check_shear, cpu_seconds, lock_out_dir, prepare_out_dir, resume_shear, run_shear, Progress, RunError, RunLock, RunSummary, LOCK_FILE,
+    check_shear, cpu_seconds, lock_out_dir, prepare_out_dir, resume_shear, resume_warnings, run_shear, Progress, RunError, RunLock,
+    RunSummary, LOCK_FILE,
 };

@@ -233,6 +233,12 @@ pub fn resume_shear(
     attach_and_drive(sim, &scene, &files, Start::Resume(&c), progress)
 }
 
+/// The warnings of a resume of the run in `out` ([`Checkpoint::resume_warnings`]), for the
+/// caller to print before [`resume_shear`] continues the run.
+pub fn resume_warnings(out: &Path) -> Result<Vec<String>, RunError> {
+    Ok(Checkpoint::read(out)?.resume_warnings(out))
+}
+
 /// The simulation of a new run: `particles` in `simbox` at accumulated `strain`.
 fn new_simulation(
     scene: &Scene,
