@@ -220,3 +220,30 @@ fn make_install_puts_binaries_completions_and_man_pages_under_prefix() {
     }
     assert!(plan.contains("cargo build --release --workspace --bins"), "{plan}");
 }
+
+/// `--skip-strain` out of range is bad input in every tool that takes it, named with its
+/// range by the one check (`oobleck_analysis::select::check_skip_strain`), before any file
+/// is read.
+#[test]
+fn skip_strain_out_of_range_is_bad_input_everywhere() {
+    let dir = tempfile::tempdir().unwrap();
+    let missing = dir.path().join("no-such-run");
+    let m = missing.to_str().unwrap();
+    let scene = format!("s={m}");
+    for value in ["--skip-strain=-1", "--skip-strain=nan"] {
+        let cases: [(&str, Vec<&str>); 6] = [
+            ("oobleck-viscosity", vec![m, value]),
+            ("oobleck-rdf", vec![m, value]),
+            ("oobleck-order", vec![m, value]),
+            ("oobleck-chains", vec![m, value]),
+            ("oobleck-export", vec![m, value]),
+            ("oobleck-accuracy", vec!["--variants", m, "--scene", &scene, value]),
+        ];
+        for (tool, args) in cases {
+            let out = std::process::Command::new(binary(tool)).args(&args).output().unwrap();
+            let stderr = String::from_utf8_lossy(&out.stderr);
+            assert_eq!(out.status.code(), Some(2), "{tool} {value}: {stderr}");
+            assert!(stderr.contains("option --skip-strain = ") && stderr.contains("a finite number >= 0"), "{tool} {value}: {stderr}");
+        }
+    }
+}

@@ -61,6 +61,7 @@ fn main() -> ExitCode {
 
 fn run(args: Args) -> Result<()> {
     let quiet = args.quiet;
+    let rule = args.skip.rule()?;
     let variants = read_variants(&args.variants)?;
     let mut scenes = Vec::new();
     for s in &args.scenes {
@@ -69,7 +70,6 @@ fn run(args: Args) -> Result<()> {
         };
         scenes.push((name.to_string(), PathBuf::from(dir)));
     }
-    let rule = args.skip.rule();
     let mut parameters = toml::Table::new();
     parameters.insert("skip_rule".into(), toml::Value::String(rule.describe()));
     parameters.insert("variants".into(), toml::Value::String(args.variants.display().to_string()));

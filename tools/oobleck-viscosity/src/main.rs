@@ -142,7 +142,7 @@ fn run(args: Args) -> Result<()> {
     if !args.collect && args.runs.len() != 1 {
         bail!("{} run directories given: give exactly one, or use --collect", args.runs.len());
     }
-    let rule = args.skip.rule();
+    let rule = args.skip.rule()?;
     let summaries = args
         .runs
         .iter()

@@ -60,6 +60,15 @@ impl ToolError {
     }
 }
 
+/// The transient rule of an optional `--skip-strain` value, checked: finite and >= 0 when
+/// given (an error naming the option and its range otherwise). Every tool's check.
+pub fn check_skip_strain(skip_strain: Option<f64>) -> Result<TransientRule, ToolError> {
+    if let Some(s) = skip_strain.filter(|s| !(s.is_finite() && *s >= 0.0)) {
+        return Err(ToolError::option("--skip-strain", s, "a finite number >= 0"));
+    }
+    Ok(TransientRule::from_option(skip_strain))
+}
+
 /// Which frames to average over.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrameSelection {
@@ -96,11 +105,10 @@ impl Selected {
 }
 
 impl FrameSelection {
-    /// A checked selection: `skip_strain` finite and >= 0 when given, `every` >= 1.
+    /// A checked selection: `skip_strain` finite and >= 0 when given ([`check_skip_strain`]),
+    /// `every` >= 1.
     pub fn new(skip_strain: Option<f64>, every: usize) -> Result<Self, ToolError> {
-        if let Some(s) = skip_strain.filter(|s| !(s.is_finite() && *s >= 0.0)) {
-            return Err(ToolError::option("--skip-strain", s, "a finite number >= 0"));
-        }
+        check_skip_strain(skip_strain)?;
         if every == 0 {
             return Err(ToolError::option("--every", every, "an integer >= 1"));
         }

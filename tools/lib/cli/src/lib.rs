@@ -83,9 +83,10 @@ fn skip_strain_help() -> String {
 }
 
 impl SkipStrain {
-    /// The transient rule: [`TransientRule::Default`] unless `--skip-strain` was given.
-    pub fn rule(&self) -> TransientRule {
-        TransientRule::from_option(self.skip_strain)
+    /// The transient rule: [`TransientRule::Default`] unless `--skip-strain` was given; an
+    /// error naming the option and its range for a negative or non-finite value.
+    pub fn rule(&self) -> Result<TransientRule, ToolError> {
+        oobleck_analysis::select::check_skip_strain(self.skip_strain)
     }
 }
 
