@@ -1,8 +1,9 @@
 //! Frame selection and input checks shared by the structure and network tools
 //! (`oobleck-rdf`, `oobleck-order`, `oobleck-chains`, `oobleck-plot`, `oobleck-export`).
 //!
-//! Frames are averaged from the first one at or beyond `skip_strain` (the start-up
-//! transient is dropped), then every `every`-th of those. A frame sits "at" a strain
+//! Frames are averaged from the first one at or beyond `skip_strain` of strain after the
+//! first frame, the start of the run (the start-up transient is dropped), then every
+//! `every`-th of those. A frame sits "at" a strain
 //! up to [`STRAIN_SLACK`] (the writer places frames on output strains up to round-off).
 
 use std::path::PathBuf;
@@ -72,7 +73,8 @@ pub fn check_skip_strain(skip_strain: Option<f64>) -> Result<TransientRule, Tool
 /// Which frames to average over.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct FrameSelection {
-    /// Drop frames below this strain; `None`: the default transient rule of
+    /// Drop the frames of this first strain of the run (below the first frame's strain + it);
+    /// `None`: the default transient rule of
     /// [`TransientRule::Default`] applied to the frames' strains.
     pub skip_strain: Option<f64>,
     /// Keep every `every`-th frame of the rest (1 = all).
@@ -120,7 +122,9 @@ impl FrameSelection {
     pub fn select(&self, strains: &[f64], file: &std::path::Path) -> Result<Selected, ToolError> {
         let rule = TransientRule::from_option(self.skip_strain);
         let skip = match self.skip_strain {
-            Some(s) => s,
+            // the first S of strain of the run, which starts at the first frame (as the
+            // series rows' rule counts from the start of the run)
+            Some(s) => strains.first().map_or(s, |s0| s0 + s),
             None => {
                 let first = first_after_transient(strains, rule)
                     .map_err(|e| ToolError::NoFrames { file: file.to_path_buf(), reason: e.to_string() })?;
@@ -183,5 +187,12 @@ mod tests {
         assert_eq!((d.kept[0], d.skip_strain), (10, 1.0));
         let e = FrameSelection::default().select(&s, f).unwrap_err().to_string();
         assert!(e.contains("--skip-strain 0"), "{e}");
+        // a run continued from strain 2: --skip-strain counts from its start, as the rule does
+        let later: Vec<f64> = (0..=30).map(|k| 2.0 + 0.1 * k as f64).collect();
+        let d = FrameSelection::new(Some(0.5), 1).unwrap().select(&later, f).unwrap();
+        assert_eq!((d.kept[0], d.kept.len()), (5, 26));
+        assert!((d.skip_strain - 2.5).abs() < 1e-12, "{d:?}");
+        let d = FrameSelection::default().select(&later, f).unwrap();
+        assert!((d.skip_strain - 3.0).abs() < 1e-12, "{d:?}");
     }
 }
