@@ -84,6 +84,10 @@ pub struct Checkpoint {
     /// Steps rejected by the error control so far.
     #[serde(default)]
     pub rejected: u64,
+    /// The run's provenance `phi_nominal` (bits; `Provenance::phi_nominal`), carried to the
+    /// outputs of a resumed run; absent when unknown or in checkpoints written before it was.
+    #[serde(default)]
+    pub phi_nominal: Option<u64>,
 }
 
 /// Encode contact histories for a checkpoint.
@@ -154,6 +158,22 @@ impl Checkpoint {
             dt_proposal: self.dt_proposal.map(from_bits),
             rejected: self.rejected,
         })
+    }
+
+    /// What a resume from this checkpoint of the run in `dir` should warn of, one line each:
+    /// a checkpoint without particle images (written before they were tracked) restarts them
+    /// at zero, so the unwrapped positions of the rest of the run are off by whole boxes.
+    pub fn resume_warnings(&self, dir: &Path) -> Vec<String> {
+        let mut w = Vec::new();
+        if self.images.is_none() {
+            w.push(format!(
+                "{}: no particle images (a checkpoint written before they were tracked): the unwrapped images \
+                 (particles/image) of this run restart at zero at strain {}",
+                dir.join(CHECKPOINT_FILE).display(),
+                from_bits(self.strain)
+            ));
+        }
+        w
     }
 
     /// The packing's species table.

@@ -222,6 +222,7 @@ pub fn resume_shear(
     let mut prov = provenance.clone();
     prov.parameters = c.scene.clone();
     prov.inputs = c.inputs.clone();
+    prov.phi_nominal = c.phi_nominal.map(from_bits);
     prov.seed = scene.thermal_energy().map(|_| scene.brownian.seed);
     let sim = resumed_simulation(&scene, &c, fault)?;
     let files = RunFiles {
@@ -232,6 +233,12 @@ pub fn resume_shear(
         span: Span { start: from_bits(c.start_strain), target: from_bits(c.target_strain) },
     };
     attach_and_drive(sim, &scene, &files, Start::Resume(&c), progress)
+}
+
+/// The warnings of a resume of the run in `out` ([`Checkpoint::resume_warnings`]), for the
+/// caller to print before [`resume_shear`] continues the run.
+pub fn resume_warnings(out: &Path) -> Result<Vec<String>, RunError> {
+    Ok(Checkpoint::read(out)?.resume_warnings(out))
 }
 
 /// The simulation of a new run: `particles` in `simbox` at accumulated `strain`.
