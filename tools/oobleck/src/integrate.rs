@@ -88,6 +88,13 @@ pub const DEFAULT_DISP_FRACTION: f64 = 1e-3;
 /// (disp_max = 4e-3 at N = 500: every paired error within the reference's statistical error).
 pub const DEFAULT_DISP_CAP: f64 = 4.0;
 
+/// Default [`StepParams::tolerance`], units of a: the loosest tolerance of the step
+/// calibration whose paired errors of eta_r, N1 and Z stay below 5 % of the statistical
+/// error of a strain-10 production run in every scene of it (frictionless phi = 0.50 and
+/// 0.56, mu = 1 phi = 0.55 at N = 500; frictionless phi = 0.50 at N = 8000); 3e-4 misses
+/// in the frictional scene (BENCHMARKS.md, "Error-controlled steps"; `make accuracy-step`).
+pub const DEFAULT_TOLERANCE: f64 = 1e-4;
+
 /// Safety factor on the step that the error estimate predicts to meet the tolerance
 /// (Hairer, Norsett & Wanner, *Solving Ordinary Differential Equations I*, 2nd ed., Springer
 /// 1993, sec. II.4, eq. (4.13): 0.8 to 0.9).
@@ -154,7 +161,7 @@ impl Default for StepParams {
             dt_fixed: 0.0,
             spring_step_fraction: 0.5,
             brownian_step_disp: 0.02,
-            tolerance: 0.0,
+            tolerance: DEFAULT_TOLERANCE,
         }
     }
 }

@@ -763,7 +763,7 @@ fn resolve_stiffnesses(params: &LfdemParams) -> [Result<f64, String>; 3] {
 ///
 /// | LF-DEM | oobleck scene |
 /// |---|---|
-/// | (always) | `contact.model = "lfdem"`, `control.mode = "rate"`, `control.units = "rate"`, `hydro.regularisation = "shift"`, `hydro.einstein_stresslet = false`, `time.disp_fraction = 0`, `time.spring_step_fraction = 0`, `friction.tau_t = 0` |
+/// | (always) | `contact.model = "lfdem"`, `control.mode = "rate"`, `control.units = "rate"`, `hydro.regularisation = "shift"`, `hydro.einstein_stresslet = false`, `time.disp_fraction = 0`, `time.tolerance = 0`, `time.spring_step_fraction = 0`, `friction.tau_t = 0` |
 /// | `lubrication_model` tangential / normal | `hydro.lubrication` "tangential" / "squeeze" |
 /// | `lub_max_gap`, `lub_reduce_parameter` | `hydro.xi_max`, `hydro.delta` |
 /// | `sd_coeff` 1 / in (0, 1) | `hydro.one_body` "stokes" / "constant" with `one_body_factor` |
@@ -1013,6 +1013,8 @@ fn time_stepping(t: &mut Translator) {
     t.from("time.disp_max", "disp_max", "largest displacement per step, units of a");
     t.scene.time.disp_fraction = 0.0;
     t.note("time.disp_fraction", "<- LF-DEM: the fastest particle (or sliding contact) sets the step (System.cpp, System::adaptTimeStep)");
+    t.scene.time.tolerance = 0.0;
+    t.note("time.tolerance", "<- LF-DEM: the step follows disp_max, not an error estimate (System.cpp, System::adaptTimeStep)");
     t.scene.time.spring_step_fraction = 0.0;
     t.note(
         "time.spring_step_fraction",
@@ -1333,6 +1335,7 @@ mod tests {
         assert_eq!(s.time.dt_max, 1e-3);
         assert_eq!(s.time.disp_fraction, 0.0);
         assert_eq!(s.time.spring_step_fraction, 0.0);
+        assert_eq!(s.time.tolerance, 0.0);
         assert_eq!(s.time.dt_fixed, 0.0);
         assert_eq!(s.output.series_interval, 0.01);
         assert_eq!(s.output.frame_interval, 1.0);
