@@ -60,8 +60,11 @@ fn failed_run(pack: &Path, run: &Path, fault: &str, cause: &str) -> f64 {
 }
 
 /// The last good state is the state the run had reached: a fault-free run of the same
-/// scene to the last good strain ends in the same configuration (to round-off: its last
-/// step is shortened to land on that strain, `(s + dt) - s` instead of `dt`).
+/// scene to the last good strain ends in the same configuration, to the CG tolerance: its
+/// last step is shortened to land on that strain, so where the failed run's error control
+/// rejected a first attempt and retried shorter, the fault-free run takes the retried
+/// length at once and CG solves from another warm start (relative residual
+/// `solver.reuse_tol` = 3e-4: about 1e-6 a here, against 3e-3 a for one step too many or too few).
 fn same_as_fault_free(pack: &Path, run: &Path, strain: f64) {
     let clean = run.with_extension("clean");
     let s = sets(&format!("{strain:?}"));
@@ -73,7 +76,7 @@ fn same_as_fault_free(pack: &Path, run: &Path, strain: f64) {
     assert_eq!(fin.strain, good.strain);
     let worst =
         fin.particles.position.iter().zip(&good.particles.position).map(|(a, b)| fin.simbox.separation(a, b).norm()).fold(0.0, f64::max);
-    assert!(worst < 1e-10, "last good state vs fault-free state at the same strain: largest distance {worst:e} a");
+    assert!(worst < 1e-5, "last good state vs fault-free state at the same strain: largest distance {worst:e} a");
 }
 
 /// A failed Cholesky factorisation (a negative diagonal entry made at step 100): the

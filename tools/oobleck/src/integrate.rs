@@ -142,10 +142,11 @@ pub struct StepParams {
     /// units of a.
     pub brownian_step_disp: f64,
     /// Error control: the largest local error of a step, units of a, of all but a fraction
-    /// `disp_fraction` of the particles and frictional contacts ([`error_ratio`]); 0 = the
-    /// displacement rule `disp_max` sets every step. Deterministic predictor-corrector and
-    /// midpoint steps only (Euler has no second solve to estimate the error with; Brownian
-    /// steps are set by `brownian_step_disp`).
+    /// `disp_fraction` of the particles and frictional contacts (module docs); 0 = the
+    /// displacement rule `disp_max` sets every step. It applies to deterministic
+    /// predictor-corrector and midpoint steps; Euler steps (no second solve to estimate the
+    /// error with), Brownian steps (`disp_max` and `brownian_step_disp`) and fixed steps
+    /// (`dt_fixed`) keep their own rules.
     pub tolerance: f64,
 }
 

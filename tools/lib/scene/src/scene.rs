@@ -414,21 +414,6 @@ impl Scene {
         if self.thermal_energy().is_some() && self.time.integrator != Integrator::Midpoint {
             return bad("Brownian forces need time.integrator = \"midpoint\": its second solve at the midpoint with the same Brownian force supplies the drift kT div R^-1 (Banchio & Brady 2003)".into());
         }
-        let t = &self.time;
-        if t.tolerance > 0.0 {
-            if t.integrator == Integrator::Euler {
-                return bad("time.tolerance needs a second solve per step to estimate the error with: time.integrator = \"predictor-corrector\" or \"midpoint\" (or time.tolerance = 0 for the displacement rule)".into());
-            }
-            if t.dt_fixed > 0.0 {
-                return bad(format!(
-                    "time.tolerance = {} chooses the step, time.dt_fixed = {} fixes it: set one of them to 0",
-                    t.tolerance, t.dt_fixed
-                ));
-            }
-            if self.thermal_energy().is_some() {
-                return bad("time.tolerance applies to deterministic steps; with Brownian forces the step is set by time.disp_max and brownian.step_disp: set time.tolerance = 0".into());
-            }
-        }
         let fr = &self.friction;
         if self.contact.model == ContactModel::None && (fr.mu > 0.0 || fr.mu_r > 0.0 || self.contact.cohesion > 0.0) {
             return bad("friction and cohesion act in contacts: they need contact.model = \"spring\" or \"lfdem\"".into());
