@@ -78,10 +78,10 @@ accuracy-report: $(ACC_OUT)/accuracy.parquet $(ACC_OUT)/accuracy.png
 # accuracy-step: the calibration of the step rule (BENCHMARKS.md, "Error-controlled steps"):
 # the tolerances of pipelines/accuracy/variants-step.txt against a reference converged in the
 # step, in the three N = 500 scenes, and those of variants-step-8000.txt in the frictionless
-# phi = 0.50 scene at N = 8000 (warm-up 0.3, window 0.03). Outputs in $(OUT)/accuracy-step-n500/
+# phi = 0.50 scene at N = 8000 (warm-up 0.3, window 0.045: the nine series rows the paired blocking needs). Outputs in $(OUT)/accuracy-step-n500/
 # and $(OUT)/accuracy-step-n8000/.
 .PHONY: accuracy-step
 accuracy-step:
 	$(MAKE) accuracy-report ACC_VARIANTS=pipelines/accuracy/variants-step.txt ACC_OUT=$(OUT)/accuracy-step-n500
-	$(MAKE) accuracy-report ACC_N=8000 ACC_SCENES=frictionless-0.50 ACC_WARM=0.3 ACC_WINDOW_frictionless=0.03 \
+	$(MAKE) accuracy-report ACC_N=8000 ACC_SCENES=frictionless-0.50 ACC_WARM=0.3 ACC_WINDOW_frictionless=0.045 \
 	  ACC_VARIANTS=pipelines/accuracy/variants-step-8000.txt ACC_OUT=$(OUT)/accuracy-step-n8000
