@@ -56,6 +56,8 @@ struct Args {
     /// Also no progress output on stderr.
     #[command(flatten)]
     quiet: oobleck_cli::Quiet,
+    #[command(flatten)]
+    threads: oobleck_cli::Threads,
     /// Start even if spheres of the packing overlap by more than 5% of the smaller radius
     /// (the overlaps are listed as a warning).
     #[arg(long, conflicts_with = "resume")]
@@ -140,9 +142,12 @@ fn run() -> Result<()> {
             args.quiet.line(format_args!("{}: the run is already complete (final.h5 exists)", dir.display()));
             return Ok(());
         }
-        let prov = Provenance::new("oobleck-shear", env!("CARGO_PKG_VERSION"), String::new());
+        let mut prov = Provenance::new("oobleck-shear", env!("CARGO_PKG_VERSION"), String::new());
+        let threads = args.threads.count();
+        prov.threads = Some(threads);
+        // before the worker threads start: they inherit the blocked signals
         signals::install()?;
-        let s = oobleck_run::resume_shear(dir, &prov, fault, |_| {})?;
+        let s = oobleck_run::threads::with_threads(threads, || oobleck_run::resume_shear(dir, &prov, fault, |_| {}))??;
         if !args.quiet.quiet {
             println!("done (resumed): strain {:.4}, {} steps, wall {:.2} s, cpu {:.2} s", s.strain, s.steps, s.wall_seconds, s.cpu_seconds);
         }
@@ -187,6 +192,8 @@ fn run() -> Result<()> {
     if let Some(p) = &args.scene {
         prov.add_input(p).with_context(|| format!("cannot hash {}", p.display()))?;
     }
+    let threads = args.threads.count();
+    prov.threads = Some(threads);
     let n = packing.particles.len();
     let phi = packing.particles.packing_fraction(&packing.simbox);
     let target = scene.time.strain;
@@ -201,21 +208,24 @@ fn run() -> Result<()> {
     let mut last_log = std::time::Instant::now();
     let started = std::time::Instant::now();
     if !args.quiet.quiet {
-        eprintln!("oobleck-shear: N = {n}, phi = {phi:.4}, strain {target} -> {}", out.display());
+        eprintln!("oobleck-shear: N = {n}, phi = {phi:.4}, strain {target}, {threads} thread(s) -> {}", out.display());
     }
     // after every input check: a refused input leaves an earlier run's outputs alone
     oobleck_run::prepare_out_dir(&out, args.force)?;
+    // before the worker threads start: they inherit the blocked signals
     signals::install()?;
-    let summary = oobleck_run::run_shear(scene, packing, &prov, &out, fault, |p| {
-        if let Some(b) = &bar {
-            b.set_position((1000.0 * p.strain / p.target) as u64);
-            let rate = p.strain / started.elapsed().as_secs_f64().max(1e-9);
-            b.set_message(format!("{:.3}/{:.3} ({rate:.3}/s) eta_r {:.3}", p.strain, p.target, p.eta_r));
-        } else if !args.quiet.quiet && last_log.elapsed().as_secs_f64() > 10.0 {
-            last_log = std::time::Instant::now();
-            eprintln!("strain {:.4}/{:.4}, steps {}, eta_r {:.4}", p.strain, p.target, p.steps, p.eta_r);
-        }
-    })?;
+    let summary = oobleck_run::threads::with_threads(threads, || {
+        oobleck_run::run_shear(scene, packing, &prov, &out, fault, |p| {
+            if let Some(b) = &bar {
+                b.set_position((1000.0 * p.strain / p.target) as u64);
+                let rate = p.strain / started.elapsed().as_secs_f64().max(1e-9);
+                b.set_message(format!("{:.3}/{:.3} ({rate:.3}/s) eta_r {:.3}", p.strain, p.target, p.eta_r));
+            } else if !args.quiet.quiet && last_log.elapsed().as_secs_f64() > 10.0 {
+                last_log = std::time::Instant::now();
+                eprintln!("strain {:.4}/{:.4}, steps {}, eta_r {:.4}", p.strain, p.target, p.steps, p.eta_r);
+            }
+        })
+    })??;
     if let Some(b) = bar {
         b.finish_and_clear();
     }

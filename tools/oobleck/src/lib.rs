@@ -30,7 +30,8 @@
 //! - [`integrate`]: time stepping under Lees-Edwards shear and its step rules;
 //! - [`stress`]: stresslets and rheological functions;
 //! - [`protocol`]: what a run imposes over its course (rate or stress, steps, reversal);
-//! - [`fault`]: deliberate numerical faults, for tests of the failure path.
+//! - [`fault`]: deliberate numerical faults, for tests of the failure path;
+//! - [`par`]: the rules of the parallel loops, which change no bit whatever the thread count.
 
 pub mod assembly;
 pub mod brownian;
@@ -39,6 +40,7 @@ pub mod fault;
 pub mod integrate;
 pub mod lubrication;
 pub mod onebody;
+pub mod par;
 pub mod protocol;
 pub mod repulsion;
 pub mod stress;

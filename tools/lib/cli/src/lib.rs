@@ -7,6 +7,7 @@
 //! - [`FrameArgs`]: the run directory, output directory and frame selection of the
 //!   structure and network tools (`oobleck-rdf`, `oobleck-order`, `oobleck-chains`).
 //! - [`Quiet`]: `--quiet` (`-q`), nothing on stdout but what was asked for.
+//! - [`Threads`]: `--threads N`, the worker threads of a simulation.
 //! - [`VERSION`] and [`COMMIT`]: `--version` and the provenance's `oobleck.commit`.
 //! - [`generate`]: `--generate completion-bash|completion-zsh|completion-fish|man`.
 //! - [`exit`]: the exit statuses, the error report and the `main` of every binary.
@@ -88,6 +89,26 @@ pub struct Quiet {
     /// Print nothing on stdout but what was asked for (errors and warnings still go to stderr).
     #[arg(short, long, global = true)]
     pub quiet: bool,
+}
+
+/// `--threads N` of the simulation tools (flattened into their arguments): the worker
+/// threads of the force balance, by default every CPU the process may run on (its
+/// affinity mask, which schedulers such as Slurm set). The results are the same bit for
+/// bit whatever the count.
+#[derive(Clone, Copy, Debug, Default, clap::Args)]
+pub struct Threads {
+    /// Worker threads [default: the CPUs this process may run on (its affinity mask)];
+    /// the results are the same bit for bit whatever the count. The make studies pass 1
+    /// (they run `make -j` simulations side by side).
+    #[arg(long, value_name = "N")]
+    pub threads: Option<std::num::NonZeroUsize>,
+}
+
+impl Threads {
+    /// The number of worker threads asked for, or the CPUs available.
+    pub fn count(&self) -> usize {
+        self.threads.map_or_else(oobleck_run::threads::available_threads, |n| n.get())
+    }
 }
 
 impl Quiet {

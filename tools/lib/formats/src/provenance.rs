@@ -11,6 +11,7 @@
 //! | `oobleck.tool`, `oobleck.version`, `oobleck.created`, `oobleck.parameters` | as in the struct |
 //! | `oobleck.commit` | git commit the tool was built from ([`set_build_commit`]), absent when unknown |
 //! | `oobleck.seed` | decimal, absent when there is no seed |
+//! | `oobleck.threads` | worker threads of the run, decimal (it changes no result), absent when not recorded |
 //! | `oobleck.command_line.<i>` | argument `i` (0 = program), `i` = 0, 1, ... |
 //! | `oobleck.input.<i>.path`, `oobleck.input.<i>.sha256` | input file `i` and its hash (lowercase hex) |
 
@@ -39,6 +40,8 @@ pub struct Provenance {
     pub parameters: String,
     /// Seed of the random generator, when the run used one.
     pub seed: Option<u64>,
+    /// Worker threads the run used, when recorded (a simulation's results do not depend on it).
+    pub threads: Option<usize>,
     /// Input files read by the run: (path as given, SHA-256 in lowercase hex).
     pub inputs: Vec<(String, String)>,
     /// Creation time, UTC ISO-8601 (`2024-05-01T12:00:00Z`).
@@ -89,6 +92,7 @@ impl Provenance {
             command_line: std::env::args_os().map(|a| a.to_string_lossy().into_owned()).collect(),
             parameters: parameters.into(),
             seed: None,
+            threads: None,
             inputs: Vec::new(),
             created: crate::utc::now_iso8601(),
         }
@@ -122,6 +126,9 @@ impl Provenance {
         if let Some(seed) = self.seed {
             kv.push((key("seed"), seed.to_string()));
         }
+        if let Some(threads) = self.threads {
+            kv.push((key("threads"), threads.to_string()));
+        }
         for (i, arg) in self.command_line.iter().enumerate() {
             kv.push((format!("{PREFIX}command_line.{i}"), arg.clone()));
         }
@@ -154,6 +161,14 @@ impl Provenance {
                 reason: e.to_string(),
             })?),
         };
+        let threads = match map.get(&key("threads")) {
+            None => None,
+            Some(v) => Some(v.parse::<usize>().map_err(|e| ProvenanceError::BadValue {
+                key: key("threads"),
+                value: v.clone(),
+                reason: e.to_string(),
+            })?),
+        };
         let command_line = indexed(&map, "command_line.", "")?;
         let paths = indexed(&map, "input.", ".path")?;
         let hashes = indexed(&map, "input.", ".sha256")?;
@@ -178,6 +193,7 @@ impl Provenance {
             command_line,
             parameters: get("parameters")?,
             seed,
+            threads,
             inputs: paths.into_iter().zip(hashes).collect(),
             created: get("created")?,
         })

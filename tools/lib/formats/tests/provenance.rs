@@ -10,6 +10,7 @@ fn sample() -> Provenance {
         command_line: vec!["oobleck-pack".into(), "--phi".into(), "0.55".into(), "a, b = \"c\"".into()],
         parameters: "phi = 0.55\n[species]\nradius = [1.0, 1.4]\n".into(),
         seed: Some(u64::MAX),
+        threads: Some(3),
         inputs: vec![("in/a.txt".into(), "ab".repeat(32)), ("in/b.h5".into(), "0f".repeat(32))],
         created: "2024-05-01T12:00:00Z".into(),
     }
@@ -22,6 +23,7 @@ fn key_values_round_trip_and_are_prefixed() {
     assert!(kv.iter().all(|(k, _)| k.starts_with("oobleck.")));
     assert!(kv.iter().any(|(k, v)| k == "oobleck.seed" && v == "18446744073709551615"));
     assert!(kv.iter().any(|(k, v)| k == "oobleck.commit" && v == "abc1234-dirty"));
+    assert!(kv.iter().any(|(k, v)| k == "oobleck.threads" && v == "3"));
     // extra keys (units, Arrow schema) are ignored; order does not matter
     let mut shuffled: Vec<(String, String)> = kv.into_iter().rev().collect();
     shuffled.push(("oobleck.unit_system".into(), "a".into()));
@@ -36,8 +38,9 @@ fn no_seed_no_inputs_round_trip() {
     p.inputs.clear();
     p.command_line.clear();
     p.commit = None;
+    p.threads = None;
     let kv = p.to_key_values();
-    assert!(!kv.iter().any(|(k, _)| k == "oobleck.seed" || k == "oobleck.commit"));
+    assert!(!kv.iter().any(|(k, _)| k == "oobleck.seed" || k == "oobleck.commit" || k == "oobleck.threads"));
     assert_eq!(Provenance::from_key_values(kv).unwrap(), p);
 }
 

@@ -13,7 +13,8 @@
 //! - [`checkpoint`]: the complete state needed to continue a run bit for bit;
 //! - [`fault`]: the deliberate fault a process asks for through its environment (tests of
 //!   the failure path);
-//! - [`interrupt`]: SIGINT and SIGTERM as stop requests polled by the loop.
+//! - [`interrupt`]: SIGINT and SIGTERM as stop requests polled by the loop;
+//! - [`threads`]: the worker threads the simulation runs on (`--threads`).
 
 mod adapt;
 pub mod checkpoint;
@@ -23,6 +24,7 @@ pub mod interrupt;
 mod output;
 mod schedule;
 pub mod shear;
+pub mod threads;
 
 pub use shear::{
     check_shear, cpu_seconds, lock_out_dir, prepare_out_dir, resume_shear, run_shear, Progress, RunError, RunLock, RunSummary, LOCK_FILE,

@@ -83,6 +83,7 @@ impl Assembly {
             3 => self.assemble_pairs::<3, 9>(model, states),
             _ => self.assemble_pairs::<6, 36>(model, states),
         }
+        self.operator.index_pairs();
     }
 
     /// The pairs' part of [`Assembly::assemble`], for `D` unknowns per particle

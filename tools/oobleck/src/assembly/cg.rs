@@ -6,8 +6,12 @@
 //! used are a Cholesky factor of `R` itself, possibly of an earlier configuration and in
 //! single precision ([`super::CholeskySolver`]), or factors of the diagonal blocks of
 //! subdomains ([`super::SubdomainPreconditioner`]).
+//!
+//! The vector updates run in parallel ([`crate::par`]); the dot products stay serial sums
+//! in index order, so the iterates are the same to the bit whatever the thread count.
 
 use super::operator::BlockOperator;
+use crate::par::zip_mut;
 
 /// Solve `R x = b` by CG from the start `x`, with the preconditioner `precondition`
 /// (applies `M^-1` in place). Stops when `|b - R x| <= tol |b|`; returns the iterations
@@ -29,9 +33,7 @@ pub fn pcg(
     }
     let mut r = vec![0.0; n];
     op.apply(x, &mut r);
-    for i in 0..n {
-        r[i] = b[i] - r[i];
-    }
+    zip_mut(&mut r, b, |r, b| *r = b - *r);
     if dot(&r, &r).sqrt() <= tol * bnorm {
         return Some(0);
     }
@@ -47,10 +49,8 @@ pub fn pcg(
             return None;
         }
         let alpha = rz / pq;
-        for i in 0..n {
-            x[i] += alpha * p[i];
-            r[i] -= alpha * q[i];
-        }
+        zip_mut(x, &p, |x, p| *x += alpha * p);
+        zip_mut(&mut r, &q, |r, q| *r -= alpha * q);
         if dot(&r, &r).sqrt() <= tol * bnorm {
             return Some(it);
         }
@@ -59,13 +59,12 @@ pub fn pcg(
         let rz_new = dot(&r, &z);
         let beta = rz_new / rz;
         rz = rz_new;
-        for i in 0..n {
-            p[i] = z[i] + beta * p[i];
-        }
+        zip_mut(&mut p, &z, |p, z| *p = z + beta * *p);
     }
     None
 }
 
+/// `a . b`, summed in index order (a serial chain, the same bits whatever the thread count).
 #[inline]
 fn dot(a: &[f64], b: &[f64]) -> f64 {
     a.iter().zip(b).map(|(x, y)| x * y).sum()

@@ -6,6 +6,8 @@
 //! source of the velocities as the C++ LF-DEM code reports it
 //! ([`Observation::by_source`]), and per-pair output: lubrication, dashpot and contact
 //! forces, and the sliding and rolling speeds of the frictional contacts that bound the step.
+//! The pairs' stresslet terms are computed in parallel and summed in pair order
+//! ([`crate::par`]).
 
 use super::balance::BalanceError;
 use super::model::{shear_rate_of_strain, shear_vorticity, BalanceModel};
@@ -83,23 +85,42 @@ impl<'a> Observation<'a> {
         let mut s = StressletSums::default();
         let ein: f64 = radius.iter().map(|&a| onebody::einstein_stresslet(a)).sum();
         s.einstein = e * (ein * self.model.one_body.se);
-        for st in self.states {
-            if let Some(sl) = self.pair_stresslet(st, v, &e) {
-                s.hydro += sl;
+        if crate::par::serial() {
+            for st in self.states {
+                self.pair_terms(st, v, &e, with_static).add_to(&mut s);
             }
-            if let Some(c) = &st.contact {
-                if with_static {
-                    s.contact -= virial(&st.r_vec, &c.static_force_on_q());
-                }
-                if c.gamma_t > 0.0 || c.dashpot.is_some() {
-                    s.dashpot -= virial(&st.r_vec, &self.dashpot_force_on_q(st, v));
-                }
-            }
-            if with_static && st.repulsion != 0.0 {
-                s.repulsion -= virial(&st.r_vec, &(st.n() * st.repulsion));
+            return s;
+        }
+        // the pairs' terms in parallel, block by block, summed in pair order
+        use rayon::prelude::*;
+        for block in self.states.chunks(STATES_PER_BLOCK) {
+            let terms: Vec<PairTerms> =
+                block.par_iter().with_min_len(crate::par::ITEMS_PER_TASK).map(|st| self.pair_terms(st, v, &e, with_static)).collect();
+            for t in &terms {
+                t.add_to(&mut s);
             }
         }
         s
+    }
+
+    /// A pair's terms of the stresslet sums (module docs): its lubrication stresslets at
+    /// `v` and rate of strain `e`, its dashpots' virial, and with `with_static` its springs'
+    /// and repulsion's virials.
+    #[inline]
+    fn pair_terms(&self, st: &PairState, v: &Velocities, e: &Matrix3<f64>, with_static: bool) -> PairTerms {
+        let mut t = PairTerms { hydro: self.pair_stresslet(st, v, e), ..Default::default() };
+        if let Some(c) = &st.contact {
+            if with_static {
+                t.contact = Some(virial(&st.r_vec, &c.static_force_on_q()));
+            }
+            if c.gamma_t > 0.0 || c.dashpot.is_some() {
+                t.dashpot = Some(virial(&st.r_vec, &self.dashpot_force_on_q(st, v)));
+            }
+        }
+        if with_static && st.repulsion != 0.0 {
+            t.repulsion = Some(virial(&st.r_vec, &(st.n() * st.repulsion)));
+        }
+        t
     }
 
     /// Force on q of the dashpots of a pair in contact (normal and tangential), force units.
@@ -160,6 +181,40 @@ impl<'a> Observation<'a> {
             speeds.push(speed);
         }
         speeds
+    }
+}
+
+/// Pair states per block of the parallel stresslet sums (their terms are kept for one
+/// block at a time, then summed in order).
+const STATES_PER_BLOCK: usize = 8192;
+
+/// One pair's terms of the stresslet sums ([`Observation::stresslet_sums`]).
+#[derive(Default)]
+struct PairTerms {
+    /// Lubrication stresslets of both spheres.
+    hydro: Option<Matrix3<f64>>,
+    /// Virials `r F` of the springs, the dashpots and the repulsion (subtracted).
+    contact: Option<Matrix3<f64>>,
+    dashpot: Option<Matrix3<f64>>,
+    repulsion: Option<Matrix3<f64>>,
+}
+
+impl PairTerms {
+    /// Add the terms to the sums (the serial loop's operations, in its order).
+    #[inline]
+    fn add_to(&self, s: &mut StressletSums) {
+        if let Some(sl) = &self.hydro {
+            s.hydro += sl;
+        }
+        if let Some(m) = &self.contact {
+            s.contact -= m;
+        }
+        if let Some(m) = &self.dashpot {
+            s.dashpot -= m;
+        }
+        if let Some(m) = &self.repulsion {
+            s.repulsion -= m;
+        }
     }
 }
 

@@ -23,6 +23,9 @@
 //! couplings are most of the operator's bytes. Diagonal blocks sum the self terms of
 //! several pairs with different `n` and stay dense.
 //!
+//! The product runs in parallel over particles, each gathering its pairs' terms in pair
+//! order ([`crate::par`]): the same bits as the serial product, which adds them pair by pair.
+//!
 //! Block layout: row-major `d x d`; the pair block of `(p, q)`, `p < q`, is the `(p, q)`
 //! block of `R` (rows of `p`, columns of `q`); the `(q, p)` block is its transpose.
 
@@ -96,6 +99,68 @@ fn cross_n(u: &[f64], n: &[f64; 3]) -> [f64; 3] {
     [u[1] * n[2] - u[2] * n[1], u[2] * n[0] - u[0] * n[2], u[0] * n[1] - u[1] * n[0]]
 }
 
+/// `y_i = B_ii x_i` for one particle's diagonal block (row-major `D x D`).
+#[inline(always)]
+fn diag_product<const D: usize, const DD: usize>(blk: &[f64], xi: &[f64], yi: &mut [f64]) {
+    for r in 0..D {
+        let mut acc = 0.0;
+        for c in 0..D {
+            acc += blk[r * D + c] * xi[c];
+        }
+        yi[r] = acc;
+    }
+}
+
+/// The rows of `p` of a coupling's product: `B x_q` (module docs), `x_q` the `D` unknowns
+/// of `q` (leading `D` entries of the result).
+#[inline(always)]
+fn coupling_to_p<const D: usize>(b: &PairCoupling, xq: &[f64]) -> [f64; 6] {
+    let n = &b.n;
+    let uq = &xq[..3];
+    let nuq = dot3(n, uq);
+    let da = b.xa - b.ya;
+    let mut yp = [0.0; 6];
+    for c in 0..3 {
+        yp[c] = b.ya * uq[c] + da * nuq * n[c];
+    }
+    if D == 6 {
+        let wq = &xq[3..6];
+        let nwq = dot3(n, wq);
+        let dc = b.xc - b.yc;
+        let (wq_n, uq_n) = (cross_n(wq, n), cross_n(uq, n));
+        for c in 0..3 {
+            yp[c] += b.tr * wq_n[c];
+            yp[3 + c] = b.rt * uq_n[c] + b.yc * wq[c] + dc * nwq * n[c];
+        }
+    }
+    yp
+}
+
+/// The rows of `q` of a coupling's product: `B^T x_p` (module docs; `[x n]^T v = n x v =
+/// -(v x n)`), `x_p` the `D` unknowns of `p`.
+#[inline(always)]
+fn coupling_to_q<const D: usize>(b: &PairCoupling, xp: &[f64]) -> [f64; 6] {
+    let n = &b.n;
+    let up = &xp[..3];
+    let nup = dot3(n, up);
+    let da = b.xa - b.ya;
+    let mut yq = [0.0; 6];
+    for c in 0..3 {
+        yq[c] = b.ya * up[c] + da * nup * n[c];
+    }
+    if D == 6 {
+        let wp = &xp[3..6];
+        let nwp = dot3(n, wp);
+        let dc = b.xc - b.yc;
+        let (wp_n, up_n) = (cross_n(wp, n), cross_n(up, n));
+        for c in 0..3 {
+            yq[c] -= b.rt * wp_n[c];
+            yq[3 + c] = -b.tr * up_n[c] + b.yc * wp[c] + dc * nwp * n[c];
+        }
+    }
+    yq
+}
+
 /// `R` as diagonal blocks and the couplings of the interacting pairs.
 #[derive(Clone, Debug, Default)]
 pub struct BlockOperator {
@@ -107,13 +172,27 @@ pub struct BlockOperator {
     off: Vec<PairCoupling>,
     /// Per interacting pair: `(p, q, k)`, `k` its index in the pattern's pair list.
     pairs: Vec<(u32, u32, u32)>,
+    /// The pairs of each particle, for the parallel product.
+    incidence: Incidence,
+}
+
+/// The interacting pairs of each particle in pair order, in compressed rows: particle
+/// `i`'s entries are `entries[ptr[i]..ptr[i + 1]]`, each `2 k` when `i` is the pair's `p`
+/// and `2 k + 1` when its `q` (`k` the pair's index in the operator). Pairs are indexed
+/// at most about 2^31.
+#[derive(Clone, Debug, Default)]
+struct Incidence {
+    ptr: Vec<u32>,
+    entries: Vec<u32>,
+    /// Built from the current pairs ([`BlockOperator::index_pairs`]).
+    current: bool,
 }
 
 impl BlockOperator {
     /// An operator for `n` particles with `d` unknowns each, all blocks zero.
     pub fn new(n: usize, d: usize) -> Self {
         assert!(d == 3 || d == 6, "3 or 6 unknowns per particle");
-        BlockOperator { d, diag: vec![0.0; n * d * d], off: Vec::new(), pairs: Vec::new() }
+        BlockOperator { d, diag: vec![0.0; n * d * d], off: Vec::new(), pairs: Vec::new(), incidence: Incidence::default() }
     }
 
     /// Unknowns per particle.
@@ -138,6 +217,7 @@ impl BlockOperator {
         self.diag.iter_mut().for_each(|v| *v = 0.0);
         self.off.clear();
         self.pairs.clear();
+        self.incidence.current = false;
         let cap = self.pairs.capacity();
         if cap < pairs || cap > pairs + pairs / 4 {
             let room = pairs + pairs / 16;
@@ -159,6 +239,7 @@ impl BlockOperator {
     pub fn pair_mut<const D: usize, const DD: usize>(&mut self, k: usize, p: usize, q: usize, n: &Vec3) -> PairBlocksMut<'_, D, DD> {
         assert!(p < q, "pair blocks need p < q");
         assert!(D == self.d && DD == D * D, "block size {D} of an operator with {} unknowns per particle", self.d);
+        self.incidence.current = false;
         self.off.push(PairCoupling { n: [n.x, n.y, n.z], ..Default::default() });
         self.pairs.push((p as u32, q as u32, k as u32));
         let (head, tail) = self.diag.split_at_mut(q * DD);
@@ -180,44 +261,80 @@ impl BlockOperator {
     fn apply_d<const D: usize, const DD: usize>(&self, x: &[f64], y: &mut [f64]) {
         assert_eq!(x.len(), self.dim());
         assert_eq!(y.len(), self.dim());
+        if !crate::par::serial() && self.incidence.current {
+            return self.apply_gathered::<D, DD>(x, y);
+        }
         for ((blk, xi), yi) in self.diag.chunks_exact(DD).zip(x.chunks_exact(D)).zip(y.chunks_exact_mut(D)) {
-            for r in 0..D {
-                let mut acc = 0.0;
-                for c in 0..D {
-                    acc += blk[r * D + c] * xi[c];
-                }
-                yi[r] = acc;
-            }
+            diag_product::<D, DD>(blk, xi, yi);
         }
         for (b, &(p, q, _)) in self.off.iter().zip(&self.pairs) {
             let (p, q) = (p as usize * D, q as usize * D);
-            let n = &b.n;
-            // y_p += B x_q, y_q += B^T x_p (module docs; [x n]^T v = n x v = -(v x n))
-            let (uq, up) = (&x[q..q + 3], &x[p..p + 3]);
-            let (nuq, nup) = (dot3(n, uq), dot3(n, up));
-            let (da, dc) = (b.xa - b.ya, b.xc - b.yc);
-            let mut yp = [0.0; 6];
-            let mut yq = [0.0; 6];
-            for c in 0..3 {
-                yp[c] = b.ya * uq[c] + da * nuq * n[c];
-                yq[c] = b.ya * up[c] + da * nup * n[c];
-            }
-            if D == 6 {
-                let (wq, wp) = (&x[q + 3..q + 6], &x[p + 3..p + 6]);
-                let (nwq, nwp) = (dot3(n, wq), dot3(n, wp));
-                let (wq_n, wp_n, uq_n, up_n) = (cross_n(wq, n), cross_n(wp, n), cross_n(uq, n), cross_n(up, n));
-                for c in 0..3 {
-                    yp[c] += b.tr * wq_n[c];
-                    yp[3 + c] = b.rt * uq_n[c] + b.yc * wq[c] + dc * nwq * n[c];
-                    yq[c] -= b.rt * wp_n[c];
-                    yq[3 + c] = -b.tr * up_n[c] + b.yc * wp[c] + dc * nwp * n[c];
-                }
-            }
+            let yp = coupling_to_p::<D>(b, &x[q..q + D]);
+            let yq = coupling_to_q::<D>(b, &x[p..p + D]);
             for r in 0..D {
                 y[p + r] += yp[r];
                 y[q + r] += yq[r];
             }
         }
+    }
+
+    /// [`BlockOperator::apply`] in parallel over particles: each particle's rows are its
+    /// diagonal block's product plus its pairs' terms gathered in pair order, the order in
+    /// which the serial product adds them, so the result is the same to the bit.
+    fn apply_gathered<const D: usize, const DD: usize>(&self, x: &[f64], y: &mut [f64]) {
+        let inc = &self.incidence;
+        crate::par::chunks_mut(y, crate::par::ITEMS_PER_TASK * D, |chunk, ys| {
+            let first = chunk * crate::par::ITEMS_PER_TASK;
+            for (l, yi) in ys.chunks_exact_mut(D).enumerate() {
+                let i = first + l;
+                diag_product::<D, DD>(&self.diag[i * DD..(i + 1) * DD], &x[i * D..(i + 1) * D], yi);
+                for &e in &inc.entries[inc.ptr[i] as usize..inc.ptr[i + 1] as usize] {
+                    let k = (e >> 1) as usize;
+                    let (b, (p, q, _)) = (&self.off[k], self.pairs[k]);
+                    let t = if e & 1 == 0 {
+                        let q = q as usize * D;
+                        coupling_to_p::<D>(b, &x[q..q + D])
+                    } else {
+                        let p = p as usize * D;
+                        coupling_to_q::<D>(b, &x[p..p + D])
+                    };
+                    for r in 0..D {
+                        yi[r] += t[r];
+                    }
+                }
+            }
+        });
+    }
+
+    /// Index the interacting pairs by particle for the parallel product (after an
+    /// assembly; a no-op in a pool of one thread, whose product does not use it).
+    pub fn index_pairs(&mut self) {
+        if crate::par::serial() {
+            return;
+        }
+        let n = self.dim() / self.d;
+        let inc = &mut self.incidence;
+        inc.ptr.clear();
+        inc.ptr.resize(n + 1, 0);
+        for &(p, q, _) in &self.pairs {
+            inc.ptr[p as usize + 1] += 1;
+            inc.ptr[q as usize + 1] += 1;
+        }
+        for i in 0..n {
+            inc.ptr[i + 1] += inc.ptr[i];
+        }
+        inc.entries.clear();
+        inc.entries.resize(2 * self.pairs.len(), 0);
+        let mut next: Vec<u32> = inc.ptr[..n].to_vec();
+        // in pair order: each particle's entries come out sorted by pair
+        for (k, &(p, q, _)) in self.pairs.iter().enumerate() {
+            let k = k as u32;
+            inc.entries[next[p as usize] as usize] = k << 1;
+            next[p as usize] += 1;
+            inc.entries[next[q as usize] as usize] = (k << 1) | 1;
+            next[q as usize] += 1;
+        }
+        inc.current = true;
     }
 
     /// Write `R` into `values`, the upper triangle over `pattern` (zero where a listed

@@ -63,6 +63,18 @@ impl PairState {
     }
 }
 
+/// Pairs per task of the parallel pair evaluation.
+const PAIRS_PER_TASK: usize = 1024;
+
+/// The configuration a pair list is evaluated at.
+struct Configuration<'a> {
+    model: &'a BalanceModel,
+    simbox: &'a SimBox,
+    positions: &'a [Vec3],
+    radius: &'a [f64],
+    species: &'a [u32],
+}
+
 /// Cached near-field coefficients per species pair.
 struct CoefficientCache {
     n_species: usize,
@@ -172,23 +184,55 @@ impl PairList {
     }
 
     /// Evaluate every pair at `positions`: the acting pairs' states (lubrication, contact,
-    /// repulsion) and the smallest gap.
+    /// repulsion) and the smallest gap. In parallel over tasks of [`PAIRS_PER_TASK`] pairs,
+    /// whose states are concatenated in pair order ([`crate::par`]).
     pub(super) fn evaluate(&mut self, model: &BalanceModel, simbox: &SimBox, positions: &[Vec3], radius: &[f64], species: &[u32]) {
-        let m = model;
+        let at = Configuration { model, simbox, positions, radius, species };
+        let mut states = std::mem::take(&mut self.states);
+        states.clear();
+        if crate::par::serial() || self.pairs.len() <= PAIRS_PER_TASK {
+            self.min_gap = self.evaluate_slice(&at, 0, &self.pairs, &mut states);
+        } else {
+            let firsts: Vec<usize> = (0..self.pairs.len()).step_by(PAIRS_PER_TASK).collect();
+            let tasks: Vec<(Vec<PairState>, f64)> = crate::par::map(&firsts, |&first| {
+                let chunk = &self.pairs[first..(first + PAIRS_PER_TASK).min(self.pairs.len())];
+                let mut out = Vec::with_capacity(chunk.len());
+                let min = self.evaluate_slice(&at, first, chunk, &mut out);
+                (out, min)
+            });
+            states.reserve(tasks.iter().map(|(v, _)| v.len()).sum());
+            let mut min_gap = f64::INFINITY;
+            for (v, m) in tasks {
+                states.extend(v);
+                min_gap = min_gap.min(m);
+            }
+            self.min_gap = min_gap;
+        }
+        self.states = states;
+        // the next evaluation will act on about as many pairs (no growth by doubling)
+        if self.states.capacity() > self.states.len() + self.states.len() / 4 {
+            self.states.shrink_to(self.states.len() + self.states.len() / 8);
+        }
+    }
+
+    /// Evaluate `pairs`, the pairs of the list from index `first` on, appending the acting
+    /// ones' states to `out`; returns their smallest gap (infinite without pairs).
+    fn evaluate_slice(&self, at: &Configuration<'_>, first: usize, pairs: &[(u32, u32)], out: &mut Vec<PairState>) -> f64 {
+        let (m, positions, radius, species) = (at.model, at.positions, at.radius, at.species);
         let level = Some(m.lubrication.level).filter(|&l| l != Lubrication::None);
         // the lfdem model: lubrication only at positive gaps out of contact, a dashpot in contact
         let dashpot = m.contact.lfdem;
         let tracks = m.contact.tracks_history();
-        self.states.clear();
-        self.min_gap = f64::INFINITY;
-        for (k, &(p, q)) in self.pairs.iter().enumerate() {
+        let mut min_gap = f64::INFINITY;
+        for (k, &(p, q)) in pairs.iter().enumerate() {
+            let k = first + k;
             let (pu, qu) = (p as usize, q as usize);
-            let r_vec = simbox.separation(&positions[pu], &positions[qu]);
+            let r_vec = at.simbox.separation(&positions[pu], &positions[qu]);
             let (a_p, a_q) = (radius[pu], radius[qu]);
             let geometry = m.contact.geometry(&r_vec, a_p, a_q);
             let (r, n, overlap) = (geometry.r, geometry.n, geometry.overlap);
             let xi = 2.0 * r / (a_p + a_q) - 2.0;
-            self.min_gap = self.min_gap.min(xi);
+            min_gap = min_gap.min(xi);
             let history = if tracks { self.history[k].as_ref() } else { None };
             let mut contact = m.contact.in_contact(&geometry, history.is_some()).then(|| Box::new(m.contact.evaluate(&geometry, history)));
             let lub_level = level.filter(|_| xi < m.lubrication.xi_max && !(dashpot.is_some() && (contact.is_some() || xi <= 0.0)));
@@ -201,20 +245,17 @@ impl PairList {
             if lub_level.is_none() && contact.is_none() && repulsion == 0.0 && overlap <= 0.0 {
                 continue;
             }
-            self.states.push(PairState { p, q, k: k as u32, r_vec, r, xi, overlap, lub: None, contact, repulsion });
+            out.push(PairState { p, q, k: k as u32, r_vec, r, xi, overlap, lub: None, contact, repulsion });
             if let Some(level) = lub_level {
                 // built in place: the resistance is most of the state's 430 bytes
                 let xe = m.lubrication.effective_gap(xi);
                 let cp = self.coefficients.get(species[pu], species[qu], a_p, a_q);
                 let cq = self.coefficients.get(species[qu], species[pu], a_q, a_p);
-                let st = self.states.last_mut().expect("just pushed");
+                let st = out.last_mut().expect("just pushed");
                 st.lub = Some(PairResistance::new(a_p, a_q, n, cp.evaluate(xe, level), cq.evaluate(xe, level)));
             }
         }
-        // the next evaluation will act on about as many pairs (no growth by doubling)
-        if self.states.capacity() > self.states.len() + self.states.len() / 4 {
-            self.states.shrink_to(self.states.len() + self.states.len() / 8);
-        }
+        min_gap
     }
 
     /// The contact histories at the end of a step from `(box0, x0)` to `(box1, x1)` taken

@@ -14,12 +14,14 @@
 //!
 //! The split is METIS's k-way partition of the particle graph (fewest cut pairs); it is
 //! remade with the neighbour list, and the factors are reused across solves like the
-//! direct factor (see [`super::ForceBalance`]).
+//! direct factor (see [`super::ForceBalance`]). The subdomains are analysed, factorised and
+//! solved in parallel ([`crate::par`]); the overlapping solutions are summed in subdomain order.
 
 use super::operator::{write_blocks, BlockOperator};
 use super::ordering::{self, FillOrdering};
 use super::pattern::BlockPattern;
 use super::solver::{CholeskySolver, Precision, SolveError};
+use rayon::prelude::*;
 
 /// Marks a pair cut by the split.
 const CUT: u32 = u32::MAX;
@@ -131,7 +133,9 @@ impl SubdomainPreconditioner {
         // local index of each particle in the part being built (u32::MAX: not in it)
         let mut local = vec![CUT; n];
         let mut covered = vec![false; self.pairs.len()];
-        self.parts.clear();
+        // the subdomains' particles and pairs (serial: they share `local`), then their
+        // orderings and symbolic analyses (independent, in parallel)
+        let mut built = Vec::with_capacity(parts);
         for mut particles in members {
             for _ in 0..self.overlap {
                 for &i in &particles {
@@ -176,10 +180,21 @@ impl SubdomainPreconditioner {
             for &i in &particles {
                 local[i as usize] = CUT;
             }
-            let pattern = BlockPattern::new(particles.len(), d, &local_pairs);
-            let solver = CholeskySolver::analyse(&pattern, self.fill_ordering)?;
-            self.parts.push(Subdomain { rhs: vec![0.0; pattern.dim()], particles, pairs, pattern, solver });
+            built.push((particles, pairs, local_pairs));
         }
+        let fill_ordering = self.fill_ordering;
+        let analysed = crate::par::map_mut(&mut built, |(particles, pairs, local_pairs)| {
+            let pattern = BlockPattern::new(particles.len(), d, local_pairs);
+            let solver = CholeskySolver::analyse(&pattern, fill_ordering)?;
+            Ok(Subdomain {
+                rhs: vec![0.0; pattern.dim()],
+                particles: std::mem::take(particles),
+                pairs: std::mem::take(pairs),
+                pattern,
+                solver,
+            })
+        });
+        self.parts = analysed.into_iter().collect::<Result<Vec<_>, SolveError>>()?;
         self.cut = op.pair_blocks().filter(|&(_, _, k, _)| !covered[k]).count();
         Ok(())
     }
@@ -195,8 +210,9 @@ impl SubdomainPreconditioner {
         for (i, k) in op.pair_indices().enumerate() {
             coupling_of[k] = i as u32;
         }
-        let values = &mut self.values;
-        for part in &mut self.parts {
+        let coupling_of = &coupling_of;
+        // one subdomain's block of `op` into `values` (scratch), then its factorisation
+        let factorize_part = |part: &mut Subdomain, values: &mut Vec<f64>| {
             values.clear();
             values.resize(part.pattern.nnz(), 0.0);
             let diag = part.particles.iter().enumerate().map(|(l, &i)| (l, op.diag_block(i as usize)));
@@ -206,22 +222,41 @@ impl SubdomainPreconditioner {
                 (i != NO_COUPLING).then(|| (lq as usize, kk as usize, op.coupling_block(i as usize)))
             });
             write_blocks(pattern, values, diag, pairs);
-            part.solver.factorize_in(&part.pattern, values, precision)?;
+            part.solver.factorize_in(&part.pattern, values, precision)
+        };
+        if crate::par::serial() {
+            for part in &mut self.parts {
+                factorize_part(part, &mut self.values)?;
+            }
+            return Ok(());
         }
-        Ok(())
+        // independent subdomains in parallel; the first failure in subdomain order is reported
+        let done: Vec<Result<(), SolveError>> =
+            self.parts.par_iter_mut().with_max_len(1).map_init(Vec::new, |values, part| factorize_part(part, values)).collect();
+        done.into_iter().collect()
     }
 
     /// `r <- M^-1 r`, `M^-1` the sum over subdomains of the inverses of their blocks
     /// (additive Schwarz; without overlap, block Jacobi).
     pub fn apply_inverse(&mut self, r: &mut [f64]) {
         let d = self.d;
-        self.sum.iter_mut().for_each(|v| *v = 0.0);
-        for part in &mut self.parts {
+        // the subdomain solves are independent (each reads `r`, writes its own right-hand side)
+        let r_in: &[f64] = r;
+        let solve = |part: &mut Subdomain| {
             for (l, &i) in part.particles.iter().enumerate() {
                 let i = i as usize;
-                part.rhs[l * d..(l + 1) * d].copy_from_slice(&r[i * d..(i + 1) * d]);
+                part.rhs[l * d..(l + 1) * d].copy_from_slice(&r_in[i * d..(i + 1) * d]);
             }
             part.solver.apply_inverse(&mut part.rhs);
+        };
+        if crate::par::serial() {
+            self.parts.iter_mut().for_each(solve);
+        } else {
+            self.parts.par_iter_mut().with_max_len(1).for_each(solve);
+        }
+        // summed in subdomain order (overlapping subdomains share particles)
+        self.sum.iter_mut().for_each(|v| *v = 0.0);
+        for part in &self.parts {
             for (l, &i) in part.particles.iter().enumerate() {
                 let i = i as usize;
                 for c in 0..d {
