@@ -154,6 +154,7 @@ demo: $(DEMO)/flow_curve.png
 bench: build-release
 	bash scripts/bench.sh $(RELEASE)
 	bash scripts/bench_scaling.sh $(RELEASE)
+	bash scripts/bench_threads.sh $(RELEASE)
 
 bench-steady: build-release
 	bash scripts/bench_steady.sh $(RELEASE)
