@@ -14,8 +14,10 @@ endif
 # $(call shear_run,RUN_DIR,SCENE,PACKING,EXTRA_ARGS) defines the rule for RUN_DIR/final.h5:
 # it reruns when the scene, the packing or the oobleck-shear binary's content changes, resumes a run
 # that was killed (RUN_DIR/checkpoint.toml without final.h5), and prefixes the command with
-# $(LAUNCH) (e.g. LAUNCH="srun -N1 -n1 -c1" on SLURM). oobleck-shear is single-threaded,
-# so `make -j N` runs N simulations without oversubscribing N cores.
+# $(LAUNCH) (e.g. LAUNCH="srun -N1 -n1 -c1" on SLURM). Each simulation runs on
+# SHEAR_THREADS worker threads (`--threads`, default 1), so `make -j N` runs N simulations
+# without oversubscribing N cores; the results are the same bit for bit whatever the count.
+SHEAR_THREADS ?= 1
 define shear_run
 $(call shear_run_with,$(STUDY_BIN),$(1),$(2),$(3),$(4))
 endef
@@ -25,10 +27,10 @@ define shear_run_with
 $(2)/final.h5: $(3) $(4) $(1)/oobleck-shear.sha256
 	@mkdir -p $(2)
 	@if [ -f $(2)/checkpoint.toml ] && [ ! -f $(2)/final.h5 ] && grep -q . $(2)/checkpoint.toml; then \
-	  echo "resuming $(2)"; $(LAUNCH) $(1)/oobleck-shear --resume $(2) --quiet; \
+	  echo "resuming $(2)"; $(LAUNCH) $(1)/oobleck-shear --resume $(2) --threads $(SHEAR_THREADS) --quiet; \
 	else \
 	  rm -rf $(2) && mkdir -p $(2) && echo "shear $(2)" && \
-	  $(LAUNCH) $(1)/oobleck-shear --scene $(3) --packing $(4) --out $(2) $(5) --quiet; \
+	  $(LAUNCH) $(1)/oobleck-shear --scene $(3) --packing $(4) --out $(2) --threads $(SHEAR_THREADS) $(5) --quiet; \
 	fi
 endef
 

@@ -6,6 +6,6 @@ check-scenes: $(RELEASE)/oobleck-pack.sha256 $(RELEASE)/oobleck-shear.sha256 $(R
 	@mkdir -p $(SCENES_OUT)
 	@for phi in 0.50 0.55; do \
 	  $(RELEASE)/oobleck-pack --n 500 --phi $$phi --seed 1 -o $(SCENES_OUT)/pack-$$phi.h5 && \
-	  $(LAUNCH) $(RELEASE)/oobleck-shear --scene data/scenes/frictionless-phi$$phi.toml --packing $(SCENES_OUT)/pack-$$phi.h5 --out $(SCENES_OUT)/phi$$phi || exit 1; \
+	  $(LAUNCH) $(RELEASE)/oobleck-shear --scene data/scenes/frictionless-phi$$phi.toml --packing $(SCENES_OUT)/pack-$$phi.h5 --out $(SCENES_OUT)/phi$$phi --threads $(SHEAR_THREADS) || exit 1; \
 	done
 	@for phi in 0.50 0.55; do $(RELEASE)/oobleck-viscosity $(SCENES_OUT)/phi$$phi; done

@@ -7,10 +7,14 @@
 //! friction, repulsion and external forces (`b_force`), and with
 //! [`BalanceModel::split_by_source`] their parts by source ([`super::rhs`]). `R` is kept as
 //! dense blocks ([`BlockOperator`]).
+//!
+//! With several threads the assembly runs in parallel with the serial one's bits
+//! ([`crate::par`]): each particle's block and rows are built by one task from its pairs
+//! in pair order, and the couplings in parallel over the pairs.
 
 use super::model::{shear_rate_of_strain, shear_vorticity, BalanceModel};
 use super::operator::{
-    BlockOperator,
+    BlockOperator, PairBlocksMut, PairCoupling,
     PairBlock::{Pp, Pq, Qq},
 };
 use super::pairs::PairState;
@@ -27,12 +31,23 @@ pub(super) struct Assembly {
     operator: BlockOperator,
     sides: RightHandSides,
     e_inf: Matrix3<f64>,
+    /// The parallel assembly's pairs of each particle, in compressed rows: particle `i`'s
+    /// entries are `incidence[incidence_ptr[i]..incidence_ptr[i + 1]]`, `2 s` where it is
+    /// the p of state `s`, `2 s + 1` where its q.
+    incidence_ptr: Vec<u32>,
+    incidence: Vec<u32>,
 }
 
 impl Assembly {
     /// An empty system of `n` particles with `d` unknowns each.
     pub(super) fn new(n: usize, d: usize) -> Self {
-        Assembly { operator: BlockOperator::new(n, d), sides: RightHandSides::new(n * d), e_inf: shear_rate_of_strain() }
+        Assembly {
+            operator: BlockOperator::new(n, d),
+            sides: RightHandSides::new(n * d),
+            e_inf: shear_rate_of_strain(),
+            incidence_ptr: Vec::new(),
+            incidence: Vec::new(),
+        }
     }
 
     pub(super) fn operator(&self) -> &BlockOperator {
@@ -56,145 +71,343 @@ impl Assembly {
 
     /// Fill `R` and the right-hand sides from the evaluated pair states.
     pub(super) fn assemble(&mut self, model: &BalanceModel, states: &[PairState], radius: &[f64]) {
-        let d = model.d;
         let coupled = states.iter().filter(|st| st.couples()).count();
         self.operator.clear(coupled);
         let by_source = if model.split_by_source { self.sides.rate.len() } else { 0 };
         self.sides.clear(by_source);
-        let ob = model.one_body;
-        for (j, &a) in radius.iter().enumerate() {
-            for c in 0..3 {
-                self.operator.add_diagonal(j, c, ob.fu * onebody::translational_drag(a));
-            }
-            if d == 6 {
-                for c in 3..6 {
-                    self.operator.add_diagonal(j, c, ob.tw * onebody::rotational_drag(a));
-                }
-            }
-        }
         let ext = &model.external_force;
         assert!(ext.is_empty() || ext.len() == radius.len(), "BalanceModel::external_force must be empty or hold one force per particle");
-        for (j, f) in ext.iter().enumerate() {
-            for c in 0..3 {
-                self.sides.force[j * d + c] += f[c];
-            }
-        }
-        match d {
-            3 => self.assemble_pairs::<3, 9>(model, states),
-            _ => self.assemble_pairs::<6, 36>(model, states),
+        let parallel = !crate::par::serial() && states.len() > crate::par::ITEMS_PER_TASK;
+        match (model.d, parallel) {
+            (3, false) => self.assemble_serial::<3, 9>(model, states, radius),
+            (3, true) => self.assemble_parallel::<3, 9>(model, states, radius),
+            (_, false) => self.assemble_serial::<6, 36>(model, states, radius),
+            (_, true) => self.assemble_parallel::<6, 36>(model, states, radius),
         }
         self.operator.index_pairs();
     }
 
-    /// The pairs' part of [`Assembly::assemble`], for `D` unknowns per particle
-    /// (`DD = D * D`): a compile-time block size lets the block kernels unroll.
-    fn assemble_pairs<const D: usize, const DD: usize>(&mut self, model: &BalanceModel, states: &[PairState]) {
-        let d = D;
-        let e = self.e_inf;
-        let w_inf = shear_vorticity();
-        let by_source = model.split_by_source;
+    /// [`Assembly::assemble`] pair by pair, for `D` unknowns per particle (`DD = D * D`: a
+    /// compile-time block size lets the block kernels unroll): the one-body drag and the
+    /// external forces first, then each pair's terms added to both of its particles.
+    fn assemble_serial<const D: usize, const DD: usize>(&mut self, model: &BalanceModel, states: &[PairState], radius: &[f64]) {
+        for (j, &a) in radius.iter().enumerate() {
+            one_body::<D, DD>(model, a, as_block(self.operator.diag_block_mut(j)));
+        }
+        for (j, f) in model.external_force.iter().enumerate() {
+            add_external::<D>(f, &mut self.sides.force[j * D..(j + 1) * D]);
+        }
+        let kernel = PairKernel { e: self.e_inf, w_inf: shear_vorticity() };
         for st in states {
             let (k, p, q) = (st.k as usize, st.p as usize, st.q as usize);
             // the blocks go straight into the operator; only the coupling pairs have them
             let mut blocks = st.couples().then(|| self.operator.pair_mut::<D, DD>(k, p, q, &st.n()));
-            // per unit shear rate, and static
-            let mut rp = [0.0f64; 6];
-            let mut rq = [0.0f64; 6];
-            let mut fp = [0.0f64; 6];
-            let mut fq = [0.0f64; 6];
-            if let Some(lub) = &st.lub {
-                let blk = blocks.as_mut().expect("a lubricated pair couples");
-                add_resistance_blocks(blk, &lub.couplings(), d);
-                let sf = lub.strain_forces(&e);
-                add3v(&mut rp, 0, &sf.f_p);
-                add3v(&mut rq, 0, &sf.f_q);
-                if d == 6 {
-                    add3v(&mut rp, 3, &sf.t_p);
-                    add3v(&mut rq, 3, &sf.t_q);
+            let terms = kernel.terms::<D, DD>(st, blocks.as_mut());
+            terms.add_to(&mut self.sides, p, q, D);
+        }
+    }
+
+    /// [`Assembly::assemble`] in parallel with the serial one's bits: each particle's
+    /// diagonal block and right-hand side rows are built by one task, which runs the pair
+    /// kernel of each of the particle's pairs in pair order for that particle's side only
+    /// (the order in which the serial assembly adds them); the couplings, one per pair,
+    /// are computed in parallel over the pairs.
+    fn assemble_parallel<const D: usize, const DD: usize>(&mut self, model: &BalanceModel, states: &[PairState], radius: &[f64]) {
+        use rayon::prelude::*;
+        let n = radius.len();
+        let kernel = PairKernel { e: self.e_inf, w_inf: shear_vorticity() };
+        // each particle's pairs, in pair order: 2 s for the p of state s, 2 s + 1 for its q
+        let (ptr, entries) = (&mut self.incidence_ptr, &mut self.incidence);
+        ptr.clear();
+        ptr.resize(n + 1, 0);
+        for st in states {
+            ptr[st.p as usize + 1] += 1;
+            ptr[st.q as usize + 1] += 1;
+        }
+        for i in 0..n {
+            ptr[i + 1] += ptr[i];
+        }
+        entries.clear();
+        entries.resize(2 * states.len(), 0);
+        let mut next: Vec<u32> = ptr[..n].to_vec();
+        for (s, st) in states.iter().enumerate() {
+            let s = s as u32;
+            entries[next[st.p as usize] as usize] = s << 1;
+            next[st.p as usize] += 1;
+            entries[next[st.q as usize] as usize] = (s << 1) | 1;
+            next[st.q as usize] += 1;
+        }
+        let (ptr, entries) = (&self.incidence_ptr, &self.incidence);
+        // the rows of tasks of ITEMS_PER_TASK particles
+        let per = crate::par::ITEMS_PER_TASK;
+        let chunks = n.div_ceil(per);
+        let sides = &mut self.sides;
+        let rows = split_rows(&mut sides.rate, per * D, chunks)
+            .into_iter()
+            .zip(split_rows(&mut sides.force, per * D, chunks))
+            .zip(split_rows(&mut sides.contact, per * D, chunks))
+            .zip(split_rows(&mut sides.dashpot, per * D, chunks))
+            .zip(split_rows(&mut sides.repulsion, per * D, chunks));
+        let (diag, off, pairs) = self.operator.parts_mut();
+        let tasks: Vec<_> = split_rows(diag, per * DD, chunks).into_iter().zip(rows).enumerate().collect();
+        tasks.into_par_iter().with_max_len(1).for_each(|(c, (diag, ((((rate, force), contact), dashpot), repulsion)))| {
+            let first = c * per;
+            for (l, blk) in diag.chunks_exact_mut(DD).enumerate() {
+                let i = first + l;
+                let blk = as_block::<DD>(blk);
+                one_body::<D, DD>(model, radius[i], blk);
+                let mut own = SideRows {
+                    rate: particle_rows(rate, l, D),
+                    force: particle_rows(force, l, D),
+                    contact: particle_rows(contact, l, D),
+                    dashpot: particle_rows(dashpot, l, D),
+                    repulsion: particle_rows(repulsion, l, D),
+                };
+                if let Some(f) = model.external_force.get(i) {
+                    add_external::<D>(f, own.force);
+                }
+                for &e in &entries[ptr[i] as usize..ptr[i + 1] as usize] {
+                    let st = &states[(e >> 1) as usize];
+                    let is_p = e & 1 == 0;
+                    // the coupling is computed by the pass below; this one is dropped
+                    let mut scratch = PairCoupling::default();
+                    let mut blocks = st.couples().then(|| {
+                        let (pp, qq) = if is_p { (Some(&mut *blk), None) } else { (None, Some(&mut *blk)) };
+                        PairBlocksMut::new(pp, qq, &mut scratch, &st.n())
+                    });
+                    let terms = kernel.terms::<D, DD>(st, blocks.as_mut());
+                    terms.add_side(&mut own, is_p);
                 }
             }
-            if let Some(c) = &st.contact {
-                let g = &c.geometry;
-                let n = g.n;
-                if let Some(dp) = &c.dashpot {
-                    let blk = blocks.as_mut().expect("a contact with a dashpot couples");
-                    add_resistance_blocks(blk, &dp.couplings(), d);
-                    // the affine motion of the pair, per unit rate: U_inf(p) - U_inf(q) = -(E r + Omega_inf x r)
-                    let u_rel = -(e * st.r_vec + w_inf.cross(&st.r_vec));
-                    let load = crate::contact::lfdem::affine_load(dp, &u_rel, &w_inf);
-                    let mut lp = [0.0f64; 6];
-                    let mut lq = [0.0f64; 6];
-                    add3v(&mut lp, 0, &load.f_p);
-                    add3v(&mut lq, 0, &(-load.f_p));
-                    if d == 6 {
-                        add3v(&mut lp, 3, &load.t_p);
-                        add3v(&mut lq, 3, &load.t_q);
-                    }
-                    for r in 0..d {
-                        rp[r] += lp[r];
-                        rq[r] += lq[r];
-                        if by_source {
-                            self.sides.dashpot[p * d + r] += lp[r];
-                            self.sides.dashpot[q * d + r] += lq[r];
-                        }
-                    }
+        });
+        // the couplings of the coupling pairs, in pair order
+        let coupling: Vec<&PairState> = states.iter().filter(|st| st.couples()).collect();
+        *off = coupling
+            .par_iter()
+            .with_min_len(per)
+            .map(|st| {
+                let mut c = PairCoupling::default();
+                let mut blocks = PairBlocksMut::<D, DD>::new(None, None, &mut c, &st.n());
+                kernel.terms::<D, DD>(st, Some(&mut blocks));
+                c
+            })
+            .collect();
+        *pairs = coupling.iter().map(|st| (st.p, st.q, st.k)).collect();
+    }
+}
+
+/// The one-body drag on the diagonal of a particle's block (zero before).
+#[inline]
+fn one_body<const D: usize, const DD: usize>(model: &BalanceModel, a: f64, blk: &mut [f64; DD]) {
+    let ob = model.one_body;
+    for c in 0..3 {
+        blk[c * D + c] += ob.fu * onebody::translational_drag(a);
+    }
+    if D == 6 {
+        for c in 3..6 {
+            blk[c * D + c] += ob.tw * onebody::rotational_drag(a);
+        }
+    }
+}
+
+/// An external force into a particle's rows of the static side.
+#[inline]
+fn add_external<const D: usize>(f: &Vec3, force: &mut [f64]) {
+    for c in 0..3 {
+        force[c] += f[c];
+    }
+}
+
+/// A slice of exactly `DD` values as a block.
+fn as_block<const DD: usize>(s: &mut [f64]) -> &mut [f64; DD] {
+    s.try_into().expect("a d x d block")
+}
+
+/// `v` in `chunks` consecutive pieces of `len` entries (the last may be shorter), or
+/// `chunks` empty pieces when `v` is empty (a part by source that is not kept).
+fn split_rows(v: &mut [f64], len: usize, chunks: usize) -> Vec<&mut [f64]> {
+    if v.is_empty() {
+        (0..chunks).map(|_| <&mut [f64]>::default()).collect()
+    } else {
+        v.chunks_mut(len).collect()
+    }
+}
+
+/// The `d` rows of particle `i` in `v`, or nothing when `v` is empty.
+fn particle_rows(v: &mut [f64], i: usize, d: usize) -> &mut [f64] {
+    if v.is_empty() {
+        v
+    } else {
+        &mut v[i * d..(i + 1) * d]
+    }
+}
+
+/// The rows of one particle in the right-hand sides (the parts by source empty when not kept).
+struct SideRows<'a> {
+    rate: &'a mut [f64],
+    force: &'a mut [f64],
+    contact: &'a mut [f64],
+    dashpot: &'a mut [f64],
+    repulsion: &'a mut [f64],
+}
+
+/// One pair's terms of the right-hand sides, for its particles p and q (`d` entries each,
+/// leading entries of 6), and its parts by source.
+struct PairTerms {
+    rp: [f64; 6],
+    rq: [f64; 6],
+    fp: [f64; 6],
+    fq: [f64; 6],
+    /// The dashpots' affine load (by source), when the pair has an `lfdem` dashpot.
+    dashpot: Option<([f64; 6], [f64; 6])>,
+    /// The springs and friction (by source), when in contact.
+    contact: Option<([f64; 6], [f64; 6])>,
+    /// The repulsive force on q (by source), when repelled.
+    repulsion: Option<Vec3>,
+}
+
+impl PairTerms {
+    /// Add the terms of particle p (`is_p`) or q to its rows.
+    #[inline]
+    fn add_side(&self, rows: &mut SideRows<'_>, is_p: bool) {
+        let d = rows.rate.len();
+        let pick = |(p, q): &([f64; 6], [f64; 6])| if is_p { *p } else { *q };
+        if !rows.dashpot.is_empty() {
+            if let Some(l) = self.dashpot.as_ref().map(pick) {
+                for r in 0..d {
+                    rows.dashpot[r] += l[r];
                 }
-                if c.gamma_t > 0.0 {
-                    // F_q = -gamma_t v_s with v_s = J (U_p, Omega_p, U_q, Omega_q) + T E r,
-                    // J = [-T, l_p [n]x, T, l_q [n]x]: R gains gamma_t J^T J (module docs of contact::kinematics)
-                    let blk = blocks.as_mut().expect("a contact with a tangential dashpot couples");
-                    // T = gamma_t (I - n n); gamma_t l [n]x is add_cross with y = -gamma_t l
-                    let gt = c.gamma_t;
-                    let (lp, lq) = (g.lever_p, g.lever_q);
-                    blk.add_xy(Pp, 0, 0, 0.0, gt, &n);
-                    blk.add_cross(Pp, 0, 3, gt * lp, &n, false);
-                    blk.add_cross(Pp, 3, 0, -gt * lp, &n, false);
-                    blk.add_xy(Pp, 3, 3, 0.0, gt * lp * lp, &n);
-                    blk.add_xy(Qq, 0, 0, 0.0, gt, &n);
-                    blk.add_cross(Qq, 0, 3, -gt * lq, &n, false);
-                    blk.add_cross(Qq, 3, 0, gt * lq, &n, false);
-                    blk.add_xy(Qq, 3, 3, 0.0, gt * lq * lq, &n);
-                    blk.add_xy(Pq, 0, 0, 0.0, -gt, &n);
-                    blk.add_cross(Pq, 0, 3, gt * lq, &n, false);
-                    blk.add_cross(Pq, 3, 0, gt * lp, &n, false);
-                    blk.add_xy(Pq, 3, 3, 0.0, gt * lp * lq, &n);
-                    let v_aff = kinematics::tangential(&n, &(e * (n * g.r)));
-                    let f = v_aff * gt; // on p; -f on q
-                    add3v(&mut rp, 0, &f);
-                    add3v(&mut rq, 0, &(-f));
-                    add3v(&mut rp, 3, &(n.cross(&f) * lp));
-                    add3v(&mut rq, 3, &(n.cross(&f) * lq));
-                }
-                let f_q = c.static_force_on_q();
-                add3v(&mut fp, 0, &(-f_q));
-                add3v(&mut fq, 0, &f_q);
-                if d == 6 {
-                    add3v(&mut fp, 3, &c.torque_on_p());
-                    add3v(&mut fq, 3, &c.torque_on_q());
-                }
-                if by_source {
-                    for r in 0..d {
-                        self.sides.contact[p * d + r] += fp[r];
-                        self.sides.contact[q * d + r] += fq[r];
-                    }
-                }
-            }
-            if st.repulsion != 0.0 {
-                let f_q = st.n() * st.repulsion;
-                add3v(&mut fp, 0, &(-f_q));
-                add3v(&mut fq, 0, &f_q);
-                if by_source {
-                    add3(&mut self.sides.repulsion, p * d, &(-f_q));
-                    add3(&mut self.sides.repulsion, q * d, &f_q);
-                }
-            }
-            for r in 0..d {
-                self.sides.rate[p * d + r] += rp[r];
-                self.sides.rate[q * d + r] += rq[r];
-                self.sides.force[p * d + r] += fp[r];
-                self.sides.force[q * d + r] += fq[r];
             }
         }
+        if !rows.contact.is_empty() {
+            if let Some(f) = self.contact.as_ref().map(pick) {
+                for r in 0..d {
+                    rows.contact[r] += f[r];
+                }
+            }
+        }
+        if !rows.repulsion.is_empty() {
+            if let Some(f_q) = self.repulsion {
+                add3(rows.repulsion, 0, &if is_p { -f_q } else { f_q });
+            }
+        }
+        let (rr, ff) = if is_p { (&self.rp, &self.fp) } else { (&self.rq, &self.fq) };
+        for r in 0..d {
+            rows.rate[r] += rr[r];
+            rows.force[r] += ff[r];
+        }
+    }
+
+    /// Add the terms of both particles to the sides (the serial assembly), `d` unknowns
+    /// per particle.
+    #[inline]
+    fn add_to(&self, sides: &mut RightHandSides, p: usize, q: usize, d: usize) {
+        for (i, is_p) in [(p, true), (q, false)] {
+            let mut rows = SideRows {
+                rate: particle_rows(&mut sides.rate, i, d),
+                force: particle_rows(&mut sides.force, i, d),
+                contact: particle_rows(&mut sides.contact, i, d),
+                dashpot: particle_rows(&mut sides.dashpot, i, d),
+                repulsion: particle_rows(&mut sides.repulsion, i, d),
+            };
+            self.add_side(&mut rows, is_p);
+        }
+    }
+}
+
+/// The terms of one pair: its resistance blocks (added into the blocks given) and its
+/// right-hand side terms.
+struct PairKernel {
+    /// The rate of strain and the vorticity per unit shear rate.
+    e: Matrix3<f64>,
+    w_inf: Vec3,
+}
+
+impl PairKernel {
+    /// The pair's lubrication and dashpot resistances into `blocks` (present when the pair
+    /// couples: [`PairState::couples`]), its right-hand side terms returned.
+    #[inline]
+    fn terms<const D: usize, const DD: usize>(&self, st: &PairState, mut blocks: Option<&mut PairBlocksMut<'_, D, DD>>) -> PairTerms {
+        let d = D;
+        let (e, w_inf) = (self.e, self.w_inf);
+        // per unit shear rate, and static
+        let mut t = PairTerms { rp: [0.0; 6], rq: [0.0; 6], fp: [0.0; 6], fq: [0.0; 6], dashpot: None, contact: None, repulsion: None };
+        if let Some(lub) = &st.lub {
+            let blk = blocks.as_mut().expect("a lubricated pair couples");
+            add_resistance_blocks(blk, &lub.couplings(), d);
+            let sf = lub.strain_forces(&e);
+            add3v(&mut t.rp, 0, &sf.f_p);
+            add3v(&mut t.rq, 0, &sf.f_q);
+            if d == 6 {
+                add3v(&mut t.rp, 3, &sf.t_p);
+                add3v(&mut t.rq, 3, &sf.t_q);
+            }
+        }
+        if let Some(c) = &st.contact {
+            let g = &c.geometry;
+            let n = g.n;
+            if let Some(dp) = &c.dashpot {
+                let blk = blocks.as_mut().expect("a contact with a dashpot couples");
+                add_resistance_blocks(blk, &dp.couplings(), d);
+                // the affine motion of the pair, per unit rate: U_inf(p) - U_inf(q) = -(E r + Omega_inf x r)
+                let u_rel = -(e * st.r_vec + w_inf.cross(&st.r_vec));
+                let load = crate::contact::lfdem::affine_load(dp, &u_rel, &w_inf);
+                let mut lp = [0.0f64; 6];
+                let mut lq = [0.0f64; 6];
+                add3v(&mut lp, 0, &load.f_p);
+                add3v(&mut lq, 0, &(-load.f_p));
+                if d == 6 {
+                    add3v(&mut lp, 3, &load.t_p);
+                    add3v(&mut lq, 3, &load.t_q);
+                }
+                for r in 0..d {
+                    t.rp[r] += lp[r];
+                    t.rq[r] += lq[r];
+                }
+                t.dashpot = Some((lp, lq));
+            }
+            if c.gamma_t > 0.0 {
+                // F_q = -gamma_t v_s with v_s = J (U_p, Omega_p, U_q, Omega_q) + T E r,
+                // J = [-T, l_p [n]x, T, l_q [n]x]: R gains gamma_t J^T J (module docs of contact::kinematics)
+                let blk = blocks.as_mut().expect("a contact with a tangential dashpot couples");
+                // T = gamma_t (I - n n); gamma_t l [n]x is add_cross with y = -gamma_t l
+                let gt = c.gamma_t;
+                let (lp, lq) = (g.lever_p, g.lever_q);
+                blk.add_xy(Pp, 0, 0, 0.0, gt, &n);
+                blk.add_cross(Pp, 0, 3, gt * lp, &n, false);
+                blk.add_cross(Pp, 3, 0, -gt * lp, &n, false);
+                blk.add_xy(Pp, 3, 3, 0.0, gt * lp * lp, &n);
+                blk.add_xy(Qq, 0, 0, 0.0, gt, &n);
+                blk.add_cross(Qq, 0, 3, -gt * lq, &n, false);
+                blk.add_cross(Qq, 3, 0, gt * lq, &n, false);
+                blk.add_xy(Qq, 3, 3, 0.0, gt * lq * lq, &n);
+                blk.add_xy(Pq, 0, 0, 0.0, -gt, &n);
+                blk.add_cross(Pq, 0, 3, gt * lq, &n, false);
+                blk.add_cross(Pq, 3, 0, gt * lp, &n, false);
+                blk.add_xy(Pq, 3, 3, 0.0, gt * lp * lq, &n);
+                let v_aff = kinematics::tangential(&n, &(e * (n * g.r)));
+                let f = v_aff * gt; // on p; -f on q
+                add3v(&mut t.rp, 0, &f);
+                add3v(&mut t.rq, 0, &(-f));
+                add3v(&mut t.rp, 3, &(n.cross(&f) * lp));
+                add3v(&mut t.rq, 3, &(n.cross(&f) * lq));
+            }
+            let f_q = c.static_force_on_q();
+            add3v(&mut t.fp, 0, &(-f_q));
+            add3v(&mut t.fq, 0, &f_q);
+            if d == 6 {
+                add3v(&mut t.fp, 3, &c.torque_on_p());
+                add3v(&mut t.fq, 3, &c.torque_on_q());
+            }
+            t.contact = Some((t.fp, t.fq));
+        }
+        if st.repulsion != 0.0 {
+            let f_q = st.n() * st.repulsion;
+            add3v(&mut t.fp, 0, &(-f_q));
+            add3v(&mut t.fq, 0, &f_q);
+            t.repulsion = Some(f_q);
+        }
+        t
     }
 }
 

@@ -244,10 +244,23 @@ impl BlockOperator {
         self.pairs.push((p as u32, q as u32, k as u32));
         let (head, tail) = self.diag.split_at_mut(q * DD);
         PairBlocksMut {
-            pp: as_block(&mut head[p * DD..(p + 1) * DD]),
-            qq: as_block(&mut tail[..DD]),
+            pp: Some(as_block(&mut head[p * DD..(p + 1) * DD])),
+            qq: Some(as_block(&mut tail[..DD])),
             pq: self.off.last_mut().expect("just pushed"),
         }
+    }
+
+    /// The diagonal block of particle `i` (row-major `d x d`), mutable.
+    pub fn diag_block_mut(&mut self, i: usize) -> &mut [f64] {
+        let dd = self.d * self.d;
+        &mut self.diag[i * dd..(i + 1) * dd]
+    }
+
+    /// The storage an assembly fills in parallel: the diagonal blocks (row-major `d x d`
+    /// per particle), the couplings and their pairs `(p, q, k)` (aligned).
+    pub fn parts_mut(&mut self) -> (&mut [f64], &mut Vec<PairCoupling>, &mut Vec<(u32, u32, u32)>) {
+        self.incidence.current = false;
+        (&mut self.diag, &mut self.off, &mut self.pairs)
     }
 
     /// `y = R x`.
@@ -401,10 +414,12 @@ fn as_block<const DD: usize>(s: &mut [f64]) -> &mut [f64; DD] {
 }
 
 /// The three blocks of one pair being assembled ([`BlockOperator::pair_mut`]): the
-/// diagonal blocks of `p` and `q` (row-major `D x D`) and their coupling `(p, q)`.
+/// diagonal blocks of `p` and `q` (row-major `D x D`) and their coupling `(p, q)`. A
+/// parallel assembly builds one particle's block at a time: the other diagonal block is
+/// then absent, and what would be added into it is skipped.
 pub struct PairBlocksMut<'a, const D: usize, const DD: usize> {
-    pp: &'a mut [f64; DD],
-    qq: &'a mut [f64; DD],
+    pp: Option<&'a mut [f64; DD]>,
+    qq: Option<&'a mut [f64; DD]>,
     pq: &'a mut PairCoupling,
 }
 
@@ -420,12 +435,19 @@ pub enum PairBlock {
 /// centres, computed from the same positions).
 const SAME_AXIS: f64 = 1e-9;
 
-impl<const D: usize, const DD: usize> PairBlocksMut<'_, D, DD> {
+impl<'a, const D: usize, const DD: usize> PairBlocksMut<'a, D, DD> {
+    /// The blocks of a pair about the line of centres `n` (unit) with the diagonal blocks
+    /// given (either may be absent) and the coupling `pq`, which is reset to zero about `n`.
+    pub fn new(pp: Option<&'a mut [f64; DD]>, qq: Option<&'a mut [f64; DD]>, pq: &'a mut PairCoupling, n: &Vec3) -> Self {
+        *pq = PairCoupling { n: [n.x, n.y, n.z], ..Default::default() };
+        PairBlocksMut { pp, qq, pq }
+    }
+
     #[inline(always)]
-    fn diag_block(&mut self, block: PairBlock) -> &mut [f64; DD] {
+    fn diag_block(&mut self, block: PairBlock) -> Option<&mut [f64; DD]> {
         match block {
-            PairBlock::Pp => self.pp,
-            PairBlock::Qq => self.qq,
+            PairBlock::Pp => self.pp.as_deref_mut(),
+            PairBlock::Qq => self.qq.as_deref_mut(),
             PairBlock::Pq => unreachable!("the coupling block is kept in tensor form"),
         }
     }
@@ -461,7 +483,9 @@ impl<const D: usize, const DD: usize> PairBlocksMut<'_, D, DD> {
             }
             return;
         }
-        add_xy_to(self.diag_block(block), D, r0, c0, x, y, &[n.x, n.y, n.z]);
+        if let Some(blk) = self.diag_block(block) {
+            add_xy_to(blk, D, r0, c0, x, y, &[n.x, n.y, n.z]);
+        }
     }
 
     /// Add `y` times the matrix of `u -> u x n` (that is `-y [n]x`, the form of a
@@ -485,7 +509,9 @@ impl<const D: usize, const DD: usize> PairBlocksMut<'_, D, DD> {
             }
             return;
         }
-        add_cross_to(self.diag_block(block), D, r0, c0, y, &[n.x, n.y, n.z]);
+        if let Some(blk) = self.diag_block(block) {
+            add_cross_to(blk, D, r0, c0, y, &[n.x, n.y, n.z]);
+        }
     }
 }
 
