@@ -5,7 +5,7 @@
 //! CG updates), a frictional one with rolling friction and the critical load, and the
 //! subdomain preconditioner forced at N = 300 (five subdomains, with an overlap so that
 //! shared particles sum several subdomains' solutions) in a frictional scene under stress
-//! control.
+//! control, and the LF-DEM model, whose stress is split by source (extra right-hand sides).
 
 use oobleck_formats::{read_interactions, read_packing, read_series, Provenance};
 use oobleck_packing::{generate, PackSpec};
@@ -108,6 +108,23 @@ fn subdomains_with_overlap_under_stress_control() {
             "friction.mu=1",
             "friction.critical_load=1",
             "contact.kn=2000",
+        ],
+    );
+}
+
+#[test]
+fn lfdem_model_with_its_stress_split_by_source() {
+    same_bits_whatever_the_threads(
+        300,
+        0.52,
+        &[
+            "time.strain=0.004",
+            "hydro.lubrication=\"tangential\"",
+            "contact.model=\"lfdem\"",
+            "contact.kn=2000",
+            "friction.mu=1",
+            "friction.tau_t=0",
+            "time.integrator=\"euler\"",
         ],
     );
 }

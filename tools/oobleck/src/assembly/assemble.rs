@@ -14,8 +14,9 @@
 
 use super::model::{shear_rate_of_strain, shear_vorticity, BalanceModel};
 use super::operator::{
-    BlockOperator, PairBlocksMut, PairCoupling,
+    BlockOperator,
     PairBlock::{Pp, Pq, Qq},
+    PairBlocksMut, PairCoupling,
 };
 use super::pairs::PairState;
 use super::rhs::RightHandSides;
