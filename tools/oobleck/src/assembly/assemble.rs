@@ -303,15 +303,28 @@ impl PairTerms {
     /// per particle.
     #[inline]
     fn add_to(&self, sides: &mut RightHandSides, p: usize, q: usize, d: usize) {
-        for (i, is_p) in [(p, true), (q, false)] {
-            let mut rows = SideRows {
-                rate: particle_rows(&mut sides.rate, i, d),
-                force: particle_rows(&mut sides.force, i, d),
-                contact: particle_rows(&mut sides.contact, i, d),
-                dashpot: particle_rows(&mut sides.dashpot, i, d),
-                repulsion: particle_rows(&mut sides.repulsion, i, d),
-            };
-            self.add_side(&mut rows, is_p);
+        let (p, q) = (p * d, q * d);
+        if let (Some((lp, lq)), false) = (&self.dashpot, sides.dashpot.is_empty()) {
+            for r in 0..d {
+                sides.dashpot[p + r] += lp[r];
+                sides.dashpot[q + r] += lq[r];
+            }
+        }
+        if let (Some((fp, fq)), false) = (&self.contact, sides.contact.is_empty()) {
+            for r in 0..d {
+                sides.contact[p + r] += fp[r];
+                sides.contact[q + r] += fq[r];
+            }
+        }
+        if let (Some(f_q), false) = (self.repulsion, sides.repulsion.is_empty()) {
+            add3(&mut sides.repulsion, p, &(-f_q));
+            add3(&mut sides.repulsion, q, &f_q);
+        }
+        for r in 0..d {
+            sides.rate[p + r] += self.rp[r];
+            sides.rate[q + r] += self.rq[r];
+            sides.force[p + r] += self.fp[r];
+            sides.force[q + r] += self.fq[r];
         }
     }
 }
