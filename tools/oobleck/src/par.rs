@@ -83,3 +83,35 @@ pub fn map<A: Sync, R: Send>(items: &[A], f: impl Fn(&A) -> R + Sync) -> Vec<R> 
         items.par_iter().with_max_len(1).map(&f).collect()
     }
 }
+
+/// The slots of a slice written by parallel tasks, each slot by one task at most once
+/// (for example one slot per pair, written by the task that owns the pair's first
+/// particle): the tasks cannot each hold a `&mut` of the whole slice, and the slots they
+/// write are not contiguous.
+pub struct DisjointSlots<'a, T> {
+    ptr: *mut T,
+    len: usize,
+    _slice: std::marker::PhantomData<&'a mut [T]>,
+}
+
+// SAFETY: the slots are only written through `write`, whose contract makes the writes of
+// different threads go to different slots; `T: Send` lets a value move to another thread.
+unsafe impl<T: Send> Sync for DisjointSlots<'_, T> {}
+
+impl<'a, T> DisjointSlots<'a, T> {
+    /// The slots of `slice`, borrowed for as long as the slots live.
+    pub fn new(slice: &'a mut [T]) -> Self {
+        DisjointSlots { ptr: slice.as_mut_ptr(), len: slice.len(), _slice: std::marker::PhantomData }
+    }
+
+    /// Write `value` into slot `i` (panics out of range).
+    ///
+    /// # Safety
+    /// No other call may write slot `i` while the slots live (from any thread).
+    pub unsafe fn write(&self, i: usize, value: T) {
+        assert!(i < self.len, "slot {i} of {}", self.len);
+        // SAFETY: in range (checked), within the borrowed slice, and no other write to this
+        // slot (the caller's contract), so no data race and no aliasing `&mut`.
+        unsafe { *self.ptr.add(i) = value };
+    }
+}

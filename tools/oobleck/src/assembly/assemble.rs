@@ -10,7 +10,7 @@
 //!
 //! With several threads the assembly runs in parallel with the serial one's bits
 //! ([`crate::par`]): each particle's block and rows are built by one task from its pairs
-//! in pair order, and the couplings in parallel over the pairs.
+//! in pair order (a pair's kernel runs once for each of its particles).
 
 use super::model::{shear_rate_of_strain, shear_vorticity, BalanceModel};
 use super::operator::{
@@ -37,7 +37,12 @@ pub(super) struct Assembly {
     /// the p of state `s`, `2 s + 1` where its q.
     incidence_ptr: Vec<u32>,
     incidence: Vec<u32>,
+    /// Per state, the index of its coupling in the operator ([`NOT_COUPLED`] without).
+    coupling_rank: Vec<u32>,
 }
+
+/// [`Assembly::coupling_rank`] of a state that adds no coupling.
+const NOT_COUPLED: u32 = u32::MAX;
 
 impl Assembly {
     /// An empty system of `n` particles with `d` unknowns each.
@@ -48,6 +53,7 @@ impl Assembly {
             e_inf: shear_rate_of_strain(),
             incidence_ptr: Vec::new(),
             incidence: Vec::new(),
+            coupling_rank: Vec::new(),
         }
     }
 
@@ -111,20 +117,32 @@ impl Assembly {
     /// [`Assembly::assemble`] in parallel with the serial one's bits: each particle's
     /// diagonal block and right-hand side rows are built by one task, which runs the pair
     /// kernel of each of the particle's pairs in pair order for that particle's side only
-    /// (the order in which the serial assembly adds them); the couplings, one per pair,
-    /// are computed in parallel over the pairs.
+    /// (the order in which the serial assembly adds them); a pair's coupling is kept from
+    /// the run for its p.
     fn assemble_parallel<const D: usize, const DD: usize>(&mut self, model: &BalanceModel, states: &[PairState], radius: &[f64]) {
         use rayon::prelude::*;
         let n = radius.len();
         let kernel = PairKernel { e: self.e_inf, w_inf: shear_vorticity() };
-        // each particle's pairs, in pair order: 2 s for the p of state s, 2 s + 1 for its q
-        let (ptr, entries) = (&mut self.incidence_ptr, &mut self.incidence);
+        // each particle's pairs, in pair order: 2 s for the p of state s, 2 s + 1 for its q;
+        // the coupling pairs numbered in pair order (their place in the operator)
+        let (ptr, entries, rank) = (&mut self.incidence_ptr, &mut self.incidence, &mut self.coupling_rank);
+        let (_, off, pairs) = self.operator.parts_mut();
         ptr.clear();
         ptr.resize(n + 1, 0);
+        rank.clear();
+        pairs.clear();
         for st in states {
             ptr[st.p as usize + 1] += 1;
             ptr[st.q as usize + 1] += 1;
+            rank.push(if st.couples() {
+                pairs.push((st.p, st.q, st.k));
+                (pairs.len() - 1) as u32
+            } else {
+                NOT_COUPLED
+            });
         }
+        off.clear();
+        off.resize(pairs.len(), PairCoupling::default());
         for i in 0..n {
             ptr[i + 1] += ptr[i];
         }
@@ -138,7 +156,7 @@ impl Assembly {
             entries[next[st.q as usize] as usize] = (s << 1) | 1;
             next[st.q as usize] += 1;
         }
-        let (ptr, entries) = (&self.incidence_ptr, &self.incidence);
+        let (ptr, entries, rank) = (&self.incidence_ptr, &self.incidence, &self.coupling_rank);
         // the rows of tasks of ITEMS_PER_TASK particles
         let per = crate::par::ITEMS_PER_TASK;
         let chunks = n.div_ceil(per);
@@ -149,7 +167,9 @@ impl Assembly {
             .zip(split_rows(&mut sides.contact, per * D, chunks))
             .zip(split_rows(&mut sides.dashpot, per * D, chunks))
             .zip(split_rows(&mut sides.repulsion, per * D, chunks));
-        let (diag, off, pairs) = self.operator.parts_mut();
+        let (diag, off, _) = self.operator.parts_mut();
+        // each coupling is written by the task of its pair's p, the only one that has it
+        let couplings = crate::par::DisjointSlots::new(off);
         let tasks: Vec<_> = split_rows(diag, per * DD, chunks).into_iter().zip(rows).enumerate().collect();
         tasks.into_par_iter().with_max_len(1).for_each(|(c, (diag, ((((rate, force), contact), dashpot), repulsion)))| {
             let first = c * per;
@@ -168,9 +188,9 @@ impl Assembly {
                     add_external::<D>(f, own.force);
                 }
                 for &e in &entries[ptr[i] as usize..ptr[i + 1] as usize] {
-                    let st = &states[(e >> 1) as usize];
+                    let s = (e >> 1) as usize;
+                    let st = &states[s];
                     let is_p = e & 1 == 0;
-                    // the coupling is computed by the pass below; this one is dropped
                     let mut scratch = PairCoupling::default();
                     let mut blocks = st.couples().then(|| {
                         let (pp, qq) = if is_p { (Some(&mut *blk), None) } else { (None, Some(&mut *blk)) };
@@ -178,22 +198,13 @@ impl Assembly {
                     });
                     let terms = kernel.terms::<D, DD>(st, blocks.as_mut());
                     terms.add_side(&mut own, is_p);
+                    if is_p && rank[s] != NOT_COUPLED {
+                        // SAFETY: a pair has one p, which one task owns: one write per slot
+                        unsafe { couplings.write(rank[s] as usize, scratch) };
+                    }
                 }
             }
         });
-        // the couplings of the coupling pairs, in pair order
-        let coupling: Vec<&PairState> = states.iter().filter(|st| st.couples()).collect();
-        *off = coupling
-            .par_iter()
-            .with_min_len(per)
-            .map(|st| {
-                let mut c = PairCoupling::default();
-                let mut blocks = PairBlocksMut::<D, DD>::new(None, None, &mut c, &st.n());
-                kernel.terms::<D, DD>(st, Some(&mut blocks));
-                c
-            })
-            .collect();
-        *pairs = coupling.iter().map(|st| (st.p, st.q, st.k)).collect();
     }
 }
 

@@ -185,8 +185,9 @@ impl<'a> Observation<'a> {
 }
 
 /// Pair states per block of the parallel stresslet sums (their terms are kept for one
-/// block at a time, then summed in order).
-const STATES_PER_BLOCK: usize = 8192;
+/// block at a time, then summed in order; a block of terms stays small enough to be reused
+/// from the heap rather than mapped anew).
+const STATES_PER_BLOCK: usize = 1024;
 
 /// One pair's terms of the stresslet sums ([`Observation::stresslet_sums`]).
 #[derive(Default)]

@@ -64,7 +64,9 @@ impl PairState {
 }
 
 /// Pairs per task of the parallel pair evaluation.
-const PAIRS_PER_TASK: usize = 1024;
+/// (Their states, about 430 bytes each, stay below glibc's threshold for memory mapped
+/// allocations, whose page faults would cost more than the pairs.)
+const PAIRS_PER_TASK: usize = 256;
 
 /// The configuration a pair list is evaluated at.
 struct Configuration<'a> {
