@@ -8,7 +8,7 @@
 //! [`BalanceModel::split_by_source`] their parts by source ([`super::rhs`]). `R` is kept as
 //! dense blocks ([`BlockOperator`]).
 //!
-//! With several threads the assembly runs in parallel with the serial one's bits
+//! With three threads or more the assembly runs in parallel with the serial one's bits
 //! ([`crate::par`]): each particle's block and rows are built by one task from its pairs
 //! in pair order (a pair's kernel runs once for each of its particles).
 
@@ -40,6 +40,12 @@ pub(super) struct Assembly {
     /// Per state, the index of its coupling in the operator ([`NOT_COUPLED`] without).
     coupling_rank: Vec<u32>,
 }
+
+/// Threads from which the assembly runs in parallel. The parallel assembly runs each pair's
+/// kernel once for each of its particles and reads the pair states out of order: measured
+/// at N = 8000 (BENCHMARKS.md, "Threads"), it costs 2.7 times the serial assembly's CPU
+/// time, so it gains nothing on two threads, and the serial assembly runs there.
+const PARALLEL_MIN_THREADS: usize = 3;
 
 /// [`Assembly::coupling_rank`] of a state that adds no coupling.
 const NOT_COUPLED: u32 = u32::MAX;
@@ -84,7 +90,7 @@ impl Assembly {
         self.sides.clear(by_source);
         let ext = &model.external_force;
         assert!(ext.is_empty() || ext.len() == radius.len(), "BalanceModel::external_force must be empty or hold one force per particle");
-        let parallel = !crate::par::serial() && states.len() > crate::par::ITEMS_PER_TASK;
+        let parallel = rayon::current_num_threads() >= PARALLEL_MIN_THREADS && states.len() > crate::par::ITEMS_PER_TASK;
         match (model.d, parallel) {
             (3, false) => self.assemble_serial::<3, 9>(model, states, radius),
             (3, true) => self.assemble_parallel::<3, 9>(model, states, radius),
@@ -191,16 +197,14 @@ impl Assembly {
                     let s = (e >> 1) as usize;
                     let st = &states[s];
                     let is_p = e & 1 == 0;
-                    let mut scratch = PairCoupling::default();
-                    let mut blocks = st.couples().then(|| {
-                        let (pp, qq) = if is_p { (Some(&mut *blk), None) } else { (None, Some(&mut *blk)) };
-                        PairBlocksMut::new(pp, qq, &mut scratch, &st.n())
-                    });
-                    let terms = kernel.terms::<D, DD>(st, blocks.as_mut());
-                    terms.add_side(&mut own, is_p);
-                    if is_p && rank[s] != NOT_COUPLED {
-                        // SAFETY: a pair has one p, which one task owns: one write per slot
-                        unsafe { couplings.write(rank[s] as usize, scratch) };
+                    if is_p {
+                        let coupling = kernel.side::<D, DD, true>(st, blk, &mut own);
+                        if rank[s] != NOT_COUPLED {
+                            // SAFETY: a pair has one p, which one task owns: one write per slot
+                            unsafe { couplings.write(rank[s] as usize, coupling) };
+                        }
+                    } else {
+                        kernel.side::<D, DD, false>(st, blk, &mut own);
                     }
                 }
             }
@@ -280,7 +284,7 @@ struct PairTerms {
 
 impl PairTerms {
     /// Add the terms of particle p (`is_p`) or q to its rows.
-    #[inline]
+    #[inline(always)]
     fn add_side(&self, rows: &mut SideRows<'_>, is_p: bool) {
         let d = rows.rate.len();
         let pick = |(p, q): &([f64; 6], [f64; 6])| if is_p { *p } else { *q };
@@ -349,9 +353,29 @@ struct PairKernel {
 }
 
 impl PairKernel {
+    /// The pair's terms for one of its particles only, p (`IS_P`) or q: added into that
+    /// particle's block `blk` and rows; returns the pair's coupling (meaningful for p; a
+    /// compile-time side lets the other side's arithmetic be dropped).
+    #[inline(always)]
+    fn side<const D: usize, const DD: usize, const IS_P: bool>(
+        &self,
+        st: &PairState,
+        blk: &mut [f64; DD],
+        rows: &mut SideRows<'_>,
+    ) -> PairCoupling {
+        let mut coupling = PairCoupling::default();
+        let mut blocks = st.couples().then(|| {
+            let (pp, qq) = if IS_P { (Some(&mut *blk), None) } else { (None, Some(&mut *blk)) };
+            PairBlocksMut::new(pp, qq, &mut coupling, &st.n())
+        });
+        let terms = self.terms::<D, DD>(st, blocks.as_mut());
+        terms.add_side(rows, IS_P);
+        coupling
+    }
+
     /// The pair's lubrication and dashpot resistances into `blocks` (present when the pair
     /// couples: [`PairState::couples`]), its right-hand side terms returned.
-    #[inline]
+    #[inline(always)]
     fn terms<const D: usize, const DD: usize>(&self, st: &PairState, mut blocks: Option<&mut PairBlocksMut<'_, D, DD>>) -> PairTerms {
         let d = D;
         let (e, w_inf) = (self.e, self.w_inf);
@@ -437,6 +461,7 @@ impl PairKernel {
 }
 
 /// Add a pair's translation and (with `d = 6`) rotation blocks to its operator blocks.
+#[inline(always)]
 fn add_resistance_blocks<const D: usize, const DD: usize>(
     blk: &mut super::operator::PairBlocksMut<'_, D, DD>,
     b: &PairCouplings,

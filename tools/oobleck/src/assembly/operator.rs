@@ -176,6 +176,16 @@ pub struct BlockOperator {
     incidence: Incidence,
 }
 
+/// A coupling as one of its particles sees it in the parallel product: the block, the
+/// other particle, and whether the particle is the pair's p (it gets `B x_q`) or its q
+/// (`B^T x_p`).
+#[derive(Clone, Copy, Debug, Default)]
+struct Gathered {
+    coupling: PairCoupling,
+    other: u32,
+    to_p: bool,
+}
+
 /// The interacting pairs of each particle in pair order, in compressed rows: particle
 /// `i`'s entries are `entries[ptr[i]..ptr[i + 1]]`, each `2 k` when `i` is the pair's `p`
 /// and `2 k + 1` when its `q` (`k` the pair's index in the operator). Pairs are indexed
@@ -184,6 +194,8 @@ pub struct BlockOperator {
 struct Incidence {
     ptr: Vec<u32>,
     entries: Vec<u32>,
+    /// The couplings in the order of `entries` (each pair's twice).
+    gathered: Vec<Gathered>,
     /// Built from the current pairs ([`BlockOperator::index_pairs`]).
     current: bool,
 }
@@ -301,16 +313,10 @@ impl BlockOperator {
             for (l, yi) in ys.chunks_exact_mut(D).enumerate() {
                 let i = first + l;
                 diag_product::<D, DD>(&self.diag[i * DD..(i + 1) * DD], &x[i * D..(i + 1) * D], yi);
-                for &e in &inc.entries[inc.ptr[i] as usize..inc.ptr[i + 1] as usize] {
-                    let k = (e >> 1) as usize;
-                    let (b, (p, q, _)) = (&self.off[k], self.pairs[k]);
-                    let t = if e & 1 == 0 {
-                        let q = q as usize * D;
-                        coupling_to_p::<D>(b, &x[q..q + D])
-                    } else {
-                        let p = p as usize * D;
-                        coupling_to_q::<D>(b, &x[p..p + D])
-                    };
+                for g in &inc.gathered[inc.ptr[i] as usize..inc.ptr[i + 1] as usize] {
+                    let j = g.other as usize * D;
+                    let t =
+                        if g.to_p { coupling_to_p::<D>(&g.coupling, &x[j..j + D]) } else { coupling_to_q::<D>(&g.coupling, &x[j..j + D]) };
                     for r in 0..D {
                         yi[r] += t[r];
                     }
@@ -347,6 +353,15 @@ impl BlockOperator {
             inc.entries[next[q as usize] as usize] = (k << 1) | 1;
             next[q as usize] += 1;
         }
+        // the couplings copied in that order, so that the product reads them in sequence
+        let (off, pairs) = (&self.off, &self.pairs);
+        inc.gathered.resize(inc.entries.len(), Gathered::default());
+        crate::par::zip_mut(&mut inc.gathered, &inc.entries, |g, &e| {
+            let k = (e >> 1) as usize;
+            let (p, q, _) = pairs[k];
+            let to_p = e & 1 == 0;
+            *g = Gathered { coupling: off[k], other: if to_p { q } else { p }, to_p };
+        });
         inc.current = true;
     }
 

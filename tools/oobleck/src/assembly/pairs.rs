@@ -12,6 +12,7 @@ use super::velocities::Velocities;
 use crate::contact::{kinematics, ContactForce, ContactHistory};
 use crate::lubrication::{Lubrication, NearFieldCoefficients, PairResistance};
 use oobleck_geometry::{SimBox, Vec3};
+use rayon::prelude::*;
 
 /// One pair of the neighbour list that acts at the current configuration: lubricated,
 /// in contact, repelled, or overlapping. Listed pairs that do none of these (about half
@@ -202,13 +203,25 @@ impl PairList {
                 let min = self.evaluate_slice(&at, first, chunk, &mut out);
                 (out, min)
             });
-            states.reserve(tasks.iter().map(|(v, _)| v.len()).sum());
-            let mut min_gap = f64::INFINITY;
-            for (v, m) in tasks {
-                states.extend(v);
-                min_gap = min_gap.min(m);
+            self.min_gap = tasks.iter().map(|(_, m)| *m).fold(f64::INFINITY, f64::min);
+            // the tasks' states moved into place in parallel, in task order
+            let total: usize = tasks.iter().map(|(v, _)| v.len()).sum();
+            states.reserve(total);
+            let mut rest = &mut states.spare_capacity_mut()[..total];
+            let mut places = Vec::with_capacity(tasks.len());
+            for (v, _) in &tasks {
+                let (place, tail) = rest.split_at_mut(v.len());
+                places.push(place);
+                rest = tail;
             }
-            self.min_gap = min_gap;
+            tasks.into_par_iter().zip(places).for_each(|((mut v, _), place)| {
+                for (slot, st) in place.iter_mut().zip(v.drain(..)) {
+                    slot.write(st);
+                }
+            });
+            // SAFETY: the places split the first `total` spare slots, each place as long as
+            // its task's states, and every slot was written above
+            unsafe { states.set_len(total) };
         }
         self.states = states;
         // the next evaluation will act on about as many pairs (no growth by doubling)

@@ -223,6 +223,7 @@ impl PairResistance {
 
     /// The blocks as scalars of their tensor forms ([`PairCouplings`]); the same blocks as
     /// [`PairResistance::blocks`] (tested to round-off).
+    #[inline]
     pub fn couplings(&self) -> PairCouplings {
         let (p, q) = (&self.p, &self.q);
         let (sa_p, sa_q) = (scale_a(p.a1), scale_a(q.a1));
@@ -249,6 +250,7 @@ impl PairResistance {
     /// p's `n`; odd in `n`, so q's view, along `-n`, enters with a minus sign) and
     /// `h(y) = 2 y n x E n` (`tensors::h_colon_e`, even in `n`), both linear in the scalars,
     /// each force and torque is one such form (tested against the separate contractions).
+    #[inline]
     pub fn strain_forces(&self, e: &Matrix3<f64>) -> StrainForces {
         let (p, q) = (&self.p.s, &self.q.s);
         let n = &self.p.n;
