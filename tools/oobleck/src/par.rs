@@ -39,21 +39,6 @@ pub fn zip_mut<A: Send, B: Sync>(a: &mut [A], b: &[B], f: impl Fn(&mut A, &B) + 
     }
 }
 
-/// `f(a_i, b_i, c_i)` for the elements of `a` and `b` (written) and `c` (read), in tasks
-/// of [`ELEMENTS_PER_TASK`] elements.
-pub fn zip2_mut<A: Send, B: Send, C: Sync>(a: &mut [A], b: &mut [B], c: &[C], f: impl Fn(&mut A, &mut B, &C) + Sync) {
-    assert_eq!(a.len(), b.len());
-    assert_eq!(a.len(), c.len());
-    if serial() || a.len() <= ELEMENTS_PER_TASK {
-        a.iter_mut().zip(b.iter_mut()).zip(c).for_each(|((x, y), z)| f(x, y, z));
-    } else {
-        a.par_chunks_mut(ELEMENTS_PER_TASK)
-            .zip(b.par_chunks_mut(ELEMENTS_PER_TASK))
-            .zip(c.par_chunks(ELEMENTS_PER_TASK))
-            .for_each(|((ca, cb), cc)| ca.iter_mut().zip(cb.iter_mut()).zip(cc).for_each(|((x, y), z)| f(x, y, z)));
-    }
-}
-
 /// `f(i, chunk)` for the consecutive chunks of `chunk` elements of `a` (the last may be
 /// shorter), `i` the chunk's index, in parallel unless the pool is serial.
 pub fn chunks_mut<A: Send>(a: &mut [A], chunk: usize, f: impl Fn(usize, &mut [A]) + Sync) {
