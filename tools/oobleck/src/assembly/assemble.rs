@@ -8,9 +8,9 @@
 //! [`BalanceModel::split_by_source`] their parts by source ([`super::rhs`]). `R` is kept as
 //! dense blocks ([`BlockOperator`]).
 //!
-//! With three threads or more the assembly runs in parallel with the serial one's bits
-//! ([`crate::par`]): each particle's block and rows are built by one task from its pairs
-//! in pair order (a pair's kernel runs once for each of its particles).
+//! With several threads the assembly runs in parallel with the serial one's bits
+//! ([`crate::par`]): each range of particles' blocks and rows are built by one task from
+//! the pairs that touch the range, in pair order.
 
 use super::model::{shear_rate_of_strain, shear_vorticity, BalanceModel};
 use super::operator::{
@@ -32,20 +32,11 @@ pub(super) struct Assembly {
     operator: BlockOperator,
     sides: RightHandSides,
     e_inf: Matrix3<f64>,
-    /// The parallel assembly's pairs of each particle, in compressed rows: particle `i`'s
-    /// entries are `incidence[incidence_ptr[i]..incidence_ptr[i + 1]]`, `2 s` where it is
-    /// the p of state `s`, `2 s + 1` where its q.
-    incidence_ptr: Vec<u32>,
-    incidence: Vec<u32>,
+    /// The parallel assembly's states that touch each range of particles, in pair order.
+    touching: Vec<Vec<u32>>,
     /// Per state, the index of its coupling in the operator ([`NOT_COUPLED`] without).
     coupling_rank: Vec<u32>,
 }
-
-/// Threads from which the assembly runs in parallel. The parallel assembly runs each pair's
-/// kernel once for each of its particles and reads the pair states out of order: measured
-/// at N = 8000 (BENCHMARKS.md, "Threads"), it costs 2.7 times the serial assembly's CPU
-/// time, so it gains nothing on two threads, and the serial assembly runs there.
-const PARALLEL_MIN_THREADS: usize = 3;
 
 /// [`Assembly::coupling_rank`] of a state that adds no coupling.
 const NOT_COUPLED: u32 = u32::MAX;
@@ -57,8 +48,7 @@ impl Assembly {
             operator: BlockOperator::new(n, d),
             sides: RightHandSides::new(n * d),
             e_inf: shear_rate_of_strain(),
-            incidence_ptr: Vec::new(),
-            incidence: Vec::new(),
+            touching: Vec::new(),
             coupling_rank: Vec::new(),
         }
     }
@@ -90,7 +80,7 @@ impl Assembly {
         self.sides.clear(by_source);
         let ext = &model.external_force;
         assert!(ext.is_empty() || ext.len() == radius.len(), "BalanceModel::external_force must be empty or hold one force per particle");
-        let parallel = rayon::current_num_threads() >= PARALLEL_MIN_THREADS && states.len() > crate::par::ITEMS_PER_TASK;
+        let parallel = !crate::par::serial() && states.len() > crate::par::ITEMS_PER_TASK;
         match (model.d, parallel) {
             (3, false) => self.assemble_serial::<3, 9>(model, states, radius),
             (3, true) => self.assemble_parallel::<3, 9>(model, states, radius),
@@ -120,26 +110,33 @@ impl Assembly {
         }
     }
 
-    /// [`Assembly::assemble`] in parallel with the serial one's bits: each particle's
-    /// diagonal block and right-hand side rows are built by one task, which runs the pair
-    /// kernel of each of the particle's pairs in pair order for that particle's side only
-    /// (the order in which the serial assembly adds them); a pair's coupling is kept from
-    /// the run for its p.
+    /// [`Assembly::assemble`] in parallel with the serial one's bits. The particles are
+    /// split into one contiguous range per thread (the run's numbering is in slabs, so most
+    /// pairs have both particles in one range); each range's task builds its particles'
+    /// blocks and rows from the pairs that touch the range, in pair order (the order in
+    /// which the serial assembly adds them), running each pair's kernel once (twice for a
+    /// pair across two ranges); a pair's coupling is written by the task of its p.
     fn assemble_parallel<const D: usize, const DD: usize>(&mut self, model: &BalanceModel, states: &[PairState], radius: &[f64]) {
         use rayon::prelude::*;
         let n = radius.len();
         let kernel = PairKernel { e: self.e_inf, w_inf: shear_vorticity() };
-        // each particle's pairs, in pair order: 2 s for the p of state s, 2 s + 1 for its q;
-        // the coupling pairs numbered in pair order (their place in the operator)
-        let (ptr, entries, rank) = (&mut self.incidence_ptr, &mut self.incidence, &mut self.coupling_rank);
+        let ranges = rayon::current_num_threads().min(n.div_ceil(crate::par::ITEMS_PER_TASK)).max(1);
+        let bounds: Vec<usize> = (0..=ranges).map(|t| t * n / ranges).collect();
+        let range_of = |i: u32| bounds.partition_point(|&b| b <= i as usize) - 1;
+        // the pairs touching each range, in pair order; the coupling pairs numbered in pair
+        // order (their place in the operator)
+        let (touching, rank) = (&mut self.touching, &mut self.coupling_rank);
+        touching.resize_with(ranges, Vec::new);
+        touching.iter_mut().for_each(Vec::clear);
         let (_, off, pairs) = self.operator.parts_mut();
-        ptr.clear();
-        ptr.resize(n + 1, 0);
         rank.clear();
         pairs.clear();
-        for st in states {
-            ptr[st.p as usize + 1] += 1;
-            ptr[st.q as usize + 1] += 1;
+        for (s, st) in states.iter().enumerate() {
+            let (rp, rq) = (range_of(st.p), range_of(st.q));
+            touching[rp].push(s as u32);
+            if rq != rp {
+                touching[rq].push(s as u32);
+            }
             rank.push(if st.couples() {
                 pairs.push((st.p, st.q, st.k));
                 (pairs.len() - 1) as u32
@@ -149,66 +146,112 @@ impl Assembly {
         }
         off.clear();
         off.resize(pairs.len(), PairCoupling::default());
-        for i in 0..n {
-            ptr[i + 1] += ptr[i];
-        }
-        entries.clear();
-        entries.resize(2 * states.len(), 0);
-        let mut next: Vec<u32> = ptr[..n].to_vec();
-        for (s, st) in states.iter().enumerate() {
-            let s = s as u32;
-            entries[next[st.p as usize] as usize] = s << 1;
-            next[st.p as usize] += 1;
-            entries[next[st.q as usize] as usize] = (s << 1) | 1;
-            next[st.q as usize] += 1;
-        }
-        let (ptr, entries, rank) = (&self.incidence_ptr, &self.incidence, &self.coupling_rank);
-        // the rows of tasks of ITEMS_PER_TASK particles
-        let per = crate::par::ITEMS_PER_TASK;
-        let chunks = n.div_ceil(per);
-        let sides = &mut self.sides;
-        let rows = split_rows(&mut sides.rate, per * D, chunks)
-            .into_iter()
-            .zip(split_rows(&mut sides.force, per * D, chunks))
-            .zip(split_rows(&mut sides.contact, per * D, chunks))
-            .zip(split_rows(&mut sides.dashpot, per * D, chunks))
-            .zip(split_rows(&mut sides.repulsion, per * D, chunks));
         let (diag, off, _) = self.operator.parts_mut();
-        // each coupling is written by the task of its pair's p, the only one that has it
+        // each coupling is written by the task of its pair's p, the only one that keeps it
         let couplings = crate::par::DisjointSlots::new(off);
-        let tasks: Vec<_> = split_rows(diag, per * DD, chunks).into_iter().zip(rows).enumerate().collect();
-        tasks.into_par_iter().with_max_len(1).for_each(|(c, (diag, ((((rate, force), contact), dashpot), repulsion)))| {
-            let first = c * per;
-            for (l, blk) in diag.chunks_exact_mut(DD).enumerate() {
-                let i = first + l;
-                let blk = as_block::<DD>(blk);
-                one_body::<D, DD>(model, radius[i], blk);
-                let mut own = SideRows {
-                    rate: particle_rows(rate, l, D),
-                    force: particle_rows(force, l, D),
-                    contact: particle_rows(contact, l, D),
-                    dashpot: particle_rows(dashpot, l, D),
-                    repulsion: particle_rows(repulsion, l, D),
+        let (touching, rank) = (&self.touching, &self.coupling_rank);
+        let sides = &mut self.sides;
+        let mut tasks = Vec::with_capacity(ranges);
+        {
+            let (mut diag, mut rate, mut force) = (diag, &mut sides.rate[..], &mut sides.force[..]);
+            let (mut contact, mut dashpot, mut repulsion) = (&mut sides.contact[..], &mut sides.dashpot[..], &mut sides.repulsion[..]);
+            for t in 0..ranges {
+                let len = bounds[t + 1] - bounds[t];
+                let (d_head, d_tail) = std::mem::take(&mut diag).split_at_mut(len * DD);
+                diag = d_tail;
+                let rows = RangeRows {
+                    first: bounds[t],
+                    diag: d_head,
+                    rate: take_front(&mut rate, len * D),
+                    force: take_front(&mut force, len * D),
+                    contact: take_front(&mut contact, len * D),
+                    dashpot: take_front(&mut dashpot, len * D),
+                    repulsion: take_front(&mut repulsion, len * D),
                 };
-                if let Some(f) = model.external_force.get(i) {
-                    add_external::<D>(f, own.force);
+                tasks.push((t, rows));
+            }
+        }
+        tasks.into_par_iter().with_max_len(1).for_each(|(t, mut rows)| {
+            let first = rows.first;
+            for l in 0..rows.diag.len() / DD {
+                one_body::<D, DD>(model, radius[first + l], as_block(&mut rows.diag[l * DD..(l + 1) * DD]));
+                if let Some(f) = model.external_force.get(first + l) {
+                    add_external::<D>(f, &mut rows.force[l * D..(l + 1) * D]);
                 }
-                for &e in &entries[ptr[i] as usize..ptr[i + 1] as usize] {
-                    let s = (e >> 1) as usize;
-                    let st = &states[s];
-                    let is_p = e & 1 == 0;
-                    if is_p {
-                        let coupling = kernel.side::<D, DD, true>(st, blk, &mut own);
-                        if rank[s] != NOT_COUPLED {
-                            // SAFETY: a pair has one p, which one task owns: one write per slot
-                            unsafe { couplings.write(rank[s] as usize, coupling) };
-                        }
-                    } else {
-                        kernel.side::<D, DD, false>(st, blk, &mut own);
+            }
+            let end = first + rows.diag.len() / DD;
+            let inside = |i: u32| (first..end).contains(&(i as usize));
+            for &s in &touching[t] {
+                let s = s as usize;
+                let st = &states[s];
+                let (p_in, q_in) = (inside(st.p), inside(st.q));
+                let (lp, lq) = (st.p as usize - if p_in { first } else { 0 }, st.q as usize - if q_in { first } else { 0 });
+                let mut coupling = PairCoupling::default();
+                let terms = {
+                    let (blk_p, blk_q) = rows.two_blocks::<DD>(p_in.then_some(lp), q_in.then_some(lq));
+                    let mut blocks = st.couples().then(|| PairBlocksMut::new(blk_p, blk_q, &mut coupling, &st.n()));
+                    kernel.terms::<D, DD>(st, blocks.as_mut())
+                };
+                if p_in {
+                    terms.add_side(&mut rows.particle::<D>(lp), true);
+                    if rank[s] != NOT_COUPLED {
+                        // SAFETY: a pair has one p, in one range: one write per slot
+                        unsafe { couplings.write(rank[s] as usize, coupling) };
                     }
+                }
+                if q_in {
+                    terms.add_side(&mut rows.particle::<D>(lq), false);
                 }
             }
         });
+    }
+}
+
+/// Split the first `len` entries off `v` (none when `v` is empty: a part by source that is
+/// not kept).
+fn take_front<'a>(v: &mut &'a mut [f64], len: usize) -> &'a mut [f64] {
+    let len = if v.is_empty() { 0 } else { len };
+    let (head, tail) = std::mem::take(v).split_at_mut(len);
+    *v = tail;
+    head
+}
+
+/// The blocks and right-hand side rows of one range of particles, from particle `first`
+/// on (the parts by source empty when not kept).
+struct RangeRows<'a> {
+    first: usize,
+    diag: &'a mut [f64],
+    rate: &'a mut [f64],
+    force: &'a mut [f64],
+    contact: &'a mut [f64],
+    dashpot: &'a mut [f64],
+    repulsion: &'a mut [f64],
+}
+
+impl RangeRows<'_> {
+    /// The blocks of the range's particles `p` and `q` (local indices, `p < q`), each when
+    /// asked for.
+    fn two_blocks<const DD: usize>(&mut self, p: Option<usize>, q: Option<usize>) -> (Option<&mut [f64; DD]>, Option<&mut [f64; DD]>) {
+        match (p, q) {
+            (Some(p), Some(q)) => {
+                let (head, tail) = self.diag.split_at_mut(q * DD);
+                (Some(as_block(&mut head[p * DD..(p + 1) * DD])), Some(as_block(&mut tail[..DD])))
+            }
+            (Some(p), None) => (Some(as_block(&mut self.diag[p * DD..(p + 1) * DD])), None),
+            (None, Some(q)) => (None, Some(as_block(&mut self.diag[q * DD..(q + 1) * DD]))),
+            (None, None) => (None, None),
+        }
+    }
+
+    /// The right-hand side rows of the range's particle `l` (local index).
+    fn particle<const D: usize>(&mut self, l: usize) -> SideRows<'_> {
+        SideRows {
+            rate: particle_rows(self.rate, l, D),
+            force: particle_rows(self.force, l, D),
+            contact: particle_rows(self.contact, l, D),
+            dashpot: particle_rows(self.dashpot, l, D),
+            repulsion: particle_rows(self.repulsion, l, D),
+        }
     }
 }
 
@@ -237,16 +280,6 @@ fn add_external<const D: usize>(f: &Vec3, force: &mut [f64]) {
 /// A slice of exactly `DD` values as a block.
 fn as_block<const DD: usize>(s: &mut [f64]) -> &mut [f64; DD] {
     s.try_into().expect("a d x d block")
-}
-
-/// `v` in `chunks` consecutive pieces of `len` entries (the last may be shorter), or
-/// `chunks` empty pieces when `v` is empty (a part by source that is not kept).
-fn split_rows(v: &mut [f64], len: usize, chunks: usize) -> Vec<&mut [f64]> {
-    if v.is_empty() {
-        (0..chunks).map(|_| <&mut [f64]>::default()).collect()
-    } else {
-        v.chunks_mut(len).collect()
-    }
 }
 
 /// The `d` rows of particle `i` in `v`, or nothing when `v` is empty.
@@ -353,26 +386,6 @@ struct PairKernel {
 }
 
 impl PairKernel {
-    /// The pair's terms for one of its particles only, p (`IS_P`) or q: added into that
-    /// particle's block `blk` and rows; returns the pair's coupling (meaningful for p; a
-    /// compile-time side lets the other side's arithmetic be dropped).
-    #[inline(always)]
-    fn side<const D: usize, const DD: usize, const IS_P: bool>(
-        &self,
-        st: &PairState,
-        blk: &mut [f64; DD],
-        rows: &mut SideRows<'_>,
-    ) -> PairCoupling {
-        let mut coupling = PairCoupling::default();
-        let mut blocks = st.couples().then(|| {
-            let (pp, qq) = if IS_P { (Some(&mut *blk), None) } else { (None, Some(&mut *blk)) };
-            PairBlocksMut::new(pp, qq, &mut coupling, &st.n())
-        });
-        let terms = self.terms::<D, DD>(st, blocks.as_mut());
-        terms.add_side(rows, IS_P);
-        coupling
-    }
-
     /// The pair's lubrication and dashpot resistances into `blocks` (present when the pair
     /// couples: [`PairState::couples`]), its right-hand side terms returned.
     #[inline(always)]
