@@ -86,8 +86,22 @@ impl<'a> Observation<'a> {
         let ein: f64 = radius.iter().map(|&a| onebody::einstein_stresslet(a)).sum();
         s.einstein = e * (ein * self.model.one_body.se);
         if crate::par::serial() {
+            // the operations of `pair_terms` and `PairTerms::add_to`, without the terms kept
             for st in self.states {
-                self.pair_terms(st, v, &e, with_static).add_to(&mut s);
+                if let Some(sl) = self.pair_stresslet(st, v, &e) {
+                    s.hydro += sl;
+                }
+                if let Some(c) = &st.contact {
+                    if with_static {
+                        s.contact -= virial(&st.r_vec, &c.static_force_on_q());
+                    }
+                    if c.gamma_t > 0.0 || c.dashpot.is_some() {
+                        s.dashpot -= virial(&st.r_vec, &self.dashpot_force_on_q(st, v));
+                    }
+                }
+                if with_static && st.repulsion != 0.0 {
+                    s.repulsion -= virial(&st.r_vec, &(st.n() * st.repulsion));
+                }
             }
             return s;
         }
