@@ -156,6 +156,7 @@ bench: build-release
 	bash scripts/bench.sh $(RELEASE)
 	bash scripts/bench_step.sh $(RELEASE)
 	bash scripts/bench_scaling.sh $(RELEASE)
+	bash scripts/bench_threads.sh $(RELEASE)
 
 bench-steady: build-release
 	bash scripts/bench_steady.sh $(RELEASE)
