@@ -181,6 +181,7 @@ fn second_signal_exits_at_once() {
         "output.series_interval=0.2",
         "output.frame_interval=0",
         "output.checkpoint_interval=0",
+        "time.tolerance=0",
         "time.disp_max=1e-4",
         "solver.reuse_tol=1e-12",
     ];
