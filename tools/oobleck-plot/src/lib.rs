@@ -232,6 +232,30 @@ impl Figure for LinePlot {
     }
 }
 
+/// A tick label of a log axis: the shortest decimal of `v` at 3 significant digits, in
+/// exponent form below 1e-2 and from 1e4 (the default label prints a rounded `1e-4` as
+/// `0.0000999999999e-5`).
+pub fn log_tick(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let a = v.abs();
+    if !(1e-2..1e4).contains(&a) {
+        let e = format!("{v:.2e}");
+        let (m, x) = e.split_once('e').unwrap_or((&e, "0"));
+        let m = m.trim_end_matches('0').trim_end_matches('.');
+        format!("{m}e{x}")
+    } else {
+        let digits = (2 - a.log10().floor() as i32).max(0) as usize;
+        let t = format!("{v:.digits$}");
+        if t.contains('.') {
+            t.trim_end_matches('0').trim_end_matches('.').to_string()
+        } else {
+            t
+        }
+    }
+}
+
 /// One group of labelled points of a [`Scatter`], with an optional horizontal threshold line.
 #[derive(Clone, Debug, Default)]
 pub struct ScatterGroup {
@@ -296,7 +320,15 @@ impl Figure for Scatter {
             .y_label_area_size(70)
             .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
             .map_err(err)?;
-        chart.configure_mesh().x_desc(&self.x_label).y_desc(&self.y_label).label_style(("sans-serif", 14)).draw().map_err(err)?;
+        chart
+            .configure_mesh()
+            .x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .x_label_formatter(&|v| log_tick(*v))
+            .y_label_formatter(&|v| log_tick(*v))
+            .label_style(("sans-serif", 14))
+            .draw()
+            .map_err(err)?;
         for (k, g) in self.groups.iter().enumerate() {
             let colour = PALETTE[k % PALETTE.len()];
             let good: Vec<&(f64, f64, f64, String)> = g.points.iter().filter(|p| Self::usable(p)).collect();
@@ -493,6 +525,28 @@ impl Figure for Slice {
 
 #[cfg(test)]
 mod tests {
+    use super::log_tick;
+
+    /// Ticks of decades and in between, as written by hand.
+    #[test]
+    fn log_ticks_read_as_written() {
+        let cases = [
+            (1e-4, "1e-4"),
+            (0.0000999999999, "1e-4"),
+            (2.5e-6, "2.5e-6"),
+            (0.01, "0.01"),
+            (0.1, "0.1"),
+            (1.0, "1"),
+            (10.0, "10"),
+            (1000.0, "1000"),
+            (1e5, "1e5"),
+            (0.05, "0.05"),
+        ];
+        for (v, want) in cases {
+            assert_eq!(log_tick(v), want, "{v}");
+        }
+    }
+
     use super::*;
 
     #[test]
