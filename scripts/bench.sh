@@ -39,11 +39,11 @@ echo "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"
 for n in $SIZES; do
   strain=$(awk -v n="$n" 'BEGIN { s = 0.05 * 500 / n; if (s < 0.005) s = 0.005; print s }')
   "$BIN/oobleck-pack" --n "$n" --phi 0.50 --seed 1 -o "$WORK/shear-pack-$n.h5" > /dev/null
-  "$BIN/oobleck-shear" --packing "$WORK/shear-pack-$n.h5" --out "$WORK/warm-$n" --set time.strain=0.1 --set output.series_interval=0.1 --set output.frame_interval=0 --quiet
+  "$BIN/oobleck-shear" --threads 1 --packing "$WORK/shear-pack-$n.h5" --out "$WORK/warm-$n" --set time.strain=0.1 --set output.series_interval=0.1 --set output.frame_interval=0 --quiet
   for integ in euler predictor-corrector; do
     rates=(); line=""
     for r in $(seq "$REPEATS"); do
-      line=$("$BIN/oobleck-shear" --packing "$WORK/warm-$n/final.h5" --out "$WORK/run-$n" --set time.integrator=$integ --set time.strain="$strain" --set output.series_interval="$strain" --set output.frame_interval=0 | grep '^done')
+      line=$("$BIN/oobleck-shear" --threads 1 --packing "$WORK/warm-$n/final.h5" --out "$WORK/run-$n" --set time.integrator=$integ --set time.strain="$strain" --set output.series_interval="$strain" --set output.frame_interval=0 | grep '^done')
       rates+=("$(echo "$line" | sed 's/.*(\([0-9.]*\) cpu s per unit strain).*/\1/')")
     done
     steps=$(echo "$line" | sed 's/.*, \([0-9]*\) steps.*/\1/')

@@ -26,12 +26,12 @@ for row in "${rows[@]}"; do
   [ -f "$WORK/shear-pack-$n.h5" ] || "$BIN/oobleck-pack" --n "$n" --phi 0.50 --seed 1 -o "$WORK/shear-pack-$n.h5" > /dev/null
   if [ ! -f "$WORK/scal-warm-$n/final.h5" ] || [ "$(cat "$WORK/scal-warm-$n/strain.txt" 2>/dev/null)" != "$warm" ]; then
     rm -rf "$WORK/scal-warm-$n"
-    "$BIN/oobleck-shear" --packing "$WORK/shear-pack-$n.h5" --out "$WORK/scal-warm-$n" --set time.strain="$warm" --set output.series_interval="$warm" --set output.frame_interval=0 --set solver.method=subdomains --quiet
+    "$BIN/oobleck-shear" --threads 1 --packing "$WORK/shear-pack-$n.h5" --out "$WORK/scal-warm-$n" --set time.strain="$warm" --set output.series_interval="$warm" --set output.frame_interval=0 --set solver.method=subdomains --quiet
     echo "$warm" > "$WORK/scal-warm-$n/strain.txt"
   fi
   rates=(); mem=0; line=""
   for r in $(seq "$REPEATS"); do
-    line=$(/usr/bin/time -f "RSS %M" "$BIN/oobleck-shear" --packing "$WORK/scal-warm-$n/final.h5" --out "$WORK/scal-run-$n" --set time.strain="$strain" --set output.series_interval="$strain" --set output.frame_interval=0 --set solver.method="$method" "${size_set[@]}" 2>&1 | grep '^done\|^RSS' | tr '\n' ' ')
+    line=$(/usr/bin/time -f "RSS %M" "$BIN/oobleck-shear" --threads 1 --packing "$WORK/scal-warm-$n/final.h5" --out "$WORK/scal-run-$n" --set time.strain="$strain" --set output.series_interval="$strain" --set output.frame_interval=0 --set solver.method="$method" "${size_set[@]}" 2>&1 | grep '^done\|^RSS' | tr '\n' ' ')
     rates+=("$(echo "$line" | sed 's/.*(\([0-9.]*\) cpu s per unit strain).*/\1/')")
     m=$(echo "$line" | sed 's/.*RSS \([0-9]*\).*/\1/'); mem=$(( m > mem ? m : mem ))
   done

@@ -28,7 +28,7 @@ warm() { # $1 N, $2 seed
   if [ ! -f "$dir/final.h5" ] || [ "$(cat "$dir/strain.txt" 2>/dev/null)" != "$WARM" ]; then
     rm -rf "$dir"
     "$BIN/oobleck-pack" --n "$1" --phi 0.50 --seed "$2" -o "$WORK/pack-$1-$2.h5" > /dev/null
-    "$BIN/oobleck-shear" --quiet --packing "$WORK/pack-$1-$2.h5" --out "$dir" --set time.strain="$WARM" \
+    "$BIN/oobleck-shear" --threads 1 --quiet --packing "$WORK/pack-$1-$2.h5" --out "$dir" --set time.strain="$WARM" \
       --set output.series_interval=0.05 --set output.frame_interval=0
     echo "$WARM" > "$dir/strain.txt"
   fi
@@ -37,7 +37,7 @@ for s in $SEEDS; do warm 500 "$s"; done
 warm 32000 1
 run() { # $1 state dir, $2 strain, $3 series interval
   rm -rf "$WORK/run"
-  "$BIN/oobleck-shear" --quiet --packing "$1/final.h5" --out "$WORK/run" --set time.strain="$2" \
+  "$BIN/oobleck-shear" --threads 1 --quiet --packing "$1/final.h5" --out "$WORK/run" --set time.strain="$2" \
     --set output.series_interval="$3" --set output.frame_interval=0 > /dev/null
   cost "$WORK/run" "$2"
 }

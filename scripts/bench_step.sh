@@ -8,7 +8,8 @@
 #   frictional    phi 0.55, mu = 1, rate control (pipelines/scenes/accuracy-frictional.toml);
 #   dst           phi 0.56, the critical-load model under stress control at sigma/sigma_0 = 3
 #                 (pipelines/scenes/dst.toml with the stiffness of make study-dst, kept fixed).
-# Usage: scripts/bench_step.sh target/release. Prints a Markdown table: median of REPEATS
+# One thread per run (CPU seconds of the physics, not of idle workers). Usage:
+# scripts/bench_step.sh target/release. Prints a Markdown table: median of REPEATS
 # runs (default 3) of each, and the ratio old / new.
 set -euo pipefail
 BIN=${1:-target/release}
@@ -26,7 +27,7 @@ bench() {
   shift 4
   local pack="$WORK/pack-$name.h5"
   "$BIN/oobleck-pack" --n 500 --phi "$phi" --seed 1 -o "$pack" > /dev/null
-  "$BIN/oobleck-shear" --packing "$pack" --out "$WORK/warm-$name" --force --quiet "$@" \
+  "$BIN/oobleck-shear" --threads 1 --packing "$pack" --out "$WORK/warm-$name" --force --quiet "$@" \
     --set time.strain="$warm" --set output.series_interval="$warm" --set output.frame_interval=0
   local new=() old=() line_new="" line_old=""
   for _ in $(seq "$REPEATS"); do
@@ -34,7 +35,7 @@ bench() {
       local extra=()
       [ "$which" = old ] && extra=("${OLD[@]}")
       local line
-      line=$("$BIN/oobleck-shear" --packing "$WORK/warm-$name/final.h5" --allow-overlap --out "$WORK/run-$name" --force "$@" \
+      line=$("$BIN/oobleck-shear" --threads 1 --packing "$WORK/warm-$name/final.h5" --allow-overlap --out "$WORK/run-$name" --force "$@" \
         --set time.strain="$window" --set output.series_interval="$window" --set output.frame_interval=0 "${extra[@]}" | grep '^done')
       if [ "$which" = new ]; then new+=("$(echo "$line" | rate)"); line_new=$line; else old+=("$(echo "$line" | rate)"); line_old=$line; fi
     done
