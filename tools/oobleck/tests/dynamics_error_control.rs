@@ -2,10 +2,10 @@
 //! against the tolerance on a smooth trajectory, and a dense frictional run whose steps and
 //! rejections follow the estimate.
 
+mod common;
+
 use oobleck::integrate::{next_proposal, retry_step, Integrator, Simulation, ERROR_SAFETY, STEP_GROWTH_MAX, STEP_SHRINK_MIN};
 use oobleck::SimParams;
-use oobleck_geometry::particles::Particles;
-use oobleck_geometry::SimBox;
 use oobleck_geometry::Vec3;
 use oobleck_packing::{generate, PackSpec};
 
@@ -36,19 +36,11 @@ fn proposals_follow_the_estimate_within_their_limits() {
 /// The smooth three-sphere trajectory of `dynamics_integration.rs` (every pair lubricated
 /// throughout), run under error control with tolerance `tol`; positions and steps taken.
 fn three_spheres(tol: f64, dt_fixed: f64, strain: f64) -> (Vec<Vec3>, u64) {
-    let mut params = SimParams::default();
+    let (mut params, simbox, particles) = common::three_spheres();
     params.step.integrator = Integrator::PredictorCorrector;
     params.step.tolerance = tol;
     params.step.dt_fixed = dt_fixed;
     params.step.dt_max = 0.05;
-    params.model.lubrication.xi_max = 2.0;
-    params.model.solver.reuse_tol = 1e-12;
-    let simbox = SimBox::new_3d(24.0, 24.0, 24.0);
-    let particles = Particles {
-        position: vec![Vec3::new(10.0, 12.0, 12.0), Vec3::new(12.2, 14.3, 12.3), Vec3::new(13.5, 11.0, 11.6)],
-        radius: vec![1.0, 1.4, 1.0],
-        species: vec![0, 1, 0],
-    };
     let mut sim = Simulation::from_packing(params, simbox, particles, 0.0).unwrap();
     while sim.strain() < strain - 1e-12 {
         sim.step(strain).unwrap();

@@ -1,6 +1,8 @@
 //! Time-integration tests: convergence order of Euler, predictor-corrector and midpoint, and
 //! Lees-Edwards consistency of the trajectories.
 
+mod common;
+
 use oobleck::integrate::{Integrator, Simulation};
 use oobleck::SimParams;
 use oobleck_geometry::particles::Particles;
@@ -11,19 +13,9 @@ use oobleck_geometry::Vec3;
 /// with rotations) couples them for the whole run; xi_max is large so no pair enters or
 /// leaves the range (the dynamics is smooth and the classical orders apply).
 fn run(integrator: Integrator, dt: f64, strain: f64) -> Vec<Vec3> {
-    let mut params = SimParams::default();
+    let (mut params, simbox, particles) = common::three_spheres();
     params.step.integrator = integrator;
     params.step.dt_fixed = dt;
-    params.model.lubrication.xi_max = 2.0;
-    // the truncation errors measured reach 1e-7: solve to round-off so that the solver's
-    // tolerance does not add to them
-    params.model.solver.reuse_tol = 1e-12;
-    let simbox = SimBox::new_3d(24.0, 24.0, 24.0);
-    let particles = Particles {
-        position: vec![Vec3::new(10.0, 12.0, 12.0), Vec3::new(12.2, 14.3, 12.3), Vec3::new(13.5, 11.0, 11.6)],
-        radius: vec![1.0, 1.4, 1.0],
-        species: vec![0, 1, 0],
-    };
     let mut sim = Simulation::from_packing(params, simbox, particles, 0.0).unwrap();
     while sim.strain() < strain - 1e-12 {
         sim.step(strain).unwrap();

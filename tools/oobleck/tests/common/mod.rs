@@ -60,3 +60,24 @@ pub fn stretched_contacts(
     }
     kept
 }
+
+/// Three spheres sheared past each other, close enough that lubrication (full level, with
+/// rotations) couples them for a run of strain 0.4, with xi_max large enough that no pair
+/// enters or leaves the range and CG solved to round-off: a smooth trajectory, on which the
+/// classical orders of the integrators and of the error control apply. The parameters are
+/// the defaults otherwise.
+#[allow(dead_code)]
+pub fn three_spheres() -> (oobleck::SimParams, oobleck_geometry::SimBox, oobleck_geometry::particles::Particles) {
+    use oobleck_geometry::Vec3;
+    let mut params = oobleck::SimParams::default();
+    params.model.lubrication.xi_max = 2.0;
+    // the truncation errors measured reach 1e-7: the solver's tolerance must not add to them
+    params.model.solver.reuse_tol = 1e-12;
+    let simbox = oobleck_geometry::SimBox::new_3d(24.0, 24.0, 24.0);
+    let particles = oobleck_geometry::particles::Particles {
+        position: vec![Vec3::new(10.0, 12.0, 12.0), Vec3::new(12.2, 14.3, 12.3), Vec3::new(13.5, 11.0, 11.6)],
+        radius: vec![1.0, 1.4, 1.0],
+        species: vec![0, 1, 0],
+    };
+    (params, simbox, particles)
+}
