@@ -198,6 +198,9 @@ pub enum StepError {
     /// The adaptive step fell below [`StepParams::dt_min`].
     #[error("step {step}, strain {strain:.6}: the step needed ({dt:.3e}) is below time.dt_min ({dt_min:.3e}); the speed that sets it (time.disp_fraction, contacts) {speed:.3e}")]
     StepTooSmall { step: u64, strain: f64, dt: f64, dt_min: f64, speed: f64 },
+    /// Under error control, a retry would need a step below [`StepParams::dt_min`].
+    #[error("step {step}, strain {strain:.6}: the error estimate is {ratio:.3} times time.tolerance and the retry needs a step ({dt:.3e}) below time.dt_min ({dt_min:.3e}); loosen time.tolerance or lower time.dt_min")]
+    ErrorTooLarge { step: u64, strain: f64, dt: f64, dt_min: f64, ratio: f64 },
     /// An overlap beyond [`MAX_OVERLAP`].
     #[error("step {step}, strain {strain:.6}: runaway overlap {overlap:.4} (fraction of the smaller radius) between particles {p} and {q}; stiffen contact.kn or lower time.disp_max")]
     RunawayOverlap { step: u64, strain: f64, overlap: f64, p: u32, q: u32 },
@@ -851,12 +854,12 @@ impl Simulation {
                         if ratio > REJECT_RATIO {
                             let shorter = retry_step(dt, ratio);
                             if shorter < self.step_params.dt_min {
-                                return Err(StepError::StepTooSmall {
+                                return Err(StepError::ErrorTooLarge {
                                     step: self.step,
                                     strain: self.strain,
                                     dt: shorter,
                                     dt_min: self.step_params.dt_min,
-                                    speed: f64::NAN,
+                                    ratio,
                                 });
                             }
                             self.rejected += 1;
