@@ -5,8 +5,10 @@
 //! fraction holds through the Lees-Edwards wrapping.
 
 use oobleck_formats::schema::{RunRow, SeriesRow};
-use oobleck_formats::{read_packing, read_series, Provenance};
-use oobleck_packing::{generate, PackSpec};
+mod common;
+
+use oobleck_formats::{read_packing, read_series};
+use oobleck_packing::PackSpec;
 use oobleck_scene::Scene;
 
 fn run_scene(phi: f64) {
@@ -19,12 +21,7 @@ fn run_scene(phi: f64) {
     )
     .unwrap();
     let spec = PackSpec { n: 500, phi, seed: 1, ..PackSpec::default() };
-    let (simbox, particles, _) = generate(&spec).unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let pack = dir.path().join("p.h5");
-    let prov = Provenance::new("test", "0", scene.to_toml());
-    oobleck_formats::write_packing(&pack, &simbox, &particles, &[], &prov).unwrap();
-    let packing = read_packing(&pack).unwrap();
+    let (dir, packing, prov) = common::written_packing(&scene, &spec);
     let out = dir.path().join("run");
     let summary = oobleck_run::run_shear(scene, packing, &prov, &out, None, |_| {}).unwrap();
     assert!((summary.strain - 0.02).abs() < 1e-12);

@@ -7,8 +7,11 @@
 //! shared particles sum several subdomains' solutions) in a frictional scene under stress
 //! control, and the LF-DEM model, whose stress is split by source (extra right-hand sides).
 
-use oobleck_formats::{read_interactions, read_packing, read_series, Provenance};
-use oobleck_packing::{generate, PackSpec};
+mod common;
+
+use oobleck_formats::read_interactions;
+use oobleck_formats::{read_packing, read_series};
+use oobleck_packing::PackSpec;
 use oobleck_run::threads::with_threads;
 use oobleck_scene::Scene;
 
@@ -21,12 +24,7 @@ fn run_outputs(n: usize, phi: f64, settings: &[&str], threads: usize) -> String 
     set.extend(["output.series_interval=0.001".to_string(), "output.frame_interval=0.002".to_string()]);
     let scene = Scene::from_toml("", &set, "<test scene>").unwrap();
     let spec = PackSpec { n, phi, seed: 7, ..PackSpec::default() };
-    let (simbox, particles, _) = generate(&spec).unwrap();
-    let dir = tempfile::tempdir().unwrap();
-    let pack = dir.path().join("p.h5");
-    let prov = Provenance::new("test", "0", scene.to_toml());
-    oobleck_formats::write_packing(&pack, &simbox, &particles, &[], &prov).unwrap();
-    let packing = read_packing(&pack).unwrap();
+    let (dir, packing, prov) = common::written_packing(&scene, &spec);
     let out = dir.path().join("run");
     let summary = with_threads(threads, || oobleck_run::run_shear(scene, packing, &prov, &out, None, |_| {})).unwrap().unwrap();
     assert!(summary.steps > 2, "{} steps", summary.steps);
