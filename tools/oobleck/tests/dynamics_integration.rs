@@ -4,9 +4,6 @@
 mod common;
 
 use oobleck::integrate::{Integrator, Simulation};
-use oobleck::SimParams;
-use oobleck_geometry::particles::Particles;
-use oobleck_geometry::SimBox;
 use oobleck_geometry::Vec3;
 
 /// Three spheres sheared past each other, close enough that lubrication (full level,
