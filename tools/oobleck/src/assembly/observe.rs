@@ -178,7 +178,7 @@ impl<'a> Observation<'a> {
     /// per unit time: they bound the step like the particle speeds do
     /// ([`crate::integrate::contact_step_speed`]).
     pub(super) fn contact_speeds(&self, v: &Velocities) -> Vec<f64> {
-        self.frictional_speeds(|speed| speed(v))
+        self.frictional_motions(v).iter().map(|(sliding, rolling)| sliding.norm().max(rolling.norm())).collect()
     }
 
     /// For each frictional contact, the change of its sliding velocity (or, with rolling
@@ -186,33 +186,27 @@ impl<'a> Observation<'a> {
     /// a per unit time (empty without friction): the error estimate of its spring's update
     /// ([`crate::integrate`], error control).
     pub(super) fn contact_speed_changes(&self, v0: &Velocities, v1: &Velocities) -> Vec<f64> {
-        self.frictional_speeds(|speed| {
-            let ((s0, r0), (s1, r1)) = (speed(v0), speed(v1));
-            (s1 - s0, r1 - r0)
-        })
+        let (m0, m1) = (self.frictional_motions(v0), self.frictional_motions(v1));
+        m0.iter().zip(&m1).map(|((s0, r0), (s1, r1))| (s1 - s0).norm().max((r1 - r0).norm())).collect()
     }
 
-    /// `measure` of each frictional contact, given the function from velocities to its
-    /// sliding and rolling velocities: the norm of the sliding one, or of the rolling one if larger.
-    fn frictional_speeds(&self, measure: impl Fn(&dyn Fn(&Velocities) -> (Vec3, Vec3)) -> (Vec3, Vec3)) -> Vec<f64> {
+    /// The sliding and rolling velocities (zero without rolling friction) of each
+    /// frictional contact at velocities `v`, in pair order, units of a per unit time.
+    fn frictional_motions(&self, v: &Velocities) -> Vec<(Vec3, Vec3)> {
         let Some(f) = &self.model.contact.friction else { return Vec::new() };
-        let mut speeds = Vec::new();
+        let e = self.e_inf * v.gamma_dot;
+        let mut motions = Vec::new();
         for st in self.states {
             let Some(c) = &st.contact else { continue };
             if !c.state.is_frictional() {
                 continue;
             }
             let (p, q) = (st.p as usize, st.q as usize);
-            let motion = |v: &Velocities| {
-                let e = self.e_inf * v.gamma_dot;
-                let m = kinematics::PairMotion { du_p: v.du[p], du_q: v.du[q], dw_p: v.dw(p), dw_q: v.dw(q), e: &e };
-                let rolling = if f.mu_rolling > 0.0 { kinematics::rolling_velocity(&c.geometry, &m) } else { Vec3::zeros() };
-                (kinematics::sliding_velocity(&c.geometry, &m), rolling)
-            };
-            let (sliding, rolling) = measure(&motion);
-            speeds.push(sliding.norm().max(rolling.norm()));
+            let m = kinematics::PairMotion { du_p: v.du[p], du_q: v.du[q], dw_p: v.dw(p), dw_q: v.dw(q), e: &e };
+            let rolling = if f.mu_rolling > 0.0 { kinematics::rolling_velocity(&c.geometry, &m) } else { Vec3::zeros() };
+            motions.push((kinematics::sliding_velocity(&c.geometry, &m), rolling));
         }
-        speeds
+        motions
     }
 }
 
