@@ -295,9 +295,6 @@ impl SolveStrategy {
 
     fn solve_from_guess(&mut self, op: &BlockOperator, model: &BalanceModel, slot: Slot, b: &[f64]) -> Result<Vec<f64>, BalanceError> {
         let guess = self.warm.guess(slot, b.len());
-        if !self.factor_valid {
-            self.ensure_analysed(model)?;
-        }
         if !self.preconditioner.is_direct() {
             return self.subdomain_solve(op, model, guess, b);
         }
