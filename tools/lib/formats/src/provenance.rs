@@ -162,14 +162,7 @@ impl Provenance {
             let k = key(name);
             map.get(&k).cloned().ok_or(ProvenanceError::Missing(k))
         };
-        let seed = match map.get(&key("seed")) {
-            None => None,
-            Some(v) => Some(v.parse::<u64>().map_err(|e| ProvenanceError::BadValue {
-                key: key("seed"),
-                value: v.clone(),
-                reason: e.to_string(),
-            })?),
-        };
+        let seed = optional::<u64>(&map, "seed")?;
         let phi_nominal = match map.get(&key("phi_nominal")) {
             None => None,
             Some(v) => Some(v.parse::<f64>().ok().filter(|p| *p > 0.0 && *p < 1.0).ok_or_else(|| ProvenanceError::BadValue {
@@ -178,14 +171,7 @@ impl Provenance {
                 reason: "not a volume fraction in (0, 1)".into(),
             })?),
         };
-        let threads = match map.get(&key("threads")) {
-            None => None,
-            Some(v) => Some(v.parse::<usize>().map_err(|e| ProvenanceError::BadValue {
-                key: key("threads"),
-                value: v.clone(),
-                reason: e.to_string(),
-            })?),
-        };
+        let threads = optional::<usize>(&map, "threads")?;
         let command_line = indexed(&map, "command_line.", "")?;
         let paths = indexed(&map, "input.", ".path")?;
         let hashes = indexed(&map, "input.", ".sha256")?;
@@ -221,6 +207,18 @@ impl Provenance {
 /// `oobleck.<name>`.
 fn key(name: &str) -> String {
     format!("{PREFIX}{name}")
+}
+
+/// The optional key `oobleck.<name>` of `map` parsed as a `T`; absent: `None`.
+fn optional<T: std::str::FromStr>(map: &std::collections::BTreeMap<String, String>, name: &str) -> Result<Option<T>, ProvenanceError>
+where
+    T::Err: std::fmt::Display,
+{
+    let k = key(name);
+    match map.get(&k) {
+        None => Ok(None),
+        Some(v) => v.parse::<T>().map(Some).map_err(|e| ProvenanceError::BadValue { key: k, value: v.clone(), reason: e.to_string() }),
+    }
 }
 
 /// Values of the keys `oobleck.<head><i><tail>` for i = 0, 1, ..., which must be contiguous.
