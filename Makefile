@@ -4,6 +4,7 @@
 #   make install PREFIX=DIR  release binaries, shell completions and man pages under DIR
 #   make bench    benchmarks (release build), results for BENCHMARKS.md
 #   make accuracy-step  the calibration of the step's error tolerance (long; pipelines/accuracy.mk)
+#   make accuracy-implicit  implicit against explicit friction springs without a dashpot (long)
 #   make bench-steady  the cost growth 500 -> 32,000 in steady shear (about 30 min)
 #   make check-scenes  the N = 500 phi = 0.50/0.55 scenes to strain 5 (long)
 #   make check-lfdem   the LF-DEM compatibility mode against the C++ code's reference series

@@ -85,3 +85,12 @@ accuracy-step:
 	$(MAKE) accuracy-report ACC_VARIANTS=pipelines/accuracy/variants-step.txt ACC_OUT=$(OUT)/accuracy-step-n500
 	$(MAKE) accuracy-report ACC_N=8000 ACC_SCENES=frictionless-0.50 ACC_WARM=0.3 ACC_WINDOW_frictionless=0.045 \
 	  ACC_VARIANTS=pipelines/accuracy/variants-step-8000.txt ACC_OUT=$(OUT)/accuracy-step-n8000
+
+# accuracy-implicit: implicit against explicit friction springs (BENCHMARKS.md, "Implicit
+# springs") in the mu = 1 phi = 0.55 scene without the tangential dashpot (friction.tau_t =
+# 0), where the springs' stability limit sets the explicit step; variants and reference in
+# pipelines/accuracy/variants-implicit.txt. Outputs in $(OUT)/accuracy-implicit-n500/.
+.PHONY: accuracy-implicit
+accuracy-implicit:
+	$(MAKE) accuracy-report ACC_SCENES=frictional-0.55 ACC_VARIANTS=pipelines/accuracy/variants-implicit.txt \
+	  ACC_OUT=$(OUT)/accuracy-implicit-n500

@@ -19,7 +19,7 @@
 //! sliding and rolling speeds of the frictional contacts too, [`contact_step_speed`]), at least `dt_min`, at most a strain of
 //! `dt_max` (`gamma_dot dt <= dt_max`; the step itself in rate units), and below
 //! the relaxation time of the friction springs while any contact is frictional
-//! ([`StepParams::spring_step_fraction`], see [`spring_step_limit`]); under rate
+//! ([`StepParams::spring_step_fraction`], see [`SpringStepLimits`]); under rate
 //! control it is shortened to land exactly on the next output strain (under stress
 //! control the strain of a step is known only after it, so outputs fall on the first step
 //! end at or past their strain). The shear rate is that of the force balance (the imposed
@@ -35,8 +35,8 @@
 //! an estimate of the local error of the Euler step that bounds that of the second-order
 //! step (the embedded pair of orders 1 and 2, Hairer, Norsett & Wanner, *Solving Ordinary
 //! Differential Equations I*, sec. II.4), and the same difference of each frictional
-//! contact's sliding (and rolling) velocity estimates the error of its spring
-//! (`Simulation::error_ratio`). The next step is the one predicted to make
+//! contact's sliding (and rolling) velocity estimates the error of its spring, counted by
+//! the force it makes: `kt / kn` (`kr / kn`) times (`Simulation::error_ratio`). The next step is the one predicted to make
 //! [`ERROR_SAFETY`] times the tolerance ([`next_proposal`]), growing at most by
 //! [`STEP_GROWTH_MAX`] per step; a step beyond [`REJECT_RATIO`] times the tolerance is
 //! retried shorter from the same start ([`retry_step`]); `dt_max`, the friction springs'
@@ -136,7 +136,7 @@ pub struct StepParams {
     /// Fixed step (0 = adaptive), units of time.
     pub dt_fixed: f64,
     /// Largest step as a fraction of the relaxation time of a friction spring against the
-    /// smallest resistance that damps it ([`spring_step_limit`]); 0 = no such limit.
+    /// smallest resistance that damps it ([`SpringStepLimits`]); 0 = no such limit.
     pub spring_step_fraction: f64,
     /// With Brownian forces: the largest root-mean-square Brownian displacement per step of
     /// a free sphere of the smallest radius, `sqrt(2 D0 dt)` with `D0 = kT / (6 pi eta0 a_min)`,
@@ -149,6 +149,12 @@ pub struct StepParams {
     /// error with), Brownian steps (`disp_max` and `brownian_step_disp`) and fixed steps
     /// (`dt_fixed`) keep their own rules.
     pub tolerance: f64,
+    /// Under error control, the springs of sticking contacts act implicitly over the
+    /// proposed step ([`crate::contact::ContactLaw::implicit_time`]), and only the rolling
+    /// springs keep the stability limit of [`StepParams::spring_step_fraction`]; the error
+    /// estimate then sets the step alone (module docs). Without error control the springs
+    /// are explicit.
+    pub implicit_springs: bool,
 }
 
 impl Default for StepParams {
@@ -164,6 +170,7 @@ impl Default for StepParams {
             spring_step_fraction: 0.5,
             brownian_step_disp: 0.02,
             tolerance: DEFAULT_TOLERANCE,
+            implicit_springs: false,
         }
     }
 }
@@ -370,8 +377,8 @@ pub struct Simulation {
     list_range_max: f64,
     /// Largest radius, units of a.
     a_max: f64,
-    /// Largest step the friction springs allow (infinite without friction), units of time.
-    dt_spring: f64,
+    /// Largest steps the friction springs allow.
+    dt_spring: SpringStepLimits,
     drift: Vec<Vec3>,
     strain_at_rebuild: f64,
     last_positions: Vec<Vec3>,
@@ -422,7 +429,7 @@ impl Simulation {
         })?;
         let n = particles.len();
         let step_params = params.step;
-        let dt_spring = spring_step_limit(balance.model(), &particles, step_params.spring_step_fraction);
+        let dt_spring = SpringStepLimits::new(balance.model(), &particles, step_params.spring_step_fraction);
         let brownian = params.model.brownian.map(|b| BrownianNoise::new(b.kt, b.seed));
         let a_min = particles.radius.iter().cloned().fold(f64::INFINITY, f64::min);
         let dt_brownian = brownian.as_ref().map_or(f64::INFINITY, |b| {
@@ -750,7 +757,7 @@ impl Simulation {
     pub fn set_stiffness(&mut self, kn: f64, kt: f64) {
         let law = self.balance.model().contact.with_stiffness(kn, kt);
         self.balance.set_contact_law(law);
-        self.dt_spring = spring_step_limit(self.balance.model(), &self.particles, self.step_params.spring_step_fraction);
+        self.dt_spring = SpringStepLimits::new(self.balance.model(), &self.particles, self.step_params.spring_step_fraction);
     }
 
     /// Set the contact histories (from a checkpoint), keyed by pair.
@@ -861,8 +868,9 @@ impl Simulation {
             if dt < t.dt_min {
                 return Err(StepError::StepTooSmall { step: self.step, strain: self.strain, dt, dt_min: t.dt_min, speed });
             }
-            // the friction springs' limit applies while a contact is frictional
-            let dt_spring = if frictional > 0 { self.dt_spring } else { f64::INFINITY };
+            // the friction springs' limit applies while a contact is frictional, and with
+            // implicit springs only to the rolling springs
+            let dt_spring = if frictional > 0 { self.dt_spring.limit(self.implicit_time() > 0.0) } else { f64::INFINITY };
             dt.min(dt_max).min(dt_spring).min(self.dt_brownian)
         };
         if !matches!(self.balance.model().drive, Drive::Stress(_)) && v0.gamma_dot != 0.0 {
@@ -884,6 +892,17 @@ impl Simulation {
 
     fn balance_error(&self, source: BalanceError) -> StepError {
         StepError::Balance { step: self.step, strain: self.strain, source }
+    }
+
+    /// The time over which the sticking springs act implicitly in the next step
+    /// ([`StepParams::implicit_springs`]): the step the error control proposes, 0 before it
+    /// proposes one and without implicit springs.
+    fn implicit_time(&self) -> f64 {
+        if self.step_params.implicit_springs && self.error_controlled() {
+            self.dt_proposal
+        } else {
+            0.0
+        }
     }
 
     /// Whether the step follows the error estimate ([`StepParams::tolerance`]): a tolerance,
@@ -973,7 +992,8 @@ impl Simulation {
     /// predictor-corrector, `dt |v1 - v0|` midpoint; Hairer, Norsett & Wanner, sec. II.4,
     /// the embedded pair of orders 1 and 2), for each particle's non-affine displacement and
     /// each frictional contact's sliding (and rolling) displacement, which is the change of
-    /// its spring; the overlaps change by the particles' relative displacement and so are
+    /// its spring, counted as the displacement that changes the normal spring's force as
+    /// much ([`ForceBalance::contact_error_rates`]: `kt / kn` times); the overlaps change by the particles' relative displacement and so are
     /// bounded by twice the particles' error. The particles' and contacts' errors follow
     /// the rule of [`step_speed`] (all but `disp_fraction` of them within the estimate, none
     /// beyond `disp_cap` times it). Under stress control the error of the strain rate is
@@ -985,7 +1005,7 @@ impl Simulation {
         let mut particles: Vec<f64> = v0.du.iter().zip(&v1.du).map(|(a, b)| (b - a).norm()).collect();
         let exceed = exceed_allowed(t.disp_fraction, n);
         let mut err = rule_speed(&mut particles, exceed, t.disp_cap);
-        let mut contacts = self.balance.contact_speed_changes(v0, v1);
+        let mut contacts = self.balance.contact_error_rates(v0, v1);
         err = err.max(rule_speed(&mut contacts, exceed, t.disp_cap));
         err = err.max((v1.gamma_dot - v0.gamma_dot).abs() * 2.0 * self.a_max);
         weight * err / t.tolerance
@@ -1047,6 +1067,7 @@ impl Simulation {
             if self.step_params.integrator == Integrator::Euler && self.last_dt > 0.0 {
                 self.balance.extrapolate_next(self.last_dt);
             }
+            self.balance.set_implicit_time(self.implicit_time());
             (self.solve_at(&simbox, &positions)?, None)
         };
         self.check_overlap()?;
@@ -1189,30 +1210,52 @@ pub fn contact_step_speed(contact_speeds: &mut [f64], n_particles: usize, fracti
     rule_speed(contact_speeds, exceed_allowed(fraction, n_particles), cap)
 }
 
-/// The largest step the friction springs allow: `fraction` of the shortest relaxation time
-/// of a friction spring against the resistance that damps it, `(gamma_t + R/2) / kt` for
-/// sliding and `(R_rot/2) / (a_pq^2 kr)` for rolling, with the one-body drags `R`, `R_rot`
-/// of the smallest sphere as lower bounds of that resistance (explicit integration of a
-/// spring is stable below twice its relaxation time). Infinite without friction or with
-/// `fraction` 0.
-pub fn spring_step_limit(model: &BalanceModel, particles: &Particles, fraction: f64) -> f64 {
-    let Some(f) = model.contact.friction else { return f64::INFINITY };
-    if fraction == 0.0 {
-        return f64::INFINITY;
+/// The largest steps the friction springs allow, units of time (infinite without friction
+/// or with `fraction` 0): `fraction` of the shortest relaxation time of a friction spring
+/// against the resistance that damps it, `(gamma_t + R/2) / kt` for sliding and
+/// `(R_rot/2) / (a_pq^2 kr)` for rolling, with the one-body drags `R`, `R_rot` of the
+/// smallest sphere as lower bounds of that resistance (explicit integration of a spring is
+/// stable below twice its relaxation time).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SpringStepLimits {
+    /// The sliding springs' limit.
+    pub sliding: f64,
+    /// The rolling springs' limit (infinite without rolling friction).
+    pub rolling: f64,
+}
+
+impl SpringStepLimits {
+    /// The limits of the springs of `model` for `particles`.
+    pub fn new(model: &BalanceModel, particles: &Particles, fraction: f64) -> Self {
+        let mut limits = SpringStepLimits { sliding: f64::INFINITY, rolling: f64::INFINITY };
+        let Some(f) = model.contact.friction else { return limits };
+        if fraction == 0.0 {
+            return limits;
+        }
+        let a_min = particles.radius.iter().cloned().fold(f64::INFINITY, f64::min);
+        // the stiffest pair: the lfdem model's springs grow with the pair's mean radius
+        let a_max = particles.radius.iter().cloned().fold(0.0, f64::max);
+        let scale = model.contact.stiffness_scale_of(a_max, a_max);
+        let ob = model.one_body;
+        let drag = ob.fu * crate::onebody::translational_drag(a_min);
+        limits.sliding = fraction * (f.gamma_t + 0.5 * drag) / (f.kt * scale);
+        if f.mu_rolling > 0.0 {
+            let a_pq = 0.5 * a_min;
+            let rot = ob.tw * crate::onebody::rotational_drag(a_min);
+            limits.rolling = fraction * 0.5 * rot / (a_pq * a_pq * f.kr * scale);
+        }
+        limits
     }
-    let a_min = particles.radius.iter().cloned().fold(f64::INFINITY, f64::min);
-    // the stiffest pair: the lfdem model's springs grow with the pair's mean radius
-    let a_max = particles.radius.iter().cloned().fold(0.0, f64::max);
-    let scale = model.contact.stiffness_scale_of(a_max, a_max);
-    let ob = model.one_body;
-    let drag = ob.fu * crate::onebody::translational_drag(a_min);
-    let mut dt = fraction * (f.gamma_t + 0.5 * drag) / (f.kt * scale);
-    if f.mu_rolling > 0.0 {
-        let a_pq = 0.5 * a_min;
-        let rot = ob.tw * crate::onebody::rotational_drag(a_min);
-        dt = dt.min(fraction * 0.5 * rot / (a_pq * a_pq * f.kr * scale));
+
+    /// The limit of a step whose sliding springs act implicitly (`implicit`: only the
+    /// rolling springs' limit) or explicitly (the smaller of both).
+    pub fn limit(&self, implicit: bool) -> f64 {
+        if implicit {
+            self.rolling
+        } else {
+            self.sliding.min(self.rolling)
+        }
     }
-    dt
 }
 
 /// Whole box lengths by which the unwrapped offset `box_strain ly` exceeds the `le_offset`

@@ -221,7 +221,8 @@ fn power_models() -> Vec<(&'static str, ModelParams)> {
     fr.contact.friction.mu_r = 0.1;
     fr.contact.friction.kt = 500.0;
     fr.contact.friction.kr = 300.0;
-    out.push(("friction + rolling", fr));
+    out.push(("friction + rolling", fr.clone()));
+    out.push((IMPLICIT_SPRINGS, fr));
     let mut all = dense_model(Lubrication::Squeeze, ContactModel::Spring);
     all.contact.friction.mu = 0.5;
     all.contact.friction.mu_dynamic_ratio = 0.8;
@@ -234,15 +235,24 @@ fn power_models() -> Vec<(&'static str, ModelParams)> {
     out
 }
 
+/// The power-balance model whose sticking springs act implicitly over [`IMPLICIT_TIME`]
+/// (`ContactLaw::implicit_time`: a tangential dashpot `kt IMPLICIT_TIME` beside theirs).
+const IMPLICIT_SPRINGS: &str = "friction + rolling, implicit springs";
+const IMPLICIT_TIME: f64 = 0.01;
+
 /// The dense configuration of the power-balance models (50 spheres, a small negative
 /// min_gap: some overlaps, so contact springs act), its pairs within 1.5 a and a balance.
 fn power_model_balance(
+    name: &str,
     params: &ModelParams,
 ) -> (oobleck_geometry::SimBox, oobleck_geometry::particles::Particles, Vec<(u32, u32)>, ForceBalance) {
     let (simbox, p) = random_spheres(50, 11.0, 1.4, -0.02, 3);
     let model = BalanceModel::new(params, p.packing_fraction(&simbox));
     let pairs = all_pairs_within(&simbox, &p, 1.5);
-    let b = ForceBalance::new(model, &p.radius, &p.species, pairs.clone()).unwrap();
+    let mut b = ForceBalance::new(model, &p.radius, &p.species, pairs.clone()).unwrap();
+    if name == IMPLICIT_SPRINGS {
+        b.set_implicit_time(IMPLICIT_TIME);
+    }
     (simbox, p, pairs, b)
 }
 
@@ -252,12 +262,14 @@ fn power_model_balance(
 /// 3 x 3 tensors of `PairResistance::blocks`) and the dashpot forces and torques
 /// ([`ForceBalance::dashpot_force_on_q`], from the contact kinematics) evaluated pair by
 /// pair; an independent computation of every block the assembly writes, in every model
-/// of the power balance below (both lubrication levels, dashpots, friction, rolling).
+/// of the power balance below (both lubrication levels, dashpots, friction, rolling,
+/// implicit springs, whose part of the dashpot must equal the change of the spring over the
+/// implicit time by the law's update `ContactLaw::advance`).
 #[test]
 fn assembled_matrix_is_the_response_of_the_pair_forces() {
     use rand::{Rng, SeedableRng};
     for (name, params) in power_models() {
-        let (simbox, p, pairs, mut b) = power_model_balance(&params);
+        let (simbox, p, pairs, mut b) = power_model_balance(name, &params);
         if params.contact.has_friction() {
             // unstretched springs: the contacts stick, so their tangential dashpots act
             let touching = pairs.iter().filter(|&&(i, j)| {
@@ -304,7 +316,7 @@ fn assembled_matrix_is_the_response_of_the_pair_forces() {
                 }
             }
         };
-        let (mut lubricated, mut dashpots, mut tangential) = (0, 0, 0);
+        let (mut lubricated, mut dashpots, mut tangential, mut implicit) = (0, 0, 0, 0);
         for st in b.states() {
             let (i, j) = (st.p as usize, st.q as usize);
             if st.lub.is_some() {
@@ -336,8 +348,30 @@ fn assembled_matrix_is_the_response_of_the_pair_forces() {
                     let ft_q = f_q - nn * nn.dot(&f_q);
                     add(i, 3, &(nn.cross(&(-ft_q)) * c.geometry.lever_p));
                     add(j, 3, &((-nn).cross(&ft_q) * c.geometry.lever_q));
+                    if name == IMPLICIT_SPRINGS {
+                        // the implicit part of the dashpot is the spring's change over
+                        // IMPLICIT_TIME at these velocities, by the law's own update
+                        implicit += 1;
+                        let law = &b.model().contact;
+                        let e = nalgebra::Matrix3::zeros();
+                        let m =
+                            oobleck::contact::kinematics::PairMotion { du_p: v.du[i], du_q: v.du[j], dw_p: v.dw(i), dw_q: v.dw(j), e: &e };
+                        let h = oobleck::contact::ContactHistory::default();
+                        let stepped = law.advance(&h, &c.geometry, &c.geometry, &m, &Vec3::zeros(), IMPLICIT_TIME).unwrap();
+                        assert_eq!(stepped.state, oobleck::contact::ContactState::Sticking, "{name}");
+                        let spring_change = -stepped.stretch * law.kt();
+                        let own = law.friction.unwrap().gamma_t;
+                        let implicit_part = ft_q * ((c.gamma_t - own) / c.gamma_t);
+                        assert!(
+                            (implicit_part - spring_change).norm() < 1e-12 * spring_change.norm().max(1e-300),
+                            "{name}: implicit dashpot {implicit_part:?}, spring change {spring_change:?}"
+                        );
+                    }
                 }
             }
+        }
+        if name == IMPLICIT_SPRINGS {
+            assert!(implicit > 0, "{name}: no implicit spring");
         }
         assert!(lubricated > 20, "{name}: {lubricated} lubricated pairs");
         if params.contact.model == ContactModel::Lfdem {
@@ -382,7 +416,7 @@ fn stress_power_equals_dissipation_plus_elastic_power() {
             // and its rotation stresslet uses the Y^M coefficients (contact::lfdem)
             continue;
         }
-        let (simbox, p, pairs, mut b) = power_model_balance(&params);
+        let (simbox, p, pairs, mut b) = power_model_balance(name, &params);
         if params.contact.has_friction() {
             b.restore_histories(&common::stretched_contacts(&simbox, &p, &pairs, 5, 0.1, 0.1));
         }
@@ -532,4 +566,48 @@ fn reused_factor_cg_matches_direct_solves() {
         assert!(b.balance().stats().reused > 10, "{:?}", b.balance().stats());
         assert!(b.balance().stats().factorisations < a.balance().stats().factorisations);
     }
+}
+
+/// The springs' part of the step's error estimate (`ForceBalance::contact_error_rates`)
+/// counts each frictional contact's change of sliding velocity `kt / kn` times and of
+/// rolling velocity `kr / kn` times: the displacement rate of the normal spring that makes
+/// the same change of force. Reference: the contact kinematics of Mari et al. (2014),
+/// eq. 9, and Luding (2008), eq. 9, evaluated here by hand for a change of one particle's
+/// translation and then of its rotation; contacts not touching it do not change.
+#[test]
+fn contact_error_rates_count_the_change_of_spring_force() {
+    let (name, params) = power_models().into_iter().find(|(n, _)| *n == "friction + rolling").unwrap();
+    let (simbox, p, pairs, mut b) = power_model_balance(name, &params);
+    b.restore_histories(&common::stretched_contacts(&simbox, &p, &pairs, 5, 0.1, 0.1));
+    let v0: Velocities = b.solve(&simbox, &p.position, &p.radius, &p.species).unwrap();
+    let law = b.model().contact;
+    let f = law.friction.unwrap();
+    let (wt, wr) = (f.kt / law.kn, f.kr / law.kn);
+    let frictional: Vec<_> = b.states().iter().filter(|s| s.contact.as_deref().is_some_and(|c| c.state.is_frictional())).collect();
+    let k = frictional[0].p as usize;
+    let (delta, omega) = (Vec3::new(0.3, -0.2, 0.5), Vec3::new(-0.1, 0.4, 0.2));
+    let mut moved = v0.clone();
+    moved.du[k] += delta;
+    let mut spun = v0.clone();
+    spun.dw[k] += omega;
+    let (r_moved, r_spun) = (b.contact_error_rates(&v0, &moved), b.contact_error_rates(&v0, &spun));
+    assert_eq!(r_moved.len(), frictional.len());
+    let mut touching = 0;
+    for ((st, rm), rs) in frictional.iter().zip(&r_moved).zip(&r_spun) {
+        let c = st.contact.as_deref().unwrap();
+        let n = c.geometry.n;
+        let (em, es) = if st.p as usize == k || st.q as usize == k {
+            touching += 1;
+            let lever = if st.p as usize == k { c.geometry.lever_p } else { c.geometry.lever_q };
+            let sliding = (delta - n * n.dot(&delta)).norm();
+            let spin_sliding = n.cross(&omega).norm() * lever;
+            let rolling = omega.cross(&n).norm() * c.geometry.reduced_radius;
+            (wt * sliding, (wt * spin_sliding).max(wr * rolling))
+        } else {
+            (0.0, 0.0)
+        };
+        assert!((rm - em).abs() < 1e-12 * (1.0 + em), "moved: {rm} against {em}");
+        assert!((rs - es).abs() < 1e-12 * (1.0 + es), "spun: {rs} against {es}");
+    }
+    assert!(touching > 0);
 }

@@ -78,9 +78,11 @@ fn global_error_follows_the_tolerance() {
 /// stick-slip transitions, rejected steps): a tighter tolerance takes more steps and comes
 /// closer to the converged trajectory, and at fewer steps than the displacement rule the
 /// controlled run's mean shear stress is closer to it. Reference: the run at a tolerance
-/// of 1e-7, which agrees with the displacement rule at disp_max = 3e-5 (1835 steps) to
-/// 4e-5 a in every position; the displacement rule's mean stress converges only like
-/// disp_max there (+19, +9.4, +5.3 at 1e-3, 2.5e-4, 1e-4 over the strain 0.02 of this test).
+/// of 1e-7, checked against the displacement rule at disp_max = 3e-5 (every position
+/// within 1e-4 a); the displacement rule's mean stress converges only like disp_max there
+/// (+19, +9.4, +5.3 at 1e-3, 2.5e-4, 1e-4 over the strain 0.02 of this test). The
+/// controlled run compared is at 5e-6 (the springs' part of the estimate is `kt / kn` =
+/// 1/2 of their sliding change here).
 #[test]
 fn frictional_run_converges_with_the_tolerance() {
     let strain = 0.02;
@@ -103,17 +105,63 @@ fn frictional_run_converges_with_the_tolerance() {
     let (reference, _, _, s_ref) = run(1e-7, 1e-3);
     let (loose, n_loose, rej_loose, _) = run(1e-4, 1e-3);
     let (tight, n_tight, rej_tight, _) = run(1e-6, 1e-3);
-    let (_, n_mid, _, s_mid) = run(1e-5, 1e-3);
+    let (_, n_mid, _, s_mid) = run(5e-6, 1e-3);
     let (_, n_disp, _, s_disp) = run(0.0, 1e-4);
+    // the reference, independently: the displacement rule at a step 30 times finer
+    let (disp_fine, n_disp_fine, _, _) = run(0.0, 3e-5);
+    let e_ref = max_distance(&disp_fine, &reference);
+    eprintln!("reference against disp_max 3e-5 ({n_disp_fine} steps): {e_ref:.3e}");
+    assert!(e_ref < 1e-4, "the reference and the fine displacement rule differ by {e_ref:.3e}");
     let (e_loose, e_tight) = (max_distance(&loose, &reference), max_distance(&tight, &reference));
     eprintln!("tol 1e-4: {n_loose} steps ({rej_loose} rejected), position error {e_loose:.3e}; tol 1e-6: {n_tight} steps ({rej_tight} rejected), {e_tight:.3e}");
-    eprintln!("mean stresslet: reference {s_ref:.4}; tol 1e-5 ({n_mid} steps) {s_mid:.4}; disp_max 1e-4 ({n_disp} steps) {s_disp:.4}");
+    eprintln!("mean stresslet: reference {s_ref:.4}; tol 5e-6 ({n_mid} steps) {s_mid:.4}; disp_max 1e-4 ({n_disp} steps) {s_disp:.4}");
     assert!(rej_tight > 0, "the test should exercise rejected steps");
     assert!(n_tight > n_loose, "a tighter tolerance takes more steps: {n_loose} vs {n_tight}");
     assert!(e_tight < 0.1 * e_loose, "a 100 times tighter tolerance: position error {e_loose:.3e} -> {e_tight:.3e}");
-    assert!(n_mid < n_disp, "tol 1e-5 takes fewer steps than disp_max 1e-4: {n_mid} vs {n_disp}");
+    assert!(n_mid < n_disp, "tol 5e-6 takes fewer steps than disp_max 1e-4: {n_mid} vs {n_disp}");
     assert!(
         (s_mid - s_ref).abs() < 0.5 * (s_disp - s_ref).abs(),
         "with fewer steps, the controlled run is closer: {s_mid} vs {s_disp} (reference {s_ref})"
     );
+}
+
+/// Implicit springs (`time.implicit_springs`) in the stiff case they are for: a dense
+/// frictional suspension (phi = 0.56, mu = 1) without the tangential dashpot (tau_t = 0),
+/// where the explicit step is held at half the springs' relaxation time against the drag
+/// (`SpringStepLimits`). The implicit run takes less than half the steps that limit
+/// allows, stays within ten local tolerances of the converged trajectory, and converges to
+/// it as the tolerance falls (the implicit dashpot `kt dt` vanishes with the step).
+/// Reference: explicit springs at a tenth of the limit, error control at 1e-7.
+#[test]
+fn implicit_springs_step_beyond_the_explicit_limit() {
+    let strain = 0.02;
+    let run = |tol: f64, implicit: bool, fraction: f64| {
+        let (simbox, particles, _) = generate(&PackSpec { n: 100, phi: 0.56, seed: 3, ..PackSpec::default() }).unwrap();
+        let mut params = SimParams::default();
+        params.step.tolerance = tol;
+        params.step.implicit_springs = implicit;
+        params.step.spring_step_fraction = fraction;
+        params.model.contact.friction.mu = 1.0;
+        params.model.contact.friction.tau_t = 0.0;
+        params.model.solver.reuse_tol = 1e-10;
+        let mut sim = Simulation::from_packing(params, simbox, particles, 0.0).unwrap();
+        let mut stress = 0.0;
+        while sim.strain() < strain - 1e-12 {
+            let r = sim.step(strain).unwrap();
+            stress += r.snapshot.stresslets.total()[(0, 1)] * r.dt;
+        }
+        (sim.particles().position.clone(), sim.steps(), stress / sim.time())
+    };
+    let (reference, n_ref, s_ref) = run(1e-7, false, 0.05);
+    let (explicit, n_exp, s_exp) = run(1e-5, false, 0.5);
+    let (implicit, n_imp, s_imp) = run(1e-5, true, 0.5);
+    let (tight, n_tight, s_tight) = run(1e-6, true, 0.5);
+    let (e_exp, e_imp, e_tight) =
+        (max_distance(&explicit, &reference), max_distance(&implicit, &reference), max_distance(&tight, &reference));
+    eprintln!("reference {n_ref} steps, stress {s_ref:.4}; explicit {n_exp} steps, error {e_exp:.3e}, stress {s_exp:.4}");
+    eprintln!("implicit 1e-5: {n_imp} steps, error {e_imp:.3e}, stress {s_imp:.4}; 1e-6: {n_tight} steps, error {e_tight:.3e}, stress {s_tight:.4}");
+    assert!(2 * n_imp < n_exp, "implicit springs should step beyond the explicit limit: {n_imp} against {n_exp} steps");
+    assert!(e_imp < 10.0 * 1e-5, "implicit run {e_imp:.3e} from the reference, beyond ten local tolerances");
+    assert!(e_tight < e_imp / 3.0, "a ten times tighter tolerance: {e_imp:.3e} -> {e_tight:.3e}");
+    assert!((s_tight - s_ref).abs() < (s_imp - s_ref).abs(), "stress {s_imp} -> {s_tight}, reference {s_ref}");
 }

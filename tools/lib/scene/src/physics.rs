@@ -74,6 +74,7 @@ impl Scene {
             spring_step_fraction: t.spring_step_fraction,
             brownian_step_disp: self.brownian.step_disp,
             tolerance: t.tolerance,
+            implicit_springs: t.implicit_springs,
         }
     }
 

@@ -176,7 +176,7 @@ pub struct TimeScene {
     /// Total strain to run.
     pub strain: f64,
     /// Largest step as a fraction of the relaxation time of a friction spring against the
-    /// smallest resistance that damps it (see `integrate::spring_step_limit`); 0 = no such
+    /// smallest resistance that damps it (see `integrate::SpringStepLimits`); 0 = no such
     /// limit (the displacement limit alone).
     pub spring_step_fraction: f64,
     /// Time after which the run ends even if `strain` is not reached (a jammed
@@ -185,6 +185,9 @@ pub struct TimeScene {
     /// Error control: the largest local error of a step, units of a (see
     /// `integrate::StepParams::tolerance`); 0 = the displacement rule `disp_max`.
     pub tolerance: f64,
+    /// Under error control, the springs of sticking contacts act implicitly over the step
+    /// (see `integrate::StepParams::implicit_springs`).
+    pub implicit_springs: bool,
 }
 
 impl Default for TimeScene {
@@ -202,6 +205,7 @@ impl Default for TimeScene {
             spring_step_fraction: t.spring_step_fraction,
             time_max: 0.0,
             tolerance: t.tolerance,
+            implicit_springs: t.implicit_springs,
         }
     }
 }

@@ -138,6 +138,12 @@ impl ForceBalance {
         self.model.contact = law;
     }
 
+    /// Let the springs of sticking contacts act implicitly over `time` (0: explicitly) from
+    /// the next evaluation on ([`ContactLaw::implicit_time`]).
+    pub fn set_implicit_time(&mut self, time: f64) {
+        self.model.contact.implicit_time = time;
+    }
+
     /// The acting pairs evaluated last, in pair-list order.
     pub fn states(&self) -> &[PairState] {
         self.pairs.states()
@@ -409,10 +415,12 @@ impl ForceBalance {
         self.observation().contact_speeds(v)
     }
 
-    /// The change of each frictional contact's sliding (or rolling) velocity from `v0` to
-    /// `v1` at the pairs evaluated last, units of a per unit time (empty without friction).
-    pub fn contact_speed_changes(&self, v0: &Velocities, v1: &Velocities) -> Vec<f64> {
-        self.observation().contact_speed_changes(v0, v1)
+    /// The rate at which the change from velocities `v0` to `v1` changes each frictional
+    /// contact's spring forces, at the pairs evaluated last, as the equivalent displacement
+    /// rate of the normal spring, units of a per unit time (empty without friction; the
+    /// weights are those of [`super::observe`]'s `contact_error_rates`).
+    pub fn contact_error_rates(&self, v0: &Velocities, v1: &Velocities) -> Vec<f64> {
+        self.observation().contact_error_rates(v0, v1)
     }
 
     /// The contact histories at the end of a step from `(box0, x0)` to `(box1, x1)` taken

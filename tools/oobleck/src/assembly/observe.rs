@@ -203,13 +203,21 @@ impl<'a> Observation<'a> {
         self.frictional_motions(v).iter().map(|(sliding, rolling)| sliding.norm().max(rolling.norm())).collect()
     }
 
-    /// For each frictional contact, the change of its sliding velocity (or, with rolling
-    /// friction, of its rolling velocity if larger) from velocities `v0` to `v1`, units of
-    /// a per unit time (empty without friction): the error estimate of its spring's update
-    /// ([`crate::integrate`], error control).
-    pub(super) fn contact_speed_changes(&self, v0: &Velocities, v1: &Velocities) -> Vec<f64> {
+    /// For each frictional contact, the rate at which the change of its velocities from `v0`
+    /// to `v1` changes its spring forces, as the displacement rate that would change the
+    /// normal spring's force as much, units of a per unit time (empty without friction): the
+    /// error estimate of its springs' update ([`crate::integrate`], error control). A
+    /// spring's force changes by `kt` times its stretch, so the change of the sliding
+    /// velocity counts `kt / kn` times, that of the rolling velocity `kr / kn` times (the
+    /// stiffness scale of the `lfdem` model is common to all three). The whole change
+    /// counts, sliding contacts included: a sliding contact's stretch decides when it sticks
+    /// again.
+    pub(super) fn contact_error_rates(&self, v0: &Velocities, v1: &Velocities) -> Vec<f64> {
+        let Some(f) = &self.model.contact.friction else { return Vec::new() };
+        let kn = self.model.contact.kn;
+        let (wt, wr) = (f.kt / kn, f.kr / kn);
         let (m0, m1) = (self.frictional_motions(v0), self.frictional_motions(v1));
-        m0.iter().zip(&m1).map(|((s0, r0), (s1, r1))| (s1 - s0).norm().max((r1 - r0).norm())).collect()
+        m0.iter().zip(&m1).map(|((s0, r0), (s1, r1))| (wt * (s1 - s0).norm()).max(wr * (r1 - r0).norm())).collect()
     }
 
     /// The sliding and rolling velocities (zero without rolling friction) of each

@@ -10,7 +10,8 @@
 //! starts to slide when `kt |xi| > mu (F_n + F_a)`, a sliding one keeps sliding while
 //! `kt |xi| > mu_d (F_n + F_a)`, and a sliding contact's stretch is held at
 //! `|xi| = mu_d (F_n + F_a) / kt` (Mari et al. 2014, eq. 10). Sticking contacts also carry
-//! a tangential dashpot `4 kt tau_t` on the sliding velocity. Rolling: a spring
+//! a tangential dashpot `4 kt tau_t` on the sliding velocity (and, with implicit springs,
+//! `kt implicit_time`: [`ContactLaw::implicit_time`]). Rolling: a spring
 //! `F_r = -kr psi` limited by `mu_r (F_n + F_a)`, acting as the couple `a_pq n x F_r` on p
 //! and its opposite on q (Luding 2008). Critical load (Seto et al. 2013): friction
 //! acts only while `kn delta > F_CL`; below it the contact is frictionless and its
@@ -53,6 +54,15 @@ pub struct Friction {
 /// The contact law resolved from [`ContactParams`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct ContactLaw {
+    /// The time over which the springs of sticking contacts act implicitly, units of time
+    /// (0: explicitly). Over a step `dt` a sticking spring's force changes by `-kt v_s dt`
+    /// with the sliding velocity `v_s` of the step; counting that change in the force
+    /// balance (the linearised backward Euler step of the spring) is a tangential dashpot
+    /// `kt implicit_time` beside the contact's own, set by the integrator to its step
+    /// ([`crate::integrate::StepParams::implicit_springs`]). It removes the springs'
+    /// stability limit of explicit steps (twice their relaxation time against the dashpot
+    /// and lubrication that damp them), which in stiff scenes sets the step.
+    pub implicit_time: f64,
     /// Contact model.
     pub model: ContactModel,
     /// Normal stiffness, force per a (`lfdem`: per a and per unit mean radius of the pair).
@@ -110,6 +120,7 @@ impl ContactLaw {
         let f = &c.friction;
         let lfdem_tangential = lubrication.level == Lubrication::Tangential || c.has_friction();
         ContactLaw {
+            implicit_time: 0.0,
             model: c.model,
             kn: c.kn,
             tau: c.tau,
@@ -239,7 +250,7 @@ impl ContactLaw {
             } else {
                 cf.state = ContactState::Sticking;
                 cf.tangential = -h.stretch * kt;
-                cf.gamma_t = f.gamma_t;
+                cf.gamma_t = f.gamma_t + kt * self.implicit_time;
             }
             if f.mu_rolling > 0.0 {
                 let psi = h.roll.norm();
