@@ -36,13 +36,18 @@
 //! step (the embedded pair of orders 1 and 2, Hairer, Norsett & Wanner, *Solving Ordinary
 //! Differential Equations I*, sec. II.4), and the same difference of each frictional
 //! contact's sliding (and rolling) velocity estimates the error of its spring, counted by
-//! the force it makes: `kt / kn` (`kr / kn`) times (`Simulation::error_ratio`). The next step is the one predicted to make
-//! [`ERROR_SAFETY`] times the tolerance ([`next_proposal`]), growing at most by
+//! the force it makes: `kt / kn` (`kr / kn`) times (`Simulation::error_ratio`). The next
+//! step is the one predicted to make [`ERROR_SAFETY`] times the tolerance ([`next_proposal`]), growing at most by
 //! [`STEP_GROWTH_MAX`] per step; a step beyond [`REJECT_RATIO`] times the tolerance is
 //! retried shorter from the same start ([`retry_step`]); `dt_max`, the friction springs'
 //! limit and the landing on output strains apply as before. The first step, and a run
 //! without an estimate yet, use the displacement rule. The proposal is part of the saved
-//! state ([`ResumeState::dt_proposal`]), so a resumed run takes the same steps.
+//! state ([`ResumeState::dt_proposal`]), so a resumed run takes the same steps. With
+//! [`StepParams::implicit_springs`] the springs of sticking contacts act over the proposed
+//! step inside the force balance (a tangential dashpot `kt dt`,
+//! [`crate::contact::ContactLaw::implicit_time`]), the step is no longer bounded by the
+//! sliding springs' stability limit, and the scheme is the predictor-corrector on that
+//! damped field: first order in the added dashpot, which vanishes with the step.
 //!
 //! The neighbour list holds pairs within the interaction range plus a skin; it is
 //! rebuilt when `2 max_i |sum dU dt| + strain_since * r_list_max` exceeds the skin
@@ -993,8 +998,9 @@ impl Simulation {
     /// the embedded pair of orders 1 and 2), for each particle's non-affine displacement and
     /// each frictional contact's sliding (and rolling) displacement, which is the change of
     /// its spring, counted as the displacement that changes the normal spring's force as
-    /// much ([`ForceBalance::contact_error_rates`]: `kt / kn` times); the overlaps change by the particles' relative displacement and so are
-    /// bounded by twice the particles' error. The particles' and contacts' errors follow
+    /// much ([`ForceBalance::contact_error_rates`]: `kt / kn` times); the overlaps change
+    /// by the particles' relative displacement and so are bounded by twice the particles'
+    /// error. The particles' and contacts' errors follow
     /// the rule of [`step_speed`] (all but `disp_fraction` of them within the estimate, none
     /// beyond `disp_cap` times it). Under stress control the error of the strain rate is
     /// counted over a contact separation `2 a_max`.
