@@ -37,6 +37,10 @@ pub(super) struct Assembly {
     coupling_rank: Vec<u32>,
 }
 
+/// States per task of the parallel assembly's prepass (which states touch which range,
+/// and where each coupling goes): enough work per task to outweigh its lists.
+const STATES_PER_PREPASS: usize = 4096;
+
 /// [`Assembly::coupling_rank`] of a state that adds no coupling.
 const NOT_COUPLED: u32 = u32::MAX;
 
@@ -139,24 +143,55 @@ impl Assembly {
         let bounds: Vec<usize> = (0..=ranges).map(|t| t * n / ranges).collect();
         let range_of = |i: u32| bounds.partition_point(|&b| b <= i as usize) - 1;
         // the pairs touching each range, in pair order; the coupling pairs numbered in pair
-        // order (their place in the operator)
+        // order (their place in the operator): per block of states in parallel, then joined
+        let blocks: Vec<&[PairState]> = states.chunks(STATES_PER_PREPASS).collect();
+        let counted = crate::par::map(&blocks, |block| {
+            let mut touching = vec![Vec::new(); ranges];
+            for (s, st) in block.iter().enumerate() {
+                let (rp, rq) = (range_of(st.p), range_of(st.q));
+                touching[rp].push(s as u32);
+                if rq != rp {
+                    touching[rq].push(s as u32);
+                }
+            }
+            (touching, block.iter().filter(|st| st.couples()).count())
+        });
         let (touching, rank) = (&mut self.touching, &mut self.coupling_rank);
         touching.resize_with(ranges, Vec::new);
-        touching.iter_mut().for_each(Vec::clear);
-        let (_, off, pairs) = self.operator.parts_mut();
-        rank.clear();
-        pairs.clear();
-        for (s, st) in states.iter().enumerate() {
-            let (rp, rq) = (range_of(st.p), range_of(st.q));
-            touching[rp].push(s as u32);
-            if rq != rp {
-                touching[rq].push(s as u32);
+        for (t, list) in touching.iter_mut().enumerate() {
+            list.clear();
+            for (b, (lists, _)) in counted.iter().enumerate() {
+                let first = (b * STATES_PER_PREPASS) as u32;
+                list.extend(lists[t].iter().map(|&s| first + s));
             }
-            rank.push(if st.couples() {
-                pairs.push((st.p, st.q, st.k));
-                (pairs.len() - 1) as u32
-            } else {
-                NOT_COUPLED
+        }
+        let (_, off, pairs) = self.operator.parts_mut();
+        let coupled: usize = counted.iter().map(|(_, c)| c).sum();
+        rank.resize(states.len(), NOT_COUPLED);
+        pairs.clear();
+        pairs.resize(coupled, (0, 0, 0));
+        {
+            // each block's ranks and coupling pairs from the couplings of the blocks before it
+            let mut work = Vec::with_capacity(blocks.len());
+            let (mut rank_rest, mut pairs_rest, mut before) = (&mut rank[..], &mut pairs[..], 0);
+            for (block, (_, c)) in blocks.iter().zip(&counted) {
+                let (r, rt) = std::mem::take(&mut rank_rest).split_at_mut(block.len());
+                let (q, qt) = std::mem::take(&mut pairs_rest).split_at_mut(*c);
+                (rank_rest, pairs_rest) = (rt, qt);
+                work.push((*block, r, q, before));
+                before += c;
+            }
+            crate::par::map_mut(&mut work, |(block, rank, pairs, before)| {
+                let mut next = 0;
+                for (st, r) in block.iter().zip(rank.iter_mut()) {
+                    *r = if st.couples() {
+                        pairs[next] = (st.p, st.q, st.k);
+                        next += 1;
+                        (*before + next - 1) as u32
+                    } else {
+                        NOT_COUPLED
+                    };
+                }
             });
         }
         off.clear();

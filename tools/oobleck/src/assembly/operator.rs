@@ -196,6 +196,9 @@ struct Incidence {
     entries: Vec<u32>,
     /// The couplings in the order of `entries` (each pair's twice).
     gathered: Vec<Gathered>,
+    /// The pairs `ptr` and `entries` index: they are rebuilt only when the coupling pairs
+    /// change (most assemblies between two neighbour-list rebuilds couple the same pairs).
+    indexed: Vec<(u32, u32, u32)>,
     /// Built from the current pairs ([`BlockOperator::index_pairs`]).
     current: bool,
 }
@@ -351,25 +354,28 @@ impl BlockOperator {
         }
         let n = self.dim() / self.d;
         let inc = &mut self.incidence;
-        inc.ptr.clear();
-        inc.ptr.resize(n + 1, 0);
-        for &(p, q, _) in &self.pairs {
-            inc.ptr[p as usize + 1] += 1;
-            inc.ptr[q as usize + 1] += 1;
-        }
-        for i in 0..n {
-            inc.ptr[i + 1] += inc.ptr[i];
-        }
-        inc.entries.clear();
-        inc.entries.resize(2 * self.pairs.len(), 0);
-        let mut next: Vec<u32> = inc.ptr[..n].to_vec();
-        // in pair order: each particle's entries come out sorted by pair
-        for (k, &(p, q, _)) in self.pairs.iter().enumerate() {
-            let k = k as u32;
-            inc.entries[next[p as usize] as usize] = k << 1;
-            next[p as usize] += 1;
-            inc.entries[next[q as usize] as usize] = (k << 1) | 1;
-            next[q as usize] += 1;
+        if inc.indexed != self.pairs || inc.ptr.len() != n + 1 {
+            inc.ptr.clear();
+            inc.ptr.resize(n + 1, 0);
+            for &(p, q, _) in &self.pairs {
+                inc.ptr[p as usize + 1] += 1;
+                inc.ptr[q as usize + 1] += 1;
+            }
+            for i in 0..n {
+                inc.ptr[i + 1] += inc.ptr[i];
+            }
+            inc.entries.clear();
+            inc.entries.resize(2 * self.pairs.len(), 0);
+            let mut next: Vec<u32> = inc.ptr[..n].to_vec();
+            // in pair order: each particle's entries come out sorted by pair
+            for (k, &(p, q, _)) in self.pairs.iter().enumerate() {
+                let k = k as u32;
+                inc.entries[next[p as usize] as usize] = k << 1;
+                next[p as usize] += 1;
+                inc.entries[next[q as usize] as usize] = (k << 1) | 1;
+                next[q as usize] += 1;
+            }
+            inc.indexed.clone_from(&self.pairs);
         }
         // the couplings copied in that order, so that the product reads them in sequence
         let (off, pairs) = (&self.off, &self.pairs);

@@ -12,7 +12,6 @@ use super::velocities::Velocities;
 use crate::contact::{kinematics, ContactForce, ContactHistory};
 use crate::lubrication::{Lubrication, NearFieldCoefficients, PairResistance};
 use oobleck_geometry::{SimBox, Vec3};
-use rayon::prelude::*;
 
 /// One pair of the neighbour list that acts at the current configuration: lubricated,
 /// in contact, repelled, or overlapping. Listed pairs that do none of these (about half
@@ -69,13 +68,71 @@ impl PairState {
 /// allocations, whose page faults would cost more than the pairs.)
 const PAIRS_PER_TASK: usize = 256;
 
-/// The configuration a pair list is evaluated at.
+/// Whether a pair gets a state: it is lubricated, in contact, repelled, or overlapping
+/// (an overlap without contact still counts in the overlap statistics).
+#[inline(always)]
+fn acts(lubricated: bool, contact: bool, repulsion: f64, overlap: f64) -> bool {
+    lubricated || contact || repulsion != 0.0 || overlap > 0.0
+}
+
+/// Where [`PairList::evaluate_slice`] puts the states: the end of a list, or the slots
+/// counted for a task.
+trait StateSink {
+    /// Store the state `make` builds; returns it in place.
+    fn put(&mut self, make: impl FnOnce() -> PairState) -> &mut PairState;
+}
+
+impl StateSink for Vec<PairState> {
+    #[inline(always)]
+    fn put(&mut self, make: impl FnOnce() -> PairState) -> &mut PairState {
+        self.push(make());
+        self.last_mut().expect("just pushed")
+    }
+}
+
+/// The uninitialised slots of one task's states, filled front to back.
+struct Slots<'a> {
+    free: &'a mut [std::mem::MaybeUninit<PairState>],
+}
+
+impl StateSink for Slots<'_> {
+    #[inline(always)]
+    fn put(&mut self, make: impl FnOnce() -> PairState) -> &mut PairState {
+        let (slot, tail) = std::mem::take(&mut self.free).split_first_mut().expect("a slot was counted for every acting pair");
+        self.free = tail;
+        slot.write(make())
+    }
+}
+
+/// The configuration a pair list is evaluated at, with the model's rules of what acts.
 struct Configuration<'a> {
     model: &'a BalanceModel,
     simbox: &'a SimBox,
     positions: &'a [Vec3],
     radius: &'a [f64],
     species: &'a [u32],
+    /// The lubrication level, when lubrication is on.
+    lubrication: Option<Lubrication>,
+    /// The `lfdem` contact model: lubrication only at positive gaps out of contact, a
+    /// dashpot in contact.
+    lfdem: bool,
+    /// The contact law keeps histories.
+    tracks: bool,
+}
+
+impl<'a> Configuration<'a> {
+    fn new(model: &'a BalanceModel, simbox: &'a SimBox, positions: &'a [Vec3], radius: &'a [f64], species: &'a [u32]) -> Self {
+        let lubrication = Some(model.lubrication.level).filter(|&l| l != Lubrication::None);
+        let (lfdem, tracks) = (model.contact.lfdem.is_some(), model.contact.tracks_history());
+        Configuration { model, simbox, positions, radius, species, lubrication, lfdem, tracks }
+    }
+
+    /// The lubrication of a pair at gap `xi`, in contact or not: within range, and in the
+    /// `lfdem` model only at positive gaps out of contact (a dashpot acts in contact).
+    #[inline(always)]
+    fn lubrication_at(&self, xi: f64, in_contact: bool) -> Option<Lubrication> {
+        self.lubrication.filter(|_| xi < self.model.lubrication.xi_max && !(self.lfdem && (in_contact || xi <= 0.0)))
+    }
 }
 
 /// Cached near-field coefficients per species pair.
@@ -187,40 +244,37 @@ impl PairList {
     }
 
     /// Evaluate every pair at `positions`: the acting pairs' states (lubrication, contact,
-    /// repulsion) and the smallest gap. In parallel over tasks of [`PAIRS_PER_TASK`] pairs,
-    /// whose states are concatenated in pair order ([`crate::par`]).
+    /// repulsion) and the smallest gap. In parallel over tasks of [`PAIRS_PER_TASK`] pairs
+    /// ([`crate::par`]) in two passes: the first counts each task's acting pairs, which
+    /// places its states in the list; the second evaluates them straight into their places
+    /// (no per-task buffers to allocate and copy: a state is about 430 bytes).
     pub(super) fn evaluate(&mut self, model: &BalanceModel, simbox: &SimBox, positions: &[Vec3], radius: &[f64], species: &[u32]) {
-        let at = Configuration { model, simbox, positions, radius, species };
+        let at = Configuration::new(model, simbox, positions, radius, species);
         let mut states = std::mem::take(&mut self.states);
         states.clear();
         if crate::par::serial() || self.pairs.len() <= PAIRS_PER_TASK {
             self.min_gap = self.evaluate_slice(&at, 0, &self.pairs, &mut states);
         } else {
-            let firsts: Vec<usize> = (0..self.pairs.len()).step_by(PAIRS_PER_TASK).collect();
-            let tasks: Vec<(Vec<PairState>, f64)> = crate::par::map(&firsts, |&first| {
-                let chunk = &self.pairs[first..(first + PAIRS_PER_TASK).min(self.pairs.len())];
-                let mut out = Vec::with_capacity(chunk.len());
-                let min = self.evaluate_slice(&at, first, chunk, &mut out);
-                (out, min)
-            });
-            self.min_gap = tasks.iter().map(|(_, m)| *m).fold(f64::INFINITY, f64::min);
-            // the tasks' states moved into place in parallel, in task order
-            let total: usize = tasks.iter().map(|(v, _)| v.len()).sum();
+            let tasks: Vec<(usize, &[(u32, u32)])> =
+                self.pairs.chunks(PAIRS_PER_TASK).enumerate().map(|(t, c)| (t * PAIRS_PER_TASK, c)).collect();
+            let counts = crate::par::map(&tasks, |&(first, chunk)| self.count_acting(&at, first, chunk));
+            let total: usize = counts.iter().sum();
             states.reserve(total);
             let mut rest = &mut states.spare_capacity_mut()[..total];
-            let mut places = Vec::with_capacity(tasks.len());
-            for (v, _) in &tasks {
-                let (place, tail) = rest.split_at_mut(v.len());
-                places.push(place);
+            let mut work = Vec::with_capacity(tasks.len());
+            for (&(first, chunk), &count) in tasks.iter().zip(&counts) {
+                let (place, tail) = std::mem::take(&mut rest).split_at_mut(count);
                 rest = tail;
+                work.push((first, chunk, Slots { free: place }));
             }
-            tasks.into_par_iter().zip(places).for_each(|((mut v, _), place)| {
-                for (slot, st) in place.iter_mut().zip(v.drain(..)) {
-                    slot.write(st);
-                }
+            let gaps = crate::par::map_mut(&mut work, |(first, chunk, slots)| {
+                let min = self.evaluate_slice(&at, *first, chunk, slots);
+                assert_eq!(slots.free.len(), 0, "the second pass acted on the pairs the first counted");
+                min
             });
-            // SAFETY: the places split the first `total` spare slots, each place as long as
-            // its task's states, and every slot was written above
+            self.min_gap = gaps.into_iter().fold(f64::INFINITY, f64::min);
+            // SAFETY: the tasks' slots split the first `total` spare slots, and each task
+            // wrote all of its slots (asserted above)
             unsafe { states.set_len(total) };
         }
         self.states = states;
@@ -230,14 +284,30 @@ impl PairList {
         }
     }
 
-    /// Evaluate `pairs`, the pairs of the list from index `first` on, appending the acting
-    /// ones' states to `out`; returns their smallest gap (infinite without pairs).
-    fn evaluate_slice(&self, at: &Configuration<'_>, first: usize, pairs: &[(u32, u32)], out: &mut Vec<PairState>) -> f64 {
+    /// The number of acting pairs among `pairs`, the pairs of the list from index `first`
+    /// on: the decisions of [`PairList::evaluate_slice`] without the evaluation.
+    fn count_acting(&self, at: &Configuration<'_>, first: usize, pairs: &[(u32, u32)]) -> usize {
+        let m = at.model;
+        let mut count = 0;
+        for (k, &(p, q)) in pairs.iter().enumerate() {
+            let (pu, qu) = (p as usize, q as usize);
+            let r_vec = at.simbox.separation(&at.positions[pu], &at.positions[qu]);
+            let (a_p, a_q) = (at.radius[pu], at.radius[qu]);
+            let geometry = m.contact.geometry(&r_vec, a_p, a_q);
+            let xi = 2.0 * geometry.r / (a_p + a_q) - 2.0;
+            let was_in_contact = at.tracks && self.history[first + k].is_some();
+            let contact = m.contact.in_contact(&geometry, was_in_contact);
+            let repulsion = m.repulsion.map_or(0.0, |rep| rep.force_on_q(a_p, a_q, -geometry.overlap));
+            count += usize::from(acts(at.lubrication_at(xi, contact).is_some(), contact, repulsion, geometry.overlap));
+        }
+        count
+    }
+
+    /// Evaluate `pairs`, the pairs of the list from index `first` on, putting the acting
+    /// ones' states into `out`; returns their smallest gap (infinite without pairs).
+    fn evaluate_slice(&self, at: &Configuration<'_>, first: usize, pairs: &[(u32, u32)], out: &mut impl StateSink) -> f64 {
         let (m, positions, radius, species) = (at.model, at.positions, at.radius, at.species);
-        let level = Some(m.lubrication.level).filter(|&l| l != Lubrication::None);
-        // the lfdem model: lubrication only at positive gaps out of contact, a dashpot in contact
         let dashpot = m.contact.lfdem;
-        let tracks = m.contact.tracks_history();
         let mut min_gap = f64::INFINITY;
         for (k, &(p, q)) in pairs.iter().enumerate() {
             let k = first + k;
@@ -248,25 +318,24 @@ impl PairList {
             let (r, n, overlap) = (geometry.r, geometry.n, geometry.overlap);
             let xi = 2.0 * r / (a_p + a_q) - 2.0;
             min_gap = min_gap.min(xi);
-            let history = if tracks { self.history[k].as_ref() } else { None };
+            let history = if at.tracks { self.history[k].as_ref() } else { None };
             let mut contact = m.contact.in_contact(&geometry, history.is_some()).then(|| Box::new(m.contact.evaluate(&geometry, history)));
-            let lub_level = level.filter(|_| xi < m.lubrication.xi_max && !(dashpot.is_some() && (contact.is_some() || xi <= 0.0)));
+            let lub_level = at.lubrication_at(xi, contact.is_some());
             if let (Some(d), Some(c)) = (&dashpot, contact.as_mut()) {
                 let cp = self.coefficients.get(species[pu], species[qu], a_p, a_q);
                 let cq = self.coefficients.get(species[qu], species[pu], a_q, a_p);
                 c.dashpot = Some(d.resistance(a_p, a_q, n, &cp, &cq));
             }
             let repulsion = m.repulsion.map_or(0.0, |rep| rep.force_on_q(a_p, a_q, -overlap));
-            if lub_level.is_none() && contact.is_none() && repulsion == 0.0 && overlap <= 0.0 {
+            if !acts(lub_level.is_some(), contact.is_some(), repulsion, overlap) {
                 continue;
             }
-            out.push(PairState { p, q, k: k as u32, r_vec, r, xi, overlap, lub: None, contact, repulsion });
+            let st = out.put(|| PairState { p, q, k: k as u32, r_vec, r, xi, overlap, lub: None, contact, repulsion });
             if let Some(level) = lub_level {
                 // built in place: the resistance is most of the state's 430 bytes
                 let xe = m.lubrication.effective_gap(xi);
                 let cp = self.coefficients.get(species[pu], species[qu], a_p, a_q);
                 let cq = self.coefficients.get(species[qu], species[pu], a_q, a_p);
-                let st = out.last_mut().expect("just pushed");
                 st.lub = Some(PairResistance::new(a_p, a_q, n, cp.evaluate(xe, level), cq.evaluate(xe, level)));
             }
         }
