@@ -10,7 +10,8 @@
 //!
 //! With several threads the assembly runs in parallel with the serial one's bits
 //! ([`crate::par`]): each range of particles' blocks and rows are built by one task from
-//! the pairs that touch the range, in pair order.
+//! the pairs that touch the range, in pair order, and the task lists the range's
+//! couplings for the operator's parallel product ([`super::operator::RangeIndex`]).
 
 use super::model::BalanceModel;
 use super::operator::{
@@ -71,13 +72,18 @@ impl Assembly {
 
     /// Fill `R` and the right-hand sides from the evaluated pair states.
     pub(super) fn assemble(&mut self, model: &BalanceModel, states: &[PairState], radius: &[f64]) {
-        let coupled = states.iter().filter(|st| st.couples()).count();
+        let parallel = !crate::par::serial() && states.len() > crate::par::ITEMS_PER_TASK;
+        let coupled = if parallel {
+            use rayon::prelude::*;
+            states.par_iter().with_min_len(STATES_PER_PREPASS).filter(|st| st.couples()).count()
+        } else {
+            states.iter().filter(|st| st.couples()).count()
+        };
         self.operator.clear(coupled);
         let by_source = if model.split_by_source { self.sides.rate.len() } else { 0 };
         self.sides.clear(by_source);
         let ext = &model.external_force;
         assert!(ext.is_empty() || ext.len() == radius.len(), "BalanceModel::external_force must be empty or hold one force per particle");
-        let parallel = !crate::par::serial() && states.len() > crate::par::ITEMS_PER_TASK;
         match (model.d, parallel) {
             (3, false) => self.assemble_serial::<3, 9>(model, states, radius),
             (3, true) => self.assemble_parallel::<3, 9>(model, states, radius),
@@ -87,7 +93,6 @@ impl Assembly {
         if model.fixed.any() {
             self.pin_fixed(model);
         }
-        self.operator.index_pairs();
     }
 
     /// Prescribe the motion of the fixed particles ([`super::fixed`]): the mobile rows of the
@@ -134,7 +139,8 @@ impl Assembly {
     /// pairs have both particles in one range); each range's task builds its particles'
     /// blocks and rows from the pairs that touch the range, in pair order (the order in
     /// which the serial assembly adds them), running each pair's kernel once (twice for a
-    /// pair across two ranges); a pair's coupling is written by the task of its p.
+    /// pair across two ranges); a pair's coupling is written by the task of its p, and
+    /// each task lists the couplings that touch its range for the product.
     fn assemble_parallel<const D: usize, const DD: usize>(&mut self, model: &BalanceModel, states: &[PairState], radius: &[f64]) {
         use rayon::prelude::*;
         let n = radius.len();
@@ -195,14 +201,20 @@ impl Assembly {
             });
         }
         off.clear();
-        off.resize(pairs.len(), PairCoupling::default());
+        off.reserve(coupled);
+        // the couplings that touch each range, for the parallel product, listed by its task
+        let mut index = self.operator.take_ranges();
+        index.bounds.clone_from(&bounds);
+        index.couplings.resize_with(ranges, Vec::new);
+        index.couplings.iter_mut().for_each(Vec::clear);
         let (diag, off, _) = self.operator.parts_mut();
         // each coupling is written by the task of its pair's p, the only one that keeps it
-        let couplings = crate::par::DisjointSlots::new(off);
+        let couplings = crate::par::DisjointSlots::new(&mut off.spare_capacity_mut()[..coupled]);
         let (touching, rank) = (&self.touching, &self.coupling_rank);
         let sides = &mut self.sides;
         let mut tasks = Vec::with_capacity(ranges);
         {
+            let mut lists = index.couplings.iter_mut();
             let (mut diag, mut rate, mut force) = (diag, &mut sides.rate[..], &mut sides.force[..]);
             let (mut contact, mut dashpot, mut repulsion) = (&mut sides.contact[..], &mut sides.dashpot[..], &mut sides.repulsion[..]);
             for t in 0..ranges {
@@ -218,42 +230,57 @@ impl Assembly {
                     dashpot: take_front(&mut dashpot, len * D),
                     repulsion: take_front(&mut repulsion, len * D),
                 };
-                tasks.push((t, rows));
+                tasks.push((t, rows, lists.next().expect("one list per range")));
             }
         }
-        tasks.into_par_iter().with_max_len(1).for_each(|(t, mut rows)| {
-            let first = rows.first;
-            for l in 0..rows.diag.len() / DD {
-                one_body::<D, DD>(model, radius[first + l], as_block(&mut rows.diag[l * DD..(l + 1) * DD]));
-                if let Some(f) = model.external_force.get(first + l) {
-                    add_external::<D>(f, &mut rows.force[l * D..(l + 1) * D]);
-                }
-            }
-            let end = first + rows.diag.len() / DD;
-            let inside = |i: u32| (first..end).contains(&(i as usize));
-            for &s in &touching[t] {
-                let s = s as usize;
-                let st = &states[s];
-                let (p_in, q_in) = (inside(st.p), inside(st.q));
-                let (lp, lq) = (st.p as usize - if p_in { first } else { 0 }, st.q as usize - if q_in { first } else { 0 });
-                let mut coupling = PairCoupling::default();
-                let terms = {
-                    let (blk_p, blk_q) = rows.two_blocks::<DD>(p_in.then_some(lp), q_in.then_some(lq));
-                    let mut blocks = st.couples().then(|| PairBlocksMut::new(blk_p, blk_q, &mut coupling, &st.n()));
-                    kernel.terms::<D, DD>(st, blocks.as_mut())
-                };
-                if p_in {
-                    terms.add_side(&mut rows.particle::<D>(lp), true);
-                    if rank[s] != NOT_COUPLED {
-                        // SAFETY: a pair has one p, in one range: one write per slot
-                        unsafe { couplings.write(rank[s] as usize, coupling) };
+        let written: usize = tasks
+            .into_par_iter()
+            .with_max_len(1)
+            .map(|(t, mut rows, list)| {
+                let mut written = 0;
+                let first = rows.first;
+                for l in 0..rows.diag.len() / DD {
+                    one_body::<D, DD>(model, radius[first + l], as_block(&mut rows.diag[l * DD..(l + 1) * DD]));
+                    if let Some(f) = model.external_force.get(first + l) {
+                        add_external::<D>(f, &mut rows.force[l * D..(l + 1) * D]);
                     }
                 }
-                if q_in {
-                    terms.add_side(&mut rows.particle::<D>(lq), false);
+                let end = first + rows.diag.len() / DD;
+                let inside = |i: u32| (first..end).contains(&(i as usize));
+                for &s in &touching[t] {
+                    let s = s as usize;
+                    let st = &states[s];
+                    let (p_in, q_in) = (inside(st.p), inside(st.q));
+                    let (lp, lq) = (st.p as usize - if p_in { first } else { 0 }, st.q as usize - if q_in { first } else { 0 });
+                    let mut coupling = PairCoupling::default();
+                    let terms = {
+                        let (blk_p, blk_q) = rows.two_blocks::<DD>(p_in.then_some(lp), q_in.then_some(lq));
+                        let mut blocks = st.couples().then(|| PairBlocksMut::new(blk_p, blk_q, &mut coupling, &st.n()));
+                        kernel.terms::<D, DD>(st, blocks.as_mut())
+                    };
+                    if rank[s] != NOT_COUPLED {
+                        list.push(rank[s]);
+                    }
+                    if p_in {
+                        terms.add_side(&mut rows.particle::<D>(lp), true);
+                        if rank[s] != NOT_COUPLED {
+                            // SAFETY: a pair has one p, in one range: one write per slot
+                            unsafe { couplings.write(rank[s] as usize, std::mem::MaybeUninit::new(coupling)) };
+                            written += 1;
+                        }
+                    }
+                    if q_in {
+                        terms.add_side(&mut rows.particle::<D>(lq), false);
+                    }
                 }
-            }
-        });
+                written
+            })
+            .sum();
+        drop(couplings);
+        assert_eq!(written, coupled, "every coupling written by the task of its p");
+        // SAFETY: the first `coupled` spare slots were each written once (counted above)
+        unsafe { off.set_len(coupled) };
+        self.operator.set_ranges(index);
     }
 }
 

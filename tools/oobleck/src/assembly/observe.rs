@@ -107,9 +107,13 @@ impl<'a> Observation<'a> {
         }
         // the pairs' terms in parallel, block by block, summed in pair order
         use rayon::prelude::*;
+        let mut terms = Vec::with_capacity(STATES_PER_BLOCK.min(self.states.len()));
         for block in self.states.chunks(STATES_PER_BLOCK) {
-            let terms: Vec<PairTerms> =
-                block.par_iter().with_min_len(crate::par::ITEMS_PER_TASK).map(|st| self.pair_terms(st, v, &e, with_static)).collect();
+            block
+                .par_iter()
+                .with_min_len(crate::par::ITEMS_PER_TASK)
+                .map(|st| self.pair_terms(st, v, &e, with_static))
+                .collect_into_vec(&mut terms);
             for t in &terms {
                 t.add_to(&mut s);
             }
@@ -240,10 +244,10 @@ impl<'a> Observation<'a> {
     }
 }
 
-/// Pair states per block of the parallel stresslet sums (their terms are kept for one
-/// block at a time, then summed in order; a block of terms stays small enough to be reused
-/// from the heap rather than mapped anew).
-const STATES_PER_BLOCK: usize = 1024;
+/// Pair states per block of the parallel stresslet sums: their terms are kept for one
+/// block at a time, in one buffer for all blocks, then summed in order (few enough blocks
+/// that the tasks' dispatch does not dominate, and a buffer of a few megabytes).
+const STATES_PER_BLOCK: usize = 16384;
 
 /// One pair's terms of the stresslet sums ([`Observation::stresslet_sums`]).
 #[derive(Default)]

@@ -23,8 +23,10 @@
 //! couplings are most of the operator's bytes. Diagonal blocks sum the self terms of
 //! several pairs with different `n` and stay dense.
 //!
-//! The product runs in parallel over particles, each gathering its pairs' terms in pair
-//! order ([`crate::par`]): the same bits as the serial product, which adds them pair by pair.
+//! After a parallel assembly the product runs in parallel over the assembly's ranges of
+//! particles ([`RangeIndex`]), each adding the terms of the couplings that touch its rows
+//! in pair order ([`crate::par`]): the same bits as the serial product, which adds them
+//! pair by pair.
 //!
 //! Block layout: row-major `d x d`; the pair block of `(p, q)`, `p < q`, is the `(p, q)`
 //! block of `R` (rows of `p`, columns of `q`); the `(q, p)` block is its transpose.
@@ -172,34 +174,18 @@ pub struct BlockOperator {
     off: Vec<PairCoupling>,
     /// Per interacting pair: `(p, q, k)`, `k` its index in the pattern's pair list.
     pairs: Vec<(u32, u32, u32)>,
-    /// The pairs of each particle, for the parallel product.
-    incidence: Incidence,
+    /// The couplings of each range of particles, for the parallel product.
+    ranges: RangeIndex,
 }
 
-/// A coupling as one of its particles sees it in the parallel product: the block, the
-/// other particle, and whether the particle is the pair's p (it gets `B x_q`) or its q
-/// (`B^T x_p`).
-#[derive(Clone, Copy, Debug, Default)]
-struct Gathered {
-    coupling: PairCoupling,
-    other: u32,
-    to_p: bool,
-}
-
-/// The interacting pairs of each particle in pair order, in compressed rows: particle
-/// `i`'s entries are `entries[ptr[i]..ptr[i + 1]]`, each `2 k` when `i` is the pair's `p`
-/// and `2 k + 1` when its `q` (`k` the pair's index in the operator). Pairs are indexed
-/// at most about 2^31.
+/// The particles split into contiguous ranges, `bounds[t]..bounds[t + 1]`, and for each
+/// range the couplings (indices into the operator's pairs) with p or q in it, in pair
+/// order: the parallel assembly builds it, the parallel product reads it.
 #[derive(Clone, Debug, Default)]
-struct Incidence {
-    ptr: Vec<u32>,
-    entries: Vec<u32>,
-    /// The couplings in the order of `entries` (each pair's twice).
-    gathered: Vec<Gathered>,
-    /// The pairs `ptr` and `entries` index: they are rebuilt only when the coupling pairs
-    /// change (most assemblies between two neighbour-list rebuilds couple the same pairs).
-    indexed: Vec<(u32, u32, u32)>,
-    /// Built from the current pairs ([`BlockOperator::index_pairs`]).
+pub struct RangeIndex {
+    pub bounds: Vec<usize>,
+    pub couplings: Vec<Vec<u32>>,
+    /// Built for the current couplings ([`BlockOperator::set_ranges`]).
     current: bool,
 }
 
@@ -207,7 +193,7 @@ impl BlockOperator {
     /// An operator for `n` particles with `d` unknowns each, all blocks zero.
     pub fn new(n: usize, d: usize) -> Self {
         assert!(d == 3 || d == 6, "3 or 6 unknowns per particle");
-        BlockOperator { d, diag: vec![0.0; n * d * d], off: Vec::new(), pairs: Vec::new(), incidence: Incidence::default() }
+        BlockOperator { d, diag: vec![0.0; n * d * d], off: Vec::new(), pairs: Vec::new(), ranges: RangeIndex::default() }
     }
 
     /// Unknowns per particle.
@@ -232,7 +218,7 @@ impl BlockOperator {
         self.diag.iter_mut().for_each(|v| *v = 0.0);
         self.off.clear();
         self.pairs.clear();
-        self.incidence.current = false;
+        self.ranges.current = false;
         let cap = self.pairs.capacity();
         if cap < pairs || cap > pairs + pairs / 4 {
             let room = pairs + pairs / 16;
@@ -254,7 +240,7 @@ impl BlockOperator {
     pub fn pair_mut<const D: usize, const DD: usize>(&mut self, k: usize, p: usize, q: usize, n: &Vec3) -> PairBlocksMut<'_, D, DD> {
         assert!(p < q, "pair blocks need p < q");
         assert!(D == self.d && DD == D * D, "block size {D} of an operator with {} unknowns per particle", self.d);
-        self.incidence.current = false;
+        self.ranges.current = false;
         self.off.push(PairCoupling { n: [n.x, n.y, n.z], ..Default::default() });
         self.pairs.push((p as u32, q as u32, k as u32));
         let (head, tail) = self.diag.split_at_mut(q * DD);
@@ -274,15 +260,30 @@ impl BlockOperator {
     /// The storage an assembly fills in parallel: the diagonal blocks (row-major `d x d`
     /// per particle), the couplings and their pairs `(p, q, k)` (aligned).
     pub fn parts_mut(&mut self) -> (&mut [f64], &mut Vec<PairCoupling>, &mut Vec<(u32, u32, u32)>) {
-        self.incidence.current = false;
+        self.ranges.current = false;
         (&mut self.diag, &mut self.off, &mut self.pairs)
+    }
+
+    /// The range index, to be refilled by an assembly (its storage reused).
+    pub fn take_ranges(&mut self) -> RangeIndex {
+        let mut r = std::mem::take(&mut self.ranges);
+        r.current = false;
+        r
+    }
+
+    /// Give the operator the range index of its couplings, built by the assembly that
+    /// filled them: the product then runs in parallel over the ranges.
+    pub fn set_ranges(&mut self, mut ranges: RangeIndex) {
+        assert_eq!(ranges.bounds.len(), ranges.couplings.len() + 1, "one coupling list per range");
+        assert_eq!(ranges.bounds.last().copied(), Some(self.dim() / self.d), "the ranges cover the particles");
+        ranges.current = true;
+        self.ranges = ranges;
     }
 
     /// Pin the particles for which `fixed(i)` holds ([`super::fixed`]): their couplings are
     /// zeroed and their diagonal blocks set to the identity (their unknowns then decouple
-    /// and equal their right-hand side). Call before [`BlockOperator::index_pairs`].
+    /// and equal their right-hand side). The couplings keep their places, zeroed.
     pub fn pin(&mut self, fixed: impl Fn(usize) -> bool) {
-        self.incidence.current = false;
         for (b, &(p, q, _)) in self.off.iter_mut().zip(&self.pairs) {
             if fixed(p as usize) || fixed(q as usize) {
                 *b = PairCoupling { n: b.n, ..Default::default() };
@@ -307,8 +308,8 @@ impl BlockOperator {
     fn apply_d<const D: usize, const DD: usize>(&self, x: &[f64], y: &mut [f64]) {
         assert_eq!(x.len(), self.dim());
         assert_eq!(y.len(), self.dim());
-        if !crate::par::serial() && self.incidence.current {
-            return self.apply_gathered::<D, DD>(x, y);
+        if !crate::par::serial() && self.ranges.current {
+            return self.apply_ranges::<D, DD>(x, y);
         }
         for ((blk, xi), yi) in self.diag.chunks_exact(DD).zip(x.chunks_exact(D)).zip(y.chunks_exact_mut(D)) {
             diag_product::<D, DD>(blk, xi, yi);
@@ -324,69 +325,45 @@ impl BlockOperator {
         }
     }
 
-    /// [`BlockOperator::apply`] in parallel over particles: each particle's rows are its
-    /// diagonal block's product plus its pairs' terms gathered in pair order, the order in
-    /// which the serial product adds them, so the result is the same to the bit.
-    fn apply_gathered<const D: usize, const DD: usize>(&self, x: &[f64], y: &mut [f64]) {
-        let inc = &self.incidence;
-        crate::par::chunks_mut(y, crate::par::ITEMS_PER_TASK * D, |chunk, ys| {
-            let first = chunk * crate::par::ITEMS_PER_TASK;
+    /// [`BlockOperator::apply`] in parallel over the ranges of [`RangeIndex`]: each range's
+    /// rows are their diagonal blocks' products plus the terms of the couplings touching
+    /// them in pair order, the order in which the serial product adds them, so the result
+    /// is the same to the bit.
+    fn apply_ranges<const D: usize, const DD: usize>(&self, x: &[f64], y: &mut [f64]) {
+        use rayon::prelude::*;
+        let r = &self.ranges;
+        let mut parts = Vec::with_capacity(r.couplings.len());
+        let mut rest = y;
+        for (t, w) in r.bounds.windows(2).enumerate() {
+            let (head, tail) = std::mem::take(&mut rest).split_at_mut((w[1] - w[0]) * D);
+            rest = tail;
+            parts.push((t, head));
+        }
+        parts.into_par_iter().with_max_len(1).for_each(|(t, ys)| {
+            let (first, end) = (r.bounds[t], r.bounds[t + 1]);
             for (l, yi) in ys.chunks_exact_mut(D).enumerate() {
                 let i = first + l;
                 diag_product::<D, DD>(&self.diag[i * DD..(i + 1) * DD], &x[i * D..(i + 1) * D], yi);
-                for g in &inc.gathered[inc.ptr[i] as usize..inc.ptr[i + 1] as usize] {
-                    let j = g.other as usize * D;
-                    let t =
-                        if g.to_p { coupling_to_p::<D>(&g.coupling, &x[j..j + D]) } else { coupling_to_q::<D>(&g.coupling, &x[j..j + D]) };
-                    for r in 0..D {
-                        yi[r] += t[r];
+            }
+            for &k in &r.couplings[t] {
+                let (b, (p, q, _)) = (&self.off[k as usize], self.pairs[k as usize]);
+                let (p, q) = (p as usize, q as usize);
+                if (first..end).contains(&p) {
+                    let yp = coupling_to_p::<D>(b, &x[q * D..q * D + D]);
+                    let o = (p - first) * D;
+                    for c in 0..D {
+                        ys[o + c] += yp[c];
+                    }
+                }
+                if (first..end).contains(&q) {
+                    let yq = coupling_to_q::<D>(b, &x[p * D..p * D + D]);
+                    let o = (q - first) * D;
+                    for c in 0..D {
+                        ys[o + c] += yq[c];
                     }
                 }
             }
         });
-    }
-
-    /// Index the interacting pairs by particle for the parallel product (after an
-    /// assembly; a no-op in a pool of one thread, whose product does not use it).
-    pub fn index_pairs(&mut self) {
-        if crate::par::serial() {
-            return;
-        }
-        let n = self.dim() / self.d;
-        let inc = &mut self.incidence;
-        if inc.indexed != self.pairs || inc.ptr.len() != n + 1 {
-            inc.ptr.clear();
-            inc.ptr.resize(n + 1, 0);
-            for &(p, q, _) in &self.pairs {
-                inc.ptr[p as usize + 1] += 1;
-                inc.ptr[q as usize + 1] += 1;
-            }
-            for i in 0..n {
-                inc.ptr[i + 1] += inc.ptr[i];
-            }
-            inc.entries.clear();
-            inc.entries.resize(2 * self.pairs.len(), 0);
-            let mut next: Vec<u32> = inc.ptr[..n].to_vec();
-            // in pair order: each particle's entries come out sorted by pair
-            for (k, &(p, q, _)) in self.pairs.iter().enumerate() {
-                let k = k as u32;
-                inc.entries[next[p as usize] as usize] = k << 1;
-                next[p as usize] += 1;
-                inc.entries[next[q as usize] as usize] = (k << 1) | 1;
-                next[q as usize] += 1;
-            }
-            inc.indexed.clone_from(&self.pairs);
-        }
-        // the couplings copied in that order, so that the product reads them in sequence
-        let (off, pairs) = (&self.off, &self.pairs);
-        inc.gathered.resize(inc.entries.len(), Gathered::default());
-        crate::par::zip_mut(&mut inc.gathered, &inc.entries, |g, &e| {
-            let k = (e >> 1) as usize;
-            let (p, q, _) = pairs[k];
-            let to_p = e & 1 == 0;
-            *g = Gathered { coupling: off[k], other: if to_p { q } else { p }, to_p };
-        });
-        inc.current = true;
     }
 
     /// Write `R` into `values`, the upper triangle over `pattern` (zero where a listed
