@@ -111,8 +111,16 @@ struct Configuration<'a> {
     positions: &'a [Vec3],
     radius: &'a [f64],
     species: &'a [u32],
+    rules: Rules,
+}
+
+/// The model's rules of what acts on a pair, copied out of it for the pair loops.
+#[derive(Clone, Copy)]
+struct Rules {
     /// The lubrication level, when lubrication is on.
     lubrication: Option<Lubrication>,
+    /// The lubrication range, in gaps `xi`.
+    xi_max: f64,
     /// The `lfdem` contact model: lubrication only at positive gaps out of contact, a
     /// dashpot in contact.
     lfdem: bool,
@@ -122,16 +130,22 @@ struct Configuration<'a> {
 
 impl<'a> Configuration<'a> {
     fn new(model: &'a BalanceModel, simbox: &'a SimBox, positions: &'a [Vec3], radius: &'a [f64], species: &'a [u32]) -> Self {
-        let lubrication = Some(model.lubrication.level).filter(|&l| l != Lubrication::None);
-        let (lfdem, tracks) = (model.contact.lfdem.is_some(), model.contact.tracks_history());
-        Configuration { model, simbox, positions, radius, species, lubrication, lfdem, tracks }
+        let rules = Rules {
+            lubrication: Some(model.lubrication.level).filter(|&l| l != Lubrication::None),
+            xi_max: model.lubrication.xi_max,
+            lfdem: model.contact.lfdem.is_some(),
+            tracks: model.contact.tracks_history(),
+        };
+        Configuration { model, simbox, positions, radius, species, rules }
     }
+}
 
+impl Rules {
     /// The lubrication of a pair at gap `xi`, in contact or not: within range, and in the
     /// `lfdem` model only at positive gaps out of contact (a dashpot acts in contact).
     #[inline(always)]
     fn lubrication_at(&self, xi: f64, in_contact: bool) -> Option<Lubrication> {
-        self.lubrication.filter(|_| xi < self.model.lubrication.xi_max && !(self.lfdem && (in_contact || xi <= 0.0)))
+        self.lubrication.filter(|_| xi < self.xi_max && !(self.lfdem && (in_contact || xi <= 0.0)))
     }
 }
 
@@ -287,7 +301,7 @@ impl PairList {
     /// The number of acting pairs among `pairs`, the pairs of the list from index `first`
     /// on: the decisions of [`PairList::evaluate_slice`] without the evaluation.
     fn count_acting(&self, at: &Configuration<'_>, first: usize, pairs: &[(u32, u32)]) -> usize {
-        let m = at.model;
+        let (m, rules) = (at.model, at.rules);
         let mut count = 0;
         for (k, &(p, q)) in pairs.iter().enumerate() {
             let (pu, qu) = (p as usize, q as usize);
@@ -295,10 +309,10 @@ impl PairList {
             let (a_p, a_q) = (at.radius[pu], at.radius[qu]);
             let geometry = m.contact.geometry(&r_vec, a_p, a_q);
             let xi = 2.0 * geometry.r / (a_p + a_q) - 2.0;
-            let was_in_contact = at.tracks && self.history[first + k].is_some();
+            let was_in_contact = rules.tracks && self.history[first + k].is_some();
             let contact = m.contact.in_contact(&geometry, was_in_contact);
             let repulsion = m.repulsion.map_or(0.0, |rep| rep.force_on_q(a_p, a_q, -geometry.overlap));
-            count += usize::from(acts(at.lubrication_at(xi, contact).is_some(), contact, repulsion, geometry.overlap));
+            count += usize::from(acts(rules.lubrication_at(xi, contact).is_some(), contact, repulsion, geometry.overlap));
         }
         count
     }
@@ -306,7 +320,7 @@ impl PairList {
     /// Evaluate `pairs`, the pairs of the list from index `first` on, putting the acting
     /// ones' states into `out`; returns their smallest gap (infinite without pairs).
     fn evaluate_slice(&self, at: &Configuration<'_>, first: usize, pairs: &[(u32, u32)], out: &mut impl StateSink) -> f64 {
-        let (m, positions, radius, species) = (at.model, at.positions, at.radius, at.species);
+        let (m, positions, radius, species, rules) = (at.model, at.positions, at.radius, at.species, at.rules);
         let dashpot = m.contact.lfdem;
         let mut min_gap = f64::INFINITY;
         for (k, &(p, q)) in pairs.iter().enumerate() {
@@ -318,9 +332,9 @@ impl PairList {
             let (r, n, overlap) = (geometry.r, geometry.n, geometry.overlap);
             let xi = 2.0 * r / (a_p + a_q) - 2.0;
             min_gap = min_gap.min(xi);
-            let history = if at.tracks { self.history[k].as_ref() } else { None };
+            let history = if rules.tracks { self.history[k].as_ref() } else { None };
             let mut contact = m.contact.in_contact(&geometry, history.is_some()).then(|| Box::new(m.contact.evaluate(&geometry, history)));
-            let lub_level = at.lubrication_at(xi, contact.is_some());
+            let lub_level = rules.lubrication_at(xi, contact.is_some());
             if let (Some(d), Some(c)) = (&dashpot, contact.as_mut()) {
                 let cp = self.coefficients.get(species[pu], species[qu], a_p, a_q);
                 let cq = self.coefficients.get(species[qu], species[pu], a_q, a_p);
