@@ -73,13 +73,6 @@ impl Assembly {
     /// Fill `R` and the right-hand sides from the evaluated pair states.
     pub(super) fn assemble(&mut self, model: &BalanceModel, states: &[PairState], radius: &[f64]) {
         let parallel = !crate::par::serial() && states.len() > crate::par::ITEMS_PER_TASK;
-        let coupled = if parallel {
-            use rayon::prelude::*;
-            states.par_iter().with_min_len(STATES_PER_PREPASS).filter(|st| st.couples()).count()
-        } else {
-            states.iter().filter(|st| st.couples()).count()
-        };
-        self.operator.clear(coupled);
         let by_source = if model.split_by_source { self.sides.rate.len() } else { 0 };
         self.sides.clear(by_source);
         let ext = &model.external_force;
@@ -118,6 +111,7 @@ impl Assembly {
     /// compile-time block size lets the block kernels unroll): the one-body drag and the
     /// external forces first, then each pair's terms added to both of its particles.
     fn assemble_serial<const D: usize, const DD: usize>(&mut self, model: &BalanceModel, states: &[PairState], radius: &[f64]) {
+        self.operator.clear(states.iter().filter(|st| st.couples()).count());
         for (j, &a) in radius.iter().enumerate() {
             one_body::<D, DD>(model, a, as_block(self.operator.diag_block_mut(j)));
         }
@@ -171,8 +165,9 @@ impl Assembly {
                 list.extend(lists[t].iter().map(|&s| first + s));
             }
         }
-        let (_, off, pairs) = self.operator.parts_mut();
         let coupled: usize = counted.iter().map(|(_, c)| c).sum();
+        self.operator.clear(coupled);
+        let (_, off, pairs) = self.operator.parts_mut();
         rank.resize(states.len(), NOT_COUPLED);
         pairs.clear();
         pairs.resize(coupled, (0, 0, 0));
