@@ -2,7 +2,8 @@
 # Threads (issue 22): wall and CPU time per unit strain with --threads 1 and --threads 2 at
 # N = 8000 and 32,000, phi = 0.50 frictionless at the defaults (the subdomain preconditioner
 # at these sizes). Each N starts from the warmed state of scripts/bench_scaling.sh (strain
-# 0.05 from its packing, kept in WORK and shared with it) and runs a window of strain STRAIN;
+# 0.05 from its packing, kept in WORK and shared with it) and runs a window of strain STRAIN
+# (0.03: at 0.01 the set-up, ordering and first factorisation, is most of the window);
 # REPEATS runs per thread count, interleaved (1, 2, 1, 2, ...) so that a change of the
 # machine's load hits both alike. Prints the medians and the ratio 2 threads / 1 thread
 # (wall: the speed-up asked is a ratio of at most 0.6; CPU: the threads' overhead).
@@ -12,7 +13,7 @@ BIN=${1:-target/release}
 REPEATS=${REPEATS:-3}
 WORK=${WORK:-bench-out}
 SIZES=${SIZES:-"8000 32000"}
-STRAIN=${STRAIN:-0.01}
+STRAIN=${STRAIN:-0.03}
 WARM=0.05
 mkdir -p "$WORK"
 median() { sort -g | awk '{a[NR]=$1} END {if (NR%2) print a[(NR+1)/2]; else print (a[NR/2]+a[NR/2+1])/2}'; }
