@@ -48,6 +48,24 @@ fn three_spheres(tol: f64, dt_fixed: f64, strain: f64) -> (Vec<Vec3>, u64) {
     (sim.particles().position.clone(), sim.steps())
 }
 
+/// A frictional run (N = 100, phi = 0.56, mu = 1, CG to round-off so that only the steps
+/// differ) to `strain` under the settings `configure` adds: the end positions, steps,
+/// rejected steps and the time-averaged shear stresslet.
+fn frictional_run(strain: f64, configure: impl Fn(&mut SimParams)) -> (Vec<Vec3>, u64, u64, f64) {
+    let (simbox, particles, _) = generate(&PackSpec { n: 100, phi: 0.56, seed: 3, ..PackSpec::default() }).unwrap();
+    let mut params = SimParams::default();
+    params.model.contact.friction.mu = 1.0;
+    params.model.solver.reuse_tol = 1e-10;
+    configure(&mut params);
+    let mut sim = Simulation::from_packing(params, simbox, particles, 0.0).unwrap();
+    let mut stress = 0.0;
+    while sim.strain() < strain - 1e-12 {
+        let r = sim.step(strain).unwrap();
+        stress += r.snapshot.stresslets.total()[(0, 1)] * r.dt;
+    }
+    (sim.particles().position.clone(), sim.steps(), sim.rejected(), stress / sim.time())
+}
+
 fn max_distance(a: &[Vec3], b: &[Vec3]) -> f64 {
     a.iter().zip(b).map(|(x, y)| (x - y).norm()).fold(0.0, f64::max)
 }
@@ -87,20 +105,10 @@ fn global_error_follows_the_tolerance() {
 fn frictional_run_converges_with_the_tolerance() {
     let strain = 0.02;
     let run = |tol: f64, disp_max: f64| {
-        let (simbox, particles, _) = generate(&PackSpec { n: 100, phi: 0.56, seed: 3, ..PackSpec::default() }).unwrap();
-        let mut params = SimParams::default();
-        params.step.tolerance = tol;
-        params.step.disp_max = disp_max;
-        params.model.contact.friction.mu = 1.0;
-        // solve to round-off, so that only the steps differ
-        params.model.solver.reuse_tol = 1e-10;
-        let mut sim = Simulation::from_packing(params, simbox, particles, 0.0).unwrap();
-        let mut stress = 0.0;
-        while sim.strain() < strain - 1e-12 {
-            let r = sim.step(strain).unwrap();
-            stress += r.snapshot.stresslets.total()[(0, 1)] * r.dt;
-        }
-        (sim.particles().position.clone(), sim.steps(), sim.rejected(), stress / sim.time())
+        frictional_run(strain, |p| {
+            p.step.tolerance = tol;
+            p.step.disp_max = disp_max;
+        })
     };
     let (reference, _, _, s_ref) = run(1e-7, 1e-3);
     let (loose, n_loose, rej_loose, _) = run(1e-4, 1e-3);
@@ -136,21 +144,13 @@ fn frictional_run_converges_with_the_tolerance() {
 fn implicit_springs_step_beyond_the_explicit_limit() {
     let strain = 0.02;
     let run = |tol: f64, implicit: bool, fraction: f64| {
-        let (simbox, particles, _) = generate(&PackSpec { n: 100, phi: 0.56, seed: 3, ..PackSpec::default() }).unwrap();
-        let mut params = SimParams::default();
-        params.step.tolerance = tol;
-        params.step.implicit_springs = implicit;
-        params.step.spring_step_fraction = fraction;
-        params.model.contact.friction.mu = 1.0;
-        params.model.contact.friction.tau_t = 0.0;
-        params.model.solver.reuse_tol = 1e-10;
-        let mut sim = Simulation::from_packing(params, simbox, particles, 0.0).unwrap();
-        let mut stress = 0.0;
-        while sim.strain() < strain - 1e-12 {
-            let r = sim.step(strain).unwrap();
-            stress += r.snapshot.stresslets.total()[(0, 1)] * r.dt;
-        }
-        (sim.particles().position.clone(), sim.steps(), stress / sim.time())
+        let (x, steps, _, stress) = frictional_run(strain, |p| {
+            p.step.tolerance = tol;
+            p.step.implicit_springs = implicit;
+            p.step.spring_step_fraction = fraction;
+            p.model.contact.friction.tau_t = 0.0;
+        });
+        (x, steps, stress)
     };
     let (reference, n_ref, s_ref) = run(1e-7, false, 0.05);
     let (explicit, n_exp, s_exp) = run(1e-5, false, 0.5);
