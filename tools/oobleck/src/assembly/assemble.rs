@@ -19,7 +19,7 @@ use super::operator::{
     PairBlock::{Pp, Pq, Qq},
     PairBlocksMut, PairCoupling,
 };
-use super::pairs::PairState;
+use super::pairs::{ActingPair, PairState};
 use super::rhs::RightHandSides;
 use crate::contact::kinematics;
 use crate::lubrication::PairCouplings;
@@ -70,8 +70,9 @@ impl Assembly {
         self.sides.force[0] = f64::NAN;
     }
 
-    /// Fill `R` and the right-hand sides from the evaluated pair states.
-    pub(super) fn assemble(&mut self, model: &BalanceModel, states: &[PairState], radius: &[f64]) {
+    /// Fill `R` and the right-hand sides from the evaluated pair states (`summary`: their
+    /// summaries when the evaluation kept them, for the parallel prepass).
+    pub(super) fn assemble(&mut self, model: &BalanceModel, states: &[PairState], summary: &[ActingPair], radius: &[f64]) {
         let parallel = !crate::par::serial() && states.len() > crate::par::ITEMS_PER_TASK;
         let by_source = if model.split_by_source { self.sides.rate.len() } else { 0 };
         self.sides.clear(by_source);
@@ -79,9 +80,9 @@ impl Assembly {
         assert!(ext.is_empty() || ext.len() == radius.len(), "BalanceModel::external_force must be empty or hold one force per particle");
         match (model.d, parallel) {
             (3, false) => self.assemble_serial::<3, 9>(model, states, radius),
-            (3, true) => self.assemble_parallel::<3, 9>(model, states, radius),
+            (3, true) => self.assemble_parallel::<3, 9>(model, states, summary, radius),
             (_, false) => self.assemble_serial::<6, 36>(model, states, radius),
-            (_, true) => self.assemble_parallel::<6, 36>(model, states, radius),
+            (_, true) => self.assemble_parallel::<6, 36>(model, states, summary, radius),
         }
         if model.fixed.any() {
             self.pin_fixed(model);
@@ -135,7 +136,13 @@ impl Assembly {
     /// which the serial assembly adds them), running each pair's kernel once (twice for a
     /// pair across two ranges); a pair's coupling is written by the task of its p, and
     /// each task lists the couplings that touch its range for the product.
-    fn assemble_parallel<const D: usize, const DD: usize>(&mut self, model: &BalanceModel, states: &[PairState], radius: &[f64]) {
+    fn assemble_parallel<const D: usize, const DD: usize>(
+        &mut self,
+        model: &BalanceModel,
+        states: &[PairState],
+        summary: &[ActingPair],
+        radius: &[f64],
+    ) {
         use rayon::prelude::*;
         let n = radius.len();
         let kernel = PairKernel { e: model.flow.rate_of_strain(), w_inf: model.flow.vorticity() };
@@ -144,7 +151,15 @@ impl Assembly {
         let range_of = |i: u32| bounds.partition_point(|&b| b <= i as usize) - 1;
         // the pairs touching each range, in pair order; the coupling pairs numbered in pair
         // order (their place in the operator): per block of states in parallel, then joined
-        let blocks: Vec<&[PairState]> = states.chunks(STATES_PER_PREPASS).collect();
+        // (from the states' summaries: 16 bytes a state, not 430)
+        let made;
+        let summary = if summary.len() == states.len() {
+            summary
+        } else {
+            made = states.iter().map(|st| ActingPair { p: st.p, q: st.q, k: st.k, couples: st.couples() }).collect::<Vec<_>>();
+            &made[..]
+        };
+        let blocks: Vec<&[ActingPair]> = summary.chunks(STATES_PER_PREPASS).collect();
         let counted = crate::par::map(&blocks, |block| {
             let mut touching = vec![Vec::new(); ranges];
             for (s, st) in block.iter().enumerate() {
@@ -154,7 +169,7 @@ impl Assembly {
                     touching[rq].push(s as u32);
                 }
             }
-            (touching, block.iter().filter(|st| st.couples()).count())
+            (touching, block.iter().filter(|st| st.couples).count())
         });
         let (touching, rank) = (&mut self.touching, &mut self.coupling_rank);
         touching.resize_with(ranges, Vec::new);
@@ -185,7 +200,7 @@ impl Assembly {
             crate::par::map_mut(&mut work, |(block, rank, pairs, before)| {
                 let mut next = 0;
                 for (st, r) in block.iter().zip(rank.iter_mut()) {
-                    *r = if st.couples() {
+                    *r = if st.couples {
                         pairs[next] = (st.p, st.q, st.k);
                         next += 1;
                         (*before + next - 1) as u32

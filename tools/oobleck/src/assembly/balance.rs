@@ -228,7 +228,7 @@ impl ForceBalance {
     pub fn assemble_at(&mut self, simbox: &SimBox, positions: &[Vec3], radius: &[f64], species: &[u32]) {
         let t0 = std::time::Instant::now();
         self.evaluate_pairs(simbox, positions, radius, species);
-        self.assembly.assemble(&self.model, self.pairs.states(), radius);
+        self.assembly.assemble(&self.model, self.pairs.states(), self.pairs.summary(), radius);
         self.strategy.operator_changed();
         self.strategy.add_assembly_seconds(t0.elapsed().as_secs_f64());
         if let Some(kind) = self.pending_fault.take() {

@@ -63,6 +63,18 @@ impl PairState {
     }
 }
 
+/// What the parallel assembly's prepass needs of an acting pair ([`PairList::summary`]),
+/// 16 bytes where its state is about 430: its particles and place in the pair list
+/// (as in [`PairState`]), and whether it adds a coupling.
+#[derive(Clone, Copy, Debug)]
+pub struct ActingPair {
+    pub p: u32,
+    pub q: u32,
+    pub k: u32,
+    /// [`PairState::couples`].
+    pub couples: bool,
+}
+
 /// Pairs per task of the parallel pair evaluation.
 /// (Their states, about 430 bytes each, stay below glibc's threshold for memory mapped
 /// allocations, whose page faults would cost more than the pairs.)
@@ -80,6 +92,9 @@ fn acts(lubricated: bool, contact: bool, repulsion: f64, overlap: f64) -> bool {
 trait StateSink {
     /// Store the state `make` builds; returns it in place.
     fn put(&mut self, make: impl FnOnce() -> PairState) -> &mut PairState;
+
+    /// Record the summary of the state put last (kept by the parallel evaluation only).
+    fn summarise(&mut self, _summary: ActingPair) {}
 }
 
 impl StateSink for Vec<PairState> {
@@ -90,9 +105,10 @@ impl StateSink for Vec<PairState> {
     }
 }
 
-/// The uninitialised slots of one task's states, filled front to back.
+/// The uninitialised slots of one task's states and their summaries, filled front to back.
 struct Slots<'a> {
     free: &'a mut [std::mem::MaybeUninit<PairState>],
+    summaries: &'a mut [std::mem::MaybeUninit<ActingPair>],
 }
 
 impl StateSink for Slots<'_> {
@@ -101,6 +117,13 @@ impl StateSink for Slots<'_> {
         let (slot, tail) = std::mem::take(&mut self.free).split_first_mut().expect("a slot was counted for every acting pair");
         self.free = tail;
         slot.write(make())
+    }
+
+    #[inline(always)]
+    fn summarise(&mut self, summary: ActingPair) {
+        let (slot, tail) = std::mem::take(&mut self.summaries).split_first_mut().expect("a summary slot was counted for every acting pair");
+        self.summaries = tail;
+        slot.write(summary);
     }
 }
 
@@ -200,6 +223,8 @@ pub(super) struct PairList {
     pairs: Vec<(u32, u32)>,
     /// The acting pairs evaluated last, in pair-list order.
     states: Vec<PairState>,
+    /// Their summaries, when the last evaluation ran in parallel (empty otherwise).
+    summary: Vec<ActingPair>,
     /// Smallest gap `xi` over all listed pairs at the last evaluation (infinite without pairs).
     min_gap: f64,
     /// Contact histories aligned with the pair list (empty unless the law keeps histories).
@@ -211,7 +236,14 @@ impl PairList {
     /// A list for particles with the given radii and species.
     pub(super) fn new(model: &BalanceModel, radius: &[f64], species: &[u32], pairs: Vec<(u32, u32)>) -> Self {
         let history = if model.contact.tracks_history() { vec![None; pairs.len()] } else { Vec::new() };
-        PairList { pairs, states: Vec::new(), min_gap: f64::INFINITY, history, coefficients: CoefficientCache::new(radius, species) }
+        PairList {
+            pairs,
+            states: Vec::new(),
+            summary: Vec::new(),
+            min_gap: f64::INFINITY,
+            history,
+            coefficients: CoefficientCache::new(radius, species),
+        }
     }
 
     /// Replace the pairs, carrying the contact histories over to the new list.
@@ -244,6 +276,12 @@ impl PairList {
         &self.states
     }
 
+    /// The states' summaries, aligned with them when the last evaluation ran in parallel
+    /// (the parallel assembly's case), empty otherwise.
+    pub(super) fn summary(&self) -> &[ActingPair] {
+        &self.summary
+    }
+
     pub(super) fn histories(&self) -> &[Option<ContactHistory>] {
         &self.history
     }
@@ -266,6 +304,8 @@ impl PairList {
         let at = Configuration::new(model, simbox, positions, radius, species);
         let mut states = std::mem::take(&mut self.states);
         states.clear();
+        let mut summary = std::mem::take(&mut self.summary);
+        summary.clear();
         if crate::par::serial() || self.pairs.len() <= PAIRS_PER_TASK {
             self.min_gap = self.evaluate_slice(&at, 0, &self.pairs, &mut states);
         } else {
@@ -274,24 +314,31 @@ impl PairList {
             let counts = crate::par::map(&tasks, |&(first, chunk)| self.count_acting(&at, first, chunk));
             let total: usize = counts.iter().sum();
             states.reserve(total);
+            summary.reserve(total);
             let mut rest = &mut states.spare_capacity_mut()[..total];
+            let mut rest_summary = &mut summary.spare_capacity_mut()[..total];
             let mut work = Vec::with_capacity(tasks.len());
             for (&(first, chunk), &count) in tasks.iter().zip(&counts) {
                 let (place, tail) = std::mem::take(&mut rest).split_at_mut(count);
-                rest = tail;
-                work.push((first, chunk, Slots { free: place }));
+                let (place_summary, tail_summary) = std::mem::take(&mut rest_summary).split_at_mut(count);
+                (rest, rest_summary) = (tail, tail_summary);
+                work.push((first, chunk, Slots { free: place, summaries: place_summary }));
             }
             let gaps = crate::par::map_mut(&mut work, |(first, chunk, slots)| {
                 let min = self.evaluate_slice(&at, *first, chunk, slots);
-                assert_eq!(slots.free.len(), 0, "the second pass acted on the pairs the first counted");
+                assert!(slots.free.is_empty() && slots.summaries.is_empty(), "the second pass acted on the pairs the first counted");
                 min
             });
             self.min_gap = gaps.into_iter().fold(f64::INFINITY, f64::min);
-            // SAFETY: the tasks' slots split the first `total` spare slots, and each task
-            // wrote all of its slots (asserted above)
-            unsafe { states.set_len(total) };
+            // SAFETY: the tasks' slots split the first `total` spare slots of each vector,
+            // and each task wrote all of its slots (asserted above)
+            unsafe {
+                states.set_len(total);
+                summary.set_len(total);
+            }
         }
         self.states = states;
+        self.summary = summary;
         // the next evaluation will act on about as many pairs (no growth by doubling)
         if self.states.capacity() > self.states.len() + self.states.len() / 4 {
             self.states.shrink_to(self.states.len() + self.states.len() / 8);
@@ -352,6 +399,8 @@ impl PairList {
                 let cq = self.coefficients.get(species[qu], species[pu], a_q, a_p);
                 st.lub = Some(PairResistance::new(a_p, a_q, n, cp.evaluate(xe, level), cq.evaluate(xe, level)));
             }
+            let couples = st.couples();
+            out.summarise(ActingPair { p, q, k: k as u32, couples });
         }
         min_gap
     }
