@@ -211,3 +211,28 @@ fn check_validates_without_writing() {
     assert!(msg.contains("xi_max"), "{msg}");
     assert!(!run.exists());
 }
+
+/// A box too small for the scene's interaction range (N = 60 at phi = 0.5 gives an edge of
+/// 9.03 a; neighbour.skin = 3 puts the range at 6.5 a, above half the edge) is the input's
+/// fault: exit 2, a message that names the packing and the field to change, and no run
+/// directory left behind; a directory the user made beforehand stays.
+#[test]
+fn box_too_small_for_the_range_is_bad_input_and_leaves_no_run_dir() {
+    let dir = tempfile::tempdir().unwrap();
+    let pack = dir.path().join("small.h5");
+    make_packing(&pack, 60, 0.5, 4);
+    let run = dir.path().join("run");
+    let sets = ["neighbour.skin=3", "time.strain=0.01"];
+    let out = shear_command(&pack, &run, &sets).output().unwrap();
+    let msg = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(2), "{msg}");
+    assert!(
+        msg.contains("small.h5 cannot start this run") && msg.contains("neighbour.skin") && msg.contains("below half the edge"),
+        "{msg}"
+    );
+    assert!(!run.exists(), "no empty run directory after a refused set-up");
+    std::fs::create_dir(&run).unwrap();
+    let out = shear_command(&pack, &run, &sets).output().unwrap();
+    assert_eq!(out.status.code(), Some(2), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(run.is_dir(), "a directory that existed before the run is left in place");
+}

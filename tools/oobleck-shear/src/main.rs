@@ -222,10 +222,11 @@ fn run() -> Result<()> {
         eprintln!("oobleck-shear: N = {n}, phi = {phi:.4}, strain {target}, {threads} thread(s) -> {}", out.display());
     }
     // after every input check: a refused input leaves an earlier run's outputs alone
+    let created = !out.exists();
     oobleck_run::prepare_out_dir(&out, args.force)?;
     // before the worker threads start: they inherit the blocked signals
     signals::install()?;
-    let summary = oobleck_run::threads::with_threads(threads, || {
+    let run = oobleck_run::threads::with_threads(threads, || {
         oobleck_run::run_shear(scene, packing, &prov, &out, fault, |p| {
             if let Some(b) = &bar {
                 b.set_position((1000.0 * p.strain / p.target) as u64);
@@ -236,7 +237,21 @@ fn run() -> Result<()> {
                 eprintln!("strain {:.4}/{:.4}, steps {}, eta_r {:.4}", p.strain, p.target, p.steps, p.eta_r);
             }
         })
-    })??;
+    })?;
+    let summary = match run {
+        Ok(s) => s,
+        Err(e) => {
+            // a set-up error (the box against the scene's range, ...) leaves no empty run
+            // directory behind; a run that wrote its last good state keeps it
+            if created {
+                let _ = oobleck_run::discard_unstarted_out_dir(&out);
+            }
+            // an input the set-up refused names the packing it came from
+            let names_packing = e.is_bad_input() && matches!(e, oobleck_run::RunError::Setup(_) | oobleck_run::RunError::Packing(_));
+            let e = anyhow::Error::new(e);
+            return Err(if names_packing { e.context(format!("{} cannot start this run", packing_path.display())) } else { e });
+        }
+    };
     if let Some(b) = bar {
         b.finish_and_clear();
     }

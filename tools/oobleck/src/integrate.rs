@@ -219,7 +219,7 @@ pub enum StepError {
     RunawayOverlap { step: u64, strain: f64, overlap: f64, p: u32, q: u32 },
     /// The box is too small for the interaction range (minimum image would be ambiguous).
     #[error(
-        "the box (smallest periodic edge {edge:.3} a) is too small for the neighbour range {range:.3} a: it must be below half the edge"
+        "the box (smallest periodic edge {edge:.3} a) is too small for the neighbour range {range:.3} a (the largest pair's interaction range, from hydro.xi_max, the contact's reach and repulsion.debye_length, plus neighbour.skin): the range must be below half the edge; lower neighbour.skin or those ranges, or use a larger packing"
     )]
     BoxTooSmall { edge: f64, range: f64 },
     /// Fixed particles that the run cannot hold.

@@ -20,7 +20,7 @@ pub const BAD_INPUT: u8 = 2;
 
 /// The exit statuses, for each tool's `--help` (`after_help`).
 pub const EXIT_STATUS_HELP: &str = "Exit status: 0 success; 1 numerical trouble or a failure writing the outputs; \
-2 bad input (command line, unreadable or invalid input file, bad scene).";
+2 bad input (command line, unreadable or invalid input file, bad scene, a box too small for the scene's range).";
 
 /// Marks an error as a failure to write the outputs (status [`FAILURE`]): attach it with
 /// `anyhow::Context::context(OutputFailure)` around the writing call.
@@ -34,9 +34,9 @@ impl fmt::Display for OutputFailure {
 }
 
 /// The exit status of an error: [`FAILURE`] for numerical trouble and failures writing
-/// outputs ([`OutputFailure`], [`ToolError::Write`], a run's
-/// numerical, set-up and output errors), [`BAD_INPUT`] for everything else (what is
-/// refused before anything is computed).
+/// outputs ([`OutputFailure`], [`ToolError::Write`], a run's errors that are not
+/// [`RunError::is_bad_input`]), [`BAD_INPUT`] for everything else (what is refused before
+/// anything is computed).
 pub fn status(e: &anyhow::Error) -> u8 {
     if e.downcast_ref::<OutputFailure>().is_some() {
         return FAILURE;
@@ -46,10 +46,7 @@ pub fn status(e: &anyhow::Error) -> u8 {
             return FAILURE;
         }
         if let Some(r) = cause.downcast_ref::<RunError>() {
-            return match r {
-                RunError::Numerical { .. } | RunError::Setup(_) | RunError::Io(_) | RunError::OutDir(..) => FAILURE,
-                _ => BAD_INPUT,
-            };
+            return if r.is_bad_input() { BAD_INPUT } else { FAILURE };
         }
     }
     BAD_INPUT

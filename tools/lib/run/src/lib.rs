@@ -27,6 +27,6 @@ pub mod shear;
 pub mod threads;
 
 pub use shear::{
-    check_shear, cpu_seconds, lock_out_dir, prepare_out_dir, resume_shear, resume_warnings, run_shear, Progress, RunError, RunLock,
-    RunSummary, LOCK_FILE,
+    check_shear, cpu_seconds, discard_unstarted_out_dir, lock_out_dir, prepare_out_dir, resume_shear, resume_warnings, run_shear, Progress,
+    RunError, RunLock, RunSummary, LOCK_FILE,
 };

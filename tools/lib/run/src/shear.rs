@@ -67,6 +67,23 @@ pub enum RunError {
     Interrupted { signal: i32, strain: f64, checkpoint: PathBuf },
 }
 
+impl RunError {
+    /// Whether the error is the input's (the scene, the packing, the checkpoint, an output
+    /// directory in use, a box too small for the scene's interaction range) rather than
+    /// numerical trouble, a failed write or an interruption.
+    pub fn is_bad_input(&self) -> bool {
+        match self {
+            RunError::Numerical { .. } | RunError::Io(_) | RunError::OutDir(..) | RunError::Interrupted { .. } => false,
+            RunError::Setup(e) => matches!(e, StepError::BoxTooSmall { .. } | StepError::FlowBox { .. } | StepError::Fixed { .. }),
+            RunError::Checkpoint(_)
+            | RunError::Scene(_)
+            | RunError::Packing(_)
+            | RunError::OutDirInUse { .. }
+            | RunError::OutDirLocked { .. } => true,
+        }
+    }
+}
+
 /// Progress reported to the caller after each output row.
 #[derive(Clone, Copy, Debug)]
 pub struct Progress {
@@ -163,6 +180,22 @@ pub fn prepare_out_dir(out: &Path, replace: bool) -> Result<(), RunError> {
         let p = out.join(f);
         let removed = if p.is_dir() { std::fs::remove_dir_all(&p) } else { std::fs::remove_file(&p) };
         removed.map_err(|e| RunError::OutDir(p.clone(), e))?;
+    }
+    Ok(())
+}
+
+/// Remove `out` when it holds nothing but its lock file ([`LOCK_FILE`]): what a run that
+/// failed before its first output leaves of a directory it created, so that no empty run
+/// directory stays behind a refused input. A directory holding anything else is left alone.
+pub fn discard_unstarted_out_dir(out: &Path) -> std::io::Result<()> {
+    let mut entries = std::fs::read_dir(out)?;
+    let only_lock = entries.all(|e| e.is_ok_and(|e| e.file_name() == LOCK_FILE));
+    if only_lock {
+        let lock = out.join(LOCK_FILE);
+        if lock.exists() {
+            std::fs::remove_file(lock)?;
+        }
+        std::fs::remove_dir(out)?;
     }
     Ok(())
 }
