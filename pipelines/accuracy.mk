@@ -2,7 +2,7 @@
 # "Accuracy against cost").
 #
 #   make accuracy-report [ACC_N=500] [ACC_WARM=0.5] [ACC_WINDOW_frictionless=0.15]
-#        [ACC_WINDOW_frictional=0.05] [ACC_SCENES="frictionless-0.50 ..."]
+#        [ACC_WINDOW_frictional=0.05] [ACC_WINDOW_dst=0.05] [ACC_SCENES="frictionless-0.50 ..."]
 #        [ACC_VARIANTS=pipelines/accuracy/variants.txt] [ACC_SKIP=0]
 #
 # A scene is KIND-PHI (scene file $(ACC_SCENE_DIR)/accuracy-KIND.toml, packing at PHI). Per
@@ -22,6 +22,7 @@ ACC_SEED     ?= 1
 ACC_WARM     ?= 0.5
 ACC_WINDOW_frictionless ?= 0.15
 ACC_WINDOW_frictional   ?= 0.05
+ACC_WINDOW_dst          ?= 0.05
 ACC_SKIP     ?= 0
 ACC_SCENES   ?= frictionless-0.50 frictionless-0.56 frictional-0.55
 ACC_VARIANTS ?= pipelines/accuracy/variants.txt
@@ -94,3 +95,13 @@ accuracy-step:
 accuracy-implicit:
 	$(MAKE) accuracy-report ACC_SCENES=frictional-0.55 ACC_VARIANTS=pipelines/accuracy/variants-implicit.txt \
 	  ACC_OUT=$(OUT)/accuracy-implicit-n500
+
+# accuracy-spring: the friction springs' step limit (time.spring_step_fraction) under error
+# control in the critical-load DST scene (phi = 0.56, sigma/sigma_0 = 3, kn 6000, kt 3000
+# fixed; pipelines/scenes/accuracy-dst.toml), where the limit sets the step (BENCHMARKS.md,
+# "The springs' step limit"); variants and reference in pipelines/accuracy/variants-spring.txt.
+# Outputs in $(OUT)/accuracy-spring-n500/.
+.PHONY: accuracy-spring
+accuracy-spring:
+	$(MAKE) accuracy-report ACC_SCENES=dst-0.56 ACC_VARIANTS=pipelines/accuracy/variants-spring.txt \
+	  ACC_OUT=$(OUT)/accuracy-spring-n500

@@ -120,6 +120,18 @@ pub const STEP_SHRINK_MIN: f64 = 0.2;
 /// third more solves (BENCHMARKS.md, "Error-controlled steps").
 pub const REJECT_RATIO: f64 = 2.0;
 
+/// Default [`StepParams::spring_step_fraction`]: the step at most the friction springs'
+/// relaxation time against their smallest damping, half the explicit stability bound of a
+/// lone spring. With a tangential dashpot the bound holds for a network of springs too: the
+/// dashpot acts on the same relative velocities as the springs, so no spring mode relaxes
+/// faster than `gamma_t / kt`, and the step keeps `kt dt / gamma_t <= 1 + R / (2 gamma_t)`,
+/// below 2 once `gamma_t > R/2`. Under error control 0.5 took 1.4 times the steps in
+/// the critical-load DST scene (the limit set nearly every step) and 2 times in the
+/// mu = 1 scene without a dashpot, where 1 keeps the paired errors within 5 % of a
+/// production run's (BENCHMARKS.md, "The springs' step limit"; `make accuracy-spring`,
+/// `make accuracy-implicit`).
+pub const DEFAULT_SPRING_STEP_FRACTION: f64 = 1.0;
+
 /// How a simulation steps: the integrator and the rules of the step size (module docs).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StepParams {
@@ -172,7 +184,7 @@ impl Default for StepParams {
             dt_min: 1e-9,
             dt_max: 1e-2,
             dt_fixed: 0.0,
-            spring_step_fraction: 0.5,
+            spring_step_fraction: DEFAULT_SPRING_STEP_FRACTION,
             brownian_step_disp: 0.02,
             tolerance: DEFAULT_TOLERANCE,
             implicit_springs: false,

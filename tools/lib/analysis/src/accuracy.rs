@@ -29,8 +29,17 @@ use oobleck_formats::schema::{RunRow, SeriesColumn};
 use oobleck_formats::{Column, IoError, Series, UnitSystem, Value};
 
 /// Two runs are on the same strain grid when their row strains agree to this (absolute,
-/// dimensionless strain; rows are written at multiples of the series interval, round-off apart).
+/// dimensionless strain; rows are written at multiples of the series interval, round-off apart)
+/// plus [`GRID_FRACTION`] of the reference's row spacing.
 pub const GRID_TOL: f64 = 1e-9;
+
+/// The part of the reference's row spacing (its mean strain between rows) by which two runs'
+/// row strains may differ on the same grid. Under rate control the rows land on the output
+/// strains to round-off; under stress control the strain rate floats, and a row is written at
+/// the end of the step that reaches its output strain, up to one step's strain past it (a few
+/// 1e-5 against rows 5e-3 apart in the DST scene of `make accuracy-spring`). Rows 2 % of
+/// their interval apart average over intervals that overlap by 98 %.
+pub const GRID_FRACTION: f64 = 0.02;
 
 /// Why two runs cannot be compared. Every variant names the series file at fault.
 #[derive(Debug, thiserror::Error)]
@@ -177,7 +186,7 @@ pub struct RunComparison {
 /// Compare the `variant` series with the `reference` series over the rows the transient
 /// `rule` keeps of the reference (the same rows of both: they share the grid), for the
 /// columns `quantities`. The runs must share the unit system and the strain grid up to
-/// [`GRID_TOL`].
+/// [`GRID_TOL`] and [`GRID_FRACTION`].
 pub fn compare_series(
     reference: &Series,
     variant: &Series,
@@ -194,9 +203,11 @@ pub fn compare_series(
     }
     let rs = reference.column(|r| r.strain);
     let vs = variant.column(|r| r.strain);
+    let spacing = if rs.len() > 1 { (rs[rs.len() - 1] - rs[0]) / (rs.len() - 1) as f64 } else { 0.0 };
+    let tol = GRID_TOL + GRID_FRACTION * spacing.abs();
     for row in 0..rs.len().max(vs.len()) {
         let (r, v) = (rs.get(row).copied().unwrap_or(f64::NAN), vs.get(row).copied().unwrap_or(f64::NAN));
-        if !((r - v).abs() <= GRID_TOL) {
+        if !((r - v).abs() <= tol) {
             return Err(AccuracyError::Grid {
                 variant_file: variant.source.clone(),
                 reference_file: reference.source.clone(),
@@ -371,11 +382,16 @@ mod tests {
         assert!((c.quantities[0].estimate.error - 0.5).abs() < 1e-12);
         assert_eq!(c.quantities[0].unit, "eta0");
         assert!((c.cost.cpu_per_strain - 10.0 / 1.0).abs() < 1e-9);
+        // a row 5 % of the spacing off is another grid; 1 % off (a stress-controlled run's
+        // row written at the step past its output strain) is the same grid
         let mut shifted = strain.clone();
-        shifted[3] += 1e-3;
-        let w = series(shifted, (0..10).map(|k| k as f64).collect());
+        shifted[3] += 5e-3;
+        let w = series(shifted.clone(), (0..10).map(|k| k as f64).collect());
         let e = compare_series(&r, &w, &[SeriesColumn::ETA_R], TransientRule::SkipStrain(0.0)).unwrap_err().to_string();
         assert!(e.contains("row 3") && e.contains("series_interval"), "{e}");
+        shifted[3] -= 4e-3;
+        let w = series(shifted, (0..10).map(|k| k as f64).collect());
+        assert_eq!(compare_series(&r, &w, &[SeriesColumn::ETA_R], TransientRule::SkipStrain(0.0)).unwrap().rows_used, 10);
         let short = series(strain[..9].to_vec(), (0..9).map(|k| k as f64).collect());
         assert!(compare_series(&r, &short, &[SeriesColumn::ETA_R], TransientRule::SkipStrain(0.0))
             .unwrap_err()
