@@ -139,7 +139,11 @@ fn frictional_run_converges_with_the_tolerance() {
 /// (`SpringStepLimits`). The implicit run takes less than half the steps that limit
 /// allows, stays within ten local tolerances of the converged trajectory, and converges to
 /// it as the tolerance falls (the implicit dashpot `kt dt` vanishes with the step).
-/// Reference: explicit springs at a tenth of the limit, error control at 1e-7.
+/// Explicit springs under the default limit (their relaxation time against the drag,
+/// fraction 1) take at most 0.7 of the steps of half that limit (the default before) and
+/// stay within ten local tolerances of the converged trajectory as well: the limit is
+/// within the explicit step's stability bound. Reference: explicit springs at a tenth of
+/// half the limit, error control at 1e-7.
 #[test]
 fn implicit_springs_step_beyond_the_explicit_limit() {
     let strain = 0.02;
@@ -154,6 +158,11 @@ fn implicit_springs_step_beyond_the_explicit_limit() {
     };
     let (reference, n_ref, s_ref) = run(1e-7, false, 0.05);
     let (explicit, n_exp, s_exp) = run(1e-5, false, 0.5);
+    let (at_limit, n_lim, s_lim) = run(1e-5, false, oobleck::integrate::DEFAULT_SPRING_STEP_FRACTION);
+    let e_lim = max_distance(&at_limit, &reference);
+    eprintln!("explicit at the default limit: {n_lim} steps, error {e_lim:.3e}, stress {s_lim:.4}");
+    assert!(10 * n_lim <= 7 * n_exp, "the default limit should take at most 0.7 of half its steps: {n_lim} against {n_exp}");
+    assert!(e_lim < 10.0 * 1e-5, "explicit run at the default limit {e_lim:.3e} from the reference, beyond ten local tolerances");
     let (implicit, n_imp, s_imp) = run(1e-5, true, 0.5);
     let (tight, n_tight, s_tight) = run(1e-6, true, 0.5);
     let (e_exp, e_imp, e_tight) =
