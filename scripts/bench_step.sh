@@ -2,7 +2,7 @@
 # The step rule's cost at N = 500 (BENCHMARKS.md, "Error-controlled steps"): CPU seconds per
 # unit strain at the current defaults against the previous ones (the displacement rule
 # disp_max = 1e-3, a fresh factor at every neighbour-list rebuild and after any CG solve of
-# more than 5 iterations), run alternately from the same warmed state over the same window,
+# more than 5 iterations, the friction springs' step limit at half their relaxation time), run alternately from the same warmed state over the same window,
 # in three scenes:
 #   frictionless  phi 0.50, the default scene;
 #   frictional    phi 0.55, mu = 1, rate control (pipelines/scenes/accuracy-frictional.toml);
@@ -16,7 +16,7 @@ BIN=${1:-target/release}
 REPEATS=${REPEATS:-3}
 WORK=${WORK:-bench-out/step}
 mkdir -p "$WORK"
-OLD=(--set time.tolerance=0 --set solver.refactor_budget=0 --set solver.refactor_on_relist=true)
+OLD=(--set time.tolerance=0 --set solver.refactor_budget=0 --set solver.refactor_on_relist=true --set time.spring_step_fraction=0.5)
 median() { sort -g | awk '{a[NR]=$1} END {if (NR%2) print a[(NR+1)/2]; else print (a[NR/2]+a[NR/2+1])/2}'; }
 rate() { sed 's/.*(\([0-9.]*\) cpu s per unit strain).*/\1/'; }
 steps() { sed 's/.*, \([0-9]*\) steps.*/\1/'; }
