@@ -2,7 +2,7 @@
 //! H5MD reader (`tests/python/h5md_readers.py`), in each unit system: H5MD 1.1 conventions
 //! (fixed-length strings, linked `step`/`time`, the Lees-Edwards box as triclinic edge
 //! vectors, `id`), and every unit the run's unit system's own; `gsd` and OVITO on the GSD
-//! export (`tests/python/gsd_ovito.py`).
+//! export (`tests/python/gsd_ovito.py`); runs in deforming cells (`tests/python/cell_readers.py`).
 //!
 //! The Python modules are installed by `make deps` (`tests/python/requirements.txt`); a
 //! machine without them fails here with that advice rather than skipping.
@@ -118,6 +118,26 @@ fn extension_frames_and_gsd_read_by_h5py_mdanalysis_gsd_and_ovito() {
     let sets = ["flow.type=planar-extension", "time.strain=2.4", "output.frame_interval=0.3", "output.interactions=true"];
     let gsd = run_and_export(&pack, &run, &sets);
     let s = |p: &Path| p.to_str().unwrap().to_string();
-    let text = python("kr_readers.py", &[&s(&run), &s(&gsd)]);
+    let text = python("cell_readers.py", &[&s(&run), &s(&gsd), "extension"]);
     assert!(text.contains("ok 64 particles, 9 frames"), "{text}");
+}
+
+/// A mixed flow (Fuller's lambda = 1/3, in the cube that is its generalised Kraynik-Reinelt
+/// cell) through a remap (strain period arccosh(2) (1 + lambda)/sqrt(lambda) = 3.04), read
+/// by the same readers with the same checks: every frame's cell is exp(G s) times the cube,
+/// with s the strain since the remap (docs/model.md, "Flows").
+#[test]
+fn mixed_flow_frames_and_gsd_read_by_h5py_mdanalysis_gsd_and_ovito() {
+    require_python_readers();
+    let dir = tempfile::tempdir().unwrap();
+    let pack = dir.path().join("pack.h5");
+    make_packing(&pack, 64, 0.4, 3);
+    let run = dir.path().join("run");
+    let lambda = format!("{}", 1.0 / 3.0);
+    let lambda_set = format!("flow.lambda={lambda}");
+    let sets = ["flow.type=mixed", &lambda_set, "time.strain=3.6", "output.frame_interval=0.3", "output.interactions=true"];
+    let gsd = run_and_export(&pack, &run, &sets);
+    let s = |p: &Path| p.to_str().unwrap().to_string();
+    let text = python("cell_readers.py", &[&s(&run), &s(&gsd), &format!("mixed:{lambda}")]);
+    assert!(text.contains("ok 64 particles, 13 frames"), "{text}");
 }

@@ -17,7 +17,7 @@
 //! | `log/bonds/force_normal` | f32 (Nb) | normal contact force, force unit of the run's unit system |
 //! | `log/bonds/force_tangential` | f32 (Nb) | tangential contact force magnitude, same unit |
 //! | `log/configuration/strain`, `log/configuration/le_offset` | f64 (1) | strain; offset in a |
-//! | `log/configuration/frame_rotation` | f64 (1) | Kraynik-Reinelt cells only: the angle (radians, about z) of the rotation from the run's axes to the file's, which puts the cell's first edge along x ([`hoomd_kr_cell`]); positions, velocities and the box are in the rotated axes, images along the cell's edges |
+//! | `log/configuration/frame_rotation` | f64 (1) | the angle (radians, about z) of the rotation from the run's axes to the file's: in a Kraynik-Reinelt cell the one that puts the cell's first edge along x ([`hoomd_kr_cell`]; positions, velocities and the box are in the rotated axes, images along the cell's edges), 0 in a box written unrotated. In every frame, since gsd's reader takes a log array missing from a frame from the first frame (failing when that has none): a mixed flow's first frame is its packing's box |
 //!
 //! Frames without contacts have `bonds/N = 0` and no other `bonds/*` chunk; their
 //! `log/bonds/*` arrays hold one NaN placeholder (GSD chunks cannot be empty, and the
@@ -192,9 +192,8 @@ pub fn add_frame(w: &mut GsdWriter, f: &ExportFrame, species_count: usize) {
     w.f32s("log/bonds/force_tangential", 1, &ft);
     w.f64s("log/configuration/strain", 1, &[f.strain]);
     w.f64s("log/configuration/le_offset", 1, &[b.le_offset]);
-    if let Some((q, _)) = &kr {
-        w.f64s("log/configuration/frame_rotation", 1, &[q[(1, 0)].atan2(q[(0, 0)])]);
-    }
+    let rotation = kr.as_ref().map_or(0.0, |(q, _)| q[(1, 0)].atan2(q[(0, 0)]));
+    w.f64s("log/configuration/frame_rotation", 1, &[rotation]);
     w.end_frame();
 }
 
