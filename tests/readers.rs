@@ -110,16 +110,24 @@ fn gsd_export_read_by_gsd_and_ovito() {
 /// unwrapped positions, OVITO's cell holds every particle and reads the images).
 #[test]
 fn extension_frames_and_gsd_read_by_h5py_mdanalysis_gsd_and_ovito() {
+    let sets = ["flow.type=planar-extension", "time.strain=2.4", "output.frame_interval=0.3"];
+    let text = deforming_cell_read(&sets, "extension");
+    assert!(text.contains("ok 64 particles, 9 frames"), "{text}");
+}
+
+/// A run of 64 spheres at phi = 0.4 in a deforming cell under `sets` (with its interactions,
+/// for the export's bonds), exported to GSD and checked by `cell_readers.py FLOW`: its output.
+fn deforming_cell_read(sets: &[&str], flow: &str) -> String {
     require_python_readers();
     let dir = tempfile::tempdir().unwrap();
     let pack = dir.path().join("pack.h5");
     make_packing(&pack, 64, 0.4, 3);
     let run = dir.path().join("run");
-    let sets = ["flow.type=planar-extension", "time.strain=2.4", "output.frame_interval=0.3", "output.interactions=true"];
+    let mut sets = sets.to_vec();
+    sets.push("output.interactions=true");
     let gsd = run_and_export(&pack, &run, &sets);
     let s = |p: &Path| p.to_str().unwrap().to_string();
-    let text = python("cell_readers.py", &[&s(&run), &s(&gsd), "extension"]);
-    assert!(text.contains("ok 64 particles, 9 frames"), "{text}");
+    python("cell_readers.py", &[&s(&run), &s(&gsd), flow])
 }
 
 /// A mixed flow (Fuller's lambda = 1/3, in the cube that is its generalised Kraynik-Reinelt
@@ -128,16 +136,9 @@ fn extension_frames_and_gsd_read_by_h5py_mdanalysis_gsd_and_ovito() {
 /// with s the strain since the remap (docs/model.md, "Flows").
 #[test]
 fn mixed_flow_frames_and_gsd_read_by_h5py_mdanalysis_gsd_and_ovito() {
-    require_python_readers();
-    let dir = tempfile::tempdir().unwrap();
-    let pack = dir.path().join("pack.h5");
-    make_packing(&pack, 64, 0.4, 3);
-    let run = dir.path().join("run");
     let lambda = format!("{}", 1.0 / 3.0);
     let lambda_set = format!("flow.lambda={lambda}");
-    let sets = ["flow.type=mixed", &lambda_set, "time.strain=3.6", "output.frame_interval=0.3", "output.interactions=true"];
-    let gsd = run_and_export(&pack, &run, &sets);
-    let s = |p: &Path| p.to_str().unwrap().to_string();
-    let text = python("cell_readers.py", &[&s(&run), &s(&gsd), &format!("mixed:{lambda}")]);
+    let sets = ["flow.type=mixed", &lambda_set, "time.strain=3.6", "output.frame_interval=0.3"];
+    let text = deforming_cell_read(&sets, &format!("mixed:{lambda}"));
     assert!(text.contains("ok 64 particles, 13 frames"), "{text}");
 }
