@@ -54,7 +54,7 @@
 //! (the largest change of any pair separation: non-affine motion of both spheres
 //! plus the affine shear of a separation of at most `r_list_max`).
 
-use crate::assembly::{BalanceError, BalanceModel, DeterministicParts, Drive, ForceBalance, ModelParams, Velocities};
+use crate::assembly::{BalanceError, BalanceModel, DeterministicParts, Drive, ForceBalance, ModelParams, PairCensus, Velocities};
 use crate::brownian::BrownianNoise;
 use crate::contact::ContactHistory;
 use crate::flow::{FlowType, ImposedFlow};
@@ -817,31 +817,26 @@ impl Simulation {
         Ok(v)
     }
 
-    /// Observables of the configuration whose pairs the balance evaluated last.
-    fn snapshot(&mut self, v: &Velocities) -> Result<Snapshot, StepError> {
+    /// Observables of the configuration whose pairs the balance evaluated last (`census`:
+    /// its counts, [`ForceBalance::census`]).
+    fn snapshot(&mut self, v: &Velocities, census: &PairCensus) -> Result<Snapshot, StepError> {
         let t0 = Instant::now();
         let stresslets = if self.balance.model().split_by_source {
             self.balance.stresslets_by_source(v, &self.particles.radius).map_err(|e| self.balance_error(e))?
         } else {
             self.balance.stresslets(v, &self.particles.radius)
         };
-        let mut s = Snapshot { stresslets, min_gap: self.balance.min_gap(), gamma_dot: v.gamma_dot, ..Default::default() };
-        for st in self.balance.states() {
-            if let Some(c) = &st.contact {
-                s.contacts += 1;
-                if c.state.is_frictional() {
-                    s.frictional += 1;
-                    if c.state == crate::contact::ContactState::Sliding {
-                        s.sliding += 1;
-                    }
-                }
-            }
-            if st.lub.is_some() || st.in_contact() {
-                s.interactions += 1;
-            }
-            let a_min = self.particles.radius[st.p as usize].min(self.particles.radius[st.q as usize]);
-            s.max_overlap = s.max_overlap.max(st.overlap / a_min);
-        }
+        let mut s = Snapshot {
+            stresslets,
+            min_gap: self.balance.min_gap(),
+            gamma_dot: v.gamma_dot,
+            contacts: census.contacts,
+            frictional: census.frictional,
+            sliding: census.sliding,
+            interactions: census.interactions,
+            max_overlap: census.max_overlap,
+            ..Default::default()
+        };
         s.max_stretch = self.balance.histories().iter().flatten().map(|h| h.stretch.norm()).fold(0.0, f64::max);
         if self.balance.model().fixed.any() {
             s.fixed_forces = self.balance.fixed_group_forces(v);
@@ -850,20 +845,16 @@ impl Simulation {
         Ok(s)
     }
 
-    fn check_overlap(&self) -> Result<(), StepError> {
-        for st in self.balance.states() {
-            let a_min = self.particles.radius[st.p as usize].min(self.particles.radius[st.q as usize]);
-            if st.overlap > MAX_OVERLAP * a_min {
-                return Err(StepError::RunawayOverlap {
-                    step: self.step,
-                    strain: self.strain,
-                    overlap: st.overlap / a_min,
-                    p: st.p,
-                    q: st.q,
-                });
+    /// The census of the configuration the balance evaluated last; a runaway overlap (the
+    /// largest beyond [`MAX_OVERLAP`] of the smaller radius) is an error.
+    fn census_checked(&self) -> Result<PairCensus, StepError> {
+        let census = self.balance.census(&self.particles.radius);
+        match census.worst {
+            Some((p, q)) if census.max_overlap > MAX_OVERLAP => {
+                Err(StepError::RunawayOverlap { step: self.step, strain: self.strain, overlap: census.max_overlap, p, q })
             }
+            _ => Ok(census),
         }
-        Ok(())
     }
 
     /// The step for the deterministic velocities `v0` of the start configuration, not going
@@ -1088,8 +1079,8 @@ impl Simulation {
             self.balance.set_implicit_time(self.implicit_time());
             (self.solve_at(&simbox, &positions)?, None)
         };
-        self.check_overlap()?;
-        let snapshot = self.snapshot(&v0)?;
+        let census = self.census_checked()?;
+        let snapshot = self.snapshot(&v0, &census)?;
         if self.record_start_states {
             self.start_states.clear();
             self.start_states.extend_from_slice(self.balance.states());

@@ -132,6 +132,46 @@ fn overlapping_start_relaxes() {
     assert!(watch.dt_hi > 3.0 * dt_start, "dt adapts: first {dt_start}, largest {}", watch.dt_hi);
 }
 
+/// A start with overlaps beyond the runaway bound MAX_OVERLAP = 0.3 of the smaller radius
+/// stops at the first step with a diagnostic that names the largest overlap and its pair,
+/// and leaves the state as it was. Three overlapping pairs of unit spheres, overlaps 0.35
+/// (particles 0 and 1), then 0.1 and 0.45 (the last four particles), with a lattice of
+/// separated spheres between them in the numbering, so that the census runs over several
+/// blocks of pairs: the error names the 0.45 pair, the last two particles, not the first
+/// pair beyond the bound.
+#[test]
+fn runaway_overlap_names_the_worst_pair() {
+    let l = 40.0;
+    let simbox = oobleck_geometry::SimBox::new_3d(l, l, l);
+    let pair = |x: Vec3, overlap: f64| [x, x + Vec3::new(2.0 - overlap, 0.0, 0.0)];
+    let mut position = Vec::from(pair(Vec3::new(5.0, 5.0, 5.0), 0.35));
+    // gap 0.05 between lattice neighbours: more than two blocks of 1024 pairs
+    for i in 0..12 {
+        for j in 0..12 {
+            for k in 0..6 {
+                position.push(Vec3::new(1.5 + 2.05 * i as f64, 12.0 + 2.05 * j as f64, 12.0 + 2.05 * k as f64));
+            }
+        }
+    }
+    position.extend(pair(Vec3::new(17.0, 5.0, 5.0), 0.1));
+    position.extend(pair(Vec3::new(29.0, 5.0, 5.0), 0.45));
+    let n = position.len();
+    let particles = Particles { position: position.clone(), radius: vec![1.0; n], species: vec![0; n] };
+    let mut sim = Simulation::from_packing(SimParams::default(), simbox, particles, 0.0).unwrap();
+    let err = sim.step(0.01).unwrap_err();
+    // the pairs of the evaluation the census ran over
+    assert!(sim.balance().states().len() > 2048, "{} pairs", sim.balance().states().len());
+    match err {
+        oobleck::integrate::StepError::RunawayOverlap { overlap, p, q, step, .. } => {
+            assert!((overlap - 0.45).abs() < 1e-9, "overlap {overlap}");
+            assert_eq!((p as usize, q as usize, step), (n - 2, n - 1, 0));
+        }
+        other => panic!("expected a runaway overlap, got {other}"),
+    }
+    assert_eq!(sim.particles().position, position, "the state is unchanged");
+    assert_eq!(sim.strain(), 0.0);
+}
+
 // ------------------------------------------------------------------------------------------------
 // Two spheres pushed together by a constant force
 // ------------------------------------------------------------------------------------------------

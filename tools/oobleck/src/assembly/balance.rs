@@ -49,6 +49,7 @@
 
 use super::assemble::Assembly;
 use super::observe::Observation;
+pub use super::observe::PairCensus;
 use super::pairs::PairList;
 use super::pattern::BlockPattern;
 use super::rhs::Source;
@@ -343,6 +344,12 @@ impl ForceBalance {
     /// The observations of the last evaluated configuration.
     fn observation(&self) -> Observation<'_> {
         Observation::new(&self.model, self.pairs.states())
+    }
+
+    /// Counts of the contacts and interactions of the last evaluated configuration, and its
+    /// largest overlap (over the smaller radius of the pair).
+    pub fn census(&self, radius: &[f64]) -> PairCensus {
+        self.observation().census(radius)
     }
 
     /// Stresslet sums of the last evaluated configuration for velocities `v` (at their shear rate).

@@ -7,11 +7,12 @@
 //! single precision ([`super::CholeskySolver`]), or factors of the diagonal blocks of
 //! subdomains ([`super::SubdomainPreconditioner`]).
 //!
-//! The vector updates run in parallel ([`crate::par`]); the dot products stay serial sums
-//! in index order, so the iterates are the same to the bit whatever the thread count.
+//! The vector updates and the dot products run in parallel ([`crate::par`]); the dot
+//! products are summed in fixed blocks, so the iterates are the same to the bit whatever
+//! the thread count.
 
 use super::operator::BlockOperator;
-use crate::par::zip_mut;
+use crate::par::{dot, zip_mut};
 
 /// Solve `R x = b` by CG from the start `x`, with the preconditioner `precondition`
 /// (applies `M^-1` in place). Stops when `|b - R x| <= tol |b|`; returns the iterations
@@ -54,7 +55,7 @@ pub fn pcg(
         if dot(&r, &r).sqrt() <= tol * bnorm {
             return Some(it);
         }
-        z.copy_from_slice(&r);
+        zip_mut(&mut z, &r, |z, r| *z = *r);
         precondition(&mut z);
         let rz_new = dot(&r, &z);
         let beta = rz_new / rz;
@@ -62,10 +63,4 @@ pub fn pcg(
         zip_mut(&mut p, &z, |p, z| *p = z + beta * *p);
     }
     None
-}
-
-/// `a . b`, summed in index order (a serial chain, the same bits whatever the thread count).
-#[inline]
-fn dot(a: &[f64], b: &[f64]) -> f64 {
-    a.iter().zip(b).map(|(x, y)| x * y).sum()
 }

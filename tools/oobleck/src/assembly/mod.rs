@@ -20,6 +20,6 @@ mod rhs;
 mod strategy;
 mod velocities;
 mod warm_start;
-pub use balance::{BalanceError, BalanceModel, DeterministicParts, Drive, ForceBalance, PairState, SolveStats, Velocities};
+pub use balance::{BalanceError, BalanceModel, DeterministicParts, Drive, ForceBalance, PairCensus, PairState, SolveStats, Velocities};
 pub use fixed::FixedParticles;
 pub use model::{FactorPrecision, ModelParams, SolverMethod, SolverParams, DEFAULT_REUSE_TOL};

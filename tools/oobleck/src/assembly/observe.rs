@@ -6,8 +6,7 @@
 //! source of the velocities as the C++ LF-DEM code reports it
 //! ([`Observation::by_source`]), and per-pair output: lubrication, dashpot and contact
 //! forces, and the sliding and rolling speeds of the frictional contacts that bound the step.
-//! The pairs' stresslet terms are computed in parallel and summed in pair order
-//! ([`crate::par`]).
+//! The stresslet sums run in parallel over fixed blocks of pairs ([`crate::par`]).
 
 use super::balance::BalanceError;
 use super::model::BalanceModel;
@@ -85,60 +84,74 @@ impl<'a> Observation<'a> {
         let mut s = StressletSums::default();
         let ein: f64 = radius.iter().map(|&a| onebody::einstein_stresslet(a)).sum();
         s.einstein = e * (ein * self.model.one_body.se);
-        if crate::par::serial() {
-            // the operations of `pair_terms` and `PairTerms::add_to`, without the terms kept
-            for st in self.states {
+        // fixed blocks of pairs, each summed in pair order, then the blocks in order
+        // ([`crate::par`]: the same bits whatever the thread count)
+        let blocks = crate::par::map_chunks(self.states, STATES_PER_BLOCK, |block| {
+            let mut b = StressletSums::default();
+            for st in block {
                 if let Some(sl) = self.pair_stresslet(st, v, &e) {
-                    s.hydro += sl;
+                    b.hydro += sl;
                 }
                 if let Some(c) = &st.contact {
                     if with_static {
-                        s.contact -= virial(&st.r_vec, &c.static_force_on_q());
+                        b.contact -= virial(&st.r_vec, &c.static_force_on_q());
                     }
                     if c.gamma_t > 0.0 || c.dashpot.is_some() {
-                        s.dashpot -= virial(&st.r_vec, &self.dashpot_force_on_q(st, v));
+                        b.dashpot -= virial(&st.r_vec, &self.dashpot_force_on_q(st, v));
                     }
                 }
                 if with_static && st.repulsion != 0.0 {
-                    s.repulsion -= virial(&st.r_vec, &(st.n() * st.repulsion));
+                    b.repulsion -= virial(&st.r_vec, &(st.n() * st.repulsion));
                 }
             }
-            return s;
-        }
-        // the pairs' terms in parallel, block by block, summed in pair order
-        use rayon::prelude::*;
-        let mut terms = Vec::with_capacity(STATES_PER_BLOCK.min(self.states.len()));
-        for block in self.states.chunks(STATES_PER_BLOCK) {
-            block
-                .par_iter()
-                .with_min_len(crate::par::ITEMS_PER_TASK)
-                .map(|st| self.pair_terms(st, v, &e, with_static))
-                .collect_into_vec(&mut terms);
-            for t in &terms {
-                t.add_to(&mut s);
-            }
+            b
+        });
+        for b in &blocks {
+            s.hydro += b.hydro;
+            s.contact += b.contact;
+            s.dashpot += b.dashpot;
+            s.repulsion += b.repulsion;
         }
         s
     }
 
-    /// A pair's terms of the stresslet sums (module docs): its lubrication stresslets at
-    /// `v` and rate of strain `e`, its dashpots' virial, and with `with_static` its springs'
-    /// and repulsion's virials.
-    #[inline]
-    fn pair_terms(&self, st: &PairState, v: &Velocities, e: &Matrix3<f64>, with_static: bool) -> PairTerms {
-        let mut t = PairTerms { hydro: self.pair_stresslet(st, v, e), ..Default::default() };
-        if let Some(c) = &st.contact {
-            if with_static {
-                t.contact = Some(virial(&st.r_vec, &c.static_force_on_q()));
+    /// Counts and the largest overlap over the pair states ([`PairCensus`]), in parallel
+    /// over fixed blocks of pairs (integer counts and a maximum: exact in any grouping).
+    pub(super) fn census(&self, radius: &[f64]) -> PairCensus {
+        let blocks = crate::par::map_chunks(self.states, STATES_PER_BLOCK, |block| {
+            let mut c = PairCensus::default();
+            for st in block {
+                if let Some(contact) = &st.contact {
+                    c.contacts += 1;
+                    if contact.state.is_frictional() {
+                        c.frictional += 1;
+                        if contact.state == crate::contact::ContactState::Sliding {
+                            c.sliding += 1;
+                        }
+                    }
+                }
+                if st.lub.is_some() || st.in_contact() {
+                    c.interactions += 1;
+                }
+                let overlap = st.overlap / radius[st.p as usize].min(radius[st.q as usize]);
+                if overlap > c.max_overlap {
+                    (c.max_overlap, c.worst) = (overlap, Some((st.p, st.q)));
+                }
             }
-            if c.gamma_t > 0.0 || c.dashpot.is_some() {
-                t.dashpot = Some(virial(&st.r_vec, &self.dashpot_force_on_q(st, v)));
+            c
+        });
+        let mut all = PairCensus::default();
+        for c in blocks {
+            all.contacts += c.contacts;
+            all.frictional += c.frictional;
+            all.sliding += c.sliding;
+            all.interactions += c.interactions;
+            // the first pair of the largest overlap, in pair order
+            if c.max_overlap > all.max_overlap {
+                (all.max_overlap, all.worst) = (c.max_overlap, c.worst);
             }
         }
-        if with_static && st.repulsion != 0.0 {
-            t.repulsion = Some(virial(&st.r_vec, &(st.n() * st.repulsion)));
-        }
-        t
+        all
     }
 
     /// Force on q of the dashpots of a pair in contact (normal and tangential), force units.
@@ -244,40 +257,26 @@ impl<'a> Observation<'a> {
     }
 }
 
-/// Pair states per block of the parallel stresslet sums: their terms are kept for one
-/// block at a time, in one buffer for all blocks, then summed in order (few enough blocks
-/// that the tasks' dispatch does not dominate, and a buffer of a few megabytes).
-const STATES_PER_BLOCK: usize = 16384;
-
-/// One pair's terms of the stresslet sums ([`Observation::stresslet_sums`]).
-#[derive(Default)]
-struct PairTerms {
-    /// Lubrication stresslets of both spheres.
-    hydro: Option<Matrix3<f64>>,
-    /// Virials `r F` of the springs, the dashpots and the repulsion (subtracted).
-    contact: Option<Matrix3<f64>>,
-    dashpot: Option<Matrix3<f64>>,
-    repulsion: Option<Matrix3<f64>>,
+/// Counts over the pair states of an evaluation, and their largest overlap.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct PairCensus {
+    /// Pairs in contact; of those the frictional ones (sticking or sliding), and of those
+    /// the sliding ones.
+    pub contacts: usize,
+    pub frictional: usize,
+    pub sliding: usize,
+    /// Pairs within the lubrication or contact range.
+    pub interactions: usize,
+    /// Largest overlap over the smaller radius of its pair (0 without overlap).
+    pub max_overlap: f64,
+    /// The pair `(p, q)` of the largest overlap (the first in pair order); None without overlap.
+    pub worst: Option<(u32, u32)>,
 }
 
-impl PairTerms {
-    /// Add the terms to the sums (the serial loop's operations, in its order).
-    #[inline]
-    fn add_to(&self, s: &mut StressletSums) {
-        if let Some(sl) = &self.hydro {
-            s.hydro += sl;
-        }
-        if let Some(m) = &self.contact {
-            s.contact -= m;
-        }
-        if let Some(m) = &self.dashpot {
-            s.dashpot -= m;
-        }
-        if let Some(m) = &self.repulsion {
-            s.repulsion -= m;
-        }
-    }
-}
+/// Pair states per block of the stresslet sums (enough work per block that the tasks'
+/// dispatch does not matter, and blocks enough to balance the threads at N of a few
+/// thousand).
+const STATES_PER_BLOCK: usize = 1024;
 
 /// Symmetrised `r F^T`.
 #[inline]

@@ -59,8 +59,10 @@ pub struct SubdomainPreconditioner {
     parts: Vec<Subdomain>,
     /// Cut pairs of the last split (interacting pairs in no subdomain).
     cut: usize,
-    /// Scratch for `apply_inverse` (the overlapping contributions are summed).
-    sum: Vec<f64>,
+    /// The subdomains holding each particle, `(subdomain, local index)` in subdomain order:
+    /// those of particle `i` at `owners[owner_start[i]..owner_start[i + 1]]`.
+    owner_start: Vec<u32>,
+    owners: Vec<(u32, u32)>,
     /// Scratch for one subdomain's matrix values during `factorize` (only the factors are
     /// kept).
     values: Vec<f64>,
@@ -85,7 +87,8 @@ impl SubdomainPreconditioner {
             pairs_of,
             parts: Vec::new(),
             cut: 0,
-            sum: vec![0.0; n * d],
+            owner_start: Vec::new(),
+            owners: Vec::new(),
             values: Vec::new(),
         }
     }
@@ -195,8 +198,33 @@ impl SubdomainPreconditioner {
             })
         });
         self.parts = analysed.into_iter().collect::<Result<Vec<_>, SolveError>>()?;
+        self.index_owners();
         self.cut = op.pair_blocks().filter(|&(_, _, k, _)| !covered[k]).count();
         Ok(())
+    }
+
+    /// Fill the subdomains of each particle ([`Self::owners`]), in subdomain order.
+    fn index_owners(&mut self) {
+        let mut start = vec![0u32; self.n + 1];
+        for part in &self.parts {
+            for &i in &part.particles {
+                start[i as usize + 1] += 1;
+            }
+        }
+        for i in 0..self.n {
+            start[i + 1] += start[i];
+        }
+        let mut next = start.clone();
+        self.owners.clear();
+        self.owners.resize(start[self.n] as usize, (0, 0));
+        for (s, part) in self.parts.iter().enumerate() {
+            for (l, &i) in part.particles.iter().enumerate() {
+                let at = &mut next[i as usize];
+                self.owners[*at as usize] = (s as u32, l as u32);
+                *at += 1;
+            }
+        }
+        self.owner_start = start;
     }
 
     /// Split by the couplings of `op` and factorise every subdomain's block of `op` in
@@ -254,17 +282,19 @@ impl SubdomainPreconditioner {
         } else {
             self.parts.par_iter_mut().with_max_len(1).for_each(solve);
         }
-        // summed in subdomain order (overlapping subdomains share particles)
-        self.sum.iter_mut().for_each(|v| *v = 0.0);
-        for part in &self.parts {
-            for (l, &i) in part.particles.iter().enumerate() {
-                let i = i as usize;
-                for c in 0..d {
-                    self.sum[i * d + c] += part.rhs[l * d + c];
+        // each particle's solutions summed in subdomain order (overlapping subdomains share
+        // particles), particles in parallel
+        let (parts, start, owners) = (&self.parts, &self.owner_start, &self.owners);
+        let per_task = crate::par::ELEMENTS_PER_TASK / d;
+        crate::par::chunks_mut(r, per_task * d, |t, rows| {
+            for (l, ri) in rows.chunks_exact_mut(d).enumerate() {
+                let i = t * per_task + l;
+                let mine = &owners[start[i] as usize..start[i + 1] as usize];
+                for (c, v) in ri.iter_mut().enumerate() {
+                    *v = mine.iter().fold(0.0, |sum, &(s, k)| sum + parts[s as usize].rhs[k as usize * d + c]);
                 }
             }
-        }
-        r.copy_from_slice(&self.sum);
+        });
     }
 }
 
