@@ -71,9 +71,12 @@ impl Assembly {
     }
 
     /// Fill `R` and the right-hand sides from the evaluated pair states (`summary`: their
-    /// summaries when the evaluation kept them, for the parallel prepass).
+    /// summaries, which the evaluation keeps when it runs in parallel, or none). The
+    /// assembly runs in parallel exactly when the evaluation did (its prepass reads the
+    /// summaries): one decision, made by the evaluation from the size of the pair list.
     pub(super) fn assemble(&mut self, model: &BalanceModel, states: &[PairState], summary: &[ActingPair], radius: &[f64]) {
-        let parallel = !crate::par::serial() && states.len() > crate::par::ITEMS_PER_TASK;
+        let parallel = !crate::par::serial() && !summary.is_empty();
+        assert!(!parallel || summary.len() == states.len(), "one summary per acting pair");
         let by_source = if model.split_by_source { self.sides.rate.len() } else { 0 };
         self.sides.clear(by_source);
         let ext = &model.external_force;
@@ -152,13 +155,6 @@ impl Assembly {
         // the pairs touching each range, in pair order; the coupling pairs numbered in pair
         // order (their place in the operator): per block of states in parallel, then joined
         // (from the states' summaries: 16 bytes a state, not 430)
-        let made;
-        let summary = if summary.len() == states.len() {
-            summary
-        } else {
-            made = states.iter().map(|st| ActingPair { p: st.p, q: st.q, k: st.k, couples: st.couples() }).collect::<Vec<_>>();
-            &made[..]
-        };
         let blocks: Vec<&[ActingPair]> = summary.chunks(STATES_PER_PREPASS).collect();
         let counted = crate::par::map(&blocks, |block| {
             let mut touching = vec![Vec::new(); ranges];
