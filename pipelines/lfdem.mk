@@ -10,6 +10,14 @@
 #   scene.toml  oobleck-shear --from-lfdem-params of the reference parameter file,
 #   run/        the shear run (file target run/final.h5: a second make is a no-op, a killed
 #               run resumes; time.strain is the window's end, then the LFDEM_SET overrides),
+#   run-tol-X/  for each X of LFDEM_REALIZATIONS_SCENE, a realization of the same run at the
+#               CG tolerance solver.reuse_tol = X (round-off apart: the frictional scene is
+#               chaotic, and one realization's block errors understate the scatter of its
+#               window means; BENCHMARKS.md, "Fidelity to the C++ LF-DEM code"). With
+#               realizations the comparison is of their ensemble (oobleck-viscosity
+#               --against-lfdem with every run: their mean, and the larger of their scatter's
+#               and their block errors' standard error); LFDEM_REALIZATIONS_SCENE= (empty)
+#               compares the one run.
 #   check.csv, check.status  the comparison's table and exit status,
 # and the markdown table docs/lfdem-check-SCENE.md (tag lfdem) or docs/lfdem-check-TAG-SCENE.md.
 # check-lfdem fails when a quantity of a scene differs from LF-DEM by more than 2 combined
@@ -47,6 +55,12 @@ LFDEM_PARAMS_frictional   := params_frictional.txt
 LFDEM_DATA_frictional     := data_phi052_mu1.dat
 LFDEM_FROM_frictional     ?= 1
 LFDEM_TO_frictional       ?= 2
+# Realizations besides `run` (solver.reuse_tol values around the default 3e-4): the
+# frictional trajectory parts from its realizations within the window, the frictionless one
+# follows LF-DEM's own to the window's end (its table matches to the third digit), so it
+# needs none.
+LFDEM_REALIZATIONS_frictionless ?=
+LFDEM_REALIZATIONS_frictional   ?= 2.9e-4 3.1e-4 2.8e-4
 # LF-DEM's CPU seconds per unit strain (the README's "Cost" figures: idle, one BLAS thread).
 LFDEM_CPU_frictionless    ?= 475
 LFDEM_CPU_frictional      ?= 550
@@ -59,6 +73,8 @@ lfdem_dir  = $(LFDEM_OUT)/$(LFDEM_TAG)/$(1)
 lfdem_doc  = $(LFDEM_DOCS)/lfdem-check-$(if $(filter lfdem,$(LFDEM_TAG)),,$(LFDEM_TAG)-)$(1).md
 # the run's extra arguments: strain to the window's end, then the overrides
 lfdem_args = --set time.strain=$(call lfdem_to,$(1)) $(LFDEM_SET)
+# the run directories compared: the run and its realizations
+lfdem_runs = $(call lfdem_dir,$(1))/run $(foreach x,$(LFDEM_REALIZATIONS_$(1)),$(call lfdem_dir,$(1))/run-tol-$(x))
 
 # $(1) scene: pack, scene, run and comparison.
 define lfdem_scene
@@ -71,6 +87,8 @@ $(call lfdem_dir,$(1))/scene.toml: $(LFDEM_REF)/$(LFDEM_PARAMS_$(1)) $(STUDY_BIN
 	$(STUDY_BIN)/oobleck-shear --from-lfdem-params $$< --scene-out $$@
 
 $(call shear_run,$(call lfdem_dir,$(1))/run,$(call lfdem_dir,$(1))/scene.toml,$(call lfdem_dir,$(1))/pack.h5,$(call lfdem_args,$(1)))
+$(foreach x,$(LFDEM_REALIZATIONS_$(1)),$(eval $(call shear_run,$(call lfdem_dir,$(1))/run-tol-$(x),$(call lfdem_dir,$(1))/scene.toml,$(call lfdem_dir,$(1))/pack.h5,$(call lfdem_args,$(1)) --set solver.reuse_tol=$(x))
+$(call lfdem_dir,$(1))/run-tol-$(x)/final.h5: $(call lfdem_dir,$(1))/run.args))
 
 # the stamp of the run's arguments: created with the run, rewritten when make reads this
 # file if its text differs (so `make -n` sees the change too)
@@ -80,9 +98,9 @@ $(call lfdem_dir,$(1))/run.args:
 $(if $(wildcard $(call lfdem_dir,$(1))/run.args),$(shell [ "`cat $(call lfdem_dir,$(1))/run.args`" = '$(strip $(call lfdem_args,$(1)))' ] || echo '$(strip $(call lfdem_args,$(1)))' > $(call lfdem_dir,$(1))/run.args))
 
 # the comparison: the table is written whatever the verdict, the status kept for check-lfdem
-$(call lfdem_doc,$(1)) $(call lfdem_dir,$(1))/check.status &: $(call lfdem_dir,$(1))/run/final.h5 $(LFDEM_REF)/$(LFDEM_DATA_$(1)) $(STUDY_BIN)/oobleck-viscosity.sha256
+$(call lfdem_doc,$(1)) $(call lfdem_dir,$(1))/check.status &: $(foreach r,$(call lfdem_runs,$(1)),$(r)/final.h5) $(LFDEM_REF)/$(LFDEM_DATA_$(1)) $(STUDY_BIN)/oobleck-viscosity.sha256
 	@mkdir -p $(LFDEM_DOCS)
-	@$(STUDY_BIN)/oobleck-viscosity $(call lfdem_dir,$(1))/run --against-lfdem $(LFDEM_REF)/$(LFDEM_DATA_$(1)) \
+	@$(STUDY_BIN)/oobleck-viscosity $(call lfdem_runs,$(1)) --against-lfdem $(LFDEM_REF)/$(LFDEM_DATA_$(1)) \
 	  --from $(call lfdem_from,$(1)) --to $(call lfdem_to,$(1)) --blocks $(LFDEM_BLOCKS) \
 	  --lfdem-cpu-per-strain $(LFDEM_CPU_$(1)) \
 	  --markdown $(call lfdem_doc,$(1)) --csv $(call lfdem_dir,$(1))/check.csv; \

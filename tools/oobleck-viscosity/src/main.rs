@@ -26,6 +26,7 @@ use std::process::ExitCode;
 
 use anyhow::{bail, Context, Result};
 use clap::Parser;
+use oobleck_analysis::lfdem_ensemble::combine_realizations;
 use oobleck_analysis::lfdem_series::{compare_run, CompareOptions, LfdemSeries, DEFAULT_BLOCKS};
 use oobleck_analysis::trouton::trouton_ratio;
 use oobleck_analysis::{fit_jamming, flow_curve::analysis_parameters, summarize_run, write_summaries, RunSummary, ViscosityPoint};
@@ -57,7 +58,7 @@ quantity differs by more than 2 combined standard errors.",
 struct Args {
     #[command(flatten)]
     quiet: oobleck_cli::Quiet,
-    /// Run directories (exactly one unless --collect).
+    /// Run directories (exactly one unless --collect, or --against-lfdem with realizations of one scene).
     #[arg(required = true)]
     runs: Vec<PathBuf>,
     /// Summarise many runs into one table, one row per run.
@@ -74,6 +75,9 @@ struct Args {
     /// Compare the run with a time series (data_*.dat) of the C++ LF-DEM code over the strain
     /// window (--from, --to]: means +- standard errors of --blocks consecutive blocks on both
     /// sides; exit status 3 when a quantity differs by more than 2 combined standard errors.
+    /// Several run directories are realizations of one scene (runs that differ only by
+    /// round-off): oobleck's side is then their mean, with the larger of their scatter's and
+    /// their block errors' standard error.
     #[arg(long, value_name = "DATA", requires_all = ["from", "to"], conflicts_with_all = ["collect", "skip_strain", "output", "fit_jamming"])]
     against_lfdem: Option<PathBuf>,
     /// With --against-lfdem: start of the strain window (excluded).
@@ -119,14 +123,19 @@ fn against_lfdem(args: &Args) -> Result<bool> {
     let (Some(data), Some(from), Some(to)) = (&args.against_lfdem, args.from, args.to) else {
         bail!("--against-lfdem needs --from and --to");
     };
-    if args.runs.len() != 1 {
-        bail!("{} run directories given: --against-lfdem compares exactly one", args.runs.len());
-    }
     let lfdem = LfdemSeries::read(data)?;
     let opts = CompareOptions { blocks: args.blocks, lfdem_cpu_per_strain: args.lfdem_cpu_per_strain, ..CompareOptions::new(from, to) };
-    let run_dir = &args.runs[0];
-    let comparison =
-        compare_run(run_dir, &lfdem, &opts).with_context(|| format!("cannot compare run {} with {}", run_dir.display(), data.display()))?;
+    let runs = args
+        .runs
+        .iter()
+        .map(|run_dir| {
+            compare_run(run_dir, &lfdem, &opts).with_context(|| format!("cannot compare run {} with {}", run_dir.display(), data.display()))
+        })
+        .collect::<Result<Vec<_>>>()?;
+    let comparison = match &runs[..] {
+        [one] => one.clone(),
+        _ => combine_realizations(&runs).context("cannot combine the realizations")?,
+    };
     quiet.line(format_args!("{}", comparison.report()));
     if let Some(md) = &args.markdown {
         write_text(md, &comparison.to_markdown()).context(OutputFailure)?;

@@ -175,6 +175,37 @@ fn a_run_shifted_by_three_combined_se_exits_3_and_names_the_quantity() {
     assert!(stderr.contains("series.parquet") && stderr.contains("ends at strain 2"), "{stderr}");
 }
 
+/// Three realizations: the reference series shifted by +s, 0 and -s in eta_r, s three
+/// combined SE (the first alone fails, as above). Their ensemble's eta_r is LF-DEM's own
+/// mean, 127.533, with the scatter's error s / sqrt(3) (the sample deviation of
+/// (s, 0, -s) is s, over sqrt(3) realizations), so every quantity agrees: exit 0.
+#[test]
+fn realizations_are_compared_as_an_ensemble_with_their_scatter_as_error() {
+    let tmp = tempfile::tempdir().unwrap();
+    let data = reference("data_phi052_mu1.dat");
+    let shift = 3.0 * 2f64.sqrt() * 3.175;
+    let runs: Vec<std::path::PathBuf> = [shift, 0.0, -shift]
+        .iter()
+        .enumerate()
+        .map(|(k, &d)| {
+            let run = tmp.path().join(format!("run-{k}"));
+            write_run(&run, &lfdem_rows(&data), d);
+            run
+        })
+        .collect();
+    let mut args: Vec<std::ffi::OsString> = runs.iter().map(|r| r.clone().into()).collect();
+    args.extend(["--against-lfdem".into(), data.clone().into(), "--from".into(), "1".into(), "--to".into(), "2".into()]);
+    let out = run_bin(&args.iter().map(|s| s.as_os_str()).collect::<Vec<_>>());
+    let (stdout, stderr) = text(&out);
+    println!("{stdout}");
+    assert_eq!(out.status.code(), Some(0), "{stdout}\n{stderr}");
+    assert!(stdout.contains("the mean of 3 realizations") && stdout.contains("300 oobleck rows"), "{stdout}");
+    let l = line(&stdout, "eta_r (eta0)");
+    let se = format!("127.533 +- {:.3}", shift / 3f64.sqrt());
+    assert!(l.contains(&se) && l.trim_end().ends_with("yes"), "{l}: expected {se}");
+    assert!(stdout.contains("all 9 quantities within 2 combined SE"), "{stdout}");
+}
+
 #[test]
 fn bad_inputs_and_bad_command_lines_exit_2_and_help_documents_the_statuses() {
     let tmp = tempfile::tempdir().unwrap();

@@ -509,7 +509,7 @@ pub struct QuantityComparison {
 }
 
 impl QuantityComparison {
-    fn new(quantity: LfdemQuantity, oobleck: BlockMean, lfdem: BlockMean) -> Self {
+    pub(crate) fn new(quantity: LfdemQuantity, oobleck: BlockMean, lfdem: BlockMean) -> Self {
         let difference = oobleck.mean - lfdem.mean;
         let combined_se = oobleck.stderr.hypot(lfdem.stderr);
         let ratio = if difference == 0.0 { 0.0 } else { difference / combined_se };
@@ -537,16 +537,20 @@ pub struct Cost {
 /// An oobleck run compared with an LF-DEM series.
 #[derive(Clone, Debug, PartialEq)]
 pub struct LfdemComparison {
-    /// The oobleck series file (or its name, for a table built in memory).
-    pub oobleck_file: PathBuf,
+    /// The oobleck series files: one, or one per realization ([`crate::lfdem_ensemble`]),
+    /// each a file or a name, for a table built in memory.
+    pub oobleck_files: Vec<PathBuf>,
     /// The LF-DEM data file.
     pub lfdem_file: PathBuf,
     /// The LF-DEM version named in its header.
     pub lfdem_version: Option<String>,
     /// The options used.
     pub options: CompareOptions,
-    /// oobleck's rows in the window.
+    /// oobleck's rows in the window (of all realizations).
     pub oobleck_rows: usize,
+    /// Realizations on oobleck's side: 1 for one run, whose errors are its blocks';
+    /// more for an ensemble, whose errors are those of [`crate::lfdem_ensemble`].
+    pub realizations: usize,
     /// LF-DEM's rows in the window.
     pub lfdem_rows: usize,
     /// One entry per [`QUANTITIES`] entry, in order.
@@ -621,11 +625,12 @@ pub fn compare_series(table: &Table, lfdem: &LfdemSeries, opts: &CompareOptions)
         (m > 0.0).then(|| 1.0 / m)
     });
     Ok(LfdemComparison {
-        oobleck_file: ofile,
+        oobleck_files: vec![ofile],
         lfdem_file: lfdem.file.clone(),
         lfdem_version: lfdem.version.clone(),
         options: *opts,
         oobleck_rows: orows.len(),
+        realizations: 1,
         lfdem_rows: lrows.len(),
         quantities,
         oobleck_cost,
@@ -743,10 +748,23 @@ impl LfdemComparison {
 
     /// One line saying what was compared.
     fn what(&self) -> String {
+        let errors = if self.realizations > 1 {
+            format!(
+                "oobleck: the mean of {} realizations, its standard error the larger of their scatter's and of their {}-block errors combined; LF-DEM: standard errors from {} consecutive blocks",
+                self.realizations, self.options.blocks, self.options.blocks
+            )
+        } else {
+            format!("standard errors from {} consecutive blocks on each side", self.options.blocks)
+        };
         format!(
-            "strain window ({}, {}]: {} oobleck rows, {} LF-DEM rows; standard errors from {} consecutive blocks on each side; combined SE = sqrt(SE_oobleck^2 + SE_LF-DEM^2)",
-            self.options.from, self.options.to, self.oobleck_rows, self.lfdem_rows, self.options.blocks
+            "strain window ({}, {}]: {} oobleck rows, {} LF-DEM rows; {errors}; combined SE = sqrt(SE_oobleck^2 + SE_LF-DEM^2)",
+            self.options.from, self.options.to, self.oobleck_rows, self.lfdem_rows
         )
+    }
+
+    /// The oobleck series files, joined for a title line.
+    fn files(&self, quote: &str) -> String {
+        self.oobleck_files.iter().map(|f| format!("{quote}{}{quote}", f.display())).collect::<Vec<_>>().join(", ")
     }
 
     /// The verdict in words.
@@ -771,7 +789,7 @@ impl LfdemComparison {
             }
         }
         let mut s = String::new();
-        let _ = writeln!(s, "{} against LF-DEM {}", self.oobleck_file.display(), self.lfdem_file.display());
+        let _ = writeln!(s, "{} against LF-DEM {}", self.files(""), self.lfdem_file.display());
         let _ = writeln!(s, "{}", self.what());
         for r in std::iter::once(&titles).chain(&rows) {
             let cells: Vec<String> = r.iter().zip(&width).map(|(c, w)| format!("{c:<w$}")).collect();
@@ -787,7 +805,7 @@ impl LfdemComparison {
         let mut s = String::new();
         let version = self.lfdem_version.as_deref().map_or(String::new(), |v| format!(" (LF_DEM version {v})"));
         let _ = writeln!(s, "# oobleck against LF-DEM{version}\n");
-        let _ = writeln!(s, "- oobleck series: `{}`", self.oobleck_file.display());
+        let _ = writeln!(s, "- oobleck series: {}", self.files("`"));
         let _ = writeln!(s, "- LF-DEM series: `{}`", self.lfdem_file.display());
         let _ = writeln!(s, "- {}", self.what());
         let _ = writeln!(s, "- agreement: |difference| <= {AGREEMENT_SE} combined SE\n");
@@ -831,7 +849,7 @@ impl LfdemComparison {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
     use oobleck_formats::{Column, ColumnData};
 
@@ -976,7 +994,7 @@ mod tests {
     }
 
     /// A synthetic LF-DEM series and the oobleck series of the same values.
-    fn synthetic(rows: usize, interval: f64) -> (LfdemSeries, Table) {
+    pub(crate) fn synthetic(rows: usize, interval: f64) -> (LfdemSeries, Table) {
         let width = COL_DT;
         let mut cols = vec![vec![0.0; rows]; width];
         for i in 0..rows {
@@ -1016,7 +1034,7 @@ mod tests {
         (lfdem, Table { source: "run/series.parquet".into(), columns, data, metadata: vec![] })
     }
 
-    fn set_column(t: &mut Table, name: &str, f: impl Fn(f64) -> f64) {
+    pub(crate) fn set_column(t: &mut Table, name: &str, f: impl Fn(f64) -> f64) {
         let i = t.columns.iter().position(|c| c.name == name).unwrap();
         if let ColumnData::F64(v) = &mut t.data[i] {
             v.iter_mut().for_each(|x| *x = f(*x));

@@ -35,6 +35,7 @@ pub mod gsd;
 pub mod hoomd;
 pub mod jamming;
 pub mod layering;
+pub mod lfdem_ensemble;
 pub mod lfdem_series;
 pub mod network;
 pub mod outputs;
