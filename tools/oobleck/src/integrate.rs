@@ -301,17 +301,11 @@ pub struct PhaseTimes {
 pub struct Snapshot {
     /// Stresslet sums, units of 6 pi eta a^3 gamma_dot.
     pub stresslets: StressletSums,
-    /// Number of pairs in contact.
-    pub contacts: usize,
-    /// Number of pairs within the lubrication or contact range.
-    pub interactions: usize,
+    /// Contacts, frictional and sliding contacts, interactions, and the largest overlap
+    /// relative to the smaller radius, with its pair.
+    pub census: PairCensus,
     /// Smallest gap `xi` (units of the pair's mean radius) among listed pairs.
     pub min_gap: f64,
-    /// Largest overlap relative to the smaller radius.
-    pub max_overlap: f64,
-    /// Frictional contacts (sticking or sliding), and of those the sliding ones.
-    pub frictional: usize,
-    pub sliding: usize,
     /// Largest tangential spring stretch, units of a.
     pub max_stretch: f64,
     /// Shear rate of the configuration (imposed, or carrying the imposed stress).
@@ -819,24 +813,14 @@ impl Simulation {
 
     /// Observables of the configuration whose pairs the balance evaluated last (`census`:
     /// its counts, [`ForceBalance::census`]).
-    fn snapshot(&mut self, v: &Velocities, census: &PairCensus) -> Result<Snapshot, StepError> {
+    fn snapshot(&mut self, v: &Velocities, census: PairCensus) -> Result<Snapshot, StepError> {
         let t0 = Instant::now();
         let stresslets = if self.balance.model().split_by_source {
             self.balance.stresslets_by_source(v, &self.particles.radius).map_err(|e| self.balance_error(e))?
         } else {
             self.balance.stresslets(v, &self.particles.radius)
         };
-        let mut s = Snapshot {
-            stresslets,
-            min_gap: self.balance.min_gap(),
-            gamma_dot: v.gamma_dot,
-            contacts: census.contacts,
-            frictional: census.frictional,
-            sliding: census.sliding,
-            interactions: census.interactions,
-            max_overlap: census.max_overlap,
-            ..Default::default()
-        };
+        let mut s = Snapshot { stresslets, census, min_gap: self.balance.min_gap(), gamma_dot: v.gamma_dot, ..Default::default() };
         s.max_stretch = self.balance.histories().iter().flatten().map(|h| h.stretch.norm()).fold(0.0, f64::max);
         if self.balance.model().fixed.any() {
             s.fixed_forces = self.balance.fixed_group_forces(v);
@@ -1080,12 +1064,12 @@ impl Simulation {
             (self.solve_at(&simbox, &positions)?, None)
         };
         let census = self.census_checked()?;
-        let snapshot = self.snapshot(&v0, &census)?;
+        let snapshot = self.snapshot(&v0, census)?;
         if self.record_start_states {
             self.start_states.clear();
             self.start_states.extend_from_slice(self.balance.states());
         }
-        let dt = self.choose_dt(&v0, snapshot.frictional, strain_limit)?;
+        let dt = self.choose_dt(&v0, snapshot.census.frictional, strain_limit)?;
         Ok(StepStart {
             simbox,
             positions,

@@ -35,7 +35,7 @@ fn dense_frictional_shear_obeys_coulomb_at_every_step() {
     let (mut sticking, mut sliding) = (0usize, 0usize);
     while sim.strain() < 0.3 - 1e-12 {
         let report = sim.step(0.3).unwrap();
-        assert!(report.snapshot.max_overlap < 0.1);
+        assert!(report.snapshot.census.max_overlap < 0.1);
         for st in sim.balance().states() {
             let Some(c) = &st.contact else { continue };
             let f_n = kn * st.overlap;

@@ -46,7 +46,7 @@ impl Watch {
         );
         assert!(r.snapshot.stresslets.total().iter().all(|s| s.is_finite()), "step {k}: non-finite stress");
         // overlaps at the start of the step and at the last solve of the step
-        let overlap = r.snapshot.max_overlap.max(max_overlap(sim));
+        let overlap = r.snapshot.census.max_overlap.max(max_overlap(sim));
         self.worst_overlap = self.worst_overlap.max(overlap);
         assert!(overlap < self.overlap_bound, "step {k}: overlap {overlap} above the bound {}", self.overlap_bound);
         assert!(r.dt >= StepParams::default().dt_min && r.dt.is_finite(), "step {k}: dt {} below dt_min", r.dt);
@@ -112,7 +112,7 @@ fn overlapping_start_relaxes() {
     let (simbox, particles) = random_spheres(80, 12.0, 1.4, -0.15, 4);
     let mut sim = Simulation::from_packing(SimParams::default(), simbox, particles, 0.0).unwrap();
     let r = sim.step(0.01).unwrap();
-    let initial = r.snapshot.max_overlap;
+    let initial = r.snapshot.census.max_overlap;
     assert!(initial > 0.05 && initial <= 0.15 + 1e-12, "initial overlap {initial}");
     let mut watch = Watch::new(initial + 1e-12);
     watch.check(&sim, &r);
@@ -322,7 +322,7 @@ fn pushed_pair_closes_by_the_lubrication_law_and_stays_apart() {
         let r = sim.step(1e6).unwrap();
         let (h, speed) = gap_and_speed(&sim);
         assert!(h > 0.0 && h < last_gap, "step {steps}: gap {h:e} after {last_gap:e}");
-        assert!(speed.is_finite() && r.snapshot.max_overlap == 0.0);
+        assert!(speed.is_finite() && r.snapshot.census.max_overlap == 0.0);
         let law = -2.0 * PUSH / squeeze_resistance(h + SQUEEZE_DELTA);
         worst_speed = worst_speed.max((speed - law).abs() / law.abs());
         let t = sim.time() - r.dt; // the time of the configuration at gap h

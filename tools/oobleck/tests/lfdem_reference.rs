@@ -128,7 +128,7 @@ fn early_shear_follows_the_cpp_codes_trajectory() {
         while sim.strain() < end - 1e-12 {
             let r = sim.step(end).unwrap();
             sums.add_scaled(&r.snapshot.stresslets, r.dt);
-            contacts += r.snapshot.contacts as f64 * r.dt;
+            contacts += r.snapshot.census.contacts as f64 * r.dt;
             w += r.dt;
         }
         let mean = sums.scaled(1.0 / w);

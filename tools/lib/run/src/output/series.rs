@@ -54,14 +54,14 @@ impl IntervalAverage {
     fn add(&mut self, s: &Snapshot, dt: f64) {
         self.weight += dt;
         self.stresslets.add_scaled(&s.stresslets, dt);
-        self.contacts += s.contacts as f64 * dt;
-        self.frictional += s.frictional as f64 * dt;
-        self.sliding += s.sliding as f64 * dt;
+        self.contacts += s.census.contacts as f64 * dt;
+        self.frictional += s.census.frictional as f64 * dt;
+        self.sliding += s.census.sliding as f64 * dt;
         self.gamma_dot += s.gamma_dot * dt;
         self.max_stretch = self.max_stretch.max(s.max_stretch);
-        self.interactions += s.interactions as f64 * dt;
+        self.interactions += s.census.interactions as f64 * dt;
         self.min_gap = self.min_gap.min(s.min_gap);
-        self.max_overlap = self.max_overlap.max(s.max_overlap);
+        self.max_overlap = self.max_overlap.max(s.census.max_overlap);
         self.dt_min = self.dt_min.min(dt);
         self.steps += 1;
         self.fixed_forces.resize(s.fixed_forces.len(), Vec3::zeros());
