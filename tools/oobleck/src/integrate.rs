@@ -49,6 +49,9 @@
 //! sliding springs' stability limit, and the scheme is the predictor-corrector on that
 //! damped field: first order in the added dashpot, which vanishes with the step.
 //!
+//! Each accepted step is counted under the rule that set it ([`crate::step_limit`]): the
+//! smallest of the bounds above, the error control's proposal by its largest term.
+//!
 //! The neighbour list holds pairs within the interaction range plus a skin; it is
 //! rebuilt when `2 max_i |sum dU dt| + strain_since * r_list_max` exceeds the skin
 //! (the largest change of any pair separation: non-affine motion of both spheres
@@ -58,6 +61,7 @@ use crate::assembly::{BalanceError, BalanceModel, DeterministicParts, Drive, For
 use crate::brownian::BrownianNoise;
 use crate::contact::ContactHistory;
 use crate::flow::{FlowType, ImposedFlow};
+use crate::step_limit::{StepLimit, StepLimitCounts};
 use crate::stress::StressletSums;
 use oobleck_geometry::neighbour::CellList;
 use oobleck_geometry::particles::Particles;
@@ -269,6 +273,10 @@ pub struct ResumeState {
     pub dt_proposal: Option<f64>,
     /// Steps rejected by the error control so far.
     pub rejected: u64,
+    /// Steps so far by the rule that set them.
+    pub step_limits: StepLimitCounts,
+    /// What set `dt_proposal` (None: unknown; counted as the displacement rule).
+    pub proposal_limit: Option<StepLimit>,
     /// The fixed group of each particle ([`Simulation::set_fixed_groups`]); `None`: none fixed.
     pub fixed_group: Option<Vec<u32>>,
 }
@@ -340,6 +348,8 @@ struct StepStart {
     parts0: Option<DeterministicParts>,
     snapshot: Snapshot,
     dt: f64,
+    /// The rule that set `dt`.
+    limit: StepLimit,
     /// Accumulated and signed box strain at the start.
     start_strain: f64,
     start_box_strain: f64,
@@ -375,6 +385,10 @@ pub struct Simulation {
     dt_proposal: f64,
     /// Steps rejected by the error control (each retried with a shorter step).
     rejected: u64,
+    /// Accepted steps by the rule that set them.
+    step_limits: StepLimitCounts,
+    /// What set `dt_proposal`.
+    proposal_limit: StepLimit,
     /// Non-affine velocities of the last accepted configuration (with Brownian forces the
     /// deterministic ones, without the response to the noise: see [`Simulation::step_velocities`]).
     velocities: Velocities,
@@ -458,6 +472,8 @@ impl Simulation {
             step: 0,
             dt_proposal: 0.0,
             rejected: 0,
+            step_limits: StepLimitCounts::default(),
+            proposal_limit: StepLimit::Displacement,
             velocities: Velocities::default(),
             rebuilds: 1,
             times: PhaseTimes::default(),
@@ -496,6 +512,10 @@ impl Simulation {
         sim.rebuilds = state.rebuilds;
         sim.dt_proposal = state.dt_proposal.unwrap_or(0.0);
         sim.rejected = state.rejected;
+        sim.step_limits = state.step_limits;
+        if let Some(l) = state.proposal_limit {
+            sim.proposal_limit = l;
+        }
         if let Some(b) = state.box_strain {
             sim.set_box_strain(b);
         }
@@ -601,6 +621,17 @@ impl Simulation {
     /// Steps rejected by the error control and retried with a shorter step.
     pub fn rejected(&self) -> u64 {
         self.rejected
+    }
+
+    /// Accepted steps by the rule that set them ([`crate::step_limit`]).
+    pub fn step_limits(&self) -> &StepLimitCounts {
+        &self.step_limits
+    }
+
+    /// What set the error control's proposal for the next step (meaningful with
+    /// [`Simulation::dt_proposal`]).
+    pub fn proposal_limit(&self) -> StepLimit {
+        self.proposal_limit
     }
 
     /// Number of neighbour-list rebuilds.
@@ -843,19 +874,19 @@ impl Simulation {
 
     /// The step for the deterministic velocities `v0` of the start configuration, not going
     /// beyond `strain_limit` under rate control (see the module docs).
-    fn choose_dt(&self, v0: &Velocities, frictional: usize, strain_limit: f64) -> Result<f64, StepError> {
+    fn choose_dt(&self, v0: &Velocities, frictional: usize, strain_limit: f64) -> Result<(f64, StepLimit), StepError> {
         let t = &self.step_params;
-        let mut dt = if t.dt_fixed > 0.0 {
-            t.dt_fixed
+        let (mut dt, mut limit) = if t.dt_fixed > 0.0 {
+            (t.dt_fixed, StepLimit::Fixed)
         } else {
             // dt_max bounds the strain of a step (the step itself in rate units)
             let dt_max = if v0.gamma_dot.abs() > 0.0 { t.dt_max / v0.gamma_dot.abs() } else { t.dt_max };
-            let (dt, speed) = if self.error_controlled() && self.dt_proposal > 0.0 {
-                (self.dt_proposal, 0.0)
+            let (dt, speed, limit) = if self.error_controlled() && self.dt_proposal > 0.0 {
+                (self.dt_proposal, 0.0, self.proposal_limit)
             } else {
                 let contacts = contact_step_speed(&mut self.balance.contact_speeds(v0), v0.du.len(), t.disp_fraction, t.disp_cap);
                 let speed = step_speed(v0, t.disp_fraction, t.disp_cap).max(contacts);
-                (if speed > 0.0 { t.disp_max / speed } else { dt_max }, speed)
+                (if speed > 0.0 { t.disp_max / speed } else { dt_max }, speed, StepLimit::Displacement)
             };
             if dt < t.dt_min {
                 return Err(StepError::StepTooSmall { step: self.step, strain: self.strain, dt, dt_min: t.dt_min, speed });
@@ -863,16 +894,19 @@ impl Simulation {
             // the friction springs' limit applies while a contact is frictional, and with
             // implicit springs only to the rolling springs
             let dt_spring = if frictional > 0 { self.dt_spring.limit(self.implicit_time() > 0.0) } else { f64::INFINITY };
-            dt.min(dt_max).min(dt_spring).min(self.dt_brownian)
+            [(dt_max, StepLimit::DtMax), (dt_spring, StepLimit::Springs), (self.dt_brownian, StepLimit::Brownian)]
+                .into_iter()
+                .fold((dt, limit), |(dt, limit), (bound, by)| if bound < dt { (bound, by) } else { (dt, limit) })
         };
         if !matches!(self.balance.model().drive, Drive::Stress(_)) && v0.gamma_dot != 0.0 {
             // land exactly on the next output strain
             let remaining = strain_limit - self.strain;
             if dt * v0.gamma_dot.abs() >= remaining {
                 dt = remaining / v0.gamma_dot.abs();
+                limit = StepLimit::Landing;
             }
         }
-        Ok(dt)
+        Ok((dt, limit))
     }
 
     /// Make the balance fail in this step when the armed fault names it ([`crate::fault`]).
@@ -912,7 +946,7 @@ impl Simulation {
         if self.brownian.is_some() {
             return self.step_brownian(start);
         }
-        let StepStart { simbox, positions, start_history, v0, snapshot, mut dt, start_strain, start_box_strain, .. } = start;
+        let StepStart { simbox, positions, start_history, v0, snapshot, mut dt, mut limit, start_strain, start_box_strain, .. } = start;
         let stress_control = matches!(self.balance.model().drive, Drive::Stress(_));
         let v = loop {
             let v = match self.step_params.integrator {
@@ -920,7 +954,7 @@ impl Simulation {
                 Integrator::PredictorCorrector | Integrator::Midpoint => {
                     let v1 = self.second_solve(&simbox, &positions, &start_history, &v0, dt)?;
                     if self.error_controlled() {
-                        let ratio = self.error_ratio(&v0, &v1, dt);
+                        let (ratio, term) = self.error_ratio(&v0, &v1, dt);
                         if ratio > REJECT_RATIO {
                             let shorter = retry_step(dt, ratio);
                             if shorter < self.step_params.dt_min {
@@ -934,9 +968,11 @@ impl Simulation {
                             }
                             self.rejected += 1;
                             self.dt_proposal = shorter;
-                            dt = shorter;
+                            self.proposal_limit = term;
+                            (dt, limit) = (shorter, term);
                             continue;
                         }
+                        self.proposal_limit = proposal_limit(dt, self.dt_proposal, ratio, term);
                         self.dt_proposal = next_proposal(dt, self.dt_proposal, ratio);
                     }
                     let mut v =
@@ -949,7 +985,7 @@ impl Simulation {
             };
             break v;
         };
-        self.finish_step(&simbox, positions, &v, dt);
+        self.finish_step(&simbox, positions, &v, dt, limit);
         self.velocities = v0;
         self.step_velocities = v;
         Ok(StepReport { dt, start_strain, start_box_strain, snapshot })
@@ -990,23 +1026,26 @@ impl Simulation {
     /// error. The particles' and contacts' errors follow
     /// the rule of [`step_speed`] (all but `disp_fraction` of them within the estimate, none
     /// beyond `disp_cap` times it). Under stress control the error of the strain rate is
-    /// counted over a contact separation `2 a_max`.
-    fn error_ratio(&self, v0: &Velocities, v1: &Velocities, dt: f64) -> f64 {
+    /// counted over a contact separation `2 a_max`. With the ratio, the term that set it.
+    fn error_ratio(&self, v0: &Velocities, v1: &Velocities, dt: f64) -> (f64, StepLimit) {
         let t = &self.step_params;
         let weight = if t.integrator == Integrator::Midpoint { dt } else { 0.5 * dt };
         let n = v0.du.len();
         let mut particles: Vec<f64> = v0.du.iter().zip(&v1.du).map(|(a, b)| (b - a).norm()).collect();
         let exceed = exceed_allowed(t.disp_fraction, n);
-        let mut err = rule_speed(&mut particles, exceed, t.disp_cap);
         let mut contacts = self.balance.contact_error_rates(v0, v1);
-        err = err.max(rule_speed(&mut contacts, exceed, t.disp_cap));
-        err = err.max((v1.gamma_dot - v0.gamma_dot).abs() * 2.0 * self.a_max);
-        weight * err / t.tolerance
+        let terms = [
+            (rule_speed(&mut particles, exceed, t.disp_cap), StepLimit::ErrorParticles),
+            (rule_speed(&mut contacts, exceed, t.disp_cap), StepLimit::ErrorContacts),
+            ((v1.gamma_dot - v0.gamma_dot).abs() * 2.0 * self.a_max, StepLimit::ErrorShearRate),
+        ];
+        let (err, term) = terms.into_iter().fold((0.0, StepLimit::ErrorParticles), |a, b| if b.0 > a.0 { b } else { a });
+        (weight * err / t.tolerance, term)
     }
 
-    /// Move the particles from `positions` in `simbox` with `v` over `dt`, advance the
-    /// contact histories, the drift bookkeeping, strains, time and step count.
-    fn finish_step(&mut self, simbox: &SimBox, positions: Vec<Vec3>, v: &Velocities, dt: f64) {
+    /// Move the particles from `positions` in `simbox` with `v` over `dt` (set by `limit`),
+    /// advance the contact histories, the drift bookkeeping, strains, time and step counts.
+    fn finish_step(&mut self, simbox: &SimBox, positions: Vec<Vec3>, v: &Velocities, dt: f64, limit: StepLimit) {
         let mut end_box = simbox.clone();
         let end_box_strain = self.box_strain + v.gamma_dot * dt;
         end_box.set_strain(end_box_strain);
@@ -1033,6 +1072,7 @@ impl Simulation {
         self.time += dt;
         self.last_dt = dt;
         self.step += 1;
+        self.step_limits.count(limit);
         self.last_positions = positions;
     }
 
@@ -1069,7 +1109,7 @@ impl Simulation {
             self.start_states.clear();
             self.start_states.extend_from_slice(self.balance.states());
         }
-        let dt = self.choose_dt(&v0, snapshot.census.frictional, strain_limit)?;
+        let (dt, limit) = self.choose_dt(&v0, snapshot.census.frictional, strain_limit)?;
         Ok(StepStart {
             simbox,
             positions,
@@ -1078,6 +1118,7 @@ impl Simulation {
             parts0,
             snapshot,
             dt,
+            limit,
             start_strain: self.strain,
             start_box_strain: self.box_strain,
         })
@@ -1086,7 +1127,8 @@ impl Simulation {
     /// The rest of a step of the Brownian midpoint scheme ([`crate::brownian`]) from its
     /// start. On error the state is unchanged (the random stream has advanced).
     fn step_brownian(&mut self, start: StepStart) -> Result<StepReport, StepError> {
-        let StepStart { simbox, positions, start_history, v0: det0, parts0, mut snapshot, dt, start_strain, start_box_strain } = start;
+        let StepStart { simbox, positions, start_history, v0: det0, parts0, mut snapshot, dt, limit, start_strain, start_box_strain } =
+            start;
         let parts0 = parts0.expect("a Brownian step starts with the deterministic parts");
         let radius = self.particles.radius.clone();
         let species = self.particles.species.clone();
@@ -1133,7 +1175,7 @@ impl Simulation {
             }
         };
         self.times.solve += t0.elapsed().as_secs_f64();
-        self.finish_step(&simbox, positions, &v, dt);
+        self.finish_step(&simbox, positions, &v, dt, limit);
         self.velocities = det0;
         self.step_velocities = v;
         self.start_noise_velocities = vb0;
@@ -1150,6 +1192,17 @@ impl Simulation {
 pub fn next_proposal(dt: f64, proposed: f64, ratio: f64) -> f64 {
     let predicted = if ratio > 0.0 { dt * ERROR_SAFETY / ratio.sqrt() } else { f64::INFINITY };
     predicted.min(STEP_GROWTH_MAX * dt.max(proposed)).max(STEP_SHRINK_MIN * dt)
+}
+
+/// What set the proposal [`next_proposal`]`(dt, proposed, ratio)`: the growth limit when it
+/// held the prediction back, else `term`, the error estimate's largest term.
+pub fn proposal_limit(dt: f64, proposed: f64, ratio: f64, term: StepLimit) -> StepLimit {
+    let predicted = if ratio > 0.0 { dt * ERROR_SAFETY / ratio.sqrt() } else { f64::INFINITY };
+    if predicted > STEP_GROWTH_MAX * dt.max(proposed) {
+        StepLimit::Growth
+    } else {
+        term
+    }
 }
 
 /// The step to retry a rejected step `dt` with, whose error estimate was `ratio` times the

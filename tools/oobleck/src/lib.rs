@@ -29,6 +29,7 @@
 //!   the parameters of its model and solver;
 //! - [`flow`]: the imposed linear flow (simple shear, planar extension) and its rheological functions;
 //! - [`integrate`]: time stepping in the deforming periodic box and its step rules;
+//! - [`step_limit`]: which step rule set each step, counted over a run;
 //! - [`stress`]: stresslets and rheological functions;
 //! - [`protocol`]: what a run imposes over its course (rate or stress, steps, reversal);
 //! - [`fault`]: deliberate numerical faults, for tests of the failure path;
@@ -45,6 +46,7 @@ pub mod onebody;
 pub mod par;
 pub mod protocol;
 pub mod repulsion;
+pub mod step_limit;
 pub mod stress;
 
 pub use integrate::SimParams;

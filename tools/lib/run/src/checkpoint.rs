@@ -11,11 +11,13 @@
 
 use oobleck::contact::{ContactHistory, ContactState};
 use oobleck::integrate::ResumeState;
+use oobleck::step_limit::{StepLimit, StepLimitCounts};
 use oobleck_formats::{write_atomically, IoError, SpeciesRow};
 use oobleck_geometry::particles::Particles;
 use oobleck_geometry::Vec3;
 use oobleck_geometry::{Dim, SimBox};
 use serde::{Deserialize, Serialize};
+use std::collections::BTreeMap;
 use std::path::Path;
 
 /// File name of the checkpoint inside a run directory.
@@ -84,6 +86,13 @@ pub struct Checkpoint {
     /// Steps rejected by the error control so far.
     #[serde(default)]
     pub rejected: u64,
+    /// Steps so far by the rule that set them (names of `oobleck::step_limit::StepLimit`);
+    /// absent in checkpoints written before they were counted (then they count from the resume).
+    #[serde(default)]
+    pub step_limits: BTreeMap<String, u64>,
+    /// What set `dt_proposal` (a `StepLimit` name).
+    #[serde(default)]
+    pub proposal_limit: Option<String>,
     /// The run's provenance `phi_nominal` (bits; `Provenance::phi_nominal`), carried to the
     /// outputs of a resumed run; absent when unknown or in checkpoints written before it was.
     #[serde(default)]
@@ -116,6 +125,27 @@ pub fn decode_contacts(c: &[(u32, u32, [u64; 3], [u64; 3], u32)]) -> Result<Vec<
             Ok(((*p, *q), ContactHistory { stretch: v(t), roll: v(r), state }))
         })
         .collect()
+}
+
+/// Encode the counts of the step rules for a checkpoint (the rules that set some step).
+pub fn encode_step_limits(counts: &StepLimitCounts) -> BTreeMap<String, u64> {
+    counts.nonzero().map(|(l, n)| (l.name().to_string(), n)).collect()
+}
+
+/// Decode the counts of the step rules of a checkpoint.
+pub fn decode_step_limits(counts: &BTreeMap<String, u64>) -> Result<StepLimitCounts, String> {
+    let mut c = StepLimitCounts::default();
+    for (name, &n) in counts {
+        c.set(decode_step_limit(name)?, n);
+    }
+    Ok(c)
+}
+
+fn decode_step_limit(name: &str) -> Result<StepLimit, String> {
+    StepLimit::from_name(name).ok_or_else(|| {
+        let allowed: Vec<_> = StepLimit::ALL.iter().map(|l| l.name()).collect();
+        format!("step rule {name:?} is not one of {}", allowed.join(", "))
+    })
 }
 
 /// Bit pattern of an f64.
@@ -163,6 +193,8 @@ impl Checkpoint {
             images: self.images.clone(),
             dt_proposal: self.dt_proposal.map(from_bits),
             rejected: self.rejected,
+            step_limits: decode_step_limits(&self.step_limits)?,
+            proposal_limit: self.proposal_limit.as_deref().map(decode_step_limit).transpose()?,
             fixed_group: self.fixed_group.clone(),
         })
     }
@@ -237,5 +269,32 @@ impl Checkpoint {
             });
         }
         Ok(c)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The counts of the step rules survive a checkpoint's TOML, and a name that is not a
+    /// rule is refused with the names allowed.
+    #[test]
+    fn step_limit_counts_round_trip_through_toml() {
+        let mut c = StepLimitCounts::default();
+        for (l, n) in [(StepLimit::ErrorContacts, 7), (StepLimit::Springs, 3), (StepLimit::Landing, 1)] {
+            for _ in 0..n {
+                c.count(l);
+            }
+        }
+        #[derive(Serialize, Deserialize)]
+        struct Holder {
+            step_limits: BTreeMap<String, u64>,
+        }
+        let text = toml::to_string(&Holder { step_limits: encode_step_limits(&c) }).unwrap();
+        let back: Holder = toml::from_str(&text).unwrap();
+        assert_eq!(decode_step_limits(&back.step_limits).unwrap(), c, "{text}");
+        let bad = BTreeMap::from([("error".to_string(), 2)]);
+        let e = decode_step_limits(&bad).unwrap_err();
+        assert!(e.contains("\"error\"") && e.contains("error_contacts") && e.contains("dt_max"), "{e}");
     }
 }

@@ -89,6 +89,7 @@ pub(crate) fn drive(
     Ok(RunSummary {
         steps: sim.steps(),
         rejected: sim.rejected(),
+        step_limits: *sim.step_limits(),
         strain: sim.strain(),
         wall_seconds: clock.wall_seconds(),
         cpu_seconds: clock.cpu_seconds(),

@@ -104,6 +104,8 @@ pub struct RunSummary {
     pub steps: u64,
     /// Steps rejected by the error control (`time.tolerance`) and retried shorter.
     pub rejected: u64,
+    /// Steps by the rule that set them ([`oobleck::step_limit`]), the resumed part included.
+    pub step_limits: oobleck::step_limit::StepLimitCounts,
     /// Strain reached.
     pub strain: f64,
     /// Wall-clock and CPU seconds.

@@ -8,7 +8,7 @@
 //! at their values of a run without it: no rows or frames, the next frame at the start.
 
 use super::{Outputs, RunFiles, Span, Start};
-use crate::checkpoint::{bits, encode_contacts, from_bits, Checkpoint, CHECKPOINT_FILE};
+use crate::checkpoint::{bits, encode_contacts, encode_step_limits, from_bits, Checkpoint, CHECKPOINT_FILE};
 use crate::schedule::StrainSchedule;
 use crate::RunError;
 use oobleck::integrate::Simulation;
@@ -108,6 +108,8 @@ impl Checkpoints {
             source_index: self.source_index.clone(),
             dt_proposal: sim.dt_proposal().map(bits),
             rejected: sim.rejected(),
+            step_limits: encode_step_limits(sim.step_limits()),
+            proposal_limit: sim.dt_proposal().map(|_| sim.proposal_limit().name().to_string()),
             phi_nominal: self.phi_nominal.map(bits),
             fixed_group: sim.fixed().any().then(|| sim.fixed().group.clone()),
             wall_rows: 0,
