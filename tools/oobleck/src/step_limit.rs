@@ -107,14 +107,23 @@ impl StepLimitCounts {
         StepLimit::ALL.into_iter().map(|l| (l, self.get(l))).filter(|&(_, n)| n > 0)
     }
 
-    /// One line: each rule that set some step and its share of the steps, in per cent
-    /// (`error_contacts 81 %, springs 19 %`); `none` before the first step.
+    /// One line: each rule that set some step and its share of the steps, in whole per
+    /// cent, `<1 %` for a share below one per cent (`error_contacts 81 %, springs 19 %,
+    /// landing <1 %`); `none` before the first step.
     pub fn summary(&self) -> String {
         let total = self.total();
         if total == 0 {
             return "none".to_string();
         }
-        self.nonzero().map(|(l, n)| format!("{} {:.0} %", l.name(), 100.0 * n as f64 / total as f64)).collect::<Vec<_>>().join(", ")
+        let share = |n: u64| {
+            let pct = 100.0 * n as f64 / total as f64;
+            if pct < 1.0 {
+                "<1 %".to_string()
+            } else {
+                format!("{pct:.0} %")
+            }
+        };
+        self.nonzero().map(|(l, n)| format!("{} {}", l.name(), share(n))).collect::<Vec<_>>().join(", ")
     }
 }
 
@@ -145,5 +154,9 @@ mod tests {
         assert_eq!(c.total(), 4);
         assert_eq!(c.get(StepLimit::ErrorContacts), 3);
         assert_eq!(c.summary(), "error_contacts 75 %, landing 25 %");
+        for _ in 0..400 {
+            c.count(StepLimit::Springs);
+        }
+        assert_eq!(c.summary(), "error_contacts <1 %, springs 99 %, landing <1 %");
     }
 }
