@@ -20,6 +20,7 @@ OLD=(--set time.tolerance=0 --set solver.refactor_budget=0 --set solver.refactor
 median() { sort -g | awk '{a[NR]=$1} END {if (NR%2) print a[(NR+1)/2]; else print (a[NR/2]+a[NR/2+1])/2}'; }
 rate() { sed 's/.*(\([0-9.]*\) cpu s per unit strain).*/\1/'; }
 steps() { sed 's/.*, \([0-9]*\) steps.*/\1/'; }
+set_by() { sed 's/.*steps set by: //'; }
 
 # scene name, phi, warm-up strain, window, then the oobleck-shear arguments of the scene
 bench() {
@@ -43,13 +44,13 @@ bench() {
   local mn mo
   mn=$(printf '%s\n' "${new[@]}" | median)
   mo=$(printf '%s\n' "${old[@]}" | median)
-  echo "| $name | $window | $mo ($(echo "$line_old" | steps) steps) | $mn ($(echo "$line_new" | steps) steps) | $(awk -v a="$mo" -v b="$mn" 'BEGIN {printf "%.1f", a / b}') |"
+  echo "| $name | $window | $mo ($(echo "$line_old" | steps) steps) | $mn ($(echo "$line_new" | steps) steps) | $(awk -v a="$mo" -v b="$mn" 'BEGIN {printf "%.1f", a / b}') | $(echo "$line_new" | set_by) |"
 }
 
 echo "Commit $(git rev-parse --short HEAD 2>/dev/null || echo unknown), $(date -u +%Y-%m-%d), $(nproc) cores; median of $REPEATS runs each, alternating."
 echo
-echo "| scene | window (strain) | previous defaults: CPU s per unit strain | current defaults | old / new |"
-echo "|---|---|---|---|---|"
+echo "| scene | window (strain) | previous defaults: CPU s per unit strain | current defaults | old / new | current: steps set by |"
+echo "|---|---|---|---|---|---|"
 bench frictionless 0.50 0.5 0.5
 bench frictional 0.55 0.3 0.1 --scene pipelines/scenes/accuracy-frictional.toml
 bench dst 0.56 0.3 0.05 --scene pipelines/scenes/dst.toml --set control.stress=3 --set contact.kn=6000 --set friction.kt=3000 \
