@@ -136,7 +136,7 @@ pub fn encode_step_limits(counts: &StepLimitCounts) -> BTreeMap<String, u64> {
 pub fn decode_step_limits(counts: &BTreeMap<String, u64>) -> Result<StepLimitCounts, String> {
     let mut c = StepLimitCounts::default();
     for (name, &n) in counts {
-        c.set(decode_step_limit(name)?, n);
+        c.set(decode_step_limit(name).map_err(|e| format!("{CHECKPOINT_FILE}: step_limits: {e}"))?, n);
     }
     Ok(c)
 }
@@ -144,7 +144,7 @@ pub fn decode_step_limits(counts: &BTreeMap<String, u64>) -> Result<StepLimitCou
 fn decode_step_limit(name: &str) -> Result<StepLimit, String> {
     StepLimit::from_name(name).ok_or_else(|| {
         let allowed: Vec<_> = StepLimit::ALL.iter().map(|l| l.name()).collect();
-        format!("step rule {name:?} is not one of {}", allowed.join(", "))
+        format!("{name:?} is not a step rule; allowed: {}", allowed.join(", "))
     })
 }
 
@@ -194,7 +194,11 @@ impl Checkpoint {
             dt_proposal: self.dt_proposal.map(from_bits),
             rejected: self.rejected,
             step_limits: decode_step_limits(&self.step_limits)?,
-            proposal_limit: self.proposal_limit.as_deref().map(decode_step_limit).transpose()?,
+            proposal_limit: self
+                .proposal_limit
+                .as_deref()
+                .map(|name| decode_step_limit(name).map_err(|e| format!("{CHECKPOINT_FILE}: proposal_limit: {e}")))
+                .transpose()?,
             fixed_group: self.fixed_group.clone(),
         })
     }
@@ -295,6 +299,7 @@ mod tests {
         assert_eq!(decode_step_limits(&back.step_limits).unwrap(), c, "{text}");
         let bad = BTreeMap::from([("error".to_string(), 2)]);
         let e = decode_step_limits(&bad).unwrap_err();
-        assert!(e.contains("\"error\"") && e.contains("error_contacts") && e.contains("dt_max"), "{e}");
+        assert!(e.contains(CHECKPOINT_FILE) && e.contains("step_limits") && e.contains("\"error\""), "{e}");
+        assert!(e.contains("error_contacts") && e.contains("dt_max"), "the allowed names: {e}");
     }
 }
