@@ -8,7 +8,7 @@ REPEATS=${REPEATS:-3}
 SIZES=${SIZES:-"500 2000 8000"}
 WORK=${WORK:-bench-out}
 mkdir -p "$WORK"
-median() { sort -g | awk '{a[NR]=$1} END {if (NR%2) print a[(NR+1)/2]; else print (a[NR/2]+a[NR/2+1])/2}'; }
+source "$(dirname "$0")/bench_lib.sh"
 
 echo "## Machine"
 echo
@@ -44,9 +44,9 @@ for n in $SIZES; do
     rates=(); line=""
     for r in $(seq "$REPEATS"); do
       line=$("$BIN/oobleck-shear" --threads 1 --packing "$WORK/warm-$n/final.h5" --out "$WORK/run-$n" --set time.integrator=$integ --set time.strain="$strain" --set output.series_interval="$strain" --set output.frame_interval=0 | grep '^done')
-      rates+=("$(echo "$line" | sed 's/.*(\([0-9.]*\) cpu s per unit strain).*/\1/')")
+      rates+=("$(echo "$line" | rate)")
     done
-    steps=$(echo "$line" | sed 's/.*, \([0-9]*\) steps.*/\1/')
+    steps=$(echo "$line" | steps)
     split=$(echo "$line" | sed 's/.*neighbour \([0-9.]*\) s, assembly \([0-9.]*\) s, factorisation \([0-9.]*\) s, solve \([0-9.]*\) s, stress \([0-9.]*\) s, output \([0-9.]*\) s.*/\1 | \2 | \3 | \4 | \5 | \6/')
     fac=$(echo "$line" | sed 's/.*factorisations \([0-9]*\), reused-factor CG solves \([0-9]*\) (\([0-9]*\) iterations).*/\1 | \2 (\3)/')
     lnnz=$(echo "$line" | sed 's/.*L nnz \([0-9]*\).*/\1/')

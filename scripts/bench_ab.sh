@@ -18,7 +18,7 @@ WORK=${WORK:-bench-out/ab}
 mkdir -p "$WORK"
 FRIC=(--scene pipelines/scenes/accuracy-frictional.toml)
 DST=(--scene pipelines/scenes/dst.toml --set control.stress=3 --set contact.kn=6000 --set friction.kt=3000 --set contact.adapt_strain=0)
-median() { sort -g | awk '{a[NR]=$1} END {if (NR%2) print a[(NR+1)/2]; else print (a[NR/2]+a[NR/2+1])/2}'; }
+source "$(dirname "$0")/bench_lib.sh"
 # "steps cpu" of a run's done line
 cost() { grep '^done' | sed 's/.*, \([0-9]*\) steps .*(\([0-9.]*\) cpu s per unit strain).*/\1 \2/'; }
 

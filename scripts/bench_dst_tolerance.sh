@@ -13,10 +13,7 @@ WINDOW=${WINDOW:-0.02}
 WORK=${WORK:-bench-out/dst-tolerance}
 mkdir -p "$WORK"
 SCENE=(--scene pipelines/scenes/dst.toml --set control.stress=3 --set contact.kn=6000 --set friction.kt=3000 --set contact.adapt_strain=0)
-median() { sort -g | awk '{a[NR]=$1} END {if (NR%2) print a[(NR+1)/2]; else print (a[NR/2]+a[NR/2+1])/2}'; }
-rate() { sed 's/.*(\([0-9.]*\) cpu s per unit strain).*/\1/'; }
-steps() { sed 's/.*, \([0-9]*\) steps (\([0-9]*\) rejected).*/\1 (\2 rejected)/'; }
-set_by() { sed 's/.*steps set by: //'; }
+source "$(dirname "$0")/bench_lib.sh"
 "$BIN/oobleck-pack" --n 500 --phi 0.56 --seed 1 -o "$WORK/pack.h5" > /dev/null
 "$BIN/oobleck-shear" --threads 1 --packing "$WORK/pack.h5" --out "$WORK/warm" --force --quiet "${SCENE[@]}" \
   --set time.strain=0.3 --set output.series_interval=0.3 --set output.frame_interval=0
@@ -33,6 +30,6 @@ for implicit in false true; do
         --set time.tolerance="$tol" --set time.implicit_springs="$implicit" | grep '^done')
       cpu+=("$(echo "$line" | rate)")
     done
-    echo "| $tol | $implicit | $(echo "$line" | steps) | $(printf '%s\n' "${cpu[@]}" | median) | $(echo "$line" | set_by) |"
+    echo "| $tol | $implicit | $(echo "$line" | steps_rejected) | $(printf '%s\n' "${cpu[@]}" | median) | $(echo "$line" | set_by) |"
   done
 done

@@ -11,7 +11,7 @@ REPEATS=${REPEATS:-3}
 WORK=${WORK:-bench-out}
 ROWS=${ROWS:-"500 direct;2000 direct;8000 direct;2000 subdomains;8000 subdomains;32000 subdomains"}
 mkdir -p "$WORK"
-median() { sort -g | awk '{a[NR]=$1} END {if (NR%2) print a[(NR+1)/2]; else print (a[NR/2]+a[NR/2+1])/2}'; }
+source "$(dirname "$0")/bench_lib.sh"
 echo "| N | method | strain | CPU s per unit strain (median) | CPU s per particle per unit strain | steps per unit strain | CG iterations per solve | factor nnz per particle | peak RSS kB per particle |"
 echo "|---|---|---|---|---|---|---|---|---|"
 IFS=';' read -ra rows <<< "$ROWS"
@@ -32,10 +32,10 @@ for row in "${rows[@]}"; do
   rates=(); mem=0; line=""
   for r in $(seq "$REPEATS"); do
     line=$(/usr/bin/time -f "RSS %M" "$BIN/oobleck-shear" --threads 1 --packing "$WORK/scal-warm-$n/final.h5" --out "$WORK/scal-run-$n" --set time.strain="$strain" --set output.series_interval="$strain" --set output.frame_interval=0 --set solver.method="$method" "${size_set[@]}" 2>&1 | grep '^done\|^RSS' | tr '\n' ' ')
-    rates+=("$(echo "$line" | sed 's/.*(\([0-9.]*\) cpu s per unit strain).*/\1/')")
+    rates+=("$(echo "$line" | rate)")
     m=$(echo "$line" | sed 's/.*RSS \([0-9]*\).*/\1/'); mem=$(( m > mem ? m : mem ))
   done
-  steps=$(echo "$line" | sed 's/.*, \([0-9]*\) steps.*/\1/')
+  steps=$(echo "$line" | steps)
   its=$(echo "$line" | sed 's/.*factorisations \([0-9]*\), reused-factor CG solves \([0-9]*\) (\([0-9]*\) iterations).*/\1 \2 \3/')
   lnnz=$(echo "$line" | sed 's/.*L nnz \([0-9]*\).*/\1/')
   med=$(printf '%s\n' "${rates[@]}" | median)

@@ -17,10 +17,7 @@ REPEATS=${REPEATS:-3}
 WORK=${WORK:-bench-out/step}
 mkdir -p "$WORK"
 OLD=(--set time.tolerance=0 --set solver.refactor_budget=0 --set solver.refactor_on_relist=true --set time.spring_step_fraction=0.5)
-median() { sort -g | awk '{a[NR]=$1} END {if (NR%2) print a[(NR+1)/2]; else print (a[NR/2]+a[NR/2+1])/2}'; }
-rate() { sed 's/.*(\([0-9.]*\) cpu s per unit strain).*/\1/'; }
-steps() { sed 's/.*, \([0-9]*\) steps.*/\1/'; }
-set_by() { sed 's/.*steps set by: //'; }
+source "$(dirname "$0")/bench_lib.sh"
 
 # scene name, phi, warm-up strain, window, then the oobleck-shear arguments of the scene
 bench() {

@@ -16,7 +16,7 @@ SIZES=${SIZES:-"8000 32000"}
 STRAIN=${STRAIN:-0.03}
 WARM=0.05
 mkdir -p "$WORK"
-median() { sort -g | awk '{a[NR]=$1} END {if (NR%2) print a[(NR+1)/2]; else print (a[NR/2]+a[NR/2+1])/2}'; }
+source "$(dirname "$0")/bench_lib.sh"
 # wall and CPU s per unit strain of a run directory over strain $2 (its series' last row)
 cost() { python3 - "$1" "$2" <<'PY'
 import sys, pyarrow.parquet as pq
