@@ -1190,19 +1190,32 @@ impl Simulation {
 /// step shortened to land on an output strain does not hold the next one back), at least
 /// [`STEP_SHRINK_MIN`] times `dt`.
 pub fn next_proposal(dt: f64, proposed: f64, ratio: f64) -> f64 {
-    let predicted = if ratio > 0.0 { dt * ERROR_SAFETY / ratio.sqrt() } else { f64::INFINITY };
-    predicted.min(STEP_GROWTH_MAX * dt.max(proposed)).max(STEP_SHRINK_MIN * dt)
+    predicted_step(dt, ratio).min(growth_cap(dt, proposed)).max(STEP_SHRINK_MIN * dt)
 }
 
 /// What set the proposal [`next_proposal`]`(dt, proposed, ratio)`: the growth limit when it
 /// held the prediction back, else `term`, the error estimate's largest term.
 pub fn proposal_limit(dt: f64, proposed: f64, ratio: f64, term: StepLimit) -> StepLimit {
-    let predicted = if ratio > 0.0 { dt * ERROR_SAFETY / ratio.sqrt() } else { f64::INFINITY };
-    if predicted > STEP_GROWTH_MAX * dt.max(proposed) {
+    if predicted_step(dt, ratio) > growth_cap(dt, proposed) {
         StepLimit::Growth
     } else {
         term
     }
+}
+
+/// The step predicted to make `ERROR_SAFETY` times the tolerance after a step `dt` whose
+/// estimate was `ratio` times it (the estimate grows like `dt^2`); unbounded without error.
+fn predicted_step(dt: f64, ratio: f64) -> f64 {
+    if ratio > 0.0 {
+        dt * ERROR_SAFETY / ratio.sqrt()
+    } else {
+        f64::INFINITY
+    }
+}
+
+/// The largest proposal after a step `dt` whose last proposal was `proposed`.
+fn growth_cap(dt: f64, proposed: f64) -> f64 {
+    STEP_GROWTH_MAX * dt.max(proposed)
 }
 
 /// The step to retry a rejected step `dt` with, whose error estimate was `ratio` times the

@@ -72,8 +72,9 @@ impl StepLimit {
         StepLimit::ALL.into_iter().find(|l| l.name() == name)
     }
 
+    /// The rule's place in [`StepLimit::ALL`], which lists the rules in their declared order.
     fn index(self) -> usize {
-        StepLimit::ALL.iter().position(|&l| l == self).expect("every rule is in ALL")
+        self as usize
     }
 }
 
@@ -141,6 +142,9 @@ mod tests {
         names.dedup();
         assert_eq!(names.len(), StepLimit::ALL.len());
         assert_eq!(StepLimit::from_name("error"), None);
+        for (i, l) in StepLimit::ALL.into_iter().enumerate() {
+            assert_eq!(l.index(), i, "{} out of its declared order in ALL", l.name());
+        }
     }
 
     #[test]
