@@ -136,15 +136,16 @@ pub fn encode_step_limits(counts: &StepLimitCounts) -> BTreeMap<String, u64> {
 pub fn decode_step_limits(counts: &BTreeMap<String, u64>) -> Result<StepLimitCounts, String> {
     let mut c = StepLimitCounts::default();
     for (name, &n) in counts {
-        c.set(decode_step_limit(name).map_err(|e| format!("{CHECKPOINT_FILE}: step_limits: {e}"))?, n);
+        c.set(decode_step_limit("step_limits", name)?, n);
     }
     Ok(c)
 }
 
-fn decode_step_limit(name: &str) -> Result<StepLimit, String> {
+/// The step rule named `name` in the checkpoint's `field`.
+fn decode_step_limit(field: &str, name: &str) -> Result<StepLimit, String> {
     StepLimit::from_name(name).ok_or_else(|| {
         let allowed: Vec<_> = StepLimit::ALL.iter().map(|l| l.name()).collect();
-        format!("{name:?} is not a step rule; allowed: {}", allowed.join(", "))
+        format!("{CHECKPOINT_FILE}: {field}: {name:?} is not a step rule; allowed: {}", allowed.join(", "))
     })
 }
 
@@ -194,11 +195,7 @@ impl Checkpoint {
             dt_proposal: self.dt_proposal.map(from_bits),
             rejected: self.rejected,
             step_limits: decode_step_limits(&self.step_limits)?,
-            proposal_limit: self
-                .proposal_limit
-                .as_deref()
-                .map(|name| decode_step_limit(name).map_err(|e| format!("{CHECKPOINT_FILE}: proposal_limit: {e}")))
-                .transpose()?,
+            proposal_limit: self.proposal_limit.as_deref().map(|name| decode_step_limit("proposal_limit", name)).transpose()?,
             fixed_group: self.fixed_group.clone(),
         })
     }
