@@ -52,9 +52,9 @@ fn fixed_steps_are_counted_as_fixed() {
     assert_eq!(steps, (0.05f64 / 3e-3).ceil() as u64);
 }
 
-/// With the displacement rule and a `dt_max` of 1e-4 strain (the three spheres' speeds of
-/// order 0.1 a per unit time give the rule steps of 1e-2 at disp_max 1e-3), `dt_max` sets
-/// every step but the landing one; with a `dt_max` above the rule's steps it sets none.
+/// With the displacement rule and a `dt_max` of 1e-4 strain (the rule alone takes 4 steps
+/// over this strain of 0.01, about 3e-3 each, at disp_max 1e-3), `dt_max` sets every step
+/// but the landing one; with a `dt_max` above the rule's steps it sets none.
 #[test]
 fn dt_max_is_counted_when_it_binds() {
     let (c, steps) = three_spheres(0.01, |p| {
