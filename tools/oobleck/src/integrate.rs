@@ -36,7 +36,8 @@
 //! step (the embedded pair of orders 1 and 2, Hairer, Norsett & Wanner, *Solving Ordinary
 //! Differential Equations I*, sec. II.4), and the same difference of each frictional
 //! contact's sliding (and rolling) velocity estimates the error of its spring, counted by
-//! the force it makes: `kt / kn` (`kr / kn`) times (`Simulation::error_ratio`). The next
+//! the force it makes: `kt / kn` (`kr / kn`) times (`Simulation::error_ratio`), over the
+//! part of the step after a contact turns frictional when it does so within the step. The next
 //! step is the one predicted to make [`ERROR_SAFETY`] times the tolerance ([`next_proposal`]), growing at most by
 //! [`STEP_GROWTH_MAX`] per step; a step beyond [`REJECT_RATIO`] times the tolerance is
 //! retried shorter from the same start ([`retry_step`]); `dt_max`, the friction springs'
@@ -954,7 +955,7 @@ impl Simulation {
                 Integrator::PredictorCorrector | Integrator::Midpoint => {
                     let v1 = self.second_solve(&simbox, &positions, &start_history, &v0, dt)?;
                     if self.error_controlled() {
-                        let (ratio, term) = self.error_ratio(&v0, &v1, dt);
+                        let (ratio, term) = self.error_ratio(&v0, &v1, dt, &simbox, &positions);
                         if ratio > REJECT_RATIO {
                             let shorter = retry_step(dt, ratio);
                             if shorter < self.step_params.dt_min {
@@ -1021,19 +1022,20 @@ impl Simulation {
     /// the embedded pair of orders 1 and 2), for each particle's non-affine displacement and
     /// each frictional contact's sliding (and rolling) displacement, which is the change of
     /// its spring, counted as the displacement that changes the normal spring's force as
-    /// much ([`ForceBalance::contact_error_rates`]: `kt / kn` times); the overlaps change
+    /// much ([`ForceBalance::contact_error_rates`]: `kt / kn` times, over the part of the
+    /// step in which the contact is frictional, from the start `(simbox, positions)`); the overlaps change
     /// by the particles' relative displacement and so are bounded by twice the particles'
     /// error. The particles' and contacts' errors follow
     /// the rule of [`step_speed`] (all but `disp_fraction` of them within the estimate, none
     /// beyond `disp_cap` times it). Under stress control the error of the strain rate is
     /// counted over a contact separation `2 a_max`. With the ratio, the term that set it.
-    fn error_ratio(&self, v0: &Velocities, v1: &Velocities, dt: f64) -> (f64, StepLimit) {
+    fn error_ratio(&self, v0: &Velocities, v1: &Velocities, dt: f64, simbox: &SimBox, positions: &[Vec3]) -> (f64, StepLimit) {
         let t = &self.step_params;
         let weight = if t.integrator == Integrator::Midpoint { dt } else { 0.5 * dt };
         let n = v0.du.len();
         let mut particles: Vec<f64> = v0.du.iter().zip(&v1.du).map(|(a, b)| (b - a).norm()).collect();
         let exceed = exceed_allowed(t.disp_fraction, n);
-        let mut contacts = self.balance.contact_error_rates(v0, v1);
+        let mut contacts = self.balance.contact_error_rates(v0, v1, simbox, positions, &self.particles.radius);
         let terms = [
             (rule_speed(&mut particles, exceed, t.disp_cap), StepLimit::ErrorParticles),
             (rule_speed(&mut contacts, exceed, t.disp_cap), StepLimit::ErrorContacts),

@@ -240,3 +240,46 @@ fn tangential_history_turns_rigidly_with_the_pair() {
     assert!((h.stretch.norm() - xi0.norm()).abs() < 1e-12 * xi0.norm());
     assert!((h.roll - total * psi0).norm() < 1e-6 * psi0.norm());
 }
+
+/// Reference: the sliding displacement after the touching, for a pair whose overlap grows
+/// linearly over the step. A pair of unit spheres approaches along n = y at a constant rate
+/// while q slides along x at `v`: apart by a gap of 0.002 at the start of a step `dt`,
+/// overlapping by 0.006 at its end, it touches at 1/4 of the step, so its stretch at the
+/// end is `v dt 3/4` (sticking, well below `mu F_n / kt`). A contact below the critical
+/// load `F_CL` at the start and above it at the end gathers from the crossing of `F_CL`
+/// (`(f_1 - F_CL) / (f_1 - f_0)` of the step). The `lfdem` model keeps the C++ code's
+/// convention: a new contact starts unstretched at the end of its step, one crossing the
+/// critical load gathers over the whole step.
+#[test]
+fn a_contact_formed_within_the_step_starts_its_spring_at_the_touching() {
+    let n = Vec3::new(0.0, 1.0, 0.0);
+    let e = Matrix3::zeros();
+    let (v, dt) = (0.5, 1e-3);
+    let m = PairMotion { du_p: still(), du_q: Vec3::new(v, -8.0, 0.0), dw_p: still(), dw_q: still(), e: &e };
+    let (apart, touching) = (geometry(n, -0.002), geometry(n, 0.006));
+    let spring = law(|_| {});
+    let formed = spring.form(&apart, &touching, &m, &still(), dt).expect("in contact at the end");
+    assert!((formed.stretch - Vec3::new(v * dt * 0.75, 0.0, 0.0)).norm() < 1e-15, "{:?}", formed.stretch);
+    assert_eq!(formed.state, ContactState::Sticking);
+    assert!(spring.form(&apart, &geometry(n, -0.001), &m, &still(), dt).is_none(), "still apart");
+    // below the critical load at the start, above it at the end
+    let f_cl = 3.0;
+    let critical = law(|s| s.friction.critical_load = f_cl);
+    let (below, above) = (geometry(n, 1e-3), geometry(n, 5e-3));
+    let frictionless = ContactHistory::default();
+    let crossed = critical.advance(&frictionless, &below, &above, &m, &still(), dt).unwrap();
+    let part = (KN * 5e-3 - f_cl) / (KN * 5e-3 - KN * 1e-3);
+    assert!((crossed.stretch.x - v * dt * part).abs() < 1e-15, "{} against {}", crossed.stretch.x, v * dt * part);
+    assert!((critical.frictional_span(Some(&frictionless), &below, &above) - part).abs() < 1e-12);
+    assert_eq!(critical.frictional_span(Some(&frictionless), &above, &above), 1.0);
+    // the C++ code's convention
+    let lfdem = law(|s| {
+        s.model = oobleck::contact::ContactModel::Lfdem;
+        s.friction.critical_load = f_cl;
+    });
+    assert_eq!(lfdem.form(&apart, &touching, &m, &still(), dt).unwrap(), ContactHistory::default());
+    let whole = lfdem.advance(&frictionless, &below, &above, &m, &still(), dt).unwrap();
+    let scale = lfdem.stiffness_scale(&above);
+    assert!(KN * scale * 5e-3 > f_cl && KN * scale * 1e-3 < f_cl);
+    assert!((whole.stretch.x - v * dt).abs() < 1e-15, "{}", whole.stretch.x);
+}

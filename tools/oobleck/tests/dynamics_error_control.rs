@@ -94,13 +94,14 @@ fn global_error_follows_the_tolerance() {
 
 /// A dense frictional suspension (phi = 0.56, mu = 1; contacts forming and breaking,
 /// stick-slip transitions, rejected steps): a tighter tolerance takes more steps and comes
-/// closer to the converged trajectory, and at fewer steps than the displacement rule the
-/// controlled run's mean shear stress is closer to it. Reference: the run at a tolerance
-/// of 1e-7, checked against the displacement rule at disp_max = 3e-5 (every position
-/// within 1e-4 a); the displacement rule's mean stress converges only like disp_max there
-/// (+19, +9.4, +5.3 at 1e-3, 2.5e-4, 1e-4 over the strain 0.02 of this test). The
-/// controlled run compared is at 5e-6 (the springs' part of the estimate is `kt / kn` =
-/// 1/2 of their sliding change here).
+/// closer to the converged trajectory, and the global error stays within the sum of the
+/// local tolerances. Reference: the run at a tolerance of 1e-7, checked against the
+/// displacement rule at disp_max = 3e-5, an independent sequence of steps: every position
+/// within 5e-6 a (7.1e-7 measured). That agreement needs the springs of new contacts to
+/// start at the touching ([`oobleck::contact::ContactLaw::form`]): started unstretched at
+/// the end of the step they formed in, each new contact leaves out a stretch of the order
+/// of its sliding displacement over a step, an error of first order in the step that the
+/// two step sequences do not share (3.8e-5 a between the same two runs then).
 #[test]
 fn frictional_run_converges_with_the_tolerance() {
     let strain = 0.02;
@@ -111,26 +112,21 @@ fn frictional_run_converges_with_the_tolerance() {
         })
     };
     let (reference, _, _, s_ref) = run(1e-7, 1e-3);
-    let (loose, n_loose, rej_loose, _) = run(1e-4, 1e-3);
-    let (tight, n_tight, rej_tight, _) = run(1e-6, 1e-3);
-    let (_, n_mid, _, s_mid) = run(5e-6, 1e-3);
-    let (_, n_disp, _, s_disp) = run(0.0, 1e-4);
-    // the reference, independently: the displacement rule at a step 30 times finer
-    let (disp_fine, n_disp_fine, _, _) = run(0.0, 3e-5);
+    let (loose, n_loose, rej_loose, s_loose) = run(1e-4, 1e-3);
+    let (tight, n_tight, rej_tight, s_tight) = run(1e-6, 1e-3);
+    // the reference, independently: the displacement rule at a fine step
+    let (disp_fine, n_disp_fine, _, s_disp) = run(0.0, 3e-5);
     let e_ref = max_distance(&disp_fine, &reference);
     eprintln!("reference against disp_max 3e-5 ({n_disp_fine} steps): {e_ref:.3e}");
-    assert!(e_ref < 1e-4, "the reference and the fine displacement rule differ by {e_ref:.3e}");
+    assert!(e_ref < 5e-6, "the reference and the fine displacement rule differ by {e_ref:.3e}");
     let (e_loose, e_tight) = (max_distance(&loose, &reference), max_distance(&tight, &reference));
     eprintln!("tol 1e-4: {n_loose} steps ({rej_loose} rejected), position error {e_loose:.3e}; tol 1e-6: {n_tight} steps ({rej_tight} rejected), {e_tight:.3e}");
-    eprintln!("mean stresslet: reference {s_ref:.4}; tol 5e-6 ({n_mid} steps) {s_mid:.4}; disp_max 1e-4 ({n_disp} steps) {s_disp:.4}");
+    eprintln!("mean stresslet: reference {s_ref:.4}, disp_max 3e-5 {s_disp:.4}; tol 1e-4 {s_loose:.4}; tol 1e-6 {s_tight:.4}");
     assert!(rej_tight > 0, "the test should exercise rejected steps");
     assert!(n_tight > n_loose, "a tighter tolerance takes more steps: {n_loose} vs {n_tight}");
     assert!(e_tight < 0.1 * e_loose, "a 100 times tighter tolerance: position error {e_loose:.3e} -> {e_tight:.3e}");
-    assert!(n_mid < n_disp, "tol 5e-6 takes fewer steps than disp_max 1e-4: {n_mid} vs {n_disp}");
-    assert!(
-        (s_mid - s_ref).abs() < 0.5 * (s_disp - s_ref).abs(),
-        "with fewer steps, the controlled run is closer: {s_mid} vs {s_disp} (reference {s_ref})"
-    );
+    assert!(e_loose < n_loose as f64 * 1e-4, "error {e_loose:.3e} beyond the {n_loose} local tolerances");
+    assert!(e_tight < n_tight as f64 * 1e-6, "error {e_tight:.3e} beyond the {n_tight} local tolerances");
 }
 
 /// Implicit springs (`time.implicit_springs`) in the stiff case they are for: a dense

@@ -13,11 +13,11 @@ use super::model::BalanceModel;
 use super::pairs::PairState;
 use super::rhs::Source;
 use super::velocities::Velocities;
-use crate::contact::kinematics;
+use crate::contact::{kinematics, ContactHistory};
 use crate::onebody;
 use crate::stress::StressletSums;
 use nalgebra::Matrix3;
-use oobleck_geometry::Vec3;
+use oobleck_geometry::{SimBox, Vec3};
 
 /// The pair states of the last evaluation seen through the model.
 pub(super) struct Observation<'a> {
@@ -228,13 +228,35 @@ impl<'a> Observation<'a> {
     /// velocity counts `kt / kn` times, that of the rolling velocity `kr / kn` times (the
     /// stiffness scale of the `lfdem` model is common to all three). The whole change
     /// counts, sliding contacts included: a sliding contact's stretch decides when it sticks
-    /// again.
-    pub(super) fn contact_error_rates(&self, v0: &Velocities, v1: &Velocities) -> Vec<f64> {
-        let Some(f) = &self.model.contact.friction else { return Vec::new() };
-        let kn = self.model.contact.kn;
-        let (wt, wr) = (f.kt / kn, f.kr / kn);
+    /// again. A contact that turns frictional within the step (it touches, or its load
+    /// crosses the critical load; `start`: the histories at the step's start `(box0, x0)`,
+    /// aligned with the pair list) gathers stretch over the part of the step after that only
+    /// ([`crate::contact::ContactLaw::frictional_span`]), so its term is that part of the change.
+    pub(super) fn contact_error_rates(
+        &self,
+        v0: &Velocities,
+        v1: &Velocities,
+        start: &[Option<ContactHistory>],
+        box0: &SimBox,
+        x0: &[Vec3],
+        radius: &[f64],
+    ) -> Vec<f64> {
+        let law = &self.model.contact;
+        let Some(f) = &law.friction else { return Vec::new() };
+        let (wt, wr) = (f.kt / law.kn, f.kr / law.kn);
         let (m0, m1) = (self.frictional_motions(v0), self.frictional_motions(v1));
-        m0.iter().zip(&m1).map(|((s0, r0), (s1, r1))| (wt * (s1 - s0).norm()).max(wr * (r1 - r0).norm())).collect()
+        let spans = self.frictional_states().map(|st| {
+            let c = st.contact.as_ref().expect("a frictional state has a contact");
+            let (p, q) = (st.p as usize, st.q as usize);
+            let g0 = law.geometry(&box0.separation(&x0[p], &x0[q]), radius[p], radius[q]);
+            law.frictional_span(start.get(st.k as usize).and_then(|h| h.as_ref()), &g0, &c.geometry)
+        });
+        m0.iter().zip(&m1).zip(spans).map(|(((s0, r0), (s1, r1)), span)| span * (wt * (s1 - s0).norm()).max(wr * (r1 - r0).norm())).collect()
+    }
+
+    /// The states of the frictional contacts (sticking or sliding), in pair order.
+    fn frictional_states(&self) -> impl Iterator<Item = &PairState> {
+        self.states.iter().filter(|st| st.contact.as_ref().is_some_and(|c| c.state.is_frictional()))
     }
 
     /// The sliding and rolling velocities (zero without rolling friction) of each
@@ -243,11 +265,8 @@ impl<'a> Observation<'a> {
         let Some(f) = &self.model.contact.friction else { return Vec::new() };
         let e = self.e_inf * v.gamma_dot;
         let mut motions = Vec::new();
-        for st in self.states {
-            let Some(c) = &st.contact else { continue };
-            if !c.state.is_frictional() {
-                continue;
-            }
+        for st in self.frictional_states() {
+            let c = st.contact.as_ref().expect("a frictional state has a contact");
             let (p, q) = (st.p as usize, st.q as usize);
             let m = kinematics::PairMotion { du_p: v.du[p], du_q: v.du[q], dw_p: v.dw(p), dw_q: v.dw(q), e: &e };
             let rolling = if f.mu_rolling > 0.0 { kinematics::rolling_velocity(&c.geometry, &m) } else { Vec3::zeros() };

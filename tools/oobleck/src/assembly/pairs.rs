@@ -407,7 +407,8 @@ impl PairList {
 
     /// The contact histories at the end of a step from `(box0, x0)` to `(box1, x1)` taken
     /// with velocities `v` over `dt` (module docs of [`crate::contact::law`]); new contacts
-    /// start with unstretched springs, opened ones are dropped. Empty when no histories are kept.
+    /// start their springs when the spheres touch ([`crate::contact::ContactLaw::form`]),
+    /// opened ones are dropped. Empty when no histories are kept.
     #[allow(clippy::too_many_arguments)]
     pub(super) fn advance_histories(
         &self,
@@ -433,14 +434,15 @@ impl PairList {
                 let (pu, qu) = (p as usize, q as usize);
                 let (a_p, a_q) = (radius[pu], radius[qu]);
                 let g1 = law.geometry(&box1.separation(&x1[pu], &x1[qu]), a_p, a_q);
+                if h.is_none() && !law.in_contact(&g1, false) {
+                    return None;
+                }
+                let g0 = law.geometry(&box0.separation(&x0[pu], &x0[qu]), a_p, a_q);
+                let m = kinematics::PairMotion { du_p: v.du[pu], du_q: v.du[qu], dw_p: v.dw(pu), dw_q: v.dw(qu), e: &e };
+                let spin = (v.dw(pu) + v.dw(qu)) * 0.5 + w_inf;
                 match h {
-                    None => law.in_contact(&g1, false).then(ContactHistory::default),
-                    Some(h) => {
-                        let g0 = law.geometry(&box0.separation(&x0[pu], &x0[qu]), a_p, a_q);
-                        let m = kinematics::PairMotion { du_p: v.du[pu], du_q: v.du[qu], dw_p: v.dw(pu), dw_q: v.dw(qu), e: &e };
-                        let spin = (v.dw(pu) + v.dw(qu)) * 0.5 + w_inf;
-                        law.advance(h, &g0, &g1, &m, &spin, dt)
-                    }
+                    None => law.form(&g0, &g1, &m, &spin, dt),
+                    Some(h) => law.advance(h, &g0, &g1, &m, &spin, dt),
                 }
             })
             .collect()

@@ -15,7 +15,11 @@
 //! `F_r = -kr psi` limited by `mu_r (F_n + F_a)`, acting as the couple `a_pq n x F_r` on p
 //! and its opposite on q (Luding 2008). Critical load (Seto et al. 2013): friction
 //! acts only while `kn delta > F_CL`; below it the contact is frictionless and its
-//! stretches are dropped.
+//! stretches are dropped. A contact that turns frictional within a step (it touches, or
+//! its load crosses the critical load) starts its springs from rest at that instant, the
+//! normal force taken linear over the step ([`ContactLaw::frictional_span`]); the `lfdem`
+//! model keeps the C++ code's convention (from the end of the step a new contact formed in,
+//! over the whole step for one crossing the critical load).
 
 use super::geometry::ContactGeometry;
 use super::history::{ContactHistory, ContactState};
@@ -264,7 +268,9 @@ impl ContactLaw {
     /// The history at the end of a step of length `dt`: integrate the sliding and rolling
     /// velocities `m` (at the start geometry `g0`), turn the stretches into the end
     /// geometry `g1` (`spin`: the pair's mean total angular velocity, for the twist), and
-    /// apply the Coulomb limits at the end load. None when the contact has opened.
+    /// apply the Coulomb limits at the end load. None when the contact has opened. A
+    /// contact that turns frictional within the step (its load crossing the critical load)
+    /// starts its springs from rest at the crossing ([`ContactLaw::frictional_span`]).
     pub fn advance(
         &self,
         h: &ContactHistory,
@@ -277,6 +283,53 @@ impl ContactLaw {
         if !self.in_contact(g1, true) {
             return None;
         }
+        self.advance_springs(Some(h), g0, g1, m, spin, dt)
+    }
+
+    /// The history at the end of a step of length `dt` of a pair that touches within it (it
+    /// was apart at the start geometry `g0`, the other arguments as in
+    /// [`ContactLaw::advance`]); None when it is still apart at `g1`. Its springs start from
+    /// rest when the spheres touch ([`ContactLaw::frictional_span`]); in the `lfdem` model,
+    /// as in the C++ LF-DEM code, at the end of the step.
+    pub fn form(&self, g0: &ContactGeometry, g1: &ContactGeometry, m: &PairMotion, spin: &Vec3, dt: f64) -> Option<ContactHistory> {
+        if !self.in_contact(g1, false) {
+            return None;
+        }
+        if self.model == ContactModel::Lfdem {
+            return Some(ContactHistory::default());
+        }
+        self.advance_springs(None, g0, g1, m, spin, dt)
+    }
+
+    /// The part of a step from `g0` to `g1` over which a contact frictional at `g1` gathers
+    /// stretch: 1 when it was frictional at the start (history `h`), else the part after its
+    /// normal force, taken linear over the step, crosses the critical load (zero without
+    /// one, the touching of a pair that was apart: `h` None). The `lfdem` model counts the
+    /// whole step, as the C++ LF-DEM code does for a contact that crosses the critical load.
+    pub fn frictional_span(&self, h: Option<&ContactHistory>, g0: &ContactGeometry, g1: &ContactGeometry) -> f64 {
+        let Some(f) = &self.friction else { return 1.0 };
+        if self.model == ContactModel::Lfdem || (h.is_some() && self.is_frictional(g0)) {
+            return 1.0;
+        }
+        let (f0, f1) = (self.normal_force(g0), self.normal_force(g1));
+        if f0 >= f.critical_load || f1 <= f0 {
+            1.0
+        } else {
+            ((f1 - f.critical_load) / (f1 - f0)).clamp(0.0, 1.0)
+        }
+    }
+
+    /// The springs' update of [`ContactLaw::advance`] and [`ContactLaw::form`] (`h` None)
+    /// for a pair in contact at `g1`.
+    fn advance_springs(
+        &self,
+        h: Option<&ContactHistory>,
+        g0: &ContactGeometry,
+        g1: &ContactGeometry,
+        m: &PairMotion,
+        spin: &Vec3,
+        dt: f64,
+    ) -> Option<ContactHistory> {
         let Some(f) = &self.friction else {
             return Some(ContactHistory::default());
         };
@@ -285,11 +338,16 @@ impl ContactLaw {
         }
         let scale = self.stiffness_scale(g1);
         let (kt, kr) = (f.kt * scale, f.kr * scale);
-        let was = if self.is_frictional(g0) { *h } else { ContactHistory::default() };
-        let mut stretch = was.stretch + kinematics::sliding_velocity(g0, m) * dt;
+        let span = self.frictional_span(h, g0, g1);
+        let was = match h {
+            Some(h) if self.is_frictional(g0) => *h,
+            _ => ContactHistory::default(),
+        };
+        let gathering = span * dt;
+        let mut stretch = was.stretch + kinematics::sliding_velocity(g0, m) * gathering;
         let mut roll = was.roll;
         if f.mu_rolling > 0.0 {
-            roll += kinematics::rolling_velocity(g0, m) * dt;
+            roll += kinematics::rolling_velocity(g0, m) * gathering;
         }
         let twist = 0.5 * spin.dot(&(g0.n + g1.n)) * dt;
         stretch = super::history::carry(&stretch, &g0.n, &g1.n, twist);
