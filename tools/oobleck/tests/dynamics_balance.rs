@@ -590,7 +590,10 @@ fn contact_error_rates_count_the_change_of_spring_force() {
     moved.du[k] += delta;
     let mut spun = v0.clone();
     spun.dw[k] += omega;
-    let (r_moved, r_spun) = (b.contact_error_rates(&v0, &moved, &simbox, &p.position, &p.radius), b.contact_error_rates(&v0, &spun, &simbox, &p.position, &p.radius));
+    let (r_moved, r_spun) = (
+        b.contact_error_rates(&v0, &moved, &simbox, &p.position, &p.radius),
+        b.contact_error_rates(&v0, &spun, &simbox, &p.position, &p.radius),
+    );
     assert_eq!(r_moved.len(), frictional.len());
     let mut touching = 0;
     for ((st, rm), rs) in frictional.iter().zip(&r_moved).zip(&r_spun) {

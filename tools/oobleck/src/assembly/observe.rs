@@ -251,7 +251,11 @@ impl<'a> Observation<'a> {
             let g0 = law.geometry(&box0.separation(&x0[p], &x0[q]), radius[p], radius[q]);
             law.frictional_span(start.get(st.k as usize).and_then(|h| h.as_ref()), &g0, &c.geometry)
         });
-        m0.iter().zip(&m1).zip(spans).map(|(((s0, r0), (s1, r1)), span)| span * (wt * (s1 - s0).norm()).max(wr * (r1 - r0).norm())).collect()
+        m0.iter()
+            .zip(&m1)
+            .zip(spans)
+            .map(|(((s0, r0), (s1, r1)), span)| span * (wt * (s1 - s0).norm()).max(wr * (r1 - r0).norm()))
+            .collect()
     }
 
     /// The states of the frictional contacts (sticking or sliding), in pair order.
