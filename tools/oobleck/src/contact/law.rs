@@ -307,8 +307,21 @@ impl ContactLaw {
     /// one, the touching of a pair that was apart: `h` None). The `lfdem` model counts the
     /// whole step, as the C++ LF-DEM code does for a contact that crosses the critical load.
     pub fn frictional_span(&self, h: Option<&ContactHistory>, g0: &ContactGeometry, g1: &ContactGeometry) -> f64 {
+        self.span_after(self.carried(h, g0).is_some(), g0, g1)
+    }
+
+    /// The history `h` a contact carries into the springs' update of a step from `g0`: its
+    /// own when it was frictional at the start, None when it formed within the step or was
+    /// below the critical load (its springs start from rest).
+    fn carried<'h>(&self, h: Option<&'h ContactHistory>, g0: &ContactGeometry) -> Option<&'h ContactHistory> {
+        h.filter(|_| self.is_frictional(g0))
+    }
+
+    /// [`ContactLaw::frictional_span`] of a contact that carries its history into the step
+    /// (`carried`) or starts from rest.
+    fn span_after(&self, carried: bool, g0: &ContactGeometry, g1: &ContactGeometry) -> f64 {
         let Some(f) = &self.friction else { return 1.0 };
-        if self.model == ContactModel::Lfdem || (h.is_some() && self.is_frictional(g0)) {
+        if self.model == ContactModel::Lfdem || carried {
             return 1.0;
         }
         let (f0, f1) = (self.normal_force(g0), self.normal_force(g1));
@@ -338,12 +351,9 @@ impl ContactLaw {
         }
         let scale = self.stiffness_scale(g1);
         let (kt, kr) = (f.kt * scale, f.kr * scale);
-        let span = self.frictional_span(h, g0, g1);
-        let was = match h {
-            Some(h) if self.is_frictional(g0) => *h,
-            _ => ContactHistory::default(),
-        };
-        let gathering = span * dt;
+        let carried = self.carried(h, g0);
+        let gathering = self.span_after(carried.is_some(), g0, g1) * dt;
+        let was = carried.copied().unwrap_or_default();
         let mut stretch = was.stretch + kinematics::sliding_velocity(g0, m) * gathering;
         let mut roll = was.roll;
         if f.mu_rolling > 0.0 {
