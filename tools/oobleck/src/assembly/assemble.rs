@@ -268,7 +268,7 @@ impl Assembly {
                         list.push(rank[s]);
                     }
                     if p_in {
-                        terms.add_side(&mut rows.particle::<D>(lp), true);
+                        terms.add_side::<D>(&mut rows, lp, true);
                         if rank[s] != NOT_COUPLED {
                             // SAFETY: a pair has one p, in one range: one write per slot
                             unsafe { couplings.write(rank[s] as usize, std::mem::MaybeUninit::new(coupling)) };
@@ -276,7 +276,7 @@ impl Assembly {
                         }
                     }
                     if q_in {
-                        terms.add_side(&mut rows.particle::<D>(lq), false);
+                        terms.add_side::<D>(&mut rows, lq, false);
                     }
                 }
                 written
@@ -325,17 +325,6 @@ impl RangeRows<'_> {
             (None, None) => (None, None),
         }
     }
-
-    /// The right-hand side rows of the range's particle `l` (local index).
-    fn particle<const D: usize>(&mut self, l: usize) -> SideRows<'_> {
-        SideRows {
-            rate: particle_rows(self.rate, l, D),
-            force: particle_rows(self.force, l, D),
-            contact: particle_rows(self.contact, l, D),
-            dashpot: particle_rows(self.dashpot, l, D),
-            repulsion: particle_rows(self.repulsion, l, D),
-        }
-    }
 }
 
 /// The one-body drag on the diagonal of a particle's block (zero before).
@@ -365,24 +354,6 @@ fn as_block<const DD: usize>(s: &mut [f64]) -> &mut [f64; DD] {
     s.try_into().expect("a d x d block")
 }
 
-/// The `d` rows of particle `i` in `v`, or nothing when `v` is empty.
-fn particle_rows(v: &mut [f64], i: usize, d: usize) -> &mut [f64] {
-    if v.is_empty() {
-        v
-    } else {
-        &mut v[i * d..(i + 1) * d]
-    }
-}
-
-/// The rows of one particle in the right-hand sides (the parts by source empty when not kept).
-struct SideRows<'a> {
-    rate: &'a mut [f64],
-    force: &'a mut [f64],
-    contact: &'a mut [f64],
-    dashpot: &'a mut [f64],
-    repulsion: &'a mut [f64],
-}
-
 /// One pair's terms of the right-hand sides, for its particles p and q (`d` entries each,
 /// leading entries of 6), and its parts by source.
 struct PairTerms {
@@ -399,34 +370,37 @@ struct PairTerms {
 }
 
 impl PairTerms {
-    /// Add the terms of particle p (`is_p`) or q to its rows.
+    /// Add the terms of particle p (`is_p`) or q to the rows of the range's particle `l`
+    /// (local index), `D` unknowns per particle (a compile-time count, as in the serial
+    /// [`PairTerms::add_to`]: the row loops unroll).
     #[inline(always)]
-    fn add_side(&self, rows: &mut SideRows<'_>, is_p: bool) {
-        let d = rows.rate.len();
+    fn add_side<const D: usize>(&self, rows: &mut RangeRows<'_>, l: usize, is_p: bool) {
+        let o = l * D;
         let pick = |(p, q): &([f64; 6], [f64; 6])| if is_p { *p } else { *q };
         if !rows.dashpot.is_empty() {
-            if let Some(l) = self.dashpot.as_ref().map(pick) {
-                for r in 0..d {
-                    rows.dashpot[r] += l[r];
+            if let Some(v) = self.dashpot.as_ref().map(pick) {
+                for r in 0..D {
+                    rows.dashpot[o + r] += v[r];
                 }
             }
         }
         if !rows.contact.is_empty() {
             if let Some(f) = self.contact.as_ref().map(pick) {
-                for r in 0..d {
-                    rows.contact[r] += f[r];
+                for r in 0..D {
+                    rows.contact[o + r] += f[r];
                 }
             }
         }
         if !rows.repulsion.is_empty() {
             if let Some(f_q) = self.repulsion {
-                add3(rows.repulsion, 0, &if is_p { -f_q } else { f_q });
+                add3(rows.repulsion, o, &if is_p { -f_q } else { f_q });
             }
         }
         let (rr, ff) = if is_p { (&self.rp, &self.fp) } else { (&self.rq, &self.fq) };
-        for r in 0..d {
-            rows.rate[r] += rr[r];
-            rows.force[r] += ff[r];
+        let (rate, force) = (&mut rows.rate[o..o + D], &mut rows.force[o..o + D]);
+        for r in 0..D {
+            rate[r] += rr[r];
+            force[r] += ff[r];
         }
     }
 
