@@ -116,3 +116,49 @@ fn malformed_fault_is_rejected() {
     let msg = String::from_utf8_lossy(&out.stderr);
     assert!(msg.contains(oobleck_run::fault::ENV_VAR) && msg.contains("factorisation") && msg.contains("nan"), "{msg}");
 }
+
+/// The stiffness adaptation at its ceiling (`oobleck_scene::STIFFNESS_MAX`, 1e9): with an
+/// overlap target (1e-9 a) that no allowed spring can hold in a dense packing (phi = 0.60,
+/// where contacts carry forces of order one, so overlaps of order 1e-9 a even at kn = 1e9),
+/// kn climbs by at most the rule's factor 2 per series row to the ceiling, and the next row
+/// still above the target stops the run with the diagnostic, exit status 1 and the last
+/// good state at the named strain, not a run that goes on with ever smaller steps.
+#[test]
+fn adaptation_at_the_stiffness_ceiling_stops_with_the_last_good_state() {
+    let dir = tempfile::tempdir().unwrap();
+    let pack = dir.path().join("p.h5");
+    make_packing(&pack, 100, 0.60, 3);
+    let run = dir.path().join("run");
+    let target = 1e-9;
+    let sets = [
+        "contact.kn=2e8".to_string(),
+        "contact.adapt_strain=1".to_string(),
+        format!("contact.overlap_target={target}"),
+        "time.strain=0.05".to_string(),
+        format!("output.series_interval={SERIES}"),
+        "output.frame_interval=0".to_string(),
+    ];
+    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+    let out = shear_command(&pack, &run, &sets).output().unwrap();
+    let msg = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "numerical trouble exits with status 1: {msg}");
+    assert!(msg.contains("contact.kn is at its ceiling (1.000e9)") && msg.contains("contact.overlap_target = 1e-9"), "{msg}");
+    let last_good = run.join("last_good.h5");
+    assert!(msg.contains(&last_good.display().to_string()), "names the last good state: {msg}");
+    assert!(!run.join("final.h5").exists(), "a stopped run must not write final.h5");
+    let good = read_packing(&last_good).unwrap();
+    let named = msg.split("strain ").nth(1).unwrap().split(':').next().unwrap().trim().parse::<f64>().unwrap();
+    assert!((named - good.strain).abs() < 1e-6, "the diagnostic's strain {named} is the last good state's {}", good.strain);
+    // the rows: kn from 2e8 up by at most 2 per row to the ceiling, the last still above the target
+    let series = read_series(&run.join("series.parquet")).unwrap();
+    let kn = series.column(|r| r.kn);
+    let overlap = series.column(|r| r.max_overlap);
+    assert!(kn.len() >= 3, "at least the rows that climb to the ceiling: {kn:?}");
+    assert_eq!(kn[0], 2e8, "the first row runs at the scene's kn");
+    for w in kn.windows(2) {
+        assert!(w[1] >= w[0] && w[1] <= 2.0 * w[0], "kn rises by at most the rule's factor 2 per row: {kn:?}");
+    }
+    assert_eq!(*kn.last().unwrap(), oobleck_scene::STIFFNESS_MAX, "the last row ran at the ceiling: {kn:?}");
+    assert!(*overlap.last().unwrap() > target, "the last row's overlap is above the target: {overlap:?}");
+    assert!((series.column(|r| r.strain).last().unwrap() - good.strain).abs() < 1e-9, "the last good state is the last row's");
+}

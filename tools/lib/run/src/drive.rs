@@ -8,7 +8,8 @@
 //! due or a stop was requested ([`crate::interrupt`]), returning
 //! [`RunError::Interrupted`] after the latter. When a step or the final observation fails,
 //! the outputs are left readable with the last good state ([`Output::on_trouble`]) and
-//! [`RunError::Numerical`] is returned.
+//! [`RunError::Numerical`] is returned; likewise [`RunError::StiffnessCeiling`] when the
+//! adaptation finds a spring at its ceiling still too soft.
 //!
 //! [`Output::on_trouble`]: crate::output::Output::on_trouble
 
@@ -58,7 +59,17 @@ pub(crate) fn drive(
         if let Some(row) = row {
             progress(Progress { strain: sim.strain() - span.start, target: scene.time.strain, steps: sim.steps(), eta_r: row.eta.total });
             if sim.strain() - span.start < scene.contact.adapt_strain {
-                adapt_stiffness(&mut sim, &scene.contact, row.max_overlap, row.max_stretch);
+                if let Err(ceiling) = adapt_stiffness(&mut sim, &scene.contact, row.max_overlap, row.max_stretch) {
+                    outputs.on_trouble(&sim)?;
+                    let (kn, kt) = sim.stiffness();
+                    let stiffness = if ceiling.spring == "contact.kn" { kn } else { kt };
+                    return Err(RunError::StiffnessCeiling {
+                        ceiling,
+                        stiffness,
+                        strain: sim.strain(),
+                        last_good: dir.join(final_state::LAST_GOOD),
+                    });
+                }
             }
             let interrupt = if done { None } else { crate::interrupt::requested() };
             let scheduled = checkpoints.due(sim.strain(), done);

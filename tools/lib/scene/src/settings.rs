@@ -63,7 +63,7 @@ pub const SETTINGS: &[Setting] = &[
     number("contact.kn", "force/a", "(0, 1e9]", "Normal spring stiffness."),
     number("contact.tau", "time", "[0, 1]", "Contact relaxation time of \"lfdem\": its normal dashpot factor is 4 kn tau; 0 = the lubrication's 1/delta."),
     number("contact.cohesion", "force", "[0, 1e6]", "Cohesive pull-off force F_a: a contact persists while kn delta + F_a >= 0 (the spring may pull), and friction is limited by mu (F_n + F_a); 0 = none."),
-    number("contact.adapt_strain", "1", "[0, 1e6]", "Strain from the start during which kn and kt are adapted at every series row to keep the largest overlap and tangential stretch near their targets (stiffer by max/target, at most 2, when above; softer by 2 when below a quarter of the target); the values used are in series.parquet (kn, kt); 0 = fixed stiffness."),
+    number("contact.adapt_strain", "1", "[0, 1e6]", "Strain from the start during which kn and kt are adapted at every series row to keep the largest overlap and tangential stretch near their targets (stiffer by max/target, at most 2, when above; softer by 2 when below a quarter of the target); the values used are in series.parquet (kn, kt); at most 1e9, and a spring at 1e9 still above its target stops the run (last good state kept); 0 = fixed stiffness."),
     number("contact.overlap_target", "a", "(0, 0.2]", "Target of the largest overlap while adapting."),
     number("contact.stretch_target", "a", "(0, 0.2]", "Target of the largest tangential stretch while adapting."),
     // [friction]
