@@ -159,6 +159,7 @@ bench: build-release
 	bash scripts/bench_step.sh $(RELEASE)
 	bash scripts/bench_scaling.sh $(RELEASE)
 	bash scripts/bench_threads.sh $(RELEASE)
+	bash scripts/bench_side_by_side.sh $(RELEASE)
 
 bench-steady: build-release
 	bash scripts/bench_steady.sh $(RELEASE)
