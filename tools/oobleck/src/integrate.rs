@@ -948,14 +948,14 @@ impl Simulation {
             return self.step_brownian(start);
         }
         let StepStart { simbox, positions, start_history, v0, snapshot, mut dt, mut limit, start_strain, start_box_strain, .. } = start;
-        let stress_control = matches!(self.balance.model().drive, Drive::Stress(_));
         let v = loop {
             let v = match self.step_params.integrator {
                 Integrator::Euler => v0.clone(),
                 Integrator::PredictorCorrector | Integrator::Midpoint => {
                     let v1 = self.second_solve(&simbox, &positions, &start_history, &v0, dt)?;
+                    let v = self.step_velocities_of(&v0, &v1);
                     if self.error_controlled() {
-                        let (ratio, term) = self.error_ratio(&v0, &v1, dt, &simbox, &positions);
+                        let (ratio, term) = self.error_ratio(&v0, &v1, &v, dt, &simbox, &positions);
                         if ratio > REJECT_RATIO {
                             let shorter = retry_step(dt, ratio);
                             if shorter < self.step_params.dt_min {
@@ -976,11 +976,6 @@ impl Simulation {
                         self.proposal_limit = proposal_limit(dt, self.dt_proposal, ratio, term);
                         self.dt_proposal = next_proposal(dt, self.dt_proposal, ratio);
                     }
-                    let mut v =
-                        if self.step_params.integrator == Integrator::Midpoint { v1 } else { Velocities::combine(0.5, &v0, 0.5, &v1) };
-                    if !stress_control {
-                        v.gamma_dot = v0.gamma_dot; // exactly the imposed rate, without round-off
-                    }
                     v
                 }
             };
@@ -990,6 +985,17 @@ impl Simulation {
         self.velocities = v0;
         self.step_velocities = v;
         Ok(StepReport { dt, start_strain, start_box_strain, snapshot })
+    }
+
+    /// The velocities a predictor-corrector or midpoint step moves with, from the start's
+    /// `v0` and the second solve's `v1`: their mean (Heun) or `v1` (midpoint); under rate
+    /// control at exactly the imposed rate, without round-off.
+    fn step_velocities_of(&self, v0: &Velocities, v1: &Velocities) -> Velocities {
+        let mut v = if self.step_params.integrator == Integrator::Midpoint { v1.clone() } else { Velocities::combine(0.5, v0, 0.5, v1) };
+        if !matches!(self.balance.model().drive, Drive::Stress(_)) {
+            v.gamma_dot = v0.gamma_dot;
+        }
+        v
     }
 
     /// The second solve of a predictor-corrector or midpoint step of `dt` from `positions`
@@ -1015,34 +1021,42 @@ impl Simulation {
         v1
     }
 
-    /// The error estimate of a step `dt` with start velocities `v0` and second-solve
-    /// velocities `v1`, over [`StepParams::tolerance`]: the difference between the step and
-    /// the Euler step, `dt |v - v0|` with `v` the step's velocity (`dt/2 |v1 - v0|`
-    /// predictor-corrector, `dt |v1 - v0|` midpoint; Hairer, Norsett & Wanner, sec. II.4,
-    /// the embedded pair of orders 1 and 2), for each particle's non-affine displacement and
-    /// each frictional contact's sliding (and rolling) displacement, which is the change of
-    /// its spring, counted as the displacement that changes the normal spring's force as
-    /// much ([`ForceBalance::contact_error_rates`]: `kt / kn` times, over the part of the
-    /// step in which the contact is frictional, from the start `(simbox, positions)`); the overlaps change
-    /// by the particles' relative displacement and so are bounded by twice the particles'
-    /// error. The particles' and contacts' errors follow
-    /// the rule of [`step_speed`] (all but `disp_fraction` of them within the estimate, none
-    /// beyond `disp_cap` times it). Under stress control the error of the strain rate is
-    /// counted over a contact separation `2 a_max`. With the ratio, the term that set it.
-    fn error_ratio(&self, v0: &Velocities, v1: &Velocities, dt: f64, simbox: &SimBox, positions: &[Vec3]) -> (f64, StepLimit) {
+    /// The error estimate of a step `dt` with start velocities `v0`, second-solve velocities
+    /// `v1` and step velocities `v` ([`Simulation::step_velocities_of`]), over
+    /// [`StepParams::tolerance`]: the difference between the step and the Euler step
+    /// (Hairer, Norsett & Wanner, sec. II.4, the embedded pair of orders 1 and 2),
+    /// `dt |v - v0|` for each particle's non-affine displacement (`dt/2 |v1 - v0|`
+    /// predictor-corrector, `dt |v1 - v0|` midpoint), and for each frictional contact the difference of the springs the two
+    /// carry to the step's end, counted as the normal displacement that changes the normal
+    /// spring's force as much ([`ForceBalance::contact_errors`]: the tangential stretch
+    /// `kt / kn` times; from the start `(simbox, positions)`); the overlaps change by the
+    /// particles' relative displacement and so are bounded by twice the particles' error.
+    /// The particles' and contacts' errors follow the rule of [`step_speed`] (all but
+    /// `disp_fraction` of them within the estimate, none beyond `disp_cap` times it). Under
+    /// stress control the error of the strain rate is counted over a contact separation
+    /// `2 a_max`. With the ratio, the term that set it.
+    fn error_ratio(
+        &self,
+        v0: &Velocities,
+        v1: &Velocities,
+        v: &Velocities,
+        dt: f64,
+        simbox: &SimBox,
+        positions: &[Vec3],
+    ) -> (f64, StepLimit) {
         let t = &self.step_params;
         let weight = if t.integrator == Integrator::Midpoint { dt } else { 0.5 * dt };
         let n = v0.du.len();
         let mut particles: Vec<f64> = v0.du.iter().zip(&v1.du).map(|(a, b)| (b - a).norm()).collect();
         let exceed = exceed_allowed(t.disp_fraction, n);
-        let mut contacts = self.balance.contact_error_rates(v0, v1, simbox, positions, &self.particles.radius);
+        let mut contacts = self.balance.contact_errors(v0, v, dt, simbox, positions, &self.particles.radius);
         let terms = [
-            (rule_speed(&mut particles, exceed, t.disp_cap), StepLimit::ErrorParticles),
+            (weight * rule_speed(&mut particles, exceed, t.disp_cap), StepLimit::ErrorParticles),
             (rule_speed(&mut contacts, exceed, t.disp_cap), StepLimit::ErrorContacts),
-            ((v1.gamma_dot - v0.gamma_dot).abs() * 2.0 * self.a_max, StepLimit::ErrorShearRate),
+            (weight * ((v1.gamma_dot - v0.gamma_dot).abs() * 2.0 * self.a_max), StepLimit::ErrorShearRate),
         ];
         let (err, term) = terms.into_iter().fold((0.0, StepLimit::ErrorParticles), |a, b| if b.0 > a.0 { b } else { a });
-        (weight * err / t.tolerance, term)
+        (err / t.tolerance, term)
     }
 
     /// Move the particles from `positions` in `simbox` with `v` over `dt` (set by `limit`),

@@ -568,49 +568,145 @@ fn reused_factor_cg_matches_direct_solves() {
     }
 }
 
-/// The springs' part of the step's error estimate (`ForceBalance::contact_error_rates`)
-/// counts each frictional contact's change of sliding velocity `kt / kn` times and of
-/// rolling velocity `kr / kn` times: the displacement rate of the normal spring that makes
-/// the same change of force. Reference: the contact kinematics of Mari et al. (2014),
-/// eq. 9, and Luding (2008), eq. 9, evaluated here by hand for a change of one particle's
-/// translation and then of its rotation; contacts not touching it do not change.
+/// The springs' part of the step's error estimate (`ForceBalance::contact_errors`) is the
+/// difference between the springs a step with velocities `v` and the Euler step with `v0`
+/// carry to the step's end, counted `kt / kn` times for the tangential stretch and
+/// `kr / kn` times for the rolling one. For sticking contacts, evaluated here by hand from
+/// the contact kinematics (Mari et al. 2014, eq. 9; Luding 2008, eq. 9) and the rigid turn
+/// of the stretches about the line of centres by the pair's mean spin (docs/model.md,
+/// "History in a turning pair"): a change of one particle's translation changes the stretch
+/// by `dt` times the change of sliding velocity; a change of its rotation also turns the
+/// stretches by a different angle. Contacts not touching the particle do not change.
 #[test]
-fn contact_error_rates_count_the_change_of_spring_force() {
+fn contact_errors_of_sticking_contacts_are_the_change_of_their_springs() {
+    use nalgebra::{Rotation3, Unit};
     let (name, params) = power_models().into_iter().find(|(n, _)| *n == "friction + rolling").unwrap();
     let (simbox, p, pairs, mut b) = power_model_balance(name, &params);
-    b.restore_histories(&common::stretched_contacts(&simbox, &p, &pairs, 5, 0.1, 0.1));
+    let kept = common::stretched_contacts(&simbox, &p, &pairs, 5, 1e-3, 1e-3);
+    b.restore_histories(&kept);
     let v0: Velocities = b.solve(&simbox, &p.position, &p.radius, &p.species).unwrap();
-    let law = b.model().contact;
+    let model = b.model().clone();
+    let law = model.contact;
     let f = law.friction.unwrap();
     let (wt, wr) = (f.kt / law.kn, f.kr / law.kn);
-    let frictional: Vec<_> = b.states().iter().filter(|s| s.contact.as_deref().is_some_and(|c| c.state.is_frictional())).collect();
+    let (e, w_inf) = (model.flow.rate_of_strain() * v0.gamma_dot, model.flow.vorticity() * v0.gamma_dot);
+    let dt = 1e-3;
+    let frictional: Vec<_> = b.states().iter().filter(|s| s.contact.as_deref().is_some_and(|c| c.state.is_frictional())).cloned().collect();
     let k = frictional[0].p as usize;
     let (delta, omega) = (Vec3::new(0.3, -0.2, 0.5), Vec3::new(-0.1, 0.4, 0.2));
     let mut moved = v0.clone();
     moved.du[k] += delta;
     let mut spun = v0.clone();
     spun.dw[k] += omega;
-    let (r_moved, r_spun) = (
-        b.contact_error_rates(&v0, &moved, &simbox, &p.position, &p.radius),
-        b.contact_error_rates(&v0, &spun, &simbox, &p.position, &p.radius),
+    let (err_moved, err_spun) = (
+        b.contact_errors(&v0, &moved, dt, &simbox, &p.position, &p.radius),
+        b.contact_errors(&v0, &spun, dt, &simbox, &p.position, &p.radius),
     );
-    assert_eq!(r_moved.len(), frictional.len());
-    let mut touching = 0;
-    for ((st, rm), rs) in frictional.iter().zip(&r_moved).zip(&r_spun) {
+    assert_eq!(err_moved.len(), frictional.len());
+    let history = |st: &oobleck::assembly::PairState| kept.iter().find(|(pq, _)| *pq == (st.p, st.q)).map(|(_, h)| *h).unwrap_or_default();
+    let (mut touching, mut checked) = (0, 0);
+    for ((st, em), es) in frictional.iter().zip(&err_moved).zip(&err_spun) {
         let c = st.contact.as_deref().unwrap();
-        let n = c.geometry.n;
-        let (em, es) = if st.p as usize == k || st.q as usize == k {
-            touching += 1;
-            let lever = if st.p as usize == k { c.geometry.lever_p } else { c.geometry.lever_q };
-            let sliding = (delta - n * n.dot(&delta)).norm();
-            let spin_sliding = n.cross(&omega).norm() * lever;
-            let rolling = omega.cross(&n).norm() * c.geometry.reduced_radius;
-            (wt * sliding, (wt * spin_sliding).max(wr * rolling))
-        } else {
-            (0.0, 0.0)
+        let g = &c.geometry;
+        let (i, j) = (st.p as usize, st.q as usize);
+        // the springs at the step's end by hand: stretch + velocity dt, turned about n by
+        // the mean spin's component along n times dt (the start and end normals agree here)
+        let springs = |v: &Velocities| {
+            let s = (v.du[j] - v.du[i] + e * (g.n * g.r)) - g.n * g.n.dot(&(v.du[j] - v.du[i] + e * (g.n * g.r)))
+                + g.n.cross(&(v.dw(i) * g.lever_p + v.dw(j) * g.lever_q));
+            let r = (v.dw(i) - v.dw(j)).cross(&g.n) * g.reduced_radius;
+            let spin = (v.dw(i) + v.dw(j)) * 0.5 + w_inf;
+            let turn = Rotation3::from_axis_angle(&Unit::new_normalize(g.n), spin.dot(&g.n) * dt);
+            let h = history(st);
+            (turn * (h.stretch + s * dt), turn * (h.roll + r * dt))
         };
-        assert!((rm - em).abs() < 1e-12 * (1.0 + em), "moved: {rm} against {em}");
-        assert!((rs - es).abs() < 1e-12 * (1.0 + es), "spun: {rs} against {es}");
+        // sticking in both updates, rolling within its limit (spring model, no cohesion or
+        // critical load: the load is kn times the overlap)
+        let load = law.kn * g.overlap;
+        let sticks = |v: &Velocities| {
+            let (xi, psi) = springs(v);
+            f.kt * xi.norm() <= f.mu_static * load && f.kr * psi.norm() <= f.mu_rolling * load
+        };
+        if !(sticks(&v0) && sticks(&moved) && sticks(&spun)) {
+            continue;
+        }
+        checked += 1;
+        let (xi0, psi0) = springs(&v0);
+        let error = |v: &Velocities| {
+            let (xi, psi) = springs(v);
+            (wt * (xi - xi0).norm()).max(wr * (psi - psi0).norm())
+        };
+        let (want_moved, want_spun) = (error(&moved), error(&spun));
+        if i == k || j == k {
+            touching += 1;
+            // a translation changes the stretch by dt times the change of sliding velocity
+            assert!((want_moved - wt * dt * (delta - g.n * g.n.dot(&delta)).norm()).abs() < 1e-12, "{want_moved}");
+        } else {
+            assert_eq!((want_moved, want_spun), (0.0, 0.0));
+        }
+        assert!((em - want_moved).abs() <= 1e-9 * want_moved + 1e-16, "moved: {em} against {want_moved}");
+        assert!((es - want_spun).abs() <= 1e-9 * want_spun + 1e-16, "spun: {es} against {want_spun}");
     }
-    assert!(touching > 0);
+    assert!(touching > 0 && checked > frictional.len() / 2, "{touching} touching k, {checked} of {} sticking", frictional.len());
+}
+
+/// A contact that slides in both updates is held at its Coulomb limit, `mu F / kt` along
+/// its trial stretch (docs/model.md, "Friction"), so the springs' error counts only the
+/// turn of the trial stretch: a change of sliding velocity along it changes nothing, and
+/// one of size `beta` across it turns the stretch by `atan(beta dt / |trial|)`, a change
+/// of `2 (mu F / kt) sin(angle / 2)`, by hand; the displacement of the velocity change,
+/// `beta dt`, is 25 times larger here.
+#[test]
+fn contact_errors_of_sliding_contacts_count_the_turn_of_the_stretch_only() {
+    let (name, params) = power_models().into_iter().find(|(n, _)| *n == "friction + rolling").unwrap();
+    let (simbox, p, pairs, mut b) = power_model_balance(name, &params);
+    // the most overlapping pair, stretched 1 a across its normal: far beyond its limit
+    let (i, j) = *pairs
+        .iter()
+        .max_by(|a, c| {
+            let overlap = |&(i, j): &(u32, u32)| {
+                p.radius[i as usize] + p.radius[j as usize] - simbox.separation(&p.position[i as usize], &p.position[j as usize]).norm()
+            };
+            overlap(a).total_cmp(&overlap(c))
+        })
+        .unwrap();
+    let n = simbox.separation(&p.position[i as usize], &p.position[j as usize]).normalize();
+    let across_n = n.cross(&Vec3::z()).normalize();
+    let h = oobleck::contact::ContactHistory { stretch: across_n, roll: Vec3::zeros(), state: oobleck::contact::ContactState::Sliding };
+    b.restore_histories(&[((i, j), h)]);
+    let v0: Velocities = b.solve(&simbox, &p.position, &p.radius, &p.species).unwrap();
+    let model = b.model().clone();
+    let law = model.contact;
+    let f = law.friction.unwrap();
+    let wt = f.kt / law.kn;
+    let dt = 1e-3;
+    let frictional: Vec<_> = b.states().iter().filter(|s| s.contact.as_deref().is_some_and(|c| c.state.is_frictional())).cloned().collect();
+    let at = frictional.iter().position(|s| (s.p, s.q) == (i, j)).expect("the stretched pair is frictional");
+    let g = frictional[at].contact.as_deref().unwrap().geometry;
+    let e = model.flow.rate_of_strain() * v0.gamma_dot;
+    let m0 = oobleck::contact::kinematics::PairMotion {
+        du_p: v0.du[i as usize],
+        du_q: v0.du[j as usize],
+        dw_p: v0.dw(i as usize),
+        dw_q: v0.dw(j as usize),
+        e: &e,
+    };
+    let trial = h.stretch + oobleck::contact::kinematics::sliding_velocity(&g, &m0) * dt;
+    let cap = f.mu_dynamic * law.kn * g.overlap / f.kt;
+    assert!(trial.norm() > 10.0 * cap, "the contact slides: trial {} against the limit {cap}", trial.norm());
+    let along = trial.normalize();
+    let across = n.cross(&along);
+    let beta = 0.5;
+    // moving q changes its sliding velocity by the tangential part of the change
+    let mut outward = v0.clone();
+    outward.du[j as usize] += along * beta;
+    let mut turned = v0.clone();
+    turned.du[j as usize] += across * beta;
+    let e_out = b.contact_errors(&v0, &outward, dt, &simbox, &p.position, &p.radius)[at];
+    let e_turn = b.contact_errors(&v0, &turned, dt, &simbox, &p.position, &p.radius)[at];
+    assert!(e_out <= 1e-12 * wt * beta * dt, "a change along the stretch counts nothing: {e_out}");
+    let angle = (beta * dt / trial.norm()).atan();
+    let want = wt * 2.0 * cap * (0.5 * angle).sin();
+    assert!((e_turn - want).abs() <= 1e-9 * want, "across: {e_turn} against {want}");
+    assert!(wt * beta * dt > 25.0 * e_turn, "the displacement of the change, {}, against {e_turn}", wt * beta * dt);
 }

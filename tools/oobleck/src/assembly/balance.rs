@@ -422,15 +422,13 @@ impl ForceBalance {
         self.observation().contact_speeds(v)
     }
 
-    /// The rate at which the change from velocities `v0` to `v1` changes each frictional
-    /// contact's spring forces, at the pairs evaluated last, as the equivalent displacement
-    /// rate of the normal spring, units of a per unit time (empty without friction; the
-    /// weights are those of [`super::observe`]'s `contact_error_rates`). The current
-    /// histories are those of the step's start, at `(box0, x0)`: a contact that turns
-    /// frictional within the step gathers stretch over part of it only
-    /// ([`crate::contact::ContactLaw::frictional_span`]), and its term counts that part.
-    pub fn contact_error_rates(&self, v0: &Velocities, v1: &Velocities, box0: &SimBox, x0: &[Vec3], radius: &[f64]) -> Vec<f64> {
-        self.observation().contact_error_rates(v0, v1, self.pairs.histories(), box0, x0, radius)
+    /// The error of each frictional contact's springs over a step of `dt` with velocities
+    /// `v` against the Euler step's `v0`, at the pairs evaluated last, as the equivalent
+    /// normal displacement of the normal spring, units of a (empty without friction;
+    /// [`super::observe`]'s `contact_errors`). The current histories are those of the
+    /// step's start, at `(box0, x0)`.
+    pub fn contact_errors(&self, v0: &Velocities, v: &Velocities, dt: f64, box0: &SimBox, x0: &[Vec3], radius: &[f64]) -> Vec<f64> {
+        self.observation().contact_errors(v0, v, dt, self.pairs.histories(), box0, x0, radius)
     }
 
     /// The contact histories at the end of a step from `(box0, x0)` to `(box1, x1)` taken

@@ -10,7 +10,7 @@
 
 use super::balance::BalanceError;
 use super::model::BalanceModel;
-use super::pairs::PairState;
+use super::pairs::{PairState, SpringFlow};
 use super::rhs::Source;
 use super::velocities::Velocities;
 use crate::contact::{kinematics, ContactHistory};
@@ -220,22 +220,30 @@ impl<'a> Observation<'a> {
         self.frictional_motions(v).iter().map(|(sliding, rolling)| sliding.norm().max(rolling.norm())).collect()
     }
 
-    /// For each frictional contact, the rate at which the change of its velocities from `v0`
-    /// to `v1` changes its spring forces, as the displacement rate that would change the
-    /// normal spring's force as much, units of a per unit time (empty without friction): the
-    /// error estimate of its springs' update ([`crate::integrate`], error control). A
-    /// spring's force changes by `kt` times its stretch, so the change of the sliding
-    /// velocity counts `kt / kn` times, that of the rolling velocity `kr / kn` times (the
-    /// stiffness scale of the `lfdem` model is common to all three). The whole change
-    /// counts, sliding contacts included: a sliding contact's stretch decides when it sticks
-    /// again. A contact that turns frictional within the step (it touches, or its load
-    /// crosses the critical load; `start`: the histories at the step's start `(box0, x0)`,
-    /// aligned with the pair list) gathers stretch over the part of the step after that only
-    /// ([`crate::contact::ContactLaw::frictional_span`]), so its term is that part of the change.
-    pub(super) fn contact_error_rates(
+    /// For each frictional contact, the error of its springs' update over a step of `dt`:
+    /// the difference between the springs it carries to the step's end with the step's
+    /// velocities `v` and with the Euler step's `v0` (the embedded pair of the particles'
+    /// estimate, applied to the springs' state), each update that of the step itself
+    /// ([`crate::contact::ContactLaw::step_history`], from the histories `start` of the
+    /// step's start `(box0, x0)`, aligned with the pair list, to the pairs evaluated last).
+    /// It is counted as the normal displacement that changes the normal spring's force as
+    /// much, units of a: a spring's force is `kt` times its stretch, so the tangential
+    /// stretch counts `kt / kn` times, the rolling stretch `kr / kn` times (the stiffness
+    /// scale of the `lfdem` model is common to all three). Empty without friction.
+    ///
+    /// For a sticking contact this is `dt |s - s0|`, the change of its sliding velocity
+    /// over the step. The update also caps the stretch at the Coulomb limit, so for a
+    /// contact that slides in both updates a change of velocity along its stretch changes
+    /// nothing, and one across it turns the stretch by its share of the trial stretch; a
+    /// contact that sticks in one and slides in the other counts the difference of the two.
+    /// A contact that turns frictional within the step (it touches, or its load crosses
+    /// the critical load) gathers stretch after that only, in both updates alike.
+    #[allow(clippy::too_many_arguments)]
+    pub(super) fn contact_errors(
         &self,
         v0: &Velocities,
-        v1: &Velocities,
+        v: &Velocities,
+        dt: f64,
         start: &[Option<ContactHistory>],
         box0: &SimBox,
         x0: &[Vec3],
@@ -244,17 +252,20 @@ impl<'a> Observation<'a> {
         let law = &self.model.contact;
         let Some(f) = &law.friction else { return Vec::new() };
         let (wt, wr) = (f.kt / law.kn, f.kr / law.kn);
-        let (m0, m1) = (self.frictional_motions(v0), self.frictional_motions(v1));
-        let spans = self.frictional_states().map(|st| {
-            let c = st.contact.as_ref().expect("a frictional state has a contact");
-            let (p, q) = (st.p as usize, st.q as usize);
-            let g0 = law.geometry(&box0.separation(&x0[p], &x0[q]), radius[p], radius[q]);
-            law.frictional_span(start.get(st.k as usize).and_then(|h| h.as_ref()), &g0, &c.geometry)
-        });
-        m0.iter()
-            .zip(&m1)
-            .zip(spans)
-            .map(|(((s0, r0), (s1, r1)), span)| span * (wt * (s1 - s0).norm()).max(wr * (r1 - r0).norm()))
+        let (flow0, flow) = (SpringFlow::of(self.model, v0), SpringFlow::of(self.model, v));
+        self.frictional_states()
+            .map(|st| {
+                let c = st.contact.as_ref().expect("a frictional state has a contact");
+                let (p, q) = (st.p as usize, st.q as usize);
+                let g0 = law.geometry(&box0.separation(&x0[p], &x0[q]), radius[p], radius[q]);
+                let h = start.get(st.k as usize).and_then(|h| h.as_ref());
+                let update = |flow: &SpringFlow, v: &Velocities| {
+                    let (m, spin) = flow.motion(v, p, q);
+                    law.step_history(h, &g0, &c.geometry, &m, &spin, dt).unwrap_or_default()
+                };
+                let (euler, step) = (update(&flow0, v0), update(&flow, v));
+                (wt * (step.stretch - euler.stretch).norm()).max(wr * (step.roll - euler.roll).norm())
+            })
             .collect()
     }
 

@@ -75,6 +75,27 @@ pub struct ActingPair {
     pub couples: bool,
 }
 
+/// The imposed flow of velocities `v` as the contact springs' update sees it: the rate of
+/// strain `gamma_dot E` and the vorticity `gamma_dot w_inf` at their shear rate.
+pub(super) struct SpringFlow {
+    e: nalgebra::Matrix3<f64>,
+    w_inf: Vec3,
+}
+
+impl SpringFlow {
+    pub(super) fn of(model: &BalanceModel, v: &Velocities) -> Self {
+        SpringFlow { e: model.flow.rate_of_strain() * v.gamma_dot, w_inf: model.flow.vorticity() * v.gamma_dot }
+    }
+
+    /// The motion of pair `(p, q)` at `v`, and the spin about the line of centres that
+    /// twists its springs (the mean of the two spheres' angular velocities, imposed
+    /// vorticity included).
+    pub(super) fn motion(&self, v: &Velocities, p: usize, q: usize) -> (kinematics::PairMotion<'_>, Vec3) {
+        let m = kinematics::PairMotion { du_p: v.du[p], du_q: v.du[q], dw_p: v.dw(p), dw_q: v.dw(q), e: &self.e };
+        (m, (v.dw(p) + v.dw(q)) * 0.5 + self.w_inf)
+    }
+}
+
 /// Pairs per task of the parallel pair evaluation.
 /// (Their states, about 430 bytes each, stay below glibc's threshold for memory mapped
 /// allocations, whose page faults would cost more than the pairs.)
@@ -425,8 +446,7 @@ impl PairList {
             return Vec::new();
         }
         let law = &model.contact;
-        let e = model.flow.rate_of_strain() * v.gamma_dot;
-        let w_inf = model.flow.vorticity() * v.gamma_dot;
+        let flow = SpringFlow::of(model, v);
         self.pairs
             .iter()
             .zip(&self.history)
@@ -438,12 +458,8 @@ impl PairList {
                     return None;
                 }
                 let g0 = law.geometry(&box0.separation(&x0[pu], &x0[qu]), a_p, a_q);
-                let m = kinematics::PairMotion { du_p: v.du[pu], du_q: v.du[qu], dw_p: v.dw(pu), dw_q: v.dw(qu), e: &e };
-                let spin = (v.dw(pu) + v.dw(qu)) * 0.5 + w_inf;
-                match h {
-                    None => law.form(&g0, &g1, &m, &spin, dt),
-                    Some(h) => law.advance(h, &g0, &g1, &m, &spin, dt),
-                }
+                let (m, spin) = flow.motion(v, pu, qu);
+                law.step_history(h.as_ref(), &g0, &g1, &m, &spin, dt)
             })
             .collect()
     }

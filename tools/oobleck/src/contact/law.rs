@@ -301,6 +301,23 @@ impl ContactLaw {
         self.advance_springs(None, g0, g1, m, spin, dt)
     }
 
+    /// The history at the end of a step of a pair with history `h` at its start (None: it
+    /// was apart): [`ContactLaw::advance`], or [`ContactLaw::form`] when `h` is None.
+    pub fn step_history(
+        &self,
+        h: Option<&ContactHistory>,
+        g0: &ContactGeometry,
+        g1: &ContactGeometry,
+        m: &PairMotion,
+        spin: &Vec3,
+        dt: f64,
+    ) -> Option<ContactHistory> {
+        match h {
+            None => self.form(g0, g1, m, spin, dt),
+            Some(h) => self.advance(h, g0, g1, m, spin, dt),
+        }
+    }
+
     /// The part of a step from `g0` to `g1` over which a contact frictional at `g1` gathers
     /// stretch: 1 when it was frictional at the start (history `h`), else the part after its
     /// normal force, taken linear over the step, crosses the critical load (zero without
