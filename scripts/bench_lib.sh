@@ -9,3 +9,16 @@ steps() { sed 's/.*, \([0-9]*\) steps.*/\1/'; }
 steps_rejected() { sed 's/.*, \([0-9]*\) steps (\([0-9]*\) rejected).*/\1 (\2 rejected)/'; }
 # the share of the steps each step rule set (`steps set by:`)
 set_by() { sed 's/.*steps set by: //'; }
+# The warmed state of the scaling and thread benchmarks at N = $1 over strain $2 (phi 0.50
+# from `oobleck-pack --seed 1`, the subdomain solver, one thread: the bits do not depend on
+# the count), made in $WORK unless it is there: $WORK/scal-warm-$1/final.h5. Needs BIN, WORK.
+scal_warm() {
+  local n=$1 warm=$2
+  [ -f "$WORK/shear-pack-$n.h5" ] || "$BIN/oobleck-pack" --n "$n" --phi 0.50 --seed 1 -o "$WORK/shear-pack-$n.h5" > /dev/null
+  if [ ! -f "$WORK/scal-warm-$n/final.h5" ] || [ "$(cat "$WORK/scal-warm-$n/strain.txt" 2>/dev/null)" != "$warm" ]; then
+    rm -rf "$WORK/scal-warm-$n"
+    "$BIN/oobleck-shear" --threads 1 --packing "$WORK/shear-pack-$n.h5" --out "$WORK/scal-warm-$n" --set time.strain="$warm" \
+      --set output.series_interval="$warm" --set output.frame_interval=0 --set solver.method=subdomains --quiet
+    echo "$warm" > "$WORK/scal-warm-$n/strain.txt"
+  fi
+}

@@ -23,12 +23,7 @@ for row in "${rows[@]}"; do
   # at least strain 0.01 (about 40 steps: short windows follow the fluctuating top speed)
   strain=$(awk -v n="$n" 'BEGIN { s = 0.05 * 500 / n; if (s < 0.01) s = 0.01; print s }')
   warm=0.05
-  [ -f "$WORK/shear-pack-$n.h5" ] || "$BIN/oobleck-pack" --n "$n" --phi 0.50 --seed 1 -o "$WORK/shear-pack-$n.h5" > /dev/null
-  if [ ! -f "$WORK/scal-warm-$n/final.h5" ] || [ "$(cat "$WORK/scal-warm-$n/strain.txt" 2>/dev/null)" != "$warm" ]; then
-    rm -rf "$WORK/scal-warm-$n"
-    "$BIN/oobleck-shear" --threads 1 --packing "$WORK/shear-pack-$n.h5" --out "$WORK/scal-warm-$n" --set time.strain="$warm" --set output.series_interval="$warm" --set output.frame_interval=0 --set solver.method=subdomains --quiet
-    echo "$warm" > "$WORK/scal-warm-$n/strain.txt"
-  fi
+  scal_warm "$n" "$warm"
   rates=(); mem=0; line=""
   for r in $(seq "$REPEATS"); do
     line=$(/usr/bin/time -f "RSS %M" "$BIN/oobleck-shear" --threads 1 --packing "$WORK/scal-warm-$n/final.h5" --out "$WORK/scal-run-$n" --set time.strain="$strain" --set output.series_interval="$strain" --set output.frame_interval=0 --set solver.method="$method" "${size_set[@]}" 2>&1 | grep '^done\|^RSS' | tr '\n' ' ')

@@ -35,12 +35,7 @@ ratio() { awk -v a="$1" -v b="$2" 'BEGIN {printf "%.2f", a / b}'; }
 echo "| N | phase | one run alone, s | each of two side by side, s | contention s | best 2-thread ratio s / 2 | 2-thread run, s | 2-thread / 1-thread |"
 echo "|---|---|---|---|---|---|---|---|"
 for n in $SIZES; do
-  [ -f "$WORK/shear-pack-$n.h5" ] || "$BIN/oobleck-pack" --n "$n" --phi 0.50 --seed 1 -o "$WORK/shear-pack-$n.h5" > /dev/null
-  if [ ! -f "$WORK/scal-warm-$n/final.h5" ] || [ "$(cat "$WORK/scal-warm-$n/strain.txt" 2>/dev/null)" != "$WARM" ]; then
-    rm -rf "$WORK/scal-warm-$n"
-    "$BIN/oobleck-shear" --packing "$WORK/shear-pack-$n.h5" --out "$WORK/scal-warm-$n" --set time.strain="$WARM" --set output.series_interval="$WARM" --set output.frame_interval=0 --set solver.method=subdomains --quiet
-    echo "$WARM" > "$WORK/scal-warm-$n/strain.txt"
-  fi
+  scal_warm "$n" "$WARM"
   alone=(); pair=(); two=()
   for r in $(seq "$REPEATS"); do
     alone+=("$(run sbs-alone-$n 1)")

@@ -28,13 +28,7 @@ PY
 echo "| N | threads | wall s per unit strain (median of $REPEATS) | CPU s per unit strain | wall 2 / 1 | CPU 2 / 1 |"
 echo "|---|---|---|---|---|---|"
 for n in $SIZES; do
-  # the warmed state of bench_scaling.sh (same directory, same recipe)
-  [ -f "$WORK/shear-pack-$n.h5" ] || "$BIN/oobleck-pack" --n "$n" --phi 0.50 --seed 1 -o "$WORK/shear-pack-$n.h5" > /dev/null
-  if [ ! -f "$WORK/scal-warm-$n/final.h5" ] || [ "$(cat "$WORK/scal-warm-$n/strain.txt" 2>/dev/null)" != "$WARM" ]; then
-    rm -rf "$WORK/scal-warm-$n"
-    "$BIN/oobleck-shear" --packing "$WORK/shear-pack-$n.h5" --out "$WORK/scal-warm-$n" --set time.strain="$WARM" --set output.series_interval="$WARM" --set output.frame_interval=0 --set solver.method=subdomains --quiet
-    echo "$WARM" > "$WORK/scal-warm-$n/strain.txt"
-  fi
+  scal_warm "$n" "$WARM"
   wall1=(); cpu1=(); wall2=(); cpu2=()
   for r in $(seq "$REPEATS"); do
     for t in 1 2; do
