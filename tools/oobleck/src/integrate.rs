@@ -34,10 +34,12 @@
 //! contains differ by `dt/2 |dU_1 - dU_0|` per particle (`dt |dU_mid - dU_0|` midpoint),
 //! an estimate of the local error of the Euler step that bounds that of the second-order
 //! step (the embedded pair of orders 1 and 2, Hairer, Norsett & Wanner, *Solving Ordinary
-//! Differential Equations I*, sec. II.4), and the same difference of each frictional
-//! contact's sliding (and rolling) velocity estimates the error of its spring, counted by
-//! the force it makes: `kt / kn` (`kr / kn`) times (`Simulation::error_ratio`), over the
-//! part of the step after a contact turns frictional when it does so within the step. The next
+//! Differential Equations I*, sec. II.4); for each frictional contact the springs the two
+//! steps carry to the step's end, each by the contact law's own update (after the Coulomb
+//! limit, from the touching or the crossing of the critical load when the contact turns
+//! frictional within the step), differ by an estimate of the error of its springs, counted
+//! by the force it makes: `kt / kn` (`kr / kn`) times (`ForceBalance::contact_errors`,
+//! `Simulation::error_ratio`). The next
 //! step is the one predicted to make [`ERROR_SAFETY`] times the tolerance ([`next_proposal`]), growing at most by
 //! [`STEP_GROWTH_MAX`] per step; a step beyond [`REJECT_RATIO`] times the tolerance is
 //! retried shorter from the same start ([`retry_step`]); `dt_max`, the friction springs'
