@@ -280,10 +280,7 @@ impl ContactLaw {
         spin: &Vec3,
         dt: f64,
     ) -> Option<ContactHistory> {
-        if !self.in_contact(g1, true) {
-            return None;
-        }
-        self.advance_springs(Some(h), g0, g1, m, spin, dt)
+        self.step_history(Some(h), g0, g1, m, spin, dt)
     }
 
     /// The history at the end of a step of length `dt` of a pair that touches within it (it
@@ -292,17 +289,12 @@ impl ContactLaw {
     /// rest when the spheres touch ([`ContactLaw::frictional_span`]); in the `lfdem` model,
     /// as in the C++ LF-DEM code, at the end of the step.
     pub fn form(&self, g0: &ContactGeometry, g1: &ContactGeometry, m: &PairMotion, spin: &Vec3, dt: f64) -> Option<ContactHistory> {
-        if !self.in_contact(g1, false) {
-            return None;
-        }
-        if self.model == ContactModel::Lfdem {
-            return Some(ContactHistory::default());
-        }
-        self.advance_springs(None, g0, g1, m, spin, dt)
+        self.step_history(None, g0, g1, m, spin, dt)
     }
 
     /// The history at the end of a step of a pair with history `h` at its start (None: it
-    /// was apart): [`ContactLaw::advance`], or [`ContactLaw::form`] when `h` is None.
+    /// was apart): [`ContactLaw::advance`], or [`ContactLaw::form`] when `h` is None; the
+    /// springs' update of both.
     pub fn step_history(
         &self,
         h: Option<&ContactHistory>,
@@ -312,54 +304,12 @@ impl ContactLaw {
         spin: &Vec3,
         dt: f64,
     ) -> Option<ContactHistory> {
-        match h {
-            None => self.form(g0, g1, m, spin, dt),
-            Some(h) => self.advance(h, g0, g1, m, spin, dt),
+        if !self.in_contact(g1, h.is_some()) {
+            return None;
         }
-    }
-
-    /// The part of a step from `g0` to `g1` over which a contact frictional at `g1` gathers
-    /// stretch: 1 when it was frictional at the start (history `h`), else the part after its
-    /// normal force, taken linear over the step, crosses the critical load (zero without
-    /// one, the touching of a pair that was apart: `h` None). The `lfdem` model counts the
-    /// whole step, as the C++ LF-DEM code does for a contact that crosses the critical load.
-    pub fn frictional_span(&self, h: Option<&ContactHistory>, g0: &ContactGeometry, g1: &ContactGeometry) -> f64 {
-        self.span_after(self.carried(h, g0).is_some(), g0, g1)
-    }
-
-    /// The history `h` a contact carries into the springs' update of a step from `g0`: its
-    /// own when it was frictional at the start, None when it formed within the step or was
-    /// below the critical load (its springs start from rest).
-    fn carried<'h>(&self, h: Option<&'h ContactHistory>, g0: &ContactGeometry) -> Option<&'h ContactHistory> {
-        h.filter(|_| self.is_frictional(g0))
-    }
-
-    /// [`ContactLaw::frictional_span`] of a contact that carries its history into the step
-    /// (`carried`) or starts from rest.
-    fn span_after(&self, carried: bool, g0: &ContactGeometry, g1: &ContactGeometry) -> f64 {
-        let Some(f) = &self.friction else { return 1.0 };
-        if self.model == ContactModel::Lfdem || carried {
-            return 1.0;
+        if h.is_none() && self.model == ContactModel::Lfdem {
+            return Some(ContactHistory::default());
         }
-        let (f0, f1) = (self.normal_force(g0), self.normal_force(g1));
-        if f0 >= f.critical_load || f1 <= f0 {
-            1.0
-        } else {
-            ((f1 - f.critical_load) / (f1 - f0)).clamp(0.0, 1.0)
-        }
-    }
-
-    /// The springs' update of [`ContactLaw::advance`] and [`ContactLaw::form`] (`h` None)
-    /// for a pair in contact at `g1`.
-    fn advance_springs(
-        &self,
-        h: Option<&ContactHistory>,
-        g0: &ContactGeometry,
-        g1: &ContactGeometry,
-        m: &PairMotion,
-        spin: &Vec3,
-        dt: f64,
-    ) -> Option<ContactHistory> {
         let Some(f) = &self.friction else {
             return Some(ContactHistory::default());
         };
@@ -397,5 +347,36 @@ impl ContactLaw {
             }
         }
         Some(ContactHistory { stretch, roll, state })
+    }
+
+    /// The part of a step from `g0` to `g1` over which a contact frictional at `g1` gathers
+    /// stretch: 1 when it was frictional at the start (history `h`), else the part after its
+    /// normal force, taken linear over the step, crosses the critical load (zero without
+    /// one, the touching of a pair that was apart: `h` None). The `lfdem` model counts the
+    /// whole step, as the C++ LF-DEM code does for a contact that crosses the critical load.
+    pub fn frictional_span(&self, h: Option<&ContactHistory>, g0: &ContactGeometry, g1: &ContactGeometry) -> f64 {
+        self.span_after(self.carried(h, g0).is_some(), g0, g1)
+    }
+
+    /// The history `h` a contact carries into the springs' update of a step from `g0`: its
+    /// own when it was frictional at the start, None when it formed within the step or was
+    /// below the critical load (its springs start from rest).
+    fn carried<'h>(&self, h: Option<&'h ContactHistory>, g0: &ContactGeometry) -> Option<&'h ContactHistory> {
+        h.filter(|_| self.is_frictional(g0))
+    }
+
+    /// [`ContactLaw::frictional_span`] of a contact that carries its history into the step
+    /// (`carried`) or starts from rest.
+    fn span_after(&self, carried: bool, g0: &ContactGeometry, g1: &ContactGeometry) -> f64 {
+        let Some(f) = &self.friction else { return 1.0 };
+        if self.model == ContactModel::Lfdem || carried {
+            return 1.0;
+        }
+        let (f0, f1) = (self.normal_force(g0), self.normal_force(g1));
+        if f0 >= f.critical_load || f1 <= f0 {
+            1.0
+        } else {
+            ((f1 - f.critical_load) / (f1 - f0)).clamp(0.0, 1.0)
+        }
     }
 }
