@@ -15,19 +15,70 @@ const ADAPT_FACTOR_MAX: f64 = 2.0;
 /// Below this fraction of its target the largest overlap (stretch) makes the spring softer.
 const ADAPT_SOFTEN_BELOW: f64 = 0.25;
 
+/// The spring of a [`StiffnessCeiling`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum AdaptedSpring {
+    /// The normal spring, `contact.kn`, held to `contact.overlap_target`.
+    Normal,
+    /// The tangential spring, `friction.kt`, held to `contact.stretch_target`.
+    Tangential,
+}
+
+impl AdaptedSpring {
+    /// The scene field of the spring.
+    pub fn field(self) -> &'static str {
+        match self {
+            AdaptedSpring::Normal => "contact.kn",
+            AdaptedSpring::Tangential => "friction.kt",
+        }
+    }
+
+    /// The scene field of its target.
+    pub fn target_field(self) -> &'static str {
+        match self {
+            AdaptedSpring::Normal => "contact.overlap_target",
+            AdaptedSpring::Tangential => "contact.stretch_target",
+        }
+    }
+
+    /// What the target bounds.
+    pub fn measure(self) -> &'static str {
+        match self {
+            AdaptedSpring::Normal => "overlap",
+            AdaptedSpring::Tangential => "tangential stretch",
+        }
+    }
+}
+
 /// A spring the adaptation would stiffen beyond [`oobleck_scene::STIFFNESS_MAX`]: the
 /// largest overlap (stretch) of the interval is still above its target with the spring at
 /// the ceiling.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StiffnessCeiling {
-    /// The scene field of the spring: `contact.kn` or `friction.kt`.
-    pub spring: &'static str,
-    /// The scene field of its target: `contact.overlap_target` or `contact.stretch_target`.
-    pub target_field: &'static str,
+    /// The spring at its ceiling.
+    pub spring: AdaptedSpring,
+    /// Its stiffness, at the ceiling, force per a.
+    pub stiffness: f64,
     /// The largest overlap (stretch) of the interval, units of a.
     pub largest: f64,
     /// Its target, units of a.
     pub target: f64,
+}
+
+impl std::fmt::Display for StiffnessCeiling {
+    fn fmt(&self, out: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let (spring, target) = (self.spring.field(), self.spring.target_field());
+        write!(
+            out,
+            "{spring} is at its ceiling ({:.3e}) and the largest {} of the last series interval, {:.3e} a, is still above {target} = {:e}: \
+             no allowed stiffness holds the contacts (a packing pressed beyond jamming, or a stress too high for it); lower the imposed stress or rate, \
+             or raise {target}",
+            self.stiffness,
+            self.spring.measure(),
+            self.largest,
+            self.target
+        )
+    }
 }
 
 /// Adapt kn (and kt) of `sim` after an interval whose largest overlap was `max_overlap`
@@ -44,22 +95,9 @@ pub(crate) fn adapt_stiffness(
     max_stretch: f64,
 ) -> Result<(), StiffnessCeiling> {
     let (kn, kt) = sim.stiffness();
-    let kn = adapted(kn, max_overlap, contact.overlap_target).ok_or(StiffnessCeiling {
-        spring: "contact.kn",
-        target_field: "contact.overlap_target",
-        largest: max_overlap,
-        target: contact.overlap_target,
-    })?;
-    let kt = if kt > 0.0 {
-        adapted(kt, max_stretch, contact.stretch_target).ok_or(StiffnessCeiling {
-            spring: "friction.kt",
-            target_field: "contact.stretch_target",
-            largest: max_stretch,
-            target: contact.stretch_target,
-        })?
-    } else {
-        kt
-    };
+    let adapt = |spring, k, largest, target| adapted(k, largest, target).ok_or(StiffnessCeiling { spring, stiffness: k, largest, target });
+    let kn = adapt(AdaptedSpring::Normal, kn, max_overlap, contact.overlap_target)?;
+    let kt = if kt > 0.0 { adapt(AdaptedSpring::Tangential, kt, max_stretch, contact.stretch_target)? } else { kt };
     sim.set_stiffness(kn, kt);
     Ok(())
 }

@@ -19,9 +19,9 @@ use crate::output::series::Clock;
 use crate::output::{final_state, Outputs, Span};
 use crate::schedule::{reached, slack};
 use crate::{Progress, RunError, RunSummary};
-use oobleck::integrate::{Simulation, StepError};
+use oobleck::integrate::Simulation;
 use oobleck_scene::Scene;
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 /// Run `sim` under `scene` over `span`, writing `outputs` and `checkpoints` into `dir`;
@@ -49,7 +49,9 @@ pub(crate) fn drive(
         sim.set_record_start_states(record_start_states);
         let step = match sim.step(boundary.max(sim.strain())) {
             Ok(r) => r,
-            Err(source) => return Err(stop_on_trouble(source, &sim, &mut outputs, dir)),
+            Err(source) => {
+                return Err(stop_on_trouble(&sim, &mut outputs, dir, |strain, last_good| RunError::Numerical { source, strain, last_good }))
+            }
         };
         let t_out = Instant::now();
         outputs.after_step(&sim, &step)?;
@@ -60,15 +62,11 @@ pub(crate) fn drive(
             progress(Progress { strain: sim.strain() - span.start, target: scene.time.strain, steps: sim.steps(), eta_r: row.eta.total });
             if sim.strain() - span.start < scene.contact.adapt_strain {
                 if let Err(ceiling) = adapt_stiffness(&mut sim, &scene.contact, row.max_overlap, row.max_stretch) {
-                    outputs.on_trouble(&sim)?;
-                    let (kn, kt) = sim.stiffness();
-                    let stiffness = if ceiling.spring == "contact.kn" { kn } else { kt };
-                    return Err(RunError::StiffnessCeiling {
+                    return Err(stop_on_trouble(&sim, &mut outputs, dir, |strain, last_good| RunError::StiffnessCeiling {
                         ceiling,
-                        stiffness,
-                        strain: sim.strain(),
-                        last_good: dir.join(final_state::LAST_GOOD),
-                    });
+                        strain,
+                        last_good,
+                    }));
                 }
             }
             let interrupt = if done { None } else { crate::interrupt::requested() };
@@ -89,7 +87,7 @@ pub(crate) fn drive(
     let t_out = Instant::now();
     if outputs.due_at_end(sim.strain()) {
         if let Err(source) = sim.observe() {
-            return Err(stop_on_trouble(source, &sim, &mut outputs, dir));
+            return Err(stop_on_trouble(&sim, &mut outputs, dir, |strain, last_good| RunError::Numerical { source, strain, last_good }));
         }
         outputs.at_end(&sim)?;
     }
@@ -114,11 +112,13 @@ pub(crate) fn drive(
     })
 }
 
-/// Numerical trouble in a step or an observation: leave the outputs readable with the last
-/// good state (the current one); the error to return (an I/O error if that fails).
-fn stop_on_trouble(source: StepError, sim: &Simulation, outputs: &mut Outputs, dir: &Path) -> RunError {
+/// Numerical trouble in a step or an observation, or a stiffness that cannot hold the
+/// contacts: leave the outputs readable with the last good state (the current one); the
+/// error to return, `trouble` of the state's strain and the last good state's path (an I/O
+/// error if writing it fails).
+fn stop_on_trouble(sim: &Simulation, outputs: &mut Outputs, dir: &Path, trouble: impl FnOnce(f64, PathBuf) -> RunError) -> RunError {
     match outputs.on_trouble(sim) {
-        Ok(()) => RunError::Numerical { source, strain: sim.strain(), last_good: dir.join(final_state::LAST_GOOD) },
+        Ok(()) => trouble(sim.strain(), dir.join(final_state::LAST_GOOD)),
         Err(e) => RunError::Io(e),
     }
 }

@@ -17,7 +17,7 @@
 //! - [`threads`]: the worker threads the simulation runs on (`--threads`).
 
 mod adapt;
-pub use adapt::StiffnessCeiling;
+pub use adapt::{AdaptedSpring, StiffnessCeiling};
 pub mod checkpoint;
 mod drive;
 pub mod fault;

@@ -39,19 +39,8 @@ pub enum RunError {
     Numerical { source: StepError, strain: f64, last_good: PathBuf },
     /// The stiffness adaptation found a spring at its ceiling still too soft for its
     /// target ([`crate::adapt::StiffnessCeiling`]); the last good state is in `last_good`.
-    #[error(
-        "strain {strain:.6}: {} is at its ceiling ({stiffness:.3e}) and the largest {} of the last series interval, {:.3e} a, is still above {} = {:e}: \
-         no allowed stiffness holds the contacts (a packing pressed beyond jamming, or a stress too high for it); lower the imposed stress or rate, \
-         or raise {}\nthe last good state (strain {strain:.6}) is in {}",
-        ceiling.spring,
-        if ceiling.spring == "contact.kn" { "overlap" } else { "tangential stretch" },
-        ceiling.largest,
-        ceiling.target_field,
-        ceiling.target,
-        ceiling.target_field,
-        last_good.display()
-    )]
-    StiffnessCeiling { ceiling: crate::adapt::StiffnessCeiling, stiffness: f64, strain: f64, last_good: PathBuf },
+    #[error("strain {strain:.6}: {ceiling}\nthe last good state (strain {strain:.6}) is in {}", last_good.display())]
+    StiffnessCeiling { ceiling: crate::adapt::StiffnessCeiling, strain: f64, last_good: PathBuf },
     /// The simulation could not be set up.
     #[error(transparent)]
     Setup(StepError),
