@@ -39,8 +39,7 @@
 //! limit, from the touching or the crossing of the critical load when the contact turns
 //! frictional within the step), differ by an estimate of the error of its springs, counted
 //! by the force it makes: `kt / kn` (`kr / kn`) times (`ForceBalance::contact_errors`,
-//! `Simulation::error_ratio`). The next
-//! step is the one predicted to make [`ERROR_SAFETY`] times the tolerance ([`next_proposal`]), growing at most by
+//! `Simulation::error_ratio`). The next step is the one predicted to make [`ERROR_SAFETY`] times the tolerance ([`next_proposal`]), growing at most by
 //! [`STEP_GROWTH_MAX`] per step; a step beyond [`REJECT_RATIO`] times the tolerance is
 //! retried shorter from the same start ([`retry_step`]); `dt_max`, the friction springs'
 //! limit and the landing on output strains apply as before. The first step, and a run
@@ -1028,9 +1027,9 @@ impl Simulation {
     /// [`StepParams::tolerance`]: the difference between the step and the Euler step
     /// (Hairer, Norsett & Wanner, sec. II.4, the embedded pair of orders 1 and 2),
     /// `dt |v - v0|` for each particle's non-affine displacement (`dt/2 |v1 - v0|`
-    /// predictor-corrector, `dt |v1 - v0|` midpoint), and for each frictional contact the difference of the springs the two
-    /// carry to the step's end, counted as the normal displacement that changes the normal
-    /// spring's force as much ([`ForceBalance::contact_errors`]: the tangential stretch
+    /// predictor-corrector, `dt |v1 - v0|` midpoint), and for each frictional contact the
+    /// difference of the springs the two carry to the step's end, counted as the normal
+    /// displacement that changes the normal spring's force as much ([`ForceBalance::contact_errors`]: the tangential stretch
     /// `kt / kn` times; from the start `(simbox, positions)`); the overlaps change by the
     /// particles' relative displacement and so are bounded by twice the particles' error.
     /// The particles' and contacts' errors follow the rule of [`step_speed`] (all but
