@@ -52,6 +52,27 @@ pub fn chunks_mut<A: Send>(a: &mut [A], chunk: usize, f: impl Fn(usize, &mut [A]
     }
 }
 
+/// Empty `v`, dropping its items in parallel in blocks of [`ELEMENTS_PER_TASK`] unless the
+/// pool is serial (for large vectors of items that own heap memory: a serial drop visits
+/// every item, and frees its allocations, on one thread); its capacity is kept.
+pub fn clear<T: Send>(v: &mut Vec<T>) {
+    if serial() || !std::mem::needs_drop::<T>() || v.len() <= ELEMENTS_PER_TASK {
+        v.clear();
+        return;
+    }
+    let len = v.len();
+    // SAFETY: the vector holds no items from here on, so a panic in a drop below leaks the
+    // items not yet dropped instead of dropping any twice
+    unsafe { v.set_len(0) };
+    chunks_mut(&mut v.spare_capacity_mut()[..len], ELEMENTS_PER_TASK, |_, items| {
+        for item in items {
+            // SAFETY: the first `len` slots held the vector's initialised items, and each
+            // slot is in one block, dropped once
+            unsafe { item.assume_init_drop() };
+        }
+    });
+}
+
 /// `f(item)` for every item of `items`, in parallel unless the pool is serial; the
 /// results in the items' order.
 pub fn map_mut<A: Send, R: Send>(items: &mut [A], f: impl Fn(&mut A) -> R + Sync) -> Vec<R> {
@@ -166,6 +187,29 @@ mod tests {
             for t in [1, 2] {
                 assert_eq!(pool(t).install(|| dot(&a, &b)), exact as f64, "n {n}, {t} threads");
             }
+        }
+    }
+
+    /// A parallel clear drops every item exactly once (counted by their drops) and keeps
+    /// the capacity, in pools of 1, 2 and 3 threads.
+    #[test]
+    fn clear_drops_every_item_once() {
+        use std::sync::atomic::{AtomicUsize, Ordering};
+        static DROPS: AtomicUsize = AtomicUsize::new(0);
+        struct Counted(#[allow(dead_code)] Box<u32>);
+        impl Drop for Counted {
+            fn drop(&mut self) {
+                DROPS.fetch_add(1, Ordering::Relaxed);
+            }
+        }
+        let n = 3 * ELEMENTS_PER_TASK + 17;
+        for t in [1, 2, 3] {
+            DROPS.store(0, Ordering::Relaxed);
+            let mut v: Vec<Counted> = (0..n as u32).map(|i| Counted(Box::new(i))).collect();
+            let cap = v.capacity();
+            pool(t).install(|| clear(&mut v));
+            assert!(v.is_empty() && v.capacity() == cap, "{t} threads");
+            assert_eq!(DROPS.load(Ordering::Relaxed), n, "{t} threads");
         }
     }
 

@@ -215,7 +215,7 @@ impl BlockOperator {
     /// `pairs` couplings: the storage is resized to `pairs` plus a sixteenth when it is too
     /// small or more than a quarter too large, instead of doubling as it grows.
     pub fn clear(&mut self, pairs: usize) {
-        self.diag.iter_mut().for_each(|v| *v = 0.0);
+        crate::par::chunks_mut(&mut self.diag, crate::par::ELEMENTS_PER_TASK, |_, block| block.fill(0.0));
         self.off.clear();
         self.pairs.clear();
         self.ranges.current = false;

@@ -101,6 +101,51 @@ impl SpringFlow {
 /// allocations, whose page faults would cost more than the pairs.)
 const PAIRS_PER_TASK: usize = 256;
 
+/// The acting pairs of one task of the parallel evaluation, found by its first pass: bit
+/// `k % 64` of word `k / 64` is set when the task's `k`-th pair acts; and the smallest gap
+/// among all of the task's pairs.
+struct TaskActing {
+    mask: [u64; PAIRS_PER_TASK / 64],
+    min_gap: f64,
+}
+
+const _: () = assert!(PAIRS_PER_TASK % 64 == 0, "a task's pairs fill whole mask words");
+
+impl TaskActing {
+    fn count(&self) -> usize {
+        self.mask.iter().map(|w| w.count_ones() as usize).sum()
+    }
+
+    /// The acting pairs' indices within the task, increasing.
+    fn pairs(&self) -> impl Iterator<Item = usize> + '_ {
+        self.mask.iter().enumerate().flat_map(|(w, &word)| {
+            let mut bits = word;
+            std::iter::from_fn(move || {
+                (bits != 0).then(|| {
+                    let b = bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    w * 64 + b
+                })
+            })
+        })
+    }
+}
+
+/// The states' room beyond the acting pairs, as a fraction `1 / STATE_HEADROOM` of them:
+/// the acting pairs change by a few per cent between evaluations, so the states' storage
+/// (hundreds of kilobytes to tens of megabytes) is rarely reallocated, and never doubled.
+const STATE_HEADROOM: usize = 8;
+
+/// Make room in the cleared `v` for `len` items, plus [`STATE_HEADROOM`] when it must
+/// grow (a growth by doubling would leave half of a large allocation unused, to be
+/// shrunk, and its pages faulted in again at the next growth).
+fn reserve_with_headroom<T>(v: &mut Vec<T>, len: usize) {
+    debug_assert!(v.is_empty(), "the storage of an evaluation starts cleared");
+    if v.capacity() < len {
+        v.reserve_exact(len + len / STATE_HEADROOM);
+    }
+}
+
 /// Whether a pair gets a state: it is lubricated, in contact, repelled, or overlapping
 /// (an overlap without contact still counts in the overlap statistics).
 #[inline(always)]
@@ -318,39 +363,43 @@ impl PairList {
 
     /// Evaluate every pair at `positions`: the acting pairs' states (lubrication, contact,
     /// repulsion) and the smallest gap. In parallel over tasks of [`PAIRS_PER_TASK`] pairs
-    /// ([`crate::par`]) in two passes: the first counts each task's acting pairs, which
-    /// places its states in the list; the second evaluates them straight into their places
-    /// (no per-task buffers to allocate and copy: a state is about 430 bytes).
+    /// ([`crate::par`]) in two passes: the first finds each task's acting pairs (and the
+    /// smallest gap), which places its states in the list; the second evaluates only those
+    /// pairs, straight into their places (no per-task buffers to allocate and copy: a state
+    /// is about 430 bytes).
     pub(super) fn evaluate(&mut self, model: &BalanceModel, simbox: &SimBox, positions: &[Vec3], radius: &[f64], species: &[u32]) {
         let at = Configuration::new(model, simbox, positions, radius, species);
         let mut states = std::mem::take(&mut self.states);
-        states.clear();
+        let last = states.len();
+        crate::par::clear(&mut states);
         let mut summary = std::mem::take(&mut self.summary);
         summary.clear();
         if crate::par::serial() || self.pairs.len() <= PAIRS_PER_TASK {
-            self.min_gap = self.evaluate_slice(&at, 0, &self.pairs, &mut states);
+            // about as many as last time (the states were cleared, their room kept)
+            reserve_with_headroom(&mut states, last);
+            self.min_gap = self.evaluate_slice(&at, 0, &self.pairs, 0..self.pairs.len(), &mut states);
         } else {
             let tasks: Vec<(usize, &[(u32, u32)])> =
                 self.pairs.chunks(PAIRS_PER_TASK).enumerate().map(|(t, c)| (t * PAIRS_PER_TASK, c)).collect();
             let counts = crate::par::map(&tasks, |&(first, chunk)| self.count_acting(&at, first, chunk));
-            let total: usize = counts.iter().sum();
-            states.reserve(total);
-            summary.reserve(total);
+            let total: usize = counts.iter().map(TaskActing::count).sum();
+            reserve_with_headroom(&mut states, total);
+            reserve_with_headroom(&mut summary, total);
             let mut rest = &mut states.spare_capacity_mut()[..total];
             let mut rest_summary = &mut summary.spare_capacity_mut()[..total];
             let mut work = Vec::with_capacity(tasks.len());
-            for (&(first, chunk), &count) in tasks.iter().zip(&counts) {
-                let (place, tail) = std::mem::take(&mut rest).split_at_mut(count);
-                let (place_summary, tail_summary) = std::mem::take(&mut rest_summary).split_at_mut(count);
+            for (&(first, chunk), acting) in tasks.iter().zip(&counts) {
+                let (place, tail) = std::mem::take(&mut rest).split_at_mut(acting.count());
+                let (place_summary, tail_summary) = std::mem::take(&mut rest_summary).split_at_mut(acting.count());
                 (rest, rest_summary) = (tail, tail_summary);
-                work.push((first, chunk, Slots { free: place, summaries: place_summary }));
+                work.push((first, chunk, acting, Slots { free: place, summaries: place_summary }));
             }
-            let gaps = crate::par::map_mut(&mut work, |(first, chunk, slots)| {
-                let min = self.evaluate_slice(&at, *first, chunk, slots);
+            crate::par::map_mut(&mut work, |(first, chunk, acting, slots)| {
+                self.evaluate_slice(&at, *first, chunk, acting.pairs(), slots);
                 assert!(slots.free.is_empty() && slots.summaries.is_empty(), "the second pass acted on the pairs the first counted");
-                min
             });
-            self.min_gap = gaps.into_iter().fold(f64::INFINITY, f64::min);
+            // the smallest gap over all listed pairs, acting or not (a minimum: exact in any order)
+            self.min_gap = counts.iter().map(|c| c.min_gap).fold(f64::INFINITY, f64::min);
             // SAFETY: the tasks' slots split the first `total` spare slots of each vector,
             // and each task wrote all of its slots (asserted above)
             unsafe {
@@ -360,17 +409,19 @@ impl PairList {
         }
         self.states = states;
         self.summary = summary;
-        // the next evaluation will act on about as many pairs (no growth by doubling)
+        // the next evaluation will act on about as many pairs: room for an eighth more,
+        // and no shrinking until a quarter of the room is unused
         if self.states.capacity() > self.states.len() + self.states.len() / 4 {
-            self.states.shrink_to(self.states.len() + self.states.len() / 8);
+            self.states.shrink_to(self.states.len() + self.states.len() / STATE_HEADROOM);
         }
     }
 
-    /// The number of acting pairs among `pairs`, the pairs of the list from index `first`
-    /// on: the decisions of [`PairList::evaluate_slice`] without the evaluation.
-    fn count_acting(&self, at: &Configuration<'_>, first: usize, pairs: &[(u32, u32)]) -> usize {
+    /// The acting pairs among `pairs` (at most [`PAIRS_PER_TASK`]), the pairs of the list
+    /// from index `first` on, and the smallest gap among them all: the decisions of
+    /// [`PairList::evaluate_slice`] without the evaluation.
+    fn count_acting(&self, at: &Configuration<'_>, first: usize, pairs: &[(u32, u32)]) -> TaskActing {
         let (m, rules) = (at.model, at.rules);
-        let mut count = 0;
+        let mut acting = TaskActing { mask: [0; PAIRS_PER_TASK / 64], min_gap: f64::INFINITY };
         for (k, &(p, q)) in pairs.iter().enumerate() {
             let (pu, qu) = (p as usize, q as usize);
             let r_vec = at.simbox.separation(&at.positions[pu], &at.positions[qu]);
@@ -380,18 +431,30 @@ impl PairList {
             let was_in_contact = rules.tracks && self.history[first + k].is_some();
             let contact = m.contact.in_contact(&geometry, was_in_contact);
             let repulsion = m.repulsion.map_or(0.0, |rep| rep.force_on_q(a_p, a_q, -geometry.overlap));
-            count += usize::from(acts(rules.lubrication_at(xi, contact).is_some(), contact, repulsion, geometry.overlap));
+            acting.min_gap = acting.min_gap.min(xi);
+            if acts(rules.lubrication_at(xi, contact).is_some(), contact, repulsion, geometry.overlap) {
+                acting.mask[k / 64] |= 1 << (k % 64);
+            }
         }
-        count
+        acting
     }
 
-    /// Evaluate `pairs`, the pairs of the list from index `first` on, putting the acting
-    /// ones' states into `out`; returns their smallest gap (infinite without pairs).
-    fn evaluate_slice(&self, at: &Configuration<'_>, first: usize, pairs: &[(u32, u32)], out: &mut impl StateSink) -> f64 {
+    /// Evaluate the pairs `which` (indices into `pairs`, increasing) of `pairs`, the pairs
+    /// of the list from index `first` on, putting the acting ones' states into `out`;
+    /// returns the smallest gap among the pairs evaluated (infinite without pairs).
+    fn evaluate_slice(
+        &self,
+        at: &Configuration<'_>,
+        first: usize,
+        pairs: &[(u32, u32)],
+        which: impl Iterator<Item = usize>,
+        out: &mut impl StateSink,
+    ) -> f64 {
         let (m, positions, radius, species, rules) = (at.model, at.positions, at.radius, at.species, at.rules);
         let dashpot = m.contact.lfdem;
         let mut min_gap = f64::INFINITY;
-        for (k, &(p, q)) in pairs.iter().enumerate() {
+        for k in which {
+            let (p, q) = pairs[k];
             let k = first + k;
             let (pu, qu) = (p as usize, q as usize);
             let r_vec = at.simbox.separation(&positions[pu], &positions[qu]);

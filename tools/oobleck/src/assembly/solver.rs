@@ -6,6 +6,7 @@
 //! particle's unknowns together, which suits the supernodal factorisation. The
 //! ordering and symbolic analysis are redone only when the pattern is rebuilt.
 
+use super::cg::CgWorkspace;
 use super::operator::BlockOperator;
 use super::ordering::{self, FillOrdering};
 use super::pattern::BlockPattern;
@@ -198,13 +199,22 @@ impl CholeskySolver {
 
     /// Solve `R x = b` by conjugate gradients ([`super::cg::pcg`]) preconditioned with the
     /// last factorisation (which may belong to an earlier matrix of the same pattern),
-    /// starting from `x`; returns the iterations used, or `None` without convergence.
+    /// starting from `x`, in the vectors of `work`; returns the iterations used, or `None`
+    /// without convergence.
     ///
     /// With the factor of the current matrix this converges in one iteration; with the
     /// factor of a nearby configuration the preconditioned operator is the identity plus a
     /// perturbation from the pairs whose resistance changed, so few iterations suffice.
-    pub fn solve_pcg(&mut self, op: &BlockOperator, b: &[f64], x: &mut [f64], tol: f64, max_iter: usize) -> Option<usize> {
-        super::cg::pcg(op, |z| self.apply_inverse(z), b, x, tol, max_iter)
+    pub fn solve_pcg(
+        &mut self,
+        op: &BlockOperator,
+        b: &[f64],
+        x: &mut [f64],
+        tol: f64,
+        max_iter: usize,
+        work: &mut CgWorkspace,
+    ) -> Option<usize> {
+        super::cg::pcg(op, |z| self.apply_inverse(z), b, x, tol, max_iter, work)
     }
 
     /// Apply the inverse of the current factor (of any precision) to `rhs` in place.

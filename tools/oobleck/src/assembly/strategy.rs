@@ -21,6 +21,7 @@
 //! The work counters and phase timings are kept here ([`SolveStats`]).
 
 use super::balance::BalanceError;
+use super::cg::CgWorkspace;
 use super::model::SolverMethod;
 use super::model::{BalanceModel, AUTO_DIRECT_MAX_PARTICLES};
 use super::operator::BlockOperator;
@@ -172,6 +173,8 @@ pub(super) struct SolveStrategy {
     /// A pair list newer than the one the preconditioner was analysed for: it is analysed
     /// before the next factorisation (module docs).
     pending: Option<Vec<(u32, u32)>>,
+    /// The CG vectors, kept from solve to solve.
+    cg: CgWorkspace,
 }
 
 impl SolveStrategy {
@@ -187,6 +190,7 @@ impl SolveStrategy {
             n,
             iterations_since_factor: 0,
             pending: None,
+            cg: CgWorkspace::default(),
         })
     }
 
@@ -395,8 +399,8 @@ impl SolveStrategy {
         let t = std::time::Instant::now();
         let tol = model.solver.reuse_tol;
         let done = match &mut self.preconditioner {
-            Preconditioner::Direct(f) => f.solver.solve_pcg(op, b, x, tol, max_iter),
-            Preconditioner::Subdomains(s) => super::cg::pcg(op, |z| s.apply_inverse(z), b, x, tol, max_iter),
+            Preconditioner::Direct(f) => f.solver.solve_pcg(op, b, x, tol, max_iter, &mut self.cg),
+            Preconditioner::Subdomains(s) => super::cg::pcg(op, |z| s.apply_inverse(z), b, x, tol, max_iter, &mut self.cg),
         };
         self.stats.solve_seconds += t.elapsed().as_secs_f64();
         if let Some(it) = done {

@@ -367,7 +367,7 @@ mod tests {
                 // without overlap every particle is in one subdomain, with it in at least one
                 assert!(seen.iter().all(|&c| if overlap == 0 { c == 1 } else { c >= 1 }));
                 let mut x = vec![0.0; n * d];
-                let it = pcg(&op, |z| pre.apply_inverse(z), &b, &mut x, 1e-12, 500).unwrap();
+                let it = pcg(&op, |z| pre.apply_inverse(z), &b, &mut x, 1e-12, 500, &mut Default::default()).unwrap();
                 if size == n {
                     assert!(it <= 1, "exact preconditioner: {it} iterations");
                 } else if overlap == 0 {
@@ -381,7 +381,7 @@ mod tests {
                 // its solve is tested in `solver`)
                 pre.factorize(&op, Precision::F32).unwrap();
                 let mut x = vec![0.0; n * d];
-                let it32 = pcg(&op, |z| pre.apply_inverse(z), &b, &mut x, 1e-12, 500).unwrap();
+                let it32 = pcg(&op, |z| pre.apply_inverse(z), &b, &mut x, 1e-12, 500, &mut Default::default()).unwrap();
                 let err = x.iter().zip(exact.iter()).map(|(a, b)| (a - b).abs()).fold(0.0, f64::max);
                 assert!(err < 1e-8 * scale, "d {d} size {size}, f32 factors: error {err}");
                 // at a tolerance far below f32's round-off the inexact factors cost iterations
