@@ -178,6 +178,50 @@ fn states_are_the_acting_listed_pairs() {
     assert!((b.min_gap() - min_gap).abs() < 1e-12, "{} vs {min_gap}", b.min_gap());
 }
 
+/// The states of an evaluation depend neither on what the list held before (its storage
+/// is kept from one evaluation to the next) nor on the thread count: a list evaluated at
+/// a configuration A and then at B holds, field by field to
+/// the bit (their `Debug` text), the states of a fresh list evaluated at B, in pools of
+/// 1 and 2 threads (the list is long enough for the parallel evaluation), with contacts
+/// kept, formed and broken between A and B.
+#[test]
+fn states_depend_neither_on_the_last_evaluation_nor_on_the_threads() {
+    use rand::{Rng, SeedableRng};
+    let (simbox, a) = random_spheres(300, 20.0, 1.4, -0.3, 3);
+    let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(9);
+    let b: Vec<Vec3> =
+        a.position.iter().map(|x| x + Vec3::new(rng.random(), rng.random(), rng.random()) * 0.2 - Vec3::repeat(0.1)).collect();
+    let params = dense_model(Lubrication::Full, ContactModel::Spring);
+    let model = BalanceModel::new(&params, a.packing_fraction(&simbox));
+    let pairs = all_pairs_within(&simbox, &a, 1.5);
+    assert!(pairs.len() > 1000, "{} listed pairs", pairs.len());
+    let contacts = |x: &[Vec3]| -> std::collections::BTreeSet<u32> {
+        let mut f = ForceBalance::new(model.clone(), &a.radius, &a.species, pairs.clone()).unwrap();
+        f.evaluate_pairs(&simbox, x, &a.radius, &a.species);
+        f.states().iter().filter(|s| s.contact.is_some()).map(|s| s.k).collect()
+    };
+    let (ca, cb) = (contacts(&a.position), contacts(&b));
+    assert!(ca.intersection(&cb).count() > 10, "contacts kept: {}", ca.intersection(&cb).count());
+    assert!(cb.difference(&ca).count() > 0 && ca.difference(&cb).count() > 0, "contacts formed and broken");
+    let text = |threads: usize, before: Option<&[Vec3]>| -> String {
+        let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+        pool.install(|| {
+            let mut f = ForceBalance::new(model.clone(), &a.radius, &a.species, pairs.clone()).unwrap();
+            if let Some(x) = before {
+                f.evaluate_pairs(&simbox, x, &a.radius, &a.species);
+            }
+            f.evaluate_pairs(&simbox, &b, &a.radius, &a.species);
+            format!("{:?}", f.states())
+        })
+    };
+    let fresh = text(1, None);
+    for threads in [1, 2] {
+        assert!(text(threads, Some(&a.position)) == fresh, "{threads} threads, evaluated at A before B");
+        assert!(text(threads, Some(&b)) == fresh, "{threads} threads, evaluated at B twice");
+        assert!(text(threads, None) == fresh, "{threads} threads, a fresh list");
+    }
+}
+
 /// At squeeze level nothing couples to rotation: solving with 6 unknowns per particle
 /// gives the same translational velocities as with 3, and zero non-affine rotation.
 #[test]
