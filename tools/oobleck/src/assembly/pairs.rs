@@ -370,13 +370,10 @@ impl PairList {
     pub(super) fn evaluate(&mut self, model: &BalanceModel, simbox: &SimBox, positions: &[Vec3], radius: &[f64], species: &[u32]) {
         let at = Configuration::new(model, simbox, positions, radius, species);
         let mut states = std::mem::take(&mut self.states);
-        let last = states.len();
         crate::par::clear(&mut states);
         let mut summary = std::mem::take(&mut self.summary);
         summary.clear();
         if crate::par::serial() || self.pairs.len() <= PAIRS_PER_TASK {
-            // about as many as last time (the states were cleared, their room kept)
-            reserve_with_headroom(&mut states, last);
             self.min_gap = self.evaluate_slice(&at, 0, &self.pairs, 0..self.pairs.len(), &mut states);
         } else {
             let tasks: Vec<(usize, &[(u32, u32)])> =
