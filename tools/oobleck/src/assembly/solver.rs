@@ -6,8 +6,6 @@
 //! particle's unknowns together, which suits the supernodal factorisation. The
 //! ordering and symbolic analysis are redone only when the pattern is rebuilt.
 
-use super::cg::CgWorkspace;
-use super::operator::BlockOperator;
 use super::ordering::{self, FillOrdering};
 use super::pattern::BlockPattern;
 use faer::dyn_stack::{MemBuffer, MemStack};
@@ -197,26 +195,6 @@ impl CholeskySolver {
         Ok(())
     }
 
-    /// Solve `R x = b` by conjugate gradients ([`super::cg::pcg`]) preconditioned with the
-    /// last factorisation (which may belong to an earlier matrix of the same pattern),
-    /// starting from `x`, in the vectors of `work`; returns the iterations used, or `None`
-    /// without convergence.
-    ///
-    /// With the factor of the current matrix this converges in one iteration; with the
-    /// factor of a nearby configuration the preconditioned operator is the identity plus a
-    /// perturbation from the pairs whose resistance changed, so few iterations suffice.
-    pub fn solve_pcg(
-        &mut self,
-        op: &BlockOperator,
-        b: &[f64],
-        x: &mut [f64],
-        tol: f64,
-        max_iter: usize,
-        work: &mut CgWorkspace,
-    ) -> Option<usize> {
-        super::cg::pcg(op, |z| self.apply_inverse(z), b, x, tol, max_iter, work)
-    }
-
     /// Apply the inverse of the current factor (of any precision) to `rhs` in place.
     pub fn apply_inverse(&mut self, rhs: &mut [f64]) {
         match (self.current, self.single.as_mut()) {
@@ -332,7 +310,7 @@ impl CholeskySolver {
 }
 
 /// `y = A x` for a symmetric matrix stored as its upper triangle in `pattern` (the
-/// entry-by-entry product; [`BlockOperator::apply`] is the fast one, this is its check).
+/// entry-by-entry product; [`super::operator::BlockOperator::apply`] is the fast one, this is its check).
 pub fn sym_upper_matvec(pattern: &BlockPattern, values: &[f64], x: &[f64], y: &mut [f64]) {
     y.iter_mut().for_each(|v| *v = 0.0);
     for c in 0..pattern.dim() {

@@ -394,12 +394,15 @@ impl SolveStrategy {
     }
 
     /// CG for `op x = b` preconditioned by the current factor(s), from `x`; counts its time
-    /// and iterations.
+    /// and iterations. The direct factor may belong to an earlier matrix of the same
+    /// pattern: with the factor of the current matrix CG converges in one iteration, with
+    /// that of a nearby configuration the preconditioned operator is the identity plus a
+    /// perturbation from the pairs whose resistance changed, so few iterations suffice.
     fn counted_pcg(&mut self, op: &BlockOperator, model: &BalanceModel, b: &[f64], x: &mut [f64], max_iter: usize) -> Option<usize> {
         let t = std::time::Instant::now();
         let tol = model.solver.reuse_tol;
         let done = match &mut self.preconditioner {
-            Preconditioner::Direct(f) => f.solver.solve_pcg(op, b, x, tol, max_iter, &mut self.cg),
+            Preconditioner::Direct(f) => super::cg::pcg(op, |z| f.solver.apply_inverse(z), b, x, tol, max_iter, &mut self.cg),
             Preconditioner::Subdomains(s) => super::cg::pcg(op, |z| s.apply_inverse(z), b, x, tol, max_iter, &mut self.cg),
         };
         self.stats.solve_seconds += t.elapsed().as_secs_f64();
