@@ -22,3 +22,15 @@ scal_warm() {
     echo "$warm" > "$WORK/scal-warm-$n/strain.txt"
   fi
 }
+# The settings of the thread benchmarks (bench_threads.sh, bench_side_by_side.sh: the same
+# runs): the binaries in BIN ($1), REPEATS rounds, the sizes SIZES, a window of strain
+# STRAIN from the warmed state of `scal_warm` at strain WARM, all in WORK (made here).
+thread_bench_settings() {
+  BIN=$1
+  REPEATS=${REPEATS:-3}
+  WORK=${WORK:-bench-out}
+  SIZES=${SIZES:-"8000 32000"}
+  STRAIN=${STRAIN:-0.03}
+  WARM=0.05
+  mkdir -p "$WORK"
+}

@@ -14,14 +14,8 @@
 # Prints the medians.
 # Usage: scripts/bench_side_by_side.sh target/release
 set -euo pipefail
-BIN=${1:-target/release}
-REPEATS=${REPEATS:-3}
-WORK=${WORK:-bench-out}
-SIZES=${SIZES:-"8000 32000"}
-STRAIN=${STRAIN:-0.03}
-WARM=0.05
-mkdir -p "$WORK"
 source "$(dirname "$0")/bench_lib.sh"
+thread_bench_settings "${1:-target/release}"
 # wall s, assembly s and solve s of a run: `done:` line on stdin
 phases() { sed 's/.*wall \([0-9.]*\) s,.*assembly \([0-9.]*\) s,.*, solve \([0-9.]*\) s,.*/\1 \2 \3/'; }
 # one run of oobleck-shear with $2 threads into $WORK/$1, its phases on stdout

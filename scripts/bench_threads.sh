@@ -9,14 +9,8 @@
 # (wall: the speed-up asked is a ratio of at most 0.6; CPU: the threads' overhead).
 # Usage: scripts/bench_threads.sh target/release
 set -euo pipefail
-BIN=${1:-target/release}
-REPEATS=${REPEATS:-3}
-WORK=${WORK:-bench-out}
-SIZES=${SIZES:-"8000 32000"}
-STRAIN=${STRAIN:-0.03}
-WARM=0.05
-mkdir -p "$WORK"
 source "$(dirname "$0")/bench_lib.sh"
+thread_bench_settings "${1:-target/release}"
 # wall and CPU s per unit strain of a run directory over strain $2 (its series' last row)
 cost() { python3 - "$1" "$2" <<'PY'
 import sys, pyarrow.parquet as pq
