@@ -48,6 +48,7 @@
 //! the injection of faults ([`crate::fault`]).
 
 use super::assemble::Assembly;
+use super::dashpot_update::DashpotTerm;
 use super::observe::Observation;
 pub use super::observe::PairCensus;
 use super::pairs::PairList;
@@ -231,6 +232,9 @@ impl ForceBalance {
         self.evaluate_pairs(simbox, positions, radius, species);
         self.assembly.assemble(&self.model, self.pairs.states(), self.pairs.summary(), radius);
         self.strategy.operator_changed();
+        if self.strategy.tracks_dashpots(&self.model) {
+            self.strategy.set_dashpots(dashpot_terms(self.pairs.states()));
+        }
         self.strategy.add_assembly_seconds(t0.elapsed().as_secs_f64());
         if let Some(kind) = self.pending_fault.take() {
             self.corrupt(kind);
@@ -452,6 +456,16 @@ impl ForceBalance {
 
 /// Unpack a solution vector of `n` particles with `d` unknowns each at shear rate
 /// `gamma_dot`, checking it is finite.
+/// The tangential dashpots of sticking contacts among `states` ([`super::dashpot_update`]).
+fn dashpot_terms(states: &[PairState]) -> Vec<DashpotTerm> {
+    let term = |st: &PairState| {
+        let c = st.contact.as_ref().filter(|c| c.gamma_t > 0.0)?;
+        let g = &c.geometry;
+        Some(DashpotTerm { p: st.p, q: st.q, gamma: c.gamma_t, n: g.n, lever_p: g.lever_p, lever_q: g.lever_q })
+    };
+    states.iter().filter_map(term).collect()
+}
+
 fn velocities_of(x: &[f64], n: usize, d: usize, gamma_dot: f64) -> Result<Velocities, BalanceError> {
     let mut v = Velocities { du: Vec::with_capacity(n), dw: Vec::new(), gamma_dot };
     for i in 0..n {

@@ -150,6 +150,10 @@ pub struct SolverParams {
     /// factor as the preconditioner across rebuilds until CG needs a new one (see
     /// [`super::strategy`]).
     pub refactor_on_relist: bool,
+    /// Direct factor: a reused factor is updated for the tangential dashpots switched on
+    /// or off since its factorisation (a low-rank update, [`super::dashpot_update`]), so
+    /// that CG sees only the continuous change of the matrix; false = the factor alone.
+    pub dashpot_update: bool,
 }
 
 /// Default [`SolverParams::refactor_budget`]: the CG iterations of about one
@@ -171,6 +175,7 @@ impl Default for SolverParams {
             subdomain_max_iter: 500,
             subdomain_overlap: 0,
             refactor_on_relist: false,
+            dashpot_update: true,
         }
     }
 }

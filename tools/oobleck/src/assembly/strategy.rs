@@ -22,6 +22,7 @@
 
 use super::balance::BalanceError;
 use super::cg::CgWorkspace;
+use super::dashpot_update::{DashpotTerm, DashpotUpdate};
 use super::model::SolverMethod;
 use super::model::{BalanceModel, AUTO_DIRECT_MAX_PARTICLES};
 use super::operator::BlockOperator;
@@ -142,6 +143,8 @@ pub struct SolveStats {
     pub reused: u64,
     /// Total CG iterations of those solves.
     pub cg_iterations: u64,
+    /// Solves with the factor for the columns of the dashpot update ([`super::dashpot_update`]).
+    pub dashpot_solves: u64,
     /// Seconds evaluating pairs and assembling `R` and the right-hand side.
     pub assembly_seconds: f64,
     /// Seconds in numeric factorisations.
@@ -175,6 +178,8 @@ pub(super) struct SolveStrategy {
     pending: Option<Vec<(u32, u32)>>,
     /// The CG vectors, kept from solve to solve.
     cg: CgWorkspace,
+    /// The update of a reused direct factor for the dashpots switched since its factorisation.
+    dashpots: DashpotUpdate,
 }
 
 impl SolveStrategy {
@@ -191,6 +196,7 @@ impl SolveStrategy {
             iterations_since_factor: 0,
             pending: None,
             cg: CgWorkspace::default(),
+            dashpots: DashpotUpdate::default(),
         })
     }
 
@@ -223,6 +229,17 @@ impl SolveStrategy {
     pub(super) fn operator_changed(&mut self) {
         self.preconditioner.operator_changed();
         self.exact_current = false;
+    }
+
+    /// Whether the reused factor is updated for switched dashpots
+    /// ([`super::dashpot_update`]): the direct factor with rotations, when asked for.
+    pub(super) fn tracks_dashpots(&self, model: &BalanceModel) -> bool {
+        model.solver.dashpot_update && model.d == 6 && self.preconditioner.is_direct() && model.solver.reuse_max_iter > 0
+    }
+
+    /// The tangential dashpots of the matrix just assembled.
+    pub(super) fn set_dashpots(&mut self, terms: Vec<DashpotTerm>) {
+        self.dashpots.set_current(terms);
     }
 
     /// Drop the factor kept for reuse (the next solve factorises afresh).
@@ -270,6 +287,7 @@ impl SolveStrategy {
         self.factor_valid = true;
         self.iterations_since_factor = 0;
         self.exact_current = true;
+        self.dashpots.factorised();
         Ok(())
     }
 
@@ -304,6 +322,8 @@ impl SolveStrategy {
         }
         if model.solver.reuse_max_iter > 0 && self.factor_valid {
             if let Some(mut x) = guess.clone() {
+                let solves = self.update_dashpots(model);
+                self.iterations_since_factor += solves;
                 if let Some(it) = self.counted_pcg(op, model, b, &mut x, model.solver.reuse_max_iter) {
                     self.stats.reused += 1;
                     self.iterations_since_factor += it;
@@ -327,6 +347,7 @@ impl SolveStrategy {
                 self.factor_valid = true;
                 self.iterations_since_factor = 0;
                 self.stats.factorisations += 1;
+                self.dashpots.factorised();
                 let mut x = guess.unwrap_or_else(|| vec![0.0; b.len()]);
                 if self.counted_pcg(op, model, b, &mut x, model.solver.reuse_max_iter).is_some() {
                     return Ok(x);
@@ -339,6 +360,7 @@ impl SolveStrategy {
         self.factor_valid = true;
         self.iterations_since_factor = 0;
         self.stats.factorisations += 1;
+        self.dashpots.factorised();
         let mut x = b.to_vec();
         let t = std::time::Instant::now();
         self.preconditioner.direct().solver.solve_in_place(&mut x);
@@ -393,6 +415,24 @@ impl SolveStrategy {
         }
     }
 
+    /// Bring the dashpot update of the reused direct factor to the matrix assembled last
+    /// ([`DashpotUpdate::prepare`]); returns the solves with the factor it made, counted
+    /// like CG iterations (one preconditioner application each).
+    fn update_dashpots(&mut self, model: &BalanceModel) -> usize {
+        if !self.tracks_dashpots(model) {
+            return 0;
+        }
+        let Preconditioner::Direct(f) = &mut self.preconditioner else { return 0 };
+        let t = std::time::Instant::now();
+        let (d, dim) = (model.d, self.n * model.d);
+        let group = &model.fixed.group;
+        let pinned = |p: u32| group.get(p as usize).is_some_and(|&g| g != 0);
+        let solves = self.dashpots.prepare(d, dim, pinned, |z| f.solver.apply_inverse(z));
+        self.stats.solve_seconds += t.elapsed().as_secs_f64();
+        self.stats.dashpot_solves += solves as u64;
+        solves
+    }
+
     /// CG for `op x = b` preconditioned by the current factor(s), from `x`; counts its time
     /// and iterations. The direct factor may belong to an earlier matrix of the same
     /// pattern: with the factor of the current matrix CG converges in one iteration, with
@@ -402,7 +442,14 @@ impl SolveStrategy {
         let t = std::time::Instant::now();
         let tol = model.solver.reuse_tol;
         let done = match &mut self.preconditioner {
-            Preconditioner::Direct(f) => super::cg::pcg(op, |z| f.solver.apply_inverse(z), b, x, tol, max_iter, &mut self.cg),
+            Preconditioner::Direct(f) => {
+                let dashpots = &self.dashpots;
+                let precondition = |z: &mut [f64]| {
+                    f.solver.apply_inverse(z);
+                    dashpots.apply(z);
+                };
+                super::cg::pcg(op, precondition, b, x, tol, max_iter, &mut self.cg)
+            }
             Preconditioner::Subdomains(s) => super::cg::pcg(op, |z| s.apply_inverse(z), b, x, tol, max_iter, &mut self.cg),
         };
         self.stats.solve_seconds += t.elapsed().as_secs_f64();
