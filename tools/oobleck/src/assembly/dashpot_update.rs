@@ -12,11 +12,14 @@
 //! switched direction (BENCHMARKS.md, "Switched dashpots"). The factor's matrix `A` plus
 //! the switched terms, `M = A + U C U^T` (`C = +gamma_t` for a dashpot switched on since the
 //! factorisation, `-gamma_t` for one switched off, at the geometry of the factorisation),
-//! is the preconditioner instead, applied by the Sherman-Morrison-Woodbury identity
-//! (Hager, SIAM Review 31, 221 (1989), eq. 1.1):
-//! `M^-1 z = A^-1 z - W S^-1 U^T A^-1 z`, `W = A^-1 U`, `S = C^-1 + U^T W`.
-//! Each switched direction costs one solve with the factor for its column of `W`, when it
-//! is first seen; `S` is small (two rows per switched dashpot, at most
+//! is the preconditioner instead. With the factor `P A P^T = L L^T` and `Y = L^-1 P U`,
+//! the Sherman-Morrison-Woodbury identity (Hager, SIAM Review 31, 221 (1989), eq. 1.1)
+//! gives `M^-1 = P^T L^-T (I - Y S^-1 Y^T) L^-1 P`, `S = C^-1 + Y^T Y`: the update acts
+//! between the forward and the backward pass of the factor's solve
+//! ([`super::CholeskySolver::apply_inverse_with`]). A column of `Y` is a forward pass of a
+//! right-hand side with 12 nonzeros, which visits only the supernodes on their paths to
+//! the root of the elimination tree ([`super::CholeskySolver::forward_sparse`]), made when
+//! the switched dashpot is first seen; `S` is small (two rows per switched dashpot, at most
 //! [`MAX_SWITCHED`] dashpots). Only where CG starts its search changes, not the tolerance
 //! it stops at.
 
@@ -24,8 +27,9 @@ use nalgebra::{DMatrix, DVector};
 use oobleck_geometry::Vec3;
 
 /// Most switched dashpots the update carries. Beyond it the factor preconditions alone
-/// (CG and the refactorisation budget take over): with 64 columns the update's work per
-/// CG iteration (reading `W`, 64 vectors) approaches a triangular solve's at N = 500.
+/// (CG and the refactorisation budget take over). At N = 500 the budget refactorises before
+/// that many accumulate (BENCHMARKS.md, "Switched dashpots"); the bound keeps the update's
+/// work per CG iteration (its 64 columns) below a triangular solve's at larger N.
 pub const MAX_SWITCHED: usize = 32;
 
 /// Unknowns of a pair in the order of [`DashpotTerm::rows`]: translation and rotation of
@@ -70,19 +74,16 @@ impl DashpotTerm {
     }
 }
 
-/// One column of `U` (a direction of a switched dashpot, scaled by nothing: its weight is
-/// in `C`) and its column of `W = A^-1 U`.
+/// One column of `Y = L^-1 P U` (a direction of a switched dashpot, scaled by nothing:
+/// its weight is in `C`): its nonzero entries, (permuted row, value).
 struct Column {
-    /// The unknowns the column touches and its entries there (pinned unknowns left out).
-    index: [usize; PAIR_UNKNOWNS],
-    entry: [f64; PAIR_UNKNOWNS],
-    w: Vec<f64>,
+    y: Vec<(u32, f32)>,
 }
 
 impl Column {
-    /// `u . z`.
-    fn dot(&self, z: &[f64]) -> f64 {
-        self.index.iter().zip(&self.entry).map(|(&i, &u)| u * z[i]).sum()
+    /// `y . z`.
+    fn dot(&self, z: &[f32]) -> f64 {
+        self.y.iter().map(|&(r, v)| f64::from(v) * f64::from(z[r as usize])).sum()
     }
 }
 
@@ -110,6 +111,8 @@ pub(super) struct DashpotUpdate {
     parked: Vec<Switched>,
     /// `S^-1`, two rows per switched dashpot.
     s_inverse: DMatrix<f64>,
+    /// A dense copy of one column (building `S`), of the system's size.
+    dense: Vec<f32>,
 }
 
 impl DashpotUpdate {
@@ -172,25 +175,27 @@ impl DashpotUpdate {
 
     /// Bring the update to the current matrix before a solve with the reused factor: keep
     /// the switched dashpots that are still switched (with the geometry they were first
-    /// seen at), drop the others, and solve `A^-1 u` (`apply_inverse`) for the columns of
-    /// the new ones. `d` unknowns per particle (6), `dim` in all; `pinned(p)`: particle p's
+    /// seen at), drop the others, and make the columns `L^-1 P u` of the new ones
+    /// (`forward`: the sparse forward pass of a right-hand side given by its nonzeros, with
+    /// its work as a fraction of a whole solve; None without a factor that splits, and then
+    /// no update). `d` unknowns per particle (6), `dim` in all; `pinned(p)`: particle p's
     /// unknowns are pinned (a fixed particle), and its entries left out. Returns the
-    /// solves with the factor it made.
+    /// forward passes it made and their work, in whole solves with the factor.
     pub(super) fn prepare(
         &mut self,
         d: usize,
         dim: usize,
         pinned: impl Fn(u32) -> bool,
-        mut apply_inverse: impl FnMut(&mut [f64]),
-    ) -> usize {
+        mut forward: impl FnMut(&[(usize, f64)]) -> Option<(Vec<(u32, f32)>, f64)>,
+    ) -> (usize, f64) {
         let Some(want) = self.wanted() else {
             self.switched.clear();
             self.s_inverse = DMatrix::zeros(0, 0);
-            return 0;
+            return (0, 0.0);
         };
         let mut old: Vec<Option<Switched>> = std::mem::take(&mut self.switched).into_iter().map(Some).collect();
         let old_len = old.len();
-        let mut solves = 0;
+        let (mut solves, mut work) = (0, 0.0);
         let mut kept = 0;
         let same = |s: &Switched, term: &DashpotTerm, sign: f64| s.term.key() == term.key() && s.sign == sign;
         for (term, sign) in want {
@@ -204,22 +209,24 @@ impl DashpotUpdate {
                 self.switched.push(self.parked.remove(i));
                 continue;
             }
-            let columns = term.rows().map(|row| {
-                let mut index = [0usize; PAIR_UNKNOWNS];
-                let mut entry = [0.0; PAIR_UNKNOWNS];
-                for (k, &v) in row.iter().enumerate() {
-                    let particle = if k < 6 { term.p } else { term.q };
-                    index[k] = particle as usize * d + k % 6;
-                    entry[k] = if pinned(particle) { 0.0 } else { v };
-                }
-                let mut w = vec![0.0; dim];
-                for (&i, &u) in index.iter().zip(&entry) {
-                    w[i] += u;
-                }
-                apply_inverse(&mut w);
+            let mut columns = Vec::with_capacity(2);
+            for row in term.rows() {
+                let particle = |k: usize| if k < 6 { term.p } else { term.q };
+                let entries: Vec<(usize, f64)> = row
+                    .iter()
+                    .enumerate()
+                    .filter(|&(k, _)| !pinned(particle(k)))
+                    .map(|(k, &v)| (particle(k) as usize * d + k % 6, v))
+                    .collect();
+                let Some((y, w)) = forward(&entries) else {
+                    self.clear();
+                    return (solves, work);
+                };
                 solves += 1;
-                Column { index, entry, w }
-            });
+                work += w;
+                columns.push(Column { y });
+            }
+            let columns: [Column; 2] = columns.try_into().unwrap_or_else(|_| unreachable!("two rows per dashpot"));
             self.switched.push(Switched { term, sign, columns });
         }
         self.parked.extend(old.into_iter().flatten());
@@ -227,22 +234,29 @@ impl DashpotUpdate {
             self.parked.drain(..self.parked.len() - PARKED_MAX);
         }
         let unchanged = kept == old_len && self.switched.len() == old_len;
-        if !unchanged && !self.build_s() {
+        if !unchanged && !self.build_s(dim) {
             self.clear();
         }
-        solves
+        (solves, work)
     }
 
-    /// `S^-1` of the switched dashpots; false when `S` is singular.
-    fn build_s(&mut self) -> bool {
+    /// `S^-1` of the switched dashpots (`dim` unknowns); false when `S` is singular.
+    fn build_s(&mut self, dim: usize) -> bool {
         let columns: Vec<(&Column, f64)> =
             self.switched.iter().flat_map(|s| s.columns.iter().map(move |c| (c, 1.0 / (s.sign * s.term.gamma)))).collect();
         let k = columns.len();
-        let mut s = DMatrix::from_fn(k, k, |a, b| columns[a].0.dot(&columns[b].0.w));
-        // A^-1 is applied in single precision: the mean of S and its transpose is the
-        // symmetric matrix of the same update
-        s = (&s + s.transpose()) * 0.5;
-        for (a, (_, c_inverse)) in columns.iter().enumerate() {
+        let dense = &mut self.dense;
+        dense.clear();
+        dense.resize(dim, 0.0);
+        let mut s = DMatrix::zeros(k, k);
+        for (a, (ca, c_inverse)) in columns.iter().enumerate() {
+            ca.y.iter().for_each(|&(r, v)| dense[r as usize] = v);
+            for (b, (cb, _)) in columns.iter().enumerate().skip(a) {
+                let v = cb.dot(dense);
+                s[(a, b)] = v;
+                s[(b, a)] = v;
+            }
+            ca.y.iter().for_each(|&(r, _)| dense[r as usize] = 0.0);
             s[(a, a)] += c_inverse;
         }
         match s.try_inverse() {
@@ -254,8 +268,8 @@ impl DashpotUpdate {
         }
     }
 
-    /// `z <- z - W S^-1 U^T z`, for `z` already multiplied by `A^-1` (module docs).
-    pub(super) fn apply(&self, z: &mut [f64]) {
+    /// `z <- z - Y S^-1 Y^T z`, for `z` after the forward pass `L^-1 P` (module docs).
+    pub(super) fn apply(&self, z: &mut [f32]) {
         if self.switched.is_empty() {
             return;
         }
@@ -263,8 +277,8 @@ impl DashpotUpdate {
         let t = DVector::from_iterator(columns.len(), columns.iter().map(|c| c.dot(z)));
         let s = &self.s_inverse * t;
         for (c, &coef) in columns.iter().zip(s.iter()) {
-            for (zi, wi) in z.iter_mut().zip(&c.w) {
-                *zi -= coef * wi;
+            for &(r, v) in &c.y {
+                z[r as usize] -= (coef * f64::from(v)) as f32;
             }
         }
     }
@@ -314,8 +328,9 @@ mod tests {
         }
     }
 
-    /// A dense SPD matrix with known dashpot terms: with the update, `M^-1 (A + U C U^T)`
-    /// is the identity (the Woodbury identity), whichever terms were switched on or off.
+    /// A dense SPD matrix with known dashpot terms: with the update between the passes of
+    /// its factor, `M^-1 (A + U C U^T)` is the identity (the Woodbury identity), whichever
+    /// terms were switched on or off.
     #[test]
     fn the_update_inverts_the_switched_matrix() {
         let (n, d) = (4usize, 6usize);
@@ -339,30 +354,34 @@ mod tests {
         let mut now = base.clone();
         add(&mut now, &t12, 1.0);
         add(&mut now, &t23, 1.0);
-        let a_inv = a.clone().try_inverse().unwrap();
+        // the factor A = L L^T (no permutation), the passes in single precision as the
+        // solver's
+        let l = a.clone().cholesky().unwrap().l();
+        let forward = |entries: &[(usize, f64)]| {
+            let mut b = DVector::zeros(dim);
+            entries.iter().for_each(|&(i, v)| b[i] += v);
+            let y = l.solve_lower_triangular(&b).unwrap();
+            Some(((0..dim).filter(|&r| y[r] != 0.0).map(|r| (r as u32, y[r] as f32)).collect(), 0.0))
+        };
         let mut up = DashpotUpdate::default();
         up.set_current(vec![t12, t01]);
         up.factorised();
         up.set_current(vec![t23, t12]);
-        let inv = |z: &mut [f64]| {
-            let v = &a_inv * DVector::from_column_slice(z);
-            z.copy_from_slice(v.as_slice());
-        };
-        let solves = up.prepare(d, dim, |_| false, inv);
-        assert_eq!((solves, up.switched()), (4, 2));
+        assert_eq!((up.prepare(d, dim, |_| false, forward).0, up.switched()), (4, 2));
         for s in 0..3 {
             let x = DVector::from_fn(dim, |i, _| ((i + 7 * s) as f64).cos());
-            let mut z = (&now * &x).as_slice().to_vec();
-            inv(&mut z);
-            up.apply(&mut z);
-            let err = (DVector::from_column_slice(&z) - &x).norm() / x.norm();
-            assert!(err < 1e-12, "relative error {err}");
+            let y = l.solve_lower_triangular(&(&now * &x)).unwrap();
+            let mut y32: Vec<f32> = y.iter().map(|&v| v as f32).collect();
+            up.apply(&mut y32);
+            let z = l.transpose().solve_upper_triangular(&DVector::from_iterator(dim, y32.iter().map(|&v| f64::from(v)))).unwrap();
+            let err = (z - &x).norm() / x.norm();
+            assert!(err < 1e-5, "relative error {err} (single precision: 6e-8 times the condition number)");
         }
-        // nothing switched anew: no solves, the same update
-        assert_eq!(up.prepare(d, dim, |_| false, inv), 0);
+        // nothing switched anew: no passes, the same update
+        assert_eq!(up.prepare(d, dim, |_| false, forward).0, 0);
         // 0-1 sticks again: only 2-3 is left switched
         up.set_current(vec![t01, t12, t23]);
-        assert_eq!((up.prepare(d, dim, |_| false, inv), up.switched()), (0, 1));
+        assert_eq!((up.prepare(d, dim, |_| false, forward).0, up.switched()), (0, 1));
     }
 
     /// More switched dashpots than [`MAX_SWITCHED`]: no update (the factor alone).
@@ -372,9 +391,9 @@ mod tests {
         up.factorised();
         up.set_current((0..=MAX_SWITCHED as u32).map(|i| term(2 * i, 2 * i + 1, 1.0, 0.0)).collect());
         let dim = 6 * (2 * MAX_SWITCHED + 2);
-        assert_eq!(up.prepare(6, dim, |_| false, |_| panic!("no solve")), 0);
+        assert_eq!(up.prepare(6, dim, |_| false, |_| panic!("no pass")).0, 0);
         assert_eq!(up.switched(), 0);
-        let mut z = vec![1.0; dim];
+        let mut z = vec![1.0f32; dim];
         up.apply(&mut z);
         assert!(z.iter().all(|&v| v == 1.0));
     }

@@ -230,6 +230,86 @@ impl CholeskySolver {
         }
     }
 
+    /// Whether the current factor is the single-precision supernodal one, whose solves
+    /// split at the middle ([`CholeskySolver::apply_inverse_with`],
+    /// [`CholeskySolver::forward_sparse`]).
+    pub fn splits(&self) -> bool {
+        matches!(self.current, Precision::F32 | Precision::Bf16)
+            && self.single.is_some()
+            && matches!((self.symbolic.raw(), self.symbolic.perm()), (SymbolicCholeskyRaw::Supernodal(_), Some(_)))
+    }
+
+    /// `rhs <- P^T L^-T g(L^-1 P rhs)` with the single-precision supernodal factor
+    /// `P R P^T = L L^T` ([`CholeskySolver::splits`]), `middle` (g) acting on the
+    /// permuted single-precision vector between the two passes; without such a factor,
+    /// [`CholeskySolver::apply_inverse`] (and `middle` is not applied).
+    pub fn apply_inverse_with(&mut self, rhs: &mut [f64], middle: impl FnOnce(&mut [f32])) {
+        if !self.splits() {
+            return self.apply_inverse(rhs);
+        }
+        let (Some(s), SymbolicCholeskyRaw::Supernodal(sn), Some(perm)) = (self.single.as_mut(), self.symbolic.raw(), self.symbolic.perm())
+        else {
+            unreachable!("splits() checked the factor")
+        };
+        let (fwd, _) = perm.arrays();
+        for (a, &old) in s.rhs.iter_mut().zip(fwd) {
+            *a = rhs[old as usize] as f32;
+        }
+        if self.current == Precision::Bf16 {
+            super::trisolve::solve_llt_in_place_with(sn, &self.packed, &mut s.rhs, &mut s.scratch, middle);
+        } else {
+            super::trisolve::solve_llt_in_place_with(sn, &s.l_values, &mut s.rhs, &mut s.scratch, middle);
+        }
+        for (a, &old) in s.rhs.iter().zip(fwd) {
+            rhs[old as usize] = *a as f64;
+        }
+    }
+
+    /// `L^-1 P b` for `b` nonzero only at `entries` (unknown, value; original ordering),
+    /// with the single-precision supernodal factor ([`CholeskySolver::splits`]), by the
+    /// forward pass over the supernodes `b` reaches ([`super::trisolve::reach`]): its
+    /// nonzero entries, (permuted row, value), and the pass's work as a fraction of a
+    /// whole solve (the entries of `L` read, against twice all of them). None without such
+    /// a factor.
+    pub fn forward_sparse(&mut self, entries: &[(usize, f64)]) -> Option<(Vec<(u32, f32)>, f64)> {
+        if !self.splits() {
+            return None;
+        }
+        let (Some(s), SymbolicCholeskyRaw::Supernodal(sn), Some(perm)) = (self.single.as_mut(), self.symbolic.raw(), self.symbolic.perm())
+        else {
+            unreachable!("splits() checked the factor")
+        };
+        let (_, inv) = perm.arrays();
+        s.rhs.iter_mut().for_each(|a| *a = 0.0);
+        let mut columns = Vec::with_capacity(entries.len());
+        for &(i, v) in entries {
+            let c = inv[i] as usize;
+            s.rhs[c] += v as f32;
+            columns.push(c);
+        }
+        let reach = super::trisolve::reach(sn, &columns);
+        if self.current == Precision::Bf16 {
+            super::trisolve::forward_sparse(sn, &self.packed, &mut s.rhs, &mut s.scratch, &reach);
+        } else {
+            super::trisolve::forward_sparse(sn, &s.l_values, &mut s.rhs, &mut s.scratch, &reach);
+        }
+        let (begin, end) = (sn.supernode_begin(), sn.supernode_end());
+        // the entries of L the pass read, against the two passes of a full solve
+        let len = sn.nnz_per_super();
+        let entries_of = |k: usize| (end[k] - begin[k]) as usize * ((end[k] - begin[k]) as usize + len[k] as usize);
+        let read: usize = reach.iter().map(|&k| entries_of(k)).sum();
+        let work = read as f64 / (2 * (0..sn.n_supernodes()).map(entries_of).sum::<usize>()) as f64;
+        let mut out = Vec::new();
+        for k in reach {
+            for r in begin[k] as usize..end[k] as usize {
+                if s.rhs[r] != 0.0 {
+                    out.push((r as u32, s.rhs[r]));
+                }
+            }
+        }
+        Some((out, work))
+    }
+
     /// Solve `R x = b` in place with the last double-precision factorisation.
     ///
     /// Panics if no double-precision factorisation was made.
@@ -401,6 +481,58 @@ mod tests {
             assert!(err < 1e-13, "n = {n}, d = {d}: |(P^T L)(P^T L)^T - R| / |R| = {err:.3e}");
         }
         assert_eq!(kinds, [false, true], "one simplicial and one supernodal factor (supernodal flags {kinds:?})");
+    }
+
+    /// The split solve of the dashpot update (`super::dashpot_update`), on the 3D lattice
+    /// of the next test: a sparse forward pass (`forward_sparse`, only the supernodes the
+    /// right-hand side reaches in the elimination tree) gives, to the bit, the forward pass
+    /// over every supernode, for right-hand sides with the 12 nonzeros of a pair; and the
+    /// split solve with nothing between its passes is `apply_inverse`, to the bit.
+    #[test]
+    fn sparse_forward_pass_is_the_whole_forward_pass() {
+        let side = 6u32;
+        let id = |x: u32, y: u32, z: u32| x + side * (y + side * z);
+        let mut pairs = Vec::new();
+        for z in 0..side {
+            for y in 0..side {
+                for x in 0..side {
+                    for (dx, dy, dz) in [(1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 1, 0), (1, 0, 1), (0, 1, 1)] {
+                        if x + dx < side && y + dy < side && z + dz < side {
+                            pairs.push((id(x, y, z), id(x + dx, y + dy, z + dz)));
+                        }
+                    }
+                }
+            }
+        }
+        let n = (side * side * side) as usize;
+        let pattern = BlockPattern::new(n, 6, &pairs);
+        let values = spd_values(&pattern, 5);
+        let mut solver = CholeskySolver::analyse(&pattern, FillOrdering::Metis).unwrap();
+        let dim = pattern.dim();
+        for precision in [Precision::F32, Precision::Bf16] {
+            solver.factorize_in(&pattern, &values, precision).unwrap();
+            assert!(solver.splits());
+            let mut fewer = 0;
+            for (p, q) in [(0usize, 1usize), (37, 43), (100, 101), (5, 200), (215, 214)] {
+                let entries: Vec<(usize, f64)> = (0..12).map(|k| ((if k < 6 { p } else { q }) * 6 + k % 6, 0.3 + k as f64 * 0.1)).collect();
+                let (sparse, work) = solver.forward_sparse(&entries).unwrap();
+                let mut b = vec![0.0; dim];
+                entries.iter().for_each(|&(i, v)| b[i] += v);
+                let mut whole = Vec::new();
+                solver.apply_inverse_with(&mut b, |y| whole = y.to_vec());
+                let mut scattered = vec![0.0f32; dim];
+                sparse.iter().for_each(|&(r, v)| scattered[r as usize] = v);
+                assert_eq!(scattered, whole, "pair ({p}, {q}), {precision:?}");
+                assert!(work > 0.0 && work <= 0.5, "a forward pass is at most half a solve: {work}");
+                fewer += usize::from(work < 0.5);
+            }
+            assert!(fewer > 0, "some pass should skip supernodes");
+            let b: Vec<f64> = (0..dim).map(|i| ((i * 7919) % 101) as f64 / 50.0 - 1.0).collect();
+            let (mut split, mut plain) = (b.clone(), b);
+            solver.apply_inverse_with(&mut split, |_| {});
+            solver.apply_inverse(&mut plain);
+            assert_eq!(split, plain);
+        }
     }
 
     /// The single-pass supernodal solve (`super::trisolve`) that `apply_inverse` uses with

@@ -171,8 +171,9 @@ pub(super) struct SolveStrategy {
     stats: SolveStats,
     /// Particles of the system.
     n: usize,
-    /// CG iterations of the reused-factor solves since the last factorisation.
-    iterations_since_factor: usize,
+    /// CG iterations of the reused-factor solves since the last factorisation, and the
+    /// dashpot update's forward passes in whole solves with the factor.
+    iterations_since_factor: f64,
     /// A pair list newer than the one the preconditioner was analysed for: it is analysed
     /// before the next factorisation (module docs).
     pending: Option<Vec<(u32, u32)>>,
@@ -193,7 +194,7 @@ impl SolveStrategy {
             warm: WarmStarts::default(),
             stats: SolveStats::default(),
             n,
-            iterations_since_factor: 0,
+            iterations_since_factor: 0.0,
             pending: None,
             cg: CgWorkspace::default(),
             dashpots: DashpotUpdate::default(),
@@ -285,7 +286,7 @@ impl SolveStrategy {
         self.stats.factor_seconds += t.elapsed().as_secs_f64();
         self.stats.factorisations += 1;
         self.factor_valid = true;
-        self.iterations_since_factor = 0;
+        self.iterations_since_factor = 0.0;
         self.exact_current = true;
         self.dashpots.factorised();
         Ok(())
@@ -322,13 +323,12 @@ impl SolveStrategy {
         }
         if model.solver.reuse_max_iter > 0 && self.factor_valid {
             if let Some(mut x) = guess.clone() {
-                let solves = self.update_dashpots(model);
-                self.iterations_since_factor += solves;
+                self.iterations_since_factor += self.update_dashpots(model);
                 if let Some(it) = self.counted_pcg(op, model, b, &mut x, model.solver.reuse_max_iter) {
                     self.stats.reused += 1;
-                    self.iterations_since_factor += it;
+                    self.iterations_since_factor += it as f64;
                     let budget = model.solver.refactor_budget;
-                    let due = if budget > 0 { self.iterations_since_factor > budget } else { it > model.solver.refactor_after };
+                    let due = if budget > 0 { self.iterations_since_factor > budget as f64 } else { it > model.solver.refactor_after };
                     if due {
                         self.factor_valid = false;
                     }
@@ -345,7 +345,7 @@ impl SolveStrategy {
             self.stats.factor_seconds += t.elapsed().as_secs_f64();
             if factored {
                 self.factor_valid = true;
-                self.iterations_since_factor = 0;
+                self.iterations_since_factor = 0.0;
                 self.stats.factorisations += 1;
                 self.dashpots.factorised();
                 let mut x = guess.unwrap_or_else(|| vec![0.0; b.len()]);
@@ -358,7 +358,7 @@ impl SolveStrategy {
         self.preconditioner.direct().factorize(op)?;
         self.stats.factor_seconds += t.elapsed().as_secs_f64();
         self.factor_valid = true;
-        self.iterations_since_factor = 0;
+        self.iterations_since_factor = 0.0;
         self.stats.factorisations += 1;
         self.dashpots.factorised();
         let mut x = b.to_vec();
@@ -416,21 +416,22 @@ impl SolveStrategy {
     }
 
     /// Bring the dashpot update of the reused direct factor to the matrix assembled last
-    /// ([`DashpotUpdate::prepare`]); returns the solves with the factor it made, counted
-    /// like CG iterations (one preconditioner application each).
-    fn update_dashpots(&mut self, model: &BalanceModel) -> usize {
+    /// ([`DashpotUpdate::prepare`]); returns the work of its forward passes in whole solves
+    /// with the factor, which the refactorisation budget counts like CG iterations (one
+    /// solve with the factor each).
+    fn update_dashpots(&mut self, model: &BalanceModel) -> f64 {
         if !self.tracks_dashpots(model) {
-            return 0;
+            return 0.0;
         }
-        let Preconditioner::Direct(f) = &mut self.preconditioner else { return 0 };
+        let Preconditioner::Direct(f) = &mut self.preconditioner else { return 0.0 };
         let t = std::time::Instant::now();
         let (d, dim) = (model.d, self.n * model.d);
         let group = &model.fixed.group;
         let pinned = |p: u32| group.get(p as usize).is_some_and(|&g| g != 0);
-        let solves = self.dashpots.prepare(d, dim, pinned, |z| f.solver.apply_inverse(z));
+        let (passes, work) = self.dashpots.prepare(d, dim, pinned, |entries| f.solver.forward_sparse(entries));
         self.stats.solve_seconds += t.elapsed().as_secs_f64();
-        self.stats.dashpot_solves += solves as u64;
-        solves
+        self.stats.dashpot_solves += passes as u64;
+        work
     }
 
     /// CG for `op x = b` preconditioned by the current factor(s), from `x`; counts its time
@@ -444,10 +445,7 @@ impl SolveStrategy {
         let done = match &mut self.preconditioner {
             Preconditioner::Direct(f) => {
                 let dashpots = &self.dashpots;
-                let precondition = |z: &mut [f64]| {
-                    f.solver.apply_inverse(z);
-                    dashpots.apply(z);
-                };
+                let precondition = |z: &mut [f64]| f.solver.apply_inverse_with(z, |y| dashpots.apply(y));
                 super::cg::pcg(op, precondition, b, x, tol, max_iter, &mut self.cg)
             }
             Preconditioner::Subdomains(s) => super::cg::pcg(op, |z| s.apply_inverse(z), b, x, tol, max_iter, &mut self.cg),

@@ -21,20 +21,46 @@ const LANES: usize = 8;
 /// `x <- (L L^T)^-1 x` for the supernodal factor `l` (values in faer's layout) of
 /// `symbolic`, in the factor's (permuted) ordering; `scratch` grows as needed.
 pub fn solve_llt_in_place<V: FactorValue>(symbolic: &SymbolicSupernodalCholesky<u32>, l: &[V], x: &mut [f32], scratch: &mut Vec<f32>) {
+    solve_llt_in_place_with(symbolic, l, x, scratch, |_| {});
+}
+
+/// `x <- L^-T g(L^-1 x)`: [`solve_llt_in_place`] with `middle` (g) applied between the
+/// forward and the backward pass (the low-rank update of [`super::dashpot_update`] acts there).
+pub fn solve_llt_in_place_with<V: FactorValue>(
+    symbolic: &SymbolicSupernodalCholesky<u32>,
+    l: &[V],
+    x: &mut [f32],
+    scratch: &mut Vec<f32>,
+    middle: impl FnOnce(&mut [f32]),
+) {
+    forward(symbolic, l, x, scratch, 0..symbolic.n_supernodes());
+    middle(x);
+    backward(symbolic, l, x, scratch);
+}
+
+/// The block of supernode `k`: (first column, columns, rows, its row pattern, its values).
+#[inline]
+fn block<'a, V>(symbolic: &'a SymbolicSupernodalCholesky<u32>, l: &'a [V], k: usize) -> (usize, usize, usize, &'a [u32], &'a [V]) {
     let (begin, end) = (symbolic.supernode_begin(), symbolic.supernode_end());
     let (row_ptr, val_ptr, rows, len) =
         (symbolic.col_ptr_for_row_idx(), symbolic.col_ptr_for_val(), symbolic.row_idx(), symbolic.nnz_per_super());
-    let supernodes = symbolic.n_supernodes();
-    // the block of supernode k: (first column, columns, rows, its row pattern, its values)
-    let block = |k: usize| {
-        let (c0, ncols) = (begin[k] as usize, (end[k] - begin[k]) as usize);
-        let pattern = &rows[row_ptr[k] as usize..][..len[k] as usize];
-        let nrows = ncols + pattern.len();
-        (c0, ncols, nrows, pattern, &l[val_ptr[k] as usize..][..nrows * ncols])
-    };
-    // forward: L y = b
-    for k in 0..supernodes {
-        let (c0, ncols, nrows, pattern, values) = block(k);
+    let (c0, ncols) = (begin[k] as usize, (end[k] - begin[k]) as usize);
+    let pattern = &rows[row_ptr[k] as usize..][..len[k] as usize];
+    let nrows = ncols + pattern.len();
+    (c0, ncols, nrows, pattern, &l[val_ptr[k] as usize..][..nrows * ncols])
+}
+
+/// The forward pass `L y = b` over the supernodes `ks`, in ascending order: all of them,
+/// or those a right-hand side with few nonzeros reaches ([`reach`]).
+fn forward<V: FactorValue>(
+    symbolic: &SymbolicSupernodalCholesky<u32>,
+    l: &[V],
+    x: &mut [f32],
+    scratch: &mut Vec<f32>,
+    ks: impl Iterator<Item = usize>,
+) {
+    for k in ks {
+        let (c0, ncols, nrows, pattern, values) = block(symbolic, l, k);
         let xs = &mut x[c0..c0 + ncols];
         for j in 0..ncols {
             let col = &values[j * nrows..j * nrows + ncols];
@@ -59,10 +85,15 @@ pub fn solve_llt_in_place<V: FactorValue>(symbolic: &SymbolicSupernodalCholesky<
             x[r as usize] -= t;
         }
     }
-    // backward: L^T x = y
-    for k in (0..supernodes).rev() {
-        let (c0, ncols, nrows, pattern, values) = block(k);
-        // the forward pass sized the scratch for every supernode
+}
+
+/// The backward pass `L^T x = y` over every supernode.
+fn backward<V: FactorValue>(symbolic: &SymbolicSupernodalCholesky<u32>, l: &[V], x: &mut [f32], scratch: &mut Vec<f32>) {
+    for k in (0..symbolic.n_supernodes()).rev() {
+        let (c0, ncols, nrows, pattern, values) = block(symbolic, l, k);
+        if scratch.len() < pattern.len() {
+            scratch.resize(pattern.len(), 0.0);
+        }
         let tmp = &mut scratch[..pattern.len()];
         for (t, &r) in tmp.iter_mut().zip(pattern) {
             *t = x[r as usize];
@@ -77,6 +108,44 @@ pub fn solve_llt_in_place<V: FactorValue>(symbolic: &SymbolicSupernodalCholesky<
             xs[j] = v / col[j].get();
         }
     }
+}
+
+/// The supernodes on the paths of the elimination tree from those holding the (permuted)
+/// columns `columns` to the root, ascending: the ones whose rows of `L^-1 b` can be
+/// nonzero when `b` is nonzero only at `columns` (Gilbert, SIAM J. Matrix Anal. Appl. 15,
+/// 62 (1994), thm. 5.1: the nonzeros of `L^-1 b` are the reach of those of `b` in the
+/// tree). The parent of a supernode is the one holding the first row of its pattern.
+pub fn reach(symbolic: &SymbolicSupernodalCholesky<u32>, columns: &[usize]) -> Vec<usize> {
+    let begin = symbolic.supernode_begin();
+    let (row_ptr, rows, len) = (symbolic.col_ptr_for_row_idx(), symbolic.row_idx(), symbolic.nnz_per_super());
+    let supernode_of = |c: usize| begin.partition_point(|&b| b as usize <= c) - 1;
+    let mut seen = vec![false; symbolic.n_supernodes()];
+    let mut out = Vec::new();
+    for &c in columns {
+        let mut k = supernode_of(c);
+        while !seen[k] {
+            seen[k] = true;
+            out.push(k);
+            if len[k] == 0 {
+                break;
+            }
+            k = supernode_of(rows[row_ptr[k] as usize] as usize);
+        }
+    }
+    out.sort_unstable();
+    out
+}
+
+/// `x <- L^-1 x` for `x` nonzero only in the columns whose [`reach`] is `supernodes`:
+/// the forward pass over those supernodes alone.
+pub fn forward_sparse<V: FactorValue>(
+    symbolic: &SymbolicSupernodalCholesky<u32>,
+    l: &[V],
+    x: &mut [f32],
+    scratch: &mut Vec<f32>,
+    supernodes: &[usize],
+) {
+    forward(symbolic, l, x, scratch, supernodes.iter().copied());
 }
 
 /// `a . b` with `LANES` partial sums (so that it vectorises).
