@@ -260,7 +260,7 @@ fn run() -> Result<()> {
         println!(
             "done: strain {:.4}, {} steps ({} rejected), mean eta_r {:.4}; wall {:.2} s, cpu {:.2} s ({:.2} cpu s per unit strain); \
              split: neighbour {:.2} s, assembly {:.2} s, factorisation {:.2} s, solve {:.2} s, stress {:.2} s, output {:.2} s; \
-             rebuilds {}; R nnz {}, L nnz {}; factorisations {}, reused-factor CG solves {} ({} iterations, {} dashpot-update solves); steps set by: {}",
+             rebuilds {}; R nnz {}, L nnz {}; factorisations {}, reused-factor CG solves {} ({} iterations, {} dashpot-update passes); steps set by: {}",
             summary.strain,
             summary.steps,
             summary.rejected,

@@ -143,7 +143,8 @@ pub struct SolveStats {
     pub reused: u64,
     /// Total CG iterations of those solves.
     pub cg_iterations: u64,
-    /// Solves with the factor for the columns of the dashpot update ([`super::dashpot_update`]).
+    /// Forward passes for the columns of the dashpot update ([`super::dashpot_update`]),
+    /// each over the supernodes its pair reaches.
     pub dashpot_solves: u64,
     /// Seconds evaluating pairs and assembling `R` and the right-hand side.
     pub assembly_seconds: f64,

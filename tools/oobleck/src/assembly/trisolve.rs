@@ -12,6 +12,9 @@
 //! rows are gathered once into a contiguous scratch, and every column is one contiguous
 //! `axpy` (forward) or dot product (backward) over it, which the compiler vectorises (the
 //! dot products keep 8 partial sums). Measured in BENCHMARKS.md ("Assembly and triangular solves").
+//! The two passes can be split, with the dashpot update (`super::dashpot_update`) between
+//! them, and a forward pass of a right-hand side with few nonzeros visits only the
+//! supernodes those reach in the elimination tree ([`reach`]).
 
 use faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky;
 
