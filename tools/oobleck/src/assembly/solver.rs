@@ -442,6 +442,26 @@ mod tests {
         values
     }
 
+    /// A `side^3` lattice of particles coupled to their nearest and diagonal neighbours: a
+    /// 3D graph whose factor has both small supernodes with row patterns and large dense
+    /// ones. The particle count and the pairs.
+    fn lattice(side: u32) -> (usize, Vec<(u32, u32)>) {
+        let id = |x: u32, y: u32, z: u32| x + side * (y + side * z);
+        let mut pairs = Vec::new();
+        for z in 0..side {
+            for y in 0..side {
+                for x in 0..side {
+                    for (dx, dy, dz) in [(1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 1, 0), (1, 0, 1), (0, 1, 1)] {
+                        if x + dx < side && y + dy < side && z + dz < side {
+                            pairs.push((id(x, y, z), id(x + dx, y + dy, z + dz)));
+                        }
+                    }
+                }
+            }
+        }
+        ((side * side * side) as usize, pairs)
+    }
+
     /// Reference: a Cholesky factor of the permuted matrix gives `R = (P^T L)(P^T L)^T`
     /// exactly. The columns of `P^T L` are [`CholeskySolver::factor_times`] of the unit
     /// vectors; their outer product must reproduce the assembled matrix to round-off.
@@ -490,21 +510,7 @@ mod tests {
     /// split solve with nothing between its passes is `apply_inverse`, to the bit.
     #[test]
     fn sparse_forward_pass_is_the_whole_forward_pass() {
-        let side = 6u32;
-        let id = |x: u32, y: u32, z: u32| x + side * (y + side * z);
-        let mut pairs = Vec::new();
-        for z in 0..side {
-            for y in 0..side {
-                for x in 0..side {
-                    for (dx, dy, dz) in [(1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 1, 0), (1, 0, 1), (0, 1, 1)] {
-                        if x + dx < side && y + dy < side && z + dz < side {
-                            pairs.push((id(x, y, z), id(x + dx, y + dy, z + dz)));
-                        }
-                    }
-                }
-            }
-        }
-        let n = (side * side * side) as usize;
+        let (n, pairs) = lattice(6);
         let pattern = BlockPattern::new(n, 6, &pairs);
         let values = spd_values(&pattern, 5);
         let mut solver = CholeskySolver::analyse(&pattern, FillOrdering::Metis).unwrap();
@@ -546,21 +552,7 @@ mod tests {
     /// 8-bit significand.
     #[test]
     fn supernodal_single_precision_solve_matches_faer() {
-        let side = 6u32;
-        let id = |x: u32, y: u32, z: u32| x + side * (y + side * z);
-        let mut pairs = Vec::new();
-        for z in 0..side {
-            for y in 0..side {
-                for x in 0..side {
-                    for (dx, dy, dz) in [(1, 0, 0), (0, 1, 0), (0, 0, 1), (1, 1, 0), (1, 0, 1), (0, 1, 1)] {
-                        if x + dx < side && y + dy < side && z + dz < side {
-                            pairs.push((id(x, y, z), id(x + dx, y + dy, z + dz)));
-                        }
-                    }
-                }
-            }
-        }
-        let n = (side * side * side) as usize;
+        let (n, pairs) = lattice(6);
         let pattern = BlockPattern::new(n, 6, &pairs);
         let values = spd_values(&pattern, 3);
         let mut solver = CholeskySolver::analyse(&pattern, FillOrdering::Metis).unwrap();
