@@ -20,8 +20,8 @@
 //! right-hand side with 12 nonzeros, which visits only the supernodes on their paths to
 //! the root of the elimination tree ([`super::CholeskySolver::forward_sparse`]), made when
 //! the switched dashpot is first seen; `S` is small (two rows per switched dashpot, at most
-//! [`MAX_SWITCHED`] dashpots). Only where CG starts its search changes, not the tolerance
-//! it stops at.
+//! [`MAX_SWITCHED`] dashpots). Only the preconditioner changes: the equations and the
+//! tolerance CG stops at are the same.
 
 use nalgebra::{DMatrix, DVector};
 use oobleck_geometry::Vec3;
@@ -59,6 +59,7 @@ impl DashpotTerm {
     /// `gamma_t J^T J = gamma_t (j_1 j_1^T + j_2 j_2^T)` (module docs).
     pub fn rows(&self) -> [[f64; PAIR_UNKNOWNS]; 2] {
         let n = self.n;
+        // any axis far from parallel to n seeds the basis of the contact plane
         let seed = if n.x.abs() < 0.9 { Vec3::x() } else { Vec3::y() };
         let t1 = (seed - n * n.dot(&seed)).normalize();
         let t2 = n.cross(&t1);
