@@ -280,7 +280,7 @@ fn run() -> Result<()> {
             summary.solves.factorisations,
             summary.solves.reused,
             summary.solves.cg_iterations,
-            summary.solves.dashpot_solves,
+            summary.solves.dashpot_passes,
             summary.step_limits.summary()
         );
     }

@@ -27,7 +27,7 @@ fn run(update: bool, reuse_tol: f64, steps: usize) -> (Vec<Vec3>, u64, u64, u64)
         sim.step(1.0).unwrap();
     }
     let s = sim.balance().stats();
-    (sim.particles().position.clone(), s.cg_iterations, s.dashpot_solves, s.factorisations)
+    (sim.particles().position.clone(), s.cg_iterations, s.dashpot_passes, s.factorisations)
 }
 
 fn max_distance(a: &[Vec3], b: &[Vec3]) -> f64 {
@@ -40,14 +40,14 @@ fn the_update_keeps_the_trajectory_and_takes_the_iterations_away() {
     let (x_off, it_off, up_off, f_off) = run(false, 1e-10, steps);
     let (x_on, it_on, up_on, f_on) = run(true, 1e-10, steps);
     let d = max_distance(&x_off, &x_on);
-    eprintln!("reuse_tol 1e-10: without {it_off} iterations, {f_off} factorisations; with {it_on} + {up_on} update solves, {f_on} factorisations; positions {d:.2e} a apart");
-    assert_eq!(up_off, 0, "no update solves without the update");
+    eprintln!("reuse_tol 1e-10: without {it_off} iterations, {f_off} factorisations; with {it_on} + {up_on} update passes, {f_on} factorisations; positions {d:.2e} a apart");
+    assert_eq!(up_off, 0, "no update passes without the update");
     assert!(up_on > 0, "the run should switch dashpots");
     assert!(d < 1e-8, "the update moved the trajectory by {d:.2e} a at a CG tolerance of 1e-10");
 
     let (_, it_off, _, f_off) = run(false, oobleck::assembly::DEFAULT_REUSE_TOL, steps);
     let (_, it_on, up_on, f_on) = run(true, oobleck::assembly::DEFAULT_REUSE_TOL, steps);
-    eprintln!("default reuse_tol: without {it_off} iterations, {f_off} factorisations; with {it_on} + {up_on} update solves, {f_on} factorisations");
+    eprintln!("default reuse_tol: without {it_off} iterations, {f_off} factorisations; with {it_on} + {up_on} update passes, {f_on} factorisations");
     // N = 100 switches few dashpots per solve, so the continuous change keeps about half
     // the iterations (at N = 500, mu = 1, phi = 0.55 the update takes 4.6 times fewer:
     // BENCHMARKS.md, "Switched dashpots")

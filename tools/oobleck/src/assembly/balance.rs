@@ -454,8 +454,6 @@ impl ForceBalance {
     }
 }
 
-/// Unpack a solution vector of `n` particles with `d` unknowns each at shear rate
-/// `gamma_dot`, checking it is finite.
 /// The tangential dashpots of sticking contacts among `states` ([`super::dashpot_update`]).
 fn dashpot_terms(states: &[PairState]) -> Vec<DashpotTerm> {
     let term = |st: &PairState| {
@@ -466,6 +464,8 @@ fn dashpot_terms(states: &[PairState]) -> Vec<DashpotTerm> {
     states.iter().filter_map(term).collect()
 }
 
+/// Unpack a solution vector of `n` particles with `d` unknowns each at shear rate
+/// `gamma_dot`, checking it is finite.
 fn velocities_of(x: &[f64], n: usize, d: usize, gamma_dot: f64) -> Result<Velocities, BalanceError> {
     let mut v = Velocities { du: Vec::with_capacity(n), dw: Vec::new(), gamma_dot };
     for i in 0..n {

@@ -130,9 +130,15 @@ impl DashpotUpdate {
         self.clear();
     }
 
+    /// Nothing switched, nothing parked.
     fn clear(&mut self) {
-        self.switched.clear();
+        self.drop_update();
         self.parked.clear();
+    }
+
+    /// The factor alone: no switched dashpots in the update (the parked ones kept).
+    fn drop_update(&mut self) {
+        self.switched.clear();
         self.s_inverse = DMatrix::zeros(0, 0);
     }
 
@@ -190,13 +196,12 @@ impl DashpotUpdate {
         mut forward: impl FnMut(&[(usize, f64)]) -> Option<(Vec<(u32, f32)>, f64)>,
     ) -> (usize, f64) {
         let Some(want) = self.wanted() else {
-            self.switched.clear();
-            self.s_inverse = DMatrix::zeros(0, 0);
+            self.drop_update();
             return (0, 0.0);
         };
         let mut old: Vec<Option<Switched>> = std::mem::take(&mut self.switched).into_iter().map(Some).collect();
         let old_len = old.len();
-        let (mut solves, mut work) = (0, 0.0);
+        let (mut passes, mut work) = (0, 0.0);
         let mut kept = 0;
         let same = |s: &Switched, term: &DashpotTerm, sign: f64| s.term.key() == term.key() && s.sign == sign;
         for (term, sign) in want {
@@ -221,9 +226,9 @@ impl DashpotUpdate {
                     .collect();
                 let Some((y, w)) = forward(&entries) else {
                     self.clear();
-                    return (solves, work);
+                    return (passes, work);
                 };
-                solves += 1;
+                passes += 1;
                 work += w;
                 columns.push(Column { y });
             }
@@ -238,7 +243,7 @@ impl DashpotUpdate {
         if !unchanged && !self.build_s(dim) {
             self.clear();
         }
-        (solves, work)
+        (passes, work)
     }
 
     /// `S^-1` of the switched dashpots (`dim` unknowns); false when `S` is singular.
@@ -274,10 +279,10 @@ impl DashpotUpdate {
         if self.switched.is_empty() {
             return;
         }
-        let columns: Vec<&Column> = self.switched.iter().flat_map(|s| s.columns.iter()).collect();
-        let t = DVector::from_iterator(columns.len(), columns.iter().map(|c| c.dot(z)));
+        let columns = || self.switched.iter().flat_map(|s| s.columns.iter());
+        let t = DVector::from_iterator(2 * self.switched.len(), columns().map(|c| c.dot(z)));
         let s = &self.s_inverse * t;
-        for (c, &coef) in columns.iter().zip(s.iter()) {
+        for (c, &coef) in columns().zip(s.iter()) {
             for &(r, v) in &c.y {
                 z[r as usize] -= (coef * f64::from(v)) as f32;
             }

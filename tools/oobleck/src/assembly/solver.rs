@@ -9,6 +9,7 @@
 use super::ordering::{self, FillOrdering};
 use super::pattern::BlockPattern;
 use faer::dyn_stack::{MemBuffer, MemStack};
+use faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky;
 use faer::sparse::linalg::cholesky::{
     factorize_symbolic_cholesky, CholeskySymbolicParams, LltRef, SymbolicCholesky, SymbolicCholeskyRaw, SymmetricOrdering,
 };
@@ -47,6 +48,24 @@ pub struct CholeskySolver {
     packed: Vec<half::bf16>,
     /// Which factor the last successful factorisation produced.
     current: Precision,
+}
+
+/// The stored values of the single-precision supernodal factor, in either storage.
+enum StoredValues<'a> {
+    F32(&'a [f32]),
+    Bf16(&'a [half::bf16]),
+}
+
+/// The parts of the single-precision supernodal factor that its split solves use
+/// ([`CholeskySolver::split_factor`]): the symbolic factor, the permutation (new to old,
+/// old to new), the values, and the right-hand side and scratch of the solves.
+struct SplitFactor<'a> {
+    symbolic: &'a SymbolicSupernodalCholesky<u32>,
+    fwd: &'a [u32],
+    inv: &'a [u32],
+    values: StoredValues<'a>,
+    rhs: &'a mut [f32],
+    scratch: &'a mut Vec<f32>,
 }
 
 /// Precision of a Cholesky factor: the one asked of a factorisation
@@ -197,37 +216,7 @@ impl CholeskySolver {
 
     /// Apply the inverse of the current factor (of any precision) to `rhs` in place.
     pub fn apply_inverse(&mut self, rhs: &mut [f64]) {
-        match (self.current, self.single.as_mut()) {
-            (Precision::F32 | Precision::Bf16, Some(s)) => match (self.symbolic.raw(), self.symbolic.perm()) {
-                // the supernodal factor: our single-pass solve (super::trisolve), permuting here
-                (SymbolicCholeskyRaw::Supernodal(sn), Some(perm)) => {
-                    let (fwd, _) = perm.arrays();
-                    for (a, &old) in s.rhs.iter_mut().zip(fwd) {
-                        *a = rhs[old as usize] as f32;
-                    }
-                    if self.current == Precision::Bf16 {
-                        super::trisolve::solve_llt_in_place(sn, &self.packed, &mut s.rhs, &mut s.scratch);
-                    } else {
-                        super::trisolve::solve_llt_in_place(sn, &s.l_values, &mut s.rhs, &mut s.scratch);
-                    }
-                    for (a, &old) in s.rhs.iter().zip(fwd) {
-                        rhs[old as usize] = *a as f64;
-                    }
-                }
-                _ => {
-                    for (a, v) in s.rhs.iter_mut().zip(rhs.iter()) {
-                        *a = *v as f32;
-                    }
-                    let llt = LltRef::<u32, f32>::new(&self.symbolic, &s.l_values);
-                    let m = MatMut::from_column_major_slice_mut(&mut s.rhs, self.dim, 1);
-                    llt.solve_in_place_with_conj(Conj::No, m, self.par, MemStack::new(&mut s.mem));
-                    for (v, a) in rhs.iter_mut().zip(&s.rhs) {
-                        *v = *a as f64;
-                    }
-                }
-            },
-            _ => self.solve_in_place(rhs),
-        }
+        self.apply_inverse_with(rhs, |_| {});
     }
 
     /// Whether the current factor is the single-precision supernodal one, whose solves
@@ -239,29 +228,53 @@ impl CholeskySolver {
             && matches!((self.symbolic.raw(), self.symbolic.perm()), (SymbolicCholeskyRaw::Supernodal(_), Some(_)))
     }
 
-    /// `rhs <- P^T L^-T g(L^-1 P rhs)` with the single-precision supernodal factor
-    /// `P R P^T = L L^T` ([`CholeskySolver::splits`]), `middle` (g) acting on the
-    /// permuted single-precision vector between the two passes; without such a factor,
-    /// [`CholeskySolver::apply_inverse`] (and `middle` is not applied).
-    pub fn apply_inverse_with(&mut self, rhs: &mut [f64], middle: impl FnOnce(&mut [f32])) {
+    /// The parts of the single-precision supernodal factor, when it is the current one
+    /// ([`CholeskySolver::splits`]).
+    fn split_factor(&mut self) -> Option<SplitFactor<'_>> {
         if !self.splits() {
-            return self.apply_inverse(rhs);
+            return None;
         }
-        let (Some(s), SymbolicCholeskyRaw::Supernodal(sn), Some(perm)) = (self.single.as_mut(), self.symbolic.raw(), self.symbolic.perm())
+        let (Some(Factor { l_values, rhs, scratch, .. }), SymbolicCholeskyRaw::Supernodal(symbolic), Some(perm)) =
+            (self.single.as_mut(), self.symbolic.raw(), self.symbolic.perm())
         else {
             unreachable!("splits() checked the factor")
         };
-        let (fwd, _) = perm.arrays();
-        for (a, &old) in s.rhs.iter_mut().zip(fwd) {
-            *a = rhs[old as usize] as f32;
+        let values = if self.current == Precision::Bf16 { StoredValues::Bf16(&self.packed) } else { StoredValues::F32(l_values) };
+        let (fwd, inv) = perm.arrays();
+        Some(SplitFactor { symbolic, fwd, inv, values, rhs, scratch })
+    }
+
+    /// `rhs <- P^T L^-T g(L^-1 P rhs)` with the single-precision supernodal factor
+    /// `P R P^T = L L^T` ([`CholeskySolver::splits`]), `middle` (g) acting on the
+    /// permuted single-precision vector between the two passes (our single-pass solve,
+    /// `super::trisolve`); with any other factor, its solve (and `middle` is not applied).
+    pub fn apply_inverse_with(&mut self, rhs: &mut [f64], middle: impl FnOnce(&mut [f32])) {
+        if let Some(f) = self.split_factor() {
+            for (a, &old) in f.rhs.iter_mut().zip(f.fwd) {
+                *a = rhs[old as usize] as f32;
+            }
+            match f.values {
+                StoredValues::F32(l) => super::trisolve::solve_llt_in_place_with(f.symbolic, l, f.rhs, f.scratch, middle),
+                StoredValues::Bf16(l) => super::trisolve::solve_llt_in_place_with(f.symbolic, l, f.rhs, f.scratch, middle),
+            }
+            for (a, &old) in f.rhs.iter().zip(f.fwd) {
+                rhs[old as usize] = *a as f64;
+            }
+            return;
         }
-        if self.current == Precision::Bf16 {
-            super::trisolve::solve_llt_in_place_with(sn, &self.packed, &mut s.rhs, &mut s.scratch, middle);
-        } else {
-            super::trisolve::solve_llt_in_place_with(sn, &s.l_values, &mut s.rhs, &mut s.scratch, middle);
-        }
-        for (a, &old) in s.rhs.iter().zip(fwd) {
-            rhs[old as usize] = *a as f64;
+        match (self.current, self.single.as_mut()) {
+            (Precision::F32 | Precision::Bf16, Some(s)) => {
+                for (a, v) in s.rhs.iter_mut().zip(rhs.iter()) {
+                    *a = *v as f32;
+                }
+                let llt = LltRef::<u32, f32>::new(&self.symbolic, &s.l_values);
+                let m = MatMut::from_column_major_slice_mut(&mut s.rhs, self.dim, 1);
+                llt.solve_in_place_with_conj(Conj::No, m, self.par, MemStack::new(&mut s.mem));
+                for (v, a) in rhs.iter_mut().zip(&s.rhs) {
+                    *v = *a as f64;
+                }
+            }
+            _ => self.solve_in_place(rhs),
         }
     }
 
@@ -269,41 +282,27 @@ impl CholeskySolver {
     /// with the single-precision supernodal factor ([`CholeskySolver::splits`]), by the
     /// forward pass over the supernodes `b` reaches ([`super::trisolve::reach`]): its
     /// nonzero entries, (permuted row, value), and the pass's work as a fraction of a
-    /// whole solve (the entries of `L` read, against twice all of them). None without such
-    /// a factor.
+    /// whole solve ([`super::trisolve::forward_sparse`]). None without such a factor.
     pub fn forward_sparse(&mut self, entries: &[(usize, f64)]) -> Option<(Vec<(u32, f32)>, f64)> {
-        if !self.splits() {
-            return None;
-        }
-        let (Some(s), SymbolicCholeskyRaw::Supernodal(sn), Some(perm)) = (self.single.as_mut(), self.symbolic.raw(), self.symbolic.perm())
-        else {
-            unreachable!("splits() checked the factor")
-        };
-        let (_, inv) = perm.arrays();
-        s.rhs.iter_mut().for_each(|a| *a = 0.0);
+        let f = self.split_factor()?;
+        f.rhs.iter_mut().for_each(|a| *a = 0.0);
         let mut columns = Vec::with_capacity(entries.len());
         for &(i, v) in entries {
-            let c = inv[i] as usize;
-            s.rhs[c] += v as f32;
+            let c = f.inv[i] as usize;
+            f.rhs[c] += v as f32;
             columns.push(c);
         }
-        let reach = super::trisolve::reach(sn, &columns);
-        if self.current == Precision::Bf16 {
-            super::trisolve::forward_sparse(sn, &self.packed, &mut s.rhs, &mut s.scratch, &reach);
-        } else {
-            super::trisolve::forward_sparse(sn, &s.l_values, &mut s.rhs, &mut s.scratch, &reach);
-        }
-        let (begin, end) = (sn.supernode_begin(), sn.supernode_end());
-        // the entries of L the pass read, against the two passes of a full solve
-        let len = sn.nnz_per_super();
-        let entries_of = |k: usize| (end[k] - begin[k]) as usize * ((end[k] - begin[k]) as usize + len[k] as usize);
-        let read: usize = reach.iter().map(|&k| entries_of(k)).sum();
-        let work = read as f64 / (2 * (0..sn.n_supernodes()).map(entries_of).sum::<usize>()) as f64;
+        let reach = super::trisolve::reach(f.symbolic, &columns);
+        let work = match f.values {
+            StoredValues::F32(l) => super::trisolve::forward_sparse(f.symbolic, l, f.rhs, f.scratch, &reach),
+            StoredValues::Bf16(l) => super::trisolve::forward_sparse(f.symbolic, l, f.rhs, f.scratch, &reach),
+        };
+        let (begin, end) = (f.symbolic.supernode_begin(), f.symbolic.supernode_end());
         let mut out = Vec::new();
         for k in reach {
             for r in begin[k] as usize..end[k] as usize {
-                if s.rhs[r] != 0.0 {
-                    out.push((r as u32, s.rhs[r]));
+                if f.rhs[r] != 0.0 {
+                    out.push((r as u32, f.rhs[r]));
                 }
             }
         }

@@ -145,7 +145,7 @@ pub struct SolveStats {
     pub cg_iterations: u64,
     /// Forward passes for the columns of the dashpot update ([`super::dashpot_update`]),
     /// each over the supernodes its pair reaches.
-    pub dashpot_solves: u64,
+    pub dashpot_passes: u64,
     /// Seconds evaluating pairs and assembling `R` and the right-hand side.
     pub assembly_seconds: f64,
     /// Seconds in numeric factorisations.
@@ -431,7 +431,7 @@ impl SolveStrategy {
         let pinned = |p: u32| group.get(p as usize).is_some_and(|&g| g != 0);
         let (passes, work) = self.dashpots.prepare(d, dim, pinned, |entries| f.solver.forward_sparse(entries));
         self.stats.solve_seconds += t.elapsed().as_secs_f64();
-        self.stats.dashpot_solves += passes as u64;
+        self.stats.dashpot_passes += passes as u64;
         work
     }
 

@@ -21,14 +21,10 @@ use faer::sparse::linalg::cholesky::supernodal::SymbolicSupernodalCholesky;
 /// Lanes of the partial sums of [`dot`] (one AVX register of f32).
 const LANES: usize = 8;
 
-/// `x <- (L L^T)^-1 x` for the supernodal factor `l` (values in faer's layout) of
-/// `symbolic`, in the factor's (permuted) ordering; `scratch` grows as needed.
-pub fn solve_llt_in_place<V: FactorValue>(symbolic: &SymbolicSupernodalCholesky<u32>, l: &[V], x: &mut [f32], scratch: &mut Vec<f32>) {
-    solve_llt_in_place_with(symbolic, l, x, scratch, |_| {});
-}
-
-/// `x <- L^-T g(L^-1 x)`: [`solve_llt_in_place`] with `middle` (g) applied between the
-/// forward and the backward pass (the low-rank update of [`super::dashpot_update`] acts there).
+/// `x <- L^-T g(L^-1 x)` for the supernodal factor `l` (values in faer's layout) of
+/// `symbolic`, in the factor's (permuted) ordering, with `middle` (g) applied between the
+/// forward and the backward pass (the low-rank update of [`super::dashpot_update`] acts
+/// there; the identity for `(L L^T)^-1 x`); `scratch` grows as needed.
 pub fn solve_llt_in_place_with<V: FactorValue>(
     symbolic: &SymbolicSupernodalCholesky<u32>,
     l: &[V],
@@ -140,15 +136,18 @@ pub fn reach(symbolic: &SymbolicSupernodalCholesky<u32>, columns: &[usize]) -> V
 }
 
 /// `x <- L^-1 x` for `x` nonzero only in the columns whose [`reach`] is `supernodes`:
-/// the forward pass over those supernodes alone.
+/// the forward pass over those supernodes alone. Returns its work as a fraction of a
+/// whole solve: the entries of `l` it read, against twice all of them.
 pub fn forward_sparse<V: FactorValue>(
     symbolic: &SymbolicSupernodalCholesky<u32>,
     l: &[V],
     x: &mut [f32],
     scratch: &mut Vec<f32>,
     supernodes: &[usize],
-) {
+) -> f64 {
     forward(symbolic, l, x, scratch, supernodes.iter().copied());
+    let read: usize = supernodes.iter().map(|&k| block(symbolic, l, k).4.len()).sum();
+    read as f64 / (2 * l.len()) as f64
 }
 
 /// `a . b` with `LANES` partial sums (so that it vectorises).
