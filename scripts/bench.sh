@@ -48,7 +48,7 @@ for n in $SIZES; do
     done
     steps=$(echo "$line" | steps)
     split=$(echo "$line" | sed 's/.*neighbour \([0-9.]*\) s, assembly \([0-9.]*\) s, factorisation \([0-9.]*\) s, solve \([0-9.]*\) s, stress \([0-9.]*\) s, output \([0-9.]*\) s.*/\1 | \2 | \3 | \4 | \5 | \6/')
-    fac=$(echo "$line" | sed 's/.*factorisations \([0-9]*\), reused-factor CG solves \([0-9]*\) (\([0-9]*\) iterations[,)].*/\1 | \2 (\3)/')
+    fac=$(echo "$line" | solver_counts | awk '{print $1 " | " $2 " (" $3 ")"}')
     lnnz=$(echo "$line" | sed 's/.*L nnz \([0-9]*\).*/\1/')
     echo "| $n | $integ | $strain | $(printf '%s\n' "${rates[@]}" | median) | $(awk -v s="$steps" -v g="$strain" 'BEGIN {printf "%.0f", s / g}') | $split | $fac | $lnnz |"
   done

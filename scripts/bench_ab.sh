@@ -34,8 +34,7 @@ warm() {
 one() {
   local state=$1 window=$2 bin=$3
   shift 3
-  "$bin/oobleck-shear" --threads 1 --packing "$WORK/warm-$state/final.h5" --allow-overlap --out "$WORK/run" --force "$@" \
-    --set time.strain="$window" --set output.series_interval="$window" --set output.frame_interval=0 | cost
+  window_run "$bin/oobleck-shear" "$state" "$window" "$@" | cost
 }
 # row label state window: A (first bin dir and arguments) against B, alternating
 row() {

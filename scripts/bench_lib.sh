@@ -9,6 +9,20 @@ steps() { sed 's/.*, \([0-9]*\) steps.*/\1/'; }
 steps_rejected() { sed 's/.*, \([0-9]*\) steps (\([0-9]*\) rejected).*/\1 (\2 rejected)/'; }
 # the share of the steps each step rule set (`steps set by:`)
 set_by() { sed 's/.*steps set by: //'; }
+# factorisations, reused-factor CG solves and their CG iterations, as `F S I`
+solver_counts() { sed 's/.*factorisations \([0-9]*\), reused-factor CG solves \([0-9]*\) (\([0-9]*\) iterations[,)].*/\1 \2 \3/'; }
+# The `done:` line of one run of oobleck-shear BIN ($1), one thread (a build before
+# threads has no flag and one thread), over strain WINDOW ($3) from the warmed state
+# $WORK/warm-STATE/final.h5 (STATE $2; scripts/bench_ab.sh makes them), in $WORK/run; the
+# scene's arguments follow. Needs WORK.
+window_run() {
+  local bin=$1 state=$2 window=$3
+  shift 3
+  local threads=()
+  if "$bin" --help 2>/dev/null | grep -q -- --threads; then threads=(--threads 1); fi
+  "$bin" "${threads[@]}" --packing "$WORK/warm-$state/final.h5" --allow-overlap --out "$WORK/run" --force "$@" \
+    --set time.strain="$window" --set output.series_interval="$window" --set output.frame_interval=0 | grep '^done'
+}
 # The warmed state of the scaling and thread benchmarks at N = $1 over strain $2 (phi 0.50
 # from `oobleck-pack --seed 1`, the subdomain solver, one thread: the bits do not depend on
 # the count), made in $WORK unless it is there: $WORK/scal-warm-$1/final.h5. Needs BIN, WORK.

@@ -8,23 +8,21 @@
 # Usage: scripts/bench_pair.sh PAIRS STATE WINDOW BIN_A BIN_B [SCENE ARGS...]
 #   e.g. scripts/bench_pair.sh 5 frictional 0.1 old/oobleck-shear target/release/oobleck-shear \
 #          --scene pipelines/scenes/accuracy-frictional.toml
-# A binary without --threads (a build before threads) runs without the flag.
+# A binary without --threads (a build before threads) runs without the flag (window_run).
 set -euo pipefail
 WORK=${WORK:-bench-out/ab}
 n=${1:?usage: bench_pair.sh PAIRS STATE WINDOW BIN_A BIN_B [SCENE ARGS...]}
 state=$2; win=$3; A=$4; B=$5
 shift 5
+source "$(dirname "$0")/bench_lib.sh"
+# "cpu steps factorisations iterations" of one run
 one() {
-  local bin=$1
-  shift
-  local threads=()
-  if "$bin" --help 2>/dev/null | grep -q -- --threads; then threads=(--threads 1); fi
-  "$bin" "${threads[@]}" --packing "$WORK/warm-$state/final.h5" --allow-overlap --out "$WORK/pair-run" --force "$@" \
-    --set time.strain="$win" --set output.series_interval="$win" --set output.frame_interval=0 2>/dev/null | grep '^done' |
-    sed 's/.*, \([0-9]*\) steps.*(\([0-9.]*\) cpu s per unit strain).*factorisations \([0-9]*\), reused-factor CG solves [0-9]* (\([0-9]*\) iterations.*/\2 \1 \3 \4/'
+  local line
+  line=$(window_run "$@" 2>/dev/null)
+  echo "$(echo "$line" | rate) $(echo "$line" | steps) $(echo "$line" | solver_counts | awk '{print $1, $3}')"
 }
 for _ in $(seq "$n"); do
-  echo "$(one "$A" "$@") | $(one "$B" "$@")"
+  echo "$(one "$A" "$state" "$win" "$@") | $(one "$B" "$state" "$win" "$@")"
 done | python3 -c '
 import sys, statistics as st
 rows = [l.split("|") for l in sys.stdin]

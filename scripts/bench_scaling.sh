@@ -31,7 +31,7 @@ for row in "${rows[@]}"; do
     m=$(echo "$line" | sed 's/.*RSS \([0-9]*\).*/\1/'); mem=$(( m > mem ? m : mem ))
   done
   steps=$(echo "$line" | steps)
-  its=$(echo "$line" | sed 's/.*factorisations \([0-9]*\), reused-factor CG solves \([0-9]*\) (\([0-9]*\) iterations[,)].*/\1 \2 \3/')
+  its=$(echo "$line" | solver_counts)
   lnnz=$(echo "$line" | sed 's/.*L nnz \([0-9]*\).*/\1/')
   med=$(printf '%s\n' "${rates[@]}" | median)
   label=$method; [ "$method" = subdomains ] && label="subdomains of ${size:-default size}"
