@@ -11,11 +11,20 @@ use std::path::Path;
 const SERIES: f64 = 0.005;
 const FRAMES: f64 = 0.01;
 /// Step in which the fault fires: well inside the run (about 22 steps per 0.01 of strain
-/// here, so near strain 0.045), after several series rows and frames.
+/// at the tolerances of [`sets`], so near strain 0.045), after several series rows and frames.
 const FAULT_STEP: u64 = 100;
 
+/// The runs' settings: the strain, the output intervals, and the step and CG tolerances
+/// the fault step and the comparison below are chosen for (the frictional calibrated pair,
+/// `oobleck::calibration::FRICTIONAL`, in this frictionless scene).
 fn sets(strain: &str) -> Vec<String> {
-    vec![format!("time.strain={strain}"), format!("output.series_interval={SERIES}"), format!("output.frame_interval={FRAMES}")]
+    vec![
+        format!("time.strain={strain}"),
+        format!("output.series_interval={SERIES}"),
+        format!("output.frame_interval={FRAMES}"),
+        "time.tolerance=1e-4".into(),
+        "solver.reuse_tol=3e-4".into(),
+    ]
 }
 
 /// Run with `fault` (`<kind>@<step>`) and check everything a failed run must leave;

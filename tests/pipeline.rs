@@ -62,6 +62,37 @@ fn pack_then_shear_produces_consistent_files() {
     }
 }
 
+/// The tolerances a scene leaves unset are the system's calibrated ones
+/// (`oobleck::calibration`): the provenance records the numbers, and the run is the same to
+/// the bit as one that sets them; with friction the frictional pair applies.
+#[test]
+fn unset_tolerances_are_the_calibrated_ones_and_recorded() {
+    use oobleck::calibration::{FRICTIONAL, FRICTIONLESS};
+    let dir = tempfile::tempdir().unwrap();
+    let pack = dir.path().join("p.h5");
+    make_packing(&pack, 60, 0.45, 3);
+    let run = |name: &str, sets: &[&str]| {
+        let out_dir = dir.path().join(name);
+        let mut all = vec!["time.strain=0.02", "output.series_interval=0.02", "output.frame_interval=0"];
+        all.extend_from_slice(sets);
+        let out = shear_command(&pack, &out_dir, &all).output().unwrap();
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        let fin = read_packing(&out_dir.join("final.h5")).unwrap();
+        let scene = oobleck_scene::Scene::from_toml(&fin.provenance.parameters, &[], name).unwrap();
+        ((scene.time.tolerance, scene.solver.reuse_tol), fin.particles.position)
+    };
+    let (recorded, default) = run("default", &[]);
+    assert_eq!(recorded, (Some(FRICTIONLESS.step), Some(FRICTIONLESS.cg)));
+    let (step, cg) = (format!("time.tolerance={}", FRICTIONLESS.step), format!("solver.reuse_tol={}", FRICTIONLESS.cg));
+    let (_, explicit) = run("explicit", &[&step, &cg]);
+    assert_eq!(default, explicit, "the unset tolerances are the frictionless pair, to the bit");
+    let (step, cg) = (format!("time.tolerance={}", FRICTIONAL.step), format!("solver.reuse_tol={}", FRICTIONAL.cg));
+    let (_, tighter) = run("frictional-pair", &[&step, &cg]);
+    assert_ne!(default, tighter, "the frictional pair takes other steps");
+    let (recorded, _) = run("frictional", &["friction.mu=1"]);
+    assert_eq!(recorded, (Some(FRICTIONAL.step), Some(FRICTIONAL.cg)));
+}
+
 #[test]
 fn bad_input_fails_cleanly() {
     let dir = tempfile::tempdir().unwrap();

@@ -158,8 +158,10 @@ fn run() -> Result<()> {
     }
     let Some(packing_path) = args.packing else { bail!("--packing is required") };
     let (text, name) = read_scene_text(args.scene.as_deref())?;
-    let scene = Scene::from_toml(&text, &args.set, &name)?;
+    let mut scene = Scene::from_toml(&text, &args.set, &name)?;
     let mut packing = read_packing(&packing_path)?;
+    // the tolerances left unset become the system's calibrated ones, recorded in the provenance
+    scene.resolve_calibrated(packing.particles.len());
     let checks =
         oobleck_packing::check::CheckOptions { allow_overlap: args.allow_overlap, wrap: args.wrap_positions, ..Default::default() };
     let allowed = oobleck_packing::check::check_packing(

@@ -100,13 +100,6 @@ pub const DEFAULT_DISP_FRACTION: f64 = 1e-3;
 /// (disp_max = 4e-3 at N = 500: every paired error within the reference's statistical error).
 pub const DEFAULT_DISP_CAP: f64 = 4.0;
 
-/// Default [`StepParams::tolerance`], units of a: the loosest tolerance of the step
-/// calibration whose paired errors of eta_r, N1 and Z stay below 5 % of the statistical
-/// error of a strain-10 production run in every scene of it (frictionless phi = 0.50 and
-/// 0.56, mu = 1 phi = 0.55 at N = 500; frictionless phi = 0.50 at N = 8000); 3e-4 misses
-/// in the frictional scene (BENCHMARKS.md, "Error-controlled steps"; `make accuracy-step`).
-pub const DEFAULT_TOLERANCE: f64 = 1e-4;
-
 /// Safety factor on the step that the error estimate predicts to meet the tolerance
 /// (Hairer, Norsett & Wanner, *Solving Ordinary Differential Equations I*, 2nd ed., Springer
 /// 1993, sec. II.4, eq. (4.13): 0.8 to 0.9).
@@ -170,8 +163,9 @@ pub struct StepParams {
     /// displacement rule `disp_max` sets every step. It applies to deterministic
     /// predictor-corrector and midpoint steps; Euler steps (no second solve to estimate the
     /// error with), Brownian steps (`disp_max` and `brownian_step_disp`) and fixed steps
-    /// (`dt_fixed`) keep their own rules.
-    pub tolerance: f64,
+    /// (`dt_fixed`) keep their own rules. `None`: the calibrated tolerance of the system
+    /// ([`crate::calibration::for_system`]).
+    pub tolerance: Option<f64>,
     /// Under error control, the springs of sticking contacts act implicitly over the
     /// proposed step ([`crate::contact::ContactLaw::implicit_time`]), and only the rolling
     /// springs keep the stability limit of [`StepParams::spring_step_fraction`]; the error
@@ -192,7 +186,7 @@ impl Default for StepParams {
             dt_fixed: 0.0,
             spring_step_fraction: DEFAULT_SPRING_STEP_FRACTION,
             brownian_step_disp: 0.02,
-            tolerance: DEFAULT_TOLERANCE,
+            tolerance: None,
             implicit_springs: false,
         }
     }
@@ -362,6 +356,9 @@ struct StepStart {
 pub struct Simulation {
     /// How it steps.
     step_params: StepParams,
+    /// The step tolerance, units of a: [`StepParams::tolerance`], or the system's calibrated
+    /// one when that is unset (0 = the displacement rule).
+    tolerance: f64,
     /// The box; its Lees-Edwards offset follows the strain.
     simbox: SimBox,
     /// The particles (positions always in the primary box).
@@ -456,6 +453,8 @@ impl Simulation {
         })?;
         let n = particles.len();
         let step_params = params.step;
+        let tolerance =
+            step_params.tolerance.unwrap_or_else(|| crate::calibration::for_system(params.model.contact.has_friction(), n).step);
         let dt_spring = SpringStepLimits::new(balance.model(), &particles, step_params.spring_step_fraction);
         let brownian = params.model.brownian.map(|b| BrownianNoise::new(b.kt, b.seed));
         let a_min = particles.radius.iter().cloned().fold(f64::INFINITY, f64::min);
@@ -464,6 +463,7 @@ impl Simulation {
         });
         Ok(Simulation {
             step_params,
+            tolerance,
             simbox,
             particles,
             images: vec![[0; 3]; n],
@@ -937,7 +937,7 @@ impl Simulation {
     /// an adaptive deterministic step and an integrator with a second solve.
     fn error_controlled(&self) -> bool {
         let t = &self.step_params;
-        t.tolerance > 0.0 && t.dt_fixed == 0.0 && self.brownian.is_none() && t.integrator != Integrator::Euler
+        self.tolerance > 0.0 && t.dt_fixed == 0.0 && self.brownian.is_none() && t.integrator != Integrator::Euler
     }
 
     /// Take one step, not going beyond `strain_limit` (rate control). On error the state is unchanged.
@@ -1057,7 +1057,7 @@ impl Simulation {
             (weight * ((v1.gamma_dot - v0.gamma_dot).abs() * 2.0 * self.a_max), StepLimit::ErrorShearRate),
         ];
         let (err, term) = terms.into_iter().fold((0.0, StepLimit::ErrorParticles), |a, b| if b.0 > a.0 { b } else { a });
-        (err / t.tolerance, term)
+        (err / self.tolerance, term)
     }
 
     /// Move the particles from `positions` in `simbox` with `v` over `dt` (set by `limit`),

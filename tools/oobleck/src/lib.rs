@@ -29,6 +29,7 @@
 //!   the parameters of its model and solver;
 //! - [`flow`]: the imposed linear flow (simple shear, planar extension) and its rheological functions;
 //! - [`integrate`]: time stepping in the deforming periodic box and its step rules;
+//! - [`calibration`]: the calibrated step and CG tolerances of each class of contact law;
 //! - [`step_limit`]: which step rule set each step, counted over a run;
 //! - [`stress`]: stresslets and rheological functions;
 //! - [`protocol`]: what a run imposes over its course (rate or stress, steps, reversal);
@@ -37,6 +38,7 @@
 
 pub mod assembly;
 pub mod brownian;
+pub mod calibration;
 pub mod contact;
 pub mod fault;
 pub mod flow;

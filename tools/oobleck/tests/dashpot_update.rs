@@ -19,7 +19,7 @@ fn run(update: bool, reuse_tol: f64, steps: usize) -> (Vec<Vec3>, u64, u64, u64)
     let (simbox, particles, _) = generate(&PackSpec { n: 100, phi: 0.56, seed: 3, ..PackSpec::default() }).unwrap();
     let mut params = SimParams::default();
     params.model.contact.friction.mu = 1.0;
-    params.model.solver.reuse_tol = reuse_tol;
+    params.model.solver.reuse_tol = Some(reuse_tol);
     params.model.solver.dashpot_update = update;
     params.step.dt_fixed = 5e-4;
     let mut sim = Simulation::from_packing(params, simbox, particles, 0.0).unwrap();
@@ -45,8 +45,8 @@ fn the_update_keeps_the_trajectory_and_takes_the_iterations_away() {
     assert!(up_on > 0, "the run should switch dashpots");
     assert!(d < 1e-8, "the update moved the trajectory by {d:.2e} a at a CG tolerance of 1e-10");
 
-    let (_, it_off, _, f_off) = run(false, oobleck::assembly::DEFAULT_REUSE_TOL, steps);
-    let (_, it_on, up_on, f_on) = run(true, oobleck::assembly::DEFAULT_REUSE_TOL, steps);
+    let (_, it_off, _, f_off) = run(false, oobleck::calibration::FRICTIONAL.cg, steps);
+    let (_, it_on, up_on, f_on) = run(true, oobleck::calibration::FRICTIONAL.cg, steps);
     eprintln!("default reuse_tol: without {it_off} iterations, {f_off} factorisations; with {it_on} + {up_on} update passes, {f_on} factorisations");
     // N = 100 switches few dashpots per solve, so the continuous change keeps about half
     // the iterations (at N = 500, mu = 1, phi = 0.55 the update takes 4.6 times fewer:

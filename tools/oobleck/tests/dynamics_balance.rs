@@ -229,7 +229,7 @@ fn three_and_six_unknowns_agree_without_rotational_coupling() {
     let (simbox, p) = random_spheres(50, 11.0, 1.4, 1e-4, 7);
     let mut params = dense_model(Lubrication::Squeeze, ContactModel::Spring);
     // CG (refining the single-precision factor) to round-off, so the comparison is at 1e-10
-    params.solver.reuse_tol = 1e-13;
+    params.solver.reuse_tol = Some(1e-13);
     let m3 = BalanceModel::new(&params, p.packing_fraction(&simbox));
     assert_eq!(m3.d, 3);
     let mut m6 = m3.clone();
@@ -595,7 +595,7 @@ fn reused_factor_cg_matches_direct_solves() {
         let mut reuse = direct.clone();
         reuse.model.solver.reuse_max_iter = 20;
         reuse.model.solver.refactor_after = 8;
-        reuse.model.solver.reuse_tol = 1e-10;
+        reuse.model.solver.reuse_tol = Some(1e-10);
         reuse.model.solver.factor_precision = precision;
         let mut a = Simulation::from_packing(direct.clone(), simbox.clone(), p.clone(), 0.0).unwrap();
         let mut b = Simulation::from_packing(reuse, simbox.clone(), p.clone(), 0.0).unwrap();

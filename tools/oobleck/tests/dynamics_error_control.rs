@@ -38,7 +38,7 @@ fn proposals_follow_the_estimate_within_their_limits() {
 fn three_spheres(tol: f64, dt_fixed: f64, strain: f64) -> (Vec<Vec3>, u64) {
     let (mut params, simbox, particles) = common::three_spheres();
     params.step.integrator = Integrator::PredictorCorrector;
-    params.step.tolerance = tol;
+    params.step.tolerance = Some(tol);
     params.step.dt_fixed = dt_fixed;
     params.step.dt_max = 0.05;
     let mut sim = Simulation::from_packing(params, simbox, particles, 0.0).unwrap();
@@ -55,7 +55,7 @@ fn frictional_run(strain: f64, configure: impl Fn(&mut SimParams)) -> (Vec<Vec3>
     let (simbox, particles, _) = generate(&PackSpec { n: 100, phi: 0.56, seed: 3, ..PackSpec::default() }).unwrap();
     let mut params = SimParams::default();
     params.model.contact.friction.mu = 1.0;
-    params.model.solver.reuse_tol = 1e-10;
+    params.model.solver.reuse_tol = Some(1e-10);
     configure(&mut params);
     let mut sim = Simulation::from_packing(params, simbox, particles, 0.0).unwrap();
     let mut stress = 0.0;
@@ -107,7 +107,7 @@ fn frictional_run_converges_with_the_tolerance() {
     let strain = 0.02;
     let run = |tol: f64, disp_max: f64| {
         frictional_run(strain, |p| {
-            p.step.tolerance = tol;
+            p.step.tolerance = Some(tol);
             p.step.disp_max = disp_max;
         })
     };
@@ -145,7 +145,7 @@ fn implicit_springs_step_beyond_the_explicit_limit() {
     let strain = 0.02;
     let run = |tol: f64, implicit: bool, fraction: f64| {
         let (x, steps, _, stress) = frictional_run(strain, |p| {
-            p.step.tolerance = tol;
+            p.step.tolerance = Some(tol);
             p.step.implicit_springs = implicit;
             p.step.spring_step_fraction = fraction;
             p.model.contact.friction.tau_t = 0.0;

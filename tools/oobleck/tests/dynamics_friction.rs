@@ -75,7 +75,7 @@ fn pair_run(shift_y: f64) -> Vec<(Vec3, f64)> {
     params.model.contact.kn = 100.0; // soft, so the contact lasts through the compressional quadrant
     params.model.contact.friction.kt = 50.0;
     // the two runs are compared to 1e-8: solve to round-off, not to the default tolerance
-    params.model.solver.reuse_tol = 1e-12;
+    params.model.solver.reuse_tol = Some(1e-12);
     let mut sim = Simulation::from_packing(params, simbox, particles, 0.0).unwrap();
     let mut out = Vec::new();
     while sim.strain() < 1.0 - 1e-12 {
@@ -119,7 +119,7 @@ fn stress_control_is_rate_control_at_the_rate_that_carries_the_stress() {
     params.model.repulsion = Some(Repulsion { force: 1.0, debye_length: 0.02 });
     params.model.drive = Drive::Stress(7.0);
     // solves to round-off: the identities are checked at 1e-9
-    params.model.solver.reuse_tol = 1e-13;
+    params.model.solver.reuse_tol = Some(1e-13);
     let model = BalanceModel::new(&params.model, p.packing_fraction(&simbox));
     let pairs: Vec<(u32, u32)> =
         oobleck_geometry::neighbour::brute_force_pairs(&simbox, &p.position, |i, j| p.radius[i] + p.radius[j] + 1.0)

@@ -219,7 +219,7 @@ fn pushed_pair(h: f64) -> Simulation {
     params.model.lubrication.regularisation = Regularisation::Shift;
     params.model.lubrication.delta = SQUEEZE_DELTA;
     // the solved speed is compared with the law to 1e-8: solve to round-off
-    params.model.solver.reuse_tol = 1e-12;
+    params.model.solver.reuse_tol = Some(1e-12);
     let mut sim = Simulation::from_packing(params, simbox, particles, 0.0).unwrap();
     sim.set_external_forces(vec![Vec3::new(0.0, 0.0, PUSH), Vec3::new(0.0, 0.0, -PUSH)]);
     sim

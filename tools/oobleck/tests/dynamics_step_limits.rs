@@ -58,14 +58,14 @@ fn fixed_steps_are_counted_as_fixed() {
 #[test]
 fn dt_max_is_counted_when_it_binds() {
     let (c, steps) = three_spheres(0.01, |p| {
-        p.step.tolerance = 0.0;
+        p.step.tolerance = Some(0.0);
         p.step.dt_max = 1e-4;
     });
     assert_eq!(c.total(), steps);
     assert!(steps >= 100, "{steps} steps at dt_max 1e-4 over strain 0.01");
     assert_eq!(c.get(StepLimit::DtMax) + c.get(StepLimit::Landing), steps, "{c:?}");
     let (c, steps) = three_spheres(0.01, |p| {
-        p.step.tolerance = 0.0;
+        p.step.tolerance = Some(0.0);
         p.step.dt_max = 1.0;
     });
     assert_eq!(c.get(StepLimit::DtMax), 0, "{c:?}");
@@ -78,7 +78,7 @@ fn dt_max_is_counted_when_it_binds() {
 #[test]
 fn frictionless_error_control_counts_only_the_particle_term() {
     let (c, steps) = three_spheres(0.4, |p| {
-        p.step.tolerance = 1e-6;
+        p.step.tolerance = Some(1e-6);
         p.step.dt_max = 0.05;
     });
     assert_eq!(c.total(), steps);

@@ -93,7 +93,7 @@ fn sheared_packing_steps_follow_the_rule() {
         let mut params = SimParams::default();
         params.step.disp_fraction = fraction;
         // the displacement rule itself (not the error control of the default)
-        params.step.tolerance = 0.0;
+        params.step.tolerance = Some(0.0);
         let rules = params.step;
         let (disp_max, cap) = (rules.disp_max, rules.disp_cap);
         let mut sim = Simulation::from_packing(params, simbox.clone(), particles.clone(), 0.0).unwrap();

@@ -52,7 +52,7 @@ fn walls_move_as_prescribed_and_balance_the_mobile_drag() {
     squeeze.contact.kn = 1e3;
     for (name, mut params) in [("squeeze", squeeze), ("full + friction", frictional)] {
         // solved to round-off, to compare with the dense reference
-        params.solver.reuse_tol = 1e-13;
+        params.solver.reuse_tol = Some(1e-13);
         params.solver.factor_precision = oobleck::assembly::FactorPrecision::Double;
         let (simbox, p) = common::random_spheres(50, 11.0, 1.4, -0.02, 3);
         let group = wall_groups(&p, simbox.ly);
@@ -140,7 +140,7 @@ fn walls_stay_rigid_and_balance_the_drag_along_a_trajectory() {
     params.model.contact.kn = 1e3;
     params.model.contact.friction.mu = 1.0;
     params.model.contact.friction.kt = 500.0;
-    params.model.solver.reuse_tol = 1e-12;
+    params.model.solver.reuse_tol = Some(1e-12);
     let group = wall_groups(&p, simbox.ly);
     let start = p.position.clone();
     let mut sim = oobleck::integrate::Simulation::from_packing(params, simbox, p, 0.0).unwrap();

@@ -17,7 +17,7 @@ fn run(method: SolverMethod, reuse_max_iter: usize, overlap: usize, steps: usize
     s.subdomain_size = 60;
     s.subdomain_overlap = overlap;
     s.reuse_max_iter = reuse_max_iter;
-    s.reuse_tol = 1e-12;
+    s.reuse_tol = Some(1e-12);
     let mut sim = Simulation::from_packing(params, simbox, particles, 0.0).unwrap();
     let mut first = Vec::new();
     for s in 0..steps {

@@ -27,7 +27,7 @@ fn forward_and_back(disp_max: f64, strain: f64) -> (f64, f64, f64) {
     scene.contact.model = ContactModel::None;
     scene.time.disp_max = disp_max;
     // solves to round-off: the test resolves reversibility at 1e-10 a
-    scene.solver.reuse_tol = 1e-13;
+    scene.solver.reuse_tol = Some(1e-13);
     let start = p.position.clone();
     let mut sim = Simulation::from_packing(scene.sim_params(), simbox, p, 0.0).unwrap();
     sim.set_drive(Drive::Rate(1.0));
@@ -80,6 +80,9 @@ fn stepped_stress_sequence_imposes_each_value_over_its_strain() {
     scene.time.strain = 0.03;
     scene.output.series_interval = 0.005;
     scene.output.frame_interval = 0.0;
+    // under stress control a row ends with the step that crosses its strain: steps below
+    // 1e-3 of strain here (the frictional calibrated tolerance) put it within the bound below
+    scene.time.tolerance = Some(oobleck::calibration::FRICTIONAL.step);
     scene.validate("test").unwrap();
     let (simbox, particles, _) =
         oobleck_packing::generate(&oobleck_packing::PackSpec { n: 60, phi: 0.45, seed: 2, ..Default::default() }).unwrap();

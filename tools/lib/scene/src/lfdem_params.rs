@@ -1013,7 +1013,7 @@ fn time_stepping(t: &mut Translator) {
     t.from("time.disp_max", "disp_max", "largest displacement per step, units of a");
     t.scene.time.disp_fraction = 0.0;
     t.note("time.disp_fraction", "<- LF-DEM: the fastest particle (or sliding contact) sets the step (System.cpp, System::adaptTimeStep)");
-    t.scene.time.tolerance = 0.0;
+    t.scene.time.tolerance = Some(0.0);
     t.note("time.tolerance", "<- LF-DEM: the step follows disp_max, not an error estimate (System.cpp, System::adaptTimeStep)");
     t.scene.time.spring_step_fraction = 0.0;
     t.note(
@@ -1335,7 +1335,7 @@ mod tests {
         assert_eq!(s.time.dt_max, 1e-3);
         assert_eq!(s.time.disp_fraction, 0.0);
         assert_eq!(s.time.spring_step_fraction, 0.0);
-        assert_eq!(s.time.tolerance, 0.0);
+        assert_eq!(s.time.tolerance, Some(0.0));
         assert_eq!(s.time.dt_fixed, 0.0);
         assert_eq!(s.output.series_interval, 0.01);
         assert_eq!(s.output.frame_interval, 1.0);

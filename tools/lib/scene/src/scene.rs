@@ -183,8 +183,10 @@ pub struct TimeScene {
     /// stress-controlled run), units of time; 0 = no limit.
     pub time_max: f64,
     /// Error control: the largest local error of a step, units of a (see
-    /// `integrate::StepParams::tolerance`); 0 = the displacement rule `disp_max`.
-    pub tolerance: f64,
+    /// `integrate::StepParams::tolerance`); 0 = the displacement rule `disp_max`; unset: the
+    /// calibrated tolerance of the system ([`Scene::resolve_calibrated`]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub tolerance: Option<f64>,
     /// Under error control, the springs of sticking contacts act implicitly over the step
     /// (see `integrate::StepParams::implicit_springs`).
     pub implicit_springs: bool,
@@ -313,7 +315,8 @@ pub enum SceneError {
 }
 
 impl Scene {
-    /// Parse a scene from TOML text, apply `key=value` overrides, validate.
+    /// Parse a scene from TOML text, apply `key=value` overrides, validate (the calibrated
+    /// tolerances left unset stay unset: they depend on the packing, [`Scene::resolve_calibrated`]).
     /// `file` names the source in error messages.
     pub fn from_toml(text: &str, overrides: &[String], file: &str) -> Result<Scene, SceneError> {
         let mut tree: toml::Table =
@@ -326,6 +329,16 @@ impl Scene {
             .map_err(|e| SceneError::Parse { file: file.into(), message: crate::suggest::annotate(&e.to_string()) })?;
         scene.validate(file)?;
         Ok(scene)
+    }
+
+    /// Set the tolerances left unset, `time.tolerance` and `solver.reuse_tol`, to the
+    /// calibrated ones of the scene's contact law for `n` particles
+    /// ([`oobleck::calibration::for_system`]), so that a run's provenance records the numbers
+    /// it used; left unset, the library resolves them the same way.
+    pub fn resolve_calibrated(&mut self, n: usize) {
+        let calibrated = oobleck::calibration::for_system(self.contact_params().has_friction(), n);
+        self.time.tolerance.get_or_insert(calibrated.step);
+        self.solver.reuse_tol.get_or_insert(calibrated.cg);
     }
 
     /// Serialise to TOML (recorded in every output's provenance).

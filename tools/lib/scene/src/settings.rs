@@ -87,7 +87,7 @@ pub const SETTINGS: &[Setting] = &[
     number("time.dt_fixed", "time", "[0, 1]", "A fixed step instead of the adaptive one (for convergence studies); 0 = adaptive."),
     number("time.strain", "1", "(0, 1e6]", "Total strain to run."),
     number("time.spring_step_fraction", "1", "[0, 10]", "Largest step as a fraction of the relaxation time of a friction spring against its smallest damping ((gamma_t + R/2)/kt sliding, (R_rot/2)/(a_pq^2 kr) rolling, R the one-body drag); 0 = no such limit."),
-    number("time.tolerance", "a", "[0, 0.01]", "Error control: the largest local error of a step (the step's displacements, and the friction springs it carries to its end after the Coulomb limit, against those of an Euler step) of all but a fraction disp_fraction of the particles and frictional contacts; the step follows it, within dt_max and the friction springs' limit, and a step beyond it is retried shorter. 0 = the displacement rule disp_max sets every step. Applies to deterministic predictor-corrector and midpoint steps: Euler steps (no second solve to estimate the error with), Brownian steps (set by disp_max and brownian.step_disp) and time.dt_fixed keep their own rules."),
+    number("time.tolerance", "a", "[0, 0.01]", "Error control: the largest local error of a step (the step's displacements, and the friction springs it carries to its end after the Coulomb limit, against those of an Euler step) of all but a fraction disp_fraction of the particles and frictional contacts; the step follows it, within dt_max and the friction springs' limit, and a step beyond it is retried shorter. 0 = the displacement rule disp_max sets every step. Applies to deterministic predictor-corrector and midpoint steps: Euler steps (no second solve to estimate the error with), Brownian steps (set by disp_max and brownian.step_disp) and time.dt_fixed keep their own rules. Unset, the calibrated value of the system: the cheapest whose paired errors stay below 5 % of the statistical error of a strain-10 production run in the calibration's scenes, three times looser without friction up to the direct solver's size (BENCHMARKS.md, \"Tolerances by contact law\")."),
     other("time.implicit_springs", "", "Under error control (time.tolerance > 0), the springs of sticking frictional contacts act implicitly over the proposed step: their change over the step enters the force balance as a tangential dashpot kt dt (the linearised backward Euler step of the spring), which removes the sliding springs' stability limit (time.spring_step_fraction then bounds only the rolling springs), so the error estimate alone sets the step; the added dashpot makes the scheme first order in the step (a bias, measured in BENCHMARKS.md, \"Implicit springs\"; with a tangential dashpot, mu = 1, phi = 0.55, it is 1.4 times the 5 % criterion at the default tolerance, \"The springs' error after the Coulomb limit\"). For friction without a tangential dashpot (friction.tau_t = 0), where the limit sets the step. false = explicit springs under the limit. No effect without friction, under the displacement rule, or with Brownian forces."),
     number("time.time_max", "time", "[0, 1e9]", "End the run at this time even if the strain is not reached (a jammed stress-controlled run); 0 = no limit."),
     // [neighbour]
@@ -95,7 +95,7 @@ pub const SETTINGS: &[Setting] = &[
     // [solver]
     choice("solver.ordering", &["metis", "amd"], "Fill-reducing ordering of the sparse Cholesky factorisation: nested dissection (METIS) or approximate minimum degree."),
     number("solver.reuse_max_iter", "1", "[0, 100]", "Reuse the last Cholesky factor as a conjugate-gradient preconditioner while CG converges within this many iterations; 0 = factorise at every solve."),
-    number("solver.reuse_tol", "1", "(0, 1e-3]", "Relative residual |b - R x| / |b| at which CG stops (reused-factor and subdomain solves); its error against tighter tolerances is measured in BENCHMARKS.md (\"Accuracy against cost\", \"The CG tolerance at large N\")."),
+    number("solver.reuse_tol", "1", "(0, 1e-3]", "Relative residual |b - R x| / |b| at which CG stops (reused-factor and subdomain solves). Unset, the calibrated value of the system (friction, and the particle count): with friction the step's error dominates and a loose CG costs nothing in accuracy, without friction CG stopped at 3e-4 leaves a systematic error of N1 near the calibration's criterion (BENCHMARKS.md, \"Tolerances by contact law\"; \"The CG tolerance at large N\")."),
     number("solver.refactor_after", "1", "[0, solver.reuse_max_iter]", "A reused-factor solve needing more CG iterations than this makes the next solve refactorise."),
     other("solver.dashpot_update", "", "Direct factor with reuse: before each CG solve with a reused factor, update it for the tangential dashpots (friction.tau_t) that switched on or off since its factorisation (contacts that started or stopped sticking, touched or parted): a low-rank update by the Woodbury identity between the forward and backward passes of the factor's solve, which costs a forward pass over the supernodes a switched dashpot's pair reaches in the elimination tree when it is first seen (counted in refactor_budget), so that CG sees only the continuous change of the matrix; at most 32 switched dashpots, beyond which the factor preconditions alone. Needs the single-precision factor (factor_precision single, bfloat16 or auto). Only the preconditioner changes: the equations and the tolerance CG stops at are the same. false = the factor alone (the runs of the version before, to the bit). No effect without friction, with tau_t = 0, or with subdomains."),
     number("solver.refactor_budget", "1", "[0, 10000]", "Direct factor: when the CG iterations of the reused-factor solves since the last factorisation add up to more than this, the next solve factorises afresh (a factorisation costs about 40 iterations at N = 500); when set it replaces refactor_after for the direct factor (subdomain factors keep refactor_after); 0 = refactor_after decides."),
@@ -240,6 +240,24 @@ fn value_text(tree: &toml::Table, key: &str) -> String {
     value_at(tree, key).expect("every setting is in the serialised scene").to_string()
 }
 
+/// The settings whose default is the calibrated value of the system, left unset in
+/// `Scene::default()` ([`crate::Scene::resolve_calibrated`]): their values with friction (or
+/// beyond the frictionless pair's size) and without ([`oobleck::calibration`]).
+pub fn calibrated_default(key: &str) -> Option<(f64, f64)> {
+    use oobleck::calibration::{FRICTIONAL, FRICTIONLESS};
+    match key {
+        "time.tolerance" => Some((FRICTIONAL.step, FRICTIONLESS.step)),
+        "solver.reuse_tol" => Some((FRICTIONAL.cg, FRICTIONLESS.cg)),
+        _ => None,
+    }
+}
+
+/// The sentence that states a calibrated default.
+fn calibrated_text(with: f64, without: f64) -> String {
+    let n = oobleck::calibration::FRICTIONLESS_MAX_PARTICLES;
+    format!("unset: {with} with friction (friction.mu or friction.mu_r > 0) or above {n} particles, {without} without friction up to {n} (the calibrated tolerances)")
+}
+
 /// The documented default scene: every setting of [`SETTINGS`] with a comment (meaning,
 /// choices, range, unit) and its value in `Scene::default()`; what
 /// `oobleck-shear --print-scene` prints.
@@ -262,7 +280,11 @@ pub fn default_scene_toml() -> String {
                 out.push_str(&format!("# {line}\n"));
             }
         }
-        out.push_str(&format!("{name} = {}\n", value_text(&tree, s.key)));
+        match calibrated_default(s.key) {
+            // left unset, so that the scene's contact law chooses
+            Some((with, without)) => out.push_str(&format!("# {}\n# {name} = {without}\n", calibrated_text(with, without))),
+            None => out.push_str(&format!("{name} = {}\n", value_text(&tree, s.key))),
+        }
     }
     out
 }
@@ -294,11 +316,14 @@ pub fn reference_markdown() -> String {
             s.range.map(|r| format!("`{r}`")).unwrap_or_default()
         };
         let unit = if s.unit == "1" { "" } else { s.unit };
-        out.push_str(&format!(
-            "| `{name}` | `{}` | {allowed} | {unit} | {} |\n",
-            value_text(&tree, s.key),
-            doc_text(s).replace('|', "\\|")
-        ));
+        let default = match calibrated_default(s.key) {
+            Some((with, without)) => format!(
+                "`{with}` with friction or above {} particles, `{without}` without",
+                oobleck::calibration::FRICTIONLESS_MAX_PARTICLES
+            ),
+            None => format!("`{}`", value_text(&tree, s.key)),
+        };
+        out.push_str(&format!("| `{name}` | {default} | {allowed} | {unit} | {} |\n", doc_text(s).replace('|', "\\|")));
     }
     out
 }
@@ -320,7 +345,9 @@ mod tests {
     /// The keys of the table are exactly those of the scene structs, once each.
     #[test]
     fn table_covers_every_field_once() {
-        let tree = toml::Table::try_from(Scene::default()).unwrap();
+        let mut scene = Scene::default();
+        scene.resolve_calibrated(500);
+        let tree = toml::Table::try_from(scene).unwrap();
         let mut fields: Vec<String> =
             tree.iter().flat_map(|(s, v)| v.as_table().unwrap().keys().map(move |k| format!("{s}.{k}"))).collect();
         let mut keys: Vec<String> = SETTINGS.iter().map(|s| s.key.to_string()).collect();
@@ -332,8 +359,15 @@ mod tests {
     /// Every range parses, its keys name numeric settings, and every numeric field has one.
     #[test]
     fn ranges_parse_and_numbers_have_them() {
-        let tree = toml::Table::try_from(Scene::default()).unwrap();
+        let mut scene = Scene::default();
+        scene.resolve_calibrated(500);
+        let tree = toml::Table::try_from(scene).unwrap();
         for s in SETTINGS {
+            if let (Some((with, without)), Some(r)) = (calibrated_default(s.key), s.range) {
+                for v in [with, without] {
+                    assert_eq!(in_range(v, r, &tree), Some(true), "{}: calibrated default {v} outside {r}", s.key);
+                }
+            }
             let numeric = number_at(&tree, s.key).is_some();
             match s.range {
                 Some(r) => {
@@ -448,11 +482,26 @@ mod tests {
         }
     }
 
-    /// The printed default scene reads back as `Scene::default()`.
+    /// The printed default scene reads back as `Scene::default()` (it leaves the calibrated
+    /// tolerances unset), and those resolve to the system's: the frictionless ones at N = 500,
+    /// the frictional ones with friction or beyond the frictionless size; an explicit setting
+    /// is kept whatever the system.
     #[test]
     fn printed_default_reads_back() {
         let s = Scene::from_toml(&default_scene_toml(), &[], "default").unwrap();
         assert_eq!(s, Scene::default());
+        let resolved = |overrides: &[&str], n: usize| {
+            let overrides: Vec<String> = overrides.iter().map(|o| o.to_string()).collect();
+            let mut s = Scene::from_toml(&default_scene_toml(), &overrides, "default").unwrap();
+            s.resolve_calibrated(n);
+            (s.time.tolerance.unwrap(), s.solver.reuse_tol.unwrap())
+        };
+        let (with_step, without_step) = calibrated_default("time.tolerance").unwrap();
+        let (with_cg, without_cg) = calibrated_default("solver.reuse_tol").unwrap();
+        assert_eq!(resolved(&[], 500), (without_step, without_cg));
+        assert_eq!(resolved(&["friction.mu=1"], 500), (with_step, with_cg));
+        assert_eq!(resolved(&[], oobleck::calibration::FRICTIONLESS_MAX_PARTICLES + 1), (with_step, with_cg));
+        assert_eq!(resolved(&["friction.mu=1", "time.tolerance=5e-5", "solver.reuse_tol=1e-6"], 500), (5e-5, 1e-6));
     }
 
     /// `docs/scene.md` is the generated reference (`OOBLECK_BLESS=1` rewrites it).

@@ -4,7 +4,7 @@
 //! [`check_keys`] runs on the TOML tree of the scene text before the `--set` overrides are
 //! applied: an unknown key in the text is reported with its line and column, an unknown key
 //! of an override with the override. The valid names are those of `Scene::default()`
-//! serialised, so they follow the structs without a list to keep up to date. The nearest
+//! serialised (with its calibrated tolerances resolved), so they follow the structs without a list to keep up to date. The nearest
 //! name is the one at the smallest edit distance (Levenshtein with adjacent swaps counted as
 //! one edit, `strsim`'s optimal string alignment, case-insensitive, [`typo_distance`]), offered when the distance is at most
 //! [`max_distance`] of the word; otherwise the message lists the valid
@@ -42,7 +42,10 @@ pub fn nearest<'a>(word: &str, candidates: impl IntoIterator<Item = &'a str>) ->
 
 /// The sections of a scene and the keys of each, alphabetical.
 pub fn valid_names() -> Vec<(String, Vec<String>)> {
-    let tree = toml::Table::try_from(Scene::default()).expect("the default scene serialises to a table");
+    // resolved, so that the tolerances left unset for the system are named too
+    let mut scene = Scene::default();
+    scene.resolve_calibrated(0);
+    let tree = toml::Table::try_from(scene).expect("the default scene serialises to a table");
     tree.iter().map(|(section, v)| (section.clone(), v.as_table().map(|t| t.keys().cloned().collect()).unwrap_or_default())).collect()
 }
 

@@ -101,8 +101,10 @@ pub struct ForceBalance {
 
 impl ForceBalance {
     /// A balance for particles with the given radii and species, and an initial pair list.
-    pub fn new(model: BalanceModel, radius: &[f64], species: &[u32], pairs: Vec<(u32, u32)>) -> Result<Self, BalanceError> {
+    pub fn new(mut model: BalanceModel, radius: &[f64], species: &[u32], pairs: Vec<(u32, u32)>) -> Result<Self, BalanceError> {
         let n = radius.len();
+        // the CG tolerance, when unset, is the system's calibrated one
+        model.solver.reuse_tol.get_or_insert(crate::calibration::for_system(model.contact.friction.is_some(), n).cg);
         let strategy = SolveStrategy::new(&model, n, &pairs)?;
         Ok(ForceBalance {
             assembly: Assembly::new(n, model.d),

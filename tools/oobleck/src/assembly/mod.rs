@@ -24,4 +24,4 @@ mod warm_start;
 pub use balance::{BalanceError, BalanceModel, DeterministicParts, Drive, ForceBalance, PairCensus, PairState, SolveStats, Velocities};
 pub use dashpot_update::MAX_SWITCHED;
 pub use fixed::FixedParticles;
-pub use model::{FactorPrecision, ModelParams, SolverMethod, SolverParams, DEFAULT_REUSE_TOL};
+pub use model::{FactorPrecision, ModelParams, SolverMethod, SolverParams};

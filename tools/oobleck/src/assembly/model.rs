@@ -76,13 +76,6 @@ pub struct BalanceModel {
     pub split_by_source: bool,
 }
 
-/// Default `solver.reuse_tol`: the relative residual `|b - R x| / |b|` at which CG stops.
-/// Against 1e-4 (the default before) and 1e-6 it moves every paired error of the accuracy
-/// report by under 1 % of the statistical error (N = 500, three scenes; N = 8000; N = 2000
-/// over strain 0.5), and it halves the CG iterations of the subdomain solver at large N
-/// (BENCHMARKS.md, "The CG tolerance at large N").
-pub const DEFAULT_REUSE_TOL: f64 = 3e-4;
-
 /// Precision of the Cholesky factor used as CG preconditioner.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -121,8 +114,11 @@ pub struct SolverParams {
     /// Reuse the last Cholesky factor as a conjugate-gradient preconditioner while CG
     /// converges within this many iterations; 0 factorises at every solve.
     pub reuse_max_iter: usize,
-    /// Relative residual |b - R x| / |b| accepted from a reused-factor CG solve.
-    pub reuse_tol: f64,
+    /// Relative residual |b - R x| / |b| accepted from a reused-factor CG solve; `None`:
+    /// the calibrated tolerance of the system ([`crate::calibration::for_system`]), which
+    /// [`super::ForceBalance::new`] resolves.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub reuse_tol: Option<f64>,
     /// A reused-factor solve needing more CG iterations than this triggers a fresh
     /// factorisation at the next solve.
     pub refactor_after: usize,
@@ -166,7 +162,7 @@ impl Default for SolverParams {
         SolverParams {
             ordering: super::ordering::FillOrdering::Metis,
             reuse_max_iter: 20,
-            reuse_tol: DEFAULT_REUSE_TOL,
+            reuse_tol: None,
             refactor_after: 5,
             refactor_budget: DEFAULT_REFACTOR_BUDGET,
             factor_precision: FactorPrecision::Auto,
@@ -207,6 +203,11 @@ impl BalanceModel {
                 }
             }
         }
+    }
+
+    /// The relative residual at which CG stops, as [`super::ForceBalance::new`] resolved it.
+    pub fn reuse_tol(&self) -> f64 {
+        self.solver.reuse_tol.expect("ForceBalance::new resolves the CG tolerance")
     }
 
     /// Resolve the parameters `p` for a packing at volume fraction `phi`.

@@ -410,7 +410,7 @@ impl SolveStrategy {
                     }
                     return Ok(x);
                 }
-                None if fresh_attempt => return Err(BalanceError::NotConverged { iterations: max_iter, tol: model.solver.reuse_tol }),
+                None if fresh_attempt => return Err(BalanceError::NotConverged { iterations: max_iter, tol: model.reuse_tol() }),
                 None => self.factor_valid = false,
             }
         }
@@ -442,7 +442,7 @@ impl SolveStrategy {
     /// perturbation from the pairs whose resistance changed, so few iterations suffice.
     fn counted_pcg(&mut self, op: &BlockOperator, model: &BalanceModel, b: &[f64], x: &mut [f64], max_iter: usize) -> Option<usize> {
         let t = std::time::Instant::now();
-        let tol = model.solver.reuse_tol;
+        let tol = model.reuse_tol();
         let done = match &mut self.preconditioner {
             Preconditioner::Direct(f) => {
                 let dashpots = &self.dashpots;

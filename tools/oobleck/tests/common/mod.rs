@@ -72,7 +72,7 @@ pub fn three_spheres() -> (oobleck::SimParams, oobleck_geometry::SimBox, oobleck
     let mut params = oobleck::SimParams::default();
     params.model.lubrication.xi_max = 2.0;
     // the truncation errors measured reach 1e-7: the solver's tolerance must not add to them
-    params.model.solver.reuse_tol = 1e-12;
+    params.model.solver.reuse_tol = Some(1e-12);
     let simbox = oobleck_geometry::SimBox::new_3d(24.0, 24.0, 24.0);
     let particles = oobleck_geometry::particles::Particles {
         position: vec![Vec3::new(10.0, 12.0, 12.0), Vec3::new(12.2, 14.3, 12.3), Vec3::new(13.5, 11.0, 11.6)],
