@@ -6,6 +6,7 @@
 #   make accuracy-step  the calibration of the step's error tolerance (long; pipelines/accuracy.mk)
 #   make accuracy-implicit  implicit against explicit friction springs without a dashpot (long)
 #   make accuracy-spring  the friction springs' step limit in the critical-load DST scene (long)
+#   make accuracy-ensemble  the tolerances by system (oobleck::calibration) over five packings (long)
 #   make bench-steady  the cost growth 500 -> 32,000 in steady shear (about 30 min)
 #   make check-scenes  the N = 500 phi = 0.50/0.55 scenes to strain 5 (long)
 #   make check-lfdem   the LF-DEM compatibility mode against the C++ code's reference series

@@ -105,3 +105,22 @@ accuracy-implicit:
 accuracy-spring:
 	$(MAKE) accuracy-report ACC_SCENES=dst-0.56 ACC_VARIANTS=pipelines/accuracy/variants-spring.txt \
 	  ACC_OUT=$(OUT)/accuracy-spring-n500
+
+# accuracy-ensemble: the calibration of the tolerances by system (oobleck::calibration;
+# BENCHMARKS.md, "Tolerances by system"): the variants of
+# pipelines/accuracy/variants-calibration.txt in the three N = 500 scenes over the packings of
+# ACC_SEEDS, and those of variants-calibration-8000.txt at N = 8000, then the means over the
+# packings against the criterion (scripts/accuracy_ensemble.py). Outputs in
+# $(OUT)/accuracy-ensemble/seedS/ and $(OUT)/accuracy-ensemble/n8000/. Long (about an hour
+# on 2 cores, most of it the references).
+ACC_SEEDS ?= 1 2 3 4 5
+.PHONY: accuracy-ensemble
+accuracy-ensemble:
+	for s in $(ACC_SEEDS); do \
+	  $(MAKE) accuracy-report ACC_SEED=$$s ACC_VARIANTS=pipelines/accuracy/variants-calibration.txt \
+	    ACC_OUT=$(OUT)/accuracy-ensemble/seed$$s || exit 1; \
+	done
+	$(MAKE) accuracy-report ACC_N=8000 ACC_SCENES=frictionless-0.50 ACC_WARM=0.3 ACC_WINDOW_frictionless=0.045 \
+	  ACC_VARIANTS=pipelines/accuracy/variants-calibration-8000.txt ACC_OUT=$(OUT)/accuracy-ensemble/n8000
+	python3 scripts/accuracy_ensemble.py $(foreach s,$(ACC_SEEDS),$(OUT)/accuracy-ensemble/seed$(s)/accuracy.csv)
+	python3 scripts/accuracy_ensemble.py --n 8000 $(OUT)/accuracy-ensemble/n8000/accuracy.csv
