@@ -221,7 +221,12 @@ fn run() -> Result<()> {
     let mut last_log = std::time::Instant::now();
     let started = std::time::Instant::now();
     if !args.quiet.quiet {
-        eprintln!("oobleck-shear: N = {n}, phi = {phi:.4}, strain {target}, {threads} thread(s) -> {}", out.display());
+        // the tolerances as resolved for this system (oobleck::calibration when the scene leaves them unset)
+        let (tol, cg) = (scene.time.tolerance.unwrap_or_default(), scene.solver.reuse_tol.unwrap_or_default());
+        eprintln!(
+            "oobleck-shear: N = {n}, phi = {phi:.4}, strain {target}, {threads} thread(s), time.tolerance {tol:e}, solver.reuse_tol {cg:e} -> {}",
+            out.display()
+        );
     }
     // after every input check: a refused input leaves an earlier run's outputs alone
     let created = !out.exists();
