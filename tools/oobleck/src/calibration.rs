@@ -6,8 +6,7 @@
 //! Two classes of system have their own pair, each the cheapest whose paired errors of eta_r,
 //! N1 and Z against a reference converged in both stay below 5 % of the statistical error of
 //! a strain-10 production run, averaged over five packings of each N = 500 scene of the
-//! calibration (BENCHMARKS.md, "Tolerances by system"; `make accuracy-step` and the
-//! ensembles there):
+//! calibration (BENCHMARKS.md, "Tolerances by system"; `make accuracy-ensemble`):
 //! - with friction (mu = 1, phi = 0.55) the bias is the step's: the CG tolerance moves no
 //!   paired error, and a step tolerance of 2e-4 already puts eta_r beyond the criterion;
 //! - without friction (phi = 0.50 and 0.56) the step allows three times the tolerance, and

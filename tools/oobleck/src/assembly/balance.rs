@@ -103,7 +103,8 @@ impl ForceBalance {
     /// A balance for particles with the given radii and species, and an initial pair list.
     pub fn new(mut model: BalanceModel, radius: &[f64], species: &[u32], pairs: Vec<(u32, u32)>) -> Result<Self, BalanceError> {
         let n = radius.len();
-        // the CG tolerance, when unset, is the system's calibrated one
+        // the CG tolerance, when unset, is the system's calibrated one (the contact law has
+        // friction exactly when its parameters do, `ContactParams::has_friction`)
         model.solver.reuse_tol.get_or_insert(crate::calibration::for_system(model.contact.friction.is_some(), n).cg);
         let strategy = SolveStrategy::new(&model, n, &pairs)?;
         Ok(ForceBalance {
