@@ -354,11 +354,8 @@ struct StepStart {
 /// A simple-shear simulation under rate or stress control. Its state changes only through
 /// its steps and the setters below, which keep the balance, the box and the step limits consistent.
 pub struct Simulation {
-    /// How it steps.
+    /// How it steps (its tolerance resolved: the system's calibrated one when unset).
     step_params: StepParams,
-    /// The step tolerance, units of a: [`StepParams::tolerance`], or the system's calibrated
-    /// one when that is unset (0 = the displacement rule).
-    tolerance: f64,
     /// The box; its Lees-Edwards offset follows the strain.
     simbox: SimBox,
     /// The particles (positions always in the primary box).
@@ -452,9 +449,8 @@ impl Simulation {
             source,
         })?;
         let n = particles.len();
-        let step_params = params.step;
-        let tolerance =
-            step_params.tolerance.unwrap_or_else(|| crate::calibration::for_system(params.model.contact.has_friction(), n).step);
+        let mut step_params = params.step;
+        step_params.tolerance.get_or_insert(crate::calibration::for_system(params.model.contact.has_friction(), n).step);
         let dt_spring = SpringStepLimits::new(balance.model(), &particles, step_params.spring_step_fraction);
         let brownian = params.model.brownian.map(|b| BrownianNoise::new(b.kt, b.seed));
         let a_min = particles.radius.iter().cloned().fold(f64::INFINITY, f64::min);
@@ -463,7 +459,6 @@ impl Simulation {
         });
         Ok(Simulation {
             step_params,
-            tolerance,
             simbox,
             particles,
             images: vec![[0; 3]; n],
@@ -933,11 +928,17 @@ impl Simulation {
         }
     }
 
+    /// The step tolerance as [`Simulation::from_packing`] resolved it, units of a (0 = the
+    /// displacement rule).
+    fn tolerance(&self) -> f64 {
+        self.step_params.tolerance.expect("Simulation::from_packing resolves the step tolerance")
+    }
+
     /// Whether the step follows the error estimate ([`StepParams::tolerance`]): a tolerance,
     /// an adaptive deterministic step and an integrator with a second solve.
     fn error_controlled(&self) -> bool {
         let t = &self.step_params;
-        self.tolerance > 0.0 && t.dt_fixed == 0.0 && self.brownian.is_none() && t.integrator != Integrator::Euler
+        self.tolerance() > 0.0 && t.dt_fixed == 0.0 && self.brownian.is_none() && t.integrator != Integrator::Euler
     }
 
     /// Take one step, not going beyond `strain_limit` (rate control). On error the state is unchanged.
@@ -1057,7 +1058,7 @@ impl Simulation {
             (weight * ((v1.gamma_dot - v0.gamma_dot).abs() * 2.0 * self.a_max), StepLimit::ErrorShearRate),
         ];
         let (err, term) = terms.into_iter().fold((0.0, StepLimit::ErrorParticles), |a, b| if b.0 > a.0 { b } else { a });
-        (err / self.tolerance, term)
+        (err / self.tolerance(), term)
     }
 
     /// Move the particles from `positions` in `simbox` with `v` over `dt` (set by `limit`),

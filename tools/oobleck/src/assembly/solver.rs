@@ -461,6 +461,16 @@ mod tests {
         ((side * side * side) as usize, pairs)
     }
 
+    /// The 6 x 6 x 6 [`lattice`] with 6 unknowns per particle: its pattern, SPD values of
+    /// seed `seed` ([`spd_values`]) and their analysed solver (METIS ordering).
+    fn lattice_system(seed: u64) -> (BlockPattern, Vec<f64>, CholeskySolver) {
+        let (n, pairs) = lattice(6);
+        let pattern = BlockPattern::new(n, 6, &pairs);
+        let values = spd_values(&pattern, seed);
+        let solver = CholeskySolver::analyse(&pattern, FillOrdering::Metis).unwrap();
+        (pattern, values, solver)
+    }
+
     /// Reference: a Cholesky factor of the permuted matrix gives `R = (P^T L)(P^T L)^T`
     /// exactly. The columns of `P^T L` are [`CholeskySolver::factor_times`] of the unit
     /// vectors; their outer product must reproduce the assembled matrix to round-off.
@@ -509,10 +519,7 @@ mod tests {
     /// split solve with nothing between its passes is `apply_inverse`, to the bit.
     #[test]
     fn sparse_forward_pass_is_the_whole_forward_pass() {
-        let (n, pairs) = lattice(6);
-        let pattern = BlockPattern::new(n, 6, &pairs);
-        let values = spd_values(&pattern, 5);
-        let mut solver = CholeskySolver::analyse(&pattern, FillOrdering::Metis).unwrap();
+        let (pattern, values, mut solver) = lattice_system(5);
         let dim = pattern.dim();
         for precision in [Precision::F32, Precision::Bf16] {
             solver.factorize_in(&pattern, &values, precision).unwrap();
@@ -551,10 +558,7 @@ mod tests {
     /// 8-bit significand.
     #[test]
     fn supernodal_single_precision_solve_matches_faer() {
-        let (n, pairs) = lattice(6);
-        let pattern = BlockPattern::new(n, 6, &pairs);
-        let values = spd_values(&pattern, 3);
-        let mut solver = CholeskySolver::analyse(&pattern, FillOrdering::Metis).unwrap();
+        let (pattern, values, mut solver) = lattice_system(3);
         assert!(matches!(solver.symbolic.raw(), SymbolicCholeskyRaw::Supernodal(_)));
         let dim = pattern.dim();
         let b: Vec<f64> = (0..dim).map(|i| ((i * 7919) % 101) as f64 / 50.0 - 1.0).collect();
