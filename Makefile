@@ -7,6 +7,7 @@
 #   make accuracy-implicit  implicit against explicit friction springs without a dashpot (long)
 #   make accuracy-spring  the friction springs' step limit in the critical-load DST scene (long)
 #   make accuracy-ensemble  the tolerances by system (oobleck::calibration) over five packings (long)
+#   make accuracy-size  the step tolerance's scaling with the size, checked at N = 2000 and 8000 (long)
 #   make bench-steady  the cost growth 500 -> 32,000 in steady shear (about 30 min)
 #   make check-scenes  the N = 500 phi = 0.50/0.55 scenes to strain 5 (long)
 #   make check-lfdem   the LF-DEM compatibility mode against the C++ code's reference series

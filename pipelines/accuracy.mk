@@ -124,3 +124,20 @@ accuracy-ensemble:
 	  ACC_VARIANTS=pipelines/accuracy/variants-calibration-8000.txt ACC_OUT=$(OUT)/accuracy-ensemble/n8000
 	python3 scripts/accuracy_ensemble.py $(foreach s,$(ACC_SEEDS),$(OUT)/accuracy-ensemble/seed$(s)/accuracy.csv)
 	python3 scripts/accuracy_ensemble.py --n 8000 $(OUT)/accuracy-ensemble/n8000/accuracy.csv
+
+# accuracy-size: the check of the step tolerance's scaling with the system's size
+# (oobleck::calibration::size_factor; BENCHMARKS.md, "Tolerances by size"): at N = 2000, the
+# three scenes of accuracy-report with each class's N = 500 pair against the scaled pair
+# (pipelines/accuracy/variants-size-2000.txt); at N = 8000, the frictionless phi = 0.50
+# scene with the pair beyond the direct solver's range, unscaled and scaled
+# (variants-size-8000.txt); each against its criterion (scripts/accuracy_ensemble.py --n).
+# Outputs in $(OUT)/accuracy-size/n2000/ and $(OUT)/accuracy-size/n8000/. About 40 minutes
+# on 2 cores, most of it the references.
+.PHONY: accuracy-size
+accuracy-size:
+	$(MAKE) accuracy-report ACC_N=2000 ACC_VARIANTS=pipelines/accuracy/variants-size-2000.txt \
+	  ACC_OUT=$(OUT)/accuracy-size/n2000
+	$(MAKE) accuracy-report ACC_N=8000 ACC_SCENES=frictionless-0.50 ACC_WARM=0.3 ACC_WINDOW_frictionless=0.045 \
+	  ACC_VARIANTS=pipelines/accuracy/variants-size-8000.txt ACC_OUT=$(OUT)/accuracy-size/n8000
+	python3 scripts/accuracy_ensemble.py --n 2000 $(OUT)/accuracy-size/n2000/accuracy.csv
+	python3 scripts/accuracy_ensemble.py --n 8000 $(OUT)/accuracy-size/n8000/accuracy.csv

@@ -23,6 +23,12 @@ window_run() {
   "$bin" "${threads[@]}" --packing "$WORK/warm-$state/final.h5" --allow-overlap --out "$WORK/run" --force "$@" \
     --set time.strain="$window" --set output.series_interval="$window" --set output.frame_interval=0 | grep '^done'
 }
+# The tolerances of the scaling and thread benchmarks: the calibrated pair of N = 500 with
+# friction (oobleck::calibration::FRICTIONAL), without the step tolerance's scaling with the
+# size that the defaults carry beyond N = 500, so that these runs measure the code at the
+# same settings, and with the same bits, as before that scaling (BENCHMARKS.md,
+# "Tolerances by size").
+LARGE_N_TOLERANCES=(--set time.tolerance=1e-4 --set solver.reuse_tol=3e-4)
 # The warmed state of the scaling and thread benchmarks at N = $1 over strain $2 (phi 0.50
 # from `oobleck-pack --seed 1`, the subdomain solver, one thread: the bits do not depend on
 # the count), made in $WORK unless it is there: $WORK/scal-warm-$1/final.h5. Needs BIN, WORK.
@@ -32,7 +38,7 @@ scal_warm() {
   if [ ! -f "$WORK/scal-warm-$n/final.h5" ] || [ "$(cat "$WORK/scal-warm-$n/strain.txt" 2>/dev/null)" != "$warm" ]; then
     rm -rf "$WORK/scal-warm-$n"
     "$BIN/oobleck-shear" --threads 1 --packing "$WORK/shear-pack-$n.h5" --out "$WORK/scal-warm-$n" --set time.strain="$warm" \
-      --set output.series_interval="$warm" --set output.frame_interval=0 --set solver.method=subdomains --quiet
+      --set output.series_interval="$warm" --set output.frame_interval=0 --set solver.method=subdomains "${LARGE_N_TOLERANCES[@]}" --quiet
     echo "$warm" > "$WORK/scal-warm-$n/strain.txt"
   fi
 }

@@ -26,7 +26,7 @@ for row in "${rows[@]}"; do
   scal_warm "$n" "$warm"
   rates=(); mem=0; line=""
   for r in $(seq "$REPEATS"); do
-    line=$(/usr/bin/time -f "RSS %M" "$BIN/oobleck-shear" --threads 1 --packing "$WORK/scal-warm-$n/final.h5" --out "$WORK/scal-run-$n" --set time.strain="$strain" --set output.series_interval="$strain" --set output.frame_interval=0 --set solver.method="$method" "${size_set[@]}" 2>&1 | grep '^done\|^RSS' | tr '\n' ' ')
+    line=$(/usr/bin/time -f "RSS %M" "$BIN/oobleck-shear" --threads 1 --packing "$WORK/scal-warm-$n/final.h5" --out "$WORK/scal-run-$n" "${LARGE_N_TOLERANCES[@]}" --set time.strain="$strain" --set output.series_interval="$strain" --set output.frame_interval=0 --set solver.method="$method" "${size_set[@]}" 2>&1 | grep '^done\|^RSS' | tr '\n' ' ')
     rates+=("$(echo "$line" | rate)")
     m=$(echo "$line" | sed 's/.*RSS \([0-9]*\).*/\1/'); mem=$(( m > mem ? m : mem ))
   done

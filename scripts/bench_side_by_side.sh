@@ -21,7 +21,7 @@ phases() { sed 's/.*wall \([0-9.]*\) s,.*assembly \([0-9.]*\) s,.*, solve \([0-9
 # one run of oobleck-shear with $2 threads into $WORK/$1, its phases on stdout
 run() {
   rm -rf "${WORK:?}/$1"
-  "$BIN/oobleck-shear" --threads "$2" --packing "$WORK/scal-warm-$n/final.h5" --out "$WORK/$1" --set time.strain="$STRAIN" \
+  "$BIN/oobleck-shear" --threads "$2" --packing "$WORK/scal-warm-$n/final.h5" --out "$WORK/$1" "${LARGE_N_TOLERANCES[@]}" --set time.strain="$STRAIN" \
     --set output.series_interval="$STRAIN" --set output.frame_interval=0 | grep '^done:' | phases
 }
 field() { awk -v k="$1" '{print $k}'; }

@@ -27,7 +27,7 @@ for n in $SIZES; do
   for r in $(seq "$REPEATS"); do
     for t in 1 2; do
       rm -rf "$WORK/thr-run-$n"
-      "$BIN/oobleck-shear" --quiet --threads "$t" --packing "$WORK/scal-warm-$n/final.h5" --out "$WORK/thr-run-$n" --set time.strain="$STRAIN" \
+      "$BIN/oobleck-shear" --quiet --threads "$t" --packing "$WORK/scal-warm-$n/final.h5" --out "$WORK/thr-run-$n" "${LARGE_N_TOLERANCES[@]}" --set time.strain="$STRAIN" \
         --set output.series_interval="$STRAIN" --set output.frame_interval=0 > /dev/null
       c=$(cost "$WORK/thr-run-$n" "$STRAIN")
       if [ "$t" = 1 ]; then wall1+=("${c% *}"); cpu1+=("${c#* }"); else wall2+=("${c% *}"); cpu2+=("${c#* }"); fi

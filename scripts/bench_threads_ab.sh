@@ -8,11 +8,12 @@
 set -euo pipefail
 n=${1:?usage: bench_threads_ab.sh N REPEATS BIN...}; rep=${2:?}; shift 2
 WORK=${WORK:-bench-out}
+source "$(dirname "$0")/bench_lib.sh"
 [ -f "$WORK/scal-warm-$n/final.h5" ] || { echo "no warmed state $WORK/scal-warm-$n/final.h5: run scripts/bench_threads.sh first" >&2; exit 2; }
 log=$(mktemp)
 for _ in $(seq "$rep"); do for b in "$@"; do for t in 1 2; do
   rm -rf "$WORK/ab-run"
-  "$b" --threads "$t" --quiet --packing "$WORK/scal-warm-$n/final.h5" --out "$WORK/ab-run" --set time.strain=0.03 \
+  "$b" --threads "$t" --quiet --packing "$WORK/scal-warm-$n/final.h5" --out "$WORK/ab-run" "${LARGE_N_TOLERANCES[@]}" --set time.strain=0.03 \
     --set output.series_interval=0.03 --set output.frame_interval=0 > /dev/null
   python3 - "$WORK/ab-run" "$b" "$t" >> "$log" <<'PY'
 import sys, pyarrow.parquet as pq

@@ -13,12 +13,29 @@
 //!   the bias left at the frictional pair was the CG's: a systematic error of N1 (0.6 of
 //!   the criterion at phi = 0.50) from solves stopped at 3e-4, 0.4 of it at 1e-4.
 //!
-//! The frictionless pair holds up to [`FRICTIONLESS_MAX_PARTICLES`]; larger systems keep the
-//! frictional pair. The step's bias does not fall with N while the statistical error does,
-//! so the criterion is not met there by either pair (at N = 8000 the frictional pair's
-//! errors are 1.7 to 3.4 times it, the frictionless pair's 2.2 to 5.7 times), and the
-//! subdomain preconditioner's CG iterations cost more: at N = 8000 the frictionless pair
-//! costs 1.65 times the frictional one. An explicit setting of either tolerance is kept as given.
+//! The frictionless pair holds up to [`FRICTIONLESS_MAX_PARTICLES`]; larger systems take the
+//! frictional pair, since there the subdomain preconditioner's CG iterations cost more (at
+//! N = 8000 CG to 1e-4 costs 1.65 times CG to 3e-4) and the frictionless step of 3e-4 is
+//! the further from the criterion (at N = 8000, 3.2 to 5.2 times it, against 1.7 to 3.5
+//! for 1e-4).
+//!
+//! **The size.** The pairs were calibrated at [`CALIBRATION_PARTICLES`] = 500. The step's
+//! bias of an intensive mean does not fall with N (the step follows the worst particle:
+//! 1044 steps per strain at N = 8000 against 1040 at N = 500, biases of eta_r 0.0035 and
+//! 0.0023), while the statistical error of a strain-10 run, and with it the criterion,
+//! falls as N^-1/2. So beyond N = 500 the step tolerance is the pair's times
+//! `(500 / N)^x` ([`size_factor`], [`SIZE_EXPONENT`]), with x set at N = 8000, where the
+//! loosest step tolerance within the criterion is 1e-5, a tenth of the pair's: x =
+//! ln 10 / ln 16 = 0.83. (The bias's growth as the tolerance to the power 2/3 between
+//! 1e-5 and 1e-3 would give 3/4, but at 1.25e-5, (500 / 8000)^(3/4) of the pair's, Z is
+//! at 1.04 of the criterion: the bias falls more slowly at small tolerances.) At N = 2000
+//! the scaled pairs meet the criterion with friction (0.52 to 0.68 of it, against 1.59 for
+//! the unscaled pair) and without at phi = 0.50; at phi = 0.56 N1 stays at 1.2 to 1.5 of
+//! it for every tolerance from 3e-4 down to 7.5e-5 and CG from 1e-4 to 1e-5 (one packing,
+//! errors of 0.4 of it). Below N = 500 the tolerance is the pair's (not calibrated there).
+//! The steps grow as the tolerance to the power -0.57 (N = 8000): 3.7 times N = 500's at
+//! N = 8000 and about 7 times at N = 32,000. BENCHMARKS.md, "Tolerances by size";
+//! `make accuracy-size`. An explicit setting of either tolerance is kept as given.
 
 #[cfg(doc)]
 use crate::contact::ContactParams;
@@ -48,15 +65,31 @@ pub const FRICTIONLESS: Tolerances = Tolerances { step: 3e-4, cg: 1e-4 };
 /// single passes over one factor.
 pub const FRICTIONLESS_MAX_PARTICLES: usize = crate::assembly::balance::AUTO_DIRECT_MAX_PARTICLES;
 
-/// The calibrated tolerances of a system of `n` particles whose contacts carry sliding or
-/// rolling friction (`frictional`, [`ContactParams::has_friction`]): [`FRICTIONLESS`] for a
-/// frictionless one of at most [`FRICTIONLESS_MAX_PARTICLES`], else [`FRICTIONAL`].
-pub fn for_system(frictional: bool, n: usize) -> Tolerances {
-    if frictional || n > FRICTIONLESS_MAX_PARTICLES {
-        FRICTIONAL
+/// The system size of the pairs' calibration (the N = 500 scenes of `make accuracy-ensemble`).
+pub const CALIBRATION_PARTICLES: usize = 500;
+
+/// The exponent x of the step tolerance's scaling with the system's size, `(500 / N)^x`:
+/// ln 10 / ln 16, so that N = 8000 takes a tenth of the N = 500 tolerance, the loosest
+/// within the criterion there (module docs).
+pub const SIZE_EXPONENT: f64 = 0.830_482_023_721_841;
+
+/// The factor of the step tolerance of a system of `n` particles against the calibrated
+/// pair's: 1 up to [`CALIBRATION_PARTICLES`], `(500 / n)^SIZE_EXPONENT` beyond.
+pub fn size_factor(n: usize) -> f64 {
+    if n <= CALIBRATION_PARTICLES {
+        1.0
     } else {
-        FRICTIONLESS
+        (CALIBRATION_PARTICLES as f64 / n as f64).powf(SIZE_EXPONENT)
     }
+}
+
+/// The calibrated tolerances of a system of `n` particles whose contacts carry sliding or
+/// rolling friction (`frictional`, [`ContactParams::has_friction`]): the pair of its class,
+/// [`FRICTIONLESS`] for a frictionless one of at most [`FRICTIONLESS_MAX_PARTICLES`], else
+/// [`FRICTIONAL`], with the step tolerance scaled by [`size_factor`].
+pub fn for_system(frictional: bool, n: usize) -> Tolerances {
+    let class = if frictional || n > FRICTIONLESS_MAX_PARTICLES { FRICTIONAL } else { FRICTIONLESS };
+    Tolerances { step: class.step * size_factor(n), cg: class.cg }
 }
 
 #[cfg(test)]
@@ -78,7 +111,36 @@ mod tests {
         assert_eq!(with(1.0, 0.0, ContactModel::None), FRICTIONLESS);
         let cohesive = ContactParams { cohesion: 0.5, ..Default::default() };
         assert_eq!(for_system(cohesive.has_friction(), 500), FRICTIONLESS);
-        assert_eq!(for_system(false, FRICTIONLESS_MAX_PARTICLES), FRICTIONLESS);
-        assert_eq!(for_system(false, FRICTIONLESS_MAX_PARTICLES + 1), FRICTIONAL);
+        let class = |frictional: bool, n: usize| {
+            let t = for_system(frictional, n);
+            Tolerances { step: t.step / size_factor(n), ..t }
+        };
+        assert!((class(false, FRICTIONLESS_MAX_PARTICLES).step - FRICTIONLESS.step).abs() < 1e-15);
+        assert_eq!(class(false, FRICTIONLESS_MAX_PARTICLES).cg, FRICTIONLESS.cg);
+        assert!((class(false, FRICTIONLESS_MAX_PARTICLES + 1).step - FRICTIONAL.step).abs() < 1e-15);
+        assert_eq!(class(false, FRICTIONLESS_MAX_PARTICLES + 1).cg, FRICTIONAL.cg);
+    }
+
+    /// The step tolerance is the pair's up to N = 500 and falls as N^-x beyond, x = ln 10 /
+    /// ln 16: a tenth of the pair's at N = 8000, where 1e-5 is the loosest within the
+    /// criterion; doubling N takes it down by 2^-x. The CG tolerance does not depend on the
+    /// size within a class.
+    #[test]
+    fn the_step_tolerance_falls_to_a_tenth_at_n_8000() {
+        assert!((SIZE_EXPONENT - 10f64.ln() / 16f64.ln()).abs() < 1e-15);
+        for n in [1, 100, CALIBRATION_PARTICLES] {
+            assert_eq!(for_system(true, n), FRICTIONAL);
+            assert_eq!(for_system(false, n), FRICTIONLESS);
+        }
+        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b;
+        assert!(close(for_system(true, 8000).step, 1e-5));
+        assert!(close(for_system(false, 8000).step, 1e-5), "beyond 2000 particles the frictional pair");
+        assert!(close(for_system(false, 2000).step, FRICTIONLESS.step * 4f64.powf(-SIZE_EXPONENT)));
+        assert_eq!(for_system(false, 2000).cg, FRICTIONLESS.cg);
+        assert_eq!(for_system(true, 32_000).cg, FRICTIONAL.cg);
+        for n in [501, 1000, 2000, 2001, 8000, 32_000] {
+            let (this, twice) = (for_system(true, n).step, for_system(true, 2 * n).step);
+            assert!(close(twice, this * 2f64.powf(-SIZE_EXPONENT)), "n = {n}: {this} -> {twice}");
+        }
     }
 }

@@ -87,7 +87,7 @@ pub const SETTINGS: &[Setting] = &[
     number("time.dt_fixed", "time", "[0, 1]", "A fixed step instead of the adaptive one (for convergence studies); 0 = adaptive."),
     number("time.strain", "1", "(0, 1e6]", "Total strain to run."),
     number("time.spring_step_fraction", "1", "[0, 10]", "Largest step as a fraction of the relaxation time of a friction spring against its smallest damping ((gamma_t + R/2)/kt sliding, (R_rot/2)/(a_pq^2 kr) rolling, R the one-body drag); 0 = no such limit."),
-    number("time.tolerance", "a", "[0, 0.01]", "Error control: the largest local error of a step (the step's displacements, and the friction springs it carries to its end after the Coulomb limit, against those of an Euler step) of all but a fraction disp_fraction of the particles and frictional contacts; the step follows it, within dt_max and the friction springs' limit, and a step beyond it is retried shorter. 0 = the displacement rule disp_max sets every step. Applies to deterministic predictor-corrector and midpoint steps: Euler steps (no second solve to estimate the error with), Brownian steps (set by disp_max and brownian.step_disp) and time.dt_fixed keep their own rules. Unset, the calibrated value of the system: the cheapest whose paired errors stay below 5 % of the statistical error of a strain-10 production run in the calibration's scenes, three times looser without friction up to the direct solver's size (BENCHMARKS.md, \"Tolerances by system\")."),
+    number("time.tolerance", "a", "[0, 0.01]", "Error control: the largest local error of a step (the step's displacements, and the friction springs it carries to its end after the Coulomb limit, against those of an Euler step) of all but a fraction disp_fraction of the particles and frictional contacts; the step follows it, within dt_max and the friction springs' limit, and a step beyond it is retried shorter. 0 = the displacement rule disp_max sets every step. Applies to deterministic predictor-corrector and midpoint steps: Euler steps (no second solve to estimate the error with), Brownian steps (set by disp_max and brownian.step_disp) and time.dt_fixed keep their own rules. Unset, the calibrated value of the system: the cheapest whose paired errors stay below 5 % of the statistical error of a strain-10 production run in the calibration's scenes, three times looser without friction up to the direct solver's size (BENCHMARKS.md, \"Tolerances by system\"), and beyond 500 particles scaled by (500 / N)^0.83 (a tenth at N = 8000), since the step's bias does not fall with N while the statistical error does (\"Tolerances by size\")."),
     other("time.implicit_springs", "", "Under error control (time.tolerance > 0), the springs of sticking frictional contacts act implicitly over the proposed step: their change over the step enters the force balance as a tangential dashpot kt dt (the linearised backward Euler step of the spring), which removes the sliding springs' stability limit (time.spring_step_fraction then bounds only the rolling springs), so the error estimate alone sets the step; the added dashpot makes the scheme first order in the step (a bias, measured in BENCHMARKS.md, \"Implicit springs\"; with a tangential dashpot, mu = 1, phi = 0.55, it is 1.4 times the 5 % criterion at the default tolerance, \"The springs' error after the Coulomb limit\"). For friction without a tangential dashpot (friction.tau_t = 0), where the limit sets the step. false = explicit springs under the limit. No effect without friction, under the displacement rule, or with Brownian forces."),
     number("time.time_max", "time", "[0, 1e9]", "End the run at this time even if the strain is not reached (a jammed stress-controlled run); 0 = no limit."),
     // [neighbour]
@@ -252,10 +252,21 @@ pub fn calibrated_default(key: &str) -> Option<(f64, f64)> {
     }
 }
 
-/// The sentence that states a calibrated default.
-fn calibrated_text(with: f64, without: f64) -> String {
+/// The scaling of the calibrated step tolerance with the number of particles N.
+fn size_text() -> String {
+    use oobleck::calibration::{CALIBRATION_PARTICLES, SIZE_EXPONENT};
+    format!("times ({CALIBRATION_PARTICLES} / N)^{SIZE_EXPONENT:.2} beyond {CALIBRATION_PARTICLES} particles")
+}
+
+/// The sentence that states the calibrated default of `key`.
+fn calibrated_text(key: &str, with: f64, without: f64) -> String {
     let n = oobleck::calibration::FRICTIONLESS_MAX_PARTICLES;
-    format!("unset: {with} with friction (friction.mu or friction.mu_r > 0) or above {n} particles, {without} without friction up to {n} (the calibrated tolerances)")
+    let text = format!("unset: {with} with friction (friction.mu or friction.mu_r > 0) or above {n} particles, {without} without friction up to {n} (the calibrated tolerances)");
+    if key == "time.tolerance" {
+        format!("{text}, {}", size_text())
+    } else {
+        text
+    }
 }
 
 /// The documented default scene: every setting of [`SETTINGS`] with a comment (meaning,
@@ -283,7 +294,7 @@ pub fn default_scene_toml() -> String {
         match calibrated_default(s.key) {
             // left unset, so that the scene's contact law chooses
             Some((with, without)) => {
-                for line in wrap(&calibrated_text(with, without), 94) {
+                for line in wrap(&calibrated_text(s.key, with, without), 94) {
                     out.push_str(&format!("# {line}\n"));
                 }
                 out.push_str(&format!("# {name} = {without}\n"));
@@ -322,10 +333,17 @@ pub fn reference_markdown() -> String {
         };
         let unit = if s.unit == "1" { "" } else { s.unit };
         let default = match calibrated_default(s.key) {
-            Some((with, without)) => format!(
-                "`{with}` with friction or above {} particles, `{without}` without",
-                oobleck::calibration::FRICTIONLESS_MAX_PARTICLES
-            ),
+            Some((with, without)) => {
+                let text = format!(
+                    "`{with}` with friction or above {} particles, `{without}` without",
+                    oobleck::calibration::FRICTIONLESS_MAX_PARTICLES
+                );
+                if s.key == "time.tolerance" {
+                    format!("{text}; {}", size_text())
+                } else {
+                    text
+                }
+            }
             None => format!("`{}`", value_text(&tree, s.key)),
         };
         out.push_str(&format!("| `{name}` | {default} | {allowed} | {unit} | {} |\n", doc_text(s).replace('|', "\\|")));
@@ -505,7 +523,11 @@ mod tests {
         let (with_cg, without_cg) = calibrated_default("solver.reuse_tol").unwrap();
         assert_eq!(resolved(&[], 500), (without_step, without_cg));
         assert_eq!(resolved(&["friction.mu=1"], 500), (with_step, with_cg));
-        assert_eq!(resolved(&[], oobleck::calibration::FRICTIONLESS_MAX_PARTICLES + 1), (with_step, with_cg));
+        let beyond = oobleck::calibration::FRICTIONLESS_MAX_PARTICLES + 1;
+        let size = oobleck::calibration::size_factor(beyond);
+        assert!(size < 1.0);
+        assert_eq!(resolved(&[], beyond), (with_step * size, with_cg));
+        assert_eq!(resolved(&["friction.mu=1"], 8000), (with_step * oobleck::calibration::size_factor(8000), with_cg));
         assert_eq!(resolved(&["friction.mu=1", "time.tolerance=5e-5", "solver.reuse_tol=1e-6"], 500), (5e-5, 1e-6));
     }
 
