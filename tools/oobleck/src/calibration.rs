@@ -30,10 +30,9 @@
 //! 1e-5 and 1e-3 would give 3/4, but at 1.25e-5, (500 / 8000)^(3/4) of the pair's, Z is
 //! at 1.04 of the criterion: the bias falls more slowly at small tolerances.) At N = 2000
 //! the scaled pairs meet the criterion with friction (eta_r at 0.65 of it, against 1.59 for
-//! the unscaled pair) and without at phi = 0.50; at phi = 0.56 N1 stays at 1.2 to 1.5 of
-//! it for every step tolerance from 1.06e-4 down to 7.5e-5 and CG from 1e-4 to 1e-5 (one
-//! packing, errors of 0.4 of it). Below N = 500 the tolerance is the pair's (not calibrated
-//! there). The steps grow as the tolerance to the power -0.57 (N = 8000): 3.7 times the
+//! the unscaled pair) and without at phi = 0.50; at phi = 0.56 N1 stays beyond it, at
+//! 1.38 +- 0.25 over three packings (2.35 unscaled): it falls only as the tolerance to the
+//! power 0.5. Below N = 500 the tolerance is the pair's (not calibrated there). The steps grow as the tolerance to the power -0.57 (N = 8000): 3.7 times the
 //! unscaled tolerance's at N = 8000, about 7 times at N = 32,000. BENCHMARKS.md, "Tolerances by size";
 //! `make accuracy-size`. An explicit setting of either tolerance is kept as given.
 
