@@ -88,7 +88,16 @@ pub fn size_factor(n: usize) -> f64 {
 /// [`FRICTIONAL`], with the step tolerance scaled by [`size_factor`].
 pub fn for_system(frictional: bool, n: usize) -> Tolerances {
     let class = if frictional || n > FRICTIONLESS_MAX_PARTICLES { FRICTIONAL } else { FRICTIONLESS };
-    Tolerances { step: class.step * size_factor(n), cg: class.cg }
+    let step = if n <= CALIBRATION_PARTICLES { class.step } else { three_figures(class.step * size_factor(n)) };
+    Tolerances { step, cg: class.cg }
+}
+
+/// `x > 0` rounded to three significant figures: a scaled tolerance is a calibrated
+/// figure, and the provenance and the start line then record 1e-5 rather than
+/// 9.99999999999999e-6.
+fn three_figures(x: f64) -> f64 {
+    let scale = 10f64.powi(2 - x.log10().floor() as i32);
+    (x * scale).round() / scale
 }
 
 #[cfg(test)]
@@ -114,9 +123,11 @@ mod tests {
             let t = for_system(frictional, n);
             Tolerances { step: t.step / size_factor(n), ..t }
         };
-        assert!((class(false, FRICTIONLESS_MAX_PARTICLES).step - FRICTIONLESS.step).abs() < 1e-15);
+        // the class's step before the scaling, to the three figures it is rounded to
+        let near = |a: f64, b: f64| (a / b - 1.0).abs() < 5e-3;
+        assert!(near(class(false, FRICTIONLESS_MAX_PARTICLES).step, FRICTIONLESS.step));
         assert_eq!(class(false, FRICTIONLESS_MAX_PARTICLES).cg, FRICTIONLESS.cg);
-        assert!((class(false, FRICTIONLESS_MAX_PARTICLES + 1).step - FRICTIONAL.step).abs() < 1e-15);
+        assert!(near(class(false, FRICTIONLESS_MAX_PARTICLES + 1).step, FRICTIONAL.step));
         assert_eq!(class(false, FRICTIONLESS_MAX_PARTICLES + 1).cg, FRICTIONAL.cg);
     }
 
@@ -131,9 +142,12 @@ mod tests {
             assert_eq!(for_system(true, n), FRICTIONAL);
             assert_eq!(for_system(false, n), FRICTIONLESS);
         }
-        let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * b;
-        assert!(close(for_system(true, 8000).step, 1e-5));
-        assert!(close(for_system(false, 8000).step, 1e-5), "beyond 2000 particles the frictional pair");
+        // rounded to three figures: within 5e-3 of the exact scaling, and 1e-5 exactly at 8000
+        let close = |a: f64, b: f64| (a - b).abs() <= 5e-3 * b;
+        assert_eq!(for_system(true, 8000).step, 1e-5);
+        assert_eq!(for_system(false, 8000).step, 1e-5, "beyond 2000 particles the frictional pair");
+        assert_eq!(for_system(true, 2000).step, 3.16e-5);
+        assert_eq!(for_system(false, 2000).step, 9.49e-5);
         assert!(close(for_system(false, 2000).step, FRICTIONLESS.step * 4f64.powf(-SIZE_EXPONENT)));
         assert_eq!(for_system(false, 2000).cg, FRICTIONLESS.cg);
         assert_eq!(for_system(true, 32_000).cg, FRICTIONAL.cg);
