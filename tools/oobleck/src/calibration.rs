@@ -32,9 +32,11 @@
 //! the scaled pairs meet the criterion with friction (eta_r at 0.65 of it, against 1.59 for
 //! the unscaled pair) and without at phi = 0.50; at phi = 0.56 N1 stays beyond it, at
 //! 1.38 +- 0.25 over three packings (2.35 unscaled): it falls only as the tolerance to the
-//! power 0.5. Below N = 500 the tolerance is the pair's (not calibrated there). The steps grow as the tolerance to the power -0.57 (N = 8000): 3.7 times the
-//! unscaled tolerance's at N = 8000, about 7 times at N = 32,000. BENCHMARKS.md, "Tolerances by size";
-//! `make accuracy-size`. An explicit setting of either tolerance is kept as given.
+//! power 0.5. Below N = 500 the tolerance is the pair's (not calibrated there). The steps
+//! grow as the tolerance to the power -0.57 (N = 8000): 3.7 times the unscaled tolerance's
+//! at N = 8000, about 7 times at N = 32,000. The scaled tolerance is rounded to three
+//! figures. BENCHMARKS.md, "Tolerances by size"; `make accuracy-size`. An explicit setting
+//! of either tolerance is kept as given.
 
 #[cfg(doc)]
 use crate::contact::ContactParams;
