@@ -252,20 +252,21 @@ pub fn calibrated_default(key: &str) -> Option<(f64, f64)> {
     }
 }
 
-/// The scaling of the calibrated step tolerance with the number of particles N.
-fn size_text() -> String {
+/// The scaling of a calibrated default with the number of particles N, for the settings
+/// whose value scales (the step tolerance, [`oobleck::calibration::size_factor`]).
+fn size_text(key: &str) -> Option<String> {
     use oobleck::calibration::{CALIBRATION_PARTICLES, SIZE_EXPONENT};
-    format!("times ({CALIBRATION_PARTICLES} / N)^{SIZE_EXPONENT:.2} beyond {CALIBRATION_PARTICLES} particles")
+    (key == "time.tolerance")
+        .then(|| format!("times ({CALIBRATION_PARTICLES} / N)^{SIZE_EXPONENT:.2} beyond {CALIBRATION_PARTICLES} particles"))
 }
 
 /// The sentence that states the calibrated default of `key`.
 fn calibrated_text(key: &str, with: f64, without: f64) -> String {
     let n = oobleck::calibration::FRICTIONLESS_MAX_PARTICLES;
     let text = format!("unset: {with} with friction (friction.mu or friction.mu_r > 0) or above {n} particles, {without} without friction up to {n} (the calibrated tolerances)");
-    if key == "time.tolerance" {
-        format!("{text}, {}", size_text())
-    } else {
-        text
+    match size_text(key) {
+        Some(size) => format!("{text}, {size}"),
+        None => text,
     }
 }
 
@@ -338,10 +339,9 @@ pub fn reference_markdown() -> String {
                     "`{with}` with friction or above {} particles, `{without}` without",
                     oobleck::calibration::FRICTIONLESS_MAX_PARTICLES
                 );
-                if s.key == "time.tolerance" {
-                    format!("{text}; {}", size_text())
-                } else {
-                    text
+                match size_text(s.key) {
+                    Some(size) => format!("{text}; {size}"),
+                    None => text,
                 }
             }
             None => format!("`{}`", value_text(&tree, s.key)),
